@@ -1,0 +1,41 @@
+"""Typed configurations of the data pipeline. Defaults carry their reason in a comment."""
+from __future__ import annotations
+
+import dataclasses
+
+
+@dataclasses.dataclass(frozen=True)
+class PopulationConfig:
+    sex: str = "female"
+    subjects: int = 40
+    seed: int = 0
+    # Morphological age in years, fixed: anny's stature still grows with its age phenotype, and
+    # the paper's CAESAR subjects are adults (18-65). 35 years maps to anny age 0.792.
+    age_years: float = 35.0
+    # Stature range per sex, meters (the issue asks for about 1.50-1.95 m overall).
+    stature_range_m: tuple[float, float] | None = None
+    # BMI window in which a soft tissue is accepted on the template skeleton (issue: 17-40).
+    bmi_range: tuple[float, float] = (17.0, 40.0)
+
+    def stature_range(self) -> tuple[float, float]:
+        if self.stature_range_m is not None:
+            return self.stature_range_m
+        return (1.50, 1.85) if self.sex == "female" else (1.60, 1.95)
+
+
+@dataclasses.dataclass(frozen=True)
+class WrapConfig:
+    # Gap between the bones and the wrap, meters: the wrap envelops the bones, not touches them.
+    bone_margin_m: float = 0.003
+    # Tissue the wrap keeps under the leanest skin of its skeleton, meters (issue: >= 2 mm).
+    min_tissue_m: float = 0.004
+    smoothing_iterations: int = 30
+    # Beyond this bone distance (m) the depth is bridged, not followed to the far bone: the
+    # abdomen between ribs and pelvis, where the nearest bone is the spine.
+    bridge_distance_m: float = 0.06
+
+
+@dataclasses.dataclass(frozen=True)
+class TransferConfig:
+    # Tets within this distance of region E blend toward the target's own gradients (w^t).
+    e_blend_distance_m: float = 0.08

@@ -1,0 +1,1 @@
+"""Pure geometry over numpy arrays: tet meshes, differential operators, mesh checks."""

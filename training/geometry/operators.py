@@ -1,0 +1,70 @@
+"""Discrete differential operators as sparse matrices (after Botsch et al., pmp-library).
+
+gradient_matrix(tets) maps per-vertex values to per-tet gradients; with the volume weights D,
+GᵀDG is the tet Laplacian of Eq. (2). The surface versions do the same on triangles.
+"""
+from __future__ import annotations
+
+import numpy as np
+import scipy.sparse as sp
+
+
+def edge_matrices(points: np.ndarray, tets: np.ndarray) -> np.ndarray:
+    """E^t = (x1 - x4, x2 - x4, x3 - x4) as columns, (T, 3, 3) (the paper's edge matrix)."""
+    x = points[..., tets, :]
+    return np.swapaxes(x[..., :3, :] - x[..., 3:4, :], -1, -2)
+
+
+def gradient_matrix(points: np.ndarray, tets: np.ndarray) -> tuple[sp.csr_matrix, np.ndarray]:
+    """G (3T x P) with (G f)[3t:3t+3] = gradient of the piecewise-linear f on tet t, and the
+    tet volumes (T,). Gradients of the barycentric coordinates come from the inverse edge
+    matrix: for f linear, f(x) - f(x4) = (E^{-T} ...) so grad = E^{-T} (f1-f4, f2-f4, f3-f4).
+    """
+    edges = edge_matrices(points, tets)
+    inverse_t = np.swapaxes(np.linalg.inv(edges), -1, -2)  # (T, 3, 3): columns grad of bary
+    count = len(tets)
+    rows = np.repeat(np.arange(3 * count).reshape(count, 3), 4, axis=1)  # (T*3, 4) layout
+    grads = np.concatenate([inverse_t, -inverse_t.sum(-1, keepdims=True)], axis=-1)  # (T,3,4)
+    cols = np.repeat(tets[:, None, :], 3, axis=1)
+    matrix = sp.csr_matrix((grads.ravel(), (rows.reshape(count, 3, 4).ravel(), cols.ravel())),
+                           shape=(3 * count, len(points)))
+    volumes = np.abs(np.linalg.det(edges)) / 6.0
+    return matrix, volumes
+
+
+def triangle_frames(points: np.ndarray, faces: np.ndarray) -> np.ndarray:
+    """Orthonormal frames (…, F, 3, 3) of triangles: columns (e1 unit, n x e1, n)."""
+    a, b, c = (points[..., faces[:, i], :] for i in range(3))
+    e1 = b - a
+    normal = np.cross(e1, c - a)
+    e1 = e1 / np.linalg.norm(e1, axis=-1, keepdims=True)
+    normal = normal / np.linalg.norm(normal, axis=-1, keepdims=True)
+    return np.stack([e1, np.cross(normal, e1), normal], axis=-1)
+
+
+def triangle_edge_frames(points: np.ndarray, faces: np.ndarray) -> np.ndarray:
+    """Sumner-Popović triangle frames (…, F, 3, 3): columns (b-a, c-a, n/sqrt|n|)."""
+    a, b, c = (points[..., faces[:, i], :] for i in range(3))
+    normal = np.cross(b - a, c - a)
+    normal = normal / np.sqrt(np.linalg.norm(normal, axis=-1, keepdims=True))
+    return np.stack([b - a, c - a, normal], axis=-1)
+
+
+def uniform_laplacian(faces: np.ndarray, vertex_count: int) -> sp.csr_matrix:
+    """Graph Laplacian L = I - D^-1 A over the mesh edges (rows sum to zero)."""
+    i = np.concatenate([faces[:, 0], faces[:, 1], faces[:, 2]])
+    j = np.concatenate([faces[:, 1], faces[:, 2], faces[:, 0]])
+    adjacency = sp.coo_matrix((np.ones(len(i)), (i, j)), shape=(vertex_count,) * 2).tocsr()
+    adjacency = ((adjacency + adjacency.T) > 0).astype(np.float64)
+    degree = np.asarray(adjacency.sum(1)).ravel()
+    return (sp.identity(vertex_count) - sp.diags(1.0 / np.maximum(degree, 1)) @ adjacency).tocsr()
+
+
+def vertex_normals(points: np.ndarray, faces: np.ndarray) -> np.ndarray:
+    """Area-weighted unit vertex normals (V, 3) of a triangle mesh."""
+    a, b, c = (points[faces[:, i]] for i in range(3))
+    face_normals = np.cross(b - a, c - a)
+    normals = np.zeros_like(points)
+    for k in range(3):
+        np.add.at(normals, faces[:, k], face_normals)
+    return normals / np.maximum(np.linalg.norm(normals, axis=1, keepdims=True), 1e-12)

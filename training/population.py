@@ -1,0 +1,227 @@
+"""Population sampling: skeletal and soft-tissue parameters drawn independently (Section 3).
+
+A subject is a pair (skeletal parameters, soft-tissue parameters) over anny's phenotypes and
+local changes. Skeletal parameters set stature, proportions and segment lengths and breadths;
+soft-tissue parameters set muscle, weight, regional fat and muscle and girths. Left/right
+local changes get one shared value, so bodies are symmetric. Everything not listed stays at
+anny's neutral value (0.5 for phenotypes, 0 for local changes).
+"""
+from __future__ import annotations
+
+import dataclasses
+import functools
+
+import numpy as np
+
+from training import body_model
+from training.config import PopulationConfig
+
+# (name, low, high): uniform ranges of the skeletal local changes (anny range is [-1, 1]).
+SKELETAL_LOCAL_CHANGES = (
+    ("measure-upperarm-length-incr", -0.6, 0.6),
+    ("measure-lowerarm-length-incr", -0.6, 0.6),
+    ("measure-upperleg-height-incr", -0.6, 0.6),
+    ("measure-lowerleg-height-incr", -0.6, 0.6),
+    ("measure-napetowaist-dist-incr", -0.6, 0.6),  # torso length
+    ("measure-waisttohip-dist-incr", -0.5, 0.5),
+    ("measure-shoulder-dist-incr", -0.6, 0.6),  # shoulder breadth
+    ("hip-scale-horiz-incr", -0.4, 0.4),  # pelvis breadth
+    ("measure-neck-height-incr", -0.5, 0.5),
+)
+# Soft tissue: regional fat and muscle (l-/r- pairs share a value), trunk volumes, girths.
+SOFT_LOCAL_CHANGES = (
+    ("upperarm-fat-incr", -0.5, 1.0),
+    ("lowerarm-fat-incr", -0.5, 1.0),
+    ("upperleg-fat-incr", -0.5, 1.0),
+    ("lowerleg-fat-incr", -0.5, 1.0),
+    ("upperarm-muscle-incr", -0.5, 0.5),
+    ("lowerarm-muscle-incr", -0.5, 0.5),
+    ("upperleg-muscle-incr", -0.5, 0.5),
+    ("lowerleg-muscle-incr", -0.5, 0.5),
+    ("upperarm-shoulder-muscle-incr", -0.5, 0.5),
+    ("stomach-pregnant-incr", -0.3, 1.0),
+    ("buttocks-volume-incr", -0.5, 0.5),
+    ("breast-volume-vert-up", -0.5, 0.5),
+    ("measure-bust-circ-incr", -0.5, 0.5),
+    ("measure-underbust-circ-incr", -0.5, 0.5),
+    ("measure-waist-circ-incr", -0.5, 0.5),
+    ("measure-hips-circ-incr", -0.5, 0.5),
+    ("measure-thigh-circ-incr", -0.5, 0.5),
+    ("measure-calf-circ-incr", -0.5, 0.5),
+    ("measure-upperarm-circ-incr", -0.5, 0.5),
+    ("torso-muscle-pectoral-incr", -0.5, 0.5),
+    ("torso-muscle-dorsi-incr", -0.5, 0.5),
+)
+ADIPOSITY_DRIVEN = frozenset(name for name, _, _ in SOFT_LOCAL_CHANGES
+                             if "fat" in name or name.startswith(("stomach", "measure-waist",
+                                                                  "measure-hips")))
+SKELETAL_PHENOTYPES = ("height", "proportions")
+SOFT_PHENOTYPES = ("muscle", "weight")
+PROPORTIONS_RANGE = (0.2, 0.8)
+
+
+@dataclasses.dataclass(frozen=True)
+class Population:
+    """N subjects of one sex. Parameter arrays are in anny's full phenotype / local-change order.
+
+    skeletal_* hold only the skeletal entries (soft ones neutral); soft_* only the soft ones.
+    A body with the skeleton of k and the soft tissue of m is `combine(k, m)`.
+    """
+
+    sex: str
+    seed: int
+    skeletal_phenotypes: np.ndarray  # (N, 6)
+    skeletal_local_changes: np.ndarray  # (N, 254)
+    soft_phenotypes: np.ndarray  # (N, 6), skeletal entries at 0
+    soft_local_changes: np.ndarray  # (N, 254)
+
+    def __len__(self) -> int:
+        return len(self.skeletal_phenotypes)
+
+    def combine(self, skeleton: np.ndarray, tissue: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Full parameters of bodies with skeleton[i]'s bones and tissue[i]'s soft tissue."""
+        return (self.skeletal_phenotypes[skeleton] + self.soft_phenotypes[tissue],
+                self.skeletal_local_changes[skeleton] + self.soft_local_changes[tissue])
+
+    def subjects(self) -> tuple[np.ndarray, np.ndarray]:
+        index = np.arange(len(self))
+        return self.combine(index, index)
+
+    def reference_tissue(self) -> tuple[np.ndarray, np.ndarray]:
+        """Full parameters of every skeleton with the fixed reference soft tissue.
+
+        The rig and the skeleton layer of a subject are taken from this body, so they depend
+        on the skeletal parameters alone (anny's joints move with weight and muscle).
+        """
+        phenotypes = self.skeletal_phenotypes.copy()
+        phenotypes[:, _phenotype_index("muscle")] += 0.5
+        phenotypes[:, _phenotype_index("weight")] += 0.5
+        return phenotypes, self.skeletal_local_changes.copy()
+
+
+def _phenotype_index(name: str) -> int:
+    return body_model.topology().phenotype_labels.index(name)
+
+
+def _local_indices(name: str) -> list[int]:
+    labels = body_model.topology().local_change_labels
+    if name in labels:
+        return [labels.index(name)]
+    return [labels.index(f"l-{name}"), labels.index(f"r-{name}")]
+
+
+def anny_age(years: float) -> float:
+    """anny's age phenotype for a morphological age in years (anny.shape_distribution)."""
+    import torch
+    from anny.shape_distribution import SimpleShapeDistribution
+
+    mapping = SimpleShapeDistribution(body_model.anny_model()).morphological_age_mapping
+    return float(mapping.morphological_to_anny_age(torch.tensor([years], dtype=torch.float64)))
+
+
+@functools.lru_cache(maxsize=8)
+def _stature_curve(sex: str, age: float) -> tuple[np.ndarray, np.ndarray]:
+    """Stature (m) of the neutral body against the height phenotype, for inverting it."""
+    grid = np.linspace(0.0, 1.0, 21)
+    phenotypes = np.tile(_neutral_phenotypes(sex, age), (len(grid), 1))
+    phenotypes[:, _phenotype_index("height")] = grid
+    skins = body_model.rest_bodies(phenotypes, np.zeros((len(grid), 254))).skin_vertices
+    return grid, skins[..., 2].max(1) - skins[..., 2].min(1)
+
+
+def _neutral_phenotypes(sex: str, age: float) -> np.ndarray:
+    labels = body_model.topology().phenotype_labels
+    values = {"gender": body_model.SEX_TO_GENDER[sex], "age": age, "muscle": 0.5,
+              "weight": 0.5, "height": 0.5, "proportions": 0.5}
+    return np.array([values[label] for label in labels])
+
+
+def body_mass_index(skins: np.ndarray) -> np.ndarray:
+    """BMI from stature and the volume of the closed skin (density 980 kg/m^3, as anny)."""
+    faces = body_model.topology().faces
+    stature = skins[..., 2].max(1) - skins[..., 2].min(1)
+    a, b, c = (skins[:, faces[:, i]] for i in range(3))
+    volume = np.einsum("bfi,bfi->b", a, np.cross(b, c)) / 6.0
+    return 980.0 * volume / stature**2
+
+
+def sample_population(config: PopulationConfig) -> Population:
+    """Draws N skeletons and N soft tissues independently from one seed."""
+    rng = np.random.default_rng(config.seed)
+    n = config.subjects
+    age = anny_age(config.age_years)
+    neutral = _neutral_phenotypes(config.sex, age)
+    heights, statures = _stature_curve(config.sex, age)
+    low, high = config.stature_range()
+
+    skeletal_phenotypes = np.zeros((n, 6))
+    for name in ("gender", "age"):
+        skeletal_phenotypes[:, _phenotype_index(name)] = neutral[_phenotype_index(name)]
+    target_stature = rng.uniform(low, high, n)
+    skeletal_phenotypes[:, _phenotype_index("height")] = np.interp(target_stature, statures, heights)
+    skeletal_phenotypes[:, _phenotype_index("proportions")] = rng.uniform(*PROPORTIONS_RANGE, n)
+    skeletal_local = np.zeros((n, 254))
+    for name, lo, hi in SKELETAL_LOCAL_CHANGES:
+        skeletal_local[:, _local_indices(name)] = rng.uniform(lo, hi, n)[:, None]
+
+    _correct_stature(skeletal_phenotypes, skeletal_local, neutral, target_stature, heights,
+                     statures)
+    soft_phenotypes, soft_local = _sample_soft_tissue(rng, n, neutral, config.bmi_range)
+    return Population(config.sex, config.seed, skeletal_phenotypes, skeletal_local,
+                      soft_phenotypes, soft_local)
+
+
+def _correct_stature(skeletal_phenotypes: np.ndarray, skeletal_local: np.ndarray,
+                     neutral: np.ndarray, target: np.ndarray, heights: np.ndarray,
+                     statures: np.ndarray) -> None:
+    """Segment lengths change stature too: two secant steps on the height phenotype bring
+    each skeleton (with neutral soft tissue) back to its drawn stature."""
+    column = _phenotype_index("height")
+    slope = np.gradient(statures, heights)
+    soft = neutral.copy()
+    soft[[_phenotype_index("gender"), _phenotype_index("age"), column,
+          _phenotype_index("proportions")]] = 0.0
+    for _ in range(2):
+        skins = body_model.rest_bodies(skeletal_phenotypes + soft, skeletal_local).skin_vertices
+        actual = skins[..., 2].max(1) - skins[..., 2].min(1)
+        h = skeletal_phenotypes[:, column]
+        skeletal_phenotypes[:, column] = np.clip(
+            h + (target - actual) / np.interp(h, heights, slope), 0.0, 1.0)
+
+
+def _sample_soft_tissue(rng: np.random.Generator, n: int, neutral: np.ndarray,
+                        bmi_range: tuple[float, float]) -> tuple[np.ndarray, np.ndarray]:
+    """Soft tissues stratified so that the template skeleton wearing them spans the BMI range
+    evenly (one subject per BMI bin). The test looks at the tissue alone, on the template
+    skeleton, so skeleton and tissue of a subject stay independent."""
+    edges = np.linspace(bmi_range[0], bmi_range[1], n + 1)
+    chosen_p = np.full((n, 6), np.nan)
+    chosen_c = np.zeros((n, 254))
+    template = neutral.copy()
+    template[[_phenotype_index("muscle"), _phenotype_index("weight")]] = 0.0
+    for _ in range(200):
+        missing = np.flatnonzero(np.isnan(chosen_p[:, 0]))
+        if len(missing) == 0:
+            return chosen_p, chosen_c
+        batch = 64
+        # One adiposity factor drives weight and regional fat together (fat correlates across
+        # regions); muscle is drawn apart, lower when adiposity is high, because anny reaches
+        # high BMI only with low muscle and high weight.
+        adiposity = rng.uniform(0.0, 1.0, batch)
+        phenotypes = np.zeros((batch, 6))
+        phenotypes[:, _phenotype_index("weight")] = adiposity
+        phenotypes[:, _phenotype_index("muscle")] = rng.uniform(0.0, 1.0, batch) * (1 - 0.6 * adiposity)
+        local = np.zeros((batch, 254))
+        for name, lo, hi in SOFT_LOCAL_CHANGES:
+            if name in ADIPOSITY_DRIVEN:
+                share = np.clip(adiposity + rng.normal(0.0, 0.25, batch), 0.0, 1.0)
+            else:
+                share = rng.uniform(0.0, 1.0, batch)
+            local[:, _local_indices(name)] = (lo + (hi - lo) * share)[:, None]
+        bmi = body_mass_index(body_model.rest_bodies(template + phenotypes, local).skin_vertices)
+        bins = np.searchsorted(edges, bmi) - 1
+        for candidate, b in enumerate(bins):
+            if 0 <= b < n and np.isnan(chosen_p[b, 0]):
+                chosen_p[b], chosen_c[b] = phenotypes[candidate], local[candidate]
+    raise RuntimeError(f"could not fill the BMI range {bmi_range} with soft tissues; "
+                       "widen the soft-tissue ranges or narrow bmi_range")

@@ -1,0 +1,63 @@
+"""Tet mesh and operator properties on generated meshes."""
+from __future__ import annotations
+
+import collections
+
+import numpy as np
+
+from training.geometry import checks, operators, tets
+
+
+def test_prism_tets_are_positive_and_conforming(sphere_layers):
+    skin, wrap, faces, _ = sphere_layers
+    tet = tets.prism_tets(faces, len(skin))
+    points = tets.stack_layers(skin, wrap)
+    assert (tets.tet_signed_volumes(points, tet) > 0).all()
+    # Conforming: every tet face is shared by two tets, except the skin and wrap triangles.
+    counter = collections.Counter()
+    for t in tet:
+        for drop in range(4):
+            counter[tuple(sorted(np.delete(t, drop)))] += 1
+    boundary = [face for face, count in counter.items() if count == 1]
+    assert all(count <= 2 for count in counter.values())
+    assert len(boundary) == 2 * len(faces)
+    # The tets fill the shell: their volume is the volume between the two spheres.
+    shell = 4 / 3 * np.pi * (1 - 0.6**3)
+    assert abs(tets.tet_signed_volumes(points, tet).sum() - shell) / shell < 0.02
+
+
+def test_gradient_matrix_is_exact_on_linear_functions(sphere_layers):
+    skin, wrap, faces, _ = sphere_layers
+    points = tets.stack_layers(skin, wrap)
+    tet = tets.prism_tets(faces, len(skin))
+    gradient, volumes = operators.gradient_matrix(points, tet)
+    coefficients = np.array([0.3, -1.2, 2.0])
+    values = points @ coefficients + 0.7
+    per_tet = (gradient @ values).reshape(-1, 3)
+    np.testing.assert_allclose(per_tet, np.broadcast_to(coefficients, per_tet.shape), atol=1e-9)
+    assert (volumes > 0).all()
+
+
+def test_self_intersection_finds_a_pierced_mesh(sphere_layers):
+    skin, _, faces, _ = sphere_layers
+    assert len(checks.self_intersecting_face_pairs(skin, faces)) == 0
+    dented = skin.copy()
+    top = np.argmax(skin[:, 2])
+    dented[top] = [0, 0, -1.5]  # pull one vertex through the far side
+    assert len(checks.self_intersecting_face_pairs(dented, faces)) > 0
+
+
+def test_signed_distance_sign_and_value(sphere_layers):
+    skin, _, faces, _ = sphere_layers
+    points = np.array([[0, 0, 0.0], [0, 0, 2.0], [0.5, 0, 0]])
+    distance = checks.signed_distance(points, skin, faces)
+    assert distance[0] < 0 and distance[2] < 0 and distance[1] > 0
+    np.testing.assert_allclose(distance, [-1.0, 1.0, -0.5], atol=0.02)
+
+
+def test_triangle_frames_are_orthonormal(sphere_layers):
+    skin, _, faces, _ = sphere_layers
+    frames = operators.triangle_frames(skin, faces)
+    identity = np.swapaxes(frames, -1, -2) @ frames
+    np.testing.assert_allclose(identity, np.broadcast_to(np.eye(3), identity.shape), atol=1e-9)
+    assert (np.linalg.det(frames) > 0).all()

@@ -1,0 +1,152 @@
+"""Volumetric deformation transfer (Section 3.2) and the two baselines it is compared with.
+
+The soft tissue of subject i goes onto the skeleton of subject j by solving Eq. (2),
+(Gᵀ D G) X = Gᵀ D F, on the tet mesh between mean wrap and mean skin, with the wrap of j and
+region E of j as Dirichlet constraints. The matrix depends only on the mean meshes, so it is
+factorized once (`TransferSystem`) and every pair costs one back-substitution.
+
+Eq. (1) as printed, F = R_j R_μᵀ E_i E_μ⁻¹, applies the frame change of the mean skeleton on top
+of the deformation mean -> i, which already contains the skeleton of i: for j = i it rotates
+twice and does not give back subject i. We use F = R_j R_iᵀ E_i E_μ⁻¹: remove the frame of i's
+wrap triangle, apply the frame of j's. For j = i it is exactly E_i E_μ⁻¹, whose least-squares
+solution with i's own wrap and E fixed is subject i itself (checked: identity_transfer_max_mm).
+"""
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+import scipy.sparse as sp
+import scipy.sparse.linalg as spla
+
+from training.config import TransferConfig
+from training.geometry import operators, tets as tet_mesh
+
+
+@dataclasses.dataclass
+class Layers:
+    """Per-subject precomputation: what the transfer needs of each subject's two layers."""
+
+    skin: np.ndarray  # (N, V, 3)
+    wrap: np.ndarray  # (N, V, 3)
+    mean_to_subject: np.ndarray  # (N, T, 3, 3): M_i = E_i E_μ⁻¹
+    frame_free_gradient: np.ndarray  # (N, T, 3, 3): R_iᵀ M_i
+    wrap_frames: np.ndarray  # (N, T, 3, 3): R_i of each tet's wrap triangle
+
+
+class TransferSystem:
+    """Factorized Eq. (2) for one data set: built from the mean layers and the topology."""
+
+    def __init__(self, mean_skin: np.ndarray, mean_wrap: np.ndarray, faces: np.ndarray,
+                 e_vertex_mask: np.ndarray, config: TransferConfig = TransferConfig()):
+        vertex_count = len(mean_skin)
+        # Prisms over every face with a vertex outside E; E's skin is fixed, so the seam into
+        # E is constrained rather than left free.
+        self.prism_faces = np.flatnonzero(~e_vertex_mask[faces].all(1))
+        self.tets = tet_mesh.prism_tets(faces[self.prism_faces], vertex_count)
+        self.tet_face = np.repeat(self.prism_faces, 3)
+        self.faces = faces
+        self.vertex_count = vertex_count
+        mean_points = tet_mesh.stack_layers(mean_skin, mean_wrap)
+        self.mean_edge_inverse = np.linalg.inv(operators.edge_matrices(mean_points, self.tets))
+        gradient, volumes = operators.gradient_matrix(mean_points, self.tets)
+        weighted = (gradient.T @ sp.diags(np.repeat(volumes, 3))).tocsr()  # Gᵀ D
+        laplacian = (weighted @ gradient).tocsc()  # Gᵀ D G
+        used = np.unique(self.tets)
+        skin_used = used[used < vertex_count]
+        self.free = skin_used[~e_vertex_mask[skin_used]]
+        self.constrained = np.setdiff1d(used, self.free)
+        self._divergence_free = weighted[self.free]
+        self._laplacian_fc = laplacian[self.free][:, self.constrained].tocsr()
+        self._solve = spla.factorized(laplacian[self.free][:, self.free].tocsc())
+        # w^t: 0 at E, 1 beyond e_blend_distance (smoothstep of the distance to E).
+        from scipy.spatial import cKDTree
+
+        centroids = mean_skin[faces[self.tet_face]].mean(1)
+        distance, _ = cKDTree(mean_skin[e_vertex_mask]).query(centroids)
+        s = np.clip(distance / config.e_blend_distance_m, 0.0, 1.0)
+        self.blend_weight = s * s * (3 - 2 * s)
+
+    def layers(self, skins: np.ndarray, wraps: np.ndarray) -> Layers:
+        """Precomputes M_i, R_i and R_iᵀ M_i for a batch of subjects."""
+        points = tet_mesh.stack_layers(skins, wraps)
+        mean_to_subject = operators.edge_matrices(points, self.tets) @ self.mean_edge_inverse
+        frames = operators.triangle_frames(wraps, self.faces[self.tet_face])
+        return Layers(skins, wraps, mean_to_subject,
+                      np.swapaxes(frames, -1, -2) @ mean_to_subject, frames)
+
+    def transfer(self, layers: Layers, skeleton: int, tissue: int) -> np.ndarray:
+        """Skin (V, 3) of `tissue`'s soft tissue on `skeleton`'s skeleton (Eqs. 1-2)."""
+        j, i = skeleton, tissue
+        target = layers.wrap_frames[j] @ layers.frame_free_gradient[i]
+        w = self.blend_weight[:, None, None]
+        target = w * target + (1 - w) * layers.mean_to_subject[j]
+        return self.solve(target, layers.skin[j], layers.wrap[j])
+
+    def solve(self, gradients: np.ndarray, skin_j: np.ndarray, wrap_j: np.ndarray) -> np.ndarray:
+        """Least-squares positions for per-tet deformation gradients (T, 3, 3); E and the wrap
+        are taken from subject j."""
+        stacked = np.swapaxes(gradients, -1, -2).reshape(-1, 3)  # rows of G X are Fᵀ
+        known = tet_mesh.stack_layers(skin_j, wrap_j)[self.constrained]
+        rhs = self._divergence_free @ stacked - self._laplacian_fc @ known
+        result = skin_j.copy()
+        result[self.free] = self._solve(rhs)
+        return result
+
+
+def offset_transfer(skin_i: np.ndarray, wrap_i: np.ndarray, wrap_j: np.ndarray) -> np.ndarray:
+    """Baseline: per-vertex offsets, wrap_j + (skin_i - wrap_i)."""
+    return wrap_j + (skin_i - wrap_i)
+
+
+class SurfaceTransfer:
+    """Baseline of the paper's Fig. 4: deformation transfer between surfaces (Sumner-Popović).
+
+    Q_f maps the wrap triangle of i onto its skin triangle (frames with the scaled normal as
+    third column); the skin of the result should deform from the mean skin like Q_f applied
+    to the wrap triangle of j. Solved over the skin with a virtual vertex per face, E fixed
+    to j. It knows nothing of the volume between the layers, which is why it can protrude.
+    """
+
+    def __init__(self, mean_skin: np.ndarray, faces: np.ndarray, e_vertex_mask: np.ndarray):
+        self.faces = faces
+        self.active = np.flatnonzero(~e_vertex_mask[faces].all(1))
+        active = faces[self.active]
+        v = len(mean_skin)
+        self.virtual = v + np.arange(len(active))
+        self.pseudo_tets = np.concatenate([active, self.virtual[:, None]], 1)
+        points = np.concatenate([mean_skin, self._virtual_points(mean_skin, active)])
+        self.mean_frame_inverse = np.linalg.inv(operators.triangle_edge_frames(mean_skin, active))
+        gradient, _ = operators.gradient_matrix(points, self.pseudo_tets)
+        a, b, c = (mean_skin[active[:, k]] for k in range(3))
+        area = 0.5 * np.linalg.norm(np.cross(b - a, c - a), axis=1)
+        weighted = (gradient.T @ sp.diags(np.repeat(area, 3))).tocsr()
+        laplacian = (weighted @ gradient).tocsc()
+        used = np.unique(self.pseudo_tets)
+        self.free = used[(used >= v) | ~np.r_[e_vertex_mask, np.zeros(len(active), bool)][used]]
+        self.constrained = np.setdiff1d(used, self.free)
+        self._divergence_free = weighted[self.free]
+        self._laplacian_fc = laplacian[self.free][:, self.constrained].tocsr()
+        self._solve = spla.factorized(laplacian[self.free][:, self.free].tocsc())
+        self.vertex_count = v
+
+    @staticmethod
+    def _virtual_points(skin: np.ndarray, active: np.ndarray) -> np.ndarray:
+        a, b, c = (skin[active[:, k]] for k in range(3))
+        normal = np.cross(b - a, c - a)
+        return (a + b + c) / 3 + normal / np.sqrt(np.linalg.norm(normal, axis=1, keepdims=True))
+
+    def transfer(self, skin_i: np.ndarray, wrap_i: np.ndarray, skin_j: np.ndarray,
+                 wrap_j: np.ndarray) -> np.ndarray:
+        """Skin (V, 3) of i's soft tissue on j's skeleton, by surface deformation transfer."""
+        active = self.faces[self.active]
+        frame = lambda x: operators.triangle_edge_frames(x, active)
+        q = frame(skin_i) @ np.linalg.inv(frame(wrap_i))  # wrap_i triangle -> skin_i triangle
+        gradients = q @ frame(wrap_j) @ self.mean_frame_inverse  # mean skin -> target
+        stacked = np.swapaxes(gradients, -1, -2).reshape(-1, 3)
+        known = np.concatenate([skin_j, np.zeros((len(active), 3))])[self.constrained]
+        rhs = self._divergence_free @ stacked - self._laplacian_fc @ known
+        solution = skin_j.copy()
+        solution[self.free[self.free < self.vertex_count]] = \
+            self._solve(rhs)[self.free < self.vertex_count]
+        return solution
