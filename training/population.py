@@ -88,15 +88,23 @@ class Population:
         return self.combine(index, index)
 
     def reference_tissue(self) -> tuple[np.ndarray, np.ndarray]:
-        """Full parameters of every skeleton with the fixed reference soft tissue.
+        """Full parameters of every skeleton with the fixed reference soft tissue."""
+        return with_reference_tissue(self.skeletal_phenotypes, self.skeletal_local_changes)
 
-        The rig and the skeleton layer of a subject are taken from this body, so they depend
-        on the skeletal parameters alone (anny's joints move with weight and muscle).
-        """
-        phenotypes = self.skeletal_phenotypes.copy()
-        phenotypes[:, _phenotype_index("muscle")] += 0.5
-        phenotypes[:, _phenotype_index("weight")] += 0.5
-        return phenotypes, self.skeletal_local_changes.copy()
+
+def with_reference_tissue(phenotypes: np.ndarray, local_changes: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Bodies (B, 6), (B, 254) with their soft-tissue entries replaced by the reference tissue.
+
+    The rig and the skeleton layer of a subject are taken from this body, so they depend on the
+    skeletal parameters alone (anny's joints move with weight and muscle). Reference: muscle and
+    weight 0.5, soft local changes 0.
+    """
+    phenotypes, local_changes = phenotypes.copy(), local_changes.copy()
+    phenotypes[:, _phenotype_index("muscle")] = 0.5
+    phenotypes[:, _phenotype_index("weight")] = 0.5
+    for name, _, _ in SOFT_LOCAL_CHANGES:
+        local_changes[:, _local_indices(name)] = 0.0
+    return phenotypes, local_changes
 
 
 def _phenotype_index(name: str) -> int:

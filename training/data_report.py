@@ -1,0 +1,175 @@
+"""`python -m training data-report`: builds the layered data of one sex and measures it.
+
+Every figure of the training-data issue is computed here from the data itself; nothing is
+tuned toward a threshold. Writes DIR/data-report-<sex>.json and PNG figures.
+"""
+from __future__ import annotations
+
+import dataclasses
+import json
+import pathlib
+import platform
+import time
+
+import numpy as np
+
+from training import body_model, figures, population as population_module
+from training.config import PopulationConfig, TransferConfig, WrapConfig
+from training.geometry import checks, tets as tet_mesh
+from training.layered_data import LayeredData, build_layered_data, skeleton_layer
+from training.sampler import split_subjects
+from training.transfer import SurfaceTransfer, TransferSystem, offset_transfer
+
+METHODS = ("volumetric", "surface", "offset")
+
+
+def run_data_report(config: PopulationConfig, out: pathlib.Path, log=print) -> dict:
+    started = time.perf_counter()
+    out.mkdir(parents=True, exist_ok=True)
+    log(f"data-report: {config.sex}, {config.subjects} subjects, seed {config.seed}")
+    data = build_layered_data(config, WrapConfig())
+    topology = data.topology
+    faces, e_mask = topology.faces, topology.e_vertex_mask
+    log(f"  layered data built ({time.perf_counter() - started:.1f} s)")
+
+    system = TransferSystem(data.skins.mean(0), data.wraps.mean(0), faces, e_mask, TransferConfig())
+    layers = system.layers(data.skins, data.wraps)
+    surface = SurfaceTransfer(data.skins.mean(0), faces, e_mask)
+    prism_faces = faces[system.prism_faces]
+    outside_faces = np.flatnonzero(~e_mask[faces].all(1))
+
+    report: dict = {
+        "sex": config.sex, "seed": config.seed, "subjects": config.subjects,
+        "skin_vertices": int(topology.vertex_count), "skin_faces": int(len(faces)),
+        "e_vertices": int(e_mask.sum()),
+        "wrap_vertices_without_E": int((~e_mask).sum()),
+        "tets": int(len(system.tets)),
+        "bone_vertices": int(len(data.template.skeleton.vertices)),
+        "bone_faces": int(len(data.template.skeleton.faces)),
+        "bone_parts": len(data.template.skeleton.part_names),
+        "config": {"population": dataclasses.asdict(config), "wrap": dataclasses.asdict(WrapConfig()),
+                   "transfer": dataclasses.asdict(TransferConfig())},
+    }
+    report.update(_layer_checks(data, system, outside_faces))
+    log(f"  layer checks done ({time.perf_counter() - started:.1f} s)")
+    report["skeleton_separation_max_mm"] = _skeleton_separation(data)
+    report["identity_transfer_max_mm"] = float(max(
+        np.abs(system.transfer(layers, i, i) - data.skins[i]).max() for i in range(len(data.skins))) * 1e3)
+    report.update(_pair_figures(data, system, layers, surface, log, started))
+    report.update(_population_figures(data))
+    report["joint_motion_with_tissue_mm"] = _joint_motion(data)
+    splits = split_subjects(config.subjects, config.seed)
+    report["splits"] = {name: {"subjects": len(ids), "cartesian_pairs": len(ids) ** 2}
+                        for name, ids in splits.items()}
+
+    figures.template_views(data, out / f"template-{config.sex}.png")
+    figures.tissues_on_one_skeleton(data, system, layers, out / f"fig5-row-{config.sex}.png")
+    figures.population_histograms(report, data, out / f"population-{config.sex}.png")
+    figures.method_error_maps(data, system, layers, surface, out / f"transfer-errors-{config.sex}.png")
+    report["figures"] = sorted(p.name for p in out.glob(f"*-{config.sex}.png"))
+    report["versions"] = _versions()
+    report["wall_seconds"] = round(time.perf_counter() - started, 1)
+    path = out / f"data-report-{config.sex}.json"
+    path.write_text(json.dumps(report, indent=2) + "\n")
+    log(f"  wrote {path} ({report['wall_seconds']} s)")
+    return report
+
+
+def _layer_checks(data: LayeredData, system: TransferSystem, outside_faces: np.ndarray) -> dict:
+    """Tissue thickness, tet inversion and wrap self-intersection over every subject."""
+    e_mask = data.topology.e_vertex_mask
+    faces = data.topology.faces
+    thickness, inverted, intersections, bones_out = [], 0, 0, 0
+    mean_points = tet_mesh.stack_layers(data.skins.mean(0), data.wraps.mean(0))
+    mean_inverted = checks.inverted_tets(mean_points, system.tets)
+    for i in range(len(data.skins)):
+        distance = checks.signed_distance(data.wraps[i][~e_mask], data.skins[i], faces)
+        thickness.append(-distance.max())
+        inverted += checks.inverted_tets(tet_mesh.stack_layers(data.skins[i], data.wraps[i]), system.tets)
+        pairs = checks.self_intersecting_face_pairs(data.wraps[i], faces)
+        outside = ~e_mask[faces[pairs]].all(-1).all(-1) if len(pairs) else np.zeros(0, bool)
+        intersections += int(outside.sum())
+    for i in range(min(len(data.skins), 5)):
+        bones = data.subject_bones(i)
+        bones_out += int((checks.signed_distance(bones, data.wraps[i], faces) > 0).sum())
+    return {
+        "min_tissue_thickness_mm": float(np.min(thickness) * 1e3),
+        "inverted_tets": int(inverted), "inverted_tets_mean_mesh": int(mean_inverted),
+        "wrap_self_intersections": intersections,
+        "bone_vertices_outside_wrap_first5": bones_out,
+    }
+
+
+def _skeleton_separation(data: LayeredData) -> float:
+    """Largest wrap difference between bodies sharing skeletal but not soft-tissue parameters,
+    each computed from its own full parameter vector."""
+    population = data.population
+    k = np.zeros(len(population), dtype=int)
+    bodies = population.combine(k, np.arange(len(population)))
+    wraps = skeleton_layer(data.template, *bodies).wraps
+    return float(np.abs(wraps - wraps[0]).max() * 1e3)
+
+
+def _pair_figures(data: LayeredData, system: TransferSystem, layers, surface: SurfaceTransfer,
+                  log, started: float) -> dict:
+    """All N² pairs: transfer timing, error against anny's ground truth, protrusions."""
+    population = data.population
+    n = len(population)
+    e_mask, faces = data.topology.e_vertex_mask, data.topology.faces
+    skeleton_index, tissue_index = np.divmod(np.arange(n * n), n)
+    truth = body_model.rest_bodies(*population.combine(skeleton_index, tissue_index)).skin_vertices
+    errors = {m: [] for m in METHODS}
+    errors_outside = {m: [] for m in METHODS}
+    protruding = {m: 0 for m in METHODS}
+    seconds = 0.0
+    for pair, (j, i) in enumerate(zip(skeleton_index, tissue_index)):
+        tick = time.perf_counter()
+        results = {"volumetric": system.transfer(layers, j, i)}
+        seconds += time.perf_counter() - tick
+        results["surface"] = surface.transfer(data.skins[i], data.wraps[i], data.skins[j], data.wraps[j])
+        results["offset"] = offset_transfer(data.skins[i], data.wraps[i], data.wraps[j])
+        for method, skin in results.items():
+            distance = np.linalg.norm(skin - truth[pair], axis=1)
+            errors[method].append(distance.mean())
+            errors_outside[method].append(distance[~e_mask].mean())
+            if checks.signed_distance(data.wraps[j][~e_mask], skin, faces).max() > 0:
+                protruding[method] += 1
+        if pair % 200 == 0:
+            log(f"  pairs {pair}/{n * n} ({time.perf_counter() - started:.1f} s)")
+    summary = lambda values: {m: round(float(np.mean(v)) * 1e3, 3) for m, v in values.items()}
+    return {
+        "pairs": n * n,
+        "transfer_ms_per_pair": round(seconds / (n * n) * 1e3, 3),
+        "gt_transfer_mae_mm": summary(errors),
+        "gt_transfer_mae_outside_e_mm": summary(errors_outside),
+        "protruding_samples": protruding,
+    }
+
+
+def _population_figures(data: LayeredData) -> dict:
+    skins = data.skins
+    stature = skins[..., 2].max(1) - skins[..., 2].min(1)
+    bmi = population_module.body_mass_index(skins)
+    describe = lambda x: {"min": round(float(x.min()), 3), "q1": round(float(np.percentile(x, 25)), 3),
+                          "median": round(float(np.median(x)), 3), "q3": round(float(np.percentile(x, 75)), 3),
+                          "max": round(float(x.max()), 3)}
+    return {"height_m": describe(stature), "bmi": describe(bmi), "bmi_density_kg_m3": 980.0}
+
+
+def _joint_motion(data: LayeredData) -> dict:
+    """How far anny's own joints move when only the soft tissue changes (ground truth's
+    plausibility): max over subjects of the rig joint displacement against the reference."""
+    population = data.population
+    actual = body_model.rest_bodies(*population.subjects()).bone_heads
+    reference = body_model.rest_bodies(*population.reference_tissue()).bone_heads
+    motion = np.linalg.norm(actual - reference, axis=-1)  # (N, bones)
+    labels = data.topology.bone_labels
+    worst = np.argsort(motion.max(0))[::-1][:8]
+    return {labels[b]: round(float(motion[:, b].max() * 1e3), 1) for b in worst}
+
+
+def _versions() -> dict:
+    import importlib.metadata as metadata
+
+    names = ("anny", "torch", "numpy", "scipy", "warp-lang", "trimesh")
+    return {"python": platform.python_version(), **{n: metadata.version(n) for n in names}}

@@ -1,0 +1,102 @@
+"""The layered data set of one sex: subjects with skin, skeleton wrap and bones (Section 3.1).
+
+Assembly only; each step lives in its own module:
+  population (skeletal and soft-tissue parameters) -> anny rest bodies (skins, rig) ->
+  template reference body -> high-resolution skeleton and wrap on the template ->
+  per subject, the template carried to the subject's reference body (skeleton only).
+"""
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+from scipy.spatial import cKDTree
+
+from training import body_model, population as population_module
+from training.anatomy import carry, skeleton as skeleton_module, wrap as wrap_module
+from training.config import PopulationConfig, WrapConfig
+
+
+@dataclasses.dataclass
+class Template:
+    """The sex's template body with the reference tissue, its bones and its wrap."""
+
+    skin: np.ndarray  # (V, 3)
+    wrap: np.ndarray  # (V, 3)
+    bone_heads: np.ndarray  # (bones, 3)
+    bone_poses: np.ndarray  # (bones, 4, 4)
+    skeleton: skeleton_module.Skeleton
+    skin_weights: np.ndarray  # (V, bones) dense skinning weights
+    bone_vertex_weights: np.ndarray  # (P, bones): weights of the nearest wrap vertex
+
+
+@dataclasses.dataclass
+class SkeletonLayer:
+    """Wraps and template-to-subject maps of a batch of bodies (skeletal parameters only)."""
+
+    wraps: np.ndarray  # (B, V, 3)
+    affines: np.ndarray  # (B, bones, 3, 4)
+    reference_skins: np.ndarray  # (B, V, 3) the skeletons with the reference tissue
+
+
+@dataclasses.dataclass
+class LayeredData:
+    population: population_module.Population
+    topology: body_model.Topology
+    template: Template
+    skins: np.ndarray  # (N, V, 3) each subject's own skin
+    layer: SkeletonLayer  # each subject's skeleton layer
+
+    @property
+    def wraps(self) -> np.ndarray:
+        return self.layer.wraps
+
+    def subject_bones(self, subject: int) -> np.ndarray:
+        """High-resolution bone vertices (P, 3) of one subject."""
+        return carry.blend_affines(self.template.skeleton.vertices,
+                                   self.template.bone_vertex_weights, self.layer.affines[subject])
+
+
+def template_parameters(config: PopulationConfig) -> tuple[np.ndarray, np.ndarray]:
+    """The template: mid-range stature, neutral proportions and segments, reference tissue."""
+    age = population_module.anny_age(config.age_years)
+    phenotypes = population_module._neutral_phenotypes(config.sex, age)
+    heights, statures = population_module._stature_curve(config.sex, age)
+    phenotypes[population_module._phenotype_index("height")] = np.interp(
+        np.mean(config.stature_range()), statures, heights)
+    return population_module.with_reference_tissue(phenotypes[None], np.zeros((1, 254)))
+
+
+def build_template(config: PopulationConfig, wrap_config: WrapConfig = WrapConfig()) -> Template:
+    topology = body_model.topology()
+    body = body_model.rest_bodies(*template_parameters(config))
+    skin = body.skin_vertices[0]
+    skeleton = skeleton_module.build_skeleton(skin, topology.faces, body.bone_heads[0],
+                                              topology.bone_labels, topology.bone_parents,
+                                              config.sex)
+    wrap = wrap_module.build_wrap(skin, topology.faces, skeleton.vertices, wrap_config)
+    weights = topology.dense_skinning_weights()
+    _, nearest = cKDTree(wrap).query(skeleton.vertices)
+    return Template(skin, wrap, body.bone_heads[0], body.bone_poses[0], skeleton, weights,
+                    weights[nearest])
+
+
+def skeleton_layer(template: Template, phenotypes: np.ndarray, local_changes: np.ndarray) -> SkeletonLayer:
+    """Skeleton layers of bodies given by their full parameters: the soft-tissue entries are
+    replaced by the reference tissue first, so the result depends on the skeleton alone."""
+    reference = body_model.rest_bodies(*population_module.with_reference_tissue(phenotypes, local_changes))
+    affines = np.stack([
+        carry.fit_bone_affines(template.skin, skin, template.skin_weights, template.bone_heads,
+                               template.bone_poses, poses)
+        for skin, poses in zip(reference.skin_vertices, reference.bone_poses)])
+    wraps = np.stack([carry.blend_affines(template.wrap, template.skin_weights, a) for a in affines])
+    return SkeletonLayer(wraps, affines, reference.skin_vertices)
+
+
+def build_layered_data(config: PopulationConfig, wrap_config: WrapConfig = WrapConfig()) -> LayeredData:
+    population = population_module.sample_population(config)
+    template = build_template(config, wrap_config)
+    phenotypes, local_changes = population.subjects()
+    skins = body_model.rest_bodies(phenotypes, local_changes).skin_vertices
+    return LayeredData(population, body_model.topology(), template, skins,
+                       skeleton_layer(template, phenotypes, local_changes))
