@@ -26,10 +26,23 @@ class PopulationConfig:
 @dataclasses.dataclass(frozen=True)
 class WrapConfig:
     # Gap between the bones and the wrap, meters: the wrap envelops the bones, not touches them.
-    bone_margin_m: float = 0.003
+    bone_margin_m: float = 0.0015
     # Tissue the wrap keeps under the leanest skin of its skeleton, meters (issue: >= 2 mm).
     min_tissue_m: float = 0.004
     smoothing_iterations: int = 30
+    # Taubin relaxation steps of the wrap positions after the depth offset.
+    relax_iterations: int = 60
+    # Rounds that lift the wrap over bones still outside it (3 mm per round at most).
+    enclose_rounds: int = 10
+    # Depth at most this fraction of the distance at which neighbouring normals cross.
+    focal_fraction: float = 0.5
+    # Wrap depth inside region E (not part of the skeleton layer; shown as a thin shell), m.
+    e_shell_m: float = 0.003
+    # Soft tissues sampled (own seed) to find how far inward the skin can move per vertex.
+    envelope_tissues: int = 160
+    envelope_seed: int = 12345
+    # The sample misses the most extreme tissues: the inward reach is widened by this factor.
+    envelope_safety: float = 1.25
     # Beyond this bone distance (m) the depth is bridged, not followed to the far bone: the
     # abdomen between ribs and pelvis, where the nearest bone is the spine.
     bridge_distance_m: float = 0.06

@@ -23,7 +23,8 @@ from training.transfer import SurfaceTransfer, TransferSystem, offset_transfer
 METHODS = ("volumetric", "surface", "offset")
 
 
-def run_data_report(config: PopulationConfig, out: pathlib.Path, log=print) -> dict:
+def run_data_report(config: PopulationConfig, out: pathlib.Path, bundle: pathlib.Path | None = None,
+                    log=print) -> dict:
     started = time.perf_counter()
     out.mkdir(parents=True, exist_ok=True)
     log(f"data-report: {config.sex}, {config.subjects} subjects, seed {config.seed}")
@@ -58,6 +59,7 @@ def run_data_report(config: PopulationConfig, out: pathlib.Path, log=print) -> d
     report.update(_pair_figures(data, system, layers, surface, log, started))
     report.update(_population_figures(data))
     report["joint_motion_with_tissue_mm"] = _joint_motion(data)
+    report["measurements_cm"] = _measurements(data, bundle, log)
     splits = split_subjects(config.subjects, config.seed)
     report["splits"] = {name: {"subjects": len(ids), "cartesian_pairs": len(ids) ** 2}
                         for name, ids in splits.items()}
@@ -166,6 +168,28 @@ def _joint_motion(data: LayeredData) -> dict:
     labels = data.topology.bone_labels
     worst = np.argsort(motion.max(0))[::-1][:8]
     return {labels[b]: round(float(motion[:, b].max() * 1e3), 1) for b in worst}
+
+
+def _measurements(data: LayeredData, bundle: pathlib.Path | None, log) -> dict:
+    """Defines the seven measurements on the template, writes definitions and test vectors
+    to the bundle, and summarizes them over the subjects (cm)."""
+    from training import bundle as bundle_module
+    from training.measurements import define_measurements, measure, measurement_files
+
+    t = data.template
+    definitions = define_measurements(t.skin, t.wrap, t.bone_heads, data.topology)
+    values = [measure(skin, wrap, definitions) for skin, wrap in zip(data.skins, data.wraps)]
+    if bundle is not None:
+        heaviest = int(np.argmax(population_module.body_mass_index(data.skins)))
+        cases = {"template": (t.skin, t.wrap), "subject-0": (data.skins[0], data.wraps[0]),
+                 f"subject-{heaviest}": (data.skins[heaviest], data.wraps[heaviest])}
+        definition_file, vectors = measurement_files(definitions, cases)
+        sex = data.population.sex
+        bundle_module.write_json(bundle, sex, "measurements.json", definition_file)
+        path = bundle_module.write_json(bundle, sex, "measurement-test-vectors.json", vectors)
+        log(f"  wrote measurement definitions and test vectors to {path.parent}")
+    return {name: {"min": round(min(v[name] for v in values) * 100, 1),
+                   "max": round(max(v[name] for v in values) * 100, 1)} for name in values[0]}
 
 
 def _versions() -> dict:

@@ -15,6 +15,7 @@ from scipy.spatial import cKDTree
 from training import body_model, population as population_module
 from training.anatomy import carry, skeleton as skeleton_module, wrap as wrap_module
 from training.config import PopulationConfig, WrapConfig
+from training.geometry import operators
 
 
 @dataclasses.dataclass
@@ -67,14 +68,47 @@ def template_parameters(config: PopulationConfig) -> tuple[np.ndarray, np.ndarra
     return population_module.with_reference_tissue(phenotypes[None], np.zeros((1, 254)))
 
 
+def inner_skin(config: PopulationConfig, wrap_config: WrapConfig, skin: np.ndarray,
+               phenotypes: np.ndarray) -> np.ndarray:
+    """The innermost skin of the template skeleton over the soft-tissue distribution.
+
+    Soft tissues differ in where they are thin (a lean body with strong pectorals is not
+    inside an average one), so no single body bounds them all. Per vertex, the skin is moved
+    inward along its normal by the most that any of `envelope_tissues` tissues drawn from the
+    population's distribution (own seed) moves it relative to the reference tissue, widened
+    by `envelope_safety` for the tissues the sample misses. Bones and wrap are built under
+    this skin, so the tissue of every subject keeps its thickness.
+
+    (A strict bound, the sum over the linear local-change blend shapes of their most inward
+    pull, was tried: it shrinks the chest so far that the wrap's prisms turn into slivers.)
+    """
+    topology = body_model.topology()
+    soft_p, soft_c = population_module.sample_soft_tissues(config, wrap_config.envelope_tissues,
+                                                           wrap_config.envelope_seed)
+    skeletal = population_module.with_reference_tissue(phenotypes, np.zeros((1, 254)))[0]
+    skeletal[:, [population_module._phenotype_index("muscle"),
+                 population_module._phenotype_index("weight")]] = 0.0
+    variants = body_model.rest_bodies(skeletal + soft_p, soft_c).skin_vertices
+    normals = operators.vertex_normals(skin, topology.faces)
+    inward = wrap_config.envelope_safety * np.maximum(
+        0.0, -np.einsum("bvi,vi->bv", variants - skin, normals)).max(0)
+    laplacian = operators.uniform_laplacian(topology.faces, len(skin))
+    for _ in range(3):  # widen a little, never below the measured value
+        inward = np.maximum(inward, inward - 0.5 * (laplacian @ inward))
+    return skin - inward[:, None] * normals
+
+
 def build_template(config: PopulationConfig, wrap_config: WrapConfig = WrapConfig()) -> Template:
     topology = body_model.topology()
-    body = body_model.rest_bodies(*template_parameters(config))
+    phenotypes, local_changes = template_parameters(config)
+    body = body_model.rest_bodies(phenotypes, local_changes)
     skin = body.skin_vertices[0]
-    skeleton = skeleton_module.build_skeleton(skin, topology.faces, body.bone_heads[0],
+    innermost = inner_skin(config, wrap_config, skin, phenotypes)
+    skeleton = skeleton_module.build_skeleton(innermost, topology.faces, body.bone_heads[0],
                                               topology.bone_labels, topology.bone_parents,
                                               config.sex)
-    wrap = wrap_module.build_wrap(skin, topology.faces, skeleton.vertices, wrap_config)
+    wrap = wrap_module.build_wrap(innermost, topology.faces, skeleton.vertices, skeleton.faces,
+                                  topology.e_vertex_mask, wrap_config)
     weights = topology.dense_skinning_weights()
     _, nearest = cKDTree(wrap).query(skeleton.vertices)
     return Template(skin, wrap, body.bone_heads[0], body.bone_poses[0], skeleton, weights,

@@ -5,8 +5,9 @@ Skeleton lengths are measured on the wrap (the skeleton layer the model outputs)
   of distances between consecutive landmarks of a chain, averaged over the left and right
   chains (torso: one chain from the hip-joint midpoint to the base of the neck).
 Skin circumferences are measured like a tape: the horizontal plane at the mean height of the
-landmark vertices cuts the allowed faces (the trunk and thighs, never the arms); the result is
-the perimeter of the 2D convex hull of the cut points.
+landmark vertices cuts the allowed triangles (the trunk and thighs, never the arms or region
+E; stored as vertex triples); the result is the perimeter of the 2D convex hull of the cut
+points.
 
 `define_measurements` derives the definitions once from a template body; they are written to
 the bundle as JSON and evaluated identically in TypeScript (shared test vectors).
@@ -75,6 +76,7 @@ def define_measurements(skin: np.ndarray, wrap: np.ndarray, bone_heads: np.ndarr
         "units": "meters",
         "lengths": {name: {"layer": "wrap", "chains": chains[name]} for name in LENGTHS},
         "circumferences": _circumference_definitions(skin, topology, dominant_label, trunk_faces),
+        "triangle_sets": {"trunk": topology.faces[trunk_faces].tolist()},
     }
 
 
@@ -112,12 +114,11 @@ def _circumference_definitions(skin: np.ndarray, topology: Topology, dominant_la
     waist = int(front[np.argmin(np.abs(z[front] - waist_height))])
     abdomen_height = 0.5 * (z[waist] + z[hip])
     abdomen = int(front[np.argmin(np.abs(z[front] - abdomen_height))])
-    faces = trunk_faces.tolist()
-    return {name: {"layer": "skin", "landmarks": [vertex], "faces": faces}
+    return {name: {"layer": "skin", "landmarks": [vertex], "triangles": "trunk"}
             for name, vertex in zip(CIRCUMFERENCES, (chest, waist, abdomen, hip))}
 
 
-def measure(skin: np.ndarray, wrap: np.ndarray, definitions: dict, faces: np.ndarray) -> dict[str, float]:
+def measure(skin: np.ndarray, wrap: np.ndarray, definitions: dict) -> dict[str, float]:
     """All seven measurements of one body, meters. skin and wrap are full (V, 3) arrays."""
     values = {}
     for name, definition in definitions["lengths"].items():
@@ -125,7 +126,8 @@ def measure(skin: np.ndarray, wrap: np.ndarray, definitions: dict, faces: np.nda
         values[name] = float(np.mean([_chain_length(layer, chain) for chain in definition["chains"]]))
     for name, definition in definitions["circumferences"].items():
         height = float(skin[definition["landmarks"], 2].mean())
-        values[name] = _section_hull_perimeter(skin, faces[definition["faces"]], height)
+        triangles = np.asarray(definitions["triangle_sets"][definition["triangles"]])
+        values[name] = _section_hull_perimeter(skin, triangles, height)
     return values
 
 
@@ -170,3 +172,23 @@ def _cross(o: np.ndarray, a: np.ndarray, b: np.ndarray) -> float:
 
 def _section_hull_perimeter(points: np.ndarray, faces: np.ndarray, height: float) -> float:
     return convex_hull_perimeter(horizontal_section(points, faces, height))
+
+
+def measurement_files(definitions: dict, cases: dict[str, tuple[np.ndarray, np.ndarray]]
+                      ) -> tuple[dict, dict]:
+    """(definitions file, test-vector file) for the bundle.
+
+    cases: name -> (skin (V, 3), wrap (V, 3)). Vertices are stored as float32 and the expected
+    values are measured on the float32-rounded vertices, so any implementation that reads
+    the same bytes must reproduce them to round-off.
+    """
+    from training.bundle import encode_f32
+
+    vectors = {"units": "meters", "cases": []}
+    for name, (skin, wrap) in cases.items():
+        skin32, wrap32 = skin.astype(np.float32), wrap.astype(np.float32)
+        expected = measure(skin32.astype(np.float64), wrap32.astype(np.float64), definitions)
+        vectors["cases"].append({"name": name, "vertex_count": len(skin),
+                                 "skin_f32_base64": encode_f32(skin32),
+                                 "wrap_f32_base64": encode_f32(wrap32), "expected": expected})
+    return {"names": list(NAMES), **definitions}, vectors

@@ -146,11 +146,14 @@ def _neutral_phenotypes(sex: str, age: float) -> np.ndarray:
 
 def body_mass_index(skins: np.ndarray) -> np.ndarray:
     """BMI from stature and the volume of the closed skin (density 980 kg/m^3, as anny)."""
-    faces = body_model.topology().faces
-    stature = skins[..., 2].max(1) - skins[..., 2].min(1)
-    a, b, c = (skins[:, faces[:, i]] for i in range(3))
-    volume = np.einsum("bfi,bfi->b", a, np.cross(b, c)) / 6.0
-    return 980.0 * volume / stature**2
+    import torch
+
+    faces = torch.as_tensor(body_model.topology().faces)
+    x = torch.as_tensor(skins)
+    stature = x[..., 2].amax(1) - x[..., 2].amin(1)
+    a, b, c = (x[:, faces[:, i]] for i in range(3))
+    volume = (a * torch.linalg.cross(b, c)).sum((1, 2)) / 6.0
+    return (980.0 * volume / stature**2).numpy()
 
 
 def sample_population(config: PopulationConfig) -> Population:
@@ -211,7 +214,7 @@ def _sample_soft_tissue(rng: np.random.Generator, n: int, neutral: np.ndarray,
         missing = np.flatnonzero(np.isnan(chosen_p[:, 0]))
         if len(missing) == 0:
             return chosen_p, chosen_c
-        batch = 64
+        batch = 256
         # One adiposity factor drives weight and regional fat together (fat correlates across
         # regions); muscle is drawn apart, lower when adiposity is high, because anny reaches
         # high BMI only with low muscle and high weight.
@@ -233,3 +236,14 @@ def _sample_soft_tissue(rng: np.random.Generator, n: int, neutral: np.ndarray,
                 chosen_p[b], chosen_c[b] = phenotypes[candidate], local[candidate]
     raise RuntimeError(f"could not fill the BMI range {bmi_range} with soft tissues; "
                        "widen the soft-tissue ranges or narrow bmi_range")
+
+
+def sample_soft_tissues(config: PopulationConfig, count: int, seed: int) -> tuple[np.ndarray, np.ndarray]:
+    """`count` soft tissues from the population's soft-tissue distribution with their own seed
+    (phenotypes with only muscle and weight set, soft local changes), drawn as rounds of 32
+    BMI strata so that the rare high-BMI strata fill quickly."""
+    neutral = _neutral_phenotypes(config.sex, anny_age(config.age_years))
+    rng = np.random.default_rng(seed)
+    rounds = [_sample_soft_tissue(rng, 32, neutral, config.bmi_range) for _ in range(-(-count // 32))]
+    return (np.concatenate([p for p, _ in rounds])[:count],
+            np.concatenate([c for _, c in rounds])[:count])

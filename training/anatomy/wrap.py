@@ -1,14 +1,18 @@
 """The skeleton wrap: the skin's triangulation shrink-wrapped onto the bones (paper Fig. 3).
 
-Built once per sex on the template reference body. Every skin vertex moves inward along its
-(smoothed) normal by a tissue depth: its distance to the nearest bone minus a small margin, so
-the wrap hugs the bones without entering them (the ball of that radius around the skin vertex
-holds no bone). Where the nearest bone is far (the abdomen between ribcage and pelvis, the
-flanks, the neck), the depth is not followed down to the spine: it is bridged by harmonic
-interpolation from the surrounding depths, which spans the abdomen like a sheet between
-ribcage and pelvis. Depth is then smoothed, limited so that the wrap stays a bone margin off
-the bones and a minimum tissue under the skin, and the wrap is relaxed with a few Laplacian
-steps of its positions.
+Built once per sex on the template's innermost skin (see `layered_data.inner_skin`). Every
+skin vertex moves inward along its (smoothed) normal by a tissue depth: its distance to the
+nearest bone minus a small margin, so the wrap hugs the bones without entering them (the ball
+of that radius around the skin vertex holds no bone). Where the nearest bone is far (the
+abdomen between ribcage and pelvis, the flanks, the neck) the depth is not followed down to
+the spine: it is bridged by harmonic interpolation from the surrounding depths, which spans
+the abdomen like a sheet between ribcage and pelvis. The depth is then smoothed and limited:
+  - never closer to the bones than the margin,
+  - at most half the local focal distance of the normals (|e|² / (e · Δn) over the edges),
+    so neighbouring offset points cannot pass each other (no folds),
+  - at least the minimum tissue under the skin,
+  - in region E (head, hands, feet: not part of the skeleton layer) a thin shell only.
+Last, the wrap positions are relaxed (Taubin), which removes sliver triangles (see _relax).
 """
 from __future__ import annotations
 
@@ -18,25 +22,84 @@ import scipy.sparse.linalg as spla
 from scipy.spatial import cKDTree
 
 from training.config import WrapConfig
-from training.geometry import operators
+from training.geometry import checks, operators
 
 
-def build_wrap(skin: np.ndarray, faces: np.ndarray, bone_points: np.ndarray,
+def build_wrap(skin: np.ndarray, faces: np.ndarray, bone_vertices: np.ndarray,
+               bone_faces: np.ndarray, e_vertex_mask: np.ndarray,
                config: WrapConfig = WrapConfig()) -> np.ndarray:
-    """Wrap vertices (V, 3) for a skin (V, 3) around bones given as a dense point sample
-    (P, 3) of their surfaces (mesh vertices of the high-resolution skeleton)."""
+    """Wrap vertices (V, 3) for a skin (V, 3) around a bone mesh (vertices (P, 3), faces)."""
     laplacian = operators.uniform_laplacian(faces, len(skin))
     normals = _smooth_normals(operators.vertex_normals(skin, faces), laplacian, 5)
-    bone_distance, _ = cKDTree(bone_points).query(skin)
-    reachable = bone_distance - config.bone_margin_m
-    depth = reachable.copy()
+    bone_distance, _ = cKDTree(bone_vertices).query(skin)
+    # Along the inward normal the wrap stops at the first bone, so no bone is left outside it.
+    ray = checks.ray_hit_distance(skin, -normals, bone_vertices, bone_faces, 1.0)
+    limit = np.minimum(np.minimum(bone_distance, ray) - config.bone_margin_m,
+                       config.focal_fraction * _focal_distance(skin, normals, faces))
+    limit[e_vertex_mask] = np.minimum(limit[e_vertex_mask], config.e_shell_m)
+    depth = bone_distance - config.bone_margin_m
     bridged = bone_distance > config.bridge_distance_m
     depth[bridged] = _harmonic_fill(laplacian, depth, bridged)
     for _ in range(config.smoothing_iterations):
-        depth = depth - 0.5 * (laplacian @ depth)
-        depth = np.minimum(depth, reachable)
-    depth = np.maximum(depth, config.min_tissue_m)
-    return skin - depth[:, None] * normals
+        depth = np.minimum(depth - 0.5 * (laplacian @ depth), limit)
+    depth = np.maximum(depth, np.minimum(config.min_tissue_m, limit))
+    wrap = skin - depth[:, None] * normals
+    wrap = _relax(wrap, skin, normals, laplacian, bone_vertices, config, ~e_vertex_mask)
+    return _enclose_bones(wrap, skin, normals, faces, bone_vertices, config, ~e_vertex_mask)
+
+
+def _enclose_bones(wrap: np.ndarray, skin: np.ndarray, normals: np.ndarray, faces: np.ndarray,
+                   bone_vertices: np.ndarray, config: WrapConfig, movable: np.ndarray) -> np.ndarray:
+    """Where a bone still pokes out of the wrap (thin bones between the rays: first rib,
+    clavicle), the nearby wrap vertices are lifted toward the skin until it is enclosed."""
+    tree = cKDTree(wrap)
+    for _ in range(config.enclose_rounds):
+        outside = checks.signed_distance(bone_vertices, wrap, faces) > -config.bone_margin_m
+        if not outside.any():
+            break
+        _, near = tree.query(bone_vertices[outside], k=4)
+        lift = np.zeros(len(wrap), dtype=bool)
+        lift[near.ravel()] = True
+        lift &= movable
+        tissue = np.einsum("ij,ij->i", skin - wrap, normals)
+        step = np.minimum(0.5 * tissue, 0.003)
+        wrap = np.where(lift[:, None], wrap + step[:, None] * normals, wrap)
+        tree = cKDTree(wrap)
+    return wrap
+
+
+def _relax(wrap: np.ndarray, skin: np.ndarray, normals: np.ndarray, laplacian: sp.csr_matrix,
+           bone_points: np.ndarray, config: WrapConfig, movable: np.ndarray) -> np.ndarray:
+    """Taubin smoothing of the wrap positions (no shrinkage). Offsetting along converging
+    normals alone leaves sliver wrap triangles and follows the skin's small features (nipples,
+    navel, folds); thin slivers turn into inverted prism tets as soon as the tissue slides a
+    little. A step is refused for a vertex it would bring closer to the bones than the
+    margin. Smoothing lifts the wrap in concave folds; a last step pushes such vertices back
+    to the minimum tissue along the skin normal where the bones leave room."""
+    tree = cKDTree(bone_points)
+    for _ in range(config.relax_iterations):
+        for factor in (0.5, -0.53):
+            moved = wrap - factor * (laplacian @ wrap)
+            distance, _ = tree.query(moved)
+            ok = movable & (distance >= config.bone_margin_m)
+            wrap = np.where(ok[:, None], moved, wrap)
+    tissue = np.einsum("ij,ij->i", skin - wrap, normals)
+    pushed = wrap + np.minimum(tissue - config.min_tissue_m, 0.0)[:, None] * normals
+    distance, _ = tree.query(pushed)
+    return np.where((movable & (distance >= config.bone_margin_m))[:, None], pushed, wrap)
+
+
+def _focal_distance(skin: np.ndarray, normals: np.ndarray, faces: np.ndarray) -> np.ndarray:
+    """Per vertex, the smallest inward offset at which an incident edge would flip."""
+    edges = np.concatenate([faces[:, [0, 1]], faces[:, [1, 2]], faces[:, [2, 0]]])
+    u, v = edges[:, 0], edges[:, 1]
+    e = skin[u] - skin[v]
+    converging = np.einsum("ij,ij->i", e, normals[u] - normals[v])
+    focal = np.where(converging > 0, np.einsum("ij,ij->i", e, e) / np.maximum(converging, 1e-15), np.inf)
+    out = np.full(len(skin), np.inf)
+    np.minimum.at(out, u, focal)
+    np.minimum.at(out, v, focal)
+    return out
 
 
 def _smooth_normals(normals: np.ndarray, laplacian: sp.csr_matrix, steps: int) -> np.ndarray:

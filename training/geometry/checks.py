@@ -30,18 +30,42 @@ def _warp():
         else:
             out[tid] = max_distance
 
-    return wp, signed_distance_kernel
+    @wp.kernel
+    def ray_kernel(mesh: wp.uint64, origins: wp.array(dtype=wp.vec3),
+                   directions: wp.array(dtype=wp.vec3), max_distance: float,
+                   out: wp.array(dtype=float)):
+        tid = wp.tid()
+        query = wp.mesh_query_ray(mesh, origins[tid], directions[tid], max_distance)
+        if query.result:
+            out[tid] = query.t
+        else:
+            out[tid] = max_distance
+
+    return wp, signed_distance_kernel, ray_kernel
 
 
 def signed_distance(points: np.ndarray, vertices: np.ndarray, faces: np.ndarray,
                     max_distance: float = 10.0) -> np.ndarray:
     """Signed distance (P,) of points to a closed mesh, meters: negative inside, positive out."""
-    wp, kernel = _warp()
+    wp, kernel, _ = _warp()
     mesh = wp.Mesh(points=wp.array(vertices.astype(np.float32), dtype=wp.vec3),
                    indices=wp.array(faces.astype(np.int32).ravel(), dtype=int))
     query = wp.array(points.astype(np.float32), dtype=wp.vec3)
     out = wp.zeros(len(points), dtype=float)
     wp.launch(kernel, dim=len(points), inputs=[mesh.id, query, max_distance, out])
+    return out.numpy().astype(np.float64)
+
+
+def ray_hit_distance(origins: np.ndarray, directions: np.ndarray, vertices: np.ndarray,
+                     faces: np.ndarray, max_distance: float = 10.0) -> np.ndarray:
+    """Distance (P,) along unit directions to the first hit of a mesh; max_distance if none."""
+    wp, _, kernel = _warp()
+    mesh = wp.Mesh(points=wp.array(vertices.astype(np.float32), dtype=wp.vec3),
+                   indices=wp.array(faces.astype(np.int32).ravel(), dtype=int))
+    out = wp.zeros(len(origins), dtype=float)
+    wp.launch(kernel, dim=len(origins), inputs=[
+        mesh.id, wp.array(origins.astype(np.float32), dtype=wp.vec3),
+        wp.array(directions.astype(np.float32), dtype=wp.vec3), max_distance, out])
     return out.numpy().astype(np.float64)
 
 

@@ -37,8 +37,9 @@ def test_measure_uses_landmark_height_and_ring_chains():
     definitions = {
         "lengths": {"axis": {"layer": "wrap", "chains": [[bottom.tolist(), top.tolist()]]}},
         "circumferences": {"girth": {"layer": "skin", "landmarks": [int(top[0]), int(bottom[0])],
-                                     "faces": list(range(len(faces)))}},
+                                     "triangles": "all"}},
+        "triangle_sets": {"all": faces.tolist()},
     }
-    values = measure(points, points, definitions, faces)
+    values = measure(points, points, definitions)
     assert abs(values["axis"] - 1.0) < 1e-9
     assert abs(values["girth"] - 2 * np.pi * 0.1) < 1e-3

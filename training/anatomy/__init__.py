@@ -1,0 +1,1 @@
+"""Anatomical layers built on the template body."""

@@ -1,0 +1,48 @@
+"""The asset bundle in public/models/: files per sex and a manifest with sha256 and size.
+
+The manifest is the browser's only description of what training produced; it is rebuilt from
+the files on disk every time something is written, so it can never disagree with them.
+"""
+from __future__ import annotations
+
+import base64
+import hashlib
+import json
+import pathlib
+
+import numpy as np
+
+MANIFEST = "manifest.json"
+BUNDLE_VERSION = 1
+
+
+def write_json(root: pathlib.Path, sex: str, name: str, payload: dict) -> pathlib.Path:
+    """Writes root/<sex>/<name> and refreshes the manifest."""
+    path = root / sex / name
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text(json.dumps(payload, separators=(",", ":")) + "\n")
+    update_manifest(root)
+    return path
+
+
+def update_manifest(root: pathlib.Path) -> dict:
+    """Lists every file under root/<sex>/ with its sha256 and size in bytes."""
+    files = {}
+    for path in sorted(root.glob("*/*")):
+        if path.is_file():
+            data = path.read_bytes()
+            files[path.relative_to(root).as_posix()] = {
+                "path": path.relative_to(root).as_posix(),
+                "sha256": hashlib.sha256(data).hexdigest(), "bytes": len(data)}
+    manifest = {"version": BUNDLE_VERSION, "files": files}
+    (root / MANIFEST).write_text(json.dumps(manifest, indent=2) + "\n")
+    return manifest
+
+
+def encode_f32(array: np.ndarray) -> str:
+    """Little-endian float32 bytes as base64 (how vertex arrays travel in JSON)."""
+    return base64.b64encode(np.ascontiguousarray(array, dtype="<f4").tobytes()).decode("ascii")
+
+
+def decode_f32(text: str, shape: tuple[int, ...]) -> np.ndarray:
+    return np.frombuffer(base64.b64decode(text), dtype="<f4").reshape(shape)

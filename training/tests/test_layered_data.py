@@ -1,0 +1,52 @@
+"""The layered data on the real anny model, small N: separation, identity, layer order."""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from training.config import PopulationConfig
+from training.geometry import checks, tets
+from training.layered_data import build_layered_data, skeleton_layer
+from training.transfer import TransferSystem
+
+
+@pytest.fixture(scope="module")
+def data():
+    return build_layered_data(PopulationConfig(sex="male", subjects=6, seed=11))
+
+
+def test_wrap_depends_on_the_skeleton_only(data):
+    population = data.population
+    same_skeleton = population.combine(np.full(6, 2), np.arange(6))
+    wraps = skeleton_layer(data.template, *same_skeleton).wraps
+    assert np.abs(wraps - wraps[0]).max() == 0.0
+    np.testing.assert_array_equal(wraps[2], data.wraps[2])
+    other = skeleton_layer(data.template, *population.combine(np.array([3]), np.array([2]))).wraps
+    assert np.abs(other[0] - wraps[0]).max() > 1e-3
+
+
+def test_identity_transfer_reproduces_each_subject(data):
+    faces, e_mask = data.topology.faces, data.topology.e_vertex_mask
+    system = TransferSystem(data.skins.mean(0), data.wraps.mean(0), faces, e_mask)
+    layers = system.layers(data.skins, data.wraps)
+    for i in range(len(data.skins)):
+        assert np.abs(system.transfer(layers, i, i) - data.skins[i]).max() < 1e-4
+
+
+def test_layers_are_ordered_bones_wrap_skin(data):
+    faces, e_mask = data.topology.faces, data.topology.e_vertex_mask
+    template = data.template
+    wrap_depth = checks.signed_distance(template.wrap[~e_mask], template.skin, faces)
+    assert wrap_depth.max() < 0  # the wrap lies inside the skin
+    bones = checks.signed_distance(template.skeleton.vertices, template.wrap, faces)
+    assert np.mean(bones < 0) > 0.99  # the wrap envelops the bones
+    for i in range(len(data.skins)):
+        assert checks.signed_distance(data.wraps[i][~e_mask], data.skins[i], faces).max() < 0
+
+
+def test_template_tissue_mesh_is_mostly_positive(data):
+    faces, e_mask = data.topology.faces, data.topology.e_vertex_mask
+    system = TransferSystem(data.skins.mean(0), data.wraps.mean(0), faces, e_mask)
+    volumes = tets.tet_signed_volumes(tets.stack_layers(data.template.skin, data.template.wrap),
+                                      system.tets)
+    assert np.mean(volumes > 0) > 0.999
