@@ -68,6 +68,7 @@ def run_data_report(config: PopulationConfig, out: pathlib.Path, bundle: pathlib
     figures.tissues_on_one_skeleton(data, system, layers, out / f"fig5-row-{config.sex}.png")
     figures.population_histograms(report, data, out / f"population-{config.sex}.png")
     figures.method_error_maps(data, system, layers, surface, out / f"transfer-errors-{config.sex}.png")
+    figures.joint_motion(data, out / f"joint-motion-{config.sex}.png")
     report["figures"] = sorted(p.name for p in out.glob(f"*-{config.sex}.png"))
     report["versions"] = _versions()
     report["wall_seconds"] = round(time.perf_counter() - started, 1)
@@ -81,13 +82,13 @@ def _layer_checks(data: LayeredData, system: TransferSystem, outside_faces: np.n
     """Tissue thickness, tet inversion and wrap self-intersection over every subject."""
     e_mask = data.topology.e_vertex_mask
     faces = data.topology.faces
-    thickness, inverted, intersections, bones_out = [], 0, 0, 0
+    thickness, inverted, intersections, bones_out = [], [], 0, 0
     mean_points = tet_mesh.stack_layers(data.skins.mean(0), data.wraps.mean(0))
     mean_inverted = checks.inverted_tets(mean_points, system.tets)
     for i in range(len(data.skins)):
         distance = checks.signed_distance(data.wraps[i][~e_mask], data.skins[i], faces)
         thickness.append(-distance.max())
-        inverted += checks.inverted_tets(tet_mesh.stack_layers(data.skins[i], data.wraps[i]), system.tets)
+        inverted.append(checks.inverted_tets(tet_mesh.stack_layers(data.skins[i], data.wraps[i]), system.tets))
         pairs = checks.self_intersecting_face_pairs(data.wraps[i], faces)
         outside = ~e_mask[faces[pairs]].all(-1).all(-1) if len(pairs) else np.zeros(0, bool)
         intersections += int(outside.sum())
@@ -96,7 +97,9 @@ def _layer_checks(data: LayeredData, system: TransferSystem, outside_faces: np.n
         bones_out += int((checks.signed_distance(bones, data.wraps[i], faces) > 0).sum())
     return {
         "min_tissue_thickness_mm": float(np.min(thickness) * 1e3),
-        "inverted_tets": int(inverted), "inverted_tets_mean_mesh": int(mean_inverted),
+        "inverted_tets": int(sum(inverted)), "inverted_tets_mean_mesh": int(mean_inverted),
+        "inverted_tets_per_subject_max": int(max(inverted)),
+        "inverted_tets_fraction": float(sum(inverted) / (len(inverted) * len(system.tets))),
         "wrap_self_intersections": intersections,
         "bone_vertices_outside_wrap_first5": bones_out,
     }

@@ -132,3 +132,27 @@ def _bmi(data) -> np.ndarray:
     from training.population import body_mass_index
 
     return body_mass_index(data.skins)
+
+
+def joint_motion(data, path: pathlib.Path, count: int = 6) -> None:
+    """anny's own rig joints of one skeleton under several soft tissues (the ground truth's
+    plausibility): joints that should stay put move with weight."""
+    from training import body_model
+
+    bmi = _bmi(data)
+    tissues = np.argsort(bmi)[np.linspace(0, len(bmi) - 1, count).astype(int)]
+    skeleton = np.zeros(count, dtype=int)
+    bodies = body_model.rest_bodies(*data.population.combine(skeleton, tissues))
+    fig, axes = plt.subplots(1, 2, figsize=(10, 9))
+    colors = plt.get_cmap("viridis")(np.linspace(0, 1, count))
+    for ax, (view, axis) in zip(axes, (("front", 0), ("side", 1))):
+        for heads, color, tissue in zip(bodies.bone_heads, colors, tissues):
+            ax.scatter(heads[:, axis] * (-1 if view == "side" else 1), heads[:, 2], s=6, color=color,
+                       label=f"tissue of #{tissue}, BMI {bmi[tissue]:.1f}")
+        ax.set_aspect("equal")
+        ax.set_title(f"rig joints of skeleton #0, {view} (m)")
+    axes[0].legend(fontsize=7, loc="lower left")
+    fig.suptitle("anny's joints move with soft tissue alone (knee, neck): part of the ground-truth error")
+    fig.tight_layout()
+    fig.savefig(path, dpi=90)
+    plt.close(fig)

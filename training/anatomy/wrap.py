@@ -51,20 +51,21 @@ def build_wrap(skin: np.ndarray, faces: np.ndarray, bone_vertices: np.ndarray,
 def _enclose_bones(wrap: np.ndarray, skin: np.ndarray, normals: np.ndarray, faces: np.ndarray,
                    bone_vertices: np.ndarray, config: WrapConfig, movable: np.ndarray) -> np.ndarray:
     """Where a bone still pokes out of the wrap (thin bones between the rays: first rib,
-    clavicle), the nearby wrap vertices are lifted toward the skin until it is enclosed."""
-    tree = cKDTree(wrap)
+    clavicle), the wrap is lifted toward the skin until it is enclosed. The lift is a smooth
+    field (diffused over the mesh), so the wrap bulges over the bone instead of spiking."""
+    laplacian = operators.uniform_laplacian(faces, len(wrap))
     for _ in range(config.enclose_rounds):
         outside = checks.signed_distance(bone_vertices, wrap, faces) > -config.bone_margin_m
         if not outside.any():
             break
-        _, near = tree.query(bone_vertices[outside], k=4)
-        lift = np.zeros(len(wrap), dtype=bool)
-        lift[near.ravel()] = True
-        lift &= movable
+        _, near = cKDTree(wrap).query(bone_vertices[outside], k=4)
+        lift = np.zeros(len(wrap))
+        lift[near.ravel()] = 0.003
+        for _ in range(6):
+            lift = np.maximum(lift, lift - 0.5 * (laplacian @ lift))
         tissue = np.einsum("ij,ij->i", skin - wrap, normals)
-        step = np.minimum(0.5 * tissue, 0.003)
-        wrap = np.where(lift[:, None], wrap + step[:, None] * normals, wrap)
-        tree = cKDTree(wrap)
+        step = np.where(movable, np.minimum(lift, 0.5 * tissue), 0.0)
+        wrap = wrap + step[:, None] * normals
     return wrap
 
 
