@@ -24,6 +24,7 @@ def main(argv: list[str] | None = None) -> int:
     train.add_argument("--device", default="cpu", help="cpu or cuda")
     train.add_argument("--steps", type=int, default=None, help="override the step count")
     train.add_argument("--subjects", type=int, default=None, help="override the subject count")
+    train.add_argument("--threads", type=int, default=None, help="torch CPU threads per rank")
     args = parser.parse_args(argv)
 
     if args.command == "data-report":
@@ -36,7 +37,8 @@ def main(argv: list[str] | None = None) -> int:
         from training.train import run
 
         run(args.sex, args.out or pathlib.Path("runs") / args.sex, quick=args.quick,
-            resume=args.resume, device=args.device, steps=args.steps, subjects=args.subjects)
+            resume=args.resume, device=args.device, steps=args.steps, subjects=args.subjects,
+            threads=args.threads)
     return 0
 
 

@@ -1,0 +1,92 @@
+"""Training loss (Section 4.2): L = L_R + β L_Q (Eq. 5).
+
+L_R: mean L1 reconstruction error over all four samples of every quadruplet, in normalized
+coordinates (|X_hat - X| / std per vertex coordinate, the units the network sees).
+L_Q: the sum of four Barlow Twins terms (Eq. 3) on the learned latents of the quadruplet
+rows (X_km, X_kn, X_lm, X_ln) sharing a skeleton (B parts) or a soft tissue (S parts):
+(z_km^B, z_kn^B), (z_lm^B, z_ln^B), (z_km^S, z_lm^S), (z_kn^S, z_ln^S).
+C (Eq. 4) is the cross-correlation of the batch-standardized latents (each column minus its
+batch mean, divided by its batch std; no BatchNorm layer): C_ij = (1/BS) Σ_b a_bi b_bj.
+"""
+from __future__ import annotations
+
+import dataclasses
+
+import torch
+
+from training.measurements import LENGTHS
+from training.model.network import ModelConfig
+
+# Quadruplet rows (sampler.CartesianSampler.quadruplet): 0 = km, 1 = kn, 2 = lm, 3 = ln.
+SKELETON_PAIRS = ((0, 1), (2, 3))  # k shared, l shared
+SOFT_PAIRS = ((0, 2), (1, 3))  # m shared, n shared
+STD_EPS = 1e-5  # keeps a constant latent column finite (its C entries are then 0)
+
+
+@dataclasses.dataclass(frozen=True)
+class LossConfig:
+    beta: float = 0.47  # paper: 0.52 female, 0.42 male
+    lam: float = 0.033  # paper: 0.023 female, 0.043 male (off-diagonal weight λ)
+
+
+def standardize(z: torch.Tensor) -> torch.Tensor:
+    """(BS, D) -> each column minus its batch mean, divided by its (biased) batch std."""
+    centred = z - z.mean(0, keepdim=True)
+    return centred / (centred.pow(2).mean(0, keepdim=True) + STD_EPS**2).sqrt()
+
+
+def cross_correlation(a: torch.Tensor, b: torch.Tensor) -> torch.Tensor:
+    """Eq. 4: C (D, D) of two batches (BS, D) of embeddings, standardized over the batch."""
+    return standardize(a).T @ standardize(b) / a.shape[0]
+
+
+def barlow_twins(a: torch.Tensor, b: torch.Tensor, lam: float) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:
+    """Eq. 3: (Σ_i (1 - C_ii)² + λ Σ_{i≠j} C_ij², on-diagonal part, off-diagonal sum)."""
+    c = cross_correlation(a, b)
+    diagonal = torch.diagonal(c)
+    on = (1 - diagonal).pow(2).sum()
+    off = c.pow(2).sum() - diagonal.pow(2).sum()
+    return on + lam * off, on, off
+
+
+def quadruplet_loss(x_hat: torch.Tensor, x: torch.Tensor, x_std: torch.Tensor, z: torch.Tensor,
+                    model_config: ModelConfig, config: LossConfig = LossConfig()
+                    ) -> tuple[torch.Tensor, dict[str, float]]:
+    """Eq. 5 for a batch of quadruplets.
+
+    x_hat, x: (4q, N, 3) meters, rows grouped by quadruplet (km, kn, lm, ln, km, ...);
+    x_std: (N, 3) meters; z: (4q, >= 96) latents whose first entries follow the code layout
+    [B (skeleton_latents) | lengths | S (soft_latents) | ...] or z96 = [B | S].
+    Returns the total (scalar tensor) and the parts as floats: reconstruction (normalized
+    L1), mae_mm (mean vertex-coordinate error, mm), barlow_skeleton, barlow_soft (each the sum
+    of two Eq. 3 terms), on_diagonal, off_diagonal (sums over the four matrices), total.
+    """
+    if x.shape[0] % 4:
+        raise ValueError(f"batch {x.shape[0]} is not a multiple of 4 (quadruplets)")
+    error = (x_hat - x).abs()
+    reconstruction = (error / x_std).mean()
+    nb, ns = model_config.skeleton_latents, model_config.soft_latents
+    if z.shape[1] == model_config.learned_latents:  # z96
+        start = nb
+    elif z.shape[1] == model_config.latent_size:  # z103: skip the injected lengths
+        start = nb + len(LENGTHS)
+    else:
+        raise ValueError(f"latent width {z.shape[1]} is neither 96 nor 103-like")
+    skeleton, soft = z[:, :nb], z[:, start:start + ns]
+    quads = lambda t: t.reshape(-1, 4, t.shape[1])
+    skeleton, soft = quads(skeleton), quads(soft)
+    terms = {"skeleton": [], "soft": []}
+    on_total = off_total = 0.0
+    for name, part, pairs in (("skeleton", skeleton, SKELETON_PAIRS), ("soft", soft, SOFT_PAIRS)):
+        for i, j in pairs:
+            term, on, off = barlow_twins(part[:, i], part[:, j], config.lam)
+            terms[name].append(term)
+            on_total, off_total = on_total + on.detach(), off_total + off.detach()
+    barlow_skeleton, barlow_soft = sum(terms["skeleton"]), sum(terms["soft"])
+    total = reconstruction + config.beta * (barlow_skeleton + barlow_soft)
+    parts = {"total": float(total.detach()), "reconstruction": float(reconstruction.detach()),
+             "mae_mm": float(error.detach().mean()) * 1e3,
+             "barlow_skeleton": float(barlow_skeleton.detach()),
+             "barlow_soft": float(barlow_soft.detach()),
+             "on_diagonal": float(on_total), "off_diagonal": float(off_total)}
+    return total, parts

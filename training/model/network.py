@@ -1,0 +1,191 @@
+"""The TailorMe autoencoder (Section 4.1, Fig. 7): SpiralNet++ encoder/decoder per component.
+
+A sample X (B, Vs + Vw, 3), meters, is the skin (Vs rows) then the wrap outside E (Vw rows).
+Each component has its own stack of ``len(channels)`` blocks SpiralConv + ELU + downsample;
+the coarsest features of both are flattened, concatenated and mapped by one dense layer to
+the 96 learned latents z96 = [48 skeleton (B) | 48 soft tissue (S)]. The 7 normalized
+measurements are appended by skip connection (Fig. 8), giving the 103-entry code in the
+order ``LATENT_LAYOUT``. The decoder mirrors the encoder: dense 103 -> coarsest level of both
+components, then per level upsample + SpiralConv + ELU (no activation on the last conv).
+
+Inputs are normalized per vertex coordinate, (X - mean) / std, with mean and std kept as
+buffers (``x_mean``, ``x_std``; also ``m_mean``, ``m_std`` for the measurements), so export
+can fold them into the graph; ``encode`` takes and ``decode`` returns meters.
+
+Channel widths, measured (torch 2.15 CPU, batch 64 = 16 quadruplets, one Adam step =
+forward + backward + update incl. the loss, median of 3 after a warm-up; 13,348 skin +
+3,764 wrap vertices). The 2-core machine was shared with a data job: "quiet" = that job
+mostly idle (load ~1.3), "busy" = it held one core at 100 %:
+
+==================  ==========  ===================  ==================  ==================
+channels            parameters  quiet, 2 threads     busy, 2 threads     busy, 1 thread
+==================  ==========  ===================  ==================  ==================
+(4, 16, 32, 64)     965,734     1.24 s               -                   -
+(8, 16, 32, 64) *   968,486     1.59 s (fwd 0.73 s)  4.0-4.5 s           1.80 s
+(16, 32, 32, 64)    1,001,702   2.36 s               -                   -
+(8, 16, 16, 64)     922,342     -                    4.08 s              -
+(8, 16, 32, 128)    1,912,742   -                    4.33 s              -
+==================  ==========  ===================  ==================  ==================
+
+On a busy machine every parallel op waits for the second thread to be scheduled (a 16x48
+matmul takes 16 ms instead of 8 us), so use one thread there (``--threads 1``). The default
+(8, 16, 32, 64) (*) keeps 8 channels at the finest level (4 would save 20 % but leaves the last
+decoder conv only 36 inputs per vertex); the coarse width barely costs time, it sets the
+dense layers (~90 % of the parameters).
+
+The finest level dominates (13 k vertices x 64 samples): its encoder conv gathers only the
+3 input coordinates (gather-first) and needs no input gradient; its decoder conv maps
+channels[0] -> 3 linear-first; so channels[0] sets most of the cost.
+"""
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+import torch
+from torch import nn
+
+from training.measurements import CIRCUMFERENCES, LENGTHS
+from training.model.hierarchy import ComponentHierarchy, Hierarchy
+from training.model.spiral import Pool, SpiralConv
+
+COMPONENTS = ("skin", "wrap")
+
+
+@dataclasses.dataclass(frozen=True)
+class ModelConfig:
+    """Architecture; saved in every checkpoint, the model is rebuilt from it."""
+
+    # Encoder output channels per level (finest first); the decoder mirrors them. Small at
+    # the finest level, where the 13 k-vertex tensors make the cost (see the table above).
+    channels: tuple[int, ...] = (8, 16, 32, 64)
+    skeleton_latents: int = 48  # paper: 48 skeleton parameters
+    soft_latents: int = 48  # paper: 48 soft-tissue parameters
+    spiral_length: int = 9  # SpiralNet++: vertex + 1-ring + part of the 2-ring
+    factor: int = 4  # vertex reduction per level (COMA / SpiralNet++)
+
+    @property
+    def levels(self) -> int:
+        return len(self.channels)
+
+    @property
+    def learned_latents(self) -> int:
+        return self.skeleton_latents + self.soft_latents
+
+    @property
+    def latent_size(self) -> int:
+        return self.learned_latents + len(LENGTHS) + len(CIRCUMFERENCES)
+
+
+def latent_layout(config: ModelConfig) -> tuple[tuple[str, slice], ...]:
+    """(name, slice into z103) in code order: [B | lengths | S | circumferences]."""
+    b, s, nl, nc = config.skeleton_latents, config.soft_latents, len(LENGTHS), len(CIRCUMFERENCES)
+    return (("skeleton", slice(0, b)), ("lengths", slice(b, b + nl)),
+            ("soft", slice(b + nl, b + nl + s)), ("circumferences", slice(b + nl + s, b + nl + s + nc)))
+
+
+LATENT_LAYOUT = latent_layout(ModelConfig())  # default: 0:48 B, 48:51 lengths, 51:99 S, 99:103 circ.
+
+
+def latent_names(config: ModelConfig) -> list[str]:
+    """Names of the z103 entries in order (the bundle's latent names)."""
+    return ([f"skeleton_{i:02d}" for i in range(config.skeleton_latents)] + list(LENGTHS)
+            + [f"soft_{i:02d}" for i in range(config.soft_latents)] + list(CIRCUMFERENCES))
+
+
+class _Component(nn.Module):
+    """Spiral convolutions and pools of one component (skin or wrap)."""
+
+    def __init__(self, comp: ComponentHierarchy, channels: tuple[int, ...]):
+        super().__init__()
+        if comp.levels != len(channels):
+            raise ValueError(f"hierarchy has {comp.levels} levels, config {len(channels)}")
+        widths = (3,) + tuple(channels)
+        self.pools = nn.ModuleList(Pool(k, i, w) for k, i, w in zip(comp.keep, comp.up_idx, comp.up_weight))
+        self.enc = nn.ModuleList(SpiralConv(widths[l], widths[l + 1], comp.spirals[l])
+                                 for l in range(len(channels)))
+        self.dec = nn.ModuleList(SpiralConv(widths[l + 1], widths[l], comp.spirals[l])
+                                 for l in range(len(channels)))
+        self.coarse_vertices = comp.vertex_counts[-1]
+        self.coarse_channels = channels[-1]
+
+    def encode(self, x: torch.Tensor) -> torch.Tensor:
+        """(B, V0, 3) normalized -> (B, V_L * C_L) flattened coarsest features."""
+        for conv, pool in zip(self.enc, self.pools):
+            x = pool.down(nn.functional.elu(conv(x)))
+        return x.flatten(1)
+
+    def decode(self, h: torch.Tensor) -> torch.Tensor:
+        """(B, V_L * C_L) -> (B, V0, 3) normalized."""
+        x = h.reshape(h.shape[0], self.coarse_vertices, self.coarse_channels)
+        for level in reversed(range(len(self.dec))):
+            x = self.dec[level](self.pools[level].up(x))
+            if level:
+                x = nn.functional.elu(x)
+        return x
+
+
+class TailorMeAutoencoder(nn.Module):
+    """encode (B, N, 3) m -> (B, 96); decode (B, 103) -> (B, N, 3) m; N = Vs + Vw."""
+
+    def __init__(self, config: ModelConfig, hierarchy: Hierarchy, x_mean: np.ndarray,
+                 x_std: np.ndarray, m_mean: np.ndarray, m_std: np.ndarray):
+        super().__init__()
+        self.config = config
+        self.skin = _Component(hierarchy.skin, config.channels)
+        self.wrap = _Component(hierarchy.wrap, config.channels)
+        self.split = hierarchy.skin.vertex_counts[0]
+        vertices = self.split + hierarchy.wrap.vertex_counts[0]
+        flat = [c.coarse_vertices * c.coarse_channels for c in (self.skin, self.wrap)]
+        self.flat_sizes = flat
+        self.to_latent = nn.Linear(sum(flat), config.learned_latents)
+        self.from_latent = nn.Linear(config.latent_size, sum(flat))
+        as_f32 = lambda a: torch.as_tensor(np.asarray(a), dtype=torch.float32).clone()
+        for name, value, shape in (("x_mean", x_mean, (vertices, 3)), ("x_std", x_std, (vertices, 3)),
+                                   ("m_mean", m_mean, (7,)), ("m_std", m_std, (7,))):
+            tensor = as_f32(value)
+            if tuple(tensor.shape) != shape:
+                raise ValueError(f"{name} has shape {tuple(tensor.shape)}, expected {shape}")
+            self.register_buffer(name, tensor)
+
+    @property
+    def vertex_count(self) -> int:
+        return self.x_mean.shape[0]
+
+    def normalize(self, x: torch.Tensor) -> torch.Tensor:
+        return (x - self.x_mean) / self.x_std
+
+    def normalize_measurements(self, m: torch.Tensor) -> torch.Tensor:
+        """(B, 7) meters, order measurements.NAMES -> normalized."""
+        return (m - self.m_mean) / self.m_std
+
+    def encode(self, x: torch.Tensor) -> torch.Tensor:
+        """X (B, N, 3) meters -> z96 (B, 96) = [skeleton | soft tissue] learned latents."""
+        if x.dim() != 3 or x.shape[1:] != (self.vertex_count, 3):
+            raise ValueError(f"expected (B, {self.vertex_count}, 3), got {tuple(x.shape)}")
+        xn = self.normalize(x)
+        h = torch.cat([self.skin.encode(xn[:, :self.split]), self.wrap.encode(xn[:, self.split:])], 1)
+        return self.to_latent(h)
+
+    def assemble(self, z96: torch.Tensor, measurements_normalized: torch.Tensor) -> torch.Tensor:
+        """z103 (B, 103) in ``LATENT_LAYOUT`` order from z96 (B, 96) and measurements (B, 7)."""
+        b, nl = self.config.skeleton_latents, len(LENGTHS)
+        m = measurements_normalized.to(z96.dtype)
+        return torch.cat([z96[:, :b], m[:, :nl], z96[:, b:], m[:, nl:]], 1)
+
+    def decode(self, z103: torch.Tensor) -> torch.Tensor:
+        """z103 (B, 103) -> X (B, N, 3) meters."""
+        h = self.from_latent(z103)
+        skin_h, wrap_h = h.split(self.flat_sizes, dim=1)
+        xn = torch.cat([self.skin.decode(skin_h), self.wrap.decode(wrap_h)], 1)
+        return xn * self.x_std + self.x_mean
+
+    def forward(self, x: torch.Tensor, measurements_normalized: torch.Tensor
+                ) -> tuple[torch.Tensor, torch.Tensor]:
+        """(X_hat (B, N, 3) m, z103 (B, 103)) for X (B, N, 3) m and measurements (B, 7) normalized."""
+        z = self.assemble(self.encode(x), measurements_normalized)
+        return self.decode(z), z
+
+
+def parameter_count(model: nn.Module) -> int:
+    return sum(p.numel() for p in model.parameters())

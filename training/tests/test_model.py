@@ -1,0 +1,263 @@
+"""Autoencoder, loss, data batches and training loop on tiny synthetic two-layer spheres."""
+from __future__ import annotations
+
+import dataclasses
+import socket
+
+import numpy as np
+import pytest
+import torch
+
+from training.measurements import CIRCUMFERENCES, LENGTHS
+from training.model import loss as loss_module
+from training.model.hierarchy import Hierarchy, build_hierarchy
+from training.model.network import (LATENT_LAYOUT, ModelConfig, TailorMeAutoencoder, latent_names,
+                                    parameter_count)
+from training.tests.conftest import deformed
+from training.train import TrainConfig, build_model, load_model, train
+
+TINY = ModelConfig(channels=(4, 8, 16), skeleton_latents=6, soft_latents=5)
+SUBJECTS = 6
+
+
+class SphereData:
+    """A synthetic Cartesian data set: skeleton k scales the sphere, tissue m adds a bulge.
+
+    X_km = [skin: deformed(sphere, scale_k, bulge_m); wrap: 0.6 * sphere * scale_k outside E].
+    Measurements: the three scales (lengths) and four functions of the bulge (circumferences).
+    """
+
+    def __init__(self, skin: np.ndarray, e_mask: np.ndarray, seed: int = 0):
+        rng = np.random.default_rng(seed)
+        self.skin, self.outside = skin, np.flatnonzero(~e_mask)
+        self.scales = rng.uniform(0.8, 1.2, (SUBJECTS, 3))
+        self.bulges = rng.uniform(0.0, 0.4, SUBJECTS)
+        xs = np.stack([self.sample(k, m) for k in range(SUBJECTS) for m in range(SUBJECTS)])
+        ms = np.stack([self.measure(k, m) for k in range(SUBJECTS) for m in range(SUBJECTS)])
+        self.x_mean, self.x_std = xs.mean(0), np.maximum(xs.std(0), 1e-3)
+        self.m_mean, self.m_std = ms.mean(0), ms.std(0) + 1e-6
+
+    def sample(self, k: int, m: int) -> np.ndarray:
+        skin = deformed(self.skin, tuple(self.scales[k]), self.bulges[m])
+        return np.concatenate([skin, 0.6 * self.skin[self.outside] * self.scales[k]])
+
+    def measure(self, k: int, m: int) -> np.ndarray:
+        b = self.bulges[m]
+        return np.concatenate([self.scales[k], [b, b * b, b * self.scales[k, 0], np.sqrt(b)]])
+
+    def batch(self, split: str, quadruplets: int, rng: np.random.Generator):
+        rows = []
+        for _ in range(quadruplets):
+            k, l = rng.choice(SUBJECTS, 2, replace=False)
+            m, n = rng.choice(SUBJECTS, 2, replace=False)
+            rows += [(k, m), (k, n), (l, m), (l, n)]
+        x = np.stack([self.sample(k, m) for k, m in rows]).astype(np.float32)
+        meas = np.stack([(self.measure(k, m) - self.m_mean) / self.m_std for k, m in rows])
+        return x, meas.astype(np.float32)
+
+
+@pytest.fixture(scope="module", autouse=True)
+def one_thread():
+    """Tiny tensors: a second thread only adds wake-up waits (long ones on a busy machine)."""
+    threads = torch.get_num_threads()
+    torch.set_num_threads(1)
+    yield
+    torch.set_num_threads(threads)
+
+
+@pytest.fixture(scope="module")
+def setup(sphere_layers) -> tuple[Hierarchy, SphereData]:
+    skin, _, faces, e_mask = sphere_layers
+    hierarchy = build_hierarchy(skin, faces, e_mask, levels=TINY.levels, factor=TINY.factor,
+                                spiral_length=TINY.spiral_length)
+    return hierarchy, SphereData(skin, e_mask)
+
+
+def _model(setup, seed: int = 0) -> TailorMeAutoencoder:
+    torch.manual_seed(seed)
+    return build_model(TINY, *setup)
+
+
+def _tensors(data, quadruplets: int = 3, seed: int = 1):
+    x, m = data.batch("train", quadruplets, np.random.default_rng(seed))
+    return torch.from_numpy(x), torch.from_numpy(m)
+
+
+def test_shapes_and_latent_order(setup):
+    model = _model(setup)
+    x, m = _tensors(setup[1])
+    n = x.shape[1]
+    assert n == setup[0].skin.vertex_counts[0] + setup[0].wrap.vertex_counts[0]
+    z96 = model.encode(x)
+    assert z96.shape == (12, TINY.learned_latents)
+    x_hat, z = model(x, m)
+    assert x_hat.shape == (12, n, 3) and z.shape == (12, TINY.latent_size)
+    b, s = TINY.skeleton_latents, TINY.soft_latents
+    # [B | lengths | S | circumferences], measurements verbatim.
+    torch.testing.assert_close(z[:, :b], z96[:, :b])
+    torch.testing.assert_close(z[:, b:b + 3], m[:, :3])
+    torch.testing.assert_close(z[:, b + 3:b + 3 + s], z96[:, b:])
+    torch.testing.assert_close(z[:, b + 3 + s:], m[:, 3:])
+    torch.testing.assert_close(model.decode(z), x_hat)
+    names = latent_names(TINY)
+    assert names[b:b + 3] == list(LENGTHS) and names[-4:] == list(CIRCUMFERENCES)
+    assert len(names) == TINY.latent_size
+    layout = dict(LATENT_LAYOUT)
+    assert (layout["skeleton"], layout["lengths"]) == (slice(0, 48), slice(48, 51))
+    assert (layout["soft"], layout["circumferences"]) == (slice(51, 99), slice(99, 103))
+    with pytest.raises(ValueError):
+        model.encode(x[:, :-1])
+
+
+def test_normalization_lives_in_buffers(setup):
+    model = _model(setup)
+    state = model.state_dict()
+    for name in ("x_mean", "x_std", "m_mean", "m_std"):
+        assert name in state and name not in dict(model.named_parameters())
+    np.testing.assert_allclose(state["x_std"].numpy(), setup[1].x_std, rtol=1e-6)
+    # With a zero decoder the output is the mean shape, in meters.
+    with torch.no_grad():
+        for conv in (model.skin.dec[0], model.wrap.dec[0]):
+            conv.layer.weight.zero_()
+            conv.layer.bias.zero_()
+        out = model.decode(torch.randn(2, TINY.latent_size))
+    torch.testing.assert_close(out[0], model.x_mean)
+
+
+def _quadruplet_latents(q: int, b: int, s: int, seed: int = 0) -> torch.Tensor:
+    """(4q, b + s) latents with exactly shared parts: km, kn share B_k; km, lm share S_m."""
+    g = torch.Generator().manual_seed(seed)
+    bk, bl, sm, sn = (torch.randn(q, d, generator=g) for d in (b, b, s, s))
+    rows = [torch.cat(p, 1) for p in ((bk, sm), (bk, sn), (bl, sm), (bl, sn))]
+    return torch.stack(rows, 1).reshape(4 * q, b + s)
+
+
+def test_barlow_terms():
+    config = ModelConfig(skeleton_latents=8, soft_latents=8)
+    z = _quadruplet_latents(32, 8, 8)
+    x = torch.zeros(128, 5, 3)
+    _, parts = loss_module.quadruplet_loss(x, x, torch.ones(5, 3), z, config)
+    assert parts["on_diagonal"] < 1e-6 and parts["reconstruction"] == 0.0
+    shuffled = z[torch.randperm(128, generator=torch.Generator().manual_seed(1))]
+    _, mixed = loss_module.quadruplet_loss(x, x, torch.ones(5, 3), shuffled, config)
+    assert mixed["on_diagonal"] > 1.0
+    # Eq. 4 from standardized columns; a batch with itself has unit diagonal.
+    a = torch.randn(50, 4, dtype=torch.float64)
+    c = loss_module.cross_correlation(a, a)
+    torch.testing.assert_close(torch.diagonal(c), torch.ones(4, dtype=torch.float64), atol=1e-6, rtol=0)
+    expected = np.corrcoef(a.numpy().T)
+    np.testing.assert_allclose(c.numpy(), expected, atol=1e-6)
+    total, on, off = loss_module.barlow_twins(a, a, lam=0.5)
+    assert float(on) < 1e-9 and abs(float(total) - 0.5 * float(off)) < 1e-9
+
+
+def test_z103_and_z96_give_the_same_barlow_loss(setup):
+    model = _model(setup)
+    x, m = _tensors(setup[1])
+    with torch.no_grad():
+        x_hat, z = model(x, m)
+        _, with_103 = loss_module.quadruplet_loss(x_hat, x, model.x_std, z, TINY)
+        _, with_96 = loss_module.quadruplet_loss(x_hat, x, model.x_std, model.encode(x), TINY)
+    assert with_103 == pytest.approx(with_96, rel=1e-5)
+
+
+def test_gradient_flows_everywhere(setup):
+    model = _model(setup)
+    x, m = _tensors(setup[1])
+    x_hat, z = model(x, m)
+    total, parts = loss_module.quadruplet_loss(x_hat, x, model.x_std, z, TINY)
+    total.backward()
+    assert set(parts) >= {"total", "reconstruction", "barlow_skeleton", "barlow_soft", "mae_mm"}
+    for name, p in model.named_parameters():
+        assert p.grad is not None and torch.isfinite(p.grad).all(), name
+        assert p.grad.abs().sum() > 0, name
+    assert parameter_count(model) == sum(p.numel() for p in model.parameters())
+
+
+def _fixed_loss(model, data) -> float:
+    x, m = _tensors(data, quadruplets=4, seed=123)
+    with torch.no_grad():
+        x_hat, z = model(x, m)
+        return loss_module.quadruplet_loss(x_hat, x, model.x_std, z, TINY)[1]["total"]
+
+
+QUICK = TrainConfig(steps=30, quadruplets=4, lr=2e-3, checkpoint_every=10, epoch_steps=10,
+                    validation_quadruplets=4)
+
+
+def test_training_reduces_the_loss(setup, tmp_path):
+    before = _fixed_loss(_model(setup, QUICK.seed), setup[1])
+    model = train(setup[1], setup[0], tmp_path, TINY, QUICK, progress=False)
+    assert _fixed_loss(model, setup[1]) < 0.8 * before
+    assert {p.name for p in tmp_path.iterdir()} >= {"last.pt", "best.pt", "log.jsonl"}
+    loaded, ckpt = load_model(tmp_path / "last.pt", hierarchy=setup[0])
+    assert ckpt["step"] == QUICK.steps and ckpt["model_config"]["channels"] == TINY.channels
+    x, m = _tensors(setup[1])
+    with torch.no_grad():
+        torch.testing.assert_close(loaded(x, m)[0], model(x, m)[0])
+
+
+def test_resume_continues_the_step_counter(setup, tmp_path):
+    short = dataclasses.replace(QUICK, steps=3, checkpoint_every=100, epoch_steps=100)
+    long = dataclasses.replace(short, steps=5)
+    train(setup[1], setup[0], tmp_path / "a", TINY, short, progress=False)
+    assert torch.load(tmp_path / "a" / "last.pt", weights_only=True)["step"] == 3
+    resumed = train(setup[1], setup[0], tmp_path / "a", TINY, long, resume=True, progress=False)
+    ckpt = torch.load(tmp_path / "a" / "last.pt", weights_only=True)
+    assert ckpt["step"] == 5
+    straight = train(setup[1], setup[0], tmp_path / "b", TINY, long, progress=False)
+    for a, b in zip(resumed.parameters(), straight.parameters()):
+        torch.testing.assert_close(a, b)  # same batches per step, same optimizer state
+
+
+def _free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+def _ddp_worker(rank: int, world: int, port: int, setup, out: str) -> None:
+    import os
+
+    os.environ.update(MASTER_ADDR="127.0.0.1", MASTER_PORT=str(port), RANK=str(rank),
+                      WORLD_SIZE=str(world), LOCAL_RANK=str(rank))
+    torch.set_num_threads(1)
+    config = dataclasses.replace(QUICK, steps=2, epoch_steps=100, checkpoint_every=100)
+    model = train(setup[1], setup[0], f"{out}/run", TINY, config, progress=False)
+    torch.save(model.state_dict(), f"{out}/rank{rank}.pt")
+    torch.distributed.destroy_process_group()
+
+
+def test_ddp_ranks_stay_identical(setup, tmp_path):
+    torch.multiprocessing.spawn(_ddp_worker, args=(2, _free_port(), setup, str(tmp_path)),
+                                nprocs=2, join=True)
+    a, b = (torch.load(tmp_path / f"rank{r}.pt", weights_only=True) for r in (0, 1))
+    initial = _model(setup, QUICK.seed).state_dict()
+    assert not torch.equal(a["to_latent.weight"], initial["to_latent.weight"])
+    for name in a:
+        torch.testing.assert_close(a[name], b[name], rtol=0, atol=0, msg=name)
+    assert torch.load(tmp_path / "run" / "last.pt", weights_only=True)["step"] == 2
+
+
+def test_pair_table_draws_like_the_sampler(sphere_layers):
+    """TrainingData.batch from the pair table equals drawing each sample on the fly."""
+    from training.dataset import DataConfig, TrainingData
+    from training.transfer import TransferSystem
+
+    skin, wrap, faces, e_mask = sphere_layers
+    skins = np.stack([deformed(skin, (1 + 0.1 * i, 1, 1 - 0.05 * i), 0.1 * i) for i in range(6)])
+    wraps = np.stack([deformed(wrap, (1 + 0.1 * i, 1, 1 - 0.05 * i)) for i in range(6)])
+    data = TrainingData.__new__(TrainingData)
+    data.config = DataConfig(subjects=6)
+    data.system = TransferSystem(skins.mean(0), wraps.mean(0), faces, e_mask)
+    data.layers = data.system.layers(skins, wraps)
+    data.splits = {"train": np.array([0, 2, 3, 5])}
+    data.wrap_vertices, data.vertex_count = np.flatnonzero(~e_mask), len(skin)
+    data.m_mean, data.m_std, data._tables = np.zeros(7), np.ones(7), {}
+    data.measure = lambda x: np.concatenate([x.mean(0), x.std(0), [np.abs(x).max()]])
+    x_table, m_table = data.batch("train", 3, np.random.default_rng(5))
+    data._tables, data.config = {}, DataConfig(subjects=6, pair_table_bytes=0)
+    x_fly, m_fly = data.batch("train", 3, np.random.default_rng(5))
+    assert x_table.shape == (12, len(skin) + len(data.wrap_vertices), 3) and m_table.shape == (12, 7)
+    np.testing.assert_allclose(x_table, x_fly, atol=1e-6)
+    np.testing.assert_allclose(m_table, m_fly, atol=1e-5)

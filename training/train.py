@@ -1,0 +1,274 @@
+"""Training loop of the TailorMe autoencoder (Section 4.2): Adam on L = L_R + β L_Q (Eq. 5).
+
+``python -m training train --sex female [--quick] [--resume] [--out DIR] [--device cuda]``.
+Data-parallel under ``torchrun --nproc_per_node R -m training train ...`` (DDP, gloo): each
+rank draws its own quadruplets (seed + rank, and the step: a resumed run draws the same
+batches), gradients are averaged, only rank 0 validates and writes. Files in ``out``:
+last.pt (every ``checkpoint_every`` steps and at the end), best.pt (lowest validation
+loss), log.jsonl (one line per validation). A checkpoint holds the model and optimizer
+states, the step and every config dataclass, so the model is rebuilt from it alone
+(``load_model``). Validation runs every ``epoch_steps`` steps (our "epoch": the train split
+has only n² pairs, a few batches, so a pass over it is no useful unit) on fixed quadruplets.
+"""
+from __future__ import annotations
+
+import dataclasses
+import hashlib
+import json
+import math
+import os
+import sys
+import time
+from pathlib import Path
+from typing import Protocol
+
+import numpy as np
+import torch
+import torch.distributed as dist
+
+from training.model.hierarchy import Hierarchy, load_or_build_hierarchy
+from training.model.loss import LossConfig, quadruplet_loss
+from training.model.network import ModelConfig, TailorMeAutoencoder, parameter_count
+
+VALIDATION_SEED = 10_007  # fixed validation quadruplets, the same in every run
+
+
+@dataclasses.dataclass(frozen=True)
+class TrainConfig:
+    steps: int = 3000
+    quadruplets: int = 16  # per rank: batch 64 samples
+    lr: float = 1.7e-4  # paper: 1.71e-4 female, 1.78e-4 male
+    checkpoint_every: int = 100
+    epoch_steps: int = 100  # steps between validations
+    validation_quadruplets: int = 32  # evaluated in chunks of `quadruplets`
+    seed: int = 0
+
+
+class DataSource(Protocol):
+    """What training needs of the data (``dataset.TrainingData``; a synthetic one in tests)."""
+
+    x_mean: np.ndarray  # (N, 3) m
+    x_std: np.ndarray  # (N, 3) m
+    m_mean: np.ndarray  # (7,) m
+    m_std: np.ndarray  # (7,) m
+
+    def batch(self, split: str, quadruplets: int, rng: np.random.Generator
+              ) -> tuple[np.ndarray, np.ndarray]: ...
+
+
+def hierarchy_for(template_skin: np.ndarray, config: ModelConfig, cache_dir: Path) -> Hierarchy:
+    """The anny-topology hierarchy decimated on this template skin (V, 3) m, cached by its hash."""
+    from training import body_model
+
+    topology = body_model.topology()
+    digest = hashlib.sha256(np.ascontiguousarray(template_skin, np.float64).tobytes()).hexdigest()[:16]
+    return load_or_build_hierarchy(cache_dir / "hierarchy" / digest, template_skin, topology.faces,
+                                   topology.e_vertex_mask, config.levels, config.factor,
+                                   config.spiral_length)
+
+
+def build_model(config: ModelConfig, hierarchy: Hierarchy, data: DataSource) -> TailorMeAutoencoder:
+    return TailorMeAutoencoder(config, hierarchy, data.x_mean, data.x_std, data.m_mean, data.m_std)
+
+
+def load_model(path: str | os.PathLike, cache_dir: Path | None = None,
+               hierarchy: Hierarchy | None = None) -> tuple[TailorMeAutoencoder, dict]:
+    """The model of a checkpoint (eval mode) and the checkpoint dict."""
+    from training.dataset import CACHE_DIR
+
+    ckpt = torch.load(path, map_location="cpu", weights_only=True)
+    config = model_config_from(ckpt["model_config"])
+    if hierarchy is None:
+        hierarchy = hierarchy_for(ckpt["template_skin"].numpy(), config, cache_dir or CACHE_DIR)
+    state = ckpt["model"]
+    model = TailorMeAutoencoder(config, hierarchy, state["x_mean"], state["x_std"],
+                                state["m_mean"], state["m_std"])
+    model.load_state_dict(state)
+    return model.eval(), ckpt
+
+
+def model_config_from(values: dict) -> ModelConfig:
+    return ModelConfig(**{**values, "channels": tuple(values["channels"])})
+
+
+def _world() -> tuple[int, int]:
+    """(rank, world size); initializes the gloo process group under torchrun / spawn."""
+    world = int(os.environ.get("WORLD_SIZE", "1"))
+    if world > 1 and not dist.is_initialized():
+        dist.init_process_group("gloo")
+    return (dist.get_rank(), dist.get_world_size()) if dist.is_initialized() else (0, 1)
+
+
+def _save(path: Path, payload: dict) -> None:
+    tmp = path.with_suffix(".tmp")
+    torch.save(payload, tmp)
+    os.replace(tmp, path)
+
+
+def _format_eta(seconds: float) -> str:
+    seconds = int(seconds)
+    return f"{seconds // 3600}:{seconds // 60 % 60:02d}:{seconds % 60:02d}"
+
+
+def evaluate(model: TailorMeAutoencoder, batches: list[tuple[torch.Tensor, torch.Tensor]],
+             model_config: ModelConfig, loss_config: LossConfig) -> dict[str, float]:
+    """Mean loss parts over fixed batches (each a whole number of quadruplets)."""
+    totals: dict[str, float] = {}
+    with torch.no_grad():
+        for x, m in batches:
+            x_hat, z = model(x, m)
+            _, parts = quadruplet_loss(x_hat, x, model.x_std, z, model_config, loss_config)
+            for key, value in parts.items():
+                totals[key] = totals.get(key, 0.0) + value / len(batches)
+    return totals
+
+
+def train(data: DataSource, hierarchy: Hierarchy, out: Path, model_config: ModelConfig = ModelConfig(),
+          train_config: TrainConfig = TrainConfig(), loss_config: LossConfig = LossConfig(),
+          resume: bool = False, device: str = "cpu", extra: dict | None = None,
+          progress: bool = True) -> TailorMeAutoencoder:
+    """Trains (or resumes) and returns the model (unwrapped, on ``device``).
+
+    extra: JSON/tensor-safe entries stored in every checkpoint (data config, template skin).
+    """
+    rank, world = _world()
+    if world > 1:
+        if device == "cuda":  # one GPU per rank
+            device = f"cuda:{int(os.environ.get('LOCAL_RANK', rank))}"
+            torch.cuda.set_device(device)
+    out = Path(out)
+    torch.manual_seed(train_config.seed)  # same initial weights on every rank
+    model = build_model(model_config, hierarchy, data).to(device)
+    optimizer = torch.optim.Adam(model.parameters(), lr=train_config.lr)
+    step, best, history = 0, math.inf, []
+    last = out / "last.pt"
+    if resume and last.exists():
+        ckpt = torch.load(last, map_location=device, weights_only=True)
+        if model_config_from(ckpt["model_config"]) != model_config:
+            raise ValueError(f"{last} was trained with {ckpt['model_config']}, not {model_config}")
+        model.load_state_dict(ckpt["model"])
+        optimizer.load_state_dict(ckpt["optimizer"])
+        step, best, history = ckpt["step"], ckpt["best_validation"], json.loads(ckpt["history"])
+    net = model
+    if world > 1:
+        net = torch.nn.parallel.DistributedDataParallel(model, broadcast_buffers=False)
+    writer = rank == 0
+    if writer:
+        out.mkdir(parents=True, exist_ok=True)
+    to = lambda a: torch.from_numpy(a).to(device)
+    validation: list[tuple[torch.Tensor, torch.Tensor]] = []
+    if writer:
+        rng = np.random.default_rng(VALIDATION_SEED)
+        left = train_config.validation_quadruplets
+        while left > 0:
+            q = min(left, train_config.quadruplets)
+            x, m = data.batch("validation", q, rng)
+            validation.append((to(x), to(m)))
+            left -= q
+
+    def checkpoint(path: Path) -> None:
+        _save(path, {"model": model.state_dict(), "optimizer": optimizer.state_dict(), "step": step,
+                     "model_config": dataclasses.asdict(model_config),
+                     "train_config": dataclasses.asdict(train_config),
+                     "loss_config": dataclasses.asdict(loss_config), "best_validation": best,
+                     "history": json.dumps(history), "parameters": parameter_count(model),
+                     **(extra or {})})
+
+    start, start_step, parts = time.perf_counter(), step, {}
+    while step < train_config.steps:
+        rng = np.random.default_rng((train_config.seed, rank, step))
+        x, m = (to(a) for a in data.batch("train", train_config.quadruplets, rng))
+        x_hat, z = net(x, m)
+        loss, parts = quadruplet_loss(x_hat, x, model.x_std, z, model_config, loss_config)
+        optimizer.zero_grad(set_to_none=True)
+        loss.backward()
+        optimizer.step()
+        step += 1
+        if writer and progress:
+            rate = (step - start_step) / (time.perf_counter() - start)
+            eta = (train_config.steps - step) / max(rate, 1e-9)
+            sys.stderr.write(f"\rstep {step}/{train_config.steps} loss {parts['total']:.4f} "
+                             f"rec {parts['reconstruction']:.4f} bt_B {parts['barlow_skeleton']:.2f} "
+                             f"bt_S {parts['barlow_soft']:.2f} mae {parts['mae_mm']:.1f}mm "
+                             f"{rate:.2f} steps/s ETA {_format_eta(eta)}  ")
+            sys.stderr.flush()
+        done = step == train_config.steps
+        if writer and (step % train_config.epoch_steps == 0 or done):
+            net.eval()
+            scores = evaluate(model, validation, model_config, loss_config)
+            net.train()
+            history.append({"step": step, "train": parts, "validation": scores,
+                            "seconds": round(time.perf_counter() - start, 1)})
+            with open(out / "log.jsonl", "a") as log:
+                log.write(json.dumps(history[-1]) + "\n")
+            if progress:
+                sys.stderr.write(f"\n  validation @ {step}: loss {scores['total']:.4f} "
+                                 f"mae {scores['mae_mm']:.2f}mm\n")
+            if scores["total"] < best:
+                best = scores["total"]
+                checkpoint(out / "best.pt")
+        if writer and (step % train_config.checkpoint_every == 0 or done):
+            checkpoint(last)
+    if writer and step == start_step:  # nothing left to train: still leave a checkpoint
+        checkpoint(last)
+    if world > 1:
+        dist.barrier()
+    return model
+
+
+def quick_configs() -> tuple[dict, TrainConfig]:
+    """CI run: 8 subjects, 64 normalization samples, 16 steps of 4 quadruplets, 1 thread.
+
+    Measured on the shared 2-core machine: 2:58 min without a data cache while another job
+    held one core (data 119 s, 24 steps at 2 threads 55 s; hence 16 steps at 1 thread now);
+    with the data cached, 12.6 s on the same busy machine.
+    """
+    return ({"subjects": 8, "normalization_samples": 64},
+            TrainConfig(steps=16, quadruplets=4, checkpoint_every=8, epoch_steps=8,
+                        validation_quadruplets=4))
+
+
+def run(sex: str, out: Path, quick: bool = False, resume: bool = False, device: str = "cpu",
+        steps: int | None = None, subjects: int | None = None, threads: int | None = None
+        ) -> TailorMeAutoencoder:
+    """The ``train`` command: builds or loads the data of one sex, then ``train``.
+
+    threads: torch CPU threads per rank (default: the cores divided among the ranks). On a
+    machine whose other core is busy, 1 thread is ~2x faster than 2 (see network.py).
+    """
+    from training.dataset import CACHE_DIR, DataConfig, TrainingData
+
+    rank, world = _world()
+    threads = threads or (1 if quick else None)
+    if threads or world > 1:
+        torch.set_num_threads(threads or max(1, (os.cpu_count() or 1) // world))
+    data_values, train_config = quick_configs() if quick else ({}, TrainConfig())
+    if subjects is not None:
+        data_values["subjects"] = subjects
+    if steps is not None:
+        train_config = dataclasses.replace(train_config, steps=steps)
+    data_config = DataConfig(sex=sex, **data_values)
+    model_config = ModelConfig()
+    t0 = time.perf_counter()
+    if rank == 0:  # rank 0 builds the caches, the others then load them
+        data = TrainingData(data_config)
+        hierarchy = hierarchy_for(data.template_skin, model_config, CACHE_DIR)
+    if world > 1:
+        dist.barrier()
+    if rank != 0:
+        data = TrainingData(data_config)
+        hierarchy = hierarchy_for(data.template_skin, model_config, CACHE_DIR)
+    data.pair_table("train")
+    if rank == 0:
+        print(f"data {data_config} ready in {time.perf_counter() - t0:.1f} s; splits "
+              f"{ {k: len(v) for k, v in data.splits.items()} }", file=sys.stderr)
+    extra = {"data_config": dataclasses.asdict(data_config),
+             "template_skin": torch.from_numpy(np.asarray(data.template_skin, np.float64))}
+    model = train(data, hierarchy, out, model_config, train_config, resume=resume, device=device,
+                  extra=extra)
+    if rank == 0:
+        print(f"\ntrained {parameter_count(model)} parameters to step {train_config.steps} in "
+              f"{time.perf_counter() - t0:.1f} s; checkpoints in {out}", file=sys.stderr)
+    if world > 1:
+        dist.destroy_process_group()
+    return model
