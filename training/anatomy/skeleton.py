@@ -281,7 +281,7 @@ def _thorax(P: _Parts, q, rig: _Rig, s: float, col: dict):
     zs = z_notch - np.linspace(0, L_man + L_body + L_xi, 24)
     y_in = np.interp(zs, [T["T12"][2], T["T1"][2]], [T["T12"][1], T["T1"][1]]) - 0.05 * s
     o = np.stack([np.zeros_like(zs), y_in, zs], 1)
-    y_front = y_in - _hit(q, o, np.tile(FRONT, (len(o), 1)))
+    y_front = y_in - _fill_missing(zs, _hit(q, o, np.tile(FRONT, (len(o), 1))))
     y_st = np.convolve(np.pad(y_front, 2, mode="edge"), np.ones(5) / 5, "valid") + 0.013 + 0.005
 
     def st_at(z):
@@ -306,9 +306,11 @@ def _thorax(P: _Parts, q, rig: _Rig, s: float, col: dict):
     org = np.stack([np.zeros(Z.size), np.repeat(yc_g, len(th)), Z.ravel()], 1)
     dirs = np.stack([np.sin(TH.ravel()), np.cos(TH.ravel()), np.zeros(Z.size)], 1)
     R = _hit(q, org, dirs, 0.35).reshape(Z.shape)
-    R = np.where(np.isfinite(R), R, np.nanmin(np.where(np.isfinite(R), R, np.nan), 1, keepdims=True))
+    # Rays that miss (the section's centre outside a thin lower chest) take the radius of the
+    # nearest heights that hit, per angle.
+    R = np.stack([_fill_missing(zg, R[:, j]) for j in range(R.shape[1])], 1)
     tissue = np.interp(np.degrees(th), [0, 30, 90, 150, 180], [0.048, 0.036, 0.02, 0.016, 0.015])
-    Rr = R - tissue[None]
+    Rr = np.maximum(R - tissue[None], 0.01 * s)
     A = Rr[:, 12:13]  # flank (90 deg)
     B = Rr[:, -1:]
     ell = 1 / np.sqrt((np.sin(th) / A) ** 2 + (np.cos(th) / B) ** 2)
