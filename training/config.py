@@ -27,8 +27,9 @@ class PopulationConfig:
 class WrapConfig:
     # Gap between the bones and the wrap, meters: the wrap envelops the bones, not touches them.
     bone_margin_m: float = 0.0015
-    # Tissue the wrap keeps under the leanest skin of its skeleton, meters (issue: >= 2 mm).
+    # Tissue the wrap keeps under the innermost skin of its skeleton, meters (issue: >= 2 mm).
     min_tissue_m: float = 0.004
+    # Laplacian smoothing steps of the depth field (each clamped to the limits).
     smoothing_iterations: int = 30
     # Taubin relaxation steps of the wrap positions after the depth offset.
     relax_iterations: int = 60
