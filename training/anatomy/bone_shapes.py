@@ -86,13 +86,19 @@ def tube(path: np.ndarray, radii: np.ndarray, n_around: int = 16, up: np.ndarray
     n_r = len(all_rings)
     verts = np.concatenate([all_rings.reshape(-1, 3),
                             [path[0] - tan[0] * r[0].mean() * 0.8, path[-1] + tan[-1] * r[-1].mean() * 0.8]])
-    faces = _grid_faces(n_r, n_around, False)
-    p0, p1 = n_r * n_around, n_r * n_around + 1
-    c = np.arange(n_around)
-    cap0 = np.stack([np.full(n_around, p0), (c + 1) % n_around, c], -1)
-    last = (n_r - 1) * n_around
-    cap1 = np.stack([np.full(n_around, p1), last + c, last + (c + 1) % n_around], -1)
-    return verts, orient_outward(verts, np.concatenate([faces, cap0, cap1]))
+    return verts, orient_outward(verts, _capped_grid_faces(n_r, n_around))
+
+
+def _capped_grid_faces(rows: int, around: int) -> np.ndarray:
+    """Faces of `rows` closed rings of `around` vertices, closed by two apex vertices stored
+    after the rings (first ring's apex, then the last ring's)."""
+    faces = _grid_faces(rows, around, False)
+    first_apex, last_apex = rows * around, rows * around + 1
+    c = np.arange(around)
+    cap0 = np.stack([np.full(around, first_apex), (c + 1) % around, c], -1)
+    last = (rows - 1) * around
+    cap1 = np.stack([np.full(around, last_apex), last + c, last + (c + 1) % around], -1)
+    return np.concatenate([faces, cap0, cap1])
 
 
 def star_surface(center: np.ndarray, frame: np.ndarray, fn, n_lat: int = 12, n_lon: int = 20) -> Mesh:
@@ -105,14 +111,7 @@ def star_surface(center: np.ndarray, frame: np.ndarray, fn, n_lat: int = 12, n_l
     d = np.concatenate([d, [[0, 0, 1.0], [0, 0, -1.0]]])
     local = fn(d)
     verts = np.asarray(center, float) + local @ np.asarray(frame, float).T
-    rows = n_lat - 1
-    faces = _grid_faces(rows, n_lon, False)
-    top, bot = rows * n_lon, rows * n_lon + 1
-    c = np.arange(n_lon)
-    cap0 = np.stack([np.full(n_lon, top), (c + 1) % n_lon, c], -1)
-    last = (rows - 1) * n_lon
-    cap1 = np.stack([np.full(n_lon, bot), last + c, last + (c + 1) % n_lon], -1)
-    return verts, orient_outward(verts, np.concatenate([faces, cap0, cap1]))
+    return verts, orient_outward(verts, _capped_grid_faces(n_lat - 1, n_lon))
 
 
 def ellipsoid(center: np.ndarray, radii, frame: np.ndarray | None = None, n_lat: int = 10,
