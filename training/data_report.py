@@ -36,8 +36,6 @@ def run_data_report(config: PopulationConfig, out: pathlib.Path, bundle: pathlib
     system = TransferSystem(data.skins.mean(0), data.wraps.mean(0), faces, e_mask, TransferConfig())
     layers = system.layers(data.skins, data.wraps)
     surface = SurfaceTransfer(data.skins.mean(0), faces, e_mask)
-    prism_faces = faces[system.prism_faces]
-    outside_faces = np.flatnonzero(~e_mask[faces].all(1))
 
     report: dict = {
         "sex": config.sex, "seed": config.seed, "subjects": config.subjects,
@@ -51,12 +49,13 @@ def run_data_report(config: PopulationConfig, out: pathlib.Path, bundle: pathlib
         "config": {"population": dataclasses.asdict(config), "wrap": dataclasses.asdict(WrapConfig()),
                    "transfer": dataclasses.asdict(TransferConfig())},
     }
-    report.update(_layer_checks(data, system, outside_faces))
+    report.update(_layer_checks(data, system))
     log(f"  layer checks done ({time.perf_counter() - started:.1f} s)")
     report["skeleton_separation_max_mm"] = _skeleton_separation(data)
     report["identity_transfer_max_mm"] = float(max(
         np.abs(system.transfer(layers, i, i) - data.skins[i]).max() for i in range(len(data.skins))) * 1e3)
-    report.update(_pair_figures(data, system, layers, surface, log, started))
+    pair_figures, vertex_errors = _pair_figures(data, system, layers, surface, log, started)
+    report.update(pair_figures)
     report.update(_population_figures(data))
     report["joint_motion_with_tissue_mm"] = _joint_motion(data)
     report["measurements_cm"] = _measurements(data, bundle, log)
@@ -66,8 +65,8 @@ def run_data_report(config: PopulationConfig, out: pathlib.Path, bundle: pathlib
 
     figures.template_views(data, out / f"template-{config.sex}.png")
     figures.tissues_on_one_skeleton(data, system, layers, out / f"fig5-row-{config.sex}.png")
-    figures.population_histograms(report, data, out / f"population-{config.sex}.png")
-    figures.method_error_maps(data, system, layers, surface, out / f"transfer-errors-{config.sex}.png")
+    figures.population_histograms(data, out / f"population-{config.sex}.png")
+    figures.method_error_maps(data, vertex_errors, out / f"transfer-errors-{config.sex}.png")
     figures.joint_motion(data, out / f"joint-motion-{config.sex}.png")
     report["figures"] = sorted(p.name for p in out.glob(f"*-{config.sex}.png"))
     report["versions"] = _versions()
@@ -78,7 +77,7 @@ def run_data_report(config: PopulationConfig, out: pathlib.Path, bundle: pathlib
     return report
 
 
-def _layer_checks(data: LayeredData, system: TransferSystem, outside_faces: np.ndarray) -> dict:
+def _layer_checks(data: LayeredData, system: TransferSystem) -> dict:
     """Tissue thickness, tet inversion and wrap self-intersection over every subject."""
     e_mask = data.topology.e_vertex_mask
     faces = data.topology.faces
@@ -116,8 +115,9 @@ def _skeleton_separation(data: LayeredData) -> float:
 
 
 def _pair_figures(data: LayeredData, system: TransferSystem, layers, surface: SurfaceTransfer,
-                  log, started: float) -> dict:
-    """All N² pairs: transfer timing, error against anny's ground truth, protrusions."""
+                  log, started: float) -> tuple[dict, dict[str, np.ndarray]]:
+    """All N² pairs: transfer timing, error against anny's ground truth, protrusions; and the
+    mean per-vertex error (V,) of each method, in meters, for the error maps."""
     population = data.population
     n = len(population)
     e_mask, faces = data.topology.e_vertex_mask, data.topology.faces
@@ -126,6 +126,7 @@ def _pair_figures(data: LayeredData, system: TransferSystem, layers, surface: Su
     errors = {m: [] for m in METHODS}
     errors_outside = {m: [] for m in METHODS}
     protruding = {m: 0 for m in METHODS}
+    vertex_errors = {m: np.zeros(data.topology.vertex_count) for m in METHODS}
     seconds = 0.0
     for pair, (j, i) in enumerate(zip(skeleton_index, tissue_index)):
         tick = time.perf_counter()
@@ -135,6 +136,7 @@ def _pair_figures(data: LayeredData, system: TransferSystem, layers, surface: Su
         results["offset"] = offset_transfer(data.skins[i], data.wraps[i], data.wraps[j])
         for method, skin in results.items():
             distance = np.linalg.norm(skin - truth[pair], axis=1)
+            vertex_errors[method] += distance / (n * n)
             errors[method].append(distance.mean())
             errors_outside[method].append(distance[~e_mask].mean())
             if checks.signed_distance(data.wraps[j][~e_mask], skin, faces).max() > 0:
@@ -148,7 +150,7 @@ def _pair_figures(data: LayeredData, system: TransferSystem, layers, surface: Su
         "gt_transfer_mae_mm": summary(errors),
         "gt_transfer_mae_outside_e_mm": summary(errors_outside),
         "protruding_samples": protruding,
-    }
+    }, vertex_errors
 
 
 def _population_figures(data: LayeredData) -> dict:

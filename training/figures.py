@@ -83,7 +83,7 @@ def tissues_on_one_skeleton(data, system, layers, path: pathlib.Path, count: int
     plt.close(fig)
 
 
-def population_histograms(report: dict, data, path: pathlib.Path) -> None:
+def population_histograms(data, path: pathlib.Path) -> None:
     skins = data.skins
     stature = skins[..., 2].max(1) - skins[..., 2].min(1)
     fig, axes = plt.subplots(1, 2, figsize=(10, 4))
@@ -99,22 +99,9 @@ def population_histograms(report: dict, data, path: pathlib.Path) -> None:
     plt.close(fig)
 
 
-def method_error_maps(data, system, layers, surface, path: pathlib.Path, pairs: int = 20) -> None:
-    """Mean per-vertex distance to anny's ground truth for each transfer method (mm)."""
-    from training import body_model
-    from training.transfer import offset_transfer
-
-    rng = np.random.default_rng(data.population.seed)
-    n = len(data.skins)
-    chosen = rng.integers(0, n, (pairs, 2))
-    truth = body_model.rest_bodies(*data.population.combine(chosen[:, 0], chosen[:, 1])).skin_vertices
-    totals = {"volumetric": 0.0, "surface": 0.0, "offset": 0.0}
-    for (j, i), gt in zip(chosen, truth):
-        results = {"volumetric": system.transfer(layers, j, i),
-                   "surface": surface.transfer(data.skins[i], data.wraps[i], data.skins[j], data.wraps[j]),
-                   "offset": offset_transfer(data.skins[i], data.wraps[i], data.wraps[j])}
-        for method, skin in results.items():
-            totals[method] = totals[method] + np.linalg.norm(skin - gt, axis=1) * 1e3 / pairs
+def method_error_maps(data, vertex_errors: dict[str, np.ndarray], path: pathlib.Path) -> None:
+    """Mean per-vertex distance to anny's ground truth over all N² pairs, per method (mm)."""
+    totals = {method: error * 1e3 for method, error in vertex_errors.items()}
     vmax = max(np.percentile(v, 99) for v in totals.values())
     fig, axes = plt.subplots(1, 3, figsize=(13, 8))
     template = data.template.skin
@@ -123,7 +110,8 @@ def method_error_maps(data, system, layers, surface, path: pathlib.Path, pairs: 
         ax.set_title(f"{method}: mean {error.mean():.1f} mm")
     mappable = plt.cm.ScalarMappable(cmap="magma", norm=plt.Normalize(0, vmax))
     fig.colorbar(mappable, ax=axes, shrink=0.6, label="distance to anny ground truth (mm)")
-    fig.suptitle(f"where each transfer errs, {pairs} random pairs ({data.population.sex})")
+    n = len(data.skins)
+    fig.suptitle(f"where each transfer errs, all {n * n} pairs ({data.population.sex})")
     fig.savefig(path, dpi=100)
     plt.close(fig)
 

@@ -58,16 +58,6 @@ class LayeredData:
                                    self.template.bone_vertex_weights, self.layer.affines[subject])
 
 
-def template_parameters(config: PopulationConfig) -> tuple[np.ndarray, np.ndarray]:
-    """The template: mid-range stature, neutral proportions and segments, reference tissue."""
-    age = population_module.anny_age(config.age_years)
-    phenotypes = population_module._neutral_phenotypes(config.sex, age)
-    heights, statures = population_module._stature_curve(config.sex, age)
-    phenotypes[population_module._phenotype_index("height")] = np.interp(
-        np.mean(config.stature_range()), statures, heights)
-    return population_module.with_reference_tissue(phenotypes[None], np.zeros((1, 254)))
-
-
 def inner_skin(config: PopulationConfig, wrap_config: WrapConfig, skin: np.ndarray,
                phenotypes: np.ndarray) -> np.ndarray:
     """The innermost skin of the template skeleton over the soft-tissue distribution.
@@ -85,10 +75,9 @@ def inner_skin(config: PopulationConfig, wrap_config: WrapConfig, skin: np.ndarr
     topology = body_model.topology()
     soft_p, soft_c = population_module.sample_soft_tissues(config, wrap_config.envelope_tissues,
                                                            wrap_config.envelope_seed)
-    skeletal = population_module.with_reference_tissue(phenotypes, np.zeros((1, 254)))[0]
-    skeletal[:, [population_module._phenotype_index("muscle"),
-                 population_module._phenotype_index("weight")]] = 0.0
-    variants = body_model.rest_bodies(skeletal + soft_p, soft_c).skin_vertices
+    bodies = population_module.with_soft_tissue(np.repeat(phenotypes, len(soft_p), axis=0),
+                                                np.zeros((len(soft_p), 254)), soft_p, soft_c)
+    variants = body_model.rest_bodies(*bodies).skin_vertices
     normals = operators.vertex_normals(skin, topology.faces)
     inward = wrap_config.envelope_safety * np.maximum(
         0.0, -np.einsum("bvi,vi->bv", variants - skin, normals)).max(0)
@@ -100,7 +89,7 @@ def inner_skin(config: PopulationConfig, wrap_config: WrapConfig, skin: np.ndarr
 
 def build_template(config: PopulationConfig, wrap_config: WrapConfig = WrapConfig()) -> Template:
     topology = body_model.topology()
-    phenotypes, local_changes = template_parameters(config)
+    phenotypes, local_changes = population_module.template_parameters(config)
     body = body_model.rest_bodies(phenotypes, local_changes)
     skin = body.skin_vertices[0]
     innermost = inner_skin(config, wrap_config, skin, phenotypes)

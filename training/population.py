@@ -55,7 +55,6 @@ SOFT_LOCAL_CHANGES = (
 ADIPOSITY_DRIVEN = frozenset(name for name, _, _ in SOFT_LOCAL_CHANGES
                              if "fat" in name or name.startswith(("stomach", "measure-waist",
                                                                   "measure-hips")))
-SKELETAL_PHENOTYPES = ("height", "proportions")
 SOFT_PHENOTYPES = ("muscle", "weight")
 PROPORTIONS_RANGE = (0.2, 0.8)
 
@@ -92,22 +91,31 @@ class Population:
         return with_reference_tissue(self.skeletal_phenotypes, self.skeletal_local_changes)
 
 
-def with_reference_tissue(phenotypes: np.ndarray, local_changes: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Bodies (B, 6), (B, 254) with their soft-tissue entries replaced by the reference tissue.
-
-    The rig and the skeleton layer of a subject are taken from this body, so they depend on the
-    skeletal parameters alone (anny's joints move with weight and muscle). Reference: muscle and
-    weight 0.5, soft local changes 0.
-    """
+def with_soft_tissue(phenotypes: np.ndarray, local_changes: np.ndarray, soft_phenotypes: np.ndarray,
+                     soft_local_changes: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Bodies (B, 6), (B, 254) with their soft-tissue entries (muscle, weight, the soft local
+    changes) replaced by the given soft tissue (entries outside the soft set are ignored)."""
     phenotypes, local_changes = phenotypes.copy(), local_changes.copy()
-    phenotypes[:, _phenotype_index("muscle")] = 0.5
-    phenotypes[:, _phenotype_index("weight")] = 0.5
+    for name in SOFT_PHENOTYPES:
+        phenotypes[:, phenotype_index(name)] = soft_phenotypes[..., phenotype_index(name)]
     for name, _, _ in SOFT_LOCAL_CHANGES:
-        local_changes[:, _local_indices(name)] = 0.0
+        indices = _local_indices(name)
+        local_changes[:, indices] = np.broadcast_to(soft_local_changes, local_changes.shape)[:, indices]
     return phenotypes, local_changes
 
 
-def _phenotype_index(name: str) -> int:
+def with_reference_tissue(phenotypes: np.ndarray, local_changes: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Bodies with the fixed reference soft tissue: muscle and weight 0.5, soft local changes 0.
+
+    The rig and the skeleton layer of a subject are taken from this body, so they depend on the
+    skeletal parameters alone (anny's joints move with weight and muscle).
+    """
+    reference = np.zeros(6)
+    reference[[phenotype_index(name) for name in SOFT_PHENOTYPES]] = 0.5
+    return with_soft_tissue(phenotypes, local_changes, reference, np.zeros(254))
+
+
+def phenotype_index(name: str) -> int:
     return body_model.topology().phenotype_labels.index(name)
 
 
@@ -131,17 +139,27 @@ def anny_age(years: float) -> float:
 def _stature_curve(sex: str, age: float) -> tuple[np.ndarray, np.ndarray]:
     """Stature (m) of the neutral body against the height phenotype, for inverting it."""
     grid = np.linspace(0.0, 1.0, 21)
-    phenotypes = np.tile(_neutral_phenotypes(sex, age), (len(grid), 1))
-    phenotypes[:, _phenotype_index("height")] = grid
+    phenotypes = np.tile(neutral_phenotypes(sex, age), (len(grid), 1))
+    phenotypes[:, phenotype_index("height")] = grid
     skins = body_model.rest_bodies(phenotypes, np.zeros((len(grid), 254))).skin_vertices
     return grid, skins[..., 2].max(1) - skins[..., 2].min(1)
 
 
-def _neutral_phenotypes(sex: str, age: float) -> np.ndarray:
+def neutral_phenotypes(sex: str, age: float) -> np.ndarray:
     labels = body_model.topology().phenotype_labels
     values = {"gender": body_model.SEX_TO_GENDER[sex], "age": age, "muscle": 0.5,
               "weight": 0.5, "height": 0.5, "proportions": 0.5}
     return np.array([values[label] for label in labels])
+
+
+def template_parameters(config: PopulationConfig) -> tuple[np.ndarray, np.ndarray]:
+    """The sex's template (1, 6), (1, 254): mid-range stature, neutral proportions and
+    segments, reference tissue."""
+    age = anny_age(config.age_years)
+    phenotypes = neutral_phenotypes(config.sex, age)
+    heights, statures = _stature_curve(config.sex, age)
+    phenotypes[phenotype_index("height")] = np.interp(np.mean(config.stature_range()), statures, heights)
+    return with_reference_tissue(phenotypes[None], np.zeros((1, 254)))
 
 
 def body_mass_index(skins: np.ndarray) -> np.ndarray:
@@ -161,16 +179,16 @@ def sample_population(config: PopulationConfig) -> Population:
     rng = np.random.default_rng(config.seed)
     n = config.subjects
     age = anny_age(config.age_years)
-    neutral = _neutral_phenotypes(config.sex, age)
+    neutral = neutral_phenotypes(config.sex, age)
     heights, statures = _stature_curve(config.sex, age)
     low, high = config.stature_range()
 
     skeletal_phenotypes = np.zeros((n, 6))
     for name in ("gender", "age"):
-        skeletal_phenotypes[:, _phenotype_index(name)] = neutral[_phenotype_index(name)]
+        skeletal_phenotypes[:, phenotype_index(name)] = neutral[phenotype_index(name)]
     target_stature = rng.uniform(low, high, n)
-    skeletal_phenotypes[:, _phenotype_index("height")] = np.interp(target_stature, statures, heights)
-    skeletal_phenotypes[:, _phenotype_index("proportions")] = rng.uniform(*PROPORTIONS_RANGE, n)
+    skeletal_phenotypes[:, phenotype_index("height")] = np.interp(target_stature, statures, heights)
+    skeletal_phenotypes[:, phenotype_index("proportions")] = rng.uniform(*PROPORTIONS_RANGE, n)
     skeletal_local = np.zeros((n, 254))
     for name, lo, hi in SKELETAL_LOCAL_CHANGES:
         skeletal_local[:, _local_indices(name)] = rng.uniform(lo, hi, n)[:, None]
@@ -187,11 +205,11 @@ def _correct_stature(skeletal_phenotypes: np.ndarray, skeletal_local: np.ndarray
                      statures: np.ndarray) -> None:
     """Segment lengths change stature too: two secant steps on the height phenotype bring
     each skeleton (with neutral soft tissue) back to its drawn stature."""
-    column = _phenotype_index("height")
+    column = phenotype_index("height")
     slope = np.gradient(statures, heights)
     soft = neutral.copy()
-    soft[[_phenotype_index("gender"), _phenotype_index("age"), column,
-          _phenotype_index("proportions")]] = 0.0
+    soft[[phenotype_index("gender"), phenotype_index("age"), column,
+          phenotype_index("proportions")]] = 0.0
     for _ in range(2):
         skins = body_model.rest_bodies(skeletal_phenotypes + soft, skeletal_local).skin_vertices
         actual = skins[..., 2].max(1) - skins[..., 2].min(1)
@@ -209,7 +227,7 @@ def _sample_soft_tissue(rng: np.random.Generator, n: int, neutral: np.ndarray,
     chosen_p = np.full((n, 6), np.nan)
     chosen_c = np.zeros((n, 254))
     template = neutral.copy()
-    template[[_phenotype_index("muscle"), _phenotype_index("weight")]] = 0.0
+    template[[phenotype_index("muscle"), phenotype_index("weight")]] = 0.0
     for _ in range(200):
         missing = np.flatnonzero(np.isnan(chosen_p[:, 0]))
         if len(missing) == 0:
@@ -220,8 +238,8 @@ def _sample_soft_tissue(rng: np.random.Generator, n: int, neutral: np.ndarray,
         # high BMI only with low muscle and high weight.
         adiposity = rng.uniform(0.0, 1.0, batch)
         phenotypes = np.zeros((batch, 6))
-        phenotypes[:, _phenotype_index("weight")] = adiposity
-        phenotypes[:, _phenotype_index("muscle")] = rng.uniform(0.0, 1.0, batch) * (1 - 0.6 * adiposity)
+        phenotypes[:, phenotype_index("weight")] = adiposity
+        phenotypes[:, phenotype_index("muscle")] = rng.uniform(0.0, 1.0, batch) * (1 - 0.6 * adiposity)
         local = np.zeros((batch, 254))
         for name, lo, hi in SOFT_LOCAL_CHANGES:
             if name in ADIPOSITY_DRIVEN:
@@ -242,7 +260,7 @@ def sample_soft_tissues(config: PopulationConfig, count: int, seed: int) -> tupl
     """`count` soft tissues from the population's soft-tissue distribution with their own seed
     (phenotypes with only muscle and weight set, soft local changes), drawn as rounds of 32
     BMI strata so that the rare high-BMI strata fill quickly."""
-    neutral = _neutral_phenotypes(config.sex, anny_age(config.age_years))
+    neutral = neutral_phenotypes(config.sex, anny_age(config.age_years))
     rng = np.random.default_rng(seed)
     rounds = [_sample_soft_tissue(rng, 32, neutral, config.bmi_range) for _ in range(-(-count // 32))]
     return (np.concatenate([p for p, _ in rounds])[:count],
