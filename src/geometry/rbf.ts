@@ -1,0 +1,105 @@
+/** The triharmonic RBF space warp of the paper's Section 5.3, which carries the template's
+ * high-resolution bones into a decoded skeleton wrap. The system matrix depends only on the
+ * template wrap, so the bundle ships its LU factors (scipy.linalg.lu_factor layout); a new
+ * wrap costs one permutation + forward + back substitution per coordinate, then the warp is
+ * evaluated at every bone vertex:
+ *   x' = x + sum_k w_k |x - c_k|^3 + a_0 + a_1 x + a_2 y + a_3 z. */
+
+export interface RbfSystem {
+  centerCount: number;
+  /** Indices of the centers into the wrap (K). */
+  centers: Int32Array;
+  /** Center positions on the template wrap, flat 3K, meters. */
+  templateCenters: Float32Array;
+  /** (K+4)^2 LU factors, row-major: unit-lower L strictly below the diagonal, U on and above. */
+  lu: Float32Array;
+  /** LAPACK-style 0-based pivots: row i was swapped with row pivots[i], applied for i = 0..n-1. */
+  pivots: Int32Array;
+}
+
+/** Solves A x = b in place for one right-hand side from the LU factors (float64 arithmetic). */
+export function luSolveInPlace(lu: Float32Array, pivots: Int32Array, b: Float64Array): Float64Array {
+  const n = b.length;
+  for (let i = 0; i < n; i++) {
+    const p = pivots[i];
+    if (p !== i) {
+      const t = b[i];
+      b[i] = b[p];
+      b[p] = t;
+    }
+  }
+  for (let i = 1; i < n; i++) {
+    let s = b[i];
+    const row = i * n;
+    for (let j = 0; j < i; j++) s -= lu[row + j] * b[j];
+    b[i] = s;
+  }
+  for (let i = n - 1; i >= 0; i--) {
+    let s = b[i];
+    const row = i * n;
+    for (let j = i + 1; j < n; j++) s -= lu[row + j] * b[j];
+    b[i] = s / lu[row + i];
+  }
+  return b;
+}
+
+/** Warp coefficients for a decoded wrap: per coordinate, K kernel weights then 4 polynomial
+ * terms [1, x, y, z]; laid out as coefficients[c * (K + 4) + i]. */
+export function rbfCoefficients(system: RbfSystem, wrap: Float32Array): Float64Array {
+  const k = system.centerCount;
+  const n = k + 4;
+  const coefficients = new Float64Array(3 * n);
+  for (let c = 0; c < 3; c++) {
+    const rhs = coefficients.subarray(c * n, (c + 1) * n);
+    for (let i = 0; i < k; i++) {
+      rhs[i] = wrap[3 * system.centers[i] + c] - system.templateCenters[3 * i + c];
+    }
+    luSolveInPlace(system.lu, system.pivots, rhs);
+  }
+  return coefficients;
+}
+
+/** Applies the warp to template points (flat 3P), writing the warped points into `out`. */
+export function warpPoints(system: RbfSystem, coefficients: Float64Array, points: Float32Array,
+  out: Float32Array = new Float32Array(points.length)): Float32Array {
+  const k = system.centerCount;
+  const n = k + 4;
+  const centers = system.templateCenters;
+  const wx = coefficients.subarray(0, n);
+  const wy = coefficients.subarray(n, 2 * n);
+  const wz = coefficients.subarray(2 * n, 3 * n);
+  for (let p = 0; p < points.length; p += 3) {
+    const x = points[p];
+    const y = points[p + 1];
+    const z = points[p + 2];
+    let dx = wx[k] + wx[k + 1] * x + wx[k + 2] * y + wx[k + 3] * z;
+    let dy = wy[k] + wy[k + 1] * x + wy[k + 2] * y + wy[k + 3] * z;
+    let dz = wz[k] + wz[k + 1] * x + wz[k + 2] * y + wz[k + 3] * z;
+    for (let i = 0; i < k; i++) {
+      const ex = x - centers[3 * i];
+      const ey = y - centers[3 * i + 1];
+      const ez = z - centers[3 * i + 2];
+      const r2 = ex * ex + ey * ey + ez * ez;
+      const r3 = r2 * Math.sqrt(r2);
+      dx += wx[i] * r3;
+      dy += wy[i] * r3;
+      dz += wz[i] * r3;
+    }
+    out[p] = x + dx;
+    out[p + 1] = y + dy;
+    out[p + 2] = z + dz;
+  }
+  return out;
+}
+
+/** The bundle's rbf.json. */
+export interface RbfJson {
+  kernel: string;
+  center_count: number;
+  centers_i32_base64: string;
+  template_centers_f32_base64: string;
+  system_size: number;
+  lu_f32_base64: string;
+  pivots_i32_base64: string;
+  test?: { wrap_f32_base64: string; bone_indices: number[]; expected_f32_base64: string };
+}

@@ -1,0 +1,66 @@
+/** The asset bundle's JSON contracts (public/models/), as written by `python -m training export`.
+ * These types are the only knowledge the browser has of training. */
+
+export type Sex = 'female' | 'male';
+export const SEXES: readonly Sex[] = ['female', 'male'];
+
+export interface ManifestEntry {
+  path: string;
+  sha256: string;
+  bytes: number;
+}
+
+/** public/models/manifest.json */
+export interface Manifest {
+  version: number;
+  files: Record<string, ManifestEntry>;
+}
+
+export interface LatentMeasurement {
+  name: string;
+  mean_m: number;
+  std_m: number;
+  units: 'm';
+}
+
+export interface LatentInfo {
+  index: number;
+  name: string;
+  group: 'skeleton' | 'soft';
+  kind: 'learned' | 'measurement';
+  /** Mean and standard deviation over the training codes, in code units. */
+  mean: number;
+  sigma: number;
+  measurement: LatentMeasurement | null;
+}
+
+/** public/models/<sex>/model.json */
+export interface ModelInfo {
+  format: 'tailorme-bundle';
+  version: number;
+  sex: Sex;
+  vertex_count: number;
+  files: Record<string, string>;
+  decoder: { input: string; input_shape: number[]; output: string; output_shape: number[] };
+  latents: LatentInfo[];
+  mean_code: number[];
+  density_kg_per_m3: number;
+  training?: Record<string, unknown>;
+}
+
+/** public/models/<sex>/topology.json */
+export interface TopologyJson {
+  vertex_count: number;
+  face_count: number;
+  faces_i32_base64: string;
+  e_mask_u8_base64?: string;
+  mirror_pairs_i32_base64?: string;
+}
+
+/** public/models/<sex>/skeleton.json: the template's high-resolution bones. */
+export interface SkeletonJson {
+  vertex_count: number;
+  face_count: number;
+  vertices_f32_base64: string;
+  faces_i32_base64: string;
+}

@@ -1,0 +1,48 @@
+/** The state as a small JSON file, latents keyed by name so a file survives a retrained
+ * model with the same latent names; unknown names are ignored, missing ones take the mean. */
+import type { LatentInfo, Sex } from '../model/bundleTypes';
+import type { BodyState } from './bodyState';
+
+export interface StateFile {
+  format: 'tailorme-state';
+  version: 1;
+  sex: Sex;
+  density_kg_per_m3: number;
+  /** Latent values in code units, by latent name. */
+  latents: Record<string, number>;
+  /** For people reading the file; ignored on load. */
+  measurements_cm?: Record<string, number>;
+}
+
+export function toStateFile(state: BodyState, latents: readonly LatentInfo[],
+  measurementsCm?: Record<string, number>): StateFile {
+  const values: Record<string, number> = {};
+  latents.forEach((latent, i) => (values[latent.name] = state.code[i]));
+  return {
+    format: 'tailorme-state', version: 1, sex: state.sex, density_kg_per_m3: state.densityKgPerM3,
+    latents: values, ...(measurementsCm ? { measurements_cm: measurementsCm } : {}),
+  };
+}
+
+/** Parses and validates a file's text; throws an Error saying what is wrong. */
+export function parseStateFile(text: string): StateFile {
+  let data: unknown;
+  try {
+    data = JSON.parse(text);
+  } catch {
+    throw new Error('the file is not JSON');
+  }
+  const file = data as Partial<StateFile>;
+  if (file?.format !== 'tailorme-state') throw new Error('not a TailorMe state file (format)');
+  if (file.sex !== 'female' && file.sex !== 'male') throw new Error('state file: sex must be female or male');
+  if (typeof file.latents !== 'object' || file.latents === null) throw new Error('state file: no latents');
+  return file as StateFile;
+}
+
+/** The code a file describes for a model's latents (missing names take the latent mean). */
+export function codeFromStateFile(file: StateFile, latents: readonly LatentInfo[]): number[] {
+  return latents.map((latent) => {
+    const value = file.latents[latent.name];
+    return typeof value === 'number' && Number.isFinite(value) ? value : latent.mean;
+  });
+}
