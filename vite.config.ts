@@ -5,6 +5,8 @@ import { defineConfig } from 'vite';
 import { fileURLToPath } from 'node:url';
 
 const root = fileURLToPath(new URL('./web', import.meta.url));
+// TAILORME_PUBLIC_DIR serves another bundle (a folder holding models/) without touching public/.
+const publicDir = process.env.TAILORME_PUBLIC_DIR ?? fileURLToPath(new URL('./public', import.meta.url));
 const isolation = {
   'Cross-Origin-Opener-Policy': 'same-origin',
   'Cross-Origin-Embedder-Policy': 'require-corp',
@@ -22,7 +24,7 @@ const contentSecurityPolicy = [
 
 export default defineConfig({
   root,
-  publicDir: fileURLToPath(new URL('./public', import.meta.url)),
+  publicDir,
   base: './',
   build: {
     outDir: fileURLToPath(new URL('./dist', import.meta.url)),

@@ -1,0 +1,59 @@
+/** Everything one sex's model needs besides the ONNX graph, parsed from the verified bundle
+ * into typed arrays: the shared triangulation, the template bones, the RBF system and the
+ * measurement definitions. */
+import { decodeFloat32, decodeInt32 } from '../geometry/base64';
+import { parseMeasurementDefinitions, type MeasurementDefinitions, type MeasurementDefinitionsJson } from '../geometry/measurements';
+import type { RbfJson, RbfSystem } from '../geometry/rbf';
+import { AssetError, VerifiedAssets } from './assets';
+import type { ModelInfo, Sex, SkeletonJson, TopologyJson } from './bundleTypes';
+
+export interface BodyAssets {
+  info: ModelInfo;
+  decoderBytes: ArrayBuffer;
+  faces: Uint32Array;
+  boneVertices: Float32Array;
+  boneFaces: Uint32Array;
+  rbf: RbfSystem;
+  measurements: MeasurementDefinitions;
+}
+
+function requireFile(info: ModelInfo, sex: Sex, key: string): string {
+  const name = info.files?.[key];
+  if (!name) throw new AssetError(`${sex}/model.json`, `${sex}/model.json names no "${key}" file`);
+  return `${sex}/${name}`;
+}
+
+export async function loadBodyAssets(assets: VerifiedAssets, sex: Sex): Promise<BodyAssets> {
+  const info = await assets.json<ModelInfo>(`${sex}/model.json`);
+  if (info.format !== 'tailorme-bundle') {
+    throw new AssetError(`${sex}/model.json`, `${sex}/model.json is not a tailorme-bundle (format ${String(info.format)})`);
+  }
+  const [decoderBytes, topology, skeleton, rbf, measurements] = await Promise.all([
+    assets.bytes(requireFile(info, sex, 'decoder')),
+    assets.json<TopologyJson>(requireFile(info, sex, 'topology')),
+    assets.json<SkeletonJson>(requireFile(info, sex, 'skeleton')),
+    assets.json<RbfJson>(requireFile(info, sex, 'rbf')),
+    assets.json<MeasurementDefinitionsJson>(requireFile(info, sex, 'measurements')),
+  ]);
+  const faces = new Uint32Array(decodeInt32(topology.faces_i32_base64));
+  if (faces.length !== topology.face_count * 3) {
+    throw new AssetError(`${sex}/topology.json`, `${sex}/topology.json: ${faces.length / 3} faces, expected ${topology.face_count}`);
+  }
+  const boneVertices = decodeFloat32(skeleton.vertices_f32_base64);
+  const rbfSystem: RbfSystem = {
+    centerCount: rbf.center_count,
+    centers: decodeInt32(rbf.centers_i32_base64),
+    templateCenters: decodeFloat32(rbf.template_centers_f32_base64),
+    lu: decodeFloat32(rbf.lu_f32_base64),
+    pivots: decodeInt32(rbf.pivots_i32_base64),
+  };
+  if (rbfSystem.lu.length !== rbf.system_size ** 2 || rbf.system_size !== rbf.center_count + 4) {
+    throw new AssetError(`${sex}/rbf.json`, `${sex}/rbf.json: LU factors do not match system_size ${rbf.system_size}`);
+  }
+  return {
+    info, decoderBytes, faces, boneVertices,
+    boneFaces: new Uint32Array(decodeInt32(skeleton.faces_i32_base64)),
+    rbf: rbfSystem,
+    measurements: parseMeasurementDefinitions(measurements),
+  };
+}

@@ -1,0 +1,94 @@
+/** The UI thread's handle on the model worker. Decodes are coalesced: at most one request is
+ * in flight, and while it runs only the newest code waits (a slider drag never queues up a
+ * backlog, and the latest value always wins). When decoding goes idle, the bones are warped. */
+import type { Sex } from './bundleTypes';
+import type { DecodedBody, LoadedModel, WarpedBones, WorkerRequest, WorkerResponse } from './protocol';
+
+export interface ModelClientEvents {
+  ready(model: LoadedModel): void;
+  /** `latest`: no newer code is waiting, so this body shows the current state. */
+  decoded(body: DecodedBody, latest: boolean): void;
+  bones(bones: WarpedBones): void;
+  error(message: string, file?: string): void;
+}
+
+export class BodyModelClient {
+  private readonly worker: Worker;
+  private nextRequestId = 1;
+  private inFlight: number | null = null;
+  private waiting: Float32Array | null = null;
+  private bonesRequested = false;
+
+  constructor(private readonly events: ModelClientEvents, private readonly modelsUrl: string,
+    private readonly threads = 1) {
+    this.worker = new Worker(new URL('./model.worker.ts', import.meta.url), { type: 'module', name: 'tailorme-model' });
+    this.worker.onmessage = (event: MessageEvent<WorkerResponse>) => this.receive(event.data);
+    this.worker.onerror = (event) => this.events.error(`the model worker failed: ${event.message}`);
+  }
+
+  load(sex: Sex): void {
+    this.inFlight = null;
+    this.waiting = null;
+    this.send({ type: 'load', sex, modelsUrl: this.modelsUrl, threads: this.threads });
+  }
+
+  /** Asks for a decode of `code`; replaces any request not yet sent. */
+  decode(code: readonly number[]): void {
+    const tensor = Float32Array.from(code);
+    if (this.inFlight !== null) {
+      this.waiting = tensor;
+      return;
+    }
+    this.dispatch(tensor);
+  }
+
+  get idle(): boolean {
+    return this.inFlight === null && this.waiting === null;
+  }
+
+  dispose(): void {
+    this.worker.terminate();
+  }
+
+  private dispatch(code: Float32Array): void {
+    const requestId = this.nextRequestId++;
+    this.inFlight = requestId;
+    this.bonesRequested = false;
+    this.send({ type: 'decode', requestId, code }, [code.buffer]);
+  }
+
+  private send(request: WorkerRequest, transfer: Transferable[] = []): void {
+    this.worker.postMessage(request, transfer);
+  }
+
+  private receive(message: WorkerResponse): void {
+    switch (message.type) {
+      case 'ready':
+        this.events.ready(message.model);
+        break;
+      case 'decoded': {
+        if (message.body.requestId !== this.inFlight) return;
+        this.inFlight = null;
+        this.events.decoded(message.body, this.waiting === null);
+        if (this.waiting) {
+          const next = this.waiting;
+          this.waiting = null;
+          this.dispatch(next);
+        } else if (!this.bonesRequested) {
+          this.bonesRequested = true;
+          this.send({ type: 'bones', requestId: message.body.requestId });
+        }
+        break;
+      }
+      case 'bones':
+        if (this.inFlight === null && this.waiting === null) this.events.bones(message.bones);
+        break;
+      case 'bonesSkipped':
+        break;
+      case 'error':
+        this.inFlight = null;
+        this.events.error(message.message, message.file);
+        break;
+    }
+  }
+}

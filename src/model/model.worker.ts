@@ -1,0 +1,144 @@
+/** The model worker: owns the ORT session of the current sex, decodes codes into skin and
+ * wrap (with normals, measurements, tapes) and warps the high-res bones into the wrap.
+ * Decodes run one at a time; the bone warp runs in slices and gives way to any new decode. */
+import { AssetError, fetchManifest, VerifiedAssets } from './assets';
+import { loadBodyAssets, type BodyAssets } from './bodyAssets';
+import { DecoderSession } from './decoderSession';
+import type { LoadedModel, WorkerRequest, WorkerResponse } from './protocol';
+import { buildIncidence, vertexNormals, type Incidence } from '../geometry/normals';
+import { layeredBodyGeometry, type LayerTopology } from '../geometry/layeredBody';
+import { rbfCoefficients, warpPoints } from '../geometry/rbf';
+
+interface LoadedState {
+  assets: BodyAssets;
+  session: DecoderSession;
+  topology: LayerTopology;
+  boneIncidence: Incidence;
+  lastWrap: Float32Array | null;
+}
+
+const scope = self as unknown as DedicatedWorkerGlobalScope;
+let loaded: LoadedState | null = null;
+let loading: Promise<void> | null = null;
+let pendingDecode: { requestId: number; code: Float32Array } | null = null;
+let pendingBones: number | null = null;
+let pumping: Promise<void> | null = null;
+
+const post = (message: WorkerResponse, transfer: Transferable[] = []): void => scope.postMessage(message, transfer);
+
+/** Lets queued messages in (a MessageChannel turn, not clamped like nested setTimeout). */
+function yieldToMessages(): Promise<void> {
+  return new Promise((resolve) => {
+    const channel = new MessageChannel();
+    channel.port1.onmessage = () => resolve();
+    channel.port2.postMessage(null);
+  });
+}
+
+function reportError(error: unknown): void {
+  if (error instanceof AssetError) post({ type: 'error', message: error.message, file: error.file });
+  else post({ type: 'error', message: error instanceof Error ? error.message : String(error) });
+}
+
+async function load(request: Extract<WorkerRequest, { type: 'load' }>): Promise<void> {
+  const started = performance.now();
+  const previous = loaded;
+  loaded = null;
+  pendingDecode = null;
+  pendingBones = null;
+  if (pumping) await pumping;
+  if (previous) await previous.session.release();
+  const manifest = await fetchManifest(request.modelsUrl);
+  const verified = new VerifiedAssets(request.modelsUrl, manifest);
+  const assets = await loadBodyAssets(verified, request.sex);
+  const { info } = assets;
+  const session = await DecoderSession.create(assets.decoderBytes, info.decoder.input, info.decoder.output,
+    info.decoder.input_shape, request.threads);
+  const warmup = Float32Array.from(info.mean_code);
+  for (let i = 0; i < 2; i++) await session.decode(warmup);
+  const vertexCount = info.vertex_count;
+  loaded = {
+    assets, session, lastWrap: null,
+    topology: { vertexCount, faces: assets.faces, incidence: buildIncidence(assets.faces, vertexCount),
+      faceNormals: new Float32Array(assets.faces.length) },
+    boneIncidence: buildIncidence(assets.boneFaces, assets.boneVertices.length / 3),
+  };
+  const model: LoadedModel = {
+    sex: request.sex, info, faces: assets.faces, boneFaces: assets.boneFaces,
+    boneVertexCount: assets.boneVertices.length / 3, templateBones: assets.boneVertices.slice(),
+    measurementNames: assets.measurements.names, bytesFetched: verified.bytesFetched,
+    threads: session.threads, loadMs: performance.now() - started,
+  };
+  post({ type: 'ready', model });
+}
+
+async function decode(state: LoadedState, requestId: number, code: Float32Array): Promise<void> {
+  const started = performance.now();
+  const output = await state.session.decode(code);
+  const inferenceMs = performance.now() - started;
+  const body = layeredBodyGeometry(output, state.topology, state.assets.measurements);
+  state.lastWrap = body.wrap.slice();
+  const tapes = body.tapes;
+  const transfer: Transferable[] = [body.skin.buffer, body.wrap.buffer, body.skinNormals.buffer, body.wrapNormals.buffer,
+    ...Object.values(tapes).map((t) => t.hull.buffer)];
+  post({ type: 'decoded', body: { requestId, ...body, inferenceMs, totalMs: performance.now() - started } }, transfer);
+}
+
+/** The bone warp in slices of vertices; returns false if a decode arrived meanwhile. */
+async function warpBones(state: LoadedState, requestId: number): Promise<boolean> {
+  if (!state.lastWrap) return false;
+  const started = performance.now();
+  const coefficients = rbfCoefficients(state.assets.rbf, state.lastWrap);
+  const bones = state.assets.boneVertices;
+  const out = new Float32Array(bones.length);
+  const slice = 3 * 4096;
+  for (let at = 0; at < bones.length; at += slice) {
+    const end = Math.min(bones.length, at + slice);
+    warpPoints(state.assets.rbf, coefficients, bones.subarray(at, end), out.subarray(at, end));
+    await yieldToMessages();
+    if (pendingDecode || loaded !== state) return false;
+  }
+  const normals = vertexNormals(out, state.assets.boneFaces, state.boneIncidence, new Float32Array(out.length));
+  post({ type: 'bones', bones: { requestId, vertices: out, normals, warpMs: performance.now() - started } },
+    [out.buffer, normals.buffer]);
+  return true;
+}
+
+/** Runs queued work one job at a time: the latest decode first, then the bones. */
+function pump(): Promise<void> {
+  pumping ??= runQueue().finally(() => (pumping = null));
+  return pumping;
+}
+
+async function runQueue(): Promise<void> {
+  try {
+    while (loaded && (pendingDecode || pendingBones !== null)) {
+      const state = loaded;
+      if (pendingDecode) {
+        const { requestId, code } = pendingDecode;
+        pendingDecode = null;
+        await decode(state, requestId, code);
+      } else if (pendingBones !== null) {
+        const requestId = pendingBones;
+        pendingBones = null;
+        if (!(await warpBones(state, requestId))) post({ type: 'bonesSkipped', requestId });
+      }
+      await yieldToMessages();
+    }
+  } catch (error) {
+    reportError(error);
+  }
+}
+
+scope.onmessage = (event: MessageEvent<WorkerRequest>) => {
+  const request = event.data;
+  if (request.type === 'load') {
+    loading = (loading ?? Promise.resolve()).then(() => load(request)).catch(reportError).then(() => pump());
+  } else if (request.type === 'decode') {
+    pendingDecode = { requestId: request.requestId, code: request.code };
+    if (loaded) void pump();
+  } else if (request.type === 'bones') {
+    pendingBones = request.requestId;
+    if (loaded) void pump();
+  }
+};

@@ -1,0 +1,59 @@
+/** Messages between the UI thread and the model worker (which owns the ORT sessions).
+ * Vertex arrays travel as transferred buffers; nothing here touches the DOM. */
+import type { ModelInfo, Sex } from './bundleTypes';
+
+export type WorkerRequest =
+  | { type: 'load'; sex: Sex; modelsUrl: string; threads: number }
+  | { type: 'decode'; requestId: number; code: Float32Array }
+  /** Warp the high-res bones into the last decoded wrap (abandoned if a decode arrives). */
+  | { type: 'bones'; requestId: number };
+
+export interface TapeData {
+  height: number;
+  /** Closed hull polygon at `height`, flat xy (meters). */
+  hull: Float32Array;
+}
+
+export interface LoadedModel {
+  sex: Sex;
+  info: ModelInfo;
+  /** Triangles shared by skin and wrap (3F). */
+  faces: Uint32Array;
+  boneVertexCount: number;
+  boneFaces: Uint32Array;
+  /** Template bones (3B), shown until the first warp arrives. */
+  templateBones: Float32Array;
+  measurementNames: string[];
+  bytesFetched: number;
+  threads: number;
+  loadMs: number;
+}
+
+export interface DecodedBody {
+  requestId: number;
+  skin: Float32Array;
+  wrap: Float32Array;
+  skinNormals: Float32Array;
+  wrapNormals: Float32Array;
+  /** Meters, keyed by the bundle's measurement names. */
+  measurements: Record<string, number>;
+  heightM: number;
+  volumeM3: number;
+  tapes: Record<string, TapeData>;
+  inferenceMs: number;
+  totalMs: number;
+}
+
+export interface WarpedBones {
+  requestId: number;
+  vertices: Float32Array;
+  normals: Float32Array;
+  warpMs: number;
+}
+
+export type WorkerResponse =
+  | { type: 'ready'; model: LoadedModel }
+  | { type: 'decoded'; body: DecodedBody }
+  | { type: 'bones'; bones: WarpedBones }
+  | { type: 'bonesSkipped'; requestId: number }
+  | { type: 'error'; message: string; file?: string };

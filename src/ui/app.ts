@@ -1,0 +1,316 @@
+/** Wires the parts together: the store owns the body state; the model client decodes it in the
+ * worker; the view shows it; controls, readouts, URL and files observe and edit the store. */
+import { AssetError, fetchManifest, VerifiedAssets } from '../model/assets';
+import { BodyModelClient } from '../model/bodyModelClient';
+import { SEXES, type ModelInfo, type Sex } from '../model/bundleTypes';
+import { sampleCode, seededUniform, type LatentGroup } from '../model/latentSpace';
+import type { DecodedBody, LoadedModel } from '../model/protocol';
+import { BodyView, type ViewDirection } from '../view/bodyView';
+import { BodyStore } from './bodyStore';
+import { DEFAULT_DENSITY_KG_PER_M3, type BodyState } from './bodyState';
+import { exportLayers, type ExportFormat, type ExportLayer } from './exportActions';
+import { LatentControls } from './latentControls';
+import { computeReadouts, renderReadouts, type BodyReadouts } from './readouts';
+import { codeFromStateFile, parseStateFile, toStateFile } from './stateFile';
+import { setupTabs } from './tabs';
+import { installTestHook } from './testHook';
+import { decodeStateHash, encodeStateHash, sexInHash } from './urlState';
+import { downloadFile } from '../io/download';
+
+const byId = <T extends HTMLElement>(id: string): T => {
+  const element = document.getElementById(id);
+  if (!element) throw new Error(`page element #${id} is missing`);
+  return element as T;
+};
+
+export class App {
+  private readonly view = new BodyView(byId('viewport'));
+  private readonly store: BodyStore;
+  private readonly client: BodyModelClient;
+  private readonly controls: LatentControls;
+  private infos: Partial<Record<Sex, ModelInfo>> = {};
+  private loadedModel: LoadedModel | null = null;
+  private loadingSex: Sex | null = null;
+  private shown: DecodedBody | null = null;
+  private shownBones: Float32Array | null = null;
+  private readoutsShown: BodyReadouts | null = null;
+  private activeTape: string | null = null;
+  private hashTimer = 0;
+  private idleWaiters: (() => void)[] = [];
+  private boneWaiters: (() => void)[] = [];
+  private decodeListeners: (() => void)[] = [];
+  private shownIsCurrent = false;
+  private bonesAreCurrent = false;
+  private firstBodyMs: number | null = null;
+  private decodes = 0;
+
+  constructor(private readonly modelsUrl: string) {
+    const sex = sexInHash(location.hash) ?? 'female';
+    this.store = new BodyStore({ sex, code: [], densityKgPerM3: DEFAULT_DENSITY_KG_PER_M3 });
+    const threads = Number(new URLSearchParams(location.search).get('threads') ?? 1);
+    this.client = new BodyModelClient({
+      ready: (model) => this.onReady(model),
+      decoded: (body, latest) => this.onDecoded(body, latest),
+      bones: (bones) => {
+        this.shownBones = bones.vertices;
+        this.view.setBones(bones.vertices, bones.normals);
+        this.bonesAreCurrent = true;
+        this.flush(this.boneWaiters);
+      },
+      error: (message, file) => this.showError(message, file),
+    }, modelsUrl, threads);
+    this.controls = new LatentControls({ skeleton: byId('panel-skeleton'), soft: byId('panel-soft') }, this.store, {
+      activeMeasurement: (name) => {
+        this.activeTape = name;
+        this.showTape();
+      },
+    });
+    this.store.subscribe((state, previous) => this.onStateChange(state, previous));
+    this.wirePage();
+    this.installHook();
+    void this.loadInfos();
+    this.loadModel(sex);
+  }
+
+  /** model.json of both sexes (verified): the store needs their codes before a switch. */
+  private async loadInfos(): Promise<void> {
+    try {
+      const verified = new VerifiedAssets(this.modelsUrl, await fetchManifest(this.modelsUrl));
+      await Promise.all(SEXES.map(async (sex) => {
+        this.infos[sex] = await verified.json<ModelInfo>(`${sex}/model.json`);
+      }));
+    } catch (error) {
+      if (error instanceof AssetError) this.showError(error.message, error.file);
+      else this.showError(String(error));
+    }
+  }
+
+  private loadModel(sex: Sex): void {
+    this.loadingSex = sex;
+    this.shownIsCurrent = false;
+    byId('loading').hidden = false;
+    byId('loading').textContent = `Loading the ${sex} body model…`;
+    this.client.load(sex);
+  }
+
+  private onReady(model: LoadedModel): void {
+    if (model.sex !== this.loadingSex) return;
+    this.loadingSex = null;
+    this.loadedModel = model;
+    this.infos[model.sex] = model.info;
+    this.view.setTopology({ vertexCount: model.info.vertex_count, faces: model.faces,
+      boneVertexCount: model.boneVertexCount, boneFaces: model.boneFaces }, model.templateBones);
+    this.shownBones = model.templateBones;
+    this.controls.build(model.info.latents);
+    const state = this.store.state;
+    if (state.code.length !== model.info.latents.length) {
+      const fromHash = decodeStateHash(location.hash, model.info.latents.length);
+      this.store.replace(fromHash && fromHash.sex === model.sex ? fromHash
+        : { sex: model.sex, code: model.info.mean_code.slice(), densityKgPerM3: model.info.density_kg_per_m3 ?? DEFAULT_DENSITY_KG_PER_M3 });
+    } else {
+      this.controls.update(state);
+      this.client.decode(state.code);
+    }
+    byId<HTMLInputElement>(`sex-${model.sex}`).checked = true;
+  }
+
+  private onStateChange(state: BodyState, previous: BodyState): void {
+    this.shownIsCurrent = false;
+    this.bonesAreCurrent = false;
+    this.scheduleHash(state);
+    byId<HTMLButtonElement>('undo').disabled = !this.store.canUndo;
+    byId<HTMLButtonElement>('redo').disabled = !this.store.canRedo;
+    byId<HTMLInputElement>('density').value = String(state.densityKgPerM3);
+    if (state.sex !== previous.sex || state.sex !== this.loadedModel?.sex) {
+      if (this.loadingSex !== state.sex) this.loadModel(state.sex);
+      return;
+    }
+    this.controls.update(state);
+    if (state.code !== previous.code) this.client.decode(state.code);
+    else {
+      this.shownIsCurrent = true;
+      this.bonesAreCurrent = true;
+      this.updateReadouts();
+    }
+  }
+
+  private onDecoded(body: DecodedBody, latest: boolean): void {
+    this.shown = body;
+    this.decodes++;
+    this.view.setSkinAndWrap(body.skin, body.skinNormals, body.wrap, body.wrapNormals);
+    this.updateReadouts();
+    this.showTape();
+    this.firstBodyMs ??= performance.now();
+    byId('loading').hidden = true;
+    for (const listener of this.decodeListeners.splice(0)) listener();
+    if (latest && this.loadingSex === null) {
+      this.shownIsCurrent = true;
+      this.flush(this.idleWaiters);
+    }
+  }
+
+  private updateReadouts(): void {
+    if (!this.shown) return;
+    this.readoutsShown = computeReadouts(this.shown, this.store.state.densityKgPerM3);
+    renderReadouts(byId('readouts'), this.readoutsShown);
+  }
+
+  private showTape(): void {
+    const tape = this.activeTape && this.shown ? this.shown.tapes[this.activeTape] ?? null : null;
+    this.view.setTape(tape);
+    document.querySelectorAll<HTMLElement>('.slider-row').forEach((row) =>
+      row.classList.toggle('active', row.dataset.latent === this.activeTape));
+  }
+
+  private scheduleHash(state: BodyState): void {
+    if (state.code.length === 0) return;
+    window.clearTimeout(this.hashTimer);
+    this.hashTimer = window.setTimeout(() => history.replaceState(null, '', encodeStateHash(state)), 250);
+  }
+
+  private showError(message: string, file?: string): void {
+    const banner = byId('error');
+    banner.hidden = false;
+    banner.textContent = file ? `Cannot use the model: ${message}` : message;
+    byId('loading').textContent = 'The body model could not be loaded.';
+  }
+
+  private flush(waiters: (() => void)[]): void {
+    for (const resolve of waiters.splice(0)) resolve();
+  }
+
+  private latents() {
+    return this.loadedModel?.info.latents ?? [];
+  }
+
+  private wirePage(): void {
+    setupTabs(document.querySelector<HTMLElement>('[role=tablist]')!);
+    document.querySelectorAll<HTMLInputElement>('input[name=sex]').forEach((input) => {
+      input.id = `sex-${input.value}`;
+      input.addEventListener('change', () => {
+        const sex = input.value as Sex;
+        const info = this.infos[sex];
+        if (sex === this.store.state.sex) return;
+        if (!info) {
+          this.showError(`the ${sex} model description is not loaded yet`);
+          return;
+        }
+        this.store.setSex(sex, info.mean_code);
+      });
+    });
+    byId('undo').addEventListener('click', () => this.store.undo());
+    byId('redo').addEventListener('click', () => this.store.redo());
+    byId('reset').addEventListener('click', () => {
+      if (this.loadedModel) this.store.setCode(this.loadedModel.info.mean_code);
+    });
+    window.addEventListener('keydown', (event) => {
+      const target = event.target as HTMLElement;
+      if (target instanceof HTMLInputElement && (target.type === 'number' || target.type === 'text')) return;
+      if ((event.ctrlKey || event.metaKey) && event.key.toLowerCase() === 'z') {
+        event.preventDefault();
+        if (event.shiftKey) this.store.redo();
+        else this.store.undo();
+      } else if ((event.ctrlKey || event.metaKey) && event.key.toLowerCase() === 'y') {
+        event.preventDefault();
+        this.store.redo();
+      }
+    });
+    byId('random').addEventListener('click', () => {
+      const spread = Number(byId<HTMLSelectElement>('random-spread').value);
+      const group = byId<HTMLSelectElement>('random-group').value as LatentGroup;
+      const seed = crypto.getRandomValues(new Uint32Array(1))[0];
+      this.store.setCode(sampleCode(this.latents(), this.store.state.code, spread, group, seededUniform(seed)));
+    });
+    const density = byId<HTMLInputElement>('density');
+    density.addEventListener('change', () => {
+      const value = Number(density.value);
+      if (Number.isFinite(value) && value >= 500 && value <= 2000) this.store.setDensity(value);
+      else density.value = String(this.store.state.densityKgPerM3);
+    });
+
+    document.querySelectorAll<HTMLButtonElement>('[data-view]').forEach((button) =>
+      button.addEventListener('click', () => this.view.view(button.dataset.view as ViewDirection)));
+    const opacity = byId<HTMLInputElement>('opacity');
+    const setOpacity = (value: number): void => {
+      opacity.value = String(value);
+      byId('opacity-value').textContent = value.toFixed(2);
+      this.view.setSkinOpacity(value);
+    };
+    opacity.addEventListener('input', () => setOpacity(Number(opacity.value)));
+    document.querySelectorAll<HTMLButtonElement>('[data-opacity]').forEach((button) =>
+      button.addEventListener('click', () => setOpacity(Number(button.dataset.opacity))));
+    setOpacity(Number(opacity.value));
+    const layers = (): void => this.view.setLayerVisibility({
+      bones: byId<HTMLInputElement>('show-bones').checked, wrap: byId<HTMLInputElement>('show-wrap').checked });
+    byId('show-bones').addEventListener('change', layers);
+    byId('show-wrap').addEventListener('change', layers);
+    layers();
+
+    byId('export').addEventListener('click', () => this.exportShown());
+    byId('save-state').addEventListener('click', () => this.saveState());
+    byId<HTMLInputElement>('load-state').addEventListener('change', (event) => {
+      const input = event.target as HTMLInputElement;
+      const file = input.files?.[0];
+      if (file) void file.text().then((text) => this.loadState(text));
+      input.value = '';
+    });
+    window.addEventListener('hashchange', () => {
+      const latents = this.latents();
+      const state = decodeStateHash(location.hash, latents.length);
+      if (!state) return;
+      if (state.sex !== this.store.state.sex) this.store.setSex(state.sex, state.code);
+      else this.store.setCode(state.code);
+    });
+  }
+
+  private exportShown(): void {
+    if (!this.shown || !this.loadedModel || !this.shownBones) return;
+    exportLayers({ skin: this.shown.skin, wrap: this.shown.wrap, bones: this.shownBones,
+      faces: this.loadedModel.faces, boneFaces: this.loadedModel.boneFaces },
+    byId<HTMLSelectElement>('export-layer').value as ExportLayer,
+    byId<HTMLSelectElement>('export-format').value as ExportFormat, `tailorme-${this.store.state.sex}`);
+  }
+
+  private saveState(): void {
+    const file = toStateFile(this.store.state, this.latents(), this.readoutsShown?.measurementsCm);
+    downloadFile(`tailorme-${this.store.state.sex}-state.json`, JSON.stringify(file, null, 1), 'application/json');
+  }
+
+  private loadState(text: string): void {
+    try {
+      const file = parseStateFile(text);
+      const info = this.infos[file.sex];
+      if (!info) throw new Error(`the ${file.sex} model is not available`);
+      const code = codeFromStateFile(file, info.latents);
+      if (file.sex !== this.store.state.sex) this.store.setSex(file.sex, code);
+      else this.store.setCode(code);
+      if (typeof file.density_kg_per_m3 === 'number') this.store.setDensity(file.density_kg_per_m3);
+      byId('error').hidden = true;
+    } catch (error) {
+      this.showError(`Cannot load the state file: ${error instanceof Error ? error.message : String(error)}`);
+    }
+  }
+
+  private installHook(): void {
+    const waitFor = (ready: () => boolean, waiters: (() => void)[]): Promise<void> =>
+      ready() ? Promise.resolve() : new Promise((resolve) => waiters.push(resolve));
+    installTestHook({
+      whenIdle: () => waitFor(() => this.shownIsCurrent && this.client.idle, this.idleWaiters),
+      whenBonesReady: () => waitFor(() => this.bonesAreCurrent, this.boneWaiters),
+      state: () => this.store.state,
+      readouts: () => this.readoutsShown,
+      skinVertices: () => Array.from(this.shown?.skin ?? []),
+      wrapVertices: () => Array.from(this.shown?.wrap ?? []),
+      boneVertices: () => Array.from(this.shownBones ?? []),
+      meanCode: () => this.loadedModel?.info.mean_code.slice() ?? [],
+      timeDecode: (code) => new Promise((resolve) => {
+        const started = performance.now();
+        this.decodeListeners.push(() => resolve(performance.now() - started));
+        this.store.setCode(code);
+      }),
+      info: () => ({ sex: this.store.state.sex, bytesFetched: this.loadedModel?.bytesFetched ?? 0,
+        threads: this.loadedModel?.threads ?? 0, firstBodyMs: this.firstBodyMs, decodes: this.decodes,
+        framesRendered: this.view.framesRendered }),
+    });
+  }
+}

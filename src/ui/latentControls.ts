@@ -1,0 +1,146 @@
+/** The Skeleton and Soft tissue tabs: a centimeter slider (with a typed field) per measurement
+ * latent, and the learned latents in sigma units behind "show all". Edits go to the store;
+ * a drag is one undo step (its input events share a merge key until `change`). */
+import type { LatentInfo } from '../model/bundleTypes';
+import { centimetersToCode, codeToCentimeters, fromSigma, toSigma } from '../model/latentSpace';
+import { centimeters, sigmas } from '../geometry/units';
+import type { BodyStore } from './bodyStore';
+import type { BodyState } from './bodyState';
+import { formatCm, measurementLabel } from './labels';
+
+/** Slider range, and the furthest a typed value may go, in sigmas of the training codes. */
+const SLIDER_SIGMAS = 4;
+const TYPED_SIGMAS = 6;
+
+interface LatentRow {
+  latent: LatentInfo;
+  row: HTMLElement;
+  range: HTMLInputElement;
+  typed: HTMLInputElement;
+}
+
+export interface LatentControlsEvents {
+  /** A circumference row gained (name) or lost (null) the user's attention: show its tape. */
+  activeMeasurement(name: string | null): void;
+}
+
+export class LatentControls {
+  private rows: LatentRow[] = [];
+  private gesture = 0;
+
+  constructor(private readonly panels: Record<'skeleton' | 'soft', HTMLElement>, private readonly store: BodyStore,
+    private readonly events: LatentControlsEvents) {}
+
+  /** Builds the rows for a model's latents (called on load and on sex switch). */
+  build(latents: readonly LatentInfo[]): void {
+    this.rows = [];
+    for (const group of ['skeleton', 'soft'] as const) {
+      const panel = this.panels[group];
+      panel.replaceChildren();
+      const mine = latents.filter((l) => l.group === group);
+      const named = mine.filter((l) => l.kind === 'measurement');
+      const unnamed = mine.filter((l) => l.kind !== 'measurement');
+      const heading = document.createElement('h2');
+      heading.textContent = group === 'skeleton' ? 'Skeleton lengths' : 'Circumferences';
+      panel.append(heading, ...named.map((l) => this.row(l)));
+      const more = document.createElement('div');
+      more.hidden = true;
+      more.id = `latents-${group}`;
+      more.append(...unnamed.map((l) => this.row(l)));
+      const toggle = document.createElement('button');
+      toggle.type = 'button';
+      toggle.className = 'show-all';
+      toggle.setAttribute('aria-expanded', 'false');
+      toggle.setAttribute('aria-controls', more.id);
+      toggle.textContent = `Show all ${unnamed.length} latents (σ)`;
+      toggle.addEventListener('click', () => {
+        more.hidden = !more.hidden;
+        toggle.setAttribute('aria-expanded', String(!more.hidden));
+        toggle.textContent = `${more.hidden ? 'Show all' : 'Hide'} ${unnamed.length} latents (σ)`;
+      });
+      panel.append(toggle, more);
+    }
+  }
+
+  private row(latent: LatentInfo): HTMLElement {
+    const isMeasurement = latent.kind === 'measurement' && latent.measurement !== null;
+    const id = `latent-${latent.index}`;
+    const row = document.createElement('div');
+    row.className = 'slider-row';
+    row.dataset.latent = latent.name;
+    const label = document.createElement('label');
+    label.htmlFor = id;
+    label.textContent = isMeasurement ? measurementLabel(latent.name) : latent.name.replace(/_/g, ' ');
+    const range = document.createElement('input');
+    range.type = 'range';
+    range.id = id;
+    const typed = document.createElement('input');
+    typed.type = 'number';
+    typed.setAttribute('aria-label', `${label.textContent} (${isMeasurement ? 'cm' : 'σ'})`);
+    const low = latent.mean - SLIDER_SIGMAS * latent.sigma;
+    const high = latent.mean + SLIDER_SIGMAS * latent.sigma;
+    if (isMeasurement) {
+      const a = codeToCentimeters(latent, low);
+      const b = codeToCentimeters(latent, high);
+      range.min = formatCm(Math.min(a, b));
+      range.max = formatCm(Math.max(a, b));
+      range.step = '0.1';
+      typed.step = '0.1';
+    } else {
+      range.min = String(-SLIDER_SIGMAS);
+      range.max = String(SLIDER_SIGMAS);
+      range.step = '0.01';
+      typed.step = '0.01';
+    }
+    const unit = document.createElement('span');
+    unit.textContent = isMeasurement ? 'cm' : 'σ';
+    const typedBox = document.createElement('span');
+    typedBox.className = 'typed';
+    typedBox.append(typed, unit);
+    row.append(label, typedBox, range);
+
+    const codeOf = (value: number): number => {
+      const code = isMeasurement ? centimetersToCode(latent, centimeters(value)) : fromSigma(latent, sigmas(value));
+      const limit = TYPED_SIGMAS * latent.sigma;
+      return Math.min(latent.mean + limit, Math.max(latent.mean - limit, code));
+    };
+    range.addEventListener('input', () => {
+      this.store.setLatent(latent.index, codeOf(Number(range.value)), `latent-${latent.index}-${this.gesture}`);
+    });
+    range.addEventListener('change', () => {
+      this.store.endGesture();
+      this.gesture++;
+    });
+    typed.addEventListener('change', () => {
+      const value = Number(typed.value);
+      if (typed.value === '' || !Number.isFinite(value)) return;
+      this.store.setLatent(latent.index, codeOf(value));
+      this.store.endGesture();
+    });
+    if (latent.group === 'soft' && isMeasurement) {
+      const show = (): void => this.events.activeMeasurement(latent.name);
+      const hide = (): void => {
+        if (!row.contains(document.activeElement)) this.events.activeMeasurement(null);
+      };
+      row.addEventListener('focusin', show);
+      row.addEventListener('pointerenter', show);
+      row.addEventListener('focusout', () => setTimeout(hide));
+      row.addEventListener('pointerleave', hide);
+    }
+    this.rows.push({ latent, row, range, typed });
+    return row;
+  }
+
+  /** Shows the state's values (skips the field the user is typing in). */
+  update(state: BodyState): void {
+    for (const { latent, range, typed } of this.rows) {
+      const code = state.code[latent.index];
+      const value = latent.kind === 'measurement' && latent.measurement
+        ? codeToCentimeters(latent, code)
+        : toSigma(latent, code);
+      const text = latent.kind === 'measurement' ? formatCm(value) : value.toFixed(2);
+      if (document.activeElement !== range) range.value = text;
+      if (document.activeElement !== typed) typed.value = text;
+    }
+  }
+}

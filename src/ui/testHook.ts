@@ -1,0 +1,30 @@
+/** A small, read-mostly hook on window for end-to-end tests and the benchmark: reading the
+ * vertices shown, the readouts, and timing decodes inside the page (apart from rendering). */
+import type { BodyState } from './bodyState';
+import type { BodyReadouts } from './readouts';
+
+export interface TailorMeTestHook {
+  /** Resolves when a body decoded from the current state is shown. */
+  whenIdle(): Promise<void>;
+  /** Resolves when the bones were warped for the body shown. */
+  whenBonesReady(): Promise<void>;
+  state(): BodyState;
+  readouts(): BodyReadouts | null;
+  skinVertices(): number[];
+  wrapVertices(): number[];
+  boneVertices(): number[];
+  /** Sets a code through the store and resolves with ms until its geometry is in the buffers. */
+  timeDecode(code: number[]): Promise<number>;
+  meanCode(): number[];
+  info(): { sex: string; bytesFetched: number; threads: number; firstBodyMs: number | null; decodes: number; framesRendered: number };
+}
+
+declare global {
+  interface Window {
+    __tailorme?: TailorMeTestHook;
+  }
+}
+
+export function installTestHook(hook: TailorMeTestHook): void {
+  window.__tailorme = hook;
+}

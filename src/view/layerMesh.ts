@@ -1,0 +1,25 @@
+/** A mesh whose positions and normals change every decode and whose triangles never do:
+ * attributes are allocated once with DynamicDrawUsage and updated in place. */
+import * as THREE from 'three';
+
+export function dynamicGeometry(vertexCount: number, faces: Uint32Array): THREE.BufferGeometry {
+  const geometry = new THREE.BufferGeometry();
+  const position = new THREE.BufferAttribute(new Float32Array(3 * vertexCount), 3);
+  const normal = new THREE.BufferAttribute(new Float32Array(3 * vertexCount), 3);
+  position.setUsage(THREE.DynamicDrawUsage);
+  normal.setUsage(THREE.DynamicDrawUsage);
+  geometry.setAttribute('position', position);
+  geometry.setAttribute('normal', normal);
+  geometry.setIndex(new THREE.BufferAttribute(faces, 1));
+  return geometry;
+}
+
+export function updateGeometry(geometry: THREE.BufferGeometry, positions: Float32Array, normals: Float32Array): void {
+  const position = geometry.getAttribute('position') as THREE.BufferAttribute;
+  const normal = geometry.getAttribute('normal') as THREE.BufferAttribute;
+  (position.array as Float32Array).set(positions);
+  (normal.array as Float32Array).set(normals);
+  position.needsUpdate = true;
+  normal.needsUpdate = true;
+  geometry.computeBoundingSphere();
+}

@@ -1,0 +1,40 @@
+/** Materials that read as skin and bone under soft studio light: a warm, slightly sheened
+ * translucent skin; matte ivory bone; a muted red for the skeleton wrap. */
+import * as THREE from 'three';
+
+export function skinMaterial(): THREE.MeshPhysicalMaterial {
+  return new THREE.MeshPhysicalMaterial({
+    color: new THREE.Color(0.84, 0.6, 0.49),
+    roughness: 0.55,
+    metalness: 0,
+    sheen: 0.6,
+    sheenRoughness: 0.5,
+    sheenColor: new THREE.Color(1.0, 0.75, 0.65),
+    transparent: true,
+    opacity: 0.75,
+    depthWrite: false,
+    side: THREE.FrontSide,
+  });
+}
+
+/** Depth-only pre-pass sharing the skin geometry: only the front-most skin surface is blended,
+ * so a translucent body never shows its own back side or inner folds muddled over the bones. */
+export function skinDepthMaterial(): THREE.MeshBasicMaterial {
+  return new THREE.MeshBasicMaterial({ colorWrite: false, depthWrite: true });
+}
+
+export function boneMaterial(): THREE.MeshStandardMaterial {
+  return new THREE.MeshStandardMaterial({ color: new THREE.Color(0.86, 0.82, 0.7), roughness: 0.75, metalness: 0 });
+}
+
+export function wrapMaterial(): THREE.MeshStandardMaterial {
+  return new THREE.MeshStandardMaterial({
+    color: new THREE.Color(0.62, 0.22, 0.2), roughness: 0.6, metalness: 0,
+    transparent: true, opacity: 0.55, depthWrite: false,
+    polygonOffset: true, polygonOffsetFactor: 1, polygonOffsetUnits: 1,
+  });
+}
+
+export function tapeMaterial(): THREE.LineBasicMaterial {
+  return new THREE.LineBasicMaterial({ color: new THREE.Color(0.1, 0.55, 1.0), depthTest: false, transparent: true });
+}
