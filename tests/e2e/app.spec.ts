@@ -1,0 +1,145 @@
+import { readFileSync } from 'node:fs';
+import { expect, idle, maxAbsDifference, openApp, readouts, test } from './guard';
+import { readGlbPositions } from '../../src/io/glb';
+
+test('the page loads a body with WebGL2, no console error, and a screenshot for review', async ({ page }) => {
+  await openApp(page);
+  expect(await page.evaluate(() => !!document.createElement('canvas').getContext('webgl2'))).toBe(true);
+  await expect(page.locator('#error')).toBeHidden();
+  await expect(page.locator('#loading')).toBeHidden();
+  await page.evaluate(() => window.__tailorme!.whenBonesReady());
+  const values = await readouts(page);
+  expect(values.heightCm).toBeGreaterThan(140);
+  expect(values.heightCm).toBeLessThan(210);
+  expect(Object.keys(values.measurementsCm)).toHaveLength(7);
+  expect(values.densityKgPerM3).toBe(1010);
+  await expect(page.locator('[data-readout=height]')).toContainText('cm');
+  await page.evaluate(() => new Promise((resolve) => requestAnimationFrame(() => requestAnimationFrame(resolve))));
+  await page.screenshot({ path: 'test-results/screenshots/app-female.png' });
+  await page.locator('[data-opacity="0.5"]').click();
+  await page.locator('#show-wrap').check();
+  await page.locator('[data-view=side]').click();
+  await page.screenshot({ path: 'test-results/screenshots/app-female-side-wrap.png' });
+});
+
+test('the page is served cross-origin isolated with a same-origin CSP', async ({ page }) => {
+  const response = await page.goto('/');
+  const headers = response!.headers();
+  expect(headers['content-security-policy']).toContain("connect-src 'self'");
+  expect(headers['cross-origin-opener-policy']).toBe('same-origin');
+  await page.waitForFunction(() => window.__tailorme !== undefined);
+  await idle(page);
+});
+
+test('+3 cm on the arm-length slider: arm readout +3 ± 0.5 cm, leg readout within 0.5 cm', async ({ page }) => {
+  await openApp(page);
+  const before = await readouts(page);
+  const slider = page.locator('[data-latent=arm_length] input[type=range]');
+  await slider.focus();
+  for (let i = 0; i < 30; i++) await slider.press('ArrowRight');
+  await idle(page);
+  const after = await readouts(page);
+  const arm = after.measurementsCm.arm_length - before.measurementsCm.arm_length;
+  const leg = after.measurementsCm.leg_length - before.measurementsCm.leg_length;
+  console.log(`arm readout ${arm.toFixed(2)} cm, leg readout ${leg.toFixed(2)} cm`);
+  expect(Math.abs(arm - 3)).toBeLessThanOrEqual(0.5);
+  expect(Math.abs(leg)).toBeLessThanOrEqual(0.5);
+});
+
+test('a typed centimeter value drives its slider, and undo takes the edit back in one step', async ({ page }) => {
+  await openApp(page);
+  const typed = page.locator('[data-latent=arm_length] input[type=number]');
+  const start = Number(await typed.inputValue());
+  await typed.fill((start + 2).toFixed(1));
+  await typed.press('Enter');
+  await idle(page);
+  expect(Number(await page.locator('[data-latent=arm_length] input[type=range]').inputValue())).toBeCloseTo(start + 2, 1);
+  await page.locator('#undo').click();
+  await idle(page);
+  await expect(typed).toHaveValue(start.toFixed(1));
+  await page.locator('#redo').click();
+  await idle(page);
+  await expect(typed).toHaveValue((start + 2).toFixed(1));
+});
+
+test('soft-tissue random sampling leaves the skeleton (wrap) within 1 mm and changes the skin', async ({ page }) => {
+  await openApp(page);
+  const wrapBefore = await page.evaluate(() => window.__tailorme!.wrapVertices());
+  const skinBefore = await page.evaluate(() => window.__tailorme!.skinVertices());
+  await page.locator('#random-group').selectOption('soft');
+  await page.locator('#random-spread').selectOption('2');
+  await page.locator('#random').click();
+  await idle(page);
+  const wrapAfter = await page.evaluate(() => window.__tailorme!.wrapVertices());
+  const skinAfter = await page.evaluate(() => window.__tailorme!.skinVertices());
+  const wrapMoved = maxAbsDifference(wrapBefore, wrapAfter);
+  const skinMoved = maxAbsDifference(skinBefore, skinAfter);
+  console.log(`wrap moved at most ${(wrapMoved * 1000).toFixed(3)} mm, skin ${(skinMoved * 1000).toFixed(1)} mm`);
+  expect(skinMoved).toBeGreaterThan(0.002);
+  expect(wrapMoved).toBeLessThanOrEqual(0.001);
+});
+
+test('the sex switch loads the other model and back', async ({ page }) => {
+  await openApp(page);
+  const female = await readouts(page);
+  await page.locator('label:has(input[value=male])').click();
+  await expect.poll(() => page.evaluate(() => window.__tailorme!.state().sex)).toBe('male');
+  await idle(page);
+  const male = await readouts(page);
+  expect(male.heightCm).not.toBeCloseTo(female.heightCm, 1);
+  expect(await page.evaluate(() => window.__tailorme!.skinVertices().length)).toBe(13348 * 3);
+  await page.locator('label:has(input[value=female])').click();
+  await expect.poll(() => page.evaluate(() => window.__tailorme!.state().sex)).toBe('female');
+  await idle(page);
+  expect((await readouts(page)).heightCm).toBeCloseTo(female.heightCm, 3);
+});
+
+test('exports download files that parse: OBJ skin, GLB of all layers, PLY bones, state JSON', async ({ page }) => {
+  await openApp(page);
+  await page.evaluate(() => window.__tailorme!.whenBonesReady());
+  const download = async (click: () => Promise<void>): Promise<{ name: string; bytes: Buffer }> => {
+    const [file] = await Promise.all([page.waitForEvent('download'), click()]);
+    return { name: file.suggestedFilename(), bytes: readFileSync((await file.path())!) };
+  };
+  const exportAs = (layer: string, format: string) => download(async () => {
+    await page.locator('#export-layer').selectOption(layer);
+    await page.locator('#export-format').selectOption(format);
+    await page.locator('#export').click();
+  });
+
+  const obj = await exportAs('skin', 'obj');
+  expect(obj.name).toBe('tailorme-female-skin.obj');
+  const text = obj.bytes.toString('utf8');
+  expect(text.split('\n').filter((line) => line.startsWith('v ')).length).toBe(13348);
+  const skin = await page.evaluate(() => window.__tailorme!.skinVertices());
+  const firstVertex = text.split('\n').find((line) => line.startsWith('v '))!.split(' ').slice(1).map(Number);
+  firstVertex.forEach((value, c) => expect(value).toBeCloseTo(skin[c], 6));
+
+  const glb = await exportAs('all', 'glb');
+  const positions = readGlbPositions(new Uint8Array(glb.bytes).buffer);
+  expect(positions.map((p) => p.length)).toEqual([13348 * 3, 13348 * 3, (await page.evaluate(() => window.__tailorme!.boneVertices().length))]);
+  expect(maxAbsDifference(Array.from(positions[0]), skin)).toBe(0);
+
+  const ply = await exportAs('bones', 'ply');
+  const header = ply.bytes.subarray(0, 400).toString('latin1');
+  expect(header).toMatch(/^ply\nformat binary_little_endian 1.0/);
+  expect(header).toContain('element face');
+
+  const state = await download(() => page.locator('#save-state').click());
+  const file = JSON.parse(state.bytes.toString('utf8'));
+  expect(file.format).toBe('tailorme-state');
+  expect(Object.keys(file.latents)).toHaveLength(103);
+});
+
+test('the URL hash reproduces the body after a reload', async ({ page }) => {
+  await openApp(page);
+  await page.locator('#random-group').selectOption('all');
+  await page.locator('#random').click();
+  await idle(page);
+  const skin = await page.evaluate(() => window.__tailorme!.skinVertices());
+  await expect.poll(() => page.evaluate(() => location.hash)).toContain('z=');
+  const url = page.url();
+  await page.goto('about:blank');
+  await openApp(page, url);
+  expect(maxAbsDifference(await page.evaluate(() => window.__tailorme!.skinVertices()), skin)).toBeLessThan(1e-5);
+});
