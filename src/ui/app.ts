@@ -140,7 +140,7 @@ export class App {
     this.view.setSkinAndWrap(body.skin, body.skinNormals, body.wrap, body.wrapNormals);
     this.updateReadouts();
     this.showTape();
-    this.firstBodyMs ??= performance.now();
+    if (this.firstBodyMs === null) this.view.afterNextRender(() => (this.firstBodyMs ??= performance.now()));
     byId('loading').hidden = true;
     for (const listener of this.decodeListeners.splice(0)) listener();
     if (latest && this.loadingSex === null) {
@@ -302,6 +302,8 @@ export class App {
       skinVertices: () => Array.from(this.shown?.skin ?? []),
       wrapVertices: () => Array.from(this.shown?.wrap ?? []),
       boneVertices: () => Array.from(this.shownBones ?? []),
+      lastDecodeTimings: () => (this.shown ? { inferenceMs: this.shown.inferenceMs, workerMs: this.shown.totalMs } : null),
+      pauseRendering: (paused) => this.view.setPaused(paused),
       meanCode: () => this.loadedModel?.info.mean_code.slice() ?? [],
       timeDecode: (code) => new Promise((resolve) => {
         const started = performance.now();

@@ -28,6 +28,8 @@ export class BodyView {
   private framePending = false;
   private bonesWanted = true;
   private wrapWanted = false;
+  private readonly frameCallbacks: (() => void)[] = [];
+  private paused = false;
   private framed = false;
   private center = new THREE.Vector3(0, 0, 0.9);
   private distance = 4.2;
@@ -183,14 +185,27 @@ export class BodyView {
     this.view('front');
   }
 
+  /** Stops drawing (benchmarks time decodes apart from software rendering); resumes with a frame. */
+  setPaused(paused: boolean): void {
+    this.paused = paused;
+    if (!paused) this.requestRender();
+  }
+
   requestRender(): void {
-    if (this.framePending) return;
+    if (this.framePending || this.paused) return;
     this.framePending = true;
     requestAnimationFrame(() => {
       this.framePending = false;
       this.renderer.render(this.scene, this.camera);
       this.framesRendered++;
+      for (const callback of this.frameCallbacks.splice(0)) callback();
     });
+  }
+
+  /** Calls back once the next requested frame has been drawn. */
+  afterNextRender(callback: () => void): void {
+    this.frameCallbacks.push(callback);
+    this.requestRender();
   }
 
   private resize(): void {

@@ -1,0 +1,197 @@
+#!/usr/bin/env node
+/** `npm run bench`: the app's figures on this machine, in headless Chromium (Debian's build,
+ * software WebGL) on a production build served by `vite preview`.
+ *   cold_start_ms     navigation to the first rendered body (fresh browser context, median of 3)
+ *   decode_ms_p50/p95 slider change (a store edit) to the new geometry in the GPU buffers
+ *   decode_torch_ms   the same decoder in torch on this machine (python -m training bench-decoder)
+ *   heap_growth_pct   memory of the page and its workers after 1,000 decodes vs before
+ *   bundle_bytes      bytes the page downloads (transfer size) for one sex, cold
+ * Options: --json PATH, --sex female|male, --decodes N (timed decodes, default 200),
+ *          --no-build, --threads N (ORT threads in the worker, default 1). */
+import { execFileSync, spawn } from 'node:child_process';
+import { writeFileSync } from 'node:fs';
+import { chromium } from '@playwright/test';
+
+const args = process.argv.slice(2);
+const option = (name, fallback) => {
+  const i = args.indexOf(`--${name}`);
+  return i >= 0 ? args[i + 1] : fallback;
+};
+const jsonPath = option('json', null);
+const sex = option('sex', 'female');
+const timedDecodes = Number(option('decodes', 200));
+const threads = Number(option('threads', 1));
+const port = 4179;
+const base = `http://127.0.0.1:${port}/`;
+const chromiumArgs = ['--no-sandbox', '--disable-gpu', '--disable-background-networking', '--disable-component-update',
+  '--use-angle=swiftshader', '--enable-unsafe-swiftshader', '--enable-blink-features=ForceEagerMeasureMemory',
+  '--enable-precise-memory-info'];
+
+const percentile = (values, p) => {
+  const sorted = [...values].sort((a, b) => a - b);
+  return sorted[Math.min(sorted.length - 1, Math.floor((p / 100) * sorted.length))];
+};
+const median = (values) => percentile(values, 50);
+
+function torchDecodeMs() {
+  try {
+    const venv = execFileSync('bash', ['scripts/python-env.sh'], { encoding: 'utf8' }).trim();
+    const out = execFileSync(`${venv}/bin/python`, ['-m', 'training', 'bench-decoder', '--sex', sex],
+      { encoding: 'utf8', stdio: ['ignore', 'pipe', 'pipe'], timeout: 600_000 });
+    const line = out.trim().split('\n').reverse().find((l) => l.trim().startsWith('{'));
+    return { value: JSON.parse(line).decode_torch_ms, note: null };
+  } catch (error) {
+    return { value: null, note: `torch bench unavailable: ${String(error.message ?? error).split('\n')[0]}` };
+  }
+}
+
+async function waitForServer(url, tries = 100) {
+  for (let i = 0; i < tries; i++) {
+    try {
+      if ((await fetch(url)).ok) return;
+    } catch { /* not up yet */ }
+    await new Promise((r) => setTimeout(r, 200));
+  }
+  throw new Error(`preview server at ${url} did not start`);
+}
+
+async function coldStart(browser) {
+  const context = await browser.newContext({ viewport: { width: 1280, height: 800 }, serviceWorkers: 'block' });
+  const page = await context.newPage();
+  const responses = [];
+  page.on('requestfinished', (request) => responses.push(request));
+  await page.goto(`${base}?threads=${threads}#sex=${sex}`);
+  await page.waitForFunction(() => window.__tailorme?.info().firstBodyMs != null, null, { timeout: 120_000 });
+  const info = await page.evaluate(() => window.__tailorme.info());
+  await page.evaluate(() => window.__tailorme.whenBonesReady());
+  let transferred = 0;
+  let decoded = 0;
+  for (const request of responses) {
+    const sizes = await request.sizes();
+    transferred += sizes.responseBodySize + sizes.responseHeadersSize;
+    decoded += (await request.response())?.headers()['content-length'] ? Number((await request.response()).headers()['content-length']) : sizes.responseBodySize;
+  }
+  return { context, page, coldMs: info.firstBodyMs, transferred, decoded, info };
+}
+
+async function memoryBytes(page, cdp) {
+  await cdp.send('HeapProfiler.collectGarbage');
+  const measured = await page.evaluate(async () => {
+    if (!self.crossOriginIsolated || !performance.measureUserAgentSpecificMemory) return null;
+    const result = await performance.measureUserAgentSpecificMemory();
+    return result.bytes;
+  });
+  if (measured !== null) return { bytes: measured, method: 'measureUserAgentSpecificMemory (page + workers)' };
+  const usage = await cdp.send('Runtime.getHeapUsage');
+  return { bytes: usage.usedSize, method: 'Runtime.getHeapUsage (page only)' };
+}
+
+async function main() {
+  if (!args.includes('--no-build')) execFileSync('npx', ['vite', 'build'], { stdio: 'inherit' });
+  const server = spawn('npx', ['vite', 'preview', '--port', String(port), '--strictPort'], { stdio: 'ignore', detached: true });
+  const stop = () => { try { process.kill(-server.pid); } catch { /* gone */ } };
+  process.on('exit', stop);
+  await waitForServer(base);
+  const browser = await chromium.launch({ executablePath: process.env.CHROMIUM_PATH ?? '/usr/bin/chromium', args: chromiumArgs });
+  const results = { sex, threads, machine: `${(await import('node:os')).cpus().length} cores`, notes: [] };
+  try {
+    const colds = [];
+    let last = null;
+    for (let i = 0; i < 3; i++) {
+      if (last) await last.context.close();
+      last = await coldStart(browser);
+      colds.push(last.coldMs);
+    }
+    const { page, transferred, decoded, info } = last;
+    results.cold_start_ms = Math.round(median(colds));
+    results.cold_start_runs_ms = colds.map(Math.round);
+    results.bundle_bytes = transferred;
+    results.bundle_bytes_uncompressed = decoded;
+    results.model_bytes_per_sex = info.bytesFetched;
+    results.ort_threads = info.threads;
+
+    // A slider drag: one latent (arm length) swept back and forth, each step a store edit.
+    const sweep = (rendering) => page.evaluate(async ({ count, rendering }) => {
+      const hook = window.__tailorme;
+      hook.pauseRendering(!rendering);
+      const mean = hook.meanCode();
+      const out = { total: [], inference: [], worker: [] };
+      for (let i = 0; i < count + 10; i++) {
+        const code = mean.slice();
+        code[49] = mean[49] + Math.sin(i / 7) * 1.5;
+        code[60] = mean[60] + Math.cos(i / 5);
+        const ms = await hook.timeDecode(code);
+        const timings = hook.lastDecodeTimings();
+        if (i >= 10) {
+          out.total.push(ms);
+          out.inference.push(timings.inferenceMs);
+          out.worker.push(timings.workerMs);
+        }
+      }
+      await hook.whenIdle();
+      hook.pauseRendering(false);
+      return out;
+    }, { count: timedDecodes, rendering });
+    const quiet = await sweep(false);
+    results.decode_ms_p50 = +percentile(quiet.total, 50).toFixed(1);
+    results.decode_ms_p95 = +percentile(quiet.total, 95).toFixed(1);
+    results.decode_ort_run_ms_p50 = +percentile(quiet.inference, 50).toFixed(1);
+    results.decode_worker_ms_p50 = +percentile(quiet.worker, 50).toFixed(1);
+    const drawn = await sweep(true);
+    results.decode_ms_p50_with_software_rendering = +percentile(drawn.total, 50).toFixed(1);
+
+    const cdp = await page.context().newCDPSession(page);
+    const before = await memoryBytes(page, cdp);
+    await page.evaluate(async () => {
+      const hook = window.__tailorme;
+      const mean = hook.meanCode();
+      for (let i = 0; i < 1000; i++) {
+        const code = mean.map((v, k) => v + 0.5 * Math.sin(i * 0.37 + k));
+        await hook.timeDecode(code);
+      }
+      await hook.whenIdle();
+    });
+    const after = await memoryBytes(page, cdp);
+    results.heap_before_bytes = before.bytes;
+    results.heap_after_bytes = after.bytes;
+    results.heap_growth_pct = +(((after.bytes - before.bytes) / before.bytes) * 100).toFixed(1);
+    results.heap_method = after.method;
+  } finally {
+    await browser.close();
+    stop();
+  }
+  const torch = torchDecodeMs();
+  results.decode_torch_ms = torch.value;
+  if (torch.note) results.notes.push(torch.note);
+  results.decode_vs_torch = torch.value ? +(results.decode_ms_p50 / torch.value).toFixed(2) : null;
+
+  const targets = {
+    cold_start_ms: ['≤ 4000', (v) => v <= 4000],
+    decode_ms_p50: ['≤ 33 and ≤ 1.5 × torch', (v) => v <= 33 && (!results.decode_torch_ms || v <= 1.5 * results.decode_torch_ms)],
+    decode_ms_p95: ['', null],
+    decode_ort_run_ms_p50: ['', null],
+    decode_worker_ms_p50: ['', null],
+    decode_ms_p50_with_software_rendering: ['', null],
+    decode_torch_ms: ['', null],
+    heap_growth_pct: ['≤ 10', (v) => v <= 10],
+    bundle_bytes: ['', null],
+    model_bytes_per_sex: ['≤ 15 MB', (v) => v <= 15e6],
+  };
+  console.log(`\nTailorMe Web bench (${results.sex}, ${results.machine}, headless Chromium, wasm, ${results.ort_threads} thread(s))`);
+  console.log('figure'.padEnd(40) + 'value'.padStart(14) + '  target');
+  for (const [name, [target, ok]] of Object.entries(targets)) {
+    const value = results[name];
+    const mark = ok && value !== null && value !== undefined ? (ok(value) ? 'met' : 'NOT met') : '';
+    console.log(name.padEnd(40) + String(value ?? '—').padStart(14) + `  ${target} ${mark}`.trimEnd());
+  }
+  for (const note of results.notes) console.log(`note: ${note}`);
+  if (jsonPath) {
+    writeFileSync(jsonPath, JSON.stringify(results, null, 2) + '\n');
+    console.log(`wrote ${jsonPath}`);
+  }
+}
+
+main().catch((error) => {
+  console.error(error);
+  process.exit(1);
+});
