@@ -25,6 +25,21 @@ def main(argv: list[str] | None = None) -> int:
     train.add_argument("--steps", type=int, default=None, help="override the step count")
     train.add_argument("--subjects", type=int, default=None, help="override the subject count")
     train.add_argument("--threads", type=int, default=None, help="torch CPU threads per rank")
+    export = commands.add_parser("export", help="write the browser bundle of a trained model")
+    export.add_argument("--sex", choices=("female", "male"), required=True)
+    export.add_argument("--checkpoint", type=pathlib.Path, default=None, help="default: runs/<sex>/best.pt")
+    export.add_argument("--out", type=pathlib.Path, default=pathlib.Path("public/models"))
+    evaluate = commands.add_parser("evaluate", help="measure a trained model on the test split")
+    evaluate.add_argument("--sex", choices=("female", "male"), required=True)
+    evaluate.add_argument("--checkpoint", type=pathlib.Path, default=None, help="default: runs/<sex>/best.pt")
+    evaluate.add_argument("--out", type=pathlib.Path, default=pathlib.Path("training/reports"))
+    bench = commands.add_parser("bench-decoder", help="time the browser decoder in torch (JSON on stdout)")
+    bench.add_argument("--sex", choices=("female", "male"), default="female")
+    bench.add_argument("--weights", type=pathlib.Path, default=None, help="default: training/weights/<sex>.pt")
+    bench.add_argument("--threads", type=int, default=2)
+    build = commands.add_parser("build", help="train, evaluate and export both sexes (the committed bundle)")
+    build.add_argument("--resume", action="store_true", help="continue the trainings from runs/<sex>/last.pt")
+    build.add_argument("--steps", type=int, default=None)
     args = parser.parse_args(argv)
 
     if args.command == "data-report":
@@ -39,6 +54,26 @@ def main(argv: list[str] | None = None) -> int:
         run(args.sex, args.out or pathlib.Path("runs") / args.sex, quick=args.quick,
             resume=args.resume, device=args.device, steps=args.steps, subjects=args.subjects,
             threads=args.threads)
+    elif args.command == "evaluate":
+        from training.evaluation.report import evaluate
+
+        evaluate(args.sex, args.checkpoint or pathlib.Path("runs") / args.sex / "best.pt", args.out)
+    elif args.command == "bench-decoder":
+        from training.export.run import bench_decoder
+
+        bench_decoder(args.sex, args.weights or pathlib.Path("training/weights") / f"{args.sex}.pt",
+                      threads=args.threads)
+    elif args.command == "build":
+        import dataclasses
+
+        from training.build import BuildConfig, build
+
+        config = BuildConfig() if args.steps is None else dataclasses.replace(BuildConfig(), steps=args.steps)
+        build(config, resume=args.resume)
+    elif args.command == "export":
+        from training.export.run import export
+
+        export(args.sex, args.checkpoint or pathlib.Path("runs") / args.sex / "best.pt", args.out)
     return 0
 
 

@@ -1,7 +1,19 @@
 """Training loss (Section 4.2): L = L_R + β L_Q (Eq. 5).
 
-L_R: mean L1 reconstruction error over all four samples of every quadruplet, in normalized
-coordinates (|X_hat - X| / std per vertex coordinate, the units the network sees).
+L_R: mean L1 reconstruction error over all four samples of every quadruplet, in millimetres
+(``reconstruction="mm"``, the default) or in normalized coordinates (|X_hat - X| / std per
+vertex coordinate, ``"normalized"``). The paper does not print its L1 units; they set how β
+weighs the two terms. With 16 quadruplets the cross-correlation of 48 latents has an
+off-diagonal floor of about 1/16 per entry squared even for independent latents
+(λ Σ C_ij² ≈ 0.033 · 2256 / 16 ≈ 4.6 per matrix), so in normalized units (≈ 0.1 when trained)
+the Barlow term would outweigh the reconstruction a hundredfold; in millimetres the two are
+of one order, which is how we read the paper's β ≈ 0.47.
+
+L_M (beyond the paper, weight γ): the squared cross-correlations, over the whole batch, of the
+injected lengths with the learned skeleton latents and of the injected circumferences with the
+learned soft-tissue latents. Nothing else stops the encoder from copying a measurement into
+z^B or z^S, and a decoder that reads the copy ignores the slider; decorrelated latents leave
+the measurement inputs as the only carriers of the measurements.
 L_Q: the sum of four Barlow Twins terms (Eq. 3) on the learned latents of the quadruplet
 rows (X_km, X_kn, X_lm, X_ln) sharing a skeleton (B parts) or a soft tissue (S parts):
 (z_km^B, z_kn^B), (z_lm^B, z_ln^B), (z_km^S, z_lm^S), (z_kn^S, z_ln^S).
@@ -27,6 +39,9 @@ STD_EPS = 1e-5  # keeps a constant latent column finite (its C entries are then 
 class LossConfig:
     beta: float = 0.47  # paper: 0.52 female, 0.42 male
     lam: float = 0.033  # paper: 0.023 female, 0.043 male (off-diagonal weight λ)
+    reconstruction: str = "mm"  # "mm" or "normalized" (see the module docstring)
+    # Weight γ of L_M = Σ C(lengths, B)² + Σ C(circumferences, S)² (beyond the paper; see above).
+    measurement_decorrelation: float = 1.0
 
 
 def standardize(z: torch.Tensor) -> torch.Tensor:
@@ -57,14 +72,19 @@ def quadruplet_loss(x_hat: torch.Tensor, x: torch.Tensor, x_std: torch.Tensor, z
     x_hat, x: (4q, N, 3) meters, rows grouped by quadruplet (km, kn, lm, ln, km, ...);
     x_std: (N, 3) meters; z: (4q, >= 96) latents whose first entries follow the code layout
     [B (skeleton_latents) | lengths | S (soft_latents) | ...] or z96 = [B | S].
-    Returns the total (scalar tensor) and the parts as floats: reconstruction (normalized
-    L1), mae_mm (mean vertex-coordinate error, mm), barlow_skeleton, barlow_soft (each the sum
+    Returns the total (scalar tensor) and the parts as floats: reconstruction (L1 in
+    ``config.reconstruction`` units), mae_mm (mean vertex-coordinate error, mm), barlow_skeleton, barlow_soft (each the sum
     of two Eq. 3 terms), on_diagonal, off_diagonal (sums over the four matrices), total.
     """
     if x.shape[0] % 4:
         raise ValueError(f"batch {x.shape[0]} is not a multiple of 4 (quadruplets)")
     error = (x_hat - x).abs()
-    reconstruction = (error / x_std).mean()
+    if config.reconstruction == "mm":
+        reconstruction = error.mean() * 1e3
+    elif config.reconstruction == "normalized":
+        reconstruction = (error / x_std).mean()
+    else:
+        raise ValueError(f"unknown reconstruction unit {config.reconstruction!r}")
     nb, ns = model_config.skeleton_latents, model_config.soft_latents
     if z.shape[1] == model_config.learned_latents:  # z96
         start = nb
@@ -84,9 +104,17 @@ def quadruplet_loss(x_hat: torch.Tensor, x: torch.Tensor, x_std: torch.Tensor, z
             on_total, off_total = on_total + on.detach(), off_total + off.detach()
     barlow_skeleton, barlow_soft = sum(terms["skeleton"]), sum(terms["soft"])
     total = reconstruction + config.beta * (barlow_skeleton + barlow_soft)
+    decorrelation = torch.zeros(())
+    if z.shape[1] == model_config.latent_size and config.measurement_decorrelation:
+        lengths = z[:, nb:nb + len(LENGTHS)]
+        circumferences = z[:, nb + len(LENGTHS) + ns:]
+        decorrelation = (cross_correlation(lengths, z[:, :nb]).pow(2).sum()
+                         + cross_correlation(circumferences, z[:, start:start + ns]).pow(2).sum())
+        total = total + config.measurement_decorrelation * decorrelation
     parts = {"total": float(total.detach()), "reconstruction": float(reconstruction.detach()),
              "mae_mm": float(error.detach().mean()) * 1e3,
              "barlow_skeleton": float(barlow_skeleton.detach()),
              "barlow_soft": float(barlow_soft.detach()),
-             "on_diagonal": float(on_total), "off_diagonal": float(off_total)}
+             "on_diagonal": float(on_total), "off_diagonal": float(off_total),
+             "measurement_decorrelation": float(decorrelation.detach())}
     return total, parts

@@ -63,6 +63,11 @@ class ModelConfig:
     soft_latents: int = 48  # paper: 48 soft-tissue parameters
     spiral_length: int = 9  # SpiralNet++: vertex + 1-ring + part of the 2-ring
     factor: int = 4  # vertex reduction per level (COMA / SpiralNet++)
+    # The wrap decoder reads only the skeleton part of the code ([B | lengths]): in the data
+    # the skeleton layer depends on the skeletal parameters alone, so the model is built to
+    # agree, and a soft-tissue edit can never move a bone (beyond the paper, whose decoder
+    # reads all 103 entries and learns this only approximately).
+    wrap_from_skeleton_only: bool = True
 
     @property
     def levels(self) -> int:
@@ -139,7 +144,10 @@ class TailorMeAutoencoder(nn.Module):
         flat = [c.coarse_vertices * c.coarse_channels for c in (self.skin, self.wrap)]
         self.flat_sizes = flat
         self.to_latent = nn.Linear(sum(flat), config.learned_latents)
-        self.from_latent = nn.Linear(config.latent_size, sum(flat))
+        self.skeleton_code = config.skeleton_latents + len(LENGTHS)  # [B | lengths] prefix
+        wrap_inputs = self.skeleton_code if config.wrap_from_skeleton_only else config.latent_size
+        self.skin_from_latent = nn.Linear(config.latent_size, flat[0])
+        self.wrap_from_latent = nn.Linear(wrap_inputs, flat[1])
         as_f32 = lambda a: torch.as_tensor(np.asarray(a), dtype=torch.float32).clone()
         for name, value, shape in (("x_mean", x_mean, (vertices, 3)), ("x_std", x_std, (vertices, 3)),
                                    ("m_mean", m_mean, (7,)), ("m_std", m_std, (7,))):
@@ -175,8 +183,9 @@ class TailorMeAutoencoder(nn.Module):
 
     def decode(self, z103: torch.Tensor) -> torch.Tensor:
         """z103 (B, 103) -> X (B, N, 3) meters."""
-        h = self.from_latent(z103)
-        skin_h, wrap_h = h.split(self.flat_sizes, dim=1)
+        skin_h = self.skin_from_latent(z103)
+        wrap_h = self.wrap_from_latent(z103[:, :self.skeleton_code] if
+                                       self.config.wrap_from_skeleton_only else z103)
         xn = torch.cat([self.skin.decode(skin_h), self.wrap.decode(wrap_h)], 1)
         return xn * self.x_std + self.x_mean
 

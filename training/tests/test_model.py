@@ -158,7 +158,20 @@ def test_z103_and_z96_give_the_same_barlow_loss(setup):
         x_hat, z = model(x, m)
         _, with_103 = loss_module.quadruplet_loss(x_hat, x, model.x_std, z, TINY)
         _, with_96 = loss_module.quadruplet_loss(x_hat, x, model.x_std, model.encode(x), TINY)
-    assert with_103 == pytest.approx(with_96, rel=1e-5)
+    for key in ("barlow_skeleton", "barlow_soft", "reconstruction"):
+        assert with_103[key] == pytest.approx(with_96[key], rel=1e-5)
+    # Only the 103-wide code carries the measurements that L_M decorrelates from the latents.
+    assert with_96["measurement_decorrelation"] == 0.0 < with_103["measurement_decorrelation"]
+
+
+def test_measurement_decorrelation_sees_a_copied_measurement():
+    b, s, q = TINY.skeleton_latents, TINY.soft_latents, 16
+    z = torch.randn(4 * q, TINY.latent_size)
+    x = torch.zeros(4 * q, 2, 3)
+    _, independent = loss_module.quadruplet_loss(x, x, torch.ones(2, 3), z, TINY)
+    z[:, 0] = z[:, b + 1]  # a skeleton latent copies the arm length
+    _, copied = loss_module.quadruplet_loss(x, x, torch.ones(2, 3), z, TINY)
+    assert copied["measurement_decorrelation"] > independent["measurement_decorrelation"] + 0.9
 
 
 def test_gradient_flows_everywhere(setup):

@@ -1,0 +1,62 @@
+"""Fitting the model to a skin alone (Section 6.1): Adam on the code z, as the browser does.
+
+Settings of the paper's viewer: lr 0.075, betas (0.5, 0.5), weight decay 7.5e-5 (added to
+the gradient, as torch.optim.Adam does), at most 100 steps; a fit stops when its relative
+improvement falls below 0.15 % or its loss rises by more than 10 % over its best, and keeps
+its best code. Written out (not torch.optim) so that each sample of a batch stops on its
+own, and so that it reads like the JavaScript loop of the browser.
+"""
+from __future__ import annotations
+
+import dataclasses
+
+import torch
+
+from training.export.graphs import skin_l1
+
+
+@dataclasses.dataclass(frozen=True)
+class FitConfig:
+    lr: float = 0.075
+    betas: tuple[float, float] = (0.5, 0.5)
+    weight_decay: float = 7.5e-5
+    eps: float = 1e-8
+    max_steps: int = 100
+    min_relative_improvement: float = 0.0015
+    max_relative_rise: float = 0.10
+
+
+def fit_codes(decode_skin, z0: torch.Tensor, target: torch.Tensor, weights: torch.Tensor,
+              config: FitConfig = FitConfig()) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:
+    """Fits codes (B, D) from z0 to target skins (B, V, 3) m; weights (B, V).
+
+    decode_skin: z (B, D) -> skin (B, V, 3). Returns (best codes, best losses (B,) m, steps (B,)).
+    """
+    z = z0.detach().clone()
+    m, v = torch.zeros_like(z), torch.zeros_like(z)
+    best_z, best = z.clone(), torch.full((len(z),), float("inf"))
+    previous = torch.full((len(z),), float("inf"))
+    active = torch.ones(len(z), dtype=torch.bool)
+    steps = torch.zeros(len(z), dtype=torch.int64)
+    b1, b2 = config.betas
+    for step in range(1, config.max_steps + 1):
+        zg = z.clone().requires_grad_(True)
+        loss = skin_l1(decode_skin(zg), target, weights)
+        (grad,) = torch.autograd.grad(loss.sum(), zg)
+        loss = loss.detach()
+        improved = loss < best
+        best_z[improved], best[improved] = z[improved], loss[improved]
+        relative = (previous - loss) / previous
+        stop = active & ((relative < config.min_relative_improvement) | (loss > best * (1 + config.max_relative_rise)))
+        stop &= torch.isfinite(previous)
+        active &= ~stop
+        previous = loss
+        if not active.any():
+            break
+        steps += active.long()
+        g = grad + config.weight_decay * z
+        m = b1 * m + (1 - b1) * g
+        v = b2 * v + (1 - b2) * g * g
+        update = config.lr * (m / (1 - b1**step)) / ((v / (1 - b2**step)).sqrt() + config.eps)
+        z = torch.where(active[:, None], z - update, z)
+    return best_z, best, steps

@@ -1,0 +1,209 @@
+"""``python -m training evaluate --sex S [--checkpoint P] --out DIR``: model-report-<sex>.json.
+
+Everything is measured on the test split: its skeletons and tissues were never seen in
+training (sampler.split_subjects). Distances are per-vertex Euclidean, in millimetres, over
+the rows of X (the skin, then the wrap outside E) unless a key says otherwise.
+"""
+from __future__ import annotations
+
+import dataclasses
+import json
+import platform
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import torch
+
+from training import body_model
+from training.dataset import DataConfig, TrainingData
+from training.evaluation import figures
+from training.evaluation.fitting import FitConfig, fit_codes
+from training.evaluation.pca_baseline import fit_pca_regression
+from training.export.skin_encoder import SkinEncoderConfig, fit_skin_encoder, level_vertices
+from training.export.run import training_codes
+from training.measurements import NAMES
+from training.model.loss import SKELETON_PAIRS, SOFT_PAIRS, cross_correlation
+from training.model.network import latent_layout
+from training.train import load_model
+
+ARM_LENGTH_CHANGE_M = -0.038  # the paper's Fig. 11: the arm 38 mm shorter
+MEASUREMENT_CHANGE_M = 0.03
+DECOUPLING_SIGMAS = 2.0
+DECOUPLING_CODES = 200
+BARLOW_QUADRUPLETS = 512
+REGION_BONES = {
+    "arm": ("upperarm", "lowerarm", "wrist", "finger", "metacarpal"),
+    "leg": ("upperleg", "lowerleg", "foot", "toe"),
+    "torso": ("root", "pelvis", "spine", "clavicle", "shoulder"),
+}
+
+
+def region_rows(topology, wrap_vertices: np.ndarray) -> dict[str, np.ndarray]:
+    """Rows of X (skin V, then wrap outside E) whose dominant bone lies in each region."""
+    dominant = topology.vertex_bone_indices[np.arange(topology.vertex_count),
+                                            topology.vertex_bone_weights.argmax(1)]
+    labels = np.array([topology.bone_labels[d].split(".")[0] for d in dominant])
+    row_labels = np.concatenate([labels, labels[wrap_vertices]])
+    row_outside_e = np.concatenate([~topology.e_vertex_mask, np.ones(len(wrap_vertices), bool)])
+    return {region: np.flatnonzero(row_outside_e & np.array([l.startswith(prefixes) for l in row_labels]))
+            for region, prefixes in REGION_BONES.items()}
+
+
+def _stats(values: np.ndarray) -> dict[str, float]:
+    return {"mean": float(np.mean(values)), "std": float(np.std(values))}
+
+
+def _decode(model, z: np.ndarray, chunk: int = 50) -> np.ndarray:
+    with torch.no_grad():
+        return np.concatenate([model.decode(torch.from_numpy(z[i:i + chunk].astype(np.float32))).numpy()
+                               for i in range(0, len(z), chunk)])
+
+
+def _encode(model, x: np.ndarray, m: np.ndarray, chunk: int = 50) -> np.ndarray:
+    with torch.no_grad():
+        return np.concatenate([model.assemble(model.encode(torch.from_numpy(x[i:i + chunk])),
+                                              torch.from_numpy(m[i:i + chunk])).numpy()
+                               for i in range(0, len(x), chunk)]).astype(np.float64)
+
+
+def evaluate(sex: str, checkpoint: Path, out: Path, seed: int = 0) -> dict:
+    t0 = time.perf_counter()
+    model, ckpt = load_model(checkpoint)
+    data = TrainingData(DataConfig(**ckpt["data_config"]))
+    if data.config.sex != sex:
+        raise ValueError(f"{checkpoint} is a {data.config.sex} model, not {sex}")
+    topology = body_model.topology()
+    v = data.vertex_count
+    rng = np.random.default_rng(seed)
+    layout = dict(latent_layout(model.config))
+
+    # Test pairs and their codes.
+    xs, ms = data.pair_table("test")
+    n = xs.shape[0]
+    x = xs.reshape(n * n, *xs.shape[2:])
+    m = ms.reshape(n * n, -1)
+    codes = _encode(model, x, m)
+    x_hat = _decode(model, codes)
+    error = np.linalg.norm(x_hat - x, axis=-1) * 1e3  # (S, rows) mm
+    per_vertex = error.mean(0)
+
+    # Fitting to the skin alone, from the skin encoder's guess.
+    train_codes, train_skins = training_codes(model, data)
+    keep = level_vertices([p.keep.numpy() for p in model.skin.pools], SkinEncoderConfig().level)
+    encoder = fit_skin_encoder(train_skins, train_codes, keep)
+    skins = torch.from_numpy(x[:, :v])
+    with torch.no_grad():
+        z0 = encoder(skins)
+    fit_start = time.perf_counter()
+    z_fit, _, fit_steps = fit_codes(lambda z: model.decode(z)[:, :v], z0, skins, torch.ones(len(x), v))
+    fit_seconds = time.perf_counter() - fit_start
+    x_fit = _decode(model, z_fit.numpy())
+    x_guess = _decode(model, z0.numpy())
+    fit_skin = np.linalg.norm(x_fit[:, :v] - x[:, :v], axis=-1).mean(1) * 1e3
+    fit_wrap = np.linalg.norm(x_fit[:, v:] - x[:, v:], axis=-1).mean(1) * 1e3
+    guess_skin = np.linalg.norm(x_guess[:, :v] - x[:, :v], axis=-1).mean(1) * 1e3
+
+    # Barlow Twins cross-correlations on random test quadruplets (as in training, bigger batch).
+    code_grid = codes.reshape(n, n, -1)
+    k, l = np.array([rng.choice(n, 2, replace=False) for _ in range(BARLOW_QUADRUPLETS)]).T
+    a, b = np.array([rng.choice(n, 2, replace=False) for _ in range(BARLOW_QUADRUPLETS)]).T
+    quad = np.stack([code_grid[k, a], code_grid[k, b], code_grid[l, a], code_grid[l, b]], 1)
+    diagonals, off = [], []
+    for part, pairs in ((layout["skeleton"], SKELETON_PAIRS), (layout["soft"], SOFT_PAIRS)):
+        for i, j in pairs:
+            c = cross_correlation(torch.from_numpy(quad[:, i, part]), torch.from_numpy(quad[:, j, part])).numpy()
+            diagonals.append(np.diag(c))
+            off.append(c[~np.eye(len(c), dtype=bool)])
+    barlow = {"barlow_diag_mean": float(np.mean(diagonals)),
+              "barlow_offdiag_rms": float(np.sqrt(np.mean(np.square(off)))),
+              "barlow_diag_mean_per_matrix": [float(d.mean()) for d in diagonals]}
+
+    # Decoupling: every soft-tissue entry moved by ±2σ (random signs), skeleton entries kept.
+    sigma = train_codes.std(0)
+    soft = np.zeros(codes.shape[1], bool)
+    soft[layout["soft"]] = soft[layout["circumferences"]] = True
+    base = codes[np.arange(DECOUPLING_CODES) % len(codes)]
+    signs = rng.choice([-1.0, 1.0], size=base.shape)
+    moved = base + np.where(soft, DECOUPLING_SIGMAS * sigma * signs, 0.0)
+    motion = np.linalg.norm(_decode(model, moved) - _decode(model, base), axis=-1) * 1e3
+    decoupling = {"decoupling_wrap_motion_mm": float(motion[:, v:].mean()),
+                  "decoupling_skin_motion_mm": float(motion[:, :v].mean()),
+                  "decoupling_wrap_motion_max_mm": float(motion[:, v:].max())}
+
+    # Locality (Fig. 11): arm 38 mm shorter through the measurement input, ours vs PCA.
+    regions = region_rows(topology, data.wrap_vertices)
+    arm = NAMES.index("arm_length")
+    arm_entry = layout["lengths"].start + arm
+    shorter = codes.copy()
+    shorter[:, arm_entry] += ARM_LENGTH_CHANGE_M / float(model.m_std[arm])
+    ours = np.linalg.norm(_decode(model, shorter) - x_hat, axis=-1) * 1e3
+    train_x, train_m = data.pair_table("train")
+    pick = rng.choice(train_x.shape[0] * train_x.shape[1], size=min(2000, train_x.shape[0] ** 2), replace=False)
+    flat_x = train_x.reshape(-1, *train_x.shape[2:])[pick]
+    flat_m = train_m.reshape(-1, 7)[pick] * model.m_std.numpy() + model.m_mean.numpy()
+    pca = fit_pca_regression(flat_x.reshape(len(pick), -1), flat_m)
+    change = np.zeros(7)
+    change[arm] = ARM_LENGTH_CHANGE_M
+    pca_motion = np.linalg.norm(pca.displacement(change).reshape(-1, 3), axis=-1) * 1e3
+    locality = {"ours": {r: float(ours[:, rows].mean()) for r, rows in regions.items()},
+                "pca": {r: float(pca_motion[rows].mean()) for r, rows in regions.items()}}
+    ratio = {k: locality[k]["leg"] / locality[k]["arm"] for k in locality}
+
+    # Measurement fidelity: each input set to its value ±3 cm, the decoded mesh measured.
+    values = m * model.m_std.numpy() + model.m_mean.numpy()  # (S, 7) m, the test samples' own
+    per_measurement: dict[str, list[float]] = {name: [] for name in NAMES}
+    entries = [layout["lengths"].start + i for i in range(3)] + [layout["circumferences"].start + i for i in range(4)]
+    for i, name in enumerate(NAMES):
+        for sign in (-1.0, 1.0):
+            z = codes.copy()
+            z[:, entries[i]] += sign * MEASUREMENT_CHANGE_M / float(model.m_std[i])
+            decoded = _decode(model, z)
+            for s in range(len(z)):
+                got = data.measure(decoded[s].astype(np.float64))[i]
+                per_measurement[name].append(abs(got - (values[s, i] + sign * MEASUREMENT_CHANGE_M)) * 1e3)
+    all_errors = np.concatenate([per_measurement[k] for k in NAMES])
+
+    history = json.loads(ckpt["history"])
+    train_config = ckpt["train_config"]
+    report = {
+        "sex": sex, "checkpoint": str(checkpoint), "checkpoint_step": int(ckpt["step"]),
+        "test_pairs": int(len(x)), "test_subjects": n,
+        "ae_mae_mm": _stats(error.mean(1)),
+        "ae_mae_skin_mm": _stats(error[:, :v].mean(1)), "ae_mae_wrap_mm": _stats(error[:, v:].mean(1)),
+        "ae_max_vertex_mm": float(per_vertex.max()), "ae_max_error_mm": float(error.max()),
+        "fit_skin_mae_mm": _stats(fit_skin), "fit_skeleton_mae_mm": _stats(fit_wrap),
+        "fit_start_skin_mae_mm": _stats(guess_skin),
+        "fit_steps": _stats(fit_steps.numpy().astype(float)), "fit_config": dataclasses.asdict(FitConfig()),
+        "fit_seconds_per_sample_torch": fit_seconds / len(x),
+        **barlow, **decoupling,
+        "decoupling_definition": "all 52 soft-group code entries moved by +-2 sigma (random signs) on "
+                                 f"{DECOUPLING_CODES} codes of test samples; wrap = wrap rows outside E",
+        "locality_mean_displacement_mm": locality,
+        "locality_leg_to_arm_ratio": ratio,
+        "measurement_error_mm": {"mean": float(all_errors.mean()), "max": float(all_errors.max()),
+                                 **{k: float(np.mean(per_measurement[k])) for k in NAMES}},
+        "measurement_change_m": MEASUREMENT_CHANGE_M,
+        "parameters": int(ckpt["parameters"]),
+        "train_wall_minutes": round(history[-1]["seconds"] / 60, 1) if history else None,
+        "train_steps": int(ckpt["step"]),
+        "train_samples_seen": int(ckpt["step"]) * 4 * int(train_config["quadruplets"]),
+        "seed": int(train_config["seed"]), "evaluation_seed": seed,
+        "data_config": ckpt["data_config"], "model_config": ckpt["model_config"],
+        "loss_config": ckpt["loss_config"], "train_config": train_config,
+        "versions": {"python": platform.python_version(), "torch": torch.__version__, "numpy": np.__version__},
+        "machine": f"{platform.machine()}, {torch.get_num_threads()} torch threads",
+        "validation_history": [{"step": h["step"], "mae_mm": h["validation"]["mae_mm"]} for h in history],
+    }
+    out.mkdir(parents=True, exist_ok=True)
+    figures.error_heatmap(data.template_skin, data.template_wrap, data.wrap_vertices, topology.faces,
+                          per_vertex, out / f"model-errors-{sex}.png", sex)
+    report["evaluation_wall_seconds"] = round(time.perf_counter() - t0, 1)
+    (out / f"model-report-{sex}.json").write_text(json.dumps(report, indent=1) + "\n")
+    print(json.dumps({k: report[k] for k in ("ae_mae_mm", "fit_skin_mae_mm", "fit_skeleton_mae_mm",
+                                             "barlow_diag_mean", "barlow_offdiag_rms",
+                                             "decoupling_wrap_motion_mm", "decoupling_skin_motion_mm",
+                                             "locality_leg_to_arm_ratio", "measurement_error_mm")}, indent=1),
+          file=sys.stderr)
+    return report

@@ -1,0 +1,1 @@
+"""Export of a trained model to the browser's asset bundle (public/models/<sex>/)."""

@@ -1,0 +1,220 @@
+"""``python -m training export --sex S --checkpoint runs/S/best.pt --out public/models``.
+
+Writes public/models/<sex>/: decoder.onnx, fit.onnx, skin_encoder.onnx, model.json,
+topology.json, skeleton.json, rbf.json (plus the measurement files the data report wrote),
+checks every graph against torch with onnxruntime, and refreshes manifest.json.
+"""
+from __future__ import annotations
+
+import dataclasses
+import json
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import torch
+
+from training import bundle
+from training.dataset import DataConfig, TrainingData
+from training.export import bundle_files, graphs
+from training.export.rbf import build_rbf_system
+from training.export.skin_encoder import SkinEncoderConfig, fit_skin_encoder, level_vertices
+from training.measurements import NAMES, LENGTHS
+from training.model.network import latent_layout, latent_names
+from training.train import load_model
+
+DECODER_TOLERANCE_M = 1e-4
+GRADIENT_TOLERANCE = 1e-4  # relative to the largest gradient entry
+DENSITY_KG_PER_M3 = 1010  # default of the browser's mass estimate (lean/fat tissue mix)
+
+
+def training_codes(model, data: TrainingData, chunk: int = 32) -> tuple[np.ndarray, np.ndarray]:
+    """(codes (S, 103), skins (S, V, 3)) of every training pair [skeleton, tissue]."""
+    xs, ms = data.pair_table("train")
+    x = xs.reshape(-1, *xs.shape[2:])
+    m = ms.reshape(-1, ms.shape[-1])
+    codes = []
+    with torch.no_grad():
+        for start in range(0, len(x), chunk):
+            xb = torch.from_numpy(x[start:start + chunk])
+            mb = torch.from_numpy(m[start:start + chunk])
+            codes.append(model.assemble(model.encode(xb), mb).numpy())
+    return np.concatenate(codes).astype(np.float64), x[:, :data.vertex_count]
+
+
+def latent_entries(model, codes: np.ndarray) -> list[dict]:
+    config = model.config
+    names = latent_names(config)
+    groups = {}
+    for name, part in latent_layout(config):
+        for i in range(part.start, part.stop):
+            groups[i] = (name, part.start)
+    entries = []
+    for i, name in enumerate(names):
+        part, _ = groups[i]
+        measurement = None
+        if part in ("lengths", "circumferences"):
+            j = NAMES.index(name)
+            measurement = {"name": name, "mean_m": float(model.m_mean[j]), "std_m": float(model.m_std[j]),
+                           "units": "m", "layer": "wrap" if name in LENGTHS else "skin"}
+        entries.append({"index": i, "name": name,
+                        "group": "skeleton" if part in ("skeleton", "lengths") else "soft",
+                        "kind": "measurement" if measurement else "learned",
+                        "mean": float(codes[:, i].mean()), "sigma": float(codes[:, i].std()),
+                        "measurement": measurement})
+    return entries
+
+
+def export(sex: str, checkpoint: Path, out: Path, rbf_centers: int = 300) -> dict:
+    t0 = time.perf_counter()
+    torch.set_num_threads(max(1, torch.get_num_threads()))
+    model, ckpt = load_model(checkpoint)
+    data_config = DataConfig(**ckpt["data_config"])
+    if data_config.sex != sex:
+        raise ValueError(f"{checkpoint} is a {data_config.sex} model, not {sex}")
+    data = TrainingData(data_config)
+    from training import body_model
+    from training.config import PopulationConfig
+    from training.layered_data import build_template
+
+    topology = body_model.topology()
+    e_mask = topology.e_vertex_mask
+    template = build_template(PopulationConfig(sex=sex, subjects=data_config.subjects, seed=data_config.seed))
+    if np.abs(template.wrap - data.template_wrap).max() > 1e-9:
+        raise RuntimeError("the rebuilt template wrap differs from the training data's")
+    folder = out / sex
+    folder.mkdir(parents=True, exist_ok=True)
+
+    # Decoder.
+    decoder = graphs.BrowserDecoder(model, data.template_skin, data.template_wrap, e_mask).eval()
+    codes, skins = training_codes(model, data)
+    mean_code = torch.from_numpy(codes.mean(0, keepdims=True).astype(np.float32))
+    graphs.export_onnx(decoder, (mean_code,), folder / "decoder.onnx", ["z"], ["vertices"])
+    saved = graphs.narrow_gather_indices(folder / "decoder.onnx")
+    rng = np.random.default_rng(0)
+    probe = (codes[rng.choice(len(codes), 4)] + 0.5 * rng.standard_normal((4, 103)) * codes.std(0)).astype(np.float32)
+    decoder_error = 0.0
+    with torch.no_grad():
+        for z in probe:
+            ref = decoder(torch.from_numpy(z[None])).numpy()
+            got = graphs.onnx_outputs(folder / "decoder.onnx", {"z": z[None]})[0]
+            decoder_error = max(decoder_error, float(np.abs(got - ref).max()))
+    if decoder_error > DECODER_TOLERANCE_M:
+        raise RuntimeError(f"decoder.onnx differs from torch by {decoder_error} m")
+
+    # Loss and gradient of a skin fit.
+    v = data.vertex_count
+    loss = graphs.SkinFitLoss(model).eval()
+    target = torch.from_numpy(skins[:1].astype(np.float32))
+    weights = torch.ones(1, v)
+    traced = graphs.loss_and_gradient_module(loss, mean_code, target, weights)
+    graphs.export_onnx(traced, (mean_code, target, weights), folder / "fit.onnx",
+                       ["z", "target_skin", "weights"], ["loss", "gradient"])
+    saved += graphs.narrow_gather_indices(folder / "fit.onnx")
+    gradient_error = 0.0
+    for z in probe:
+        zt = torch.from_numpy(z[None]).requires_grad_(True)
+        value = loss(zt, target, weights)
+        (grad,) = torch.autograd.grad(value.sum(), zt)
+        got_loss, got_grad = graphs.onnx_outputs(folder / "fit.onnx", {
+            "z": z[None], "target_skin": target.numpy(), "weights": weights.numpy()})
+        scale = float(grad.abs().max())
+        gradient_error = max(gradient_error, float(np.abs(got_grad - grad.numpy()).max()) / scale,
+                             abs(float(got_loss[0]) - float(value)) / float(value))
+    if gradient_error > GRADIENT_TOLERANCE:
+        raise RuntimeError(f"fit.onnx differs from autograd by {gradient_error} (relative)")
+
+    # Skin encoder, fitted on the training pairs' codes.
+    encoder_config = SkinEncoderConfig()
+    keep = level_vertices([p.keep.numpy() for p in model.skin.pools], encoder_config.level)
+    encoder = fit_skin_encoder(skins, codes, keep, encoder_config).eval()
+    skin_probe = torch.from_numpy(skins[:2].astype(np.float32))
+    graphs.export_onnx(encoder, (skin_probe[:1],), folder / "skin_encoder.onnx", ["skin"], ["z"])
+    with torch.no_grad():
+        ref = encoder(skin_probe[:1]).numpy()
+    got = graphs.onnx_outputs(folder / "skin_encoder.onnx", {"skin": skin_probe[:1].numpy()})[0]
+    encoder_error = float(np.abs(got - ref).max())
+
+    # Topology, skeleton, RBF warp.
+    wrap32 = data.template_wrap.astype(np.float32).astype(np.float64)
+    rbf = build_rbf_system(wrap32, rbf_centers)
+    with torch.no_grad():
+        mean_wrap = decoder(mean_code).numpy()[0, v:].astype(np.float64)
+    bones = template.skeleton.vertices
+    files = {
+        "topology.json": bundle_files.topology_json(topology.faces, e_mask, data.template_skin),
+        "skeleton.json": bundle_files.skeleton_json(bones, template.skeleton.faces),
+        "rbf.json": bundle_files.rbf_json(rbf, mean_wrap, bones),
+    }
+    for name, payload in files.items():
+        (folder / name).write_text(json.dumps(payload, separators=(",", ":")) + "\n")
+    checks = {"decoder_max_abs_error_m": decoder_error, "fit_max_relative_error": gradient_error,
+              "skin_encoder_max_abs_error": encoder_error, "int32_index_bytes_saved": saved}
+    model_json = {
+        "format": "tailorme-bundle", "version": bundle.BUNDLE_VERSION, "sex": sex, "vertex_count": v,
+        "units": "meters", "axes": "z up, +x the body's left, -y the front",
+        "files": {"decoder": "decoder.onnx", "fit": "fit.onnx", "skin_encoder": "skin_encoder.onnx",
+                  "topology": "topology.json", "skeleton": "skeleton.json", "rbf": "rbf.json",
+                  "measurements": "measurements.json", "test_vectors": "measurement-test-vectors.json"},
+        "decoder": {"input": "z", "input_shape": [1, 103], "output": "vertices",
+                    "output_shape": [1, 2 * v, 3],
+                    "layout": "rows 0..V-1 skin, V..2V-1 full wrap (skin triangulation), meters"},
+        "fit": {"inputs": {"z": [1, 103], "target_skin": [1, v, 3], "weights": [1, v]},
+                "outputs": {"loss": [1], "gradient": [1, 103]},
+                "loss": "weighted mean L1 skin distance in meters: sum_v w_v sum_c |x_vc - t_vc| / (3 sum_v w_v)"},
+        "skin_encoder": {"input": "skin", "input_shape": [1, v, 3], "output": "z", "output_shape": [1, 103],
+                         "config": dataclasses.asdict(encoder_config)},
+        "latents": latent_entries(model, codes), "mean_code": codes.mean(0).tolist(),
+        "density_kg_per_m3": DENSITY_KG_PER_M3,
+        "training": {"checkpoint_step": int(ckpt["step"]), "parameters": int(ckpt["parameters"]),
+                     "data_config": ckpt["data_config"], "model_config": ckpt["model_config"],
+                     "train_config": ckpt["train_config"], "loss_config": ckpt["loss_config"],
+                     "training_codes": int(len(codes))},
+        "checks": checks,
+    }
+    (folder / "model.json").write_text(json.dumps(model_json, indent=1) + "\n")
+    manifest = bundle.update_manifest(out)
+    sizes = {k: f["bytes"] for k, f in manifest["files"].items() if k.startswith(f"{sex}/")}
+    summary = {"sex": sex, "files": sizes, "bytes": sum(sizes.values()), **checks,
+               "seconds": round(time.perf_counter() - t0, 1)}
+    print(json.dumps(summary, indent=1), file=sys.stderr)
+    return summary
+
+
+def save_weights(checkpoint: Path, path: Path) -> Path:
+    """The checkpoint without the optimizer state (a third of the bytes): what is committed so
+    that a fresh clone can evaluate the model and time it in torch (``bench-decoder``)."""
+    ckpt = torch.load(checkpoint, map_location="cpu", weights_only=True)
+    ckpt.pop("optimizer", None)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    torch.save(ckpt, path)
+    return path
+
+
+def bench_decoder(sex: str, weights: Path, runs: int = 50, threads: int = 2) -> dict:
+    """decode_torch_ms: p50 of the browser decoder (z -> skin and full wrap) in torch eager,
+    one code at a time, as ``npm run bench`` compares it with the browser."""
+    import platform
+
+    torch.set_num_threads(threads)
+    model, ckpt = load_model(weights)
+    from training import body_model
+
+    e_mask = body_model.topology().e_vertex_mask
+    template = ckpt["template_skin"].numpy()
+    decoder = graphs.BrowserDecoder(model, template, template, e_mask).eval()  # offsets don't cost
+    z = torch.zeros(1, model.config.latent_size)
+    times = []
+    with torch.no_grad():
+        for i in range(runs + 5):
+            z.normal_()
+            start = time.perf_counter()
+            decoder(z)
+            if i >= 5:
+                times.append((time.perf_counter() - start) * 1e3)
+    result = {"sex": sex, "decode_torch_ms": float(np.percentile(times, 50)),
+              "decode_torch_ms_p95": float(np.percentile(times, 95)), "runs": runs, "threads": threads,
+              "torch": torch.__version__, "machine": platform.machine()}
+    print(json.dumps(result))
+    return result

@@ -1,0 +1,136 @@
+"""Export graphs and their checks, the RBF warp, skin encoder, fitting and PCA baseline, on
+the tiny synthetic spheres of test_model (no anny, no trained model needed)."""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import torch
+
+from training.evaluation.fitting import FitConfig, fit_codes
+from training.evaluation.pca_baseline import fit_pca_regression
+from training.export import graphs
+from training.export.bundle_files import mirror_pairs
+from training.export.rbf import build_rbf_system, farthest_points
+from training.export.skin_encoder import fit_skin_encoder, level_vertices
+from training.model.network import ModelConfig
+from training.tests.test_model import TINY, _model, setup  # noqa: F401  (fixture)
+
+
+@pytest.fixture(scope="module", autouse=True)
+def one_thread():
+    threads = torch.get_num_threads()
+    torch.set_num_threads(1)
+    yield
+    torch.set_num_threads(threads)
+
+
+def _browser_decoder(setup, sphere_layers):
+    skin, wrap, _, e_mask = sphere_layers
+    return graphs.BrowserDecoder(_model(setup), skin, wrap, e_mask).eval()
+
+
+def test_browser_decoder_layout(setup, sphere_layers):
+    skin, wrap, _, e_mask = sphere_layers
+    decoder = _browser_decoder(setup, sphere_layers)
+    z = torch.randn(2, TINY.latent_size)
+    with torch.no_grad():
+        out = decoder(z).numpy()
+        x = decoder.model.decode(z).numpy()
+    v = len(skin)
+    assert out.shape == (2, 2 * v, 3)
+    np.testing.assert_allclose(out[:, :v], x[:, :v], atol=1e-7)
+    np.testing.assert_allclose(out[:, v:][:, ~e_mask], x[:, v:], atol=1e-7)  # decoded wrap rows
+    offset = (wrap - skin)[e_mask]  # inside E the wrap follows the skin at the template offset
+    np.testing.assert_allclose(out[:, v:][:, e_mask], x[:, :v][:, e_mask] + offset, atol=1e-6)
+
+
+def test_wrap_ignores_the_soft_tissue_code(setup):
+    model = _model(setup)
+    assert model.config.wrap_from_skeleton_only
+    z = torch.randn(1, TINY.latent_size)
+    soft = z.clone()
+    soft[:, TINY.skeleton_latents + 3:] += 5.0
+    with torch.no_grad():
+        a, b = model.decode(z), model.decode(soft)
+    split = model.split
+    assert torch.equal(a[:, split:], b[:, split:]) and not torch.allclose(a[:, :split], b[:, :split])
+
+
+def test_onnx_decoder_and_gradient_match_torch(setup, sphere_layers, tmp_path):
+    decoder = _browser_decoder(setup, sphere_layers)
+    z = torch.randn(1, TINY.latent_size)
+    path = graphs.export_onnx(decoder, (z,), tmp_path / "decoder.onnx", ["z"], ["vertices"])
+    assert graphs.narrow_gather_indices(path) > 0
+    with torch.no_grad():
+        np.testing.assert_allclose(graphs.onnx_outputs(path, {"z": z.numpy()})[0], decoder(z).numpy(), atol=1e-5)
+
+    loss = graphs.SkinFitLoss(decoder.model)
+    v = decoder.model.split
+    target = torch.randn(1, v, 3) * 0.1
+    weights = torch.rand(1, v)
+    traced = graphs.loss_and_gradient_module(loss, z, target, weights)
+    path = graphs.export_onnx(traced, (z, target, weights), tmp_path / "fit.onnx",
+                              ["z", "target_skin", "weights"], ["loss", "gradient"])
+    z2 = torch.randn(1, TINY.latent_size)  # a different point than the traced one
+    got_loss, got_grad = graphs.onnx_outputs(path, {"z": z2.numpy(), "target_skin": target.numpy(),
+                                                    "weights": weights.numpy()})
+    zg = z2.clone().requires_grad_(True)
+    value = loss(zg, target, weights)
+    (grad,) = torch.autograd.grad(value.sum(), zg)
+    np.testing.assert_allclose(got_loss, value.detach().numpy(), rtol=1e-5)
+    np.testing.assert_allclose(got_grad, grad.numpy(), atol=1e-4 * float(grad.abs().max()))
+
+
+def test_rbf_warp_interpolates_the_centers(sphere_layers):
+    skin, wrap, _, _ = sphere_layers
+    system = build_rbf_system(wrap, centers=80)
+    assert len(set(system.center_ids.tolist())) == 80
+    target = wrap * np.array([1.1, 0.9, 1.2]) + 0.05  # an affine move is reproduced everywhere
+    moved = system.warp(wrap, target)
+    np.testing.assert_allclose(moved, target, atol=1e-9)
+    bent = wrap + 0.02 * np.sin(3 * wrap)
+    np.testing.assert_allclose(system.warp(wrap[system.center_ids], bent)[:, :], bent[system.center_ids], atol=1e-9)
+    assert farthest_points(wrap, 5)[0] == 0
+
+
+def test_skin_encoder_recovers_linear_codes(sphere_layers):
+    skin = sphere_layers[0]
+    rng = np.random.default_rng(0)
+    codes = rng.standard_normal((40, 5))
+    directions = rng.standard_normal((5, *skin.shape)) * 0.01
+    skins = skin + np.einsum("sc,cvd->svd", codes, directions)
+    keep = np.arange(0, len(skin), 3)
+    encoder = fit_skin_encoder(skins, codes, keep)
+    with torch.no_grad():
+        got = encoder(torch.from_numpy(skins.astype(np.float32))).numpy()
+    np.testing.assert_allclose(got, codes, atol=0.02)
+    assert level_vertices([np.array([0, 2, 4, 6]), np.array([1, 3])], 2).tolist() == [2, 6]
+
+
+def test_fit_codes_reaches_a_known_code():
+    rng = np.random.default_rng(1)
+    basis = torch.from_numpy(rng.standard_normal((4, 30, 3)).astype(np.float32)) * 0.01
+    decode = lambda z: torch.einsum("bc,cvd->bvd", z, basis)
+    truth = torch.tensor([[0.5, -1.0, 0.3, 0.8], [1.0, 0.2, -0.4, 0.0]])
+    target = decode(truth)
+    start = torch.zeros_like(truth)
+    z, loss, steps = fit_codes(decode, start, target, torch.ones(2, 30))
+    start_loss = graphs.skin_l1(decode(start), target, torch.ones(2, 30))
+    assert (loss < 0.1 * start_loss).all() and (steps <= FitConfig().max_steps).all()
+
+
+def test_pca_regression_is_linear_in_the_measurements():
+    rng = np.random.default_rng(2)
+    m = rng.standard_normal((50, 7))
+    shapes = rng.standard_normal((7, 90))
+    x = m @ shapes + 0.001 * rng.standard_normal((50, 90))
+    pca = fit_pca_regression(x, m, components=10)
+    change = np.eye(7)[1] * 0.5
+    np.testing.assert_allclose(pca.displacement(change), 0.5 * shapes[1], atol=0.01)
+
+
+def test_mirror_pairs_on_a_symmetric_mesh(sphere_layers):
+    skin = sphere_layers[0]
+    pairs = mirror_pairs(skin)
+    assert len(pairs) > 0 and (pairs[:, 0] < pairs[:, 1]).all()
+    np.testing.assert_allclose(skin[pairs[:, 0]] * [-1, 1, 1], skin[pairs[:, 1]], atol=2e-3)
