@@ -13,6 +13,11 @@ export function decodeFloat32(text: string): Float32Array {
   return new Float32Array(bytes.buffer, 0, bytes.byteLength >> 2);
 }
 
+export function decodeFloat64(text: string): Float64Array {
+  const bytes = bytesFromBase64(text);
+  return new Float64Array(bytes.buffer, 0, bytes.byteLength >> 3);
+}
+
 export function decodeInt32(text: string): Int32Array {
   const bytes = bytesFromBase64(text);
   return new Int32Array(bytes.buffer, 0, bytes.byteLength >> 2);

@@ -4,6 +4,7 @@
  * wrap costs one permutation + forward + back substitution per coordinate, then the warp is
  * evaluated at every bone vertex:
  *   x' = x + sum_k w_k |x - c_k|^3 + a_0 + a_1 x + a_2 y + a_3 z. */
+import { decodeFloat32, decodeFloat64, decodeInt32 } from './base64';
 
 export interface RbfSystem {
   centerCount: number;
@@ -11,14 +12,15 @@ export interface RbfSystem {
   centers: Int32Array;
   /** Center positions on the template wrap, flat 3K, meters. */
   templateCenters: Float32Array;
-  /** (K+4)^2 LU factors, row-major: unit-lower L strictly below the diagonal, U on and above. */
-  lu: Float32Array;
+  /** (K+4)^2 LU factors, row-major: unit-lower L strictly below the diagonal, U on and above
+   * (float64 in the bundle: the r^3 system's condition number is ~1e6). */
+  lu: Float64Array | Float32Array;
   /** LAPACK-style 0-based pivots: row i was swapped with row pivots[i], applied for i = 0..n-1. */
   pivots: Int32Array;
 }
 
 /** Solves A x = b in place for one right-hand side from the LU factors (float64 arithmetic). */
-export function luSolveInPlace(lu: Float32Array, pivots: Int32Array, b: Float64Array): Float64Array {
+export function luSolveInPlace(lu: Float64Array | Float32Array, pivots: Int32Array, b: Float64Array): Float64Array {
   const n = b.length;
   for (let i = 0; i < n; i++) {
     const p = pivots[i];
@@ -99,7 +101,28 @@ export interface RbfJson {
   centers_i32_base64: string;
   template_centers_f32_base64: string;
   system_size: number;
-  lu_f32_base64: string;
+  /** One of the two: float64 factors (what training writes) or float32 ones. */
+  lu_f64_base64?: string;
+  lu_f32_base64?: string;
   pivots_i32_base64: string;
   test?: { wrap_f32_base64: string; bone_indices: number[]; expected_f32_base64: string };
+}
+
+/** The system of an rbf.json (typed arrays decoded from base64). */
+export function parseRbfSystem(json: RbfJson): RbfSystem {
+  const lu = json.lu_f64_base64 ? decodeFloat64(json.lu_f64_base64)
+    : json.lu_f32_base64 ? decodeFloat32(json.lu_f32_base64) : null;
+  if (!lu) throw new Error('rbf.json holds no LU factors (lu_f64_base64)');
+  const system: RbfSystem = {
+    centerCount: json.center_count,
+    centers: decodeInt32(json.centers_i32_base64),
+    templateCenters: decodeFloat32(json.template_centers_f32_base64),
+    lu,
+    pivots: decodeInt32(json.pivots_i32_base64),
+  };
+  const n = json.center_count + 4;
+  if (json.system_size !== n || lu.length !== n * n || system.pivots.length !== n || system.centers.length !== json.center_count) {
+    throw new Error(`rbf.json: factors, pivots or centers do not match system_size ${json.system_size}`);
+  }
+  return system;
 }

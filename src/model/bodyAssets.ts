@@ -3,7 +3,7 @@
  * measurement definitions. */
 import { decodeFloat32, decodeInt32 } from '../geometry/base64';
 import { parseMeasurementDefinitions, type MeasurementDefinitions, type MeasurementDefinitionsJson } from '../geometry/measurements';
-import type { RbfJson, RbfSystem } from '../geometry/rbf';
+import { parseRbfSystem, type RbfJson, type RbfSystem } from '../geometry/rbf';
 import { AssetError, VerifiedAssets } from './assets';
 import type { ModelInfo, Sex, SkeletonJson, TopologyJson } from './bundleTypes';
 
@@ -40,15 +40,11 @@ export async function loadBodyAssets(assets: VerifiedAssets, sex: Sex): Promise<
     throw new AssetError(`${sex}/topology.json`, `${sex}/topology.json: ${faces.length / 3} faces, expected ${topology.face_count}`);
   }
   const boneVertices = decodeFloat32(skeleton.vertices_f32_base64);
-  const rbfSystem: RbfSystem = {
-    centerCount: rbf.center_count,
-    centers: decodeInt32(rbf.centers_i32_base64),
-    templateCenters: decodeFloat32(rbf.template_centers_f32_base64),
-    lu: decodeFloat32(rbf.lu_f32_base64),
-    pivots: decodeInt32(rbf.pivots_i32_base64),
-  };
-  if (rbfSystem.lu.length !== rbf.system_size ** 2 || rbf.system_size !== rbf.center_count + 4) {
-    throw new AssetError(`${sex}/rbf.json`, `${sex}/rbf.json: LU factors do not match system_size ${rbf.system_size}`);
+  let rbfSystem: RbfSystem;
+  try {
+    rbfSystem = parseRbfSystem(rbf);
+  } catch (error) {
+    throw new AssetError(`${sex}/rbf.json`, `${sex}/${error instanceof Error ? error.message : String(error)}`);
   }
   return {
     info, decoderBytes, faces, boneVertices,

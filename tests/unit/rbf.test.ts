@@ -1,6 +1,6 @@
 import { describe, expect, it } from 'vitest';
-import { decodeFloat32, decodeInt32 } from '../../src/geometry/base64';
-import { luSolveInPlace, rbfCoefficients, warpPoints, type RbfJson, type RbfSystem } from '../../src/geometry/rbf';
+import { decodeFloat32 } from '../../src/geometry/base64';
+import { luSolveInPlace, parseRbfSystem, rbfCoefficients, warpPoints, type RbfJson, type RbfSystem } from '../../src/geometry/rbf';
 import { hasBundleFile, readBundleJson, sexes } from './bundleFiles';
 
 /** Oracle: dense LU with partial pivoting in scipy.linalg.lu_factor's layout. */
@@ -83,17 +83,11 @@ describe('RBF warp', () => {
 
   describe.each(sexes)('%s bundle rbf.json', (sex) => {
     const file = `${sex}/rbf.json`;
-    it.skipIf(!hasBundleFile(file))('reproduces its test vector to 0.1 mm', () => {
+    it.skipIf(!hasBundleFile(file))('reproduces its test vector to 0.01 mm', () => {
       const json = readBundleJson<RbfJson>(file);
       expect(json.test, 'rbf.json has a test vector').toBeDefined();
       const test = json.test!;
-      const system: RbfSystem = {
-        centerCount: json.center_count,
-        centers: decodeInt32(json.centers_i32_base64),
-        templateCenters: decodeFloat32(json.template_centers_f32_base64),
-        lu: decodeFloat32(json.lu_f32_base64),
-        pivots: decodeInt32(json.pivots_i32_base64),
-      };
+      const system = parseRbfSystem(json);
       expect(system.lu.length).toBe(json.system_size ** 2);
       const skeleton = readBundleJson<{ vertices_f32_base64: string }>(`${sex}/skeleton.json`);
       const bones = decodeFloat32(skeleton.vertices_f32_base64);
@@ -104,7 +98,8 @@ describe('RBF warp', () => {
       const expected = decodeFloat32(test.expected_f32_base64);
       let worst = 0;
       for (let i = 0; i < expected.length; i++) worst = Math.max(worst, Math.abs(warped[i] - expected[i]));
-      expect(worst).toBeLessThan(1e-4);
+      console.log(`${sex} RBF test vector: worst ${(worst * 1000).toFixed(5)} mm over ${test.bone_indices.length} bones`);
+      expect(worst).toBeLessThan(1e-5);
     });
   });
 });
