@@ -90,6 +90,7 @@ function vertexColumns(element: Element): [number, number, number] {
   return [index('x'), index('y'), index('z')];
 }
 
+/** Reads every element, so a file cut anywhere (even in the faces) is reported as truncated. */
 function parseAscii(bytes: Uint8Array, header: Header): Float32Array {
   const text = new TextDecoder('latin1').decode(bytes.subarray(header.dataOffset));
   const tokens = text.split(/\s+/).filter((t) => t.length > 0);
@@ -103,8 +104,9 @@ function parseAscii(bytes: Uint8Array, header: Header): Float32Array {
     }
     return value;
   };
+  let vertices: Float32Array | null = null;
   for (const element of header.elements) {
-    if (element.name === 'vertex') {
+    if (element.name === 'vertex' && !vertices) {
       const columns = vertexColumns(element);
       const out = new Float32Array(3 * element.count);
       const row = new Float64Array(element.properties.length);
@@ -119,7 +121,8 @@ function parseAscii(bytes: Uint8Array, header: Header): Float32Array {
         out[3 * v + 1] = row[columns[1]];
         out[3 * v + 2] = row[columns[2]];
       }
-      return out;
+      vertices = out;
+      continue;
     }
     for (let v = 0; v < element.count; v++) {
       for (const p of element.properties) {
@@ -128,7 +131,8 @@ function parseAscii(bytes: Uint8Array, header: Header): Float32Array {
       }
     }
   }
-  throw new ScanError('malformed', 'PLY file has no vertex element');
+  if (!vertices) throw new ScanError('malformed', 'PLY file has no vertex element');
+  return vertices;
 }
 
 function parseBinary(bytes: Uint8Array, header: Header): Float32Array {
@@ -138,10 +142,11 @@ function parseBinary(bytes: Uint8Array, header: Header): Float32Array {
   const need = (n: number): void => {
     if (offset + n > bytes.byteLength) throw new ScanError('truncated', 'PLY data ends early (file truncated)');
   };
+  let vertices: Float32Array | null = null;
   for (const element of header.elements) {
-    const isVertex = element.name === 'vertex';
+    const isVertex: boolean = element.name === 'vertex' && vertices === null;
     const columns = isVertex ? vertexColumns(element) : null;
-    const out = isVertex ? new Float32Array(3 * element.count) : null;
+    const out: Float32Array | null = isVertex ? new Float32Array(3 * element.count) : null;
     for (let v = 0; v < element.count; v++) {
       for (let k = 0; k < element.properties.length; k++) {
         const p = element.properties[k];
@@ -162,9 +167,10 @@ function parseBinary(bytes: Uint8Array, header: Header): Float32Array {
         offset += size;
       }
     }
-    if (out) return out;
+    if (out) vertices = out;
   }
-  throw new ScanError('malformed', 'PLY file has no vertex element');
+  if (!vertices) throw new ScanError('malformed', 'PLY file has no vertex element');
+  return vertices;
 }
 
 export function parsePlyPositions(bytes: Uint8Array): Float32Array {

@@ -1,5 +1,4 @@
-/** The UI thread's handle on the scan worker: one promise per file. A newer file supersedes
- * an older one still being parsed (its promise rejects as superseded). */
+/** The UI thread's handle on the scan worker: one promise per file. */
 import { ScanError } from './scanError';
 import type { ImportedScan } from './importScan';
 import type { ScanRequest, ScanResponse } from './scanProtocol';
