@@ -1,0 +1,261 @@
+/** Collision push-out between the two layers, Section 5.2 (Eqs. 6–9), TypeScript reference.
+ * It is the oracle for the WebAssembly build (src/wasm/pushout.ts) and the fallback when
+ * that is not built.
+ *
+ * One layer is ground truth and stays fixed (the skin when fitting a scan; the wrap when
+ * editing soft tissue over a given skeleton); the other ("free") layer is moved so that each
+ * of its vertices lies at least `marginM` (2.5 mm) on the required side of the fixed surface:
+ * side +1 = beneath it (wrap under skin), side −1 = above it (skin over wrap). Each round:
+ *   1. test the free vertices (all in round one, then the ones the last solve moved);
+ *   2. violators V (closer than the margin, or on the wrong side); their triangles' two-ring
+ *      is the collision set C; the per-vertex weight w_i of a violator rises by 1 when its
+ *      collision persists from the previous round;
+ *   3. minimize Σ‖(Lx)_i − δ̃_i‖² + λ_close Σ_{i∉C} ‖x_i − x̃_i‖² + w_coll Σ_{i∈V} w_i ‖x_i − π(x_i)‖²
+ *      over C and a band of two more rings (vertices beyond are held where they are), where L
+ *      is the uniform Laplacian, δ̃ the Laplacians at the start of the round (the paper updates
+ *      them to the current solution each iteration), x̃ the input and π(x) the point `marginM`
+ *      beneath the closest point's tangent plane. Solved by conjugate gradients on the normal
+ *      equations (LᵀL + D) x = Lᵀδ̃ + D t, warm-started.
+ * Deviations from the paper, on purpose: the uniform Laplacian instead of cotangent weights
+ * (decoded meshes have obtuse triangles whose negative cotangents make the system
+ * indefinite), no per-vertex rotations R_i (pushes are millimeters), the one-sided collision
+ * term only on violators (a deep vertex in C is not pulled up to 2.5 mm), unnormalized sums.
+ * A violator left after `maxRounds` is set onto its target, so no vertex ends on the wrong side. */
+import { buildSurfaceGrid, closestSurfacePoint, type SurfacePoint } from './surfaceQuery';
+import type { VertexAdjacency } from './meshTopology';
+
+export interface PushOutSettings {
+  marginM: number;
+  /** Violations shallower than this below the margin are accepted (stops chasing rounding). */
+  toleranceM: number;
+  collisionWeight: number;
+  closeWeight: number;
+  maxRounds: number;
+  /** Free vertices farther than this from the fixed surface are taken as clear of it. */
+  searchRadiusM: number;
+  cellSizeM: number;
+  cgIterations: number;
+  cgTolerance: number;
+}
+
+export const PUSH_OUT_DEFAULTS: PushOutSettings = {
+  marginM: 0.0025, toleranceM: 0.0001, collisionWeight: 50, closeWeight: 1, maxRounds: 20,
+  searchRadiusM: 0.02, cellSizeM: 0.01, cgIterations: 200, cgTolerance: 1e-10,
+};
+
+/** Hops from a violator: the collision set (the violators' triangles' two-ring) and the band. */
+const COLLISION_HOPS = 3;
+const BAND_HOPS = 5;
+
+export interface PushOutInput {
+  free: Float32Array;
+  fixed: Float32Array;
+  faces: Uint32Array;
+  adjacency: VertexAdjacency;
+  /** +1: free layer beneath the fixed one (wrap under skin); −1: above it. */
+  side: 1 | -1;
+}
+
+export interface PushOutStats {
+  rounds: number;
+  initialViolations: number;
+  finalViolations: number;
+  /** Violators set onto their target after the last round. */
+  projected: number;
+  maxCollisionSet: number;
+}
+
+export interface PushOutResult {
+  positions: Float32Array;
+  stats: PushOutStats;
+}
+
+export function pushOutReference(input: PushOutInput, settings: PushOutSettings = PUSH_OUT_DEFAULTS): PushOutResult {
+  const { free, fixed, faces, adjacency, side } = input;
+  const n = free.length / 3;
+  const { offsets, neighbors } = adjacency;
+  const grid = buildSurfaceGrid(fixed, faces, settings.cellSizeM, settings.searchRadiusM);
+  const x = Float64Array.from(free);
+  const target = new Float64Array(3 * n);
+  const violating = new Uint8Array(n);
+  const wasViolating = new Uint8Array(n);
+  const weight = new Float64Array(n).fill(1);
+  const hops = new Int32Array(n).fill(-1);
+  const diag = new Float64Array(n);
+  const scratch = new Float64Array(3 * n);
+  const residual = new Float64Array(3 * n);
+  const laplace = new Float64Array(3 * n);
+  const direction = new Float64Array(3 * n);
+  const product = new Float64Array(3 * n);
+  const point: SurfacePoint = { found: false, point: new Float64Array(3), normal: new Float64Array(3), distance: 0 };
+  const weights = new Float64Array(3);
+  let checkList = Int32Array.from({ length: n }, (_, i) => i);
+  const queue = new Int32Array(n);
+  const stats: PushOutStats = { rounds: 0, initialViolations: 0, finalViolations: 0, projected: 0, maxCollisionSet: 0 };
+
+  const check = (list: Int32Array): void => {
+    for (let k = 0; k < list.length; k++) {
+      const i = list[k];
+      violating[i] = 0;
+      closestSurfacePoint(grid, x[3 * i], x[3 * i + 1], x[3 * i + 2], settings.searchRadiusM, point, weights);
+      if (!point.found) continue;
+      const nx = point.normal[0], ny = point.normal[1], nz = point.normal[2];
+      const depth = side * ((point.point[0] - x[3 * i]) * nx + (point.point[1] - x[3 * i + 1]) * ny + (point.point[2] - x[3 * i + 2]) * nz);
+      if (depth >= settings.marginM - settings.toleranceM) continue;
+      violating[i] = 1;
+      const move = side * (depth - settings.marginM);
+      target[3 * i] = x[3 * i] + move * nx;
+      target[3 * i + 1] = x[3 * i + 1] + move * ny;
+      target[3 * i + 2] = x[3 * i + 2] + move * nz;
+    }
+  };
+
+  /** (Lv)_i = v_i − mean of the neighbours, for the listed rows. */
+  const applyLaplacian = (v: Float64Array, rows: Int32Array, rowCount: number, out: Float64Array): void => {
+    for (let k = 0; k < rowCount; k++) {
+      const i = rows[k];
+      const begin = offsets[i], end = offsets[i + 1];
+      let sx = 0, sy = 0, sz = 0;
+      for (let e = begin; e < end; e++) {
+        const j = 3 * neighbors[e];
+        sx += v[j]; sy += v[j + 1]; sz += v[j + 2];
+      }
+      const inv = end > begin ? 1 / (end - begin) : 0;
+      out[3 * i] = v[3 * i] - sx * inv;
+      out[3 * i + 1] = v[3 * i + 1] - sy * inv;
+      out[3 * i + 2] = v[3 * i + 2] - sz * inv;
+    }
+  };
+  /** (Lᵀr)_j = r_j − Σ_{i∈N(j)} r_i / deg_i, for the unknowns; r is zero off the rows. */
+  const applyTranspose = (r: Float64Array, unknowns: Int32Array, count: number, out: Float64Array): void => {
+    for (let k = 0; k < count; k++) {
+      const j = unknowns[k];
+      let sx = 0, sy = 0, sz = 0;
+      for (let e = offsets[j]; e < offsets[j + 1]; e++) {
+        const i = neighbors[e];
+        const inv = 1 / (offsets[i + 1] - offsets[i]);
+        sx += r[3 * i] * inv; sy += r[3 * i + 1] * inv; sz += r[3 * i + 2] * inv;
+      }
+      out[3 * j] = r[3 * j] - sx;
+      out[3 * j + 1] = r[3 * j + 1] - sy;
+      out[3 * j + 2] = r[3 * j + 2] - sz;
+    }
+  };
+
+  for (let round = 0; ; round++) {
+    check(checkList);
+    let violators = 0;
+    for (let i = 0; i < n; i++) if (violating[i]) queue[violators++] = i;
+    if (round === 0) stats.initialViolations = violators;
+    stats.finalViolations = violators;
+    if (violators === 0) break;
+    if (round === settings.maxRounds) {
+      for (let k = 0; k < violators; k++) {
+        const i = queue[k];
+        x[3 * i] = target[3 * i]; x[3 * i + 1] = target[3 * i + 1]; x[3 * i + 2] = target[3 * i + 2];
+      }
+      stats.projected = violators;
+      stats.finalViolations = 0;
+      break;
+    }
+    stats.rounds = round + 1;
+    for (let k = 0; k < violators; k++) {
+      const i = queue[k];
+      if (wasViolating[i]) weight[i] += 1;
+    }
+    wasViolating.set(violating);
+
+    // Breadth-first hops from the violators: ≤ COLLISION_HOPS collision set, ≤ BAND_HOPS unknowns,
+    // BAND_HOPS + 1 the Laplacian rows that see an unknown. queue[0 .. count) in hop order.
+    let count = violators;
+    for (let k = 0; k < count; k++) hops[queue[k]] = 0;
+    let unknownCount = 0, collisionCount = 0;
+    for (let head = 0; head < count; head++) {
+      const v = queue[head];
+      const hop = hops[v];
+      if (hop <= COLLISION_HOPS) collisionCount = head + 1;
+      if (hop <= BAND_HOPS) unknownCount = head + 1;
+      if (hop > BAND_HOPS) continue;
+      for (let e = offsets[v]; e < offsets[v + 1]; e++) {
+        const u = neighbors[e];
+        if (hops[u] < 0) {
+          hops[u] = hop + 1;
+          queue[count++] = u;
+        }
+      }
+    }
+    const rowCount = count;
+    stats.maxCollisionSet = Math.max(stats.maxCollisionSet, collisionCount);
+    const rows = queue.slice(0, rowCount);
+
+    // With δ̃ = L x (the current solution), the minimizer is x + u where
+    // (LᵀL + D) u = D (t − x) over the unknowns (u = 0 elsewhere): solved by CG from u = 0,
+    // one system per coordinate with the same matrix.
+    const rr = [0, 0, 0];
+    for (let k = 0; k < unknownCount; k++) {
+      const i = rows[k];
+      let d = 0;
+      let tx = x[3 * i], ty = x[3 * i + 1], tz = x[3 * i + 2];
+      if (violating[i]) {
+        d = settings.collisionWeight * weight[i];
+        tx = target[3 * i]; ty = target[3 * i + 1]; tz = target[3 * i + 2];
+      } else if (hops[i] > COLLISION_HOPS) {
+        d = settings.closeWeight;
+        tx = free[3 * i]; ty = free[3 * i + 1]; tz = free[3 * i + 2];
+      }
+      diag[i] = d;
+      residual[3 * i] = d * (tx - x[3 * i]);
+      residual[3 * i + 1] = d * (ty - x[3 * i + 1]);
+      residual[3 * i + 2] = d * (tz - x[3 * i + 2]);
+      for (let a = 0; a < 3; a++) {
+        direction[3 * i + a] = residual[3 * i + a];
+        rr[a] += residual[3 * i + a] * residual[3 * i + a];
+      }
+    }
+    const bb = [rr[0], rr[1], rr[2]];
+    for (let iteration = 0; iteration < settings.cgIterations; iteration++) {
+      if (rr[0] <= settings.cgTolerance * bb[0] && rr[1] <= settings.cgTolerance * bb[1] && rr[2] <= settings.cgTolerance * bb[2]) break;
+      // product = (LᵀL + D) direction; direction is zero off the unknowns.
+      applyLaplacian(direction, rows, rowCount, laplace);
+      applyTranspose(laplace, rows, unknownCount, product);
+      const pap = [0, 0, 0];
+      for (let k = 0; k < unknownCount; k++) {
+        const i = rows[k];
+        for (let a = 0; a < 3; a++) {
+          product[3 * i + a] += diag[i] * direction[3 * i + a];
+          pap[a] += direction[3 * i + a] * product[3 * i + a];
+        }
+      }
+      for (let a = 0; a < 3; a++) {
+        const alpha = pap[a] > 0 ? rr[a] / pap[a] : 0;
+        let next = 0;
+        for (let k = 0; k < unknownCount; k++) {
+          const i = 3 * rows[k] + a;
+          scratch[i] += alpha * direction[i];
+          residual[i] -= alpha * product[i];
+          next += residual[i] * residual[i];
+        }
+        const beta = rr[a] > 0 ? next / rr[a] : 0;
+        for (let k = 0; k < unknownCount; k++) {
+          const i = 3 * rows[k] + a;
+          direction[i] = residual[i] + beta * direction[i];
+        }
+        rr[a] = next;
+      }
+    }
+    for (let k = 0; k < unknownCount; k++) {
+      const i = 3 * rows[k];
+      x[i] += scratch[i]; x[i + 1] += scratch[i + 1]; x[i + 2] += scratch[i + 2];
+    }
+    for (let k = 0; k < rowCount; k++) {
+      const i = rows[k];
+      hops[i] = -1;
+      for (let a = 0; a < 3; a++) {
+        scratch[3 * i + a] = 0;
+        direction[3 * i + a] = 0;
+      }
+    }
+    checkList = rows.slice(0, unknownCount);
+  }
+  return { positions: Float32Array.from(x), stats };
+}

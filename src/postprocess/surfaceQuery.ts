@@ -1,0 +1,186 @@
+/** Signed depth of points below a triangle surface (Section 5.2's collision test), with a
+ * uniform grid over the triangles. The sign comes from the area-weighted vertex normals
+ * interpolated at the closest point (a Phong pseudonormal), which is robust on smooth body
+ * meshes and needs no edge tables. Written with flat typed arrays and plain loops so that the
+ * AssemblyScript port (src/wasm/pushout.ts) is a line-by-line copy. */
+
+export interface SurfaceGrid {
+  positions: Float32Array;
+  faces: Uint32Array;
+  /** Area-weighted unit vertex normals (3V). */
+  normals: Float64Array;
+  origin: Float64Array;
+  cellSize: number;
+  dims: Int32Array;
+  /** Triangles of cell c: cellTriangles[cellStart[c] .. cellStart[c+1]). */
+  cellStart: Int32Array;
+  cellTriangles: Int32Array;
+  /** Per-triangle stamp, so a triangle in several cells is tested once per query. */
+  stamp: Int32Array;
+  query: number;
+}
+
+export interface SurfacePoint {
+  found: boolean;
+  /** Closest point on the surface and the outward unit normal there. */
+  point: Float64Array;
+  normal: Float64Array;
+  distance: number;
+}
+
+export function vertexNormals(positions: Float32Array, faces: Uint32Array): Float64Array {
+  const normals = new Float64Array(positions.length);
+  for (let f = 0; f < faces.length; f += 3) {
+    const a = 3 * faces[f], b = 3 * faces[f + 1], c = 3 * faces[f + 2];
+    const ux = positions[b] - positions[a], uy = positions[b + 1] - positions[a + 1], uz = positions[b + 2] - positions[a + 2];
+    const vx = positions[c] - positions[a], vy = positions[c + 1] - positions[a + 1], vz = positions[c + 2] - positions[a + 2];
+    const nx = uy * vz - uz * vy, ny = uz * vx - ux * vz, nz = ux * vy - uy * vx;
+    for (const v of [a, b, c]) {
+      normals[v] += nx; normals[v + 1] += ny; normals[v + 2] += nz;
+    }
+  }
+  for (let v = 0; v < normals.length; v += 3) {
+    const length = Math.sqrt(normals[v] * normals[v] + normals[v + 1] * normals[v + 1] + normals[v + 2] * normals[v + 2]);
+    if (length > 0) {
+      normals[v] /= length; normals[v + 1] /= length; normals[v + 2] /= length;
+    }
+  }
+  return normals;
+}
+
+/** Cells of `cellSize` over the surface's bounding box grown by `margin`; at most 2^21 cells. */
+export function buildSurfaceGrid(positions: Float32Array, faces: Uint32Array, cellSize: number, margin: number): SurfaceGrid {
+  const lo = [Infinity, Infinity, Infinity];
+  const hi = [-Infinity, -Infinity, -Infinity];
+  for (let i = 0; i < positions.length; i += 3) {
+    for (let a = 0; a < 3; a++) {
+      if (positions[i + a] < lo[a]) lo[a] = positions[i + a];
+      if (positions[i + a] > hi[a]) hi[a] = positions[i + a];
+    }
+  }
+  const origin = Float64Array.from([lo[0] - margin, lo[1] - margin, lo[2] - margin]);
+  let size = cellSize;
+  const dims = new Int32Array(3);
+  for (;;) {
+    for (let a = 0; a < 3; a++) dims[a] = Math.max(1, Math.ceil((hi[a] + margin - origin[a]) / size));
+    if (dims[0] * dims[1] * dims[2] <= 1 << 21) break;
+    size *= 1.5;
+  }
+  const cellCount = dims[0] * dims[1] * dims[2];
+  const cellStart = new Int32Array(cellCount + 1);
+  const triangleCount = faces.length / 3;
+  const range = new Int32Array(6 * triangleCount);
+  for (let t = 0; t < triangleCount; t++) {
+    for (let a = 0; a < 3; a++) {
+      const p = positions[3 * faces[3 * t] + a], q = positions[3 * faces[3 * t + 1] + a], r = positions[3 * faces[3 * t + 2] + a];
+      const min = Math.min(p, q, r), max = Math.max(p, q, r);
+      range[6 * t + a] = Math.min(dims[a] - 1, Math.max(0, Math.floor((min - origin[a]) / size)));
+      range[6 * t + 3 + a] = Math.min(dims[a] - 1, Math.max(0, Math.floor((max - origin[a]) / size)));
+    }
+    for (let z = range[6 * t + 2]; z <= range[6 * t + 5]; z++)
+      for (let y = range[6 * t + 1]; y <= range[6 * t + 4]; y++)
+        for (let x = range[6 * t]; x <= range[6 * t + 3]; x++) cellStart[(z * dims[1] + y) * dims[0] + x + 1]++;
+  }
+  for (let c = 0; c < cellCount; c++) cellStart[c + 1] += cellStart[c];
+  const fill = cellStart.slice(0, cellCount);
+  const cellTriangles = new Int32Array(cellStart[cellCount]);
+  for (let t = 0; t < triangleCount; t++) {
+    for (let z = range[6 * t + 2]; z <= range[6 * t + 5]; z++)
+      for (let y = range[6 * t + 1]; y <= range[6 * t + 4]; y++)
+        for (let x = range[6 * t]; x <= range[6 * t + 3]; x++) cellTriangles[fill[(z * dims[1] + y) * dims[0] + x]++] = t;
+  }
+  return { positions, faces, normals: vertexNormals(positions, faces), origin, cellSize: size, dims, cellStart,
+    cellTriangles, stamp: new Int32Array(triangleCount).fill(-1), query: 0 };
+}
+
+/** Closest point on triangle abc to p (Ericson, Real-Time Collision Detection 5.1.5); writes
+ * the barycentric weights of a, b, c into `weights` and returns the squared distance. */
+export function closestOnTriangle(px: number, py: number, pz: number, positions: Float32Array,
+  a: number, b: number, c: number, weights: Float64Array): number {
+  const ax = positions[a], ay = positions[a + 1], az = positions[a + 2];
+  const abx = positions[b] - ax, aby = positions[b + 1] - ay, abz = positions[b + 2] - az;
+  const acx = positions[c] - ax, acy = positions[c + 1] - ay, acz = positions[c + 2] - az;
+  const apx = px - ax, apy = py - ay, apz = pz - az;
+  const d1 = abx * apx + aby * apy + abz * apz;
+  const d2 = acx * apx + acy * apy + acz * apz;
+  let u = 1, v = 0, w = 0;
+  if (d1 <= 0 && d2 <= 0) {
+    u = 1; v = 0; w = 0;
+  } else {
+    const bpx = px - positions[b], bpy = py - positions[b + 1], bpz = pz - positions[b + 2];
+    const d3 = abx * bpx + aby * bpy + abz * bpz;
+    const d4 = acx * bpx + acy * bpy + acz * bpz;
+    const cpx = px - positions[c], cpy = py - positions[c + 1], cpz = pz - positions[c + 2];
+    const d5 = abx * cpx + aby * cpy + abz * cpz;
+    const d6 = acx * cpx + acy * cpy + acz * cpz;
+    const vc = d1 * d4 - d3 * d2;
+    const vb = d5 * d2 - d1 * d6;
+    const va = d3 * d6 - d5 * d4;
+    if (d3 >= 0 && d4 <= d3) {
+      u = 0; v = 1; w = 0;
+    } else if (d6 >= 0 && d5 <= d6) {
+      u = 0; v = 0; w = 1;
+    } else if (vc <= 0 && d1 >= 0 && d3 <= 0) {
+      const t = d1 / (d1 - d3);
+      u = 1 - t; v = t; w = 0;
+    } else if (vb <= 0 && d2 >= 0 && d6 <= 0) {
+      const t = d2 / (d2 - d6);
+      u = 1 - t; v = 0; w = t;
+    } else if (va <= 0 && d4 - d3 >= 0 && d5 - d6 >= 0) {
+      const t = (d4 - d3) / (d4 - d3 + (d5 - d6));
+      u = 0; v = 1 - t; w = t;
+    } else {
+      const denominator = 1 / (va + vb + vc);
+      v = vb * denominator;
+      w = vc * denominator;
+      u = 1 - v - w;
+    }
+  }
+  weights[0] = u; weights[1] = v; weights[2] = w;
+  const qx = ax + v * abx + w * acx - px, qy = ay + v * aby + w * acy - py, qz = az + v * abz + w * acz - pz;
+  return qx * qx + qy * qy + qz * qz;
+}
+
+/** The closest surface point to p within `radius` (else found = false) and the normal there. */
+export function closestSurfacePoint(grid: SurfaceGrid, px: number, py: number, pz: number, radius: number,
+  out: SurfacePoint, weights = new Float64Array(3)): SurfacePoint {
+  const { positions, faces, origin, cellSize, dims } = grid;
+  const query = grid.query++;
+  let best = radius * radius;
+  let bestTriangle = -1;
+  let bu = 0, bv = 0, bw = 0;
+  const x0 = Math.max(0, Math.floor((px - radius - origin[0]) / cellSize)), x1 = Math.min(dims[0] - 1, Math.floor((px + radius - origin[0]) / cellSize));
+  const y0 = Math.max(0, Math.floor((py - radius - origin[1]) / cellSize)), y1 = Math.min(dims[1] - 1, Math.floor((py + radius - origin[1]) / cellSize));
+  const z0 = Math.max(0, Math.floor((pz - radius - origin[2]) / cellSize)), z1 = Math.min(dims[2] - 1, Math.floor((pz + radius - origin[2]) / cellSize));
+  for (let z = z0; z <= z1; z++) {
+    for (let y = y0; y <= y1; y++) {
+      for (let x = x0; x <= x1; x++) {
+        const cell = (z * dims[1] + y) * dims[0] + x;
+        for (let k = grid.cellStart[cell]; k < grid.cellStart[cell + 1]; k++) {
+          const t = grid.cellTriangles[k];
+          if (grid.stamp[t] === query) continue;
+          grid.stamp[t] = query;
+          const d = closestOnTriangle(px, py, pz, positions, 3 * faces[3 * t], 3 * faces[3 * t + 1], 3 * faces[3 * t + 2], weights);
+          if (d < best) {
+            best = d;
+            bestTriangle = t;
+            bu = weights[0]; bv = weights[1]; bw = weights[2];
+          }
+        }
+      }
+    }
+  }
+  out.found = bestTriangle >= 0;
+  if (!out.found) return out;
+  const a = 3 * faces[3 * bestTriangle], b = 3 * faces[3 * bestTriangle + 1], c = 3 * faces[3 * bestTriangle + 2];
+  const n = grid.normals;
+  let nx = bu * n[a] + bv * n[b] + bw * n[c], ny = bu * n[a + 1] + bv * n[b + 1] + bw * n[c + 1], nz = bu * n[a + 2] + bv * n[b + 2] + bw * n[c + 2];
+  const length = Math.sqrt(nx * nx + ny * ny + nz * nz) || 1;
+  nx /= length; ny /= length; nz /= length;
+  out.point[0] = bu * positions[a] + bv * positions[b] + bw * positions[c];
+  out.point[1] = bu * positions[a + 1] + bv * positions[b + 1] + bw * positions[c + 1];
+  out.point[2] = bu * positions[a + 2] + bv * positions[b + 2] + bw * positions[c + 2];
+  out.normal[0] = nx; out.normal[1] = ny; out.normal[2] = nz;
+  out.distance = Math.sqrt(best);
+  return out;
+}
