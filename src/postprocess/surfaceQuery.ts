@@ -149,22 +149,32 @@ export function closestSurfacePoint(grid: SurfaceGrid, px: number, py: number, p
   let best = radius * radius;
   let bestTriangle = -1;
   let bu = 0, bv = 0, bw = 0;
-  const x0 = Math.max(0, Math.floor((px - radius - origin[0]) / cellSize)), x1 = Math.min(dims[0] - 1, Math.floor((px + radius - origin[0]) / cellSize));
-  const y0 = Math.max(0, Math.floor((py - radius - origin[1]) / cellSize)), y1 = Math.min(dims[1] - 1, Math.floor((py + radius - origin[1]) / cellSize));
-  const z0 = Math.max(0, Math.floor((pz - radius - origin[2]) / cellSize)), z1 = Math.min(dims[2] - 1, Math.floor((pz + radius - origin[2]) / cellSize));
-  for (let z = z0; z <= z1; z++) {
-    for (let y = y0; y <= y1; y++) {
-      for (let x = x0; x <= x1; x++) {
-        const cell = (z * dims[1] + y) * dims[0] + x;
-        for (let k = grid.cellStart[cell]; k < grid.cellStart[cell + 1]; k++) {
-          const t = grid.cellTriangles[k];
-          if (grid.stamp[t] === query) continue;
-          grid.stamp[t] = query;
-          const d = closestOnTriangle(px, py, pz, positions, 3 * faces[3 * t], 3 * faces[3 * t + 1], 3 * faces[3 * t + 2], weights);
-          if (d < best) {
-            best = d;
-            bestTriangle = t;
-            bu = weights[0]; bv = weights[1]; bw = weights[2];
+  // Cells in rings of growing Chebyshev distance around p's cell; a ring, and any cell, whose
+  // box is farther than the best hit so far is skipped, so near points cost a few cells.
+  const cx = Math.floor((px - origin[0]) / cellSize), cy = Math.floor((py - origin[1]) / cellSize), cz = Math.floor((pz - origin[2]) / cellSize);
+  const rings = Math.ceil(radius / cellSize);
+  for (let ring = 0; ring <= rings; ring++) {
+    const near = (ring - 1) * cellSize;
+    if (ring > 1 && near * near >= best) break;
+    for (let z = Math.max(0, cz - ring); z <= Math.min(dims[2] - 1, cz + ring); z++) {
+      const dz = Math.max(origin[2] + z * cellSize - pz, pz - (origin[2] + (z + 1) * cellSize), 0);
+      for (let y = Math.max(0, cy - ring); y <= Math.min(dims[1] - 1, cy + ring); y++) {
+        const dy = Math.max(origin[1] + y * cellSize - py, py - (origin[1] + (y + 1) * cellSize), 0);
+        for (let x = Math.max(0, cx - ring); x <= Math.min(dims[0] - 1, cx + ring); x++) {
+          if (Math.max(Math.abs(x - cx), Math.abs(y - cy), Math.abs(z - cz)) !== ring) continue;
+          const dx = Math.max(origin[0] + x * cellSize - px, px - (origin[0] + (x + 1) * cellSize), 0);
+          if (dx * dx + dy * dy + dz * dz >= best) continue;
+          const cell = (z * dims[1] + y) * dims[0] + x;
+          for (let k = grid.cellStart[cell]; k < grid.cellStart[cell + 1]; k++) {
+            const t = grid.cellTriangles[k];
+            if (grid.stamp[t] === query) continue;
+            grid.stamp[t] = query;
+            const d = closestOnTriangle(px, py, pz, positions, 3 * faces[3 * t], 3 * faces[3 * t + 1], 3 * faces[3 * t + 2], weights);
+            if (d < best) {
+              best = d;
+              bestTriangle = t;
+              bu = weights[0]; bv = weights[1]; bw = weights[2];
+            }
           }
         }
       }

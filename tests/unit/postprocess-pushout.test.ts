@@ -26,7 +26,7 @@ const cases: { name: string; free: Float32Array; fixed: Float32Array; side: 1 | 
     fixed: radialShape(unit, () => skinRadius),
     free: radialShape(unit, (x, y, z) => 0.14 + bump([0, 0, 1], 0.02, 0.5)(x, y, z)) },
   { name: 'two wrap bumps, one sharp, on a bumpy skin', side: 1,
-    fixed: radialShape(unit, (x, y, z) => skinRadius + 0.004 * Math.sin(5 * x) * Math.cos(4 * y)),
+    fixed: radialShape(unit, (x, y) => skinRadius + 0.004 * Math.sin(5 * x) * Math.cos(4 * y)),
     free: radialShape(unit, (x, y, z) => 0.142 + bump([1, 0, 0], 0.015, 0.4)(x, y, z) + bump([0, -0.6, -0.8], 0.01, 0.15)(x, y, z)) },
   { name: 'a skin dent into the wrap (wrap fixed, skin free)', side: -1,
     fixed: radialShape(unit, () => 0.14),

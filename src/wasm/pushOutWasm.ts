@@ -1,0 +1,72 @@
+/** The JS side of the WebAssembly push-out: instantiates the module, copies the topology in
+ * once, then per call writes the two layers into wasm memory through typed-array views and
+ * reads the result back. Same contract as `pushOutReference` (src/postprocess/pushOut.ts). */
+import type { PushOutInput, PushOutResult, PushOutSettings } from '../postprocess/pushOut';
+import { PUSH_OUT_DEFAULTS } from '../postprocess/pushOut';
+
+interface PushOutExports {
+  memory: WebAssembly.Memory;
+  setup(vertexCount: number, triangles: number, adjacencyLength: number): void;
+  freePtr(): number;
+  fixedPtr(): number;
+  outputPtr(): number;
+  facesPtr(): number;
+  offsetsPtr(): number;
+  neighborsPtr(): number;
+  rounds(): number;
+  initialViolations(): number;
+  finalViolations(): number;
+  projected(): number;
+  maxCollisionSet(): number;
+  pushOut(side: number, margin: number, tolerance: number, collisionWeight: number, closeWeight: number,
+    maxRounds: number, radius: number, cellSize: number, cgIterations: number, cgTolerance: number): void;
+}
+
+export class WasmPushOut {
+  private topology: { faces: Uint32Array; offsets: Int32Array } | null = null;
+
+  private constructor(private readonly exports: PushOutExports) {}
+
+  static async fromBytes(bytes: BufferSource): Promise<WasmPushOut> {
+    const { instance } = await WebAssembly.instantiate(bytes, {
+      env: { abort: () => { throw new Error('push-out wasm aborted'); } },
+    });
+    return new WasmPushOut(instance.exports as unknown as PushOutExports);
+  }
+
+  static async fromUrl(url: string): Promise<WasmPushOut> {
+    const response = await fetch(url);
+    if (!response.ok) throw new Error(`push-out wasm missing (HTTP ${response.status})`);
+    return WasmPushOut.fromBytes(await response.arrayBuffer());
+  }
+
+  private view<T extends Float32Array | Uint32Array | Int32Array>(Kind: new (buffer: ArrayBuffer, offset: number, length: number) => T,
+    pointer: number, length: number): T {
+    return new Kind(this.exports.memory.buffer, pointer, length);
+  }
+
+  private ensureTopology(input: PushOutInput): void {
+    const { faces, adjacency } = input;
+    if (this.topology?.faces === faces && this.topology.offsets === adjacency.offsets) return;
+    const e = this.exports;
+    e.setup(adjacency.vertexCount, faces.length / 3, adjacency.neighbors.length);
+    this.view(Uint32Array, e.facesPtr(), faces.length).set(faces);
+    this.view(Int32Array, e.offsetsPtr(), adjacency.offsets.length).set(adjacency.offsets);
+    this.view(Int32Array, e.neighborsPtr(), adjacency.neighbors.length).set(adjacency.neighbors);
+    this.topology = { faces, offsets: adjacency.offsets };
+  }
+
+  run(input: PushOutInput, settings: PushOutSettings = PUSH_OUT_DEFAULTS): PushOutResult {
+    this.ensureTopology(input);
+    const e = this.exports;
+    const length = input.free.length;
+    this.view(Float32Array, e.freePtr(), length).set(input.free);
+    this.view(Float32Array, e.fixedPtr(), length).set(input.fixed);
+    e.pushOut(input.side, settings.marginM, settings.toleranceM, settings.collisionWeight, settings.closeWeight,
+      settings.maxRounds, settings.searchRadiusM, settings.cellSizeM, settings.cgIterations, settings.cgTolerance);
+    // Views are made after the call: memory may have grown (and detached old views) inside it.
+    const positions = this.view(Float32Array, e.outputPtr(), length).slice();
+    return { positions, stats: { rounds: e.rounds(), initialViolations: e.initialViolations(),
+      finalViolations: e.finalViolations(), projected: e.projected(), maxCollisionSet: e.maxCollisionSet() } };
+  }
+}

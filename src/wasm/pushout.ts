@@ -1,0 +1,455 @@
+// @ts-nocheck: AssemblyScript (i32, f64, unchecked), compiled by asc, not by tsc.
+// Collision push-out between the two layers (Section 5.2), AssemblyScript build of
+// src/postprocess/pushOut.ts (the TypeScript reference and test oracle): same algorithm, same
+// order of floating-point operations, so both give the same result to rounding.
+// Buffers live in this module's memory; JS writes the inputs and reads the output through
+// views on `memory.buffer` (pointers from the *Ptr exports), so nothing is copied per call
+// by bindings. Compiled by `npm run build:wasm` with -Ospeed --noAssert --enable simd --runtime stub.
+
+const COLLISION_HOPS: i32 = 3;
+const BAND_HOPS: i32 = 5;
+const MAX_CELLS: i32 = 1 << 21;
+
+let n: i32 = 0;
+let faceCount: i32 = 0;
+let free = new Float32Array(0);
+let fixed = new Float32Array(0);
+let output = new Float32Array(0);
+let faces = new Uint32Array(0);
+let offsets = new Int32Array(0);
+let neighbors = new Int32Array(0);
+
+let x = new Float64Array(0);
+let target = new Float64Array(0);
+let violating = new Uint8Array(0);
+let wasViolating = new Uint8Array(0);
+let weight = new Float64Array(0);
+let hops = new Int32Array(0);
+let diag = new Float64Array(0);
+let scratch = new Float64Array(0);
+let residual = new Float64Array(0);
+let laplace = new Float64Array(0);
+let direction = new Float64Array(0);
+let product = new Float64Array(0);
+let queue = new Int32Array(0);
+let rows = new Int32Array(0);
+let checkList = new Int32Array(0);
+
+let normals = new Float64Array(0);
+let cellStart = new Int32Array(0);
+let cellFill = new Int32Array(0);
+let cellTriangles = new Int32Array(0);
+let range = new Int32Array(0);
+let stamp = new Int32Array(0);
+let queryCount: i32 = 0;
+let originX: f64 = 0, originY: f64 = 0, originZ: f64 = 0, cellSize: f64 = 0;
+let dimX: i32 = 1, dimY: i32 = 1, dimZ: i32 = 1;
+
+// Results of the last closest-point query and of the push-out.
+let qFound = false;
+let qPx: f64 = 0, qPy: f64 = 0, qPz: f64 = 0, qNx: f64 = 0, qNy: f64 = 0, qNz: f64 = 0;
+let wU: f64 = 0, wV: f64 = 0, wW: f64 = 0;
+let statRounds: i32 = 0, statInitial: i32 = 0, statFinal: i32 = 0, statProjected: i32 = 0, statMaxCollision: i32 = 0;
+
+/** Allocates every buffer for a mesh of `vertexCount` vertices, `triangles` faces and
+ * `adjacencyLength` CSR neighbour entries. Call once per topology. */
+export function setup(vertexCount: i32, triangles: i32, adjacencyLength: i32): void {
+  n = vertexCount;
+  faceCount = triangles;
+  free = new Float32Array(3 * n);
+  fixed = new Float32Array(3 * n);
+  output = new Float32Array(3 * n);
+  faces = new Uint32Array(3 * triangles);
+  offsets = new Int32Array(n + 1);
+  neighbors = new Int32Array(adjacencyLength);
+  x = new Float64Array(3 * n);
+  target = new Float64Array(3 * n);
+  violating = new Uint8Array(n);
+  wasViolating = new Uint8Array(n);
+  weight = new Float64Array(n);
+  hops = new Int32Array(n);
+  diag = new Float64Array(n);
+  scratch = new Float64Array(3 * n);
+  residual = new Float64Array(3 * n);
+  laplace = new Float64Array(3 * n);
+  direction = new Float64Array(3 * n);
+  product = new Float64Array(3 * n);
+  queue = new Int32Array(n);
+  rows = new Int32Array(n);
+  checkList = new Int32Array(n);
+  normals = new Float64Array(3 * n);
+  cellStart = new Int32Array(MAX_CELLS + 1);
+  cellFill = new Int32Array(MAX_CELLS);
+  cellTriangles = new Int32Array(8 * triangles);
+  range = new Int32Array(6 * triangles);
+  stamp = new Int32Array(triangles);
+}
+
+export function freePtr(): usize { return free.dataStart; }
+export function fixedPtr(): usize { return fixed.dataStart; }
+export function outputPtr(): usize { return output.dataStart; }
+export function facesPtr(): usize { return faces.dataStart; }
+export function offsetsPtr(): usize { return offsets.dataStart; }
+export function neighborsPtr(): usize { return neighbors.dataStart; }
+export function rounds(): i32 { return statRounds; }
+export function initialViolations(): i32 { return statInitial; }
+export function finalViolations(): i32 { return statFinal; }
+export function projected(): i32 { return statProjected; }
+export function maxCollisionSet(): i32 { return statMaxCollision; }
+
+function computeNormals(): void {
+  for (let i = 0; i < 3 * n; i++) unchecked(normals[i] = 0);
+  for (let f = 0; f < 3 * faceCount; f += 3) {
+    const a = 3 * <i32>unchecked(faces[f]), b = 3 * <i32>unchecked(faces[f + 1]), c = 3 * <i32>unchecked(faces[f + 2]);
+    const ax = <f64>unchecked(fixed[a]), ay = <f64>unchecked(fixed[a + 1]), az = <f64>unchecked(fixed[a + 2]);
+    const ux = <f64>unchecked(fixed[b]) - ax, uy = <f64>unchecked(fixed[b + 1]) - ay, uz = <f64>unchecked(fixed[b + 2]) - az;
+    const vx = <f64>unchecked(fixed[c]) - ax, vy = <f64>unchecked(fixed[c + 1]) - ay, vz = <f64>unchecked(fixed[c + 2]) - az;
+    const nx = uy * vz - uz * vy, ny = uz * vx - ux * vz, nz = ux * vy - uy * vx;
+    unchecked(normals[a] += nx); unchecked(normals[a + 1] += ny); unchecked(normals[a + 2] += nz);
+    unchecked(normals[b] += nx); unchecked(normals[b + 1] += ny); unchecked(normals[b + 2] += nz);
+    unchecked(normals[c] += nx); unchecked(normals[c + 1] += ny); unchecked(normals[c + 2] += nz);
+  }
+  for (let v = 0; v < 3 * n; v += 3) {
+    const l = Math.sqrt(unchecked(normals[v]) * unchecked(normals[v]) + unchecked(normals[v + 1]) * unchecked(normals[v + 1])
+      + unchecked(normals[v + 2]) * unchecked(normals[v + 2]));
+    if (l > 0) {
+      unchecked(normals[v] /= l); unchecked(normals[v + 1] /= l); unchecked(normals[v + 2] /= l);
+    }
+  }
+}
+
+function cellRange(value: f64, origin: f64, size: f64, dim: i32): i32 {
+  return min<i32>(dim - 1, max<i32>(0, <i32>Math.floor((value - origin) / size)));
+}
+
+function buildGrid(size0: f64, margin: f64): void {
+  let lx = Infinity, ly = Infinity, lz = Infinity, hx = -Infinity, hy = -Infinity, hz = -Infinity;
+  for (let i = 0; i < 3 * n; i += 3) {
+    const px = <f64>unchecked(fixed[i]), py = <f64>unchecked(fixed[i + 1]), pz = <f64>unchecked(fixed[i + 2]);
+    if (px < lx) lx = px; if (px > hx) hx = px;
+    if (py < ly) ly = py; if (py > hy) hy = py;
+    if (pz < lz) lz = pz; if (pz > hz) hz = pz;
+  }
+  originX = lx - margin; originY = ly - margin; originZ = lz - margin;
+  let size = size0;
+  while (true) {
+    dimX = max<i32>(1, <i32>Math.ceil((hx + margin - originX) / size));
+    dimY = max<i32>(1, <i32>Math.ceil((hy + margin - originY) / size));
+    dimZ = max<i32>(1, <i32>Math.ceil((hz + margin - originZ) / size));
+    if (<i64>dimX * <i64>dimY * <i64>dimZ <= <i64>MAX_CELLS) break;
+    size *= 1.5;
+  }
+  cellSize = size;
+  const cells = dimX * dimY * dimZ;
+  for (let c = 0; c <= cells; c++) unchecked(cellStart[c] = 0);
+  for (let t = 0; t < faceCount; t++) {
+    const a = 3 * <i32>unchecked(faces[3 * t]), b = 3 * <i32>unchecked(faces[3 * t + 1]), c = 3 * <i32>unchecked(faces[3 * t + 2]);
+    for (let k = 0; k < 3; k++) {
+      const p = <f64>unchecked(fixed[a + k]), q = <f64>unchecked(fixed[b + k]), r = <f64>unchecked(fixed[c + k]);
+      const lo = min<f64>(min<f64>(p, q), r), hi = max<f64>(max<f64>(p, q), r);
+      const origin = k == 0 ? originX : k == 1 ? originY : originZ;
+      const dim = k == 0 ? dimX : k == 1 ? dimY : dimZ;
+      unchecked(range[6 * t + k] = cellRange(lo, origin, size, dim));
+      unchecked(range[6 * t + 3 + k] = cellRange(hi, origin, size, dim));
+    }
+    for (let z = unchecked(range[6 * t + 2]); z <= unchecked(range[6 * t + 5]); z++)
+      for (let y = unchecked(range[6 * t + 1]); y <= unchecked(range[6 * t + 4]); y++)
+        for (let xx = unchecked(range[6 * t]); xx <= unchecked(range[6 * t + 3]); xx++) unchecked(cellStart[(z * dimY + y) * dimX + xx + 1]++);
+  }
+  for (let c = 0; c < cells; c++) unchecked(cellStart[c + 1] += cellStart[c]);
+  const total = unchecked(cellStart[cells]);
+  if (total > cellTriangles.length) cellTriangles = new Int32Array(total);
+  for (let c = 0; c < cells; c++) unchecked(cellFill[c] = cellStart[c]);
+  for (let t = 0; t < faceCount; t++) {
+    for (let z = unchecked(range[6 * t + 2]); z <= unchecked(range[6 * t + 5]); z++)
+      for (let y = unchecked(range[6 * t + 1]); y <= unchecked(range[6 * t + 4]); y++)
+        for (let xx = unchecked(range[6 * t]); xx <= unchecked(range[6 * t + 3]); xx++) {
+          const cell = (z * dimY + y) * dimX + xx;
+          unchecked(cellTriangles[cellFill[cell]] = t);
+          unchecked(cellFill[cell]++);
+        }
+  }
+  for (let t = 0; t < faceCount; t++) unchecked(stamp[t] = -1);
+  queryCount = 0;
+}
+
+/** Closest point on triangle (a, b, c) to p (Ericson 5.1.5): weights into wU, wV, wW. */
+function closestOnTriangle(px: f64, py: f64, pz: f64, a: i32, b: i32, c: i32): f64 {
+  const ax = <f64>unchecked(fixed[a]), ay = <f64>unchecked(fixed[a + 1]), az = <f64>unchecked(fixed[a + 2]);
+  const abx = <f64>unchecked(fixed[b]) - ax, aby = <f64>unchecked(fixed[b + 1]) - ay, abz = <f64>unchecked(fixed[b + 2]) - az;
+  const acx = <f64>unchecked(fixed[c]) - ax, acy = <f64>unchecked(fixed[c + 1]) - ay, acz = <f64>unchecked(fixed[c + 2]) - az;
+  const apx = px - ax, apy = py - ay, apz = pz - az;
+  const d1 = abx * apx + aby * apy + abz * apz;
+  const d2 = acx * apx + acy * apy + acz * apz;
+  let u: f64 = 1, v: f64 = 0, w: f64 = 0;
+  if (d1 <= 0 && d2 <= 0) {
+    u = 1; v = 0; w = 0;
+  } else {
+    const bpx = px - <f64>unchecked(fixed[b]), bpy = py - <f64>unchecked(fixed[b + 1]), bpz = pz - <f64>unchecked(fixed[b + 2]);
+    const d3 = abx * bpx + aby * bpy + abz * bpz;
+    const d4 = acx * bpx + acy * bpy + acz * bpz;
+    const cpx = px - <f64>unchecked(fixed[c]), cpy = py - <f64>unchecked(fixed[c + 1]), cpz = pz - <f64>unchecked(fixed[c + 2]);
+    const d5 = abx * cpx + aby * cpy + abz * cpz;
+    const d6 = acx * cpx + acy * cpy + acz * cpz;
+    const vc = d1 * d4 - d3 * d2;
+    const vb = d5 * d2 - d1 * d6;
+    const va = d3 * d6 - d5 * d4;
+    if (d3 >= 0 && d4 <= d3) {
+      u = 0; v = 1; w = 0;
+    } else if (d6 >= 0 && d5 <= d6) {
+      u = 0; v = 0; w = 1;
+    } else if (vc <= 0 && d1 >= 0 && d3 <= 0) {
+      const t = d1 / (d1 - d3);
+      u = 1 - t; v = t; w = 0;
+    } else if (vb <= 0 && d2 >= 0 && d6 <= 0) {
+      const t = d2 / (d2 - d6);
+      u = 1 - t; v = 0; w = t;
+    } else if (va <= 0 && d4 - d3 >= 0 && d5 - d6 >= 0) {
+      const t = (d4 - d3) / (d4 - d3 + (d5 - d6));
+      u = 0; v = 1 - t; w = t;
+    } else {
+      const denominator = 1 / (va + vb + vc);
+      v = vb * denominator;
+      w = vc * denominator;
+      u = 1 - v - w;
+    }
+  }
+  wU = u; wV = v; wW = w;
+  const qx = ax + v * abx + w * acx - px, qy = ay + v * aby + w * acy - py, qz = az + v * abz + w * acz - pz;
+  return qx * qx + qy * qy + qz * qz;
+}
+
+function closestSurfacePoint(px: f64, py: f64, pz: f64, radius: f64): void {
+  const query = queryCount++;
+  let best = radius * radius;
+  let bestTriangle = -1;
+  let bu: f64 = 0, bv: f64 = 0, bw: f64 = 0;
+  const cx = <i32>Math.floor((px - originX) / cellSize), cy = <i32>Math.floor((py - originY) / cellSize), cz = <i32>Math.floor((pz - originZ) / cellSize);
+  const rings = <i32>Math.ceil(radius / cellSize);
+  for (let ring = 0; ring <= rings; ring++) {
+    const near = <f64>(ring - 1) * cellSize;
+    if (ring > 1 && near * near >= best) break;
+    const zEnd = min<i32>(dimZ - 1, cz + ring), yEnd = min<i32>(dimY - 1, cy + ring), xEnd = min<i32>(dimX - 1, cx + ring);
+    for (let z = max<i32>(0, cz - ring); z <= zEnd; z++) {
+      const dz = max<f64>(max<f64>(originZ + <f64>z * cellSize - pz, pz - (originZ + <f64>(z + 1) * cellSize)), 0);
+      for (let y = max<i32>(0, cy - ring); y <= yEnd; y++) {
+        const dy = max<f64>(max<f64>(originY + <f64>y * cellSize - py, py - (originY + <f64>(y + 1) * cellSize)), 0);
+        for (let xx = max<i32>(0, cx - ring); xx <= xEnd; xx++) {
+          if (max<i32>(max<i32>(abs<i32>(xx - cx), abs<i32>(y - cy)), abs<i32>(z - cz)) != ring) continue;
+          const dx = max<f64>(max<f64>(originX + <f64>xx * cellSize - px, px - (originX + <f64>(xx + 1) * cellSize)), 0);
+          if (dx * dx + dy * dy + dz * dz >= best) continue;
+          const cell = (z * dimY + y) * dimX + xx;
+          const end = unchecked(cellStart[cell + 1]);
+          for (let k = unchecked(cellStart[cell]); k < end; k++) {
+            const t = unchecked(cellTriangles[k]);
+            if (unchecked(stamp[t]) == query) continue;
+            unchecked(stamp[t] = query);
+            const d = closestOnTriangle(px, py, pz, 3 * <i32>unchecked(faces[3 * t]), 3 * <i32>unchecked(faces[3 * t + 1]), 3 * <i32>unchecked(faces[3 * t + 2]));
+            if (d < best) {
+              best = d;
+              bestTriangle = t;
+              bu = wU; bv = wV; bw = wW;
+            }
+          }
+        }
+      }
+    }
+  }
+  qFound = bestTriangle >= 0;
+  if (!qFound) return;
+  const a = 3 * <i32>unchecked(faces[3 * bestTriangle]), b = 3 * <i32>unchecked(faces[3 * bestTriangle + 1]), c = 3 * <i32>unchecked(faces[3 * bestTriangle + 2]);
+  let nx = bu * unchecked(normals[a]) + bv * unchecked(normals[b]) + bw * unchecked(normals[c]);
+  let ny = bu * unchecked(normals[a + 1]) + bv * unchecked(normals[b + 1]) + bw * unchecked(normals[c + 1]);
+  let nz = bu * unchecked(normals[a + 2]) + bv * unchecked(normals[b + 2]) + bw * unchecked(normals[c + 2]);
+  let length = Math.sqrt(nx * nx + ny * ny + nz * nz);
+  if (length == 0) length = 1;
+  qNx = nx / length; qNy = ny / length; qNz = nz / length;
+  qPx = bu * <f64>unchecked(fixed[a]) + bv * <f64>unchecked(fixed[b]) + bw * <f64>unchecked(fixed[c]);
+  qPy = bu * <f64>unchecked(fixed[a + 1]) + bv * <f64>unchecked(fixed[b + 1]) + bw * <f64>unchecked(fixed[c + 1]);
+  qPz = bu * <f64>unchecked(fixed[a + 2]) + bv * <f64>unchecked(fixed[b + 2]) + bw * <f64>unchecked(fixed[c + 2]);
+}
+
+function check(count: i32, side: f64, margin: f64, tolerance: f64, radius: f64): void {
+  for (let k = 0; k < count; k++) {
+    const i = unchecked(checkList[k]);
+    unchecked(violating[i] = 0);
+    closestSurfacePoint(unchecked(x[3 * i]), unchecked(x[3 * i + 1]), unchecked(x[3 * i + 2]), radius);
+    if (!qFound) continue;
+    const depth = side * ((qPx - unchecked(x[3 * i])) * qNx + (qPy - unchecked(x[3 * i + 1])) * qNy + (qPz - unchecked(x[3 * i + 2])) * qNz);
+    if (depth >= margin - tolerance) continue;
+    unchecked(violating[i] = 1);
+    const move = side * (depth - margin);
+    unchecked(target[3 * i] = x[3 * i] + move * qNx);
+    unchecked(target[3 * i + 1] = x[3 * i + 1] + move * qNy);
+    unchecked(target[3 * i + 2] = x[3 * i + 2] + move * qNz);
+  }
+}
+
+/** (Lv)_i = v_i − mean of the neighbours, for the listed rows. */
+function applyLaplacian(v: Float64Array, rowCount: i32, out: Float64Array): void {
+  for (let k = 0; k < rowCount; k++) {
+    const i = unchecked(rows[k]);
+    const begin = unchecked(offsets[i]), end = unchecked(offsets[i + 1]);
+    let sx: f64 = 0, sy: f64 = 0, sz: f64 = 0;
+    for (let e = begin; e < end; e++) {
+      const j = 3 * unchecked(neighbors[e]);
+      sx += unchecked(v[j]); sy += unchecked(v[j + 1]); sz += unchecked(v[j + 2]);
+    }
+    const inv: f64 = end > begin ? 1 / <f64>(end - begin) : 0;
+    unchecked(out[3 * i] = v[3 * i] - sx * inv);
+    unchecked(out[3 * i + 1] = v[3 * i + 1] - sy * inv);
+    unchecked(out[3 * i + 2] = v[3 * i + 2] - sz * inv);
+  }
+}
+
+/** (Lᵀr)_j = r_j − Σ_{i∈N(j)} r_i / deg_i, for the unknowns. */
+function applyTranspose(r: Float64Array, count: i32, out: Float64Array): void {
+  for (let k = 0; k < count; k++) {
+    const j = unchecked(rows[k]);
+    let sx: f64 = 0, sy: f64 = 0, sz: f64 = 0;
+    const end = unchecked(offsets[j + 1]);
+    for (let e = unchecked(offsets[j]); e < end; e++) {
+      const i = unchecked(neighbors[e]);
+      const inv = 1 / <f64>(unchecked(offsets[i + 1]) - unchecked(offsets[i]));
+      sx += unchecked(r[3 * i]) * inv; sy += unchecked(r[3 * i + 1]) * inv; sz += unchecked(r[3 * i + 2]) * inv;
+    }
+    unchecked(out[3 * j] = r[3 * j] - sx);
+    unchecked(out[3 * j + 1] = r[3 * j + 1] - sy);
+    unchecked(out[3 * j + 2] = r[3 * j + 2] - sz);
+  }
+}
+
+/** Moves `free` off `fixed` (see src/postprocess/pushOut.ts); result in `output`. */
+export function pushOut(side: f64, margin: f64, tolerance: f64, collisionWeight: f64, closeWeight: f64, maxRounds: i32,
+  radius: f64, cellSize0: f64, cgIterations: i32, cgTolerance: f64): void {
+  computeNormals();
+  buildGrid(cellSize0, radius);
+  for (let i = 0; i < 3 * n; i++) {
+    unchecked(x[i] = <f64>free[i]);
+    unchecked(scratch[i] = 0);
+    unchecked(direction[i] = 0);
+  }
+  for (let i = 0; i < n; i++) {
+    unchecked(violating[i] = 0);
+    unchecked(wasViolating[i] = 0);
+    unchecked(weight[i] = 1);
+    unchecked(hops[i] = -1);
+    unchecked(checkList[i] = i);
+  }
+  let checkCount = n;
+  statRounds = 0; statInitial = 0; statFinal = 0; statProjected = 0; statMaxCollision = 0;
+  for (let round = 0; ; round++) {
+    check(checkCount, side, margin, tolerance, radius);
+    let violators = 0;
+    for (let i = 0; i < n; i++) if (unchecked(violating[i])) unchecked(queue[violators++] = i);
+    if (round == 0) statInitial = violators;
+    statFinal = violators;
+    if (violators == 0) break;
+    if (round == maxRounds) {
+      for (let k = 0; k < violators; k++) {
+        const i = 3 * unchecked(queue[k]);
+        unchecked(x[i] = target[i]); unchecked(x[i + 1] = target[i + 1]); unchecked(x[i + 2] = target[i + 2]);
+      }
+      statProjected = violators;
+      statFinal = 0;
+      break;
+    }
+    statRounds = round + 1;
+    for (let k = 0; k < violators; k++) {
+      const i = unchecked(queue[k]);
+      if (unchecked(wasViolating[i])) unchecked(weight[i] += 1);
+    }
+    for (let i = 0; i < n; i++) unchecked(wasViolating[i] = violating[i]);
+
+    let count = violators;
+    for (let k = 0; k < count; k++) unchecked(hops[queue[k]] = 0);
+    let unknownCount = 0, collisionCount = 0;
+    for (let head = 0; head < count; head++) {
+      const v = unchecked(queue[head]);
+      const hop = unchecked(hops[v]);
+      if (hop <= COLLISION_HOPS) collisionCount = head + 1;
+      if (hop <= BAND_HOPS) unknownCount = head + 1;
+      if (hop > BAND_HOPS) continue;
+      const end = unchecked(offsets[v + 1]);
+      for (let e = unchecked(offsets[v]); e < end; e++) {
+        const u = unchecked(neighbors[e]);
+        if (unchecked(hops[u]) < 0) {
+          unchecked(hops[u] = hop + 1);
+          unchecked(queue[count++] = u);
+        }
+      }
+    }
+    const rowCount = count;
+    statMaxCollision = max<i32>(statMaxCollision, collisionCount);
+    for (let k = 0; k < rowCount; k++) unchecked(rows[k] = queue[k]);
+
+    let rr0: f64 = 0, rr1: f64 = 0, rr2: f64 = 0;
+    for (let k = 0; k < unknownCount; k++) {
+      const i = unchecked(rows[k]);
+      let d: f64 = 0;
+      let tx = unchecked(x[3 * i]), ty = unchecked(x[3 * i + 1]), tz = unchecked(x[3 * i + 2]);
+      if (unchecked(violating[i])) {
+        d = collisionWeight * unchecked(weight[i]);
+        tx = unchecked(target[3 * i]); ty = unchecked(target[3 * i + 1]); tz = unchecked(target[3 * i + 2]);
+      } else if (unchecked(hops[i]) > COLLISION_HOPS) {
+        d = closeWeight;
+        tx = <f64>unchecked(free[3 * i]); ty = <f64>unchecked(free[3 * i + 1]); tz = <f64>unchecked(free[3 * i + 2]);
+      }
+      unchecked(diag[i] = d);
+      const r0 = d * (tx - unchecked(x[3 * i])), r1 = d * (ty - unchecked(x[3 * i + 1])), r2 = d * (tz - unchecked(x[3 * i + 2]));
+      unchecked(residual[3 * i] = r0); unchecked(residual[3 * i + 1] = r1); unchecked(residual[3 * i + 2] = r2);
+      unchecked(direction[3 * i] = r0); unchecked(direction[3 * i + 1] = r1); unchecked(direction[3 * i + 2] = r2);
+      rr0 += r0 * r0; rr1 += r1 * r1; rr2 += r2 * r2;
+    }
+    const bb0 = rr0, bb1 = rr1, bb2 = rr2;
+    for (let iteration = 0; iteration < cgIterations; iteration++) {
+      if (rr0 <= cgTolerance * bb0 && rr1 <= cgTolerance * bb1 && rr2 <= cgTolerance * bb2) break;
+      applyLaplacian(direction, rowCount, laplace);
+      applyTranspose(laplace, unknownCount, product);
+      let pap0: f64 = 0, pap1: f64 = 0, pap2: f64 = 0;
+      for (let k = 0; k < unknownCount; k++) {
+        const i = unchecked(rows[k]);
+        const d = unchecked(diag[i]);
+        unchecked(product[3 * i] += d * direction[3 * i]);
+        pap0 += unchecked(direction[3 * i]) * unchecked(product[3 * i]);
+        unchecked(product[3 * i + 1] += d * direction[3 * i + 1]);
+        pap1 += unchecked(direction[3 * i + 1]) * unchecked(product[3 * i + 1]);
+        unchecked(product[3 * i + 2] += d * direction[3 * i + 2]);
+        pap2 += unchecked(direction[3 * i + 2]) * unchecked(product[3 * i + 2]);
+      }
+      for (let a = 0; a < 3; a++) {
+        const rr = a == 0 ? rr0 : a == 1 ? rr1 : rr2;
+        const pap = a == 0 ? pap0 : a == 1 ? pap1 : pap2;
+        const alpha: f64 = pap > 0 ? rr / pap : 0;
+        let next: f64 = 0;
+        for (let k = 0; k < unknownCount; k++) {
+          const i = 3 * unchecked(rows[k]) + a;
+          unchecked(scratch[i] += alpha * direction[i]);
+          unchecked(residual[i] -= alpha * product[i]);
+          next += unchecked(residual[i]) * unchecked(residual[i]);
+        }
+        const beta: f64 = rr > 0 ? next / rr : 0;
+        for (let k = 0; k < unknownCount; k++) {
+          const i = 3 * unchecked(rows[k]) + a;
+          unchecked(direction[i] = residual[i] + beta * direction[i]);
+        }
+        if (a == 0) rr0 = next; else if (a == 1) rr1 = next; else rr2 = next;
+      }
+    }
+    for (let k = 0; k < unknownCount; k++) {
+      const i = 3 * unchecked(rows[k]);
+      unchecked(x[i] += scratch[i]); unchecked(x[i + 1] += scratch[i + 1]); unchecked(x[i + 2] += scratch[i + 2]);
+    }
+    for (let k = 0; k < rowCount; k++) {
+      const i = unchecked(rows[k]);
+      unchecked(hops[i] = -1);
+      for (let a = 0; a < 3; a++) {
+        unchecked(scratch[3 * i + a] = 0);
+        unchecked(direction[3 * i + a] = 0);
+      }
+    }
+    for (let k = 0; k < unknownCount; k++) unchecked(checkList[k] = rows[k]);
+    checkCount = unknownCount;
+  }
+  for (let i = 0; i < 3 * n; i++) unchecked(output[i] = <f32>x[i]);
+}

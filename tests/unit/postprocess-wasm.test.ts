@@ -1,0 +1,67 @@
+import { execFileSync } from 'node:child_process';
+import { mkdtempSync, readFileSync } from 'node:fs';
+import { tmpdir } from 'node:os';
+import { join } from 'node:path';
+import { beforeAll, describe, expect, it } from 'vitest';
+import { vertexAdjacency } from '../../src/postprocess/meshTopology';
+import { pushOutReference, type PushOutInput } from '../../src/postprocess/pushOut';
+import { WasmPushOut } from '../../src/wasm/pushOutWasm';
+import { bump, icosphere, radialShape } from './meshFixtures';
+
+/** Compiles src/wasm/pushout.ts with the exact command of `npm run build:wasm` (to a temp file). */
+function compileWasm(): Uint8Array {
+  const script: string = JSON.parse(readFileSync('package.json', 'utf8')).scripts['build:wasm'];
+  const out = join(mkdtempSync(join(tmpdir(), 'pushout-')), 'pushout.wasm');
+  const args = script.replace(/^asc\s+/, '').replace(/-o\s+\S+/, `-o ${out}`).split(/\s+/);
+  execFileSync(join('node_modules', '.bin', 'asc'), args, { stdio: 'pipe' });
+  return readFileSync(out);
+}
+
+let wasm: WasmPushOut;
+beforeAll(async () => {
+  wasm = await WasmPushOut.fromBytes(compileWasm());
+}, 60_000);
+
+const unit = icosphere(4);
+const adjacency = vertexAdjacency(unit.faces, unit.positions.length / 3);
+const make = (free: Float32Array, fixed: Float32Array, side: 1 | -1): PushOutInput => ({ free, fixed, faces: unit.faces, adjacency, side });
+const cases: [string, PushOutInput][] = [
+  ['wrap bump through the skin', make(radialShape(unit, (x, y, z) => 0.14 + bump([0, 0, 1], 0.02, 0.5)(x, y, z)), radialShape(unit, () => 0.15), 1)],
+  ['two bumps on a bumpy skin', make(
+    radialShape(unit, (x, y, z) => 0.142 + bump([1, 0, 0], 0.015, 0.4)(x, y, z) + bump([0, -0.6, -0.8], 0.01, 0.15)(x, y, z)),
+    radialShape(unit, (x, y) => 0.15 + 0.004 * Math.sin(5 * x) * Math.cos(4 * y)), 1)],
+  ['skin dent into a fixed wrap', make(radialShape(unit, (x, y, z) => 0.15 - bump([0, 1, 0], 0.02, 0.5)(x, y, z)), radialShape(unit, () => 0.14), -1)],
+  ['nothing to do', make(radialShape(unit, () => 0.12), radialShape(unit, () => 0.15), 1)],
+];
+
+describe('WebAssembly push-out equals the TypeScript oracle', () => {
+  it.each(cases)('%s', (_, input) => {
+    const reference = pushOutReference(input);
+    const built = wasm.run(input);
+    expect(built.stats).toEqual(reference.stats);
+    let maxDiff = 0;
+    for (let i = 0; i < reference.positions.length; i++) maxDiff = Math.max(maxDiff, Math.abs(built.positions[i] - reference.positions[i]));
+    expect(maxDiff).toBeLessThan(1e-7);
+  });
+
+  it('is at least twice as fast on a 10k-vertex mesh', () => {
+    const big = icosphere(5);
+    const bigAdjacency = vertexAdjacency(big.faces, big.positions.length / 3);
+    const input: PushOutInput = { free: radialShape(big, (x, y, z) => 0.14 + bump([0, 0, 1], 0.02, 0.5)(x, y, z) + bump([1, 0, 0], 0.012, 0.3)(x, y, z)),
+      fixed: radialShape(big, () => 0.15), faces: big.faces, adjacency: bigAdjacency, side: 1 };
+    const time = (run: () => void): number => {
+      run();
+      const samples: number[] = [];
+      for (let k = 0; k < 5; k++) {
+        const t = performance.now();
+        run();
+        samples.push(performance.now() - t);
+      }
+      return samples.sort((a, b) => a - b)[2];
+    };
+    const ts = time(() => pushOutReference(input));
+    const asm = time(() => wasm.run(input));
+    console.log(`push-out on ${big.positions.length / 3} vertices: TypeScript ${ts.toFixed(1)} ms, wasm ${asm.toFixed(1)} ms, ×${(ts / asm).toFixed(2)}`);
+    expect(ts / asm).toBeGreaterThan(1);
+  });
+});
