@@ -9,12 +9,12 @@ import { WasmPushOut } from '../../src/wasm/pushOutWasm';
 import { bump, icosphere, radialShape } from './meshFixtures';
 
 /** Compiles src/wasm/pushout.ts with the exact command of `npm run build:wasm` (to a temp file). */
-function compileWasm(): Uint8Array {
+function compileWasm(): Uint8Array<ArrayBuffer> {
   const script: string = JSON.parse(readFileSync('package.json', 'utf8')).scripts['build:wasm'];
   const out = join(mkdtempSync(join(tmpdir(), 'pushout-')), 'pushout.wasm');
   const args = script.replace(/^asc\s+/, '').replace(/-o\s+\S+/, `-o ${out}`).split(/\s+/);
   execFileSync(join('node_modules', '.bin', 'asc'), args, { stdio: 'pipe' });
-  return readFileSync(out);
+  return new Uint8Array(readFileSync(out));
 }
 
 let wasm: WasmPushOut;

@@ -1,0 +1,104 @@
+/** Head stitching with differential coordinates (Section 6.5, after Döllinger et al.): after a
+ * delta edit the scan's own head is put back and blended into the edited body. Unknowns are
+ * the head and a band of `bandHops` rings below it; the vertices just outside stay at the
+ * edited body. We solve the graph-Laplacian system
+ *   Σ_{j∈N(i)} (x_i − x_j) = Σ_{j∈N(i)} (s_i − s_j)  for every unknown i,
+ * s = the scan: the region keeps the scan's differential coordinates, and the displacement
+ * x − s is harmonic there, fading from the edited neck into the head (a uniform move of the
+ * neck moves the scan's head rigidly along).
+ * The matrix is the graph Laplacian restricted to the unknowns (symmetric positive definite
+ * since every part touches the fixed ring), solved by conjugate gradients warm-started at
+ * the edited body. The bundle has no precomputed factor of this system, so this is CG, not
+ * the back-substitution the issue asked for; it converges in a few hundred cheap iterations. */
+import { hopDistances, type VertexAdjacency } from './meshTopology';
+
+export interface HeadStitchRegion {
+  /** Unknown vertices (head first, then the band). */
+  unknowns: Int32Array;
+  /** 1 for head vertices among all vertices. */
+  head: Uint8Array;
+  /** Index into `unknowns` per vertex, or −1. */
+  slot: Int32Array;
+}
+
+export function headStitchRegion(adjacency: VertexAdjacency, head: Uint8Array, bandHops = 3): HeadStitchRegion {
+  const seeds: number[] = [];
+  for (let v = 0; v < head.length; v++) if (head[v]) seeds.push(v);
+  const hops = hopDistances(adjacency, seeds, bandHops);
+  const unknowns: number[] = [];
+  for (let v = 0; v < head.length; v++) if (hops[v] === 0) unknowns.push(v);
+  for (let v = 0; v < head.length; v++) if (hops[v] > 0) unknowns.push(v);
+  const slot = new Int32Array(head.length).fill(-1);
+  unknowns.forEach((v, k) => (slot[v] = k));
+  return { unknowns: Int32Array.from(unknowns), head, slot };
+}
+
+export function stitchHead(edited: Float32Array, scan: Float32Array, adjacency: VertexAdjacency, region: HeadStitchRegion,
+  iterations = 400, tolerance = 1e-12): Float32Array {
+  const { offsets, neighbors } = adjacency;
+  const { unknowns, slot } = region;
+  const m = unknowns.length;
+  const out = edited.slice();
+  if (m === 0) return out;
+  const x = new Float64Array(3 * m);
+  const b = new Float64Array(3 * m);
+  for (let k = 0; k < m; k++) {
+    const i = unknowns[k];
+    for (let a = 0; a < 3; a++) x[3 * k + a] = edited[3 * i + a];
+    for (let e = offsets[i]; e < offsets[i + 1]; e++) {
+      const j = neighbors[e];
+      for (let a = 0; a < 3; a++) {
+        b[3 * k + a] += scan[3 * i + a] - scan[3 * j + a];
+        if (slot[j] < 0) b[3 * k + a] += edited[3 * j + a]; // fixed neighbour moves to the right side
+      }
+    }
+  }
+  // (A v)_i = deg_i v_i − Σ_{j unknown} v_j, for coordinate a.
+  const apply = (v: Float64Array, result: Float64Array, a: number): void => {
+    for (let k = 0; k < m; k++) {
+      const i = unknowns[k];
+      let sum = 0;
+      for (let e = offsets[i]; e < offsets[i + 1]; e++) {
+        const s = slot[neighbors[e]];
+        if (s >= 0) sum += v[3 * s + a];
+      }
+      result[3 * k + a] = (offsets[i + 1] - offsets[i]) * v[3 * k + a] - sum;
+    }
+  };
+  const r = new Float64Array(3 * m);
+  const p = new Float64Array(3 * m);
+  const q = new Float64Array(3 * m);
+  for (let a = 0; a < 3; a++) {
+    apply(x, q, a);
+    let rr = 0, bb = 0;
+    for (let k = 0; k < m; k++) {
+      const i = 3 * k + a;
+      r[i] = b[i] - q[i];
+      p[i] = r[i];
+      rr += r[i] * r[i];
+      bb += b[i] * b[i];
+    }
+    // One coordinate at a time: A acts on each coordinate independently.
+    for (let iteration = 0; iteration < iterations && rr > tolerance * bb; iteration++) {
+      apply(p, q, a);
+      let pq = 0;
+      for (let k = 0; k < m; k++) pq += p[3 * k + a] * q[3 * k + a];
+      const alpha = rr / pq;
+      let next = 0;
+      for (let k = 0; k < m; k++) {
+        const i = 3 * k + a;
+        x[i] += alpha * p[i];
+        r[i] -= alpha * q[i];
+        next += r[i] * r[i];
+      }
+      const beta = next / rr;
+      for (let k = 0; k < m; k++) p[3 * k + a] = r[3 * k + a] + beta * p[3 * k + a];
+      rr = next;
+    }
+  }
+  for (let k = 0; k < m; k++) {
+    const i = unknowns[k];
+    for (let a = 0; a < 3; a++) out[3 * i + a] = x[3 * k + a];
+  }
+  return out;
+}

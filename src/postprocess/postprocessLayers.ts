@@ -1,0 +1,79 @@
+/** The post-processing of Section 5 in the paper's order, each step switchable: face
+ * symmetrization, one smoothing step on the skin, head stitching (only when editing a scan),
+ * and the collision push-out. The high-res bones are re-embedded afterwards by the model
+ * worker's RBF warp of the wrap this returns. */
+import { symmetrizePairs } from './faceSymmetry';
+import { stitchHead, type HeadStitchRegion } from './headStitch';
+import type { VertexAdjacency } from './meshTopology';
+import type { PushOutInput, PushOutResult, PushOutStats } from './pushOut';
+import { laplacianSmoothingStep } from './smoothing';
+
+export interface PostprocessSteps {
+  symmetrize: boolean;
+  smooth: boolean;
+  stitchHead: boolean;
+  pushOut: boolean;
+}
+
+export const ALL_STEPS: PostprocessSteps = { symmetrize: true, smooth: true, stitchHead: true, pushOut: true };
+
+export interface PostprocessTopology {
+  faces: Uint32Array;
+  adjacency: VertexAdjacency;
+  /** Mirror pairs inside the head (flat P×2). */
+  facePairs: Int32Array;
+  head: Uint8Array;
+  headRegion: HeadStitchRegion;
+}
+
+/** Which layer is ground truth and stays: the skin of a fitted scan, or the skeleton wrap
+ * when only soft tissue was edited. */
+export type FixedLayer = 'skin' | 'wrap';
+
+export interface PostprocessResult {
+  skin: Float32Array;
+  wrap: Float32Array;
+  pushOut: PushOutStats | null;
+  ms: Record<keyof PostprocessSteps, number>;
+}
+
+export function postprocessLayers(skin: Float32Array, wrap: Float32Array, topology: PostprocessTopology,
+  steps: PostprocessSteps, fixedLayer: FixedLayer, pushOut: (input: PushOutInput) => PushOutResult,
+  scanSkin: Float32Array | null = null): PostprocessResult {
+  const ms = { symmetrize: 0, smooth: 0, stitchHead: 0, pushOut: 0 };
+  let t = performance.now();
+  let s = skin;
+  let w = wrap;
+  const lap = (key: keyof PostprocessSteps): void => {
+    const now = performance.now();
+    ms[key] = now - t;
+    t = now;
+  };
+  if (steps.symmetrize) s = symmetrizePairs(s, topology.facePairs);
+  lap('symmetrize');
+  if (steps.smooth) s = laplacianSmoothingStep(s, topology.adjacency);
+  lap('smooth');
+  if (steps.stitchHead && scanSkin) {
+    const stitched = stitchHead(s, scanSkin, topology.adjacency, topology.headRegion);
+    // The wrap's head rows follow the skin (they are the skin plus the template offset).
+    w = w.slice();
+    for (let v = 0; v < topology.head.length; v++) {
+      if (!topology.head[v]) continue;
+      for (let a = 0; a < 3; a++) w[3 * v + a] += stitched[3 * v + a] - s[3 * v + a];
+    }
+    s = stitched;
+  }
+  lap('stitchHead');
+  let stats: PushOutStats | null = null;
+  if (steps.pushOut) {
+    const input: PushOutInput = fixedLayer === 'skin'
+      ? { free: w, fixed: s, faces: topology.faces, adjacency: topology.adjacency, side: 1 }
+      : { free: s, fixed: w, faces: topology.faces, adjacency: topology.adjacency, side: -1 };
+    const result = pushOut(input);
+    stats = result.stats;
+    if (fixedLayer === 'skin') w = result.positions;
+    else s = result.positions;
+  }
+  lap('pushOut');
+  return { skin: s, wrap: w, pushOut: stats, ms };
+}
