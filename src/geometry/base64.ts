@@ -23,6 +23,11 @@ export function decodeInt32(text: string): Int32Array {
   return new Int32Array(bytes.buffer, 0, bytes.byteLength >> 2);
 }
 
+export function decodeUint16(text: string): Uint16Array {
+  const bytes = bytesFromBase64(text);
+  return new Uint16Array(bytes.buffer, 0, bytes.byteLength >> 1);
+}
+
 export function decodeUint8(text: string): Uint8Array {
   return bytesFromBase64(text);
 }

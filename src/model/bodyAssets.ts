@@ -1,7 +1,7 @@
 /** Everything one sex's model needs besides the ONNX graph, parsed from the verified bundle
  * into typed arrays: the shared triangulation, the template bones, the RBF system and the
  * measurement definitions. */
-import { decodeFloat32, decodeInt32 } from '../geometry/base64';
+import { decodeFloat32, decodeInt32, decodeUint16 } from '../geometry/base64';
 import { parseMeasurementDefinitions, type MeasurementDefinitions, type MeasurementDefinitionsJson } from '../geometry/measurements';
 import { parseRbfSystem, type RbfJson, type RbfSystem } from '../geometry/rbf';
 import { AssetError, VerifiedAssets } from './assets';
@@ -15,6 +15,18 @@ export interface BodyAssets {
   boneFaces: Uint32Array;
   rbf: RbfSystem;
   measurements: MeasurementDefinitions;
+}
+
+/** Triangles of a bundle mesh, stored as int32 or uint16 indices. */
+function meshFaces(mesh: { faces_i32_base64?: string; faces_u16_base64?: string; face_count: number },
+  file: string): Uint32Array {
+  const faces = mesh.faces_i32_base64 ? new Uint32Array(decodeInt32(mesh.faces_i32_base64))
+    : mesh.faces_u16_base64 ? new Uint32Array(decodeUint16(mesh.faces_u16_base64)) : null;
+  if (!faces) throw new AssetError(file, `${file} holds no faces (faces_i32_base64 or faces_u16_base64)`);
+  if (faces.length !== mesh.face_count * 3) {
+    throw new AssetError(file, `${file}: ${faces.length / 3} faces, expected ${mesh.face_count}`);
+  }
+  return faces;
 }
 
 function requireFile(info: ModelInfo, sex: Sex, key: string): string {
@@ -35,10 +47,7 @@ export async function loadBodyAssets(assets: VerifiedAssets, sex: Sex): Promise<
     assets.json<RbfJson>(requireFile(info, sex, 'rbf')),
     assets.json<MeasurementDefinitionsJson>(requireFile(info, sex, 'measurements')),
   ]);
-  const faces = new Uint32Array(decodeInt32(topology.faces_i32_base64));
-  if (faces.length !== topology.face_count * 3) {
-    throw new AssetError(`${sex}/topology.json`, `${sex}/topology.json: ${faces.length / 3} faces, expected ${topology.face_count}`);
-  }
+  const faces = meshFaces(topology, `${sex}/topology.json`);
   const boneVertices = decodeFloat32(skeleton.vertices_f32_base64);
   let rbfSystem: RbfSystem;
   try {
@@ -48,7 +57,7 @@ export async function loadBodyAssets(assets: VerifiedAssets, sex: Sex): Promise<
   }
   return {
     info, decoderBytes, faces, boneVertices,
-    boneFaces: new Uint32Array(decodeInt32(skeleton.faces_i32_base64)),
+    boneFaces: meshFaces(skeleton, `${sex}/skeleton.json`),
     rbf: rbfSystem,
     measurements: parseMeasurementDefinitions(measurements),
   };

@@ -52,7 +52,8 @@ export interface ModelInfo {
 export interface TopologyJson {
   vertex_count: number;
   face_count: number;
-  faces_i32_base64: string;
+  faces_i32_base64?: string;
+  faces_u16_base64?: string;
   e_mask_u8_base64?: string;
   mirror_pairs_i32_base64?: string;
 }
@@ -62,5 +63,7 @@ export interface SkeletonJson {
   vertex_count: number;
   face_count: number;
   vertices_f32_base64: string;
-  faces_i32_base64: string;
+  /** Triangles as int32, or as uint16 when the vertex count allows (the bundle saves bytes). */
+  faces_i32_base64?: string;
+  faces_u16_base64?: string;
 }

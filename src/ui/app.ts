@@ -43,6 +43,9 @@ export class App {
   private bonesAreCurrent = false;
   private firstBodyMs: number | null = null;
   private decodes = 0;
+  /** The error shown, if any: test-hook waits fail with it instead of hanging. */
+  private failure: string | null = null;
+  private failureListeners: ((error: Error) => void)[] = [];
 
   constructor(private readonly modelsUrl: string) {
     const sex = sexInHash(location.hash) ?? 'female';
@@ -172,6 +175,8 @@ export class App {
     const banner = byId('error');
     banner.hidden = false;
     banner.textContent = file ? `Cannot use the model: ${message}` : message;
+    this.failure = banner.textContent;
+    for (const reject of this.failureListeners.splice(0)) reject(new Error(this.failure));
     byId('loading').textContent = 'The body model could not be loaded.';
   }
 
@@ -292,8 +297,14 @@ export class App {
   }
 
   private installHook(): void {
-    const waitFor = (ready: () => boolean, waiters: (() => void)[]): Promise<void> =>
-      ready() ? Promise.resolve() : new Promise((resolve) => waiters.push(resolve));
+    const waitFor = (ready: () => boolean, waiters: (() => void)[]): Promise<void> => {
+      if (this.failure) return Promise.reject(new Error(this.failure));
+      if (ready()) return Promise.resolve();
+      return new Promise((resolve, reject) => {
+        waiters.push(resolve);
+        this.failureListeners.push(reject);
+      });
+    };
     installTestHook({
       whenIdle: () => waitFor(() => this.shownIsCurrent && this.client.idle, this.idleWaiters),
       whenBonesReady: () => waitFor(() => this.bonesAreCurrent, this.boneWaiters),

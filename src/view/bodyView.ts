@@ -39,7 +39,7 @@ export class BodyView {
     this.renderer = new THREE.WebGLRenderer({ antialias: true, powerPreference: 'high-performance' });
     this.renderer.setPixelRatio(Math.min(window.devicePixelRatio, 2));
     this.renderer.outputColorSpace = THREE.SRGBColorSpace;
-    this.renderer.toneMapping = THREE.ACESFilmicToneMapping;
+    this.renderer.toneMapping = THREE.NeutralToneMapping;
     this.renderer.sortObjects = true;
     container.appendChild(this.renderer.domElement);
     this.renderer.domElement.setAttribute('aria-label', '3D view of the body: drag to orbit, wheel or pinch to zoom');
@@ -72,7 +72,7 @@ export class BodyView {
   }
 
   private addLights(): void {
-    this.scene.add(new THREE.HemisphereLight(new THREE.Color(1, 0.97, 0.93), new THREE.Color(0.35, 0.33, 0.36), 1.1));
+    this.scene.add(new THREE.HemisphereLight(0xfff6ec, 0x5a5560, 0.9));
     const key = new THREE.DirectionalLight(new THREE.Color(1, 0.96, 0.9), 1.8);
     key.position.set(-2, -3, 4);
     const fill = new THREE.DirectionalLight(new THREE.Color(0.85, 0.9, 1), 0.6);
@@ -179,8 +179,8 @@ export class BodyView {
     const n = skin.length / 3;
     this.center.set(cx / n, cy / n, (low + high) / 2);
     const fov = THREE.MathUtils.degToRad(this.camera.fov);
-    this.distance = ((high - low) * 0.58) / Math.tan(fov / 2);
-    this.center.z -= (high - low) * 0.04; // leave room for the toolbar above the head
+    this.distance = ((high - low) * 0.64) / Math.tan(fov / 2);
+    this.center.z += (high - low) * 0.06; // the body sits a little low: the toolbar is on top
     this.framed = true;
     this.view('front');
   }

@@ -4,12 +4,12 @@ import * as THREE from 'three';
 
 export function skinMaterial(): THREE.MeshPhysicalMaterial {
   return new THREE.MeshPhysicalMaterial({
-    color: new THREE.Color(0.84, 0.6, 0.49),
+    color: new THREE.Color(0xd39a80),
     roughness: 0.55,
     metalness: 0,
     sheen: 0.6,
     sheenRoughness: 0.5,
-    sheenColor: new THREE.Color(1.0, 0.75, 0.65),
+    sheenColor: new THREE.Color(0xffd2c0),
     transparent: true,
     opacity: 0.75,
     depthWrite: false,
@@ -24,17 +24,17 @@ export function skinDepthMaterial(): THREE.MeshBasicMaterial {
 }
 
 export function boneMaterial(): THREE.MeshStandardMaterial {
-  return new THREE.MeshStandardMaterial({ color: new THREE.Color(0.86, 0.82, 0.7), roughness: 0.75, metalness: 0 });
+  return new THREE.MeshStandardMaterial({ color: new THREE.Color(0xeadfc4), roughness: 0.7, metalness: 0 });
 }
 
 export function wrapMaterial(): THREE.MeshStandardMaterial {
   return new THREE.MeshStandardMaterial({
-    color: new THREE.Color(0.62, 0.22, 0.2), roughness: 0.6, metalness: 0,
+    color: new THREE.Color(0xa34a40), roughness: 0.6, metalness: 0,
     transparent: true, opacity: 0.55, depthWrite: false,
     polygonOffset: true, polygonOffsetFactor: 1, polygonOffsetUnits: 1,
   });
 }
 
 export function tapeMaterial(): THREE.LineBasicMaterial {
-  return new THREE.LineBasicMaterial({ color: new THREE.Color(0.1, 0.55, 1.0), depthTest: false, transparent: true });
+  return new THREE.LineBasicMaterial({ color: new THREE.Color(0x1a7cff), depthTest: false, transparent: true });
 }

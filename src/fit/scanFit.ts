@@ -1,0 +1,31 @@
+/** Fitting the model to a registered, aligned scan (Sections 6.1 and 6.5): the skin encoder
+ * gives the start code, Adam over fit.onnx's gradient refines it (fitLoop), and the fitted
+ * code's decoding g(z̃) is kept as the reference of every later delta edit (Eq. 11). */
+import { fitCode, PAPER_FIT, type FitControl, type FitSettings, type StopReason } from './fitLoop';
+import type { FitModel } from './fitModel';
+
+export interface ScanFit {
+  startCode: Float32Array;
+  code: Float32Array;
+  /** g(z̃): skin rows then wrap rows (2 × 3N), meters. */
+  decoded: Float32Array;
+  /** Skin MAE of the start code and of the fit, Eq. (10), in millimeters. */
+  startMaeMm: number;
+  maeMm: number;
+  steps: number;
+  stopReason: StopReason;
+  ms: number;
+}
+
+export async function fitScan(model: FitModel, scanSkin: Float32Array, control: FitControl = {},
+  settings: FitSettings = PAPER_FIT, weights = new Float32Array(model.vertexCount).fill(1)): Promise<ScanFit> {
+  const started = performance.now();
+  const startCode = await model.encode(scanSkin);
+  const result = await fitCode(startCode, (code) => model.lossAndGradient(code, scanSkin, weights), settings, control);
+  const decoded = await model.decode(result.code);
+  return {
+    startCode, code: result.code, decoded,
+    startMaeMm: 1000 * (result.losses[0] ?? NaN), maeMm: 1000 * result.loss,
+    steps: result.steps, stopReason: result.stopReason, ms: performance.now() - started,
+  };
+}
