@@ -52,8 +52,7 @@ export interface ModelInfo {
 export interface TopologyJson {
   vertex_count: number;
   face_count: number;
-  faces_i32_base64?: string;
-  faces_u16_base64?: string;
+  faces_i32_base64: string;
   e_mask_u8_base64?: string;
   mirror_pairs_i32_base64?: string;
 }

@@ -133,11 +133,13 @@ test('exports download files that parse: OBJ skin, GLB of all layers, PLY bones,
 
 test('the URL hash reproduces the body after a reload', async ({ page }) => {
   await openApp(page);
+  await expect.poll(() => page.evaluate(() => location.hash)).toContain('z=');
+  const meanHash = await page.evaluate(() => location.hash);
   await page.locator('#random-group').selectOption('all');
   await page.locator('#random').click();
   await idle(page);
   const skin = await page.evaluate(() => window.__tailorme!.skinVertices());
-  await expect.poll(() => page.evaluate(() => location.hash)).toContain('z=');
+  await expect.poll(() => page.evaluate(() => location.hash)).not.toBe(meanHash);
   const url = page.url();
   await page.goto('about:blank');
   await openApp(page, url);
