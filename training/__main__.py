@@ -33,6 +33,7 @@ def main(argv: list[str] | None = None) -> int:
     evaluate.add_argument("--sex", choices=("female", "male"), required=True)
     evaluate.add_argument("--checkpoint", type=pathlib.Path, default=None, help="default: runs/<sex>/best.pt")
     evaluate.add_argument("--out", type=pathlib.Path, default=pathlib.Path("training/reports"))
+    evaluate.add_argument("--smoke", action="store_true", help="a few samples only: checks the code path")
     bench = commands.add_parser("bench-decoder", help="time the browser decoder in torch (JSON on stdout)")
     bench.add_argument("--sex", choices=("female", "male"), default="female")
     bench.add_argument("--weights", type=pathlib.Path, default=None, help="default: training/weights/<sex>.pt")
@@ -57,7 +58,8 @@ def main(argv: list[str] | None = None) -> int:
     elif args.command == "evaluate":
         from training.evaluation.report import evaluate
 
-        evaluate(args.sex, args.checkpoint or pathlib.Path("runs") / args.sex / "best.pt", args.out)
+        evaluate(args.sex, args.checkpoint or pathlib.Path("runs") / args.sex / "best.pt", args.out,
+                 smoke=args.smoke)
     elif args.command == "bench-decoder":
         from training.export.run import bench_decoder
 

@@ -68,7 +68,9 @@ def _encode(model, x: np.ndarray, m: np.ndarray, chunk: int = 50) -> np.ndarray:
                                for i in range(0, len(x), chunk)]).astype(np.float64)
 
 
-def evaluate(sex: str, checkpoint: Path, out: Path, seed: int = 0) -> dict:
+def evaluate(sex: str, checkpoint: Path, out: Path, seed: int = 0, smoke: bool = False) -> dict:
+    """The model report of one sex. smoke: a few samples and fit steps, to check the code path
+    (its figures mean nothing and it writes ``model-report-<sex>-smoke.json``)."""
     t0 = time.perf_counter()
     model, ckpt = load_model(checkpoint)
     data = TrainingData(DataConfig(**ckpt["data_config"]))
@@ -84,6 +86,8 @@ def evaluate(sex: str, checkpoint: Path, out: Path, seed: int = 0) -> dict:
     n = xs.shape[0]
     x = xs.reshape(n * n, *xs.shape[2:])
     m = ms.reshape(n * n, -1)
+    if smoke:
+        x, m = x[:8], m[:8]
     codes = _encode(model, x, m)
     x_hat = _decode(model, codes)
     error = np.linalg.norm(x_hat - x, axis=-1) * 1e3  # (S, rows) mm
@@ -97,7 +101,9 @@ def evaluate(sex: str, checkpoint: Path, out: Path, seed: int = 0) -> dict:
     with torch.no_grad():
         z0 = encoder(skins)
     fit_start = time.perf_counter()
-    z_fit, _, fit_steps = fit_codes(lambda z: model.decode(z)[:, :v], z0, skins, torch.ones(len(x), v))
+    fit_config = FitConfig(max_steps=3) if smoke else FitConfig()
+    z_fit, _, fit_steps = fit_codes(lambda z: model.decode(z)[:, :v], z0, skins, torch.ones(len(x), v),
+                                    fit_config)
     fit_seconds = time.perf_counter() - fit_start
     x_fit = _decode(model, z_fit.numpy())
     x_guess = _decode(model, z0.numpy())
@@ -106,7 +112,8 @@ def evaluate(sex: str, checkpoint: Path, out: Path, seed: int = 0) -> dict:
     guess_skin = np.linalg.norm(x_guess[:, :v] - x[:, :v], axis=-1).mean(1) * 1e3
 
     # Barlow Twins cross-correlations on random test quadruplets (as in training, bigger batch).
-    code_grid = codes.reshape(n, n, -1)
+    code_grid = _encode(model, xs.reshape(n * n, *xs.shape[2:]), ms.reshape(n * n, -1)).reshape(n, n, -1) \
+        if smoke else codes.reshape(n, n, -1)
     k, l = np.array([rng.choice(n, 2, replace=False) for _ in range(BARLOW_QUADRUPLETS)]).T
     a, b = np.array([rng.choice(n, 2, replace=False) for _ in range(BARLOW_QUADRUPLETS)]).T
     quad = np.stack([code_grid[k, a], code_grid[k, b], code_grid[l, a], code_grid[l, b]], 1)
@@ -140,7 +147,8 @@ def evaluate(sex: str, checkpoint: Path, out: Path, seed: int = 0) -> dict:
     shorter[:, arm_entry] += ARM_LENGTH_CHANGE_M / float(model.m_std[arm])
     ours = np.linalg.norm(_decode(model, shorter) - x_hat, axis=-1) * 1e3
     train_x, train_m = data.pair_table("train")
-    pick = rng.choice(train_x.shape[0] * train_x.shape[1], size=min(2000, train_x.shape[0] ** 2), replace=False)
+    pick = rng.choice(train_x.shape[0] * train_x.shape[1], size=min(200 if smoke else 2000, train_x.shape[0] ** 2),
+                      replace=False)
     flat_x = train_x.reshape(-1, *train_x.shape[2:])[pick]
     flat_m = train_m.reshape(-1, 7)[pick] * model.m_std.numpy() + model.m_mean.numpy()
     pca = fit_pca_regression(flat_x.reshape(len(pick), -1), flat_m)
@@ -175,7 +183,7 @@ def evaluate(sex: str, checkpoint: Path, out: Path, seed: int = 0) -> dict:
         "ae_max_vertex_mm": float(per_vertex.max()), "ae_max_error_mm": float(error.max()),
         "fit_skin_mae_mm": _stats(fit_skin), "fit_skeleton_mae_mm": _stats(fit_wrap),
         "fit_start_skin_mae_mm": _stats(guess_skin),
-        "fit_steps": _stats(fit_steps.numpy().astype(float)), "fit_config": dataclasses.asdict(FitConfig()),
+        "fit_steps": _stats(fit_steps.numpy().astype(float)), "fit_config": dataclasses.asdict(fit_config),
         "fit_seconds_per_sample_torch": fit_seconds / len(x),
         **barlow, **decoupling,
         "decoupling_definition": "all 52 soft-group code entries moved by +-2 sigma (random signs) on "
@@ -198,9 +206,10 @@ def evaluate(sex: str, checkpoint: Path, out: Path, seed: int = 0) -> dict:
     }
     out.mkdir(parents=True, exist_ok=True)
     figures.error_heatmap(data.template_skin, data.template_wrap, data.wrap_vertices, topology.faces,
-                          per_vertex, out / f"model-errors-{sex}.png", sex)
+                          per_vertex, out / f"model-errors-{sex}{'-smoke' if smoke else ''}.png", sex)
     report["evaluation_wall_seconds"] = round(time.perf_counter() - t0, 1)
-    (out / f"model-report-{sex}.json").write_text(json.dumps(report, indent=1) + "\n")
+    name = f"model-report-{sex}-smoke.json" if smoke else f"model-report-{sex}.json"
+    (out / name).write_text(json.dumps(report, indent=1) + "\n")
     print(json.dumps({k: report[k] for k in ("ae_mae_mm", "fit_skin_mae_mm", "fit_skeleton_mae_mm",
                                              "barlow_diag_mean", "barlow_offdiag_rms",
                                              "decoupling_wrap_motion_mm", "decoupling_skin_motion_mm",
