@@ -34,7 +34,7 @@ export function headStitchRegion(adjacency: VertexAdjacency, head: Uint8Array, b
 }
 
 export function stitchHead(edited: Float32Array, scan: Float32Array, adjacency: VertexAdjacency, region: HeadStitchRegion,
-  iterations = 400, tolerance = 1e-12): Float32Array {
+  iterations = 120, tolerance = 1e-8): Float32Array {
   const { offsets, neighbors } = adjacency;
   const { unknowns, slot } = region;
   const m = unknowns.length;

@@ -24,6 +24,8 @@ export interface PostprocessTopology {
   facePairs: Int32Array;
   head: Uint8Array;
   headRegion: HeadStitchRegion;
+  /** Vertices tested for collisions: outside E (in E the wrap is the skin plus an offset). */
+  collisionActive: Uint8Array;
 }
 
 /** Which layer is ground truth and stays: the skin of a fitted scan, or the skeleton wrap
@@ -67,8 +69,8 @@ export function postprocessLayers(skin: Float32Array, wrap: Float32Array, topolo
   let stats: PushOutStats | null = null;
   if (steps.pushOut) {
     const input: PushOutInput = fixedLayer === 'skin'
-      ? { free: w, fixed: s, faces: topology.faces, adjacency: topology.adjacency, side: 1 }
-      : { free: s, fixed: w, faces: topology.faces, adjacency: topology.adjacency, side: -1 };
+      ? { free: w, fixed: s, faces: topology.faces, adjacency: topology.adjacency, side: 1, active: topology.collisionActive }
+      : { free: s, fixed: w, faces: topology.faces, adjacency: topology.adjacency, side: -1, active: topology.collisionActive };
     const result = pushOut(input);
     stats = result.stats;
     if (fixedLayer === 'skin') w = result.positions;

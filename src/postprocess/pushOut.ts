@@ -20,7 +20,9 @@
  * (decoded meshes have obtuse triangles whose negative cotangents make the system
  * indefinite), no per-vertex rotations R_i (pushes are millimeters), the one-sided collision
  * term only on violators (a deep vertex in C is not pulled up to 2.5 mm), unnormalized sums.
- * A violator left after `maxRounds` is set onto its target, so no vertex ends on the wrong side. */
+ * A violator left after `maxRounds` is set onto its target (`projected`) and tested again, for
+ * a few passes; `finalViolations` counts those still closer than the margin, `outside` those
+ * on the wrong side. */
 import { buildSurfaceGrid, closestSurfacePoint, type SurfacePoint } from './surfaceQuery';
 import type { VertexAdjacency } from './meshTopology';
 
@@ -39,13 +41,14 @@ export interface PushOutSettings {
 }
 
 export const PUSH_OUT_DEFAULTS: PushOutSettings = {
-  marginM: 0.0025, toleranceM: 0.0001, collisionWeight: 50, closeWeight: 1, maxRounds: 20,
-  searchRadiusM: 0.02, cellSizeM: 0.01, cgIterations: 200, cgTolerance: 1e-10,
+  marginM: 0.0025, toleranceM: 0.0001, collisionWeight: 50, closeWeight: 1, maxRounds: 10,
+  searchRadiusM: 0.02, cellSizeM: 0.01, cgIterations: 60, cgTolerance: 1e-8,
 };
 
 /** Hops from a violator: the collision set (the violators' triangles' two-ring) and the band. */
 const COLLISION_HOPS = 3;
 const BAND_HOPS = 5;
+const PROJECTION_PASSES = 4;
 
 export interface PushOutInput {
   free: Float32Array;
@@ -54,14 +57,19 @@ export interface PushOutInput {
   adjacency: VertexAdjacency;
   /** +1: free layer beneath the fixed one (wrap under skin); −1: above it. */
   side: 1 | -1;
+  /** 1 where a free vertex is tested (default all). The wrap's E rows (head, hands, feet)
+   * are the skin plus a template offset, not skeleton, and are left out of the test. */
+  active?: Uint8Array;
 }
 
 export interface PushOutStats {
   rounds: number;
   initialViolations: number;
   finalViolations: number;
-  /** Violators set onto their target after the last round. */
+  /** Violators set onto their target after the last round (summed over the passes). */
   projected: number;
+  /** Of the final violators, those on the wrong side of the fixed layer (should be 0). */
+  outside: number;
   maxCollisionSet: number;
 }
 
@@ -73,11 +81,13 @@ export interface PushOutResult {
 export function pushOutReference(input: PushOutInput, settings: PushOutSettings = PUSH_OUT_DEFAULTS): PushOutResult {
   const { free, fixed, faces, adjacency, side } = input;
   const n = free.length / 3;
+  const active = input.active ?? new Uint8Array(n).fill(1);
   const { offsets, neighbors } = adjacency;
   const grid = buildSurfaceGrid(fixed, faces, settings.cellSizeM, settings.searchRadiusM);
   const x = Float64Array.from(free);
   const target = new Float64Array(3 * n);
   const violating = new Uint8Array(n);
+  const depthOf = new Float64Array(n);
   const wasViolating = new Uint8Array(n);
   const weight = new Float64Array(n).fill(1);
   const hops = new Int32Array(n).fill(-1);
@@ -91,16 +101,18 @@ export function pushOutReference(input: PushOutInput, settings: PushOutSettings 
   const weights = new Float64Array(3);
   let checkList = Int32Array.from({ length: n }, (_, i) => i);
   const queue = new Int32Array(n);
-  const stats: PushOutStats = { rounds: 0, initialViolations: 0, finalViolations: 0, projected: 0, maxCollisionSet: 0 };
+  const stats: PushOutStats = { rounds: 0, initialViolations: 0, finalViolations: 0, projected: 0, outside: 0, maxCollisionSet: 0 };
 
   const check = (list: Int32Array): void => {
     for (let k = 0; k < list.length; k++) {
       const i = list[k];
       violating[i] = 0;
+      if (!active[i]) continue;
       closestSurfacePoint(grid, x[3 * i], x[3 * i + 1], x[3 * i + 2], settings.searchRadiusM, point, weights);
       if (!point.found) continue;
       const nx = point.normal[0], ny = point.normal[1], nz = point.normal[2];
       const depth = side * ((point.point[0] - x[3 * i]) * nx + (point.point[1] - x[3 * i + 1]) * ny + (point.point[2] - x[3 * i + 2]) * nz);
+      depthOf[i] = depth;
       if (depth >= settings.marginM - settings.toleranceM) continue;
       violating[i] = 1;
       const move = side * (depth - settings.marginM);
@@ -150,12 +162,22 @@ export function pushOutReference(input: PushOutInput, settings: PushOutSettings 
     stats.finalViolations = violators;
     if (violators === 0) break;
     if (round === settings.maxRounds) {
-      for (let k = 0; k < violators; k++) {
-        const i = queue[k];
-        x[3 * i] = target[3 * i]; x[3 * i + 1] = target[3 * i + 1]; x[3 * i + 2] = target[3 * i + 2];
+      // Out of rounds: set the violators onto their targets and test them again, a few passes
+      // (in a crease the new closest triangle can be another one).
+      let left = violators;
+      for (let pass = 0; pass < PROJECTION_PASSES && left > 0; pass++) {
+        for (let k = 0; k < left; k++) {
+          const i = queue[k];
+          x[3 * i] = target[3 * i]; x[3 * i + 1] = target[3 * i + 1]; x[3 * i + 2] = target[3 * i + 2];
+        }
+        stats.projected += left;
+        const list = queue.slice(0, left);
+        check(list);
+        left = 0;
+        for (let k = 0; k < list.length; k++) if (violating[list[k]]) queue[left++] = list[k];
       }
-      stats.projected = violators;
-      stats.finalViolations = 0;
+      stats.finalViolations = left;
+      for (let k = 0; k < left; k++) if (depthOf[queue[k]] < 0) stats.outside++;
       break;
     }
     stats.rounds = round + 1;

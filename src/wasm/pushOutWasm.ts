@@ -8,6 +8,7 @@ interface PushOutExports {
   memory: WebAssembly.Memory;
   setup(vertexCount: number, triangles: number, adjacencyLength: number): void;
   freePtr(): number;
+  activePtr(): number;
   fixedPtr(): number;
   outputPtr(): number;
   facesPtr(): number;
@@ -17,6 +18,7 @@ interface PushOutExports {
   initialViolations(): number;
   finalViolations(): number;
   projected(): number;
+  outside(): number;
   maxCollisionSet(): number;
   pushOut(side: number, margin: number, tolerance: number, collisionWeight: number, closeWeight: number,
     maxRounds: number, radius: number, cellSize: number, cgIterations: number, cgTolerance: number): void;
@@ -62,11 +64,14 @@ export class WasmPushOut {
     const length = input.free.length;
     this.view(Float32Array, e.freePtr(), length).set(input.free);
     this.view(Float32Array, e.fixedPtr(), length).set(input.fixed);
+    const active = new Uint8Array(this.exports.memory.buffer, e.activePtr(), length / 3);
+    if (input.active) active.set(input.active);
+    else active.fill(1);
     e.pushOut(input.side, settings.marginM, settings.toleranceM, settings.collisionWeight, settings.closeWeight,
       settings.maxRounds, settings.searchRadiusM, settings.cellSizeM, settings.cgIterations, settings.cgTolerance);
     // Views are made after the call: memory may have grown (and detached old views) inside it.
     const positions = this.view(Float32Array, e.outputPtr(), length).slice();
     return { positions, stats: { rounds: e.rounds(), initialViolations: e.initialViolations(),
-      finalViolations: e.finalViolations(), projected: e.projected(), maxCollisionSet: e.maxCollisionSet() } };
+      finalViolations: e.finalViolations(), projected: e.projected(), outside: e.outside(), maxCollisionSet: e.maxCollisionSet() } };
   }
 }

@@ -8,11 +8,13 @@
 
 const COLLISION_HOPS: i32 = 3;
 const BAND_HOPS: i32 = 5;
+const PROJECTION_PASSES: i32 = 4;
 const MAX_CELLS: i32 = 1 << 21;
 
 let n: i32 = 0;
 let faceCount: i32 = 0;
 let free = new Float32Array(0);
+let active = new Uint8Array(0);
 let fixed = new Float32Array(0);
 let output = new Float32Array(0);
 let faces = new Uint32Array(0);
@@ -22,6 +24,7 @@ let neighbors = new Int32Array(0);
 let x = new Float64Array(0);
 let target = new Float64Array(0);
 let violating = new Uint8Array(0);
+let depthOf = new Float64Array(0);
 let wasViolating = new Uint8Array(0);
 let weight = new Float64Array(0);
 let hops = new Int32Array(0);
@@ -49,7 +52,7 @@ let dimX: i32 = 1, dimY: i32 = 1, dimZ: i32 = 1;
 let qFound = false;
 let qPx: f64 = 0, qPy: f64 = 0, qPz: f64 = 0, qNx: f64 = 0, qNy: f64 = 0, qNz: f64 = 0;
 let wU: f64 = 0, wV: f64 = 0, wW: f64 = 0;
-let statRounds: i32 = 0, statInitial: i32 = 0, statFinal: i32 = 0, statProjected: i32 = 0, statMaxCollision: i32 = 0;
+let statRounds: i32 = 0, statInitial: i32 = 0, statFinal: i32 = 0, statProjected: i32 = 0, statOutside: i32 = 0, statMaxCollision: i32 = 0;
 
 /** Allocates every buffer for a mesh of `vertexCount` vertices, `triangles` faces and
  * `adjacencyLength` CSR neighbour entries. Call once per topology. */
@@ -57,6 +60,7 @@ export function setup(vertexCount: i32, triangles: i32, adjacencyLength: i32): v
   n = vertexCount;
   faceCount = triangles;
   free = new Float32Array(3 * n);
+  active = new Uint8Array(n);
   fixed = new Float32Array(3 * n);
   output = new Float32Array(3 * n);
   faces = new Uint32Array(3 * triangles);
@@ -65,6 +69,7 @@ export function setup(vertexCount: i32, triangles: i32, adjacencyLength: i32): v
   x = new Float64Array(3 * n);
   target = new Float64Array(3 * n);
   violating = new Uint8Array(n);
+  depthOf = new Float64Array(n);
   wasViolating = new Uint8Array(n);
   weight = new Float64Array(n);
   hops = new Int32Array(n);
@@ -86,6 +91,7 @@ export function setup(vertexCount: i32, triangles: i32, adjacencyLength: i32): v
 }
 
 export function freePtr(): usize { return free.dataStart; }
+export function activePtr(): usize { return active.dataStart; }
 export function fixedPtr(): usize { return fixed.dataStart; }
 export function outputPtr(): usize { return output.dataStart; }
 export function facesPtr(): usize { return faces.dataStart; }
@@ -95,6 +101,7 @@ export function rounds(): i32 { return statRounds; }
 export function initialViolations(): i32 { return statInitial; }
 export function finalViolations(): i32 { return statFinal; }
 export function projected(): i32 { return statProjected; }
+export function outside(): i32 { return statOutside; }
 export function maxCollisionSet(): i32 { return statMaxCollision; }
 
 function computeNormals(): void {
@@ -273,9 +280,11 @@ function check(count: i32, side: f64, margin: f64, tolerance: f64, radius: f64):
   for (let k = 0; k < count; k++) {
     const i = unchecked(checkList[k]);
     unchecked(violating[i] = 0);
+    if (!unchecked(active[i])) continue;
     closestSurfacePoint(unchecked(x[3 * i]), unchecked(x[3 * i + 1]), unchecked(x[3 * i + 2]), radius);
     if (!qFound) continue;
     const depth = side * ((qPx - unchecked(x[3 * i])) * qNx + (qPy - unchecked(x[3 * i + 1])) * qNy + (qPz - unchecked(x[3 * i + 2])) * qNz);
+    unchecked(depthOf[i] = depth);
     if (depth >= margin - tolerance) continue;
     unchecked(violating[i] = 1);
     const move = side * (depth - margin);
@@ -337,7 +346,7 @@ export function pushOut(side: f64, margin: f64, tolerance: f64, collisionWeight:
     unchecked(checkList[i] = i);
   }
   let checkCount = n;
-  statRounds = 0; statInitial = 0; statFinal = 0; statProjected = 0; statMaxCollision = 0;
+  statRounds = 0; statInitial = 0; statFinal = 0; statProjected = 0; statOutside = 0; statMaxCollision = 0;
   for (let round = 0; ; round++) {
     check(checkCount, side, margin, tolerance, radius);
     let violators = 0;
@@ -346,12 +355,24 @@ export function pushOut(side: f64, margin: f64, tolerance: f64, collisionWeight:
     statFinal = violators;
     if (violators == 0) break;
     if (round == maxRounds) {
-      for (let k = 0; k < violators; k++) {
-        const i = 3 * unchecked(queue[k]);
-        unchecked(x[i] = target[i]); unchecked(x[i + 1] = target[i + 1]); unchecked(x[i + 2] = target[i + 2]);
+      let left = violators;
+      for (let pass = 0; pass < PROJECTION_PASSES && left > 0; pass++) {
+        for (let k = 0; k < left; k++) {
+          const i = 3 * unchecked(queue[k]);
+          unchecked(x[i] = target[i]); unchecked(x[i + 1] = target[i + 1]); unchecked(x[i + 2] = target[i + 2]);
+        }
+        statProjected += left;
+        for (let k = 0; k < left; k++) unchecked(checkList[k] = queue[k]);
+        check(left, side, margin, tolerance, radius);
+        const count = left;
+        left = 0;
+        for (let k = 0; k < count; k++) {
+          const i = unchecked(checkList[k]);
+          if (unchecked(violating[i])) unchecked(queue[left++] = i);
+        }
       }
-      statProjected = violators;
-      statFinal = 0;
+      statFinal = left;
+      for (let k = 0; k < left; k++) if (unchecked(depthOf[queue[k]]) < 0) statOutside++;
       break;
     }
     statRounds = round + 1;

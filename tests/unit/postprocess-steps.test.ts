@@ -85,7 +85,7 @@ describe('head stitching', () => {
       const d = Math.hypot(out[3 * v] - scan[3 * v], out[3 * v + 1] - scan[3 * v + 1], out[3 * v + 2] - shift - scan[3 * v + 2]);
       worst = Math.max(worst, d);
     }
-    expect(worst).toBeLessThan(1e-5);
+    expect(worst).toBeLessThan(1e-4);
     for (let v = 0; v < n; v++) if (region.slot[v] < 0) expect(out[3 * v + 2]).toBe(edited[3 * v + 2]);
   });
 });
@@ -95,7 +95,7 @@ describe('the whole post-processing', () => {
     const e = new Uint8Array(n).map((_, v) => (unit.positions[3 * v + 2] > 0.8 ? 1 : 0));
     const head = headMask(e, adjacency, unit.positions);
     const topology: PostprocessTopology = { faces: unit.faces, adjacency, facePairs: pairsInRegion(pairs, head), head,
-      headRegion: headStitchRegion(adjacency, head, 2) };
+      headRegion: headStitchRegion(adjacency, head, 2), collisionActive: new Uint8Array(n).fill(1) };
     const skin = radialShape(unit, () => 0.15);
     const wrap = radialShape(unit, (x, y, z) => 0.14 + bump([1, 0, 0], 0.02, 0.5)(x, y, z));
     const result = postprocessLayers(skin, wrap, topology, ALL_STEPS, 'skin', (input) => pushOutReference(input), skin);

@@ -1,0 +1,186 @@
+/** The scan-session worker: loads the fit graphs of one sex, fits a scan (progress, cancel),
+ * keeps the fitted scan and applies delta edits to it (Eq. 11) with the post-processing of
+ * Section 5 and the bone warp, answering with whole bodies ready to show. */
+import * as ort from 'onnxruntime-web/wasm';
+import wasmUrl from 'onnxruntime-web/ort-wasm-simd-threaded.wasm?url';
+import { AssetError, fetchManifest, VerifiedAssets } from '../model/assets';
+import { loadBodyAssets, type BodyAssets } from '../model/bodyAssets';
+import type { TopologyJson } from '../model/bundleTypes';
+import { decodeInt32, decodeUint8 } from '../geometry/base64';
+import { layeredBodyGeometry, type LayerTopology } from '../geometry/layeredBody';
+import { buildIncidence, vertexNormals, type Incidence } from '../geometry/normals';
+import { rbfCoefficients, warpPoints } from '../geometry/rbf';
+import { headMask, pairsInRegion } from '../postprocess/headRegion';
+import { headStitchRegion } from '../postprocess/headStitch';
+import { vertexAdjacency } from '../postprocess/meshTopology';
+import { postprocessLayers, type FixedLayer, type PostprocessSteps, type PostprocessTopology } from '../postprocess/postprocessLayers';
+import { pushOutReference, type PushOutInput, type PushOutResult, type PushOutStats } from '../postprocess/pushOut';
+import { WasmPushOut } from '../wasm/pushOutWasm';
+import { pushOutWasmUrl } from '../wasm/wasmAsset';
+import { applyDelta, displacementMm } from './deltaEdit';
+import { OrtFitModel } from './fitModel';
+import { fitScan } from './scanFit';
+import type { PersonBody, PersonShown, ScanSessionRequest, ScanSessionResponse } from './scanSessionProtocol';
+
+interface Loaded {
+  assets: BodyAssets;
+  model: OrtFitModel;
+  layer: LayerTopology;
+  boneIncidence: Incidence;
+  post: PostprocessTopology;
+  pushOut: (input: PushOutInput) => PushOutResult;
+}
+
+interface FittedScan {
+  scanSkin: Float32Array;
+  /** g(z̃), skin then wrap rows. */
+  reference: Float32Array;
+  /** The wrap inferred for the scan, pushed under the scan's skin: the base of wrap edits. */
+  wrap: Float32Array;
+}
+
+const scope = self as unknown as DedicatedWorkerGlobalScope;
+let loaded: Loaded | null = null;
+let fitted: FittedScan | null = null;
+let cancelled = new Set<number>();
+let queue: Promise<void> = Promise.resolve();
+
+const post = (message: ScanSessionResponse, transfer: Transferable[] = []): void => scope.postMessage(message, transfer);
+
+async function load(sex: 'female' | 'male', modelsUrl: string): Promise<void> {
+  loaded = null;
+  fitted = null;
+  ort.env.wasm.wasmPaths = { wasm: wasmUrl };
+  ort.env.wasm.numThreads = 1;
+  ort.env.logLevel = 'error';
+  const verified = new VerifiedAssets(modelsUrl, await fetchManifest(modelsUrl));
+  const assets = await loadBodyAssets(verified, sex);
+  const file = (key: string, fallback: string): string => `${sex}/${assets.info.files[key] ?? fallback}`;
+  const [fitBytes, encoderBytes, topology] = await Promise.all([
+    verified.bytes(file('fit', 'fit.onnx')), verified.bytes(file('skin_encoder', 'skin_encoder.onnx')),
+    verified.json<TopologyJson>(file('topology', 'topology.json')),
+  ]);
+  const options: ort.InferenceSession.SessionOptions = { executionProviders: ['wasm'], graphOptimizationLevel: 'all', logSeverityLevel: 3 };
+  const [encoder, fit, decoder] = await Promise.all([
+    ort.InferenceSession.create(new Uint8Array(encoderBytes), options),
+    ort.InferenceSession.create(new Uint8Array(fitBytes), options),
+    ort.InferenceSession.create(new Uint8Array(assets.decoderBytes), options),
+  ]);
+  const n = assets.info.vertex_count;
+  const model = new OrtFitModel(ort.Tensor, { encoder, fit, decoder }, n, assets.info.mean_code.length);
+  const meanDecoded = await model.decode(Float32Array.from(assets.info.mean_code));
+  const meanSkin = meanDecoded.slice(0, 3 * n);
+  const adjacency = vertexAdjacency(assets.faces, n);
+  if (!topology.e_mask_u8_base64 || !topology.mirror_pairs_i32_base64) {
+    throw new AssetError(`${sex}/topology.json`, `${sex}/topology.json has no E mask or mirror pairs (needed to post-process a scan)`);
+  }
+  const eMask = decodeUint8(topology.e_mask_u8_base64);
+  const head = headMask(eMask, adjacency, meanSkin);
+  const postTopology: PostprocessTopology = { faces: assets.faces, adjacency, head, headRegion: headStitchRegion(adjacency, head),
+    collisionActive: eMask.map((e) => (e ? 0 : 1)),
+    facePairs: pairsInRegion(decodeInt32(topology.mirror_pairs_i32_base64), head) };
+  let pushOut: (input: PushOutInput) => PushOutResult = (input) => pushOutReference(input);
+  let backend: 'wasm' | 'typescript' = 'typescript';
+  if (pushOutWasmUrl) {
+    try {
+      const engine = await WasmPushOut.fromUrl(pushOutWasmUrl);
+      pushOut = (input) => engine.run(input);
+      backend = 'wasm';
+    } catch {
+      backend = 'typescript';
+    }
+  }
+  loaded = {
+    assets, model, post: postTopology, pushOut,
+    layer: { vertexCount: n, faces: assets.faces, incidence: buildIncidence(assets.faces, n), faceNormals: new Float32Array(assets.faces.length) },
+    boneIncidence: buildIncidence(assets.boneFaces, assets.boneVertices.length / 3),
+  };
+  post({ type: 'ready', sex, meanSkin, vertexCount: n, pushOutBackend: backend }, [meanSkin.buffer]);
+}
+
+/** Skin and wrap to a whole body: normals, measurements, tapes, bones warped into the wrap. */
+function personBody(state: Loaded, scan: FittedScan, skin: Float32Array, wrap: Float32Array, requestId: number,
+  postprocess: { pushOut: PushOutStats | null; ms: number }): PersonBody {
+  const n = 3 * state.layer.vertexCount;
+  const rows = new Float32Array(2 * n);
+  rows.set(skin, 0);
+  rows.set(wrap, n);
+  const started = performance.now();
+  const body = layeredBodyGeometry(rows, state.layer, state.assets.measurements);
+  const coefficients = rbfCoefficients(state.assets.rbf, body.wrap);
+  const bones = new Float32Array(state.assets.boneVertices.length);
+  warpPoints(state.assets.rbf, coefficients, state.assets.boneVertices, bones);
+  const boneNormals = vertexNormals(bones, state.assets.boneFaces, state.boneIncidence, new Float32Array(bones.length));
+  return { requestId, ...body, bones, boneNormals, displacementMm: displacementMm(body.skin, scan.scanSkin),
+    scanSkin: scan.scanSkin.slice(), pushOut: postprocess.pushOut, postprocessMs: postprocess.ms,
+    inferenceMs: 0, totalMs: postprocess.ms + performance.now() - started };
+}
+
+const transferables = (person: PersonBody): Transferable[] => [person.skin.buffer, person.wrap.buffer, person.skinNormals.buffer,
+  person.wrapNormals.buffer, person.bones.buffer, person.boneNormals.buffer, person.displacementMm.buffer, person.scanSkin.buffer,
+  ...Object.values(person.tapes).map((t) => t.hull.buffer)];
+
+function editedPerson(state: Loaded, scan: FittedScan, decoded: Float32Array, steps: PostprocessSteps, fixedLayer: FixedLayer,
+  show: PersonShown, requestId: number): PersonBody {
+  const n = 3 * state.layer.vertexCount;
+  const started = performance.now();
+  if (show === 'scan') {
+    return personBody(state, scan, scan.scanSkin, scan.wrap, requestId, { pushOut: null, ms: 0 });
+  }
+  // Eq. (11): X' = X + g(z) − g(z̃), for the skin (X = the scan) and the wrap (X = its fitted wrap).
+  const skin = applyDelta(scan.scanSkin, decoded.subarray(0, n), scan.reference.subarray(0, n));
+  const wrap = applyDelta(scan.wrap, decoded.subarray(n, 2 * n), scan.reference.subarray(n, 2 * n));
+  const result = postprocessLayers(skin, wrap, state.post, steps, fixedLayer, state.pushOut, scan.scanSkin);
+  return personBody(state, scan, result.skin, result.wrap, requestId, { pushOut: result.pushOut, ms: performance.now() - started });
+}
+
+async function runFit(state: Loaded, requestId: number, scanSkin: Float32Array, steps: PostprocessSteps): Promise<void> {
+  const fit = await fitScan(state.model, scanSkin, {
+    onProgress: (p) => post({ type: 'progress', requestId, step: p.step, maxSteps: p.maxSteps, lossMm: 1000 * p.loss }),
+    isCancelled: () => cancelled.has(requestId),
+  });
+  const n = 3 * state.layer.vertexCount;
+  // The wrap inferred from the skin, pushed 2.5 mm under the scan (the scan is ground truth).
+  const wrap0 = fit.decoded.slice(n, 2 * n);
+  const wrap = steps.pushOut ? state.pushOut({ free: wrap0, fixed: scanSkin, faces: state.post.faces,
+    adjacency: state.post.adjacency, side: 1, active: state.post.collisionActive }).positions : wrap0;
+  fitted = { scanSkin, reference: fit.decoded, wrap };
+  const person = editedPerson(state, fitted, fit.decoded, steps, 'skin', 'edited', requestId);
+  post({ type: 'fitted', requestId, person, fit: { code: fit.code, startMaeMm: fit.startMaeMm, maeMm: fit.maeMm, steps: fit.steps,
+    stopReason: fit.stopReason, fitMs: fit.ms } }, transferables(person));
+}
+
+function reportError(error: unknown, requestId?: number): void {
+  post({ type: 'error', requestId, message: error instanceof Error ? error.message : String(error) });
+}
+
+/** Work runs one job at a time, in order; a cancel message is read between fit steps. */
+function enqueue(job: () => Promise<void>, requestId?: number): void {
+  queue = queue.then(job).catch((error) => reportError(error, requestId));
+}
+
+scope.onmessage = (event: MessageEvent<ScanSessionRequest>) => {
+  const request = event.data;
+  switch (request.type) {
+    case 'load':
+      enqueue(() => load(request.sex, request.modelsUrl));
+      break;
+    case 'cancel':
+      cancelled.add(request.requestId);
+      break;
+    case 'fit':
+      cancelled = new Set();
+      enqueue(async () => {
+        if (!loaded) throw new Error('the fit model is not loaded');
+        await runFit(loaded, request.requestId, request.scanSkin, request.steps);
+      }, request.requestId);
+      break;
+    case 'person':
+      enqueue(async () => {
+        if (!loaded || !fitted) throw new Error('no fitted scan to edit');
+        const person = editedPerson(loaded, fitted, request.decoded, request.steps, request.fixedLayer, request.show, request.requestId);
+        post({ type: 'person', requestId: request.requestId, person }, transferables(person));
+      }, request.requestId);
+      break;
+  }
+};

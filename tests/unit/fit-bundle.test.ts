@@ -1,0 +1,62 @@
+/** The scan fit on the real bundle's graphs (onnxruntime-web in node): the encoder's start,
+ * Adam over fit.onnx, and the post-processing of the fitted layers. Skipped without a bundle. */
+import { readFileSync } from 'node:fs';
+import * as ort from 'onnxruntime-web/wasm';
+import { beforeAll, describe, expect, it } from 'vitest';
+import { decodeInt32, decodeUint8 } from '../../src/geometry/base64';
+import type { ModelInfo, TopologyJson } from '../../src/model/bundleTypes';
+import { OrtFitModel } from '../../src/fit/fitModel';
+import { fitScan } from '../../src/fit/scanFit';
+import { PAPER_FIT } from '../../src/fit/fitLoop';
+import { applyDelta } from '../../src/fit/deltaEdit';
+import { headMask, pairsInRegion } from '../../src/postprocess/headRegion';
+import { headStitchRegion } from '../../src/postprocess/headStitch';
+import { vertexAdjacency } from '../../src/postprocess/meshTopology';
+import { ALL_STEPS, postprocessLayers } from '../../src/postprocess/postprocessLayers';
+import { pushOutReference } from '../../src/postprocess/pushOut';
+import { bundlePath, hasBundleFile } from './bundleFiles';
+
+const sex = 'female';
+const present = ['model.json', 'fit.onnx', 'skin_encoder.onnx', 'decoder.onnx', 'topology.json'].every((f) => hasBundleFile(`${sex}/${f}`));
+
+describe.skipIf(!present)('scan fit on the bundle', () => {
+  let model: OrtFitModel;
+  let info: ModelInfo;
+  beforeAll(async () => {
+    ort.env.wasm.numThreads = 1;
+    ort.env.wasm.wasmBinary = readFileSync('node_modules/onnxruntime-web/dist/ort-wasm-simd-threaded.wasm');
+    info = JSON.parse(readFileSync(bundlePath(`${sex}/model.json`), 'utf8'));
+    const session = (file: string) => ort.InferenceSession.create(readFileSync(bundlePath(`${sex}/${file}`)), { executionProviders: ['wasm'], logSeverityLevel: 3 });
+    model = new OrtFitModel(ort.Tensor, { encoder: await session('skin_encoder.onnx'), fit: await session('fit.onnx'),
+      decoder: await session('decoder.onnx') }, info.vertex_count, info.mean_code.length);
+  }, 120_000);
+
+  it('fits a decoded body: the loss falls from the encoder\'s start, delta editing at z̃ gives the scan back, post-processing clears the wrap', async () => {
+    const n = 3 * info.vertex_count;
+    const truth = Float32Array.from(info.latents.map((l, i) => info.mean_code[i] + 0.8 * l.sigma * Math.sin(3 * i + 1)));
+    const target = (await model.decode(truth)).slice(0, n);
+    const progress: number[] = [];
+    const fit = await fitScan(model, target, { onProgress: (p) => progress.push(p.loss) }, { ...PAPER_FIT, maxSteps: 12 });
+    expect(fit.steps).toBeGreaterThan(0);
+    expect(fit.maeMm).toBeLessThanOrEqual(fit.startMaeMm);
+    expect(fit.maeMm).toBeLessThan(20);
+    const edited = applyDelta(target, fit.decoded.subarray(0, n), fit.decoded.subarray(0, n));
+    expect(edited).toEqual(target);
+
+    const topology: TopologyJson = JSON.parse(readFileSync(bundlePath(`${sex}/topology.json`), 'utf8'));
+    const faces = new Uint32Array(decodeInt32(topology.faces_i32_base64));
+    const adjacency = vertexAdjacency(faces, info.vertex_count);
+    const eMask = decodeUint8(topology.e_mask_u8_base64!);
+    const head = headMask(eMask, adjacency, target);
+    const headCount = head.reduce((a, b) => a + b, 0);
+    expect(headCount).toBeGreaterThan(200);
+    const post = { faces, adjacency, head, headRegion: headStitchRegion(adjacency, head), collisionActive: eMask.map((e) => 1 - e),
+      facePairs: pairsInRegion(decodeInt32(topology.mirror_pairs_i32_base64!), head) };
+    expect(post.facePairs.length).toBeGreaterThan(100);
+    const result = postprocessLayers(target, fit.decoded.slice(n, 2 * n), post, ALL_STEPS, 'skin', (input) => pushOutReference(input), target);
+    console.log(`fit: ${fit.steps} steps (${fit.stopReason}), MAE ${fit.startMaeMm.toFixed(2)} → ${fit.maeMm.toFixed(2)} mm in ${fit.ms.toFixed(0)} ms;`,
+      `post-processing ms ${JSON.stringify(result.ms)}, push-out ${JSON.stringify(result.pushOut)}; head ${headCount} vertices`);
+    expect(result.pushOut?.initialViolations).toBeGreaterThan(0);
+    expect(result.pushOut?.outside).toBeLessThanOrEqual(10);
+  }, 180_000);
+});
