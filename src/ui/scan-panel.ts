@@ -1,0 +1,311 @@
+/** The "Fit a scan" panel: pick or drop a registered scan (or try an example), fit the model
+ * to it in a worker with progress and cancel, then edit the person: every later decode of the
+ * app is turned into the delta-edited scan (Eq. 11) with the post-processing of Section 5.
+ * The panel owns no body state: it sets the fitted code through the host (the app's store)
+ * and hands bodies to the host to show. A refused file leaves the current body untouched. */
+import type { LatentInfo, Sex } from '../model/bundleTypes';
+import type { DecodedBody } from '../model/protocol';
+import { ScanClient } from '../scan/scanClient';
+import { ScanError } from '../scan/scanError';
+import { describeUnits, type ImportedScan } from '../scan/importScan';
+import { parseExampleList, type ExampleScan } from '../scan/examples';
+import { ScanSessionClient } from '../fit/scanSessionClient';
+import type { FitSummary, PersonBody, PersonShown } from '../fit/scanSessionProtocol';
+import { ALL_STEPS, type FixedLayer, type PostprocessSteps } from '../postprocess/postprocessLayers';
+import { heatmapColors, legendMaxMm, rampCss } from './heatmap';
+import './scan-panel.css';
+
+export interface ScanPanelHost {
+  readonly modelsUrl: string;
+  sex(): Sex;
+  code(): readonly number[];
+  latents(): readonly LatentInfo[];
+  /** Sets the code through the store (an undoable edit). */
+  setCode(code: readonly number[]): void;
+  /** Shows a person body (skin, wrap, bones, readouts). */
+  show(person: PersonBody, latest: boolean): void;
+  /** Scan mode ended: show the model's own body for the current code again. */
+  release(): void;
+  /** Optional view support: the original scan drawn over the body, and skin colours. */
+  showOverlay?(scanSkin: Float32Array | null): void;
+  showSkinColors?(colors: Float32Array | null): void;
+}
+
+type Display = 'edited' | 'scan' | 'overlay' | 'heatmap';
+const STEP_LABELS: Record<keyof PostprocessSteps, string> = {
+  symmetrize: 'Symmetrize face', smooth: 'Smooth skin (one step)', stitchHead: 'Keep the scan\'s head', pushOut: 'Resolve collisions',
+};
+
+function element<K extends keyof HTMLElementTagNameMap>(tag: K, props: Partial<HTMLElementTagNameMap[K]> = {},
+  ...children: (Node | string)[]): HTMLElementTagNameMap[K] {
+  const node = Object.assign(document.createElement(tag), props);
+  node.append(...children);
+  return node;
+}
+
+export class ScanPanel {
+  private readonly root = element('section', { className: 'scan-panel' });
+  private readonly status = element('p', { className: 'scan-status', role: 'status' });
+  private readonly errorLine = element('p', { className: 'scan-error', role: 'alert', hidden: true });
+  private readonly progress = element('progress', { max: 100, value: 0, hidden: true });
+  private readonly cancel = element('button', { type: 'button', textContent: 'Cancel', hidden: true });
+  private readonly result = element('p', { className: 'scan-result', hidden: true });
+  private readonly displayGroup = element('fieldset', { className: 'scan-display', hidden: true });
+  private readonly legend = element('div', { className: 'scan-legend', hidden: true });
+  private readonly leave = element('button', { type: 'button', textContent: 'Leave scan mode', hidden: true });
+  private readonly examplesSelect = element('select', { ariaLabel: 'Example scan' });
+  private readonly exampleButton = element('button', { type: 'button', textContent: 'Try an example', disabled: true });
+  private readonly fileInput = element('input', { type: 'file', accept: '.obj,.ply,model/obj,application/octet-stream' });
+  private scanClient: ScanClient | null = null;
+  private session: ScanSessionClient | null = null;
+  private examples: ExampleScan[] = [];
+  private steps: PostprocessSteps = { ...ALL_STEPS };
+  private display: Display = 'edited';
+  private fittedCode: Float32Array | null = null;
+  private fitSex: Sex | null = null;
+  private lastPerson: PersonBody | null = null;
+  private lastDecoded: DecodedBody | null = null;
+  private busy = false;
+
+  constructor(private readonly host: ScanPanelHost) {
+    this.build();
+    void this.loadExamples();
+  }
+
+  /** Scan mode: a fit exists for the model now loaded, so decodes become the edited person. */
+  get active(): boolean {
+    return this.fittedCode !== null && this.fitSex === this.host.sex();
+  }
+
+  mount(container: HTMLElement): void {
+    container.append(this.root);
+  }
+
+  /** Called with every decoded body; returns true when the panel shows the person instead. */
+  interceptDecoded(body: DecodedBody, latest: boolean): boolean {
+    if (!this.active) return false;
+    this.lastDecoded = body;
+    void this.requestPerson(body, latest);
+    return true;
+  }
+
+  private build(): void {
+    const drop = element('div', { className: 'scan-drop', tabIndex: 0, ariaLabel: 'Drop a scan file here' },
+      element('span', { textContent: 'Drop a registered scan (OBJ or PLY, 13,348 vertices) here, or ' }),
+      element('label', { className: 'file-button' }, 'choose a file', this.fileInput));
+    drop.addEventListener('dragover', (event) => {
+      event.preventDefault();
+      drop.classList.add('over');
+    });
+    drop.addEventListener('dragleave', () => drop.classList.remove('over'));
+    drop.addEventListener('drop', (event) => {
+      event.preventDefault();
+      drop.classList.remove('over');
+      const file = event.dataTransfer?.files?.[0];
+      if (file) void this.loadFile(file.name, () => file.arrayBuffer());
+    });
+    this.fileInput.addEventListener('change', () => {
+      const file = this.fileInput.files?.[0];
+      this.fileInput.value = '';
+      if (file) void this.loadFile(file.name, () => file.arrayBuffer());
+    });
+    this.exampleButton.addEventListener('click', () => {
+      const example = this.examples[Number(this.examplesSelect.value)];
+      if (example) void this.loadExample(example);
+    });
+    this.cancel.addEventListener('click', () => this.session?.cancelFit());
+    this.leave.addEventListener('click', () => this.leaveScanMode());
+
+    for (const [value, label] of [['edited', 'Edited person'], ['scan', 'Original scan'], ['overlay', 'Overlay'], ['heatmap', 'Displacement heatmap']] as const) {
+      const input = element('input', { type: 'radio', name: 'scan-display', value, checked: value === 'edited' });
+      const supported = value === 'overlay' ? !!this.host.showOverlay : value === 'heatmap' ? !!this.host.showSkinColors : true;
+      input.disabled = !supported;
+      input.addEventListener('change', () => this.setDisplay(value));
+      this.displayGroup.append(element('label', { title: supported ? '' : 'not supported by this view yet' }, input, ` ${label}`));
+    }
+    this.displayGroup.prepend(element('legend', { textContent: 'Show' }));
+    const stepsGroup = element('fieldset', { className: 'scan-steps' }, element('legend', { textContent: 'Post-processing' }));
+    for (const key of Object.keys(STEP_LABELS) as (keyof PostprocessSteps)[]) {
+      const input = element('input', { type: 'checkbox', checked: this.steps[key], id: `scan-step-${key}` });
+      input.addEventListener('change', () => {
+        this.steps = { ...this.steps, [key]: input.checked };
+        this.refresh();
+      });
+      stepsGroup.append(element('label', {}, input, ` ${STEP_LABELS[key]}`));
+    }
+    this.root.append(
+      element('h2', { textContent: 'Fit a scan' }),
+      element('p', { className: 'note', textContent: 'The scan is read, fitted and edited on this device; nothing is uploaded.' }),
+      drop,
+      element('div', { className: 'scan-examples' }, this.examplesSelect, this.exampleButton),
+      this.status, this.errorLine,
+      element('div', { className: 'scan-progress' }, this.progress, this.cancel),
+      this.result, this.displayGroup, this.legend, stepsGroup, this.leave);
+  }
+
+  private async loadExamples(): Promise<void> {
+    try {
+      const response = await fetch(`${this.host.modelsUrl}../examples/examples.json`, { cache: 'no-cache' });
+      if (!response.ok) throw new Error(String(response.status));
+      this.examples = parseExampleList(await response.json());
+    } catch {
+      this.examples = [];
+    }
+    this.examplesSelect.replaceChildren(...this.examples.map((e, i) =>
+      element('option', { value: String(i), textContent: `${e.label}${e.sex ? ` (${e.sex}${e.units ? `, ${e.units}` : ''})` : ''}` })));
+    this.exampleButton.disabled = this.examples.length === 0;
+    if (this.examples.length === 0) this.examplesSelect.append(element('option', { textContent: 'no examples available' }));
+  }
+
+  private async loadExample(example: ExampleScan): Promise<void> {
+    if (example.sex && example.sex !== this.host.sex()) {
+      this.showError(`${example.label} is a ${example.sex} scan: switch to the ${example.sex} model first`);
+      return;
+    }
+    await this.loadFile(example.file, async () => {
+      const response = await fetch(`${this.host.modelsUrl}../examples/${example.file}`, { cache: 'no-cache' });
+      if (!response.ok) throw new ScanError('empty', `example ${example.file} is missing (HTTP ${response.status})`);
+      return response.arrayBuffer();
+    });
+  }
+
+  private showError(message: string): void {
+    this.errorLine.textContent = message;
+    this.errorLine.hidden = false;
+  }
+
+  private setBusy(busy: boolean): void {
+    this.busy = busy;
+    this.exampleButton.disabled = busy || this.examples.length === 0;
+    this.fileInput.disabled = busy;
+    this.progress.hidden = !busy;
+    this.cancel.hidden = !busy;
+  }
+
+  /** Read → parse (worker) → fit (worker) → show. Any refusal leaves the body as it was. */
+  private async loadFile(name: string, read: () => Promise<ArrayBuffer>): Promise<void> {
+    if (this.busy) return;
+    this.errorLine.hidden = true;
+    this.setBusy(true);
+    this.progress.removeAttribute('value');
+    const sex = this.host.sex();
+    try {
+      this.status.textContent = `Reading ${name}…`;
+      this.session ??= new ScanSessionClient(this.host.modelsUrl);
+      this.scanClient ??= new ScanClient();
+      const [bytes, ready] = await Promise.all([read(), this.session.load(sex)]);
+      const { scan } = await this.scanClient.import(name, bytes, ready.meanSkin);
+      this.status.textContent = `${name}: ${describeUnits(scan)}. Fitting…`;
+      await this.fit(scan, sex);
+    } catch (error) {
+      this.showError(error instanceof ScanError ? `Cannot use ${name}: ${error.message}`
+        : `Cannot fit ${name}: ${error instanceof Error ? error.message : String(error)}`);
+      this.status.textContent = this.active ? 'Still showing the previous scan.' : '';
+    } finally {
+      this.setBusy(false);
+    }
+  }
+
+  private async fit(scan: ImportedScan, sex: Sex): Promise<void> {
+    const session = this.session!;
+    this.progress.value = 0;
+    const { fit, person } = await session.fit(scan.skin, this.steps, (step, maxSteps, lossMm) => {
+      this.progress.max = maxSteps;
+      this.progress.value = step;
+      this.status.textContent = `${scan.name}: ${describeUnits(scan)}. Fitting… step ${step}, skin error ${lossMm.toFixed(2)} mm`;
+    });
+    this.fittedCode = fit.code;
+    this.fitSex = sex;
+    this.lastPerson = person;
+    this.status.textContent = `${scan.name}: ${describeUnits(scan)}.`;
+    this.showResult(fit);
+    this.displayGroup.hidden = false;
+    this.leave.hidden = false;
+    this.host.show(person, true);
+    this.updateExtras(person);
+    this.host.setCode(Array.from(fit.code));
+  }
+
+  private showResult(fit: FitSummary): void {
+    const reasons: Record<FitSummary['stopReason'], string> = { converged: 'converged', diverged: 'stopped: loss rose',
+      'max-steps': 'step limit', cancelled: 'cancelled, best so far kept' };
+    this.result.hidden = false;
+    this.result.textContent = `Skin error (mean absolute, Eq. 10): ${fit.maeMm.toFixed(2)} mm ` +
+      `(encoder start ${fit.startMaeMm.toFixed(2)} mm) · ${fit.steps} steps, ${reasons[fit.stopReason]} · ${(fit.fitMs / 1000).toFixed(1)} s`;
+    this.result.dataset.maeMm = fit.maeMm.toFixed(3);
+  }
+
+  /** Soft-tissue-only edits keep the inferred skeleton fixed; anything else keeps the scan's skin. */
+  private fixedLayer(): FixedLayer {
+    const code = this.host.code();
+    const latents = this.host.latents();
+    let skeletonChanged = false, softChanged = false;
+    latents.forEach((latent, i) => {
+      if (Math.abs(code[i] - (this.fittedCode?.[i] ?? code[i])) < 1e-7) return;
+      if (latent.group === 'soft') softChanged = true;
+      else skeletonChanged = true;
+    });
+    return softChanged && !skeletonChanged ? 'wrap' : 'skin';
+  }
+
+  private async requestPerson(body: DecodedBody, latest: boolean): Promise<void> {
+    if (!this.session) return;
+    const n = body.skin.length;
+    const decoded = new Float32Array(2 * n);
+    decoded.set(body.skin, 0);
+    decoded.set(body.wrap, n);
+    const show: PersonShown = this.display === 'scan' ? 'scan' : 'edited';
+    const person = await this.session.person(decoded, this.steps, this.fixedLayer(), show);
+    if (!person || !this.active) return;
+    this.lastPerson = person;
+    this.host.show(person, latest);
+    this.updateExtras(person);
+  }
+
+  private updateExtras(person: PersonBody): void {
+    const heat = this.display === 'heatmap';
+    const max = legendMaxMm(person.displacementMm);
+    this.host.showSkinColors?.(heat ? heatmapColors(person.displacementMm, max) : null);
+    this.host.showOverlay?.(this.display === 'overlay' ? person.scanSkin : null);
+    let sum = 0;
+    for (let i = 0; i < person.displacementMm.length; i++) sum += person.displacementMm[i];
+    const mean = sum / person.displacementMm.length;
+    this.legend.hidden = false;
+    this.legend.replaceChildren(
+      element('span', { textContent: `Displacement from the scan: mean ${mean.toFixed(1)} mm` }),
+      ...(heat ? [element('div', { className: 'scan-legend-bar' }), element('div', { className: 'scan-legend-labels' },
+        element('span', { textContent: '0 mm' }), element('span', { textContent: `${max / 2} mm` }), element('span', { textContent: `${max} mm` }))] : []),
+      element('span', { className: 'note', textContent: person.pushOut
+        ? `Collisions: ${person.pushOut.initialViolations} wrap vertices within 2.5 mm of the skin, ${person.pushOut.outside} left outside · post-processing ${person.postprocessMs.toFixed(0)} ms`
+        : '' }));
+    const bar = this.legend.querySelector<HTMLElement>('.scan-legend-bar');
+    if (bar) bar.style.background = rampCss();
+  }
+
+  private setDisplay(display: Display): void {
+    this.display = display;
+    this.refresh();
+  }
+
+  /** Re-derives the person from the last decode (display or post-processing changed). */
+  private refresh(): void {
+    if (!this.active) return;
+    if (this.lastDecoded) void this.requestPerson(this.lastDecoded, true);
+    else if (this.lastPerson) this.updateExtras(this.lastPerson);
+  }
+
+  private leaveScanMode(): void {
+    this.fittedCode = null;
+    this.fitSex = null;
+    this.lastPerson = null;
+    this.lastDecoded = null;
+    this.displayGroup.hidden = true;
+    this.legend.hidden = true;
+    this.result.hidden = true;
+    this.leave.hidden = true;
+    this.status.textContent = 'Scan mode ended; the model body is shown.';
+    this.host.showOverlay?.(null);
+    this.host.showSkinColors?.(null);
+    this.host.release();
+  }
+}
