@@ -9,6 +9,8 @@ export interface SurfaceGrid {
   faces: Uint32Array;
   /** Area-weighted unit vertex normals (3V). */
   normals: Float64Array;
+  /** Per triangle: a, b − a, c − a, (b−a)·(b−a), (b−a)·(c−a), (c−a)·(c−a) (12 numbers). */
+  triangles: Float64Array;
   origin: Float64Array;
   cellSize: number;
   dims: Int32Array;
@@ -89,30 +91,43 @@ export function buildSurfaceGrid(positions: Float32Array, faces: Uint32Array, ce
       for (let y = range[6 * t + 1]; y <= range[6 * t + 4]; y++)
         for (let x = range[6 * t]; x <= range[6 * t + 3]; x++) cellTriangles[fill[(z * dims[1] + y) * dims[0] + x]++] = t;
   }
-  return { positions, faces, normals: vertexNormals(positions, faces), origin, cellSize: size, dims, cellStart,
+  const triangles = new Float64Array(12 * triangleCount);
+  for (let t = 0; t < triangleCount; t++) {
+    const a = 3 * faces[3 * t], b = 3 * faces[3 * t + 1], c = 3 * faces[3 * t + 2];
+    const ax = positions[a], ay = positions[a + 1], az = positions[a + 2];
+    const abx = positions[b] - ax, aby = positions[b + 1] - ay, abz = positions[b + 2] - az;
+    const acx = positions[c] - ax, acy = positions[c + 1] - ay, acz = positions[c + 2] - az;
+    const o = 12 * t;
+    triangles[o] = ax; triangles[o + 1] = ay; triangles[o + 2] = az;
+    triangles[o + 3] = abx; triangles[o + 4] = aby; triangles[o + 5] = abz;
+    triangles[o + 6] = acx; triangles[o + 7] = acy; triangles[o + 8] = acz;
+    triangles[o + 9] = abx * abx + aby * aby + abz * abz;
+    triangles[o + 10] = abx * acx + aby * acy + abz * acz;
+    triangles[o + 11] = acx * acx + acy * acy + acz * acz;
+  }
+  return { positions, faces, normals: vertexNormals(positions, faces), triangles, origin, cellSize: size, dims, cellStart,
     cellTriangles, stamp: new Int32Array(triangleCount).fill(-1), query: 0 };
 }
 
-/** Closest point on triangle abc to p (Ericson, Real-Time Collision Detection 5.1.5); writes
- * the barycentric weights of a, b, c into `weights` and returns the squared distance. */
-export function closestOnTriangle(px: number, py: number, pz: number, positions: Float32Array,
-  a: number, b: number, c: number, weights: Float64Array): number {
-  const ax = positions[a], ay = positions[a + 1], az = positions[a + 2];
-  const abx = positions[b] - ax, aby = positions[b + 1] - ay, abz = positions[b + 2] - az;
-  const acx = positions[c] - ax, acy = positions[c + 1] - ay, acz = positions[c + 2] - az;
-  const apx = px - ax, apy = py - ay, apz = pz - az;
+/** Closest point on triangle t to p (Ericson, Real-Time Collision Detection 5.1.5, with the
+ * edge dot products precomputed); writes the barycentric weights of a, b, c into `weights`
+ * and returns the squared distance. */
+export function closestOnTriangle(px: number, py: number, pz: number, triangles: Float64Array, t: number,
+  weights: Float64Array): number {
+  const o = 12 * t;
+  const apx = px - triangles[o], apy = py - triangles[o + 1], apz = pz - triangles[o + 2];
+  const abx = triangles[o + 3], aby = triangles[o + 4], abz = triangles[o + 5];
+  const acx = triangles[o + 6], acy = triangles[o + 7], acz = triangles[o + 8];
   const d1 = abx * apx + aby * apy + abz * apz;
   const d2 = acx * apx + acy * apy + acz * apz;
   let u = 1, v = 0, w = 0;
   if (d1 <= 0 && d2 <= 0) {
     u = 1; v = 0; w = 0;
   } else {
-    const bpx = px - positions[b], bpy = py - positions[b + 1], bpz = pz - positions[b + 2];
-    const d3 = abx * bpx + aby * bpy + abz * bpz;
-    const d4 = acx * bpx + acy * bpy + acz * bpz;
-    const cpx = px - positions[c], cpy = py - positions[c + 1], cpz = pz - positions[c + 2];
-    const d5 = abx * cpx + aby * cpy + abz * cpz;
-    const d6 = acx * cpx + acy * cpy + acz * cpz;
+    const d3 = d1 - triangles[o + 9];
+    const d4 = d2 - triangles[o + 10];
+    const d5 = d1 - triangles[o + 10];
+    const d6 = d2 - triangles[o + 11];
     const vc = d1 * d4 - d3 * d2;
     const vb = d5 * d2 - d1 * d6;
     const va = d3 * d6 - d5 * d4;
@@ -121,14 +136,14 @@ export function closestOnTriangle(px: number, py: number, pz: number, positions:
     } else if (d6 >= 0 && d5 <= d6) {
       u = 0; v = 0; w = 1;
     } else if (vc <= 0 && d1 >= 0 && d3 <= 0) {
-      const t = d1 / (d1 - d3);
-      u = 1 - t; v = t; w = 0;
+      const k = d1 / (d1 - d3);
+      u = 1 - k; v = k; w = 0;
     } else if (vb <= 0 && d2 >= 0 && d6 <= 0) {
-      const t = d2 / (d2 - d6);
-      u = 1 - t; v = 0; w = t;
+      const k = d2 / (d2 - d6);
+      u = 1 - k; v = 0; w = k;
     } else if (va <= 0 && d4 - d3 >= 0 && d5 - d6 >= 0) {
-      const t = (d4 - d3) / (d4 - d3 + (d5 - d6));
-      u = 0; v = 1 - t; w = t;
+      const k = (d4 - d3) / (d4 - d3 + (d5 - d6));
+      u = 0; v = 1 - k; w = k;
     } else {
       const denominator = 1 / (va + vb + vc);
       v = vb * denominator;
@@ -137,7 +152,7 @@ export function closestOnTriangle(px: number, py: number, pz: number, positions:
     }
   }
   weights[0] = u; weights[1] = v; weights[2] = w;
-  const qx = ax + v * abx + w * acx - px, qy = ay + v * aby + w * acy - py, qz = az + v * abz + w * acz - pz;
+  const qx = v * abx + w * acx - apx, qy = v * aby + w * acy - apy, qz = v * abz + w * acz - apz;
   return qx * qx + qy * qy + qz * qz;
 }
 
@@ -169,7 +184,7 @@ export function closestSurfacePoint(grid: SurfaceGrid, px: number, py: number, p
             const t = grid.cellTriangles[k];
             if (grid.stamp[t] === query) continue;
             grid.stamp[t] = query;
-            const d = closestOnTriangle(px, py, pz, positions, 3 * faces[3 * t], 3 * faces[3 * t + 1], 3 * faces[3 * t + 2], weights);
+            const d = closestOnTriangle(px, py, pz, grid.triangles, t, weights);
             if (d < best) {
               best = d;
               bestTriangle = t;

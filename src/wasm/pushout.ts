@@ -44,6 +44,8 @@ let cellFill = new Int32Array(0);
 let cellTriangles = new Int32Array(0);
 let range = new Int32Array(0);
 let stamp = new Int32Array(0);
+let triangleData = new Float64Array(0);
+let trianglesPtr: usize = 0;
 let queryCount: i32 = 0;
 let originX: f64 = 0, originY: f64 = 0, originZ: f64 = 0, cellSize: f64 = 0;
 let dimX: i32 = 1, dimY: i32 = 1, dimZ: i32 = 1;
@@ -53,6 +55,13 @@ let qFound = false;
 let qPx: f64 = 0, qPy: f64 = 0, qPz: f64 = 0, qNx: f64 = 0, qNy: f64 = 0, qNz: f64 = 0;
 let wU: f64 = 0, wV: f64 = 0, wW: f64 = 0;
 let statRounds: i32 = 0, statInitial: i32 = 0, statFinal: i32 = 0, statProjected: i32 = 0, statOutside: i32 = 0, statMaxCollision: i32 = 0;
+
+// Raw loads through a local base pointer: a typed-array access in a loop with stores would
+// otherwise reload the array's data pointer every time.
+function ldf(base: usize, i: i32): f64 { return load<f64>(base + (<usize>i << 3)); }
+function stf(base: usize, i: i32, value: f64): void { store<f64>(base + (<usize>i << 3), value); }
+function ldi(base: usize, i: i32): i32 { return load<i32>(base + (<usize>i << 2)); }
+function sti(base: usize, i: i32, value: i32): void { store<i32>(base + (<usize>i << 2), value); }
 
 /** Allocates every buffer for a mesh of `vertexCount` vertices, `triangles` faces and
  * `adjacencyLength` CSR neighbour entries. Call once per topology. */
@@ -88,6 +97,8 @@ export function setup(vertexCount: i32, triangles: i32, adjacencyLength: i32): v
   cellTriangles = new Int32Array(8 * triangles);
   range = new Int32Array(6 * triangles);
   stamp = new Int32Array(triangles);
+  triangleData = new Float64Array(12 * triangles);
+  trianglesPtr = triangleData.dataStart;
 }
 
 export function freePtr(): usize { return free.dataStart; }
@@ -176,28 +187,40 @@ function buildGrid(size0: f64, margin: f64): void {
           unchecked(cellFill[cell]++);
         }
   }
-  for (let t = 0; t < faceCount; t++) unchecked(stamp[t] = -1);
+  for (let t = 0; t < faceCount; t++) {
+    unchecked(stamp[t] = -1);
+    const a = 3 * <i32>unchecked(faces[3 * t]), b = 3 * <i32>unchecked(faces[3 * t + 1]), c = 3 * <i32>unchecked(faces[3 * t + 2]);
+    const ax = <f64>unchecked(fixed[a]), ay = <f64>unchecked(fixed[a + 1]), az = <f64>unchecked(fixed[a + 2]);
+    const abx = <f64>unchecked(fixed[b]) - ax, aby = <f64>unchecked(fixed[b + 1]) - ay, abz = <f64>unchecked(fixed[b + 2]) - az;
+    const acx = <f64>unchecked(fixed[c]) - ax, acy = <f64>unchecked(fixed[c + 1]) - ay, acz = <f64>unchecked(fixed[c + 2]) - az;
+    const o = trianglesPtr + (<usize>(12 * t) << 3);
+    store<f64>(o, ax); store<f64>(o, ay, 8); store<f64>(o, az, 16);
+    store<f64>(o, abx, 24); store<f64>(o, aby, 32); store<f64>(o, abz, 40);
+    store<f64>(o, acx, 48); store<f64>(o, acy, 56); store<f64>(o, acz, 64);
+    store<f64>(o, abx * abx + aby * aby + abz * abz, 72);
+    store<f64>(o, abx * acx + aby * acy + abz * acz, 80);
+    store<f64>(o, acx * acx + acy * acy + acz * acz, 88);
+  }
   queryCount = 0;
 }
 
-/** Closest point on triangle (a, b, c) to p (Ericson 5.1.5): weights into wU, wV, wW. */
-function closestOnTriangle(px: f64, py: f64, pz: f64, a: i32, b: i32, c: i32): f64 {
-  const ax = <f64>unchecked(fixed[a]), ay = <f64>unchecked(fixed[a + 1]), az = <f64>unchecked(fixed[a + 2]);
-  const abx = <f64>unchecked(fixed[b]) - ax, aby = <f64>unchecked(fixed[b + 1]) - ay, abz = <f64>unchecked(fixed[b + 2]) - az;
-  const acx = <f64>unchecked(fixed[c]) - ax, acy = <f64>unchecked(fixed[c + 1]) - ay, acz = <f64>unchecked(fixed[c + 2]) - az;
-  const apx = px - ax, apy = py - ay, apz = pz - az;
+/** Closest point on triangle t to p (Ericson 5.1.5, edge dot products precomputed):
+ * weights into wU, wV, wW; returns the squared distance. */
+function closestOnTriangle(px: f64, py: f64, pz: f64, t: i32): f64 {
+  const o = trianglesPtr + (<usize>(12 * t) << 3);
+  const apx = px - load<f64>(o), apy = py - load<f64>(o, 8), apz = pz - load<f64>(o, 16);
+  const abx = load<f64>(o, 24), aby = load<f64>(o, 32), abz = load<f64>(o, 40);
+  const acx = load<f64>(o, 48), acy = load<f64>(o, 56), acz = load<f64>(o, 64);
   const d1 = abx * apx + aby * apy + abz * apz;
   const d2 = acx * apx + acy * apy + acz * apz;
   let u: f64 = 1, v: f64 = 0, w: f64 = 0;
   if (d1 <= 0 && d2 <= 0) {
     u = 1; v = 0; w = 0;
   } else {
-    const bpx = px - <f64>unchecked(fixed[b]), bpy = py - <f64>unchecked(fixed[b + 1]), bpz = pz - <f64>unchecked(fixed[b + 2]);
-    const d3 = abx * bpx + aby * bpy + abz * bpz;
-    const d4 = acx * bpx + acy * bpy + acz * bpz;
-    const cpx = px - <f64>unchecked(fixed[c]), cpy = py - <f64>unchecked(fixed[c + 1]), cpz = pz - <f64>unchecked(fixed[c + 2]);
-    const d5 = abx * cpx + aby * cpy + abz * cpz;
-    const d6 = acx * cpx + acy * cpy + acz * cpz;
+    const d3 = d1 - load<f64>(o, 72);
+    const d4 = d2 - load<f64>(o, 80);
+    const d5 = d1 - load<f64>(o, 80);
+    const d6 = d2 - load<f64>(o, 88);
     const vc = d1 * d4 - d3 * d2;
     const vb = d5 * d2 - d1 * d6;
     const va = d3 * d6 - d5 * d4;
@@ -206,14 +229,14 @@ function closestOnTriangle(px: f64, py: f64, pz: f64, a: i32, b: i32, c: i32): f
     } else if (d6 >= 0 && d5 <= d6) {
       u = 0; v = 0; w = 1;
     } else if (vc <= 0 && d1 >= 0 && d3 <= 0) {
-      const t = d1 / (d1 - d3);
-      u = 1 - t; v = t; w = 0;
+      const k = d1 / (d1 - d3);
+      u = 1 - k; v = k; w = 0;
     } else if (vb <= 0 && d2 >= 0 && d6 <= 0) {
-      const t = d2 / (d2 - d6);
-      u = 1 - t; v = 0; w = t;
+      const k = d2 / (d2 - d6);
+      u = 1 - k; v = 0; w = k;
     } else if (va <= 0 && d4 - d3 >= 0 && d5 - d6 >= 0) {
-      const t = (d4 - d3) / (d4 - d3 + (d5 - d6));
-      u = 0; v = 1 - t; w = t;
+      const k = (d4 - d3) / (d4 - d3 + (d5 - d6));
+      u = 0; v = 1 - k; w = k;
     } else {
       const denominator = 1 / (va + vb + vc);
       v = vb * denominator;
@@ -222,11 +245,12 @@ function closestOnTriangle(px: f64, py: f64, pz: f64, a: i32, b: i32, c: i32): f
     }
   }
   wU = u; wV = v; wW = w;
-  const qx = ax + v * abx + w * acx - px, qy = ay + v * aby + w * acy - py, qz = az + v * abz + w * acz - pz;
+  const qx = v * abx + w * acx - apx, qy = v * aby + w * acy - apy, qz = v * abz + w * acz - apz;
   return qx * qx + qy * qy + qz * qz;
 }
 
 function closestSurfacePoint(px: f64, py: f64, pz: f64, radius: f64): void {
+  const cs = cellStart.dataStart, ct = cellTriangles.dataStart, st = stamp.dataStart;
   const query = queryCount++;
   let best = radius * radius;
   let bestTriangle = -1;
@@ -246,12 +270,12 @@ function closestSurfacePoint(px: f64, py: f64, pz: f64, radius: f64): void {
           const dx = max<f64>(max<f64>(originX + <f64>xx * cellSize - px, px - (originX + <f64>(xx + 1) * cellSize)), 0);
           if (dx * dx + dy * dy + dz * dz >= best) continue;
           const cell = (z * dimY + y) * dimX + xx;
-          const end = unchecked(cellStart[cell + 1]);
-          for (let k = unchecked(cellStart[cell]); k < end; k++) {
-            const t = unchecked(cellTriangles[k]);
-            if (unchecked(stamp[t]) == query) continue;
-            unchecked(stamp[t] = query);
-            const d = closestOnTriangle(px, py, pz, 3 * <i32>unchecked(faces[3 * t]), 3 * <i32>unchecked(faces[3 * t + 1]), 3 * <i32>unchecked(faces[3 * t + 2]));
+          const end = ldi(cs, cell + 1);
+          for (let k = ldi(cs, cell); k < end; k++) {
+            const t = ldi(ct, k);
+            if (ldi(st, t) == query) continue;
+            sti(st, t, query);
+            const d = closestOnTriangle(px, py, pz, t);
             if (d < best) {
               best = d;
               bestTriangle = t;
@@ -296,35 +320,37 @@ function check(count: i32, side: f64, margin: f64, tolerance: f64, radius: f64):
 
 /** (Lv)_i = v_i − mean of the neighbours, for the listed rows. */
 function applyLaplacian(v: Float64Array, rowCount: i32, out: Float64Array): void {
+  const vp = v.dataStart, op = out.dataStart, rp = rows.dataStart, offs = offsets.dataStart, nb = neighbors.dataStart;
   for (let k = 0; k < rowCount; k++) {
-    const i = unchecked(rows[k]);
-    const begin = unchecked(offsets[i]), end = unchecked(offsets[i + 1]);
+    const i = ldi(rp, k);
+    const begin = ldi(offs, i), end = ldi(offs, i + 1);
     let sx: f64 = 0, sy: f64 = 0, sz: f64 = 0;
     for (let e = begin; e < end; e++) {
-      const j = 3 * unchecked(neighbors[e]);
-      sx += unchecked(v[j]); sy += unchecked(v[j + 1]); sz += unchecked(v[j + 2]);
+      const j = 3 * ldi(nb, e);
+      sx += ldf(vp, j); sy += ldf(vp, j + 1); sz += ldf(vp, j + 2);
     }
     const inv: f64 = end > begin ? 1 / <f64>(end - begin) : 0;
-    unchecked(out[3 * i] = v[3 * i] - sx * inv);
-    unchecked(out[3 * i + 1] = v[3 * i + 1] - sy * inv);
-    unchecked(out[3 * i + 2] = v[3 * i + 2] - sz * inv);
+    stf(op, 3 * i, ldf(vp, 3 * i) - sx * inv);
+    stf(op, 3 * i + 1, ldf(vp, 3 * i + 1) - sy * inv);
+    stf(op, 3 * i + 2, ldf(vp, 3 * i + 2) - sz * inv);
   }
 }
 
 /** (Lᵀr)_j = r_j − Σ_{i∈N(j)} r_i / deg_i, for the unknowns. */
 function applyTranspose(r: Float64Array, count: i32, out: Float64Array): void {
+  const rp2 = r.dataStart, op = out.dataStart, rp = rows.dataStart, offs = offsets.dataStart, nb = neighbors.dataStart;
   for (let k = 0; k < count; k++) {
-    const j = unchecked(rows[k]);
+    const j = ldi(rp, k);
     let sx: f64 = 0, sy: f64 = 0, sz: f64 = 0;
-    const end = unchecked(offsets[j + 1]);
-    for (let e = unchecked(offsets[j]); e < end; e++) {
-      const i = unchecked(neighbors[e]);
-      const inv = 1 / <f64>(unchecked(offsets[i + 1]) - unchecked(offsets[i]));
-      sx += unchecked(r[3 * i]) * inv; sy += unchecked(r[3 * i + 1]) * inv; sz += unchecked(r[3 * i + 2]) * inv;
+    const end = ldi(offs, j + 1);
+    for (let e = ldi(offs, j); e < end; e++) {
+      const i = ldi(nb, e);
+      const inv = 1 / <f64>(ldi(offs, i + 1) - ldi(offs, i));
+      sx += ldf(rp2, 3 * i) * inv; sy += ldf(rp2, 3 * i + 1) * inv; sz += ldf(rp2, 3 * i + 2) * inv;
     }
-    unchecked(out[3 * j] = r[3 * j] - sx);
-    unchecked(out[3 * j + 1] = r[3 * j + 1] - sy);
-    unchecked(out[3 * j + 2] = r[3 * j + 2] - sz);
+    stf(op, 3 * j, ldf(rp2, 3 * j) - sx);
+    stf(op, 3 * j + 1, ldf(rp2, 3 * j + 1) - sy);
+    stf(op, 3 * j + 2, ldf(rp2, 3 * j + 2) - sz);
   }
 }
 
@@ -443,16 +469,18 @@ export function pushOut(side: f64, margin: f64, tolerance: f64, collisionWeight:
         const pap = a == 0 ? pap0 : a == 1 ? pap1 : pap2;
         const alpha: f64 = pap > 0 ? rr / pap : 0;
         let next: f64 = 0;
+        const sp = scratch.dataStart, dp = direction.dataStart, rsp = residual.dataStart, pp = product.dataStart, rp = rows.dataStart;
         for (let k = 0; k < unknownCount; k++) {
-          const i = 3 * unchecked(rows[k]) + a;
-          unchecked(scratch[i] += alpha * direction[i]);
-          unchecked(residual[i] -= alpha * product[i]);
-          next += unchecked(residual[i]) * unchecked(residual[i]);
+          const i = 3 * ldi(rp, k) + a;
+          stf(sp, i, ldf(sp, i) + alpha * ldf(dp, i));
+          const ri = ldf(rsp, i) - alpha * ldf(pp, i);
+          stf(rsp, i, ri);
+          next += ri * ri;
         }
         const beta: f64 = rr > 0 ? next / rr : 0;
         for (let k = 0; k < unknownCount; k++) {
-          const i = 3 * unchecked(rows[k]) + a;
-          unchecked(direction[i] = residual[i] + beta * direction[i]);
+          const i = 3 * ldi(rp, k) + a;
+          stf(dp, i, ldf(rsp, i) + beta * ldf(dp, i));
         }
         if (a == 0) rr0 = next; else if (a == 1) rr1 = next; else rr2 = next;
       }
