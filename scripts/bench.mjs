@@ -7,9 +7,9 @@
  *   heap_growth_pct   memory of the page and its workers after 1,000 decodes vs before
  *   bundle_bytes      bytes the page downloads (transfer size) for one sex, cold
  * Options: --json PATH, --sex female|male, --decodes N (timed decodes, default 200),
- *          --no-build, --threads N (ORT threads in the worker, default 1). */
+ *          --no-build, --threads N (ORT threads in the worker, default 1), --torch-weights PATH. */
 import { execFileSync, spawn } from 'node:child_process';
-import { writeFileSync } from 'node:fs';
+import { existsSync, writeFileSync } from 'node:fs';
 import { chromium } from '@playwright/test';
 
 const args = process.argv.slice(2);
@@ -33,13 +33,18 @@ const percentile = (values, p) => {
 };
 const median = (values) => percentile(values, 50);
 
+/** The same decoder in torch: training/weights/<sex>.pt (committed with the bundle), else the
+ * latest training checkpoint runs/<sex>/best.pt, else --torch-weights PATH. */
 function torchDecodeMs() {
+  const weights = option('torch-weights', [`training/weights/${sex}.pt`, `runs/${sex}/best.pt`].find(existsSync));
+  if (!weights) return { value: null, note: `no torch weights for ${sex} (training/weights/${sex}.pt)` };
   try {
     const venv = execFileSync('bash', ['scripts/python-env.sh'], { encoding: 'utf8' }).trim();
-    const out = execFileSync(`${venv}/bin/python`, ['-m', 'training', 'bench-decoder', '--sex', sex],
+    const out = execFileSync(`${venv}/bin/python`, ['-m', 'training', 'bench-decoder', '--sex', sex, '--weights', weights],
       { encoding: 'utf8', stdio: ['ignore', 'pipe', 'pipe'], timeout: 600_000 });
     const line = out.trim().split('\n').reverse().find((l) => l.trim().startsWith('{'));
-    return { value: JSON.parse(line).decode_torch_ms, note: null };
+    const parsed = JSON.parse(line);
+    return { value: +parsed.decode_torch_ms.toFixed(1), note: `torch: ${weights}, ${parsed.threads} threads, ${parsed.torch}` };
   } catch (error) {
     return { value: null, note: `torch bench unavailable: ${String(error.message ?? error).split('\n')[0]}` };
   }
