@@ -53,48 +53,52 @@ export function stitchHead(edited: Float32Array, scan: Float32Array, adjacency: 
       }
     }
   }
-  // (A v)_i = deg_i v_i − Σ_{j unknown} v_j, for coordinate a.
-  const apply = (v: Float64Array, result: Float64Array, a: number): void => {
+  // (A v)_i = deg_i v_i − Σ_{j unknown} v_j, all three coordinates in one pass.
+  const apply = (v: Float64Array, result: Float64Array): void => {
     for (let k = 0; k < m; k++) {
       const i = unknowns[k];
-      let sum = 0;
+      let sx = 0, sy = 0, sz = 0;
       for (let e = offsets[i]; e < offsets[i + 1]; e++) {
-        const s = slot[neighbors[e]];
-        if (s >= 0) sum += v[3 * s + a];
+        const s = 3 * slot[neighbors[e]];
+        if (s >= 0) {
+          sx += v[s]; sy += v[s + 1]; sz += v[s + 2];
+        }
       }
-      result[3 * k + a] = (offsets[i + 1] - offsets[i]) * v[3 * k + a] - sum;
+      const degree = offsets[i + 1] - offsets[i];
+      result[3 * k] = degree * v[3 * k] - sx;
+      result[3 * k + 1] = degree * v[3 * k + 1] - sy;
+      result[3 * k + 2] = degree * v[3 * k + 2] - sz;
     }
   };
+  // Three independent CG runs (one per coordinate) sharing each matrix product.
   const r = new Float64Array(3 * m);
   const p = new Float64Array(3 * m);
   const q = new Float64Array(3 * m);
-  for (let a = 0; a < 3; a++) {
-    apply(x, q, a);
-    let rr = 0, bb = 0;
-    for (let k = 0; k < m; k++) {
-      const i = 3 * k + a;
-      r[i] = b[i] - q[i];
-      p[i] = r[i];
-      rr += r[i] * r[i];
-      bb += b[i] * b[i];
+  apply(x, q);
+  const rr = [0, 0, 0];
+  const bb = [0, 0, 0];
+  for (let i = 0; i < 3 * m; i++) {
+    r[i] = b[i] - q[i];
+    p[i] = r[i];
+    rr[i % 3] += r[i] * r[i];
+    bb[i % 3] += b[i] * b[i];
+  }
+  for (let iteration = 0; iteration < iterations; iteration++) {
+    if (rr[0] <= tolerance * bb[0] && rr[1] <= tolerance * bb[1] && rr[2] <= tolerance * bb[2]) break;
+    apply(p, q);
+    const pq = [0, 0, 0];
+    for (let i = 0; i < 3 * m; i++) pq[i % 3] += p[i] * q[i];
+    const alpha = [0, 1, 2].map((a) => (pq[a] > 0 ? rr[a] / pq[a] : 0));
+    const next = [0, 0, 0];
+    for (let i = 0; i < 3 * m; i++) {
+      const a = i % 3;
+      x[i] += alpha[a] * p[i];
+      r[i] -= alpha[a] * q[i];
+      next[a] += r[i] * r[i];
     }
-    // One coordinate at a time: A acts on each coordinate independently.
-    for (let iteration = 0; iteration < iterations && rr > tolerance * bb; iteration++) {
-      apply(p, q, a);
-      let pq = 0;
-      for (let k = 0; k < m; k++) pq += p[3 * k + a] * q[3 * k + a];
-      const alpha = rr / pq;
-      let next = 0;
-      for (let k = 0; k < m; k++) {
-        const i = 3 * k + a;
-        x[i] += alpha * p[i];
-        r[i] -= alpha * q[i];
-        next += r[i] * r[i];
-      }
-      const beta = next / rr;
-      for (let k = 0; k < m; k++) p[3 * k + a] = r[3 * k + a] + beta * p[3 * k + a];
-      rr = next;
-    }
+    const beta = [0, 1, 2].map((a) => (rr[a] > 0 ? next[a] / rr[a] : 0));
+    for (let i = 0; i < 3 * m; i++) p[i] = r[i] + beta[i % 3] * p[i];
+    rr[0] = next[0]; rr[1] = next[1]; rr[2] = next[2];
   }
   for (let k = 0; k < m; k++) {
     const i = unknowns[k];
