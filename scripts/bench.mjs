@@ -92,7 +92,7 @@ async function memoryBytes(page, cdp) {
 }
 
 async function main() {
-  if (!args.includes('--no-build')) execFileSync('npx', ['vite', 'build'], { stdio: 'inherit' });
+  if (!args.includes('--no-build')) execFileSync('npm', ['run', 'build'], { stdio: 'inherit' });
   const server = spawn('npx', ['vite', 'preview', '--port', String(port), '--strictPort'], { stdio: 'ignore', detached: true });
   const stop = () => { try { process.kill(-server.pid); } catch { /* gone */ } };
   process.on('exit', stop);

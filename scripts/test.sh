@@ -41,12 +41,14 @@ if [ ! -f node_modules/.lock-hash ] || [ "$(cat node_modules/.lock-hash)" != "$l
   npm ci --no-audit --no-fund && echo "$lock_hash" > node_modules/.lock-hash
 fi
 
+echo "== web: build (wasm, then the production bundle)"
+check build npm run build
+built=$?
 echo "== web: typecheck"
 check typecheck npx tsc --noEmit
 echo "== web: vitest"
 npx vitest run --reporter=default --reporter=junit --outputFile.junit="$reports/vitest.xml"
-echo "== web: build"
-if check build npx vite build; then
+if [ "$built" -eq 0 ]; then
   echo "== web: playwright"
   PLAYWRIGHT_JUNIT_OUTPUT_NAME="$reports/playwright.xml" npx playwright test --reporter=list,junit
 fi
