@@ -18,9 +18,10 @@ export function skinMaterial(): THREE.MeshPhysicalMaterial {
 }
 
 /** Depth-only pre-pass sharing the skin geometry: only the front-most skin surface is blended,
- * so a translucent body never shows its own back side or inner folds muddled over the bones. */
+ * so a translucent body never shows its own back side or inner folds muddled over the bones.
+ * Marked transparent so it sorts into three's transparent list, after the translucent wrap. */
 export function skinDepthMaterial(): THREE.MeshBasicMaterial {
-  return new THREE.MeshBasicMaterial({ colorWrite: false, depthWrite: true });
+  return new THREE.MeshBasicMaterial({ colorWrite: false, depthWrite: true, transparent: true });
 }
 
 export function boneMaterial(): THREE.MeshStandardMaterial {
