@@ -313,6 +313,10 @@ export class App {
       skinVertices: () => Array.from(this.shown?.skin ?? []),
       wrapVertices: () => Array.from(this.shown?.wrap ?? []),
       boneVertices: () => Array.from(this.shownBones ?? []),
+      tape: () => {
+        const tape = this.activeTape && this.shown?.tapes[this.activeTape];
+        return tape ? { name: this.activeTape!, points: tape.hull.length / 2 } : null;
+      },
       lastDecodeTimings: () => (this.shown ? { inferenceMs: this.shown.inferenceMs, workerMs: this.shown.totalMs } : null),
       pauseRendering: (paused) => this.view.setPaused(paused),
       meanCode: () => this.loadedModel?.info.mean_code.slice() ?? [],

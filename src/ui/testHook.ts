@@ -16,6 +16,8 @@ export interface TailorMeTestHook {
   /** Sets a code through the store and resolves with ms until its geometry is in the buffers. */
   timeDecode(code: number[]): Promise<number>;
   meanCode(): number[];
+  /** The circumference whose tape line is drawn, with its hull point count. */
+  tape(): { name: string; points: number } | null;
   /** Worker-side times of the last decode: ORT run, and run + normals + measurements. */
   lastDecodeTimings(): { inferenceMs: number; workerMs: number } | null;
   /** Pauses drawing (geometry buffers are still updated) so decodes are timed apart from it. */

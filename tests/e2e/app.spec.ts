@@ -62,6 +62,17 @@ test('a typed centimeter value drives its slider, and undo takes the edit back i
   await expect(typed).toHaveValue((start + 2).toFixed(1));
 });
 
+test('a circumference slider in focus draws its tape line on the body', async ({ page }) => {
+  await openApp(page);
+  await page.locator('#tab-soft').click();
+  await page.locator('[data-latent=waist_circumference] input[type=range]').focus();
+  const tape = await page.evaluate(() => window.__tailorme!.tape());
+  expect(tape?.name).toBe('waist_circumference');
+  expect(tape!.points).toBeGreaterThan(8);
+  await page.locator('#tab-skeleton').focus();
+  await expect.poll(() => page.evaluate(() => window.__tailorme!.tape())).toBeNull();
+});
+
 test('soft-tissue random sampling leaves the skeleton (wrap) within 1 mm and changes the skin', async ({ page }) => {
   await openApp(page);
   const wrapBefore = await page.evaluate(() => window.__tailorme!.wrapVertices());
