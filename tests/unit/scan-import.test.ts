@@ -54,12 +54,18 @@ describe('importScan: bytes to an aligned scan in meters', () => {
     expect(scan.unit).toBe('mm');
     expect(scan.format).toBe('obj');
     expect(maxDiff(scan.skin, mean)).toBeLessThan(1e-4);
-    expect(describeUnits(scan)).toMatch(/millimeters \(height 1\d\d\.\d cm\)/);
+    expect(describeUnits(scan)).toMatch(/millimeters \(height 1\d\d\.\d cm\), aligned to the model/);
   });
   it('binary PLY in meters', () => {
     const scan = importScan('p.ply', toBinaryPly(mean, true), mean);
     expect(scan.unit).toBe('m');
     expect(scan.alignedRmsM).toBeLessThan(1e-5);
+  });
+  it('a scan already in the model frame (2 cm off, 1°) is left as it is', () => {
+    const near = applyRigid(mean, { rotation: rotationZY(0.017, 0), translation: Float64Array.from([0, 0, 0.02]) });
+    const scan = importScan('near.obj', new TextEncoder().encode(toObj(near)), mean);
+    expect(scan.moved).toBe(false);
+    expect(maxDiff(scan.skin, near)).toBeLessThan(1e-6);
   });
   it('a scan of the wrong vertex count is refused before anything else', () => {
     expect(() => importScan('p.obj', new TextEncoder().encode(toObj(personCloud(N - 1))), mean)).toThrow(ScanError);
