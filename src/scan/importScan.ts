@@ -7,10 +7,12 @@ import { applyRigid, kabschTransform, type RigidTransform } from './rigidAlignme
 
 /** A scan this close to the mean skin's frame is taken to be in the model's frame already (a
  * scan registered by our template pipeline) and left as it is: aligning a person's centroid to
- * the mean body's shifts a taller or heavier person off the frame the model decodes in (on the
- * example scans it raised the fitted skin error by about 4 mm). */
+ * the mean body's shifts a taller or heavier person off the frame the model decodes in (on
+ * the example scans it raised the fitted skin error by 1–4 mm). Bodies in the model's frame
+ * differ from the mean's centroid by up to ~10 cm (no anchor such as the feet or the hips
+ * is shared); a scan from elsewhere (feet at z = 0, turned) is far outside these limits. */
 const SAME_FRAME_DEGREES = 3;
-const SAME_FRAME_METERS = 0.05;
+const SAME_FRAME_METERS = 0.15;
 
 function rotationDegrees(transform: RigidTransform): number {
   const r = transform.rotation;
