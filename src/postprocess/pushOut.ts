@@ -98,7 +98,7 @@ export function pushOutReference(input: PushOutInput, settings: PushOutSettings 
   const direction = new Float64Array(3 * n);
   const product = new Float64Array(3 * n);
   const point: SurfacePoint = { found: false, point: new Float64Array(3), normal: new Float64Array(3), distance: 0 };
-  const weights = new Float64Array(3);
+  const weights = new Float64Array(4);
   let checkList = Int32Array.from({ length: n }, (_, i) => i);
   const queue = new Int32Array(n);
   const stats: PushOutStats = { rounds: 0, initialViolations: 0, finalViolations: 0, projected: 0, outside: 0, maxCollisionSet: 0 };

@@ -9,7 +9,7 @@ export interface SurfaceGrid {
   faces: Uint32Array;
   /** Area-weighted unit vertex normals (3V). */
   normals: Float64Array;
-  /** Per triangle: a, b − a, c − a, (b−a)·(b−a), (b−a)·(c−a), (c−a)·(c−a) (12 numbers). */
+  /** Per triangle: a, b − a, c − a, (b−a)·(b−a), (b−a)·(c−a), (c−a)·(c−a), unit normal (15). */
   triangles: Float64Array;
   origin: Float64Array;
   cellSize: number;
@@ -29,6 +29,8 @@ export interface SurfacePoint {
   normal: Float64Array;
   distance: number;
 }
+
+const TRIANGLE_STRIDE = 15;
 
 export function vertexNormals(positions: Float32Array, faces: Uint32Array): Float64Array {
   const normals = new Float64Array(positions.length);
@@ -91,19 +93,23 @@ export function buildSurfaceGrid(positions: Float32Array, faces: Uint32Array, ce
       for (let y = range[6 * t + 1]; y <= range[6 * t + 4]; y++)
         for (let x = range[6 * t]; x <= range[6 * t + 3]; x++) cellTriangles[fill[(z * dims[1] + y) * dims[0] + x]++] = t;
   }
-  const triangles = new Float64Array(12 * triangleCount);
+  const triangles = new Float64Array(TRIANGLE_STRIDE * triangleCount);
   for (let t = 0; t < triangleCount; t++) {
     const a = 3 * faces[3 * t], b = 3 * faces[3 * t + 1], c = 3 * faces[3 * t + 2];
     const ax = positions[a], ay = positions[a + 1], az = positions[a + 2];
     const abx = positions[b] - ax, aby = positions[b + 1] - ay, abz = positions[b + 2] - az;
     const acx = positions[c] - ax, acy = positions[c + 1] - ay, acz = positions[c + 2] - az;
-    const o = 12 * t;
+    const o = TRIANGLE_STRIDE * t;
     triangles[o] = ax; triangles[o + 1] = ay; triangles[o + 2] = az;
     triangles[o + 3] = abx; triangles[o + 4] = aby; triangles[o + 5] = abz;
     triangles[o + 6] = acx; triangles[o + 7] = acy; triangles[o + 8] = acz;
     triangles[o + 9] = abx * abx + aby * aby + abz * abz;
     triangles[o + 10] = abx * acx + aby * acy + abz * acz;
     triangles[o + 11] = acx * acx + acy * acy + acz * acz;
+    const nx = aby * acz - abz * acy, ny = abz * acx - abx * acz, nz = abx * acy - aby * acx;
+    const length = Math.sqrt(nx * nx + ny * ny + nz * nz);
+    const inv = length > 0 ? 1 / length : 0;
+    triangles[o + 12] = nx * inv; triangles[o + 13] = ny * inv; triangles[o + 14] = nz * inv;
   }
   return { positions, faces, normals: vertexNormals(positions, faces), triangles, origin, cellSize: size, dims, cellStart,
     cellTriangles, stamp: new Int32Array(triangleCount).fill(-1), query: 0 };
@@ -111,16 +117,17 @@ export function buildSurfaceGrid(positions: Float32Array, faces: Uint32Array, ce
 
 /** Closest point on triangle t to p (Ericson, Real-Time Collision Detection 5.1.5, with the
  * edge dot products precomputed); writes the barycentric weights of a, b, c into `weights`
- * and returns the squared distance. */
+ * (weights[3] = 1 when the closest point is inside the face, 0 on an edge or corner) and
+ * returns the squared distance. */
 export function closestOnTriangle(px: number, py: number, pz: number, triangles: Float64Array, t: number,
   weights: Float64Array): number {
-  const o = 12 * t;
+  const o = TRIANGLE_STRIDE * t;
   const apx = px - triangles[o], apy = py - triangles[o + 1], apz = pz - triangles[o + 2];
   const abx = triangles[o + 3], aby = triangles[o + 4], abz = triangles[o + 5];
   const acx = triangles[o + 6], acy = triangles[o + 7], acz = triangles[o + 8];
   const d1 = abx * apx + aby * apy + abz * apz;
   const d2 = acx * apx + acy * apy + acz * apz;
-  let u = 1, v = 0, w = 0;
+  let u = 1, v = 0, w = 0, inside = 0;
   if (d1 <= 0 && d2 <= 0) {
     u = 1; v = 0; w = 0;
   } else {
@@ -149,21 +156,22 @@ export function closestOnTriangle(px: number, py: number, pz: number, triangles:
       v = vb * denominator;
       w = vc * denominator;
       u = 1 - v - w;
+      inside = 1;
     }
   }
-  weights[0] = u; weights[1] = v; weights[2] = w;
+  weights[0] = u; weights[1] = v; weights[2] = w; weights[3] = inside;
   const qx = v * abx + w * acx - apx, qy = v * aby + w * acy - apy, qz = v * abz + w * acz - apz;
   return qx * qx + qy * qy + qz * qz;
 }
 
 /** The closest surface point to p within `radius` (else found = false) and the normal there. */
 export function closestSurfacePoint(grid: SurfaceGrid, px: number, py: number, pz: number, radius: number,
-  out: SurfacePoint, weights = new Float64Array(3)): SurfacePoint {
+  out: SurfacePoint, weights = new Float64Array(4)): SurfacePoint {
   const { positions, faces, origin, cellSize, dims } = grid;
   const query = grid.query++;
   let best = radius * radius;
   let bestTriangle = -1;
-  let bu = 0, bv = 0, bw = 0;
+  let bu = 0, bv = 0, bw = 0, bInside = 0;
   // Cells in rings of growing Chebyshev distance around p's cell; a ring, and any cell, whose
   // box is farther than the best hit so far is skipped, so near points cost a few cells.
   const cx = Math.floor((px - origin[0]) / cellSize), cy = Math.floor((py - origin[1]) / cellSize), cz = Math.floor((pz - origin[2]) / cellSize);
@@ -188,7 +196,7 @@ export function closestSurfacePoint(grid: SurfaceGrid, px: number, py: number, p
             if (d < best) {
               best = d;
               bestTriangle = t;
-              bu = weights[0]; bv = weights[1]; bw = weights[2];
+              bu = weights[0]; bv = weights[1]; bw = weights[2]; bInside = weights[3];
             }
           }
         }
@@ -198,9 +206,16 @@ export function closestSurfacePoint(grid: SurfaceGrid, px: number, py: number, p
   out.found = bestTriangle >= 0;
   if (!out.found) return out;
   const a = 3 * faces[3 * bestTriangle], b = 3 * faces[3 * bestTriangle + 1], c = 3 * faces[3 * bestTriangle + 2];
+  // Inside a face its own normal gives the side; on an edge or corner the vertex normals
+  // interpolated there (a pseudonormal that needs no edge table).
   const n = grid.normals;
   let nx = bu * n[a] + bv * n[b] + bw * n[c], ny = bu * n[a + 1] + bv * n[b + 1] + bw * n[c + 1], nz = bu * n[a + 2] + bv * n[b + 2] + bw * n[c + 2];
-  const length = Math.sqrt(nx * nx + ny * ny + nz * nz) || 1;
+  if (bInside) {
+    const o = TRIANGLE_STRIDE * bestTriangle;
+    nx = grid.triangles[o + 12]; ny = grid.triangles[o + 13]; nz = grid.triangles[o + 14];
+  }
+  let length = Math.sqrt(nx * nx + ny * ny + nz * nz);
+  if (length === 0) length = 1;
   nx /= length; ny /= length; nz /= length;
   out.point[0] = bu * positions[a] + bv * positions[b] + bw * positions[c];
   out.point[1] = bu * positions[a + 1] + bv * positions[b + 1] + bw * positions[c + 1];

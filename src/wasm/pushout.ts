@@ -53,7 +53,8 @@ let dimX: i32 = 1, dimY: i32 = 1, dimZ: i32 = 1;
 // Results of the last closest-point query and of the push-out.
 let qFound = false;
 let qPx: f64 = 0, qPy: f64 = 0, qPz: f64 = 0, qNx: f64 = 0, qNy: f64 = 0, qNz: f64 = 0;
-let wU: f64 = 0, wV: f64 = 0, wW: f64 = 0;
+let wU: f64 = 0, wV: f64 = 0, wW: f64 = 0, wInside: f64 = 0;
+const TRIANGLE_STRIDE: i32 = 15;
 let statRounds: i32 = 0, statInitial: i32 = 0, statFinal: i32 = 0, statProjected: i32 = 0, statOutside: i32 = 0, statMaxCollision: i32 = 0;
 
 // Raw loads through a local base pointer: a typed-array access in a loop with stores would
@@ -97,7 +98,7 @@ export function setup(vertexCount: i32, triangles: i32, adjacencyLength: i32): v
   cellTriangles = new Int32Array(8 * triangles);
   range = new Int32Array(6 * triangles);
   stamp = new Int32Array(triangles);
-  triangleData = new Float64Array(12 * triangles);
+  triangleData = new Float64Array(TRIANGLE_STRIDE * triangles);
   trianglesPtr = triangleData.dataStart;
 }
 
@@ -193,13 +194,17 @@ function buildGrid(size0: f64, margin: f64): void {
     const ax = <f64>unchecked(fixed[a]), ay = <f64>unchecked(fixed[a + 1]), az = <f64>unchecked(fixed[a + 2]);
     const abx = <f64>unchecked(fixed[b]) - ax, aby = <f64>unchecked(fixed[b + 1]) - ay, abz = <f64>unchecked(fixed[b + 2]) - az;
     const acx = <f64>unchecked(fixed[c]) - ax, acy = <f64>unchecked(fixed[c + 1]) - ay, acz = <f64>unchecked(fixed[c + 2]) - az;
-    const o = trianglesPtr + (<usize>(12 * t) << 3);
+    const o = trianglesPtr + (<usize>(TRIANGLE_STRIDE * t) << 3);
     store<f64>(o, ax); store<f64>(o, ay, 8); store<f64>(o, az, 16);
     store<f64>(o, abx, 24); store<f64>(o, aby, 32); store<f64>(o, abz, 40);
     store<f64>(o, acx, 48); store<f64>(o, acy, 56); store<f64>(o, acz, 64);
     store<f64>(o, abx * abx + aby * aby + abz * abz, 72);
     store<f64>(o, abx * acx + aby * acy + abz * acz, 80);
     store<f64>(o, acx * acx + acy * acy + acz * acz, 88);
+    const nx = aby * acz - abz * acy, ny = abz * acx - abx * acz, nz = abx * acy - aby * acx;
+    const length = Math.sqrt(nx * nx + ny * ny + nz * nz);
+    const inv: f64 = length > 0 ? 1 / length : 0;
+    store<f64>(o, nx * inv, 96); store<f64>(o, ny * inv, 104); store<f64>(o, nz * inv, 112);
   }
   queryCount = 0;
 }
@@ -207,13 +212,13 @@ function buildGrid(size0: f64, margin: f64): void {
 /** Closest point on triangle t to p (Ericson 5.1.5, edge dot products precomputed):
  * weights into wU, wV, wW; returns the squared distance. */
 function closestOnTriangle(px: f64, py: f64, pz: f64, t: i32): f64 {
-  const o = trianglesPtr + (<usize>(12 * t) << 3);
+  const o = trianglesPtr + (<usize>(TRIANGLE_STRIDE * t) << 3);
   const apx = px - load<f64>(o), apy = py - load<f64>(o, 8), apz = pz - load<f64>(o, 16);
   const abx = load<f64>(o, 24), aby = load<f64>(o, 32), abz = load<f64>(o, 40);
   const acx = load<f64>(o, 48), acy = load<f64>(o, 56), acz = load<f64>(o, 64);
   const d1 = abx * apx + aby * apy + abz * apz;
   const d2 = acx * apx + acy * apy + acz * apz;
-  let u: f64 = 1, v: f64 = 0, w: f64 = 0;
+  let u: f64 = 1, v: f64 = 0, w: f64 = 0, inside: f64 = 0;
   if (d1 <= 0 && d2 <= 0) {
     u = 1; v = 0; w = 0;
   } else {
@@ -242,9 +247,10 @@ function closestOnTriangle(px: f64, py: f64, pz: f64, t: i32): f64 {
       v = vb * denominator;
       w = vc * denominator;
       u = 1 - v - w;
+      inside = 1;
     }
   }
-  wU = u; wV = v; wW = w;
+  wU = u; wV = v; wW = w; wInside = inside;
   const qx = v * abx + w * acx - apx, qy = v * aby + w * acy - apy, qz = v * abz + w * acz - apz;
   return qx * qx + qy * qy + qz * qz;
 }
@@ -254,7 +260,7 @@ function closestSurfacePoint(px: f64, py: f64, pz: f64, radius: f64): void {
   const query = queryCount++;
   let best = radius * radius;
   let bestTriangle = -1;
-  let bu: f64 = 0, bv: f64 = 0, bw: f64 = 0;
+  let bu: f64 = 0, bv: f64 = 0, bw: f64 = 0, bInside: f64 = 0;
   const cx = <i32>Math.floor((px - originX) / cellSize), cy = <i32>Math.floor((py - originY) / cellSize), cz = <i32>Math.floor((pz - originZ) / cellSize);
   const rings = <i32>Math.ceil(radius / cellSize);
   for (let ring = 0; ring <= rings; ring++) {
@@ -279,7 +285,7 @@ function closestSurfacePoint(px: f64, py: f64, pz: f64, radius: f64): void {
             if (d < best) {
               best = d;
               bestTriangle = t;
-              bu = wU; bv = wV; bw = wW;
+              bu = wU; bv = wV; bw = wW; bInside = wInside;
             }
           }
         }
@@ -292,6 +298,10 @@ function closestSurfacePoint(px: f64, py: f64, pz: f64, radius: f64): void {
   let nx = bu * unchecked(normals[a]) + bv * unchecked(normals[b]) + bw * unchecked(normals[c]);
   let ny = bu * unchecked(normals[a + 1]) + bv * unchecked(normals[b + 1]) + bw * unchecked(normals[c + 1]);
   let nz = bu * unchecked(normals[a + 2]) + bv * unchecked(normals[b + 2]) + bw * unchecked(normals[c + 2]);
+  if (bInside != 0) {
+    const o = trianglesPtr + (<usize>(TRIANGLE_STRIDE * bestTriangle) << 3);
+    nx = load<f64>(o, 96); ny = load<f64>(o, 104); nz = load<f64>(o, 112);
+  }
   let length = Math.sqrt(nx * nx + ny * ny + nz * nz);
   if (length == 0) length = 1;
   qNx = nx / length; qNy = ny / length; qNz = nz / length;
