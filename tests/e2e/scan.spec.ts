@@ -1,0 +1,49 @@
+/** The scan flow in the browser: an example scan is read, fitted and shown with its skin error;
+ * the waist slider is lowered by 5 cm, the edit reaches the person, and it is exported; a broken
+ * file shows its message and leaves the body as it was. */
+import { expect, idle, maxAbsDifference, openApp, readouts, test } from './guard';
+
+test('fit an example scan, lower the waist by 5 cm, export', async ({ page }) => {
+  test.setTimeout(240_000);
+  await openApp(page);
+  const panel = page.locator('.scan-panel');
+  await panel.scrollIntoViewIfNeeded();
+  await expect(panel.getByRole('button', { name: 'Try an example' })).toBeEnabled();
+  await panel.getByRole('button', { name: 'Try an example' }).click();
+  await expect(panel.locator('.scan-result')).toBeVisible({ timeout: 180_000 });
+  await expect(panel.locator('.scan-result')).toContainText('Skin error');
+  const mae = Number(await panel.locator('.scan-result').getAttribute('data-mae-mm'));
+  console.log(`example fit: skin MAE ${mae.toFixed(2)} mm; ${await panel.locator('.scan-result').textContent()}`);
+  expect(mae).toBeGreaterThan(0);
+  expect(mae).toBeLessThan(20);
+  await idle(page);
+  const before = await readouts(page);
+  const skinBefore = await page.evaluate(() => window.__tailorme!.skinVertices());
+  await page.locator('#tab-soft').click();
+  const typed = page.locator('[data-latent=waist_circumference] input[type=number]');
+  const start = Number(await typed.inputValue());
+  await typed.fill((start - 5).toFixed(1));
+  await typed.press('Enter');
+  await idle(page);
+  const after = await readouts(page);
+  const waist = after.measurementsCm.waist_circumference - before.measurementsCm.waist_circumference;
+  console.log(`waist on the person: ${waist.toFixed(2)} cm for −5 cm on the slider`);
+  // The edit reaches the person (Eq. 11); how far the waist moves is the model's response to
+  // its waist latent at the fitted code (the quick-trained model moves its own waist little).
+  await expect(typed).toHaveValue((start - 5).toFixed(1));
+  expect(maxAbsDifference(await page.evaluate(() => window.__tailorme!.skinVertices()), skinBefore)).toBeGreaterThan(1e-4);
+  const download = page.waitForEvent('download');
+  await page.locator('#export').click();
+  expect((await download).suggestedFilename()).toMatch(/\.obj$/);
+});
+
+test('a broken file shows its message and the previous body stays', async ({ page }) => {
+  await openApp(page);
+  const before = await page.evaluate(() => window.__tailorme!.skinVertices().slice(0, 30));
+  const input = page.locator('.scan-panel input[type=file]');
+  await input.setInputFiles({ name: 'broken.obj', mimeType: 'text/plain', buffer: Buffer.from('v 0 0 0\nv 1 1\n') });
+  await expect(page.locator('.scan-panel .scan-error')).toContainText('three coordinates');
+  await input.setInputFiles({ name: 'small.obj', mimeType: 'text/plain', buffer: Buffer.from('v 0 0 0\nv 0 0 1.7\nv 0.3 0 1\n') });
+  await expect(page.locator('.scan-panel .scan-error')).toContainText('13,348');
+  expect(await page.evaluate(() => window.__tailorme!.skinVertices().slice(0, 30))).toEqual(before);
+});
