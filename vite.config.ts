@@ -3,8 +3,10 @@
  * on the page's own origin (the app works offline and never uploads a scan). */
 import { defineConfig } from 'vite';
 import { fileURLToPath } from 'node:url';
+import { precompressed } from './scripts/vitePrecompress';
 
 const root = fileURLToPath(new URL('./web', import.meta.url));
+const outDir = fileURLToPath(new URL('./dist', import.meta.url));
 // TAILORME_PUBLIC_DIR serves another bundle (a folder holding models/) without touching public/.
 const publicDir = process.env.TAILORME_PUBLIC_DIR ?? fileURLToPath(new URL('./public', import.meta.url));
 const isolation = {
@@ -22,12 +24,15 @@ const contentSecurityPolicy = [
   "base-uri 'none'",
 ].join('; ');
 
+const previewHeaders = { ...isolation, 'Content-Security-Policy': contentSecurityPolicy };
+
 export default defineConfig({
   root,
+  plugins: [precompressed(outDir, previewHeaders)],
   publicDir,
   base: './',
   build: {
-    outDir: fileURLToPath(new URL('./dist', import.meta.url)),
+    outDir,
     emptyOutDir: true,
     target: 'es2022',
     chunkSizeWarningLimit: 1500,
@@ -41,6 +46,6 @@ export default defineConfig({
     host: '127.0.0.1',
     port: 4173,
     strictPort: true,
-    headers: { ...isolation, 'Content-Security-Policy': contentSecurityPolicy },
+    headers: previewHeaders,
   },
 });
