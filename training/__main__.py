@@ -25,6 +25,9 @@ def main(argv: list[str] | None = None) -> int:
     train.add_argument("--steps", type=int, default=None, help="override the step count")
     train.add_argument("--subjects", type=int, default=None, help="override the subject count")
     train.add_argument("--threads", type=int, default=None, help="torch CPU threads per rank")
+    train.add_argument("--consistency-weight", type=float, default=None,
+                       help="weight of the measurement-consistency term (train.TrainConfig)")
+    train.add_argument("--consistency-from-step", type=int, default=None)
     export = commands.add_parser("export", help="write the browser bundle of a trained model")
     export.add_argument("--sex", choices=("female", "male"), required=True)
     export.add_argument("--checkpoint", type=pathlib.Path, default=None, help="default: runs/<sex>/best.pt")
@@ -54,7 +57,8 @@ def main(argv: list[str] | None = None) -> int:
 
         run(args.sex, args.out or pathlib.Path("runs") / args.sex, quick=args.quick,
             resume=args.resume, device=args.device, steps=args.steps, subjects=args.subjects,
-            threads=args.threads)
+            threads=args.threads, consistency_weight=args.consistency_weight,
+            consistency_from_step=args.consistency_from_step)
     elif args.command == "evaluate":
         from training.evaluation.report import evaluate
 
@@ -64,7 +68,8 @@ def main(argv: list[str] | None = None) -> int:
         from training.export.run import bench_decoder
 
         bench_decoder(args.sex, args.weights or pathlib.Path("training/weights") / f"{args.sex}.pt",
-                      threads=args.threads)
+                      threads=args.threads, consistency_weight=args.consistency_weight,
+            consistency_from_step=args.consistency_from_step)
     elif args.command == "build":
         import dataclasses
 

@@ -22,7 +22,9 @@ SEXES = ("female", "male")
 @dataclasses.dataclass(frozen=True)
 class BuildConfig:
     subjects: int = 100  # per sex: 80 training skeletons x 80 tissues = 6,400 pairs
-    steps: int = 1600
+    steps: int = 1000
+    consistency_weight: float = 0.5  # train.TrainConfig: the measurement-consistency phase
+    consistency_from_step: int = 600
     threads_per_run: int = 1
     runs: Path = Path("runs")
     reports: Path = Path("training/reports")
@@ -42,7 +44,9 @@ def build(config: BuildConfig = BuildConfig(), resume: bool = False) -> dict:
         config.runs.mkdir(parents=True, exist_ok=True)
         log = open(config.runs / f"train-{sex}.log", "w")
         command = _python("train", "--sex", sex, "--subjects", str(config.subjects), "--steps", str(config.steps),
-                          "--threads", str(config.threads_per_run), "--out", str(config.runs / sex))
+                          "--threads", str(config.threads_per_run), "--out", str(config.runs / sex),
+                          "--consistency-weight", str(config.consistency_weight),
+                          "--consistency-from-step", str(config.consistency_from_step))
         if resume:
             command.append("--resume")
         trainings[sex] = subprocess.Popen(command, env=env, stdout=log, stderr=subprocess.STDOUT)

@@ -42,6 +42,15 @@ class TrainConfig:
     epoch_steps: int = 100  # steps between validations
     validation_quadruplets: int = 32  # evaluated in chunks of `quadruplets`
     seed: int = 0
+    # Measurement consistency (beyond the paper): from ``consistency_from_step`` on, the first
+    # ``consistency_samples`` codes of each batch get their 7 measurement inputs moved by
+    # independent δ ~ U(±consistency_change_m), are decoded and measured (measure_torch.py),
+    # and L_C = mean |m(decoded) - (m + δ)| in mm is added with ``consistency_weight``: the
+    # decoder must honour the measurement inputs, which reconstruction alone never asks.
+    consistency_weight: float = 0.0
+    consistency_from_step: int = 0
+    consistency_samples: int = 16
+    consistency_change_m: float = 0.03
 
 
 class DataSource(Protocol):
@@ -110,14 +119,36 @@ def _format_eta(seconds: float) -> str:
     return f"{seconds // 3600}:{seconds // 60 % 60:02d}:{seconds % 60:02d}"
 
 
+def consistency_loss(model: TailorMeAutoencoder, measurer, z: torch.Tensor, m_normalized: torch.Tensor,
+                     config: TrainConfig, rng: np.random.Generator) -> torch.Tensor:
+    """L_C in mm (see TrainConfig): decode codes with moved measurement inputs and measure."""
+    from training.measurements import LENGTHS
+
+    k = min(config.consistency_samples, len(z))
+    nb, nl, ns = model.config.skeleton_latents, len(LENGTHS), model.config.soft_latents
+    entries = list(range(nb, nb + nl)) + list(range(nb + nl + ns, model.config.latent_size))
+    delta = torch.from_numpy(rng.uniform(-config.consistency_change_m, config.consistency_change_m,
+                                         (k, len(entries))).astype(np.float32)).to(z.device)
+    moved = z[:k].clone()
+    moved[:, entries] = moved[:, entries] + delta / model.m_std
+    target = m_normalized[:k] * model.m_std + model.m_mean + delta
+    return (measurer(model.decode(moved)) - target).abs().mean() * 1e3
+
+
 def evaluate(model: TailorMeAutoencoder, batches: list[tuple[torch.Tensor, torch.Tensor]],
-             model_config: ModelConfig, loss_config: LossConfig) -> dict[str, float]:
-    """Mean loss parts over fixed batches (each a whole number of quadruplets)."""
+             model_config: ModelConfig, loss_config: LossConfig, measurer=None,
+             train_config: TrainConfig | None = None) -> dict[str, float]:
+    """Mean loss parts over fixed batches (each a whole number of quadruplets); with a
+    measurer, the consistency term too (fixed δ), counted into the total."""
     totals: dict[str, float] = {}
+    rng = np.random.default_rng(VALIDATION_SEED)
     with torch.no_grad():
         for x, m in batches:
             x_hat, z = model(x, m)
             _, parts = quadruplet_loss(x_hat, x, model.x_std, z, model_config, loss_config)
+            if measurer is not None:
+                parts["consistency_mm"] = float(consistency_loss(model, measurer, z, m, train_config, rng))
+                parts["total"] += train_config.consistency_weight * parts["consistency_mm"]
             for key, value in parts.items():
                 totals[key] = totals.get(key, 0.0) + value / len(batches)
     return totals
@@ -140,7 +171,7 @@ def train(data: DataSource, hierarchy: Hierarchy, out: Path, model_config: Model
     torch.manual_seed(train_config.seed)  # same initial weights on every rank
     model = build_model(model_config, hierarchy, data).to(device)
     optimizer = torch.optim.Adam(model.parameters(), lr=train_config.lr)
-    step, best, history = 0, math.inf, []
+    step, best, history, best_phase = 0, math.inf, [], "base"
     last = out / "last.pt"
     if resume and last.exists():
         ckpt = torch.load(last, map_location=device, weights_only=True)
@@ -149,6 +180,15 @@ def train(data: DataSource, hierarchy: Hierarchy, out: Path, model_config: Model
         model.load_state_dict(ckpt["model"])
         optimizer.load_state_dict(ckpt["optimizer"])
         step, best, history = ckpt["step"], ckpt["best_validation"], json.loads(ckpt["history"])
+        best_phase = ckpt.get("best_phase", "base")
+    consistent = train_config.consistency_weight > 0
+    if consistent and world > 1:
+        raise NotImplementedError("the measurement-consistency term is not wired for DDP yet")
+    measurer = None
+    if consistent:
+        from training.model.measure_torch import DifferentiableMeasurements
+
+        measurer = DifferentiableMeasurements(data.definitions, data.vertex_count, data.wrap_vertices)
     net = model
     if world > 1:
         net = torch.nn.parallel.DistributedDataParallel(model, broadcast_buffers=False)
@@ -172,6 +212,7 @@ def train(data: DataSource, hierarchy: Hierarchy, out: Path, model_config: Model
                      "train_config": dataclasses.asdict(train_config),
                      "loss_config": dataclasses.asdict(loss_config), "best_validation": best,
                      "history": json.dumps(history), "parameters": parameter_count(model),
+                     "best_phase": best_phase,
                      **(extra or {})})
 
     start, start_step, parts = time.perf_counter(), step, {}
@@ -180,6 +221,12 @@ def train(data: DataSource, hierarchy: Hierarchy, out: Path, model_config: Model
         x, m = (to(a) for a in data.batch("train", train_config.quadruplets, rng))
         x_hat, z = net(x, m)
         loss, parts = quadruplet_loss(x_hat, x, model.x_std, z, model_config, loss_config)
+        phase = "consistency" if consistent and step >= train_config.consistency_from_step else "base"
+        if phase == "consistency":
+            term = consistency_loss(model, measurer, z, m, train_config, rng)
+            loss = loss + train_config.consistency_weight * term
+            parts["consistency_mm"] = float(term.detach())
+            parts["total"] = float(loss.detach())
         optimizer.zero_grad(set_to_none=True)
         loss.backward()
         optimizer.step()
@@ -190,13 +237,17 @@ def train(data: DataSource, hierarchy: Hierarchy, out: Path, model_config: Model
             sys.stderr.write(f"\rstep {step}/{train_config.steps} loss {parts['total']:.4f} "
                              f"rec {parts['reconstruction']:.4f} bt_B {parts['barlow_skeleton']:.2f} "
                              f"bt_S {parts['barlow_soft']:.2f} mae {parts['mae_mm']:.1f}mm "
+                             + (f"meas {parts['consistency_mm']:.1f}mm " if "consistency_mm" in parts else "") +
                              f"{rate:.2f} steps/s ETA {_format_eta(eta)}  ")
             sys.stderr.flush()
         done = step == train_config.steps
         if writer and (step % train_config.epoch_steps == 0 or done):
             net.eval()
-            scores = evaluate(model, validation, model_config, loss_config)
+            scores = evaluate(model, validation, model_config, loss_config,
+                              measurer if phase == "consistency" else None, train_config)
             net.train()
+            if phase != best_phase:  # the totals of the two phases are not comparable
+                best, best_phase = math.inf, phase
             history.append({"step": step, "train": parts, "validation": scores,
                             "seconds": round(time.perf_counter() - start, 1)})
             with open(out / "log.jsonl", "a") as log:
@@ -229,7 +280,8 @@ def quick_configs() -> tuple[dict, TrainConfig]:
 
 
 def run(sex: str, out: Path, quick: bool = False, resume: bool = False, device: str = "cpu",
-        steps: int | None = None, subjects: int | None = None, threads: int | None = None
+        steps: int | None = None, subjects: int | None = None, threads: int | None = None,
+        consistency_weight: float | None = None, consistency_from_step: int | None = None
         ) -> TailorMeAutoencoder:
     """The ``train`` command: builds or loads the data of one sex, then ``train``.
 
@@ -247,6 +299,10 @@ def run(sex: str, out: Path, quick: bool = False, resume: bool = False, device: 
         data_values["subjects"] = subjects
     if steps is not None:
         train_config = dataclasses.replace(train_config, steps=steps)
+    if consistency_weight is not None:
+        train_config = dataclasses.replace(train_config, consistency_weight=consistency_weight)
+    if consistency_from_step is not None:
+        train_config = dataclasses.replace(train_config, consistency_from_step=consistency_from_step)
     data_config = DataConfig(sex=sex, **data_values)
     model_config = ModelConfig()
     t0 = time.perf_counter()

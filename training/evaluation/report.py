@@ -24,6 +24,7 @@ from training.evaluation.pca_baseline import fit_pca_regression
 from training.export.skin_encoder import SkinEncoderConfig, fit_skin_encoder, level_vertices
 from training.export.run import training_codes
 from training.measurements import NAMES
+from training.model.edit_directions import edit_directions, measurement_entries
 from training.model.loss import SKELETON_PAIRS, SOFT_PAIRS, cross_correlation
 from training.model.network import latent_layout
 from training.train import load_model
@@ -143,9 +144,13 @@ def evaluate(sex: str, checkpoint: Path, out: Path, seed: int = 0, smoke: bool =
     regions = region_rows(topology, data.wrap_vertices)
     arm = NAMES.index("arm_length")
     arm_entry = layout["lengths"].start + arm
+    entries = measurement_entries(layout)
+    directions = edit_directions(train_codes, entries)  # (7, 103) per normalized unit
     shorter = codes.copy()
     shorter[:, arm_entry] += ARM_LENGTH_CHANGE_M / float(model.m_std[arm])
     ours = np.linalg.norm(_decode(model, shorter) - x_hat, axis=-1) * 1e3
+    along = codes + directions[arm] * ARM_LENGTH_CHANGE_M / float(model.m_std[arm])
+    ours_direction = np.linalg.norm(_decode(model, along) - x_hat, axis=-1) * 1e3
     train_x, train_m = data.pair_table("train")
     pick = rng.choice(train_x.shape[0] * train_x.shape[1], size=min(200 if smoke else 2000, train_x.shape[0] ** 2),
                       replace=False)
@@ -156,22 +161,31 @@ def evaluate(sex: str, checkpoint: Path, out: Path, seed: int = 0, smoke: bool =
     change[arm] = ARM_LENGTH_CHANGE_M
     pca_motion = np.linalg.norm(pca.displacement(change).reshape(-1, 3), axis=-1) * 1e3
     locality = {"ours": {r: float(ours[:, rows].mean()) for r, rows in regions.items()},
-                "pca": {r: float(pca_motion[rows].mean()) for r, rows in regions.items()}}
+                "pca": {r: float(pca_motion[rows].mean()) for r, rows in regions.items()},
+                "ours_edit_direction": {r: float(ours_direction[:, rows].mean()) for r, rows in regions.items()}}
     ratio = {k: locality[k]["leg"] / locality[k]["arm"] for k in locality}
 
     # Measurement fidelity: each input set to its value ±3 cm, the decoded mesh measured.
     values = m * model.m_std.numpy() + model.m_mean.numpy()  # (S, 7) m, the test samples' own
-    per_measurement: dict[str, list[float]] = {name: [] for name in NAMES}
-    entries = [layout["lengths"].start + i for i in range(3)] + [layout["circumferences"].start + i for i in range(4)]
-    for i, name in enumerate(NAMES):
-        for sign in (-1.0, 1.0):
-            z = codes.copy()
-            z[:, entries[i]] += sign * MEASUREMENT_CHANGE_M / float(model.m_std[i])
-            decoded = _decode(model, z)
-            for s in range(len(z)):
-                got = data.measure(decoded[s].astype(np.float64))[i]
-                per_measurement[name].append(abs(got - (values[s, i] + sign * MEASUREMENT_CHANGE_M)) * 1e3)
-    all_errors = np.concatenate([per_measurement[k] for k in NAMES])
+    fidelity = {}
+    for mode in ("input", "edit_direction"):
+        per_measurement: dict[str, list[float]] = {name: [] for name in NAMES}
+        for i, name in enumerate(NAMES):
+            for sign in (-1.0, 1.0):
+                step = sign * MEASUREMENT_CHANGE_M / float(model.m_std[i])
+                z = codes.copy()
+                if mode == "input":
+                    z[:, entries[i]] += step
+                else:
+                    z += directions[i] * step
+                decoded = _decode(model, z)
+                for s in range(len(z)):
+                    got = data.measure(decoded[s].astype(np.float64))[i]
+                    per_measurement[name].append(abs(got - (values[s, i] + sign * MEASUREMENT_CHANGE_M)) * 1e3)
+        errors = np.concatenate([per_measurement[k] for k in NAMES])
+        fidelity[mode] = {"mean": float(errors.mean()), "max": float(errors.max()),
+                          **{k: float(np.mean(per_measurement[k])) for k in NAMES}}
+    own = np.abs(np.stack([data.measure(s.astype(np.float64)) for s in x_hat]) - values) * 1e3
 
     history = json.loads(ckpt["history"])
     train_config = ckpt["train_config"]
@@ -190,8 +204,11 @@ def evaluate(sex: str, checkpoint: Path, out: Path, seed: int = 0, smoke: bool =
                                  f"{DECOUPLING_CODES} codes of test samples; wrap = wrap rows outside E",
         "locality_mean_displacement_mm": locality,
         "locality_leg_to_arm_ratio": ratio,
-        "measurement_error_mm": {"mean": float(all_errors.mean()), "max": float(all_errors.max()),
-                                 **{k: float(np.mean(per_measurement[k])) for k in NAMES}},
+        "locality_definition": "ours: the arm-length input alone; ours_edit_direction: the code moved "
+                               "along the arm-length edit direction (model/edit_directions.py), as the app's slider does",
+        "measurement_error_mm": fidelity["input"],
+        "measurement_error_edit_direction_mm": fidelity["edit_direction"],
+        "measurement_reconstruction_error_mm": {k: float(own[:, i].mean()) for i, k in enumerate(NAMES)},
         "measurement_change_m": MEASUREMENT_CHANGE_M,
         "parameters": int(ckpt["parameters"]),
         "train_wall_minutes": round(history[-1]["seconds"] / 60, 1) if history else None,
@@ -213,6 +230,7 @@ def evaluate(sex: str, checkpoint: Path, out: Path, seed: int = 0, smoke: bool =
     print(json.dumps({k: report[k] for k in ("ae_mae_mm", "fit_skin_mae_mm", "fit_skeleton_mae_mm",
                                              "barlow_diag_mean", "barlow_offdiag_rms",
                                              "decoupling_wrap_motion_mm", "decoupling_skin_motion_mm",
-                                             "locality_leg_to_arm_ratio", "measurement_error_mm")}, indent=1),
+                                             "locality_leg_to_arm_ratio", "measurement_error_mm",
+                                             "measurement_error_edit_direction_mm")}, indent=1),
           file=sys.stderr)
     return report

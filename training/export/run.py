@@ -21,6 +21,7 @@ from training.export import bundle_files, graphs
 from training.export.rbf import build_rbf_system
 from training.export.skin_encoder import SkinEncoderConfig, fit_skin_encoder, level_vertices
 from training.measurements import NAMES, LENGTHS
+from training.model.edit_directions import edit_directions, measurement_entries
 from training.model.network import latent_layout, latent_names
 from training.train import load_model
 
@@ -166,6 +167,12 @@ def export(sex: str, checkpoint: Path, out: Path, rbf_centers: int = 300) -> dic
         "skin_encoder": {"input": "skin", "input_shape": [1, v, 3], "output": "z", "output_shape": [1, 103],
                          "config": dataclasses.asdict(encoder_config)},
         "latents": latent_entries(model, codes), "mean_code": codes.mean(0).tolist(),
+        "measurement_edit_directions": {
+            "about": "per measurement, the code change per unit of its normalized value (value_m - mean_m) / std_m "
+                     "that moves the body as the training codes move with it, the other six fixed "
+                     "(training/model/edit_directions.py); a slider change of d meters adds d / std_m times this",
+            **{name: row.tolist() for name, row in zip(NAMES, edit_directions(
+                codes, measurement_entries(dict(latent_layout(model.config)))))}},
         "density_kg_per_m3": DENSITY_KG_PER_M3,
         "training": {"checkpoint_step": int(ckpt["step"]), "parameters": int(ckpt["parameters"]),
                      "data_config": ckpt["data_config"], "model_config": ckpt["model_config"],

@@ -43,3 +43,29 @@ def test_manifest_matches_files():
         data = (BUNDLE / entry["path"]).read_bytes()
         assert hashlib.sha256(data).hexdigest() == entry["sha256"]
         assert len(data) == entry["bytes"]
+
+
+@pytest.mark.parametrize("sex", ["female", "male"])
+def test_differentiable_measurements_match_the_test_vectors(sex):
+    """The torch evaluator of the consistency term (model/measure_torch.py) gives the same
+    numbers as measure() on the shared vectors, and a gradient that moves them."""
+    import torch
+
+    from training import body_model
+    from training.model.measure_torch import DifferentiableMeasurements
+
+    definitions = json.loads((BUNDLE / sex / "measurements.json").read_text())
+    vectors = json.loads((BUNDLE / sex / "measurement-test-vectors.json").read_text())
+    e_mask = body_model.topology().e_vertex_mask
+    wrap_vertices = np.flatnonzero(~e_mask)
+    measurer = DifferentiableMeasurements(definitions, len(e_mask), wrap_vertices)
+    for case in vectors["cases"]:
+        shape = (case["vertex_count"], 3)
+        skin = decode_f32(case["skin_f32_base64"], shape).astype(np.float64)
+        wrap = decode_f32(case["wrap_f32_base64"], shape).astype(np.float64)
+        x = torch.tensor(np.concatenate([skin, wrap[wrap_vertices]])[None], requires_grad=True)
+        values = measurer(x)
+        expected = np.array([case["expected"][name] for name in NAMES])
+        np.testing.assert_allclose(values.detach().numpy()[0], expected, atol=1e-9)
+        values[0, NAMES.index("waist_circumference")].backward()
+        assert torch.isfinite(x.grad).all() and x.grad.abs().sum() > 0

@@ -134,3 +134,16 @@ def test_mirror_pairs_on_a_symmetric_mesh(sphere_layers):
     pairs = mirror_pairs(skin)
     assert len(pairs) > 0 and (pairs[:, 0] < pairs[:, 1]).all()
     np.testing.assert_allclose(skin[pairs[:, 0]] * [-1, 1, 1], skin[pairs[:, 1]], atol=2e-3)
+
+
+def test_edit_directions_move_one_measurement_and_its_correlates():
+    from training.model.edit_directions import edit_directions
+
+    rng = np.random.default_rng(3)
+    m = rng.standard_normal((500, 2))
+    copy_of_first = 0.8 * m[:, 0] + 0.1 * rng.standard_normal(500)  # a latent that copies m_0
+    independent = rng.standard_normal(500)
+    codes = np.stack([copy_of_first, independent, m[:, 0], m[:, 1]], 1)
+    directions = edit_directions(codes, np.array([2, 3]))
+    np.testing.assert_allclose(directions[:, 2:], np.eye(2))
+    assert abs(directions[0, 0] - 0.8) < 0.05 and abs(directions[0, 1]) < 0.1 and abs(directions[1, 0]) < 0.1
