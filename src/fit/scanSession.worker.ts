@@ -13,7 +13,7 @@ import { rbfCoefficients, warpPoints } from '../geometry/rbf';
 import { headMask, pairsInRegion } from '../postprocess/headRegion';
 import { headStitchRegion } from '../postprocess/headStitch';
 import { vertexAdjacency } from '../postprocess/meshTopology';
-import { postprocessLayers, type FixedLayer, type PostprocessSteps, type PostprocessTopology } from '../postprocess/postprocessLayers';
+import { facesOutside, postprocessLayers, type FixedLayer, type PostprocessSteps, type PostprocessTopology } from '../postprocess/postprocessLayers';
 import { pushOutReference, type PushOutInput, type PushOutResult, type PushOutStats } from '../postprocess/pushOut';
 import { WasmPushOut } from '../wasm/pushOutWasm';
 import { pushOutWasmUrl } from '../wasm/wasmAsset';
@@ -77,7 +77,7 @@ async function load(sex: 'female' | 'male', modelsUrl: string): Promise<void> {
   const eMask = decodeUint8(topology.e_mask_u8_base64);
   const head = headMask(eMask, adjacency, meanSkin);
   const postTopology: PostprocessTopology = { faces: assets.faces, adjacency, head, headRegion: headStitchRegion(adjacency, head),
-    collisionActive: eMask.map((e) => (e ? 0 : 1)),
+    collisionActive: eMask.map((e) => (e ? 0 : 1)), wrapSurfaceFaces: facesOutside(assets.faces, eMask),
     facePairs: pairsInRegion(decodeInt32(topology.mirror_pairs_i32_base64), head) };
   let pushOut: (input: PushOutInput) => PushOutResult = (input) => pushOutReference(input);
   let backend: 'wasm' | 'typescript' = 'typescript';

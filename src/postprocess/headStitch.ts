@@ -8,8 +8,8 @@
  * neck moves the scan's head rigidly along).
  * The matrix is the graph Laplacian restricted to the unknowns (symmetric positive definite
  * since every part touches the fixed ring), solved by conjugate gradients warm-started at
- * the edited body. The bundle has no precomputed factor of this system, so this is CG, not
- * the back-substitution the issue asked for; it converges in a few hundred cheap iterations. */
+ * the scan shifted by the neck's mean move. The bundle has no precomputed factor of this
+ * system, so this is CG, not the back-substitution the issue asked for. */
 import { hopDistances, type VertexAdjacency } from './meshTopology';
 
 export interface HeadStitchRegion {
@@ -34,7 +34,7 @@ export function headStitchRegion(adjacency: VertexAdjacency, head: Uint8Array, b
 }
 
 export function stitchHead(edited: Float32Array, scan: Float32Array, adjacency: VertexAdjacency, region: HeadStitchRegion,
-  iterations = 120, tolerance = 1e-8): Float32Array {
+  iterations = 150, toleranceM = 1e-6): Float32Array {
   const { offsets, neighbors } = adjacency;
   const { unknowns, slot } = region;
   const m = unknowns.length;
@@ -42,9 +42,23 @@ export function stitchHead(edited: Float32Array, scan: Float32Array, adjacency: 
   if (m === 0) return out;
   const x = new Float64Array(3 * m);
   const b = new Float64Array(3 * m);
+  // Warm start: the scan moved by the mean displacement of the fixed ring (exact when the
+  // neck moved rigidly), so CG only has to spread the ring's variation.
+  const shift = [0, 0, 0];
+  let ring = 0;
   for (let k = 0; k < m; k++) {
     const i = unknowns[k];
-    for (let a = 0; a < 3; a++) x[3 * k + a] = edited[3 * i + a];
+    for (let e = offsets[i]; e < offsets[i + 1]; e++) {
+      const j = neighbors[e];
+      if (slot[j] >= 0) continue;
+      for (let a = 0; a < 3; a++) shift[a] += edited[3 * j + a] - scan[3 * j + a];
+      ring++;
+    }
+  }
+  for (let a = 0; a < 3; a++) shift[a] = ring > 0 ? shift[a] / ring : 0;
+  for (let k = 0; k < m; k++) {
+    const i = unknowns[k];
+    for (let a = 0; a < 3; a++) x[3 * k + a] = scan[3 * i + a] + shift[a];
     for (let e = offsets[i]; e < offsets[i + 1]; e++) {
       const j = neighbors[e];
       for (let a = 0; a < 3; a++) {
@@ -76,15 +90,15 @@ export function stitchHead(edited: Float32Array, scan: Float32Array, adjacency: 
   const q = new Float64Array(3 * m);
   apply(x, q);
   const rr = [0, 0, 0];
-  const bb = [0, 0, 0];
   for (let i = 0; i < 3 * m; i++) {
     r[i] = b[i] - q[i];
     p[i] = r[i];
     rr[i % 3] += r[i] * r[i];
-    bb[i % 3] += b[i] * b[i];
   }
+  // Stop when the RMS residual per vertex is below `toleranceM` (Laplacian rows are in meters).
+  const limit = toleranceM * toleranceM * m;
   for (let iteration = 0; iteration < iterations; iteration++) {
-    if (rr[0] <= tolerance * bb[0] && rr[1] <= tolerance * bb[1] && rr[2] <= tolerance * bb[2]) break;
+    if (rr[0] <= limit && rr[1] <= limit && rr[2] <= limit) break;
     apply(p, q);
     const pq = [0, 0, 0];
     for (let i = 0; i < 3 * m; i++) pq[i % 3] += p[i] * q[i];

@@ -26,6 +26,17 @@ export interface PostprocessTopology {
   headRegion: HeadStitchRegion;
   /** Vertices tested for collisions: outside E (in E the wrap is the skin plus an offset). */
   collisionActive: Uint8Array;
+  /** The wrap's triangles without an E vertex: the surface the skin is kept above. */
+  wrapSurfaceFaces: Uint32Array;
+}
+
+/** Triangles with no vertex in `mask` (flat 3F). */
+export function facesOutside(faces: Uint32Array, mask: Uint8Array): Uint32Array {
+  const kept: number[] = [];
+  for (let f = 0; f < faces.length; f += 3) {
+    if (!mask[faces[f]] && !mask[faces[f + 1]] && !mask[faces[f + 2]]) kept.push(faces[f], faces[f + 1], faces[f + 2]);
+  }
+  return Uint32Array.from(kept);
 }
 
 /** Which layer is ground truth and stays: the skin of a fitted scan, or the skeleton wrap
@@ -70,7 +81,7 @@ export function postprocessLayers(skin: Float32Array, wrap: Float32Array, topolo
   if (steps.pushOut) {
     const input: PushOutInput = fixedLayer === 'skin'
       ? { free: w, fixed: s, faces: topology.faces, adjacency: topology.adjacency, side: 1, active: topology.collisionActive }
-      : { free: s, fixed: w, faces: topology.faces, adjacency: topology.adjacency, side: -1, active: topology.collisionActive };
+      : { free: s, fixed: w, faces: topology.wrapSurfaceFaces, adjacency: topology.adjacency, side: -1, active: topology.collisionActive };
     const result = pushOut(input);
     stats = result.stats;
     if (fixedLayer === 'skin') w = result.positions;

@@ -53,6 +53,7 @@ const PROJECTION_PASSES = 4;
 export interface PushOutInput {
   free: Float32Array;
   fixed: Float32Array;
+  /** Triangles of the fixed surface (the free layer's neighbourhoods come from `adjacency`). */
   faces: Uint32Array;
   adjacency: VertexAdjacency;
   /** +1: free layer beneath the fixed one (wrap under skin); −1: above it. */

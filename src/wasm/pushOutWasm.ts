@@ -21,11 +21,11 @@ interface PushOutExports {
   outside(): number;
   maxCollisionSet(): number;
   pushOut(side: number, margin: number, tolerance: number, collisionWeight: number, closeWeight: number,
-    maxRounds: number, radius: number, cellSize: number, cgIterations: number, cgTolerance: number): void;
+    maxRounds: number, radius: number, cellSize: number, cgIterations: number, cgTolerance: number, triangleCount: number): void;
 }
 
 export class WasmPushOut {
-  private topology: { faces: Uint32Array; offsets: Int32Array } | null = null;
+  private topology: { faces: Uint32Array | null; offsets: Int32Array; capacity: number } | null = null;
 
   private constructor(private readonly exports: PushOutExports) {}
 
@@ -47,15 +47,21 @@ export class WasmPushOut {
     return new Kind(this.exports.memory.buffer, pointer, length);
   }
 
+  /** Buffers for this topology (re-made only for another mesh or more triangles), then the
+   * fixed surface's triangles when they differ from the last call's. */
   private ensureTopology(input: PushOutInput): void {
     const { faces, adjacency } = input;
-    if (this.topology?.faces === faces && this.topology.offsets === adjacency.offsets) return;
     const e = this.exports;
-    e.setup(adjacency.vertexCount, faces.length / 3, adjacency.neighbors.length);
-    this.view(Uint32Array, e.facesPtr(), faces.length).set(faces);
-    this.view(Int32Array, e.offsetsPtr(), adjacency.offsets.length).set(adjacency.offsets);
-    this.view(Int32Array, e.neighborsPtr(), adjacency.neighbors.length).set(adjacency.neighbors);
-    this.topology = { faces, offsets: adjacency.offsets };
+    if (this.topology?.offsets !== adjacency.offsets || faces.length > this.topology.capacity) {
+      e.setup(adjacency.vertexCount, faces.length / 3, adjacency.neighbors.length);
+      this.view(Int32Array, e.offsetsPtr(), adjacency.offsets.length).set(adjacency.offsets);
+      this.view(Int32Array, e.neighborsPtr(), adjacency.neighbors.length).set(adjacency.neighbors);
+      this.topology = { faces: null, offsets: adjacency.offsets, capacity: faces.length };
+    }
+    if (this.topology.faces !== faces) {
+      this.view(Uint32Array, e.facesPtr(), faces.length).set(faces);
+      this.topology.faces = faces;
+    }
   }
 
   run(input: PushOutInput, settings: PushOutSettings = PUSH_OUT_DEFAULTS): PushOutResult {
@@ -68,7 +74,7 @@ export class WasmPushOut {
     if (input.active) active.set(input.active);
     else active.fill(1);
     e.pushOut(input.side, settings.marginM, settings.toleranceM, settings.collisionWeight, settings.closeWeight,
-      settings.maxRounds, settings.searchRadiusM, settings.cellSizeM, settings.cgIterations, settings.cgTolerance);
+      settings.maxRounds, settings.searchRadiusM, settings.cellSizeM, settings.cgIterations, settings.cgTolerance, input.faces.length / 3);
     // Views are made after the call: memory may have grown (and detached old views) inside it.
     const positions = this.view(Float32Array, e.outputPtr(), length).slice();
     return { positions, stats: { rounds: e.rounds(), initialViolations: e.initialViolations(),

@@ -64,8 +64,8 @@ function stf(base: usize, i: i32, value: f64): void { store<f64>(base + (<usize>
 function ldi(base: usize, i: i32): i32 { return load<i32>(base + (<usize>i << 2)); }
 function sti(base: usize, i: i32, value: i32): void { store<i32>(base + (<usize>i << 2), value); }
 
-/** Allocates every buffer for a mesh of `vertexCount` vertices, `triangles` faces and
- * `adjacencyLength` CSR neighbour entries. Call once per topology. */
+/** Allocates every buffer for a mesh of `vertexCount` vertices, up to `triangles` faces of the
+ * fixed surface and `adjacencyLength` CSR neighbour entries. Call once per topology. */
 export function setup(vertexCount: i32, triangles: i32, adjacencyLength: i32): void {
   n = vertexCount;
   faceCount = triangles;
@@ -364,9 +364,11 @@ function applyTranspose(r: Float64Array, count: i32, out: Float64Array): void {
   }
 }
 
-/** Moves `free` off `fixed` (see src/postprocess/pushOut.ts); result in `output`. */
+/** Moves `free` off `fixed` (see src/postprocess/pushOut.ts); result in `output`. The fixed
+ * surface is the first `triangleCount` triangles written at facesPtr. */
 export function pushOut(side: f64, margin: f64, tolerance: f64, collisionWeight: f64, closeWeight: f64, maxRounds: i32,
-  radius: f64, cellSize0: f64, cgIterations: i32, cgTolerance: f64): void {
+  radius: f64, cellSize0: f64, cgIterations: i32, cgTolerance: f64, triangleCount: i32): void {
+  faceCount = triangleCount;
   computeNormals();
   buildGrid(cellSize0, radius);
   for (let i = 0; i < 3 * n; i++) {

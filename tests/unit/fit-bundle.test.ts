@@ -12,7 +12,7 @@ import { applyDelta } from '../../src/fit/deltaEdit';
 import { headMask, pairsInRegion } from '../../src/postprocess/headRegion';
 import { headStitchRegion } from '../../src/postprocess/headStitch';
 import { vertexAdjacency } from '../../src/postprocess/meshTopology';
-import { ALL_STEPS, postprocessLayers } from '../../src/postprocess/postprocessLayers';
+import { ALL_STEPS, facesOutside, postprocessLayers } from '../../src/postprocess/postprocessLayers';
 import { pushOutReference } from '../../src/postprocess/pushOut';
 import { bundlePath, hasBundleFile } from './bundleFiles';
 
@@ -51,9 +51,14 @@ describe.skipIf(!present)('scan fit on the bundle', () => {
     const headCount = head.reduce((a, b) => a + b, 0);
     expect(headCount).toBeGreaterThan(200);
     const post = { faces, adjacency, head, headRegion: headStitchRegion(adjacency, head), collisionActive: eMask.map((e) => 1 - e),
+      wrapSurfaceFaces: facesOutside(faces, eMask),
       facePairs: pairsInRegion(decodeInt32(topology.mirror_pairs_i32_base64!), head) };
     expect(post.facePairs.length).toBeGreaterThan(100);
-    const result = postprocessLayers(target, fit.decoded.slice(n, 2 * n), post, ALL_STEPS, 'skin', (input) => pushOutReference(input), target);
+    const run = () => postprocessLayers(target, fit.decoded.slice(n, 2 * n), post, ALL_STEPS, 'skin', (input) => pushOutReference(input), target);
+    const result = run();
+    const warm = [run(), run(), run()].map((r) => r.ms);
+    const median = (key: keyof typeof result.ms) => warm.map((m) => m[key]).sort((a, b) => a - b)[1].toFixed(0);
+    console.log(`post-processing, warm median ms: symmetrize ${median('symmetrize')}, smooth ${median('smooth')}, head ${median('stitchHead')}, push-out (TypeScript) ${median('pushOut')}`);
     console.log(`fit: ${fit.steps} steps (${fit.stopReason}), MAE ${fit.startMaeMm.toFixed(2)} → ${fit.maeMm.toFixed(2)} mm in ${fit.ms.toFixed(0)} ms;`,
       `post-processing ms ${JSON.stringify(result.ms)}, push-out ${JSON.stringify(result.pushOut)}; head ${headCount} vertices`);
     expect(result.pushOut?.initialViolations).toBeGreaterThan(0);

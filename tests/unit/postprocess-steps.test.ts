@@ -95,7 +95,7 @@ describe('the whole post-processing', () => {
     const e = new Uint8Array(n).map((_, v) => (unit.positions[3 * v + 2] > 0.8 ? 1 : 0));
     const head = headMask(e, adjacency, unit.positions);
     const topology: PostprocessTopology = { faces: unit.faces, adjacency, facePairs: pairsInRegion(pairs, head), head,
-      headRegion: headStitchRegion(adjacency, head, 2), collisionActive: new Uint8Array(n).fill(1) };
+      headRegion: headStitchRegion(adjacency, head, 2), collisionActive: new Uint8Array(n).fill(1), wrapSurfaceFaces: unit.faces };
     const skin = radialShape(unit, () => 0.15);
     const wrap = radialShape(unit, (x, y, z) => 0.14 + bump([1, 0, 0], 0.02, 0.5)(x, y, z));
     const result = postprocessLayers(skin, wrap, topology, ALL_STEPS, 'skin', (input) => pushOutReference(input), skin);

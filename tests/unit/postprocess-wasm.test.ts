@@ -32,6 +32,9 @@ const cases: [string, PushOutInput][] = [
     radialShape(unit, (x, y) => 0.15 + 0.004 * Math.sin(5 * x) * Math.cos(4 * y)), 1)],
   ['skin dent into a fixed wrap', make(radialShape(unit, (x, y, z) => 0.15 - bump([0, 1, 0], 0.02, 0.5)(x, y, z)), radialShape(unit, () => 0.14), -1)],
   ['nothing to do', make(radialShape(unit, () => 0.12), radialShape(unit, () => 0.15), 1)],
+  ['skin over part of a fixed wrap (a subset of its triangles)', { ...make(
+    radialShape(unit, (x, y, z) => 0.15 - bump([0, 0, -1], 0.02, 0.6)(x, y, z)), radialShape(unit, () => 0.14), -1),
+  faces: unit.faces.slice(0, unit.faces.length - 3 * 400), active: new Uint8Array(unit.positions.length / 3).map((_, v) => (v % 7 === 0 ? 0 : 1)) }],
 ];
 
 describe('WebAssembly push-out equals the TypeScript oracle', () => {
