@@ -48,7 +48,7 @@ export const PUSH_OUT_DEFAULTS: PushOutSettings = {
 /** Hops from a violator: the collision set (the violators' triangles' two-ring) and the band. */
 const COLLISION_HOPS = 3;
 const BAND_HOPS = 5;
-const PROJECTION_PASSES = 4;
+const PROJECTION_PASSES = 8;
 
 export interface PushOutInput {
   free: Float32Array;

@@ -8,7 +8,7 @@
 
 const COLLISION_HOPS: i32 = 3;
 const BAND_HOPS: i32 = 5;
-const PROJECTION_PASSES: i32 = 4;
+const PROJECTION_PASSES: i32 = 8;
 const MAX_CELLS: i32 = 1 << 21;
 
 let n: i32 = 0;
