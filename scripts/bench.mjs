@@ -7,7 +7,7 @@
  *   heap_growth_pct   memory of the page and its workers after 1,000 decodes vs before
  *   bundle_bytes      bytes the page downloads (transfer size) for one sex, cold
  * Options: --json PATH, --sex female|male, --decodes N (timed decodes, default 200),
- *          --no-build, --threads N (ORT threads in the worker, default 1), --torch-weights PATH. */
+ *          --no-build, --torch-weights PATH. */
 import { execFileSync, spawn } from 'node:child_process';
 import { existsSync, writeFileSync } from 'node:fs';
 import { chromium } from '@playwright/test';
@@ -20,7 +20,6 @@ const option = (name, fallback) => {
 const jsonPath = option('json', null);
 const sex = option('sex', 'female');
 const timedDecodes = Number(option('decodes', 200));
-const threads = Number(option('threads', 1));
 const port = 4179;
 const base = `http://127.0.0.1:${port}/`;
 const chromiumArgs = ['--no-sandbox', '--disable-gpu', '--disable-background-networking', '--disable-component-update',
@@ -65,7 +64,7 @@ async function coldStart(browser) {
   const page = await context.newPage();
   const responses = [];
   page.on('requestfinished', (request) => responses.push(request));
-  await page.goto(`${base}?threads=${threads}#sex=${sex}`);
+  await page.goto(`${base}#sex=${sex}`);
   await page.waitForFunction(() => window.__tailorme?.info().firstBodyMs != null, null, { timeout: 120_000 });
   const info = await page.evaluate(() => window.__tailorme.info());
   await page.evaluate(() => window.__tailorme.whenBonesReady());
@@ -98,7 +97,7 @@ async function main() {
   process.on('exit', stop);
   await waitForServer(base);
   const browser = await chromium.launch({ executablePath: process.env.CHROMIUM_PATH ?? '/usr/bin/chromium', args: chromiumArgs });
-  const results = { sex, threads, machine: `${(await import('node:os')).cpus().length} cores`, notes: [] };
+  const results = { sex, machine: `${(await import('node:os')).cpus().length} cores`, notes: [] };
   try {
     const colds = [];
     let last = null;

@@ -19,8 +19,7 @@ export class BodyModelClient {
   private waiting: Float32Array | null = null;
   private bonesRequested = false;
 
-  constructor(private readonly events: ModelClientEvents, private readonly modelsUrl: string,
-    private readonly threads = 1) {
+  constructor(private readonly events: ModelClientEvents, private readonly modelsUrl: string) {
     this.worker = new Worker(new URL('./model.worker.ts', import.meta.url), { type: 'module', name: 'tailorme-model' });
     this.worker.onmessage = (event: MessageEvent<WorkerResponse>) => this.receive(event.data);
     this.worker.onerror = (event) => this.events.error(`the model worker failed: ${event.message}`);
@@ -29,7 +28,7 @@ export class BodyModelClient {
   load(sex: Sex): void {
     this.inFlight = null;
     this.waiting = null;
-    this.send({ type: 'load', sex, modelsUrl: this.modelsUrl, threads: this.threads });
+    this.send({ type: 'load', sex, modelsUrl: this.modelsUrl });
   }
 
   /** Asks for a decode of `code`; replaces any request not yet sent. */

@@ -3,35 +3,34 @@
 import * as ort from 'onnxruntime-web/wasm';
 import wasmUrl from 'onnxruntime-web/ort-wasm-simd-threaded.wasm?url';
 
+/** One wasm thread. Threads would need ORT's pthread workers to re-load the chunk that holds
+ * ORT, which here is this worker's own chunk (a `?threads=2` trial hung at load), and on 2 cores
+ * WEB-STACK measured no gain (42 ms vs 44 ms): not worth a second ORT chunk. */
+export const ORT_THREADS = 1;
+
 let configured = false;
 
-/** Threads only help when the page is cross-origin isolated (SharedArrayBuffer); measured on
- * 2 cores, 1 thread was as fast, so 1 is the default. */
-function configureRuntime(threads: number): number {
-  const usable = globalThis.crossOriginIsolated ? Math.max(1, threads) : 1;
-  if (!configured) {
-    ort.env.wasm.wasmPaths = { wasm: wasmUrl };
-    ort.env.wasm.numThreads = usable;
-    ort.env.wasm.simd = true;
-    ort.env.logLevel = 'error';
-    configured = true;
-  }
-  return ort.env.wasm.numThreads ?? usable;
+function configureRuntime(): void {
+  if (configured) return;
+  ort.env.wasm.wasmPaths = { wasm: wasmUrl };
+  ort.env.wasm.numThreads = ORT_THREADS;
+  ort.env.wasm.simd = true;
+  ort.env.logLevel = 'error';
+  configured = true;
 }
 
 export class DecoderSession {
   private constructor(private readonly session: ort.InferenceSession, private readonly input: string,
-    private readonly output: string, private readonly inputShape: number[], readonly threads: number) {}
+    private readonly output: string, private readonly inputShape: number[]) {}
 
-  static async create(model: ArrayBuffer, input: string, output: string, inputShape: number[],
-    threads: number): Promise<DecoderSession> {
-    const used = configureRuntime(threads);
+  static async create(model: ArrayBuffer, input: string, output: string, inputShape: number[]): Promise<DecoderSession> {
+    configureRuntime();
     const session = await ort.InferenceSession.create(new Uint8Array(model), {
       executionProviders: ['wasm'],
       graphOptimizationLevel: 'all',
       logSeverityLevel: 3,
     });
-    return new DecoderSession(session, input, output, inputShape, used);
+    return new DecoderSession(session, input, output, inputShape);
   }
 
   /** Decodes one code; the output is ORT's own copy (never pre-allocated outputs). */

@@ -3,7 +3,7 @@
  * Decodes run one at a time; the bone warp runs in slices and gives way to any new decode. */
 import { AssetError, fetchManifest, VerifiedAssets } from './assets';
 import { loadBodyAssets, type BodyAssets } from './bodyAssets';
-import { DecoderSession } from './decoderSession';
+import { DecoderSession, ORT_THREADS } from './decoderSession';
 import type { LoadedModel, WorkerRequest, WorkerResponse } from './protocol';
 import { buildIncidence, vertexNormals, type Incidence } from '../geometry/normals';
 import { layeredBodyGeometry, type LayerTopology } from '../geometry/layeredBody';
@@ -53,7 +53,7 @@ async function load(request: Extract<WorkerRequest, { type: 'load' }>): Promise<
   const assets = await loadBodyAssets(verified, request.sex);
   const { info } = assets;
   const session = await DecoderSession.create(assets.decoderBytes, info.decoder.input, info.decoder.output,
-    info.decoder.input_shape, request.threads);
+    info.decoder.input_shape);
   const warmup = Float32Array.from(info.mean_code);
   for (let i = 0; i < 2; i++) await session.decode(warmup);
   const vertexCount = info.vertex_count;
@@ -67,7 +67,7 @@ async function load(request: Extract<WorkerRequest, { type: 'load' }>): Promise<
     sex: request.sex, info, faces: assets.faces, boneFaces: assets.boneFaces,
     boneVertexCount: assets.boneVertices.length / 3, templateBones: assets.boneVertices.slice(),
     measurementNames: assets.measurements.names, bytesFetched: verified.bytesFetched,
-    threads: session.threads, loadMs: performance.now() - started,
+    threads: ORT_THREADS, loadMs: performance.now() - started,
   };
   post({ type: 'ready', model });
 }

@@ -3,7 +3,7 @@
 import type { ModelInfo, Sex } from './bundleTypes';
 
 export type WorkerRequest =
-  | { type: 'load'; sex: Sex; modelsUrl: string; threads: number }
+  | { type: 'load'; sex: Sex; modelsUrl: string }
   | { type: 'decode'; requestId: number; code: Float32Array }
   /** Warp the high-res bones into the last decoded wrap (abandoned if a decode arrives). */
   | { type: 'bones'; requestId: number };

@@ -50,7 +50,6 @@ export class App {
   constructor(private readonly modelsUrl: string) {
     const sex = sexInHash(location.hash) ?? 'female';
     this.store = new BodyStore({ sex, code: [], densityKgPerM3: DEFAULT_DENSITY_KG_PER_M3 });
-    const threads = Number(new URLSearchParams(location.search).get('threads') ?? 1);
     this.client = new BodyModelClient({
       ready: (model) => this.onReady(model),
       decoded: (body, latest) => this.onDecoded(body, latest),
@@ -61,7 +60,7 @@ export class App {
         this.flush(this.boneWaiters);
       },
       error: (message, file) => this.showError(message, file),
-    }, modelsUrl, threads);
+    }, modelsUrl);
     this.controls = new LatentControls({ skeleton: byId('panel-skeleton'), soft: byId('panel-soft') }, this.store, {
       activeMeasurement: (name) => {
         this.activeTape = name;
