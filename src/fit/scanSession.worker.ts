@@ -95,7 +95,8 @@ async function load(sex: 'female' | 'male', modelsUrl: string): Promise<void> {
     layer: { vertexCount: n, faces: assets.faces, incidence: buildIncidence(assets.faces, n), faceNormals: new Float32Array(assets.faces.length) },
     boneIncidence: buildIncidence(assets.boneFaces, assets.boneVertices.length / 3),
   };
-  post({ type: 'ready', sex, meanSkin, vertexCount: n, pushOutBackend: backend }, [meanSkin.buffer]);
+  const faces = assets.faces.slice();
+  post({ type: 'ready', sex, meanSkin, faces, vertexCount: n, pushOutBackend: backend }, [meanSkin.buffer, faces.buffer]);
 }
 
 /** Skin and wrap to a whole body: normals, measurements, tapes, bones warped into the wrap. */

@@ -8,6 +8,8 @@ import type { FitSummary, PersonBody, PersonShown, ScanSessionRequest, ScanSessi
 export interface SessionReady {
   sex: Sex;
   meanSkin: Float32Array;
+  /** The shared triangulation (for the panel's comparison view). */
+  faces: Uint32Array;
   pushOutBackend: 'wasm' | 'typescript';
 }
 
@@ -103,7 +105,7 @@ export class ScanSessionClient {
   private receive(message: ScanSessionResponse): void {
     switch (message.type) {
       case 'ready':
-        this.readyWaiter?.resolve({ sex: message.sex, meanSkin: message.meanSkin, pushOutBackend: message.pushOutBackend });
+        this.readyWaiter?.resolve({ sex: message.sex, meanSkin: message.meanSkin, faces: message.faces, pushOutBackend: message.pushOutBackend });
         this.readyWaiter = null;
         break;
       case 'progress':

@@ -38,7 +38,7 @@ export interface FitSummary {
 }
 
 export type ScanSessionResponse =
-  | { type: 'ready'; sex: Sex; meanSkin: Float32Array; vertexCount: number; pushOutBackend: 'wasm' | 'typescript' }
+  | { type: 'ready'; sex: Sex; meanSkin: Float32Array; faces: Uint32Array; vertexCount: number; pushOutBackend: 'wasm' | 'typescript' }
   | { type: 'progress'; requestId: number; step: number; maxSteps: number; lossMm: number }
   | { type: 'fitted'; requestId: number; fit: FitSummary; person: PersonBody }
   | { type: 'person'; requestId: number; person: PersonBody }

@@ -13,6 +13,7 @@ import { ScanSessionClient } from '../fit/scanSessionClient';
 import type { FitSummary, PersonBody, PersonShown } from '../fit/scanSessionProtocol';
 import { ALL_STEPS, type FixedLayer, type PostprocessSteps } from '../postprocess/postprocessLayers';
 import { heatmapColors, legendMaxMm, rampCss } from './heatmap';
+import { ScanCompareView } from './scan-compare-view';
 import './scan-panel.css';
 
 export interface ScanPanelHost {
@@ -52,6 +53,9 @@ export class ScanPanel {
   private readonly result = element('p', { className: 'scan-result', hidden: true });
   private readonly displayGroup = element('fieldset', { className: 'scan-display', hidden: true });
   private readonly legend = element('div', { className: 'scan-legend', hidden: true });
+  private readonly compareBox = element('div', { className: 'scan-compare', hidden: true, ariaLabel: 'Scan comparison view' });
+  private compareView: ScanCompareView | null = null;
+  private faces: Uint32Array | null = null;
   private readonly leave = element('button', { type: 'button', textContent: 'Leave scan mode', hidden: true });
   private readonly examplesSelect = element('select', { ariaLabel: 'Example scan' });
   private readonly exampleButton = element('button', { type: 'button', textContent: 'Try an example', disabled: true });
@@ -118,10 +122,8 @@ export class ScanPanel {
 
     for (const [value, label] of [['edited', 'Edited person'], ['scan', 'Original scan'], ['overlay', 'Overlay'], ['heatmap', 'Displacement heatmap']] as const) {
       const input = element('input', { type: 'radio', name: 'scan-display', value, checked: value === 'edited' });
-      const supported = value === 'overlay' ? !!this.host.showOverlay : value === 'heatmap' ? !!this.host.showSkinColors : true;
-      input.disabled = !supported;
       input.addEventListener('change', () => this.setDisplay(value));
-      this.displayGroup.append(element('label', { title: supported ? '' : 'not supported by this view yet' }, input, ` ${label}`));
+      this.displayGroup.append(element('label', {}, input, ` ${label}`));
     }
     this.displayGroup.prepend(element('legend', { textContent: 'Show' }));
     const stepsGroup = element('fieldset', { className: 'scan-steps' }, element('legend', { textContent: 'Post-processing' }));
@@ -140,7 +142,7 @@ export class ScanPanel {
       element('div', { className: 'scan-examples' }, this.examplesSelect, this.exampleButton),
       this.status, this.errorLine,
       element('div', { className: 'scan-progress' }, this.progress, this.cancel),
-      this.result, this.displayGroup, this.legend, stepsGroup, this.leave);
+      this.result, this.displayGroup, this.compareBox, this.legend, stepsGroup, this.leave);
   }
 
   private async loadExamples(): Promise<void> {
@@ -194,6 +196,7 @@ export class ScanPanel {
       this.session ??= new ScanSessionClient(this.host.modelsUrl);
       this.scanClient ??= new ScanClient();
       const [bytes, ready] = await Promise.all([read(), this.session.load(sex)]);
+      this.faces = ready.faces;
       const { scan } = await this.scanClient.import(name, bytes, ready.meanSkin);
       this.status.textContent = `${name}: ${describeUnits(scan)}. Fitting…`;
       await this.fit(scan, sex);
@@ -265,8 +268,8 @@ export class ScanPanel {
   private updateExtras(person: PersonBody): void {
     const heat = this.display === 'heatmap';
     const max = legendMaxMm(person.displacementMm);
-    this.host.showSkinColors?.(heat ? heatmapColors(person.displacementMm, max) : null);
-    this.host.showOverlay?.(this.display === 'overlay' ? person.scanSkin : null);
+    const colors = heat ? heatmapColors(person.displacementMm, max) : null;
+    this.showComparison(person, colors);
     let sum = 0;
     for (let i = 0; i < person.displacementMm.length; i++) sum += person.displacementMm[i];
     const mean = sum / person.displacementMm.length;
@@ -280,6 +283,22 @@ export class ScanPanel {
         : '' }));
     const bar = this.legend.querySelector<HTMLElement>('.scan-legend-bar');
     if (bar) bar.style.background = rampCss();
+  }
+
+  /** Overlay and heatmap: in the main view when the host can draw them, else in the panel's own. */
+  private showComparison(person: PersonBody, colors: Float32Array | null): void {
+    const overlay = this.display === 'overlay' ? person.scanSkin : null;
+    if (this.host.showOverlay && this.host.showSkinColors) {
+      this.host.showSkinColors(colors);
+      this.host.showOverlay(overlay);
+      return;
+    }
+    const comparing = this.display === 'overlay' || this.display === 'heatmap';
+    this.compareBox.hidden = !comparing;
+    if (!comparing || !this.faces) return;
+    this.compareView ??= new ScanCompareView(this.compareBox);
+    this.compareView.setTopology(this.faces, person.skin.length / 3);
+    this.compareView.show(this.display === 'heatmap' ? 'heatmap' : 'overlay', person.skin, person.skinNormals, person.scanSkin, colors);
   }
 
   private setDisplay(display: Display): void {
@@ -301,6 +320,7 @@ export class ScanPanel {
     this.lastDecoded = null;
     this.displayGroup.hidden = true;
     this.legend.hidden = true;
+    this.compareBox.hidden = true;
     this.result.hidden = true;
     this.leave.hidden = true;
     this.status.textContent = 'Scan mode ended; the model body is shown.';

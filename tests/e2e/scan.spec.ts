@@ -24,6 +24,15 @@ test('fit an example scan, lower the waist by 5 cm, export', async ({ page }) =>
   expect(mae).toBeGreaterThan(0);
   expect(mae).toBeLessThan(20);
   await idle(page);
+  await panel.getByLabel('Displacement heatmap').check();
+  await expect(panel.locator('.scan-compare canvas')).toBeVisible();
+  await expect(panel.locator('.scan-legend')).toContainText('mm');
+  await page.screenshot({ path: 'test-results/screenshots/scan-heatmap.png' });
+  await panel.getByLabel('Overlay').check();
+  await expect(panel.locator('.scan-compare')).toBeVisible();
+  await panel.getByLabel('Edited person').check();
+  await expect(panel.locator('.scan-compare')).toBeHidden();
+  await idle(page);
   const before = await readouts(page);
   const skinBefore = await page.evaluate(() => window.__tailorme!.skinVertices());
   await page.locator('#tab-soft').click();
