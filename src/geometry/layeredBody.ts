@@ -1,7 +1,7 @@
 /** What the worker derives from one decoder output: the two layers, their normals, the seven
  * measurements, the tapes and the body metrics. Pure, so node tests can run it too. */
 import { bodyComposition } from './bodyMetrics';
-import { circumferenceTape, measureBody, type MeasurementDefinitions } from './measurements';
+import { measureLengths, measureTapes, type MeasurementDefinitions } from './measurements';
 import { vertexNormals, type Incidence } from './normals';
 
 export interface LayerTopology {
@@ -33,10 +33,10 @@ export function layeredBodyGeometry(decoded: Float32Array, topology: LayerTopolo
   const skinNormals = vertexNormals(skin, topology.faces, topology.incidence, new Float32Array(n), topology.faceNormals);
   const wrapNormals = vertexNormals(wrap, topology.faces, topology.incidence, new Float32Array(n), topology.faceNormals);
   const body = { skin, wrap };
-  const measurements = measureBody(body, definitions);
+  const measurements: Record<string, number> = measureLengths(body, definitions);
   const tapes: LayeredBodyGeometry['tapes'] = {};
-  for (const [name, definition] of Object.entries(definitions.circumferences)) {
-    const tape = circumferenceTape(body, definition, definitions);
+  for (const [name, tape] of Object.entries(measureTapes(body, definitions))) {
+    measurements[name] = tape.perimeter;
     tapes[name] = { height: tape.height, hull: Float32Array.from(tape.hull) };
   }
   const composition = bodyComposition(skin, topology.faces, 1);

@@ -121,16 +121,29 @@ export function circumferenceTape(body: LayeredVertices, definition: Circumferen
   return { height: meters(height), hull, perimeter: meters(hull.length >= 4 ? polygonPerimeter(hull) : 0) };
 }
 
-/** All measurements of one body, meters, keyed by name. */
-export function measureBody(body: LayeredVertices, definitions: MeasurementDefinitions): Record<string, Meters> {
+/** The length measurements (mean over each definition's chains), meters, keyed by name. */
+export function measureLengths(body: LayeredVertices, definitions: MeasurementDefinitions): Record<string, Meters> {
   const values: Record<string, Meters> = {};
   for (const [name, definition] of Object.entries(definitions.lengths)) {
     const points = body[definition.layer];
     const lengths = definition.chains.map((chain) => chainLength(points, chain));
     values[name] = meters(lengths.reduce((s, v) => s + v, 0) / lengths.length);
   }
+  return values;
+}
+
+/** The tape of every circumference, keyed by name. */
+export function measureTapes(body: LayeredVertices, definitions: MeasurementDefinitions): Record<string, Tape> {
+  const tapes: Record<string, Tape> = {};
   for (const [name, definition] of Object.entries(definitions.circumferences)) {
-    values[name] = circumferenceTape(body, definition, definitions).perimeter;
+    tapes[name] = circumferenceTape(body, definition, definitions);
   }
+  return tapes;
+}
+
+/** All measurements of one body, meters, keyed by name. */
+export function measureBody(body: LayeredVertices, definitions: MeasurementDefinitions): Record<string, Meters> {
+  const values = measureLengths(body, definitions);
+  for (const [name, tape] of Object.entries(measureTapes(body, definitions))) values[name] = tape.perimeter;
   return values;
 }
