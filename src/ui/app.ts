@@ -250,7 +250,7 @@ export class App {
     byId('show-wrap').addEventListener('change', layers);
     layers();
 
-    byId('export').addEventListener('click', () => this.exportShown());
+    byId('export').addEventListener('click', () => void this.exportShown());
     byId('save-state').addEventListener('click', () => this.saveState());
     byId<HTMLInputElement>('load-state').addEventListener('change', (event) => {
       const input = event.target as HTMLInputElement;
@@ -267,8 +267,11 @@ export class App {
     });
   }
 
-  private exportShown(): void {
-    if (!this.shown || !this.loadedModel || !this.shownBones) return;
+  /** Exports what is shown; bones are taken once they were warped into the body shown. */
+  private async exportShown(): Promise<void> {
+    if (!this.shown || !this.loadedModel) return;
+    if (!this.bonesAreCurrent) await new Promise<void>((resolve) => this.boneWaiters.push(resolve));
+    if (!this.shownBones) return;
     exportLayers({ skin: this.shown.skin, wrap: this.shown.wrap, bones: this.shownBones,
       faces: this.loadedModel.faces, boneFaces: this.loadedModel.boneFaces },
     byId<HTMLSelectElement>('export-layer').value as ExportLayer,

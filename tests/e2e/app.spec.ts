@@ -156,3 +156,21 @@ test('the URL hash reproduces the body after a reload', async ({ page }) => {
   await openApp(page, url);
   expect(maxAbsDifference(await page.evaluate(() => window.__tailorme!.skinVertices()), skin)).toBeLessThan(1e-5);
 });
+
+test('a saved state file loads the same body back', async ({ page }) => {
+  await openApp(page);
+  await page.locator('#random-group').selectOption('all');
+  await page.locator('#random').click();
+  await idle(page);
+  const sampled = await page.evaluate(() => window.__tailorme!.skinVertices());
+  const [saved] = await Promise.all([page.waitForEvent('download'), page.locator('#save-state').click()]);
+  const text = readFileSync((await saved.path())!, 'utf8');
+  await page.locator('#reset').click();
+  await idle(page);
+  expect(maxAbsDifference(await page.evaluate(() => window.__tailorme!.skinVertices()), sampled)).toBeGreaterThan(0.001);
+  await page.locator('#load-state').setInputFiles({ name: 'state.json', mimeType: 'application/json', buffer: Buffer.from(text) });
+  await expect.poll(async () => {
+    await idle(page);
+    return maxAbsDifference(await page.evaluate(() => window.__tailorme!.skinVertices()), sampled);
+  }).toBeLessThan(1e-4);
+});
