@@ -32,6 +32,8 @@ def main(argv: list[str] | None = None) -> int:
     export.add_argument("--sex", choices=("female", "male"), required=True)
     export.add_argument("--checkpoint", type=pathlib.Path, default=None, help="default: runs/<sex>/best.pt")
     export.add_argument("--out", type=pathlib.Path, default=pathlib.Path("public/models"))
+    export.add_argument("--weights", type=pathlib.Path, default=None,
+                        help="also write the weights without optimizer state here (training/weights/<sex>.pt)")
     evaluate = commands.add_parser("evaluate", help="measure a trained model on the test split")
     evaluate.add_argument("--sex", choices=("female", "male"), required=True)
     evaluate.add_argument("--checkpoint", type=pathlib.Path, default=None, help="default: runs/<sex>/best.pt")
@@ -44,6 +46,7 @@ def main(argv: list[str] | None = None) -> int:
     build = commands.add_parser("build", help="train, evaluate and export both sexes (the committed bundle)")
     build.add_argument("--resume", action="store_true", help="continue the trainings from runs/<sex>/last.pt")
     build.add_argument("--steps", type=int, default=None)
+    build.add_argument("--skip-training", action="store_true", help="evaluate and export runs/<sex>/best.pt only")
     args = parser.parse_args(argv)
 
     if args.command == "data-report":
@@ -76,11 +79,16 @@ def main(argv: list[str] | None = None) -> int:
         from training.build import BuildConfig, build
 
         config = BuildConfig() if args.steps is None else dataclasses.replace(BuildConfig(), steps=args.steps)
-        build(config, resume=args.resume)
+        build(config, resume=args.resume, train=not args.skip_training)
     elif args.command == "export":
         from training.export.run import export
 
-        export(args.sex, args.checkpoint or pathlib.Path("runs") / args.sex / "best.pt", args.out)
+        checkpoint = args.checkpoint or pathlib.Path("runs") / args.sex / "best.pt"
+        export(args.sex, checkpoint, args.out)
+        if args.weights:
+            from training.export.run import save_weights
+
+            save_weights(checkpoint, args.weights)
     return 0
 
 

@@ -36,40 +36,57 @@ def _python(*args: str) -> list[str]:
     return [sys.executable, "-m", "training", *args]
 
 
-def build(config: BuildConfig = BuildConfig(), resume: bool = False) -> dict:
+def _run_parallel(commands: dict[str, list[str]], logs: Path, env: dict) -> None:
+    processes = {}
+    for name, command in commands.items():
+        log = open(logs / f"{name}.log", "w")
+        processes[name] = subprocess.Popen(command, env=env, stdout=log, stderr=subprocess.STDOUT)
+        print(f"{name}: log in {logs / f'{name}.log'}", file=sys.stderr)
+    for name, process in processes.items():
+        if process.wait():
+            raise RuntimeError(f"{name} failed (exit {process.returncode}); see its log")
+
+
+def _minutes(checkpoint: Path) -> float:
+    """Training wall minutes recorded in a checkpoint's history (summed over resumed runs)."""
+    import torch
+
+    history = json.loads(torch.load(checkpoint, map_location="cpu", weights_only=True)["history"])
+    total, previous = 0.0, 0.0
+    for entry in history:  # "seconds" restarts from 0 in a resumed run
+        total += entry["seconds"] - previous if entry["seconds"] >= previous else entry["seconds"]
+        previous = entry["seconds"]
+    return round(total / 60, 1)
+
+
+def build(config: BuildConfig = BuildConfig(), resume: bool = False, train: bool = True) -> dict:
+    """train=False: only evaluation and export of the trained runs (e.g. after a resumed training)."""
     t0 = time.perf_counter()
     env = {**os.environ, "PYTHONPATH": str(Path(__file__).resolve().parent.parent)}
-    trainings = {}
-    for sex in SEXES:
-        config.runs.mkdir(parents=True, exist_ok=True)
-        log = open(config.runs / f"train-{sex}.log", "w")
-        command = _python("train", "--sex", sex, "--subjects", str(config.subjects), "--steps", str(config.steps),
-                          "--threads", str(config.threads_per_run), "--out", str(config.runs / sex),
-                          "--consistency-weight", str(config.consistency_weight),
-                          "--consistency-from-step", str(config.consistency_from_step))
-        if resume:
-            command.append("--resume")
-        trainings[sex] = subprocess.Popen(command, env=env, stdout=log, stderr=subprocess.STDOUT)
-        print(f"training {sex}: log in {config.runs / f'train-{sex}.log'}", file=sys.stderr)
-    for sex, process in trainings.items():
-        if process.wait():
-            raise RuntimeError(f"training {sex} failed (exit {process.returncode}); see its log")
+    config.runs.mkdir(parents=True, exist_ok=True)
+    if train:
+        _run_parallel({f"train-{sex}": _python(
+            "train", "--sex", sex, "--subjects", str(config.subjects), "--steps", str(config.steps),
+            "--threads", str(config.threads_per_run), "--out", str(config.runs / sex),
+            "--consistency-weight", str(config.consistency_weight),
+            "--consistency-from-step", str(config.consistency_from_step), *(["--resume"] if resume else []))
+            for sex in SEXES}, config.runs, env)
     train_seconds = time.perf_counter() - t0
-    from training.evaluation.report import evaluate
-    from training.export.run import export, save_weights
-
-    summaries = {}
-    for sex in SEXES:
-        best = config.runs / sex / "best.pt"
-        report = evaluate(sex, best, config.reports)
-        summaries[sex] = {"export": export(sex, best, config.bundle),
-                          "weights": str(save_weights(best, config.weights / f"{sex}.pt")),
-                          "ae_mae_mm": report["ae_mae_mm"]}
+    # Evaluation and export of each sex in one process per sex, both at once.
+    chains = {f"finish-{sex}": ["bash", "-c", " && ".join(" ".join(c) for c in (
+        _python("evaluate", "--sex", sex, "--checkpoint", str(config.runs / sex / "best.pt"), "--out", str(config.reports)),
+        _python("export", "--sex", sex, "--checkpoint", str(config.runs / sex / "best.pt"), "--out", str(config.bundle),
+                "--weights", str(config.weights / f"{sex}.pt"))))] for sex in SEXES}
+    _run_parallel(chains, config.runs, env)
     from training.export.examples import write_examples
 
     write_examples(config.bundle.parent / "examples", config.subjects)
     result = {"config": {k: str(v) for k, v in dataclasses.asdict(config).items()},
-              "train_wall_minutes": round(train_seconds / 60, 1),
-              "build_wall_minutes": round((time.perf_counter() - t0) / 60, 1), "sexes": summaries}
+              "train_wall_minutes_this_run": round(train_seconds / 60, 1) if train else 0.0,
+              "train_wall_minutes_per_sex": {sex: _minutes(config.runs / sex / "best.pt") for sex in SEXES},
+              "evaluate_export_wall_minutes": round((time.perf_counter() - t0 - train_seconds) / 60, 1),
+              "reports": {sex: json.loads((config.reports / f"model-report-{sex}.json").read_text())["ae_mae_mm"]
+                          for sex in SEXES}}
     (config.reports / "build.json").write_text(json.dumps(result, indent=1) + "\n")
+    print(json.dumps(result, indent=1), file=sys.stderr)
     return result
