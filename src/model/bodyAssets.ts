@@ -1,7 +1,7 @@
 /** Everything one sex's model needs besides the ONNX graph, parsed from the verified bundle
  * into typed arrays: the shared triangulation, the template bones, the RBF system and the
  * measurement definitions. */
-import { decodeFloat32, decodeInt32, decodeUint16 } from '../geometry/base64';
+import { decodeFloat32, decodeInt32, decodeUint16, decodeUint8 } from '../geometry/base64';
 import { parseMeasurementDefinitions, type MeasurementDefinitions, type MeasurementDefinitionsJson } from '../geometry/measurements';
 import { parseRbfSystem, type RbfJson, type RbfSystem } from '../geometry/rbf';
 import { AssetError, VerifiedAssets } from './assets';
@@ -11,6 +11,8 @@ export interface BodyAssets {
   info: ModelInfo;
   decoderBytes: ArrayBuffer;
   faces: Uint32Array;
+  /** Wrap vertices that belong to the skeleton layer proper (outside region E). */
+  skeletonWrapVertices: Uint32Array;
   boneVertices: Float32Array;
   boneFaces: Uint32Array;
   rbf: RbfSystem;
@@ -27,6 +29,15 @@ function meshFaces(mesh: { faces_i32_base64?: string; faces_u16_base64?: string;
     throw new AssetError(file, `${file}: ${faces.length / 3} faces, expected ${mesh.face_count}`);
   }
   return faces;
+}
+
+/** The skeleton part of the wrap: the bundle's list, else the complement of region E, else all. */
+function skeletonWrapVertices(topology: TopologyJson): Uint32Array {
+  if (topology.decoded_wrap_vertices_i32_base64) return new Uint32Array(decodeInt32(topology.decoded_wrap_vertices_i32_base64));
+  const all = Array.from({ length: topology.vertex_count }, (_, v) => v);
+  if (!topology.e_mask_u8_base64) return Uint32Array.from(all);
+  const inE = decodeUint8(topology.e_mask_u8_base64);
+  return Uint32Array.from(all.filter((v) => !inE[v]));
 }
 
 function requireFile(info: ModelInfo, sex: Sex, key: string): string {
@@ -56,7 +67,7 @@ export async function loadBodyAssets(assets: VerifiedAssets, sex: Sex): Promise<
     throw new AssetError(`${sex}/rbf.json`, `${sex}/${error instanceof Error ? error.message : String(error)}`);
   }
   return {
-    info, decoderBytes, faces, boneVertices,
+    info, decoderBytes, faces, boneVertices, skeletonWrapVertices: skeletonWrapVertices(topology),
     boneFaces: meshFaces(skeleton, `${sex}/skeleton.json`),
     rbf: rbfSystem,
     measurements: parseMeasurementDefinitions(measurements),

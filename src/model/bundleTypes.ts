@@ -54,6 +54,8 @@ export interface TopologyJson {
   face_count: number;
   faces_i32_base64: string;
   e_mask_u8_base64?: string;
+  /** Wrap vertices the decoder models as skeleton (outside region E, where the wrap follows the skin). */
+  decoded_wrap_vertices_i32_base64?: string;
   mirror_pairs_i32_base64?: string;
 }
 

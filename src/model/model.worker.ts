@@ -65,6 +65,7 @@ async function load(request: Extract<WorkerRequest, { type: 'load' }>): Promise<
   };
   const model: LoadedModel = {
     sex: request.sex, info, faces: assets.faces, boneFaces: assets.boneFaces,
+    skeletonWrapVertices: assets.skeletonWrapVertices,
     boneVertexCount: assets.boneVertices.length / 3, templateBones: assets.boneVertices.slice(),
     measurementNames: assets.measurements.names, bytesFetched: verified.bytesFetched,
     threads: ORT_THREADS, loadMs: performance.now() - started,

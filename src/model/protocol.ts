@@ -19,6 +19,8 @@ export interface LoadedModel {
   info: ModelInfo;
   /** Triangles shared by skin and wrap (3F). */
   faces: Uint32Array;
+  /** Wrap vertices outside region E: the skeleton layer proper (E follows the skin). */
+  skeletonWrapVertices: Uint32Array;
   boneVertexCount: number;
   boneFaces: Uint32Array;
   /** Template bones (3B), shown until the first warp arrives. */

@@ -314,6 +314,12 @@ export class App {
       readouts: () => this.readoutsShown,
       skinVertices: () => Array.from(this.shown?.skin ?? []),
       wrapVertices: () => Array.from(this.shown?.wrap ?? []),
+      skeletonWrapVertices: () => {
+        const wrap = this.shown?.wrap;
+        const vertices = this.loadedModel?.skeletonWrapVertices;
+        if (!wrap || !vertices) return [];
+        return Array.from(vertices).flatMap((v) => [wrap[3 * v], wrap[3 * v + 1], wrap[3 * v + 2]]);
+      },
       boneVertices: () => Array.from(this.shownBones ?? []),
       tape: () => {
         const tape = this.activeTape && this.shown?.tapes[this.activeTape];

@@ -12,6 +12,8 @@ export interface TailorMeTestHook {
   readouts(): BodyReadouts | null;
   skinVertices(): number[];
   wrapVertices(): number[];
+  /** The wrap outside region E (xyz per vertex), the part that is skeleton only. */
+  skeletonWrapVertices(): number[];
   boneVertices(): number[];
   /** Sets a code through the store and resolves with ms until its geometry is in the buffers. */
   timeDecode(code: number[]): Promise<number>;

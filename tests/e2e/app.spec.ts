@@ -73,21 +73,33 @@ test('a circumference slider in focus draws its tape line on the body', async ({
   await expect.poll(() => page.evaluate(() => window.__tailorme!.tape())).toBeNull();
 });
 
-test('soft-tissue random sampling leaves the skeleton (wrap) within 1 mm and changes the skin', async ({ page }) => {
+test('soft-tissue random sampling leaves the skeleton (wrap outside region E) within 1 mm and changes the skin', async ({ page }) => {
   await openApp(page);
-  const wrapBefore = await page.evaluate(() => window.__tailorme!.wrapVertices());
+  const wrapBefore = await page.evaluate(() => window.__tailorme!.skeletonWrapVertices());
   const skinBefore = await page.evaluate(() => window.__tailorme!.skinVertices());
+  expect(wrapBefore.length).toBeGreaterThan(3000);
   await page.locator('#random-group').selectOption('soft');
   await page.locator('#random-spread').selectOption('2');
   await page.locator('#random').click();
   await idle(page);
-  const wrapAfter = await page.evaluate(() => window.__tailorme!.wrapVertices());
-  const skinAfter = await page.evaluate(() => window.__tailorme!.skinVertices());
-  const wrapMoved = maxAbsDifference(wrapBefore, wrapAfter);
-  const skinMoved = maxAbsDifference(skinBefore, skinAfter);
-  console.log(`wrap moved at most ${(wrapMoved * 1000).toFixed(3)} mm, skin ${(skinMoved * 1000).toFixed(1)} mm`);
+  const wrapMoved = maxAbsDifference(wrapBefore, await page.evaluate(() => window.__tailorme!.skeletonWrapVertices()));
+  const skinMoved = maxAbsDifference(skinBefore, await page.evaluate(() => window.__tailorme!.skinVertices()));
+  console.log(`skeleton wrap moved at most ${(wrapMoved * 1000).toFixed(3)} mm, skin ${(skinMoved * 1000).toFixed(1)} mm`);
   expect(skinMoved).toBeGreaterThan(0.002);
   expect(wrapMoved).toBeLessThanOrEqual(0.001);
+});
+
+test('soft-tissue random sampling leaves the high-resolution bones within 1 mm', async ({ page }) => {
+  await openApp(page);
+  await page.evaluate(() => window.__tailorme!.whenBonesReady());
+  const before = await page.evaluate(() => window.__tailorme!.boneVertices());
+  await page.locator('#random-group').selectOption('soft');
+  await page.locator('#random').click();
+  await idle(page);
+  await page.evaluate(() => window.__tailorme!.whenBonesReady());
+  const moved = maxAbsDifference(before, await page.evaluate(() => window.__tailorme!.boneVertices()));
+  console.log(`bones moved at most ${(moved * 1000).toFixed(3)} mm`);
+  expect(moved).toBeLessThanOrEqual(0.001);
 });
 
 test('the sex switch loads the other model and back', async ({ page }) => {
