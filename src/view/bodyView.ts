@@ -66,6 +66,7 @@ export class BodyView {
     this.controls.enableDamping = false;
     this.controls.minDistance = 0.5;
     this.controls.maxDistance = 10;
+    this.controls.listenToKeyEvents(this.renderer.domElement); // arrow keys pan the focused view
     this.controls.addEventListener('change', () => this.requestRender());
     new ResizeObserver(() => this.resize()).observe(container);
     this.resize();
