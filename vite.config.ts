@@ -29,6 +29,8 @@ const previewHeaders = { ...isolation, 'Content-Security-Policy': contentSecurit
 export default defineConfig({
   root,
   plugins: [precompressed(outDir, previewHeaders)],
+  // The page lives in web/, the code in src/: "/src/..." in index.html means the repository's src/.
+  resolve: { alias: [{ find: /^\/src\//, replacement: fileURLToPath(new URL('./src/', import.meta.url)) }] },
   publicDir,
   base: './',
   build: {
