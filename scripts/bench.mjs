@@ -73,7 +73,8 @@ async function coldStart(browser) {
   for (const request of responses) {
     const sizes = await request.sizes();
     transferred += sizes.responseBodySize + sizes.responseHeadersSize;
-    decoded += (await request.response())?.headers()['content-length'] ? Number((await request.response()).headers()['content-length']) : sizes.responseBodySize;
+    const response = await request.response();
+    decoded += response ? (await response.body()).length : 0;
   }
   return { context, page, coldMs: info.firstBodyMs, transferred, decoded, info };
 }
