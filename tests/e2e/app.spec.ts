@@ -186,3 +186,20 @@ test('a saved state file loads the same body back', async ({ page }) => {
     return maxAbsDifference(await page.evaluate(() => window.__tailorme!.skinVertices()), sampled);
   }).toBeLessThan(1e-4);
 });
+
+test('a slider drag is one undo step', async ({ page }) => {
+  await openApp(page);
+  const typed = page.locator('[data-latent=leg_length] input[type=number]');
+  const start = await typed.inputValue();
+  const box = (await page.locator('[data-latent=leg_length] input[type=range]').boundingBox())!;
+  await page.mouse.move(box.x + box.width / 2, box.y + box.height / 2);
+  await page.mouse.down();
+  for (let i = 1; i <= 10; i++) await page.mouse.move(box.x + box.width / 2 + i * 8, box.y + box.height / 2);
+  await page.mouse.up();
+  await idle(page);
+  expect(Number(await typed.inputValue())).toBeGreaterThan(Number(start));
+  await page.locator('#undo').click();
+  await idle(page);
+  await expect(typed).toHaveValue(start);
+  await expect(page.locator('#undo')).toBeDisabled();
+});
