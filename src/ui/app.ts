@@ -14,6 +14,7 @@ import { computeReadouts, renderReadouts, type BodyReadouts } from './readouts';
 import { codeFromStateFile, parseStateFile, toStateFile } from './stateFile';
 import { setupTabs } from './tabs';
 import { installTestHook } from './testHook';
+import { ScanPanel } from './scan-panel';
 import { decodeStateHash, encodeStateHash, sexInHash } from './urlState';
 import { downloadFile } from '../io/download';
 
@@ -28,6 +29,7 @@ export class App {
   private readonly store: BodyStore;
   private readonly client: BodyModelClient;
   private readonly controls: LatentControls;
+  private readonly scanPanel: ScanPanel;
   private infos: Partial<Record<Sex, ModelInfo>> = {};
   private loadedModel: LoadedModel | null = null;
   private loadingSex: Sex | null = null;
@@ -52,8 +54,11 @@ export class App {
     this.store = new BodyStore({ sex, code: [], densityKgPerM3: DEFAULT_DENSITY_KG_PER_M3 });
     this.client = new BodyModelClient({
       ready: (model) => this.onReady(model),
-      decoded: (body, latest) => this.onDecoded(body, latest),
+      decoded: (body, latest) => {
+        if (!this.scanPanel.interceptDecoded(body, latest)) this.onDecoded(body, latest);
+      },
       bones: (bones) => {
+        if (this.scanPanel.active) return;
         this.shownBones = bones.vertices;
         this.view.setBones(bones.vertices, bones.normals);
         this.bonesAreCurrent = true;
@@ -67,6 +72,16 @@ export class App {
         this.showTape();
       },
     });
+    this.scanPanel = new ScanPanel({ modelsUrl, sex: () => this.store.state.sex, code: () => this.store.state.code,
+      latents: () => this.latents(), setCode: (code) => this.store.setCode(code), release: () => this.client.decode(this.store.state.code),
+      show: (person, latest) => {
+        this.onDecoded(person, latest);
+        this.shownBones = person.bones;
+        this.view.setBones(person.bones, person.boneNormals);
+        this.bonesAreCurrent = true;
+        this.flush(this.boneWaiters);
+      } });
+    this.scanPanel.mount(document.querySelector<HTMLElement>('aside.panel')!);
     this.store.subscribe((state, previous) => this.onStateChange(state, previous));
     this.wirePage();
     this.installHook();
