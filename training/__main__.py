@@ -71,8 +71,7 @@ def main(argv: list[str] | None = None) -> int:
         from training.export.run import bench_decoder
 
         bench_decoder(args.sex, args.weights or pathlib.Path("training/weights") / f"{args.sex}.pt",
-                      threads=args.threads, consistency_weight=args.consistency_weight,
-            consistency_from_step=args.consistency_from_step)
+                      threads=args.threads)
     elif args.command == "build":
         import dataclasses
 

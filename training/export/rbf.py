@@ -1,7 +1,7 @@
 """Triharmonic RBF warp (Section 5.3): carries the template's high-res bones into any wrap.
 
 The warp is f(p) = p + Σ_k w_k |p - c_k|³ + a_0 + a_1 x + a_2 y + a_3 z, with centers c_k a
-farthest-point subset of the template's full wrap. For a decoded wrap, the weights solve
+farthest-point subset of the template's wrap outside region E. For a decoded wrap, the weights solve
 
     [Φ  P] [w]   [d]
     [Pᵀ 0] [a] = [0],   Φ_jk = |c_j - c_k|³,  P_k = [1, c_k],  d_k = wrap[center_k] - c_k,
@@ -54,8 +54,14 @@ def farthest_points(points: np.ndarray, count: int, start: int = 0) -> np.ndarra
     return np.array(chosen, np.int64)
 
 
-def build_rbf_system(template_wrap: np.ndarray, centers: int = 400) -> RbfSystem:
-    ids = farthest_points(np.asarray(template_wrap, np.float64), centers)
+def build_rbf_system(template_wrap: np.ndarray, centers: int = 400,
+                     candidates: np.ndarray | None = None) -> RbfSystem:
+    """candidates: the wrap vertices centers may be drawn from. The export passes the decoded
+    wrap outside region E: inside E the wrap follows the skin, so a center there would carry
+    soft-tissue changes into the skull, hand and foot bones; from outside E the bones depend
+    on the skeleton code alone."""
+    pool = np.arange(len(template_wrap)) if candidates is None else np.asarray(candidates)
+    ids = pool[farthest_points(np.asarray(template_wrap, np.float64)[pool], centers)]
     c = np.asarray(template_wrap, np.float64)[ids]
     k = len(c)
     a = np.zeros((k + 4, k + 4))

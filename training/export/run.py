@@ -139,7 +139,7 @@ def export(sex: str, checkpoint: Path, out: Path, rbf_centers: int = 300) -> dic
 
     # Topology, skeleton, RBF warp.
     wrap32 = data.template_wrap.astype(np.float32).astype(np.float64)
-    rbf = build_rbf_system(wrap32, rbf_centers)
+    rbf = build_rbf_system(wrap32, rbf_centers, candidates=np.flatnonzero(~e_mask))
     with torch.no_grad():
         mean_wrap = decoder(mean_code).numpy()[0, v:].astype(np.float64)
     bones = template.skeleton.vertices
