@@ -51,12 +51,9 @@ def _minutes(checkpoint: Path) -> float:
     """Training wall minutes recorded in a checkpoint's history (summed over resumed runs)."""
     import torch
 
-    history = json.loads(torch.load(checkpoint, map_location="cpu", weights_only=True)["history"])
-    total, previous = 0.0, 0.0
-    for entry in history:  # "seconds" restarts from 0 in a resumed run
-        total += entry["seconds"] - previous if entry["seconds"] >= previous else entry["seconds"]
-        previous = entry["seconds"]
-    return round(total / 60, 1)
+    from training.evaluation.report import training_minutes
+
+    return training_minutes(json.loads(torch.load(checkpoint, map_location="cpu", weights_only=True)["history"]))
 
 
 def build(config: BuildConfig = BuildConfig(), resume: bool = False, train: bool = True) -> dict:

@@ -52,6 +52,16 @@ def region_rows(topology, wrap_vertices: np.ndarray) -> dict[str, np.ndarray]:
             for region, prefixes in REGION_BONES.items()}
 
 
+def training_minutes(history: list[dict]) -> float:
+    """Training wall minutes of a checkpoint's validation history, summed over resumed runs
+    (each run's "seconds" count from its own start; data building is not included)."""
+    total, previous = 0.0, 0.0
+    for entry in history:
+        total += entry["seconds"] - previous if entry["seconds"] >= previous else entry["seconds"]
+        previous = entry["seconds"]
+    return round(total / 60, 1)
+
+
 def _stats(values: np.ndarray) -> dict[str, float]:
     return {"mean": float(np.mean(values)), "std": float(np.std(values))}
 
@@ -211,7 +221,7 @@ def evaluate(sex: str, checkpoint: Path, out: Path, seed: int = 0, smoke: bool =
         "measurement_reconstruction_error_mm": {k: float(own[:, i].mean()) for i, k in enumerate(NAMES)},
         "measurement_change_m": MEASUREMENT_CHANGE_M,
         "parameters": int(ckpt["parameters"]),
-        "train_wall_minutes": round(history[-1]["seconds"] / 60, 1) if history else None,
+        "train_wall_minutes": training_minutes(history),
         "train_steps": int(ckpt["step"]),
         "train_samples_seen": int(ckpt["step"]) * 4 * int(train_config["quadruplets"]),
         "seed": int(train_config["seed"]), "evaluation_seed": seed,
