@@ -13,15 +13,7 @@ from training.export.bundle_files import mirror_pairs
 from training.export.rbf import build_rbf_system, farthest_points
 from training.export.skin_encoder import fit_skin_encoder, level_vertices
 from training.model.network import ModelConfig
-from training.tests.test_model import TINY, _model, setup  # noqa: F401  (fixture)
-
-
-@pytest.fixture(scope="module", autouse=True)
-def one_thread():
-    threads = torch.get_num_threads()
-    torch.set_num_threads(1)
-    yield
-    torch.set_num_threads(threads)
+from training.tests.test_model import TINY, _model, one_thread, setup  # noqa: F401  (fixtures)
 
 
 def _browser_decoder(setup, sphere_layers):
