@@ -6,6 +6,15 @@ import pathlib
 import sys
 
 
+def _checkpoint(given: pathlib.Path | None, sex: str) -> pathlib.Path:
+    """The checkpoint to read: the one given, else this machine's runs/<sex>/best.pt, else the
+    committed training/weights/<sex>.pt (so a fresh clone can evaluate and export)."""
+    if given is not None:
+        return given
+    run = pathlib.Path("runs") / sex / "best.pt"
+    return run if run.exists() else pathlib.Path("training/weights") / f"{sex}.pt"
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="python -m training", description=__doc__)
     commands = parser.add_subparsers(dest="command", required=True)
@@ -30,13 +39,13 @@ def main(argv: list[str] | None = None) -> int:
     train.add_argument("--consistency-from-step", type=int, default=None)
     export = commands.add_parser("export", help="write the browser bundle of a trained model")
     export.add_argument("--sex", choices=("female", "male"), required=True)
-    export.add_argument("--checkpoint", type=pathlib.Path, default=None, help="default: runs/<sex>/best.pt")
+    export.add_argument("--checkpoint", type=pathlib.Path, default=None, help="default: runs/<sex>/best.pt, else training/weights/<sex>.pt")
     export.add_argument("--out", type=pathlib.Path, default=pathlib.Path("public/models"))
     export.add_argument("--weights", type=pathlib.Path, default=None,
                         help="also write the weights without optimizer state here (training/weights/<sex>.pt)")
     evaluate = commands.add_parser("evaluate", help="measure a trained model on the test split")
     evaluate.add_argument("--sex", choices=("female", "male"), required=True)
-    evaluate.add_argument("--checkpoint", type=pathlib.Path, default=None, help="default: runs/<sex>/best.pt")
+    evaluate.add_argument("--checkpoint", type=pathlib.Path, default=None, help="default: runs/<sex>/best.pt, else training/weights/<sex>.pt")
     evaluate.add_argument("--out", type=pathlib.Path, default=pathlib.Path("training/reports"))
     evaluate.add_argument("--smoke", action="store_true", help="a few samples only: checks the code path")
     bench = commands.add_parser("bench-decoder", help="time the browser decoder in torch (JSON on stdout)")
@@ -65,7 +74,7 @@ def main(argv: list[str] | None = None) -> int:
     elif args.command == "evaluate":
         from training.evaluation.report import evaluate
 
-        evaluate(args.sex, args.checkpoint or pathlib.Path("runs") / args.sex / "best.pt", args.out,
+        evaluate(args.sex, _checkpoint(args.checkpoint, args.sex), args.out,
                  smoke=args.smoke)
     elif args.command == "bench-decoder":
         from training.export.run import bench_decoder
@@ -82,7 +91,7 @@ def main(argv: list[str] | None = None) -> int:
     elif args.command == "export":
         from training.export.run import export
 
-        checkpoint = args.checkpoint or pathlib.Path("runs") / args.sex / "best.pt"
+        checkpoint = _checkpoint(args.checkpoint, args.sex)
         export(args.sex, checkpoint, args.out)
         if args.weights:
             from training.export.run import save_weights

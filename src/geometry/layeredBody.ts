@@ -20,6 +20,7 @@ export interface LayeredBodyGeometry {
   measurements: Record<string, number>;
   heightM: number;
   volumeM3: number;
+  /** Per circumference: the cut height and its closed hull polygon, flat xy (meters). */
   tapes: Record<string, { height: number; hull: Float32Array }>;
 }
 

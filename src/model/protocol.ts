@@ -1,6 +1,7 @@
 /** Messages between the UI thread and the model worker (which owns the ORT sessions).
  * Vertex arrays travel as transferred buffers; nothing here touches the DOM. */
 import type { ModelInfo, Sex } from './bundleTypes';
+import type { LayeredBodyGeometry } from '../geometry/layeredBody';
 
 export type WorkerRequest =
   | { type: 'load'; sex: Sex; modelsUrl: string }
@@ -8,11 +9,7 @@ export type WorkerRequest =
   /** Warp the high-res bones into the last decoded wrap (abandoned if a decode arrives). */
   | { type: 'bones'; requestId: number };
 
-export interface TapeData {
-  height: number;
-  /** Closed hull polygon at `height`, flat xy (meters). */
-  hull: Float32Array;
-}
+export type TapeData = LayeredBodyGeometry['tapes'][string];
 
 export interface LoadedModel {
   sex: Sex;
@@ -31,17 +28,9 @@ export interface LoadedModel {
   loadMs: number;
 }
 
-export interface DecodedBody {
+/** A decoded body: the layered geometry the worker derived from one decoder output. */
+export interface DecodedBody extends LayeredBodyGeometry {
   requestId: number;
-  skin: Float32Array;
-  wrap: Float32Array;
-  skinNormals: Float32Array;
-  wrapNormals: Float32Array;
-  /** Meters, keyed by the bundle's measurement names. */
-  measurements: Record<string, number>;
-  heightM: number;
-  volumeM3: number;
-  tapes: Record<string, TapeData>;
   inferenceMs: number;
   totalMs: number;
 }

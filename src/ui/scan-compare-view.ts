@@ -4,7 +4,7 @@
  * view module's dynamic geometry helpers and renders only when something changed. */
 import * as THREE from 'three';
 import { OrbitControls } from 'three/examples/jsm/controls/OrbitControls.js';
-import { dynamicGeometry, updateGeometry } from '../view/layerMesh';
+import { dynamicGeometry, fitToContainer, updateGeometry } from '../view/layerMesh';
 
 export type CompareMode = 'overlay' | 'heatmap';
 
@@ -83,11 +83,7 @@ export class ScanCompareView {
   }
 
   private resize(): void {
-    const width = Math.max(1, this.container.clientWidth);
-    const height = Math.max(1, this.container.clientHeight);
-    this.renderer.setSize(width, height, false);
-    this.camera.aspect = width / height;
-    this.camera.updateProjectionMatrix();
+    fitToContainer(this.renderer, this.camera, this.container);
     this.requestRender();
   }
 

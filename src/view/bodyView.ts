@@ -4,7 +4,7 @@
 import * as THREE from 'three';
 import { OrbitControls } from 'three/examples/jsm/controls/OrbitControls.js';
 import { boneMaterial, skinDepthMaterial, skinMaterial, tapeMaterial, wrapMaterial } from './materials';
-import { dynamicGeometry, updateGeometry } from './layerMesh';
+import { dynamicGeometry, fitToContainer, updateGeometry } from './layerMesh';
 
 export type ViewDirection = 'front' | 'side' | 'back';
 
@@ -210,11 +210,7 @@ export class BodyView {
   }
 
   private resize(): void {
-    const width = Math.max(1, this.container.clientWidth);
-    const height = Math.max(1, this.container.clientHeight);
-    this.renderer.setSize(width, height, false);
-    this.camera.aspect = width / height;
-    this.camera.updateProjectionMatrix();
+    fitToContainer(this.renderer, this.camera, this.container);
     this.requestRender();
   }
 }

@@ -23,3 +23,13 @@ export function updateGeometry(geometry: THREE.BufferGeometry, positions: Float3
   normal.needsUpdate = true;
   geometry.computeBoundingSphere();
 }
+
+/** Fits a renderer and its perspective camera to the container's current size. */
+export function fitToContainer(renderer: THREE.WebGLRenderer, camera: THREE.PerspectiveCamera,
+  container: HTMLElement): void {
+  const width = Math.max(1, container.clientWidth);
+  const height = Math.max(1, container.clientHeight);
+  renderer.setSize(width, height, false);
+  camera.aspect = width / height;
+  camera.updateProjectionMatrix();
+}
