@@ -2,10 +2,13 @@
  * tested with a toy model: the skin encoder (start code), fit.onnx (skin L1 loss and its
  * gradient with respect to the code) and the decoder (skin and wrap of a code). */
 import type { InferenceSession, Tensor } from 'onnxruntime-web';
+import type { LatentUnits } from './latentUnits';
 
 export interface FitModel {
   readonly vertexCount: number;
   readonly codeSize: number;
+  /** The sigma units Adam fits the code in (model.json's latent mean and sigma). */
+  readonly units: LatentUnits;
   /** skin_encoder.onnx: skin (3N) → code. */
   encode(skin: Float32Array): Promise<Float32Array>;
   /** fit.onnx: weighted mean L1 skin distance (m) and its gradient over the code. */
@@ -22,7 +25,7 @@ type TensorClass = new (type: 'float32', data: Float32Array, dims: readonly numb
 export class OrtFitModel implements FitModel {
   constructor(private readonly TensorType: TensorClass, private readonly sessions: {
     encoder: InferenceSession; fit: InferenceSession; decoder: InferenceSession;
-  }, readonly vertexCount: number, readonly codeSize: number) {}
+  }, readonly vertexCount: number, readonly codeSize: number, readonly units: LatentUnits) {}
 
   private async run(session: InferenceSession, feeds: Record<string, Tensor>): Promise<Record<string, Float32Array>> {
     const results = await session.run(feeds);

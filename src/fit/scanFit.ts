@@ -21,10 +21,13 @@ export async function fitScan(model: FitModel, scanSkin: Float32Array, control: 
   settings: FitSettings = PAPER_FIT, weights = new Float32Array(model.vertexCount).fill(1)): Promise<ScanFit> {
   const started = performance.now();
   const startCode = await model.encode(scanSkin);
-  const result = await fitCode(startCode, (code) => model.lossAndGradient(code, scanSkin, weights), settings, control);
-  const decoded = await model.decode(result.code);
+  const units = model.units;
+  const objective = units.objectiveInUnits((code) => model.lossAndGradient(code, scanSkin, weights));
+  const result = await fitCode(units.toUnits(startCode), objective, settings, control);
+  const code = units.toCode(result.code);
+  const decoded = await model.decode(code);
   return {
-    startCode, code: result.code, decoded,
+    startCode, code, decoded,
     startMaeMm: 1000 * (result.losses[0] ?? NaN), maeMm: 1000 * result.loss,
     steps: result.steps, stopReason: result.stopReason, ms: performance.now() - started,
   };

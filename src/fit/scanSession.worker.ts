@@ -19,6 +19,7 @@ import { WasmPushOut } from '../wasm/pushOutWasm';
 import { pushOutWasmUrl } from '../wasm/wasmAsset';
 import { applyDelta, displacementMm } from './deltaEdit';
 import { OrtFitModel } from './fitModel';
+import { LatentUnits } from './latentUnits';
 import { fitScan } from './scanFit';
 import type { PersonBody, PersonShown, ScanSessionRequest, ScanSessionResponse } from './scanSessionProtocol';
 
@@ -67,7 +68,8 @@ async function load(sex: 'female' | 'male', modelsUrl: string): Promise<void> {
     ort.InferenceSession.create(new Uint8Array(assets.decoderBytes), options),
   ]);
   const n = assets.info.vertex_count;
-  const model = new OrtFitModel(ort.Tensor, { encoder, fit, decoder }, n, assets.info.mean_code.length);
+  const model = new OrtFitModel(ort.Tensor, { encoder, fit, decoder }, n, assets.info.mean_code.length,
+    LatentUnits.fromLatents(assets.info.latents));
   const meanDecoded = await model.decode(Float32Array.from(assets.info.mean_code));
   const meanSkin = meanDecoded.slice(0, 3 * n);
   const adjacency = vertexAdjacency(assets.faces, n);

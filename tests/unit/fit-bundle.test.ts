@@ -6,6 +6,7 @@ import { beforeAll, describe, expect, it } from 'vitest';
 import { decodeInt32, decodeUint8 } from '../../src/geometry/base64';
 import type { ModelInfo, TopologyJson } from '../../src/model/bundleTypes';
 import { OrtFitModel } from '../../src/fit/fitModel';
+import { LatentUnits } from '../../src/fit/latentUnits';
 import { fitScan } from '../../src/fit/scanFit';
 import { PAPER_FIT } from '../../src/fit/fitLoop';
 import { applyDelta } from '../../src/fit/deltaEdit';
@@ -28,7 +29,7 @@ describe.skipIf(!present)('scan fit on the bundle', () => {
     info = JSON.parse(readFileSync(bundlePath(`${sex}/model.json`), 'utf8'));
     const session = (file: string) => ort.InferenceSession.create(readFileSync(bundlePath(`${sex}/${file}`)), { executionProviders: ['wasm'], logSeverityLevel: 3 });
     model = new OrtFitModel(ort.Tensor, { encoder: await session('skin_encoder.onnx'), fit: await session('fit.onnx'),
-      decoder: await session('decoder.onnx') }, info.vertex_count, info.mean_code.length);
+      decoder: await session('decoder.onnx') }, info.vertex_count, info.mean_code.length, LatentUnits.fromLatents(info.latents));
   }, 120_000);
 
   it('fits a decoded body: the loss falls from the encoder\'s start, delta editing at z̃ gives the scan back, post-processing clears the wrap', async () => {

@@ -5,6 +5,7 @@ import * as ort from 'onnxruntime-web/wasm';
 import { beforeAll, describe, expect, it } from 'vitest';
 import type { ModelInfo, Sex } from '../../src/model/bundleTypes';
 import { OrtFitModel } from '../../src/fit/fitModel';
+import { LatentUnits } from '../../src/fit/latentUnits';
 import { fitScan } from '../../src/fit/scanFit';
 import { importScan } from '../../src/scan/importScan';
 import { parseExampleList } from '../../src/scan/examples';
@@ -24,7 +25,7 @@ describe.skipIf(usable.length === 0)('example scans', () => {
       const info: ModelInfo = JSON.parse(readFileSync(bundlePath(`${sex}/model.json`), 'utf8'));
       const session = (file: string) => ort.InferenceSession.create(readFileSync(bundlePath(`${sex}/${file}`)), { executionProviders: ['wasm'], logSeverityLevel: 3 });
       const model = new OrtFitModel(ort.Tensor, { encoder: await session('skin_encoder.onnx'), fit: await session('fit.onnx'),
-        decoder: await session('decoder.onnx') }, info.vertex_count, info.mean_code.length);
+        decoder: await session('decoder.onnx') }, info.vertex_count, info.mean_code.length, LatentUnits.fromLatents(info.latents));
       const meanSkin = (await model.decode(Float32Array.from(info.mean_code))).slice(0, 3 * info.vertex_count);
       models.set(sex, { model, meanSkin });
     }

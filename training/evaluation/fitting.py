@@ -4,7 +4,15 @@ Settings of the paper's viewer: lr 0.075, betas (0.5, 0.5), weight decay 7.5e-5 
 the gradient, as torch.optim.Adam does), at most 100 steps; a fit stops when its relative
 improvement falls below 0.15 % or its loss rises by more than 10 % over its best, and keeps
 its best code. Written out (not torch.optim) so that each sample of a batch stops on its
-own, and so that it reads like the JavaScript loop of the browser.
+own, and so that it reads like the JavaScript loop of the browser (src/fit/fitLoop.ts).
+
+Two choices the paper leaves open, made the same way in the browser:
+- A loss that rises by less than 10 % does not stop the fit (Adam's steps are not monotone);
+  only a small *improvement* (0 <= relative < 0.15 %) counts as converged. Stopping on any
+  rise would leave the 10 % rule without effect; with it the fit stopped after 2.5 steps.
+- Adam runs on the code in sigma units, u = (z - mean) / sigma (the mean and sigma of the
+  training codes, as in model.json), so that lr 0.075 is a step of 0.075 sigma in every latent
+  whatever scale the network gave it, and weight decay pulls toward the mean body.
 """
 from __future__ import annotations
 
@@ -27,12 +35,15 @@ class FitConfig:
 
 
 def fit_codes(decode_skin, z0: torch.Tensor, target: torch.Tensor, weights: torch.Tensor,
+              code_mean: torch.Tensor, code_sigma: torch.Tensor,
               config: FitConfig = FitConfig()) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:
-    """Fits codes (B, D) from z0 to target skins (B, V, 3) m; weights (B, V).
+    """Fits codes (B, D) from z0 to target skins (B, V, 3) m; weights (B, V); code_mean and
+    code_sigma (D,) define the sigma units Adam works in.
 
     decode_skin: z (B, D) -> skin (B, V, 3). Returns (best codes, best losses (B,) m, steps (B,)).
     """
-    z = z0.detach().clone()
+    mean, sigma = code_mean.to(z0.dtype), code_sigma.to(z0.dtype)
+    z = ((z0 - mean) / sigma).detach().clone()  # the code in sigma units
     m, v = torch.zeros_like(z), torch.zeros_like(z)
     best_z, best = z.clone(), torch.full((len(z),), float("inf"))
     previous = torch.full((len(z),), float("inf"))
@@ -41,13 +52,14 @@ def fit_codes(decode_skin, z0: torch.Tensor, target: torch.Tensor, weights: torc
     b1, b2 = config.betas
     for step in range(1, config.max_steps + 1):
         zg = z.clone().requires_grad_(True)
-        loss = skin_l1(decode_skin(zg), target, weights)
+        loss = skin_l1(decode_skin(mean + sigma * zg), target, weights)
         (grad,) = torch.autograd.grad(loss.sum(), zg)
         loss = loss.detach()
         improved = loss < best
         best_z[improved], best[improved] = z[improved], loss[improved]
         relative = (previous - loss) / previous
-        stop = active & ((relative < config.min_relative_improvement) | (loss > best * (1 + config.max_relative_rise)))
+        converged = (relative >= 0) & (relative < config.min_relative_improvement)
+        stop = active & (converged | (loss > best * (1 + config.max_relative_rise)))
         stop &= torch.isfinite(previous)
         active &= ~stop
         previous = loss
@@ -59,4 +71,4 @@ def fit_codes(decode_skin, z0: torch.Tensor, target: torch.Tensor, weights: torc
         v = b2 * v + (1 - b2) * g * g
         update = config.lr * (m / (1 - b1**step)) / ((v / (1 - b2**step)).sqrt() + config.eps)
         z = torch.where(active[:, None], z - update, z)
-    return best_z, best, steps
+    return mean + sigma * best_z, best, steps

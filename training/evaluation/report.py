@@ -33,6 +33,7 @@ ARM_LENGTH_CHANGE_M = -0.038  # the paper's Fig. 11: the arm 38 mm shorter
 MEASUREMENT_CHANGE_M = 0.03
 DECOUPLING_SIGMAS = 2.0
 DECOUPLING_CODES = 200
+FIT_ABLATION_LR = 0.02  # an lr ablation beside the paper's 0.075 (see fit_ablation_smaller_lr)
 BARLOW_QUADRUPLETS = 512
 REGION_BONES = {
     "arm": ("upperarm", "lowerarm", "wrist", "finger", "metacarpal"),
@@ -111,15 +112,24 @@ def evaluate(sex: str, checkpoint: Path, out: Path, seed: int = 0, smoke: bool =
     skins = torch.from_numpy(x[:, :v])
     with torch.no_grad():
         z0 = encoder(skins)
-    fit_start = time.perf_counter()
+    code_mean, code_sigma = (torch.from_numpy(s).float() for s in (train_codes.mean(0), train_codes.std(0)))
+
+    def fit_figures(config: FitConfig) -> dict:
+        started = time.perf_counter()
+        z_fit, _, steps = fit_codes(lambda z: model.decode(z)[:, :v], z0, skins, torch.ones(len(x), v),
+                                    code_mean, code_sigma, config)
+        seconds = time.perf_counter() - started
+        x_fit = _decode(model, z_fit.numpy())
+        return {"fit_skin_mae_mm": _stats(np.linalg.norm(x_fit[:, :v] - x[:, :v], axis=-1).mean(1) * 1e3),
+                "fit_skeleton_mae_mm": _stats(np.linalg.norm(x_fit[:, v:] - x[:, v:], axis=-1).mean(1) * 1e3),
+                "fit_steps": _stats(steps.numpy().astype(float)), "fit_config": dataclasses.asdict(config),
+                "fit_seconds_per_sample_torch": seconds / len(x)}
+
     fit_config = FitConfig(max_steps=3) if smoke else FitConfig()
-    z_fit, _, fit_steps = fit_codes(lambda z: model.decode(z)[:, :v], z0, skins, torch.ones(len(x), v),
-                                    fit_config)
-    fit_seconds = time.perf_counter() - fit_start
-    x_fit = _decode(model, z_fit.numpy())
+    fit = fit_figures(fit_config)
+    # Not the paper's setting: how much a smaller step would give on the same model and start.
+    fit_small_step = fit_figures(dataclasses.replace(fit_config, lr=FIT_ABLATION_LR))
     x_guess = _decode(model, z0.numpy())
-    fit_skin = np.linalg.norm(x_fit[:, :v] - x[:, :v], axis=-1).mean(1) * 1e3
-    fit_wrap = np.linalg.norm(x_fit[:, v:] - x[:, v:], axis=-1).mean(1) * 1e3
     guess_skin = np.linalg.norm(x_guess[:, :v] - x[:, :v], axis=-1).mean(1) * 1e3
 
     # Barlow Twins cross-correlations on random test quadruplets (as in training, bigger batch).
@@ -205,10 +215,9 @@ def evaluate(sex: str, checkpoint: Path, out: Path, seed: int = 0, smoke: bool =
         "ae_mae_mm": _stats(error.mean(1)),
         "ae_mae_skin_mm": _stats(error[:, :v].mean(1)), "ae_mae_wrap_mm": _stats(error[:, v:].mean(1)),
         "ae_max_vertex_mm": float(per_vertex.max()), "ae_max_error_mm": float(error.max()),
-        "fit_skin_mae_mm": _stats(fit_skin), "fit_skeleton_mae_mm": _stats(fit_wrap),
-        "fit_start_skin_mae_mm": _stats(guess_skin),
-        "fit_steps": _stats(fit_steps.numpy().astype(float)), "fit_config": dataclasses.asdict(fit_config),
-        "fit_seconds_per_sample_torch": fit_seconds / len(x),
+        **fit, "fit_start_skin_mae_mm": _stats(guess_skin),
+        "fit_code_units": "Adam on u = (z - mean) / sigma of the training codes (evaluation/fitting.py)",
+        "fit_ablation_smaller_lr": fit_small_step,
         **barlow, **decoupling,
         "decoupling_definition": "all 52 soft-group code entries moved by +-2 sigma (random signs) on "
                                  f"{DECOUPLING_CODES} codes of test samples; wrap = wrap rows outside E",

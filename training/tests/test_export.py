@@ -106,9 +106,22 @@ def test_fit_codes_reaches_a_known_code():
     truth = torch.tensor([[0.5, -1.0, 0.3, 0.8], [1.0, 0.2, -0.4, 0.0]])
     target = decode(truth)
     start = torch.zeros_like(truth)
-    z, loss, steps = fit_codes(decode, start, target, torch.ones(2, 30))
+    z, loss, steps = fit_codes(decode, start, target, torch.ones(2, 30), torch.zeros(4), torch.full((4,), 0.5))
     start_loss = graphs.skin_l1(decode(start), target, torch.ones(2, 30))
     assert (loss < 0.1 * start_loss).all() and (steps <= FitConfig().max_steps).all()
+    np.testing.assert_allclose(graphs.skin_l1(decode(z), target, torch.ones(2, 30)), loss, rtol=1e-5)
+
+
+def test_a_small_rise_does_not_stop_the_fit():
+    """Adam is not monotone: the loss here rises 7 % at step 3 and then falls further; only a
+    small improvement counts as converged, so the fit goes on past the rise."""
+    basis = torch.zeros(2, 1, 3)
+    basis[0, 0, 0], basis[1, 0, 1] = 0.015, 0.01
+    decode = lambda z: torch.einsum("bc,cvd->bvd", z, basis)
+    target = decode(torch.tensor([[0.95, 5.0]]))
+    _, loss, steps = fit_codes(decode, torch.zeros(1, 2), target, torch.ones(1, 1), torch.zeros(2), torch.ones(2),
+                               FitConfig(lr=0.9))
+    assert steps.item() > 3 and loss.item() < 0.5 * graphs.skin_l1(decode(torch.zeros(1, 2)), target, torch.ones(1, 1)).item()
 
 
 def test_pca_regression_is_linear_in_the_measurements():
