@@ -1,8 +1,12 @@
 """``python -m training evaluate --sex S [--checkpoint P] --out DIR``: model-report-<sex>.json.
 
 Everything is measured on the test split: its skeletons and tissues were never seen in
-training (sampler.split_subjects). Distances are per-vertex Euclidean, in millimetres, over
-the rows of X (the skin, then the wrap outside E) unless a key says otherwise.
+training (sampler.split_subjects). Distances are in millimetres over the rows of X (the skin,
+then the wrap outside E). The reconstruction and fitting errors that the paper reports
+(``ae_mae_mm``, ``fit_skin_mae_mm``, ``fit_skeleton_mae_mm``) are its mean absolute error,
+Eq. (10): (1/3n) ||X - X'||_1, the mean of |dx|, |dy|, |dz|; the same figures as per-vertex
+Euclidean distances (larger, about 1.6 x for isotropic errors) are kept beside them under
+``*_euclidean_mm``. Every other distance (maxima, heatmap, motions) is per-vertex Euclidean.
 """
 from __future__ import annotations
 
@@ -63,6 +67,16 @@ def training_minutes(history: list[dict]) -> float:
     return round(total / 60, 1)
 
 
+def mean_absolute_error_mm(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Eq. (10) per sample: (S, rows, 3) twice -> (S,) mm, the mean over rows and coordinates."""
+    return np.abs(a - b).mean(axis=(1, 2)) * 1e3
+
+
+def euclidean_error_mm(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Mean per-vertex Euclidean distance per sample: (S, rows, 3) twice -> (S,) mm."""
+    return np.linalg.norm(a - b, axis=-1).mean(1) * 1e3
+
+
 def _stats(values: np.ndarray) -> dict[str, float]:
     return {"mean": float(np.mean(values)), "std": float(np.std(values))}
 
@@ -120,8 +134,10 @@ def evaluate(sex: str, checkpoint: Path, out: Path, seed: int = 0, smoke: bool =
                                     code_mean, code_sigma, config)
         seconds = time.perf_counter() - started
         x_fit = _decode(model, z_fit.numpy())
-        return {"fit_skin_mae_mm": _stats(np.linalg.norm(x_fit[:, :v] - x[:, :v], axis=-1).mean(1) * 1e3),
-                "fit_skeleton_mae_mm": _stats(np.linalg.norm(x_fit[:, v:] - x[:, v:], axis=-1).mean(1) * 1e3),
+        return {"fit_skin_mae_mm": _stats(mean_absolute_error_mm(x_fit[:, :v], x[:, :v])),
+                "fit_skeleton_mae_mm": _stats(mean_absolute_error_mm(x_fit[:, v:], x[:, v:])),
+                "fit_skin_euclidean_mm": _stats(euclidean_error_mm(x_fit[:, :v], x[:, :v])),
+                "fit_skeleton_euclidean_mm": _stats(euclidean_error_mm(x_fit[:, v:], x[:, v:])),
                 "fit_steps": _stats(steps.numpy().astype(float)), "fit_config": dataclasses.asdict(config),
                 "fit_seconds_per_sample_torch": seconds / len(x)}
 
@@ -130,7 +146,7 @@ def evaluate(sex: str, checkpoint: Path, out: Path, seed: int = 0, smoke: bool =
     # Not the paper's setting: how much a smaller step would give on the same model and start.
     fit_small_step = fit_figures(dataclasses.replace(fit_config, lr=FIT_ABLATION_LR))
     x_guess = _decode(model, z0.numpy())
-    guess_skin = np.linalg.norm(x_guess[:, :v] - x[:, :v], axis=-1).mean(1) * 1e3
+    guess_skin = mean_absolute_error_mm(x_guess[:, :v], x[:, :v])
 
     # Barlow Twins cross-correlations on random test quadruplets (as in training, bigger batch).
     code_grid = _encode(model, xs.reshape(n * n, *xs.shape[2:]), ms.reshape(n * n, -1)).reshape(n, n, -1) \
@@ -212,8 +228,13 @@ def evaluate(sex: str, checkpoint: Path, out: Path, seed: int = 0, smoke: bool =
     report = {
         "sex": sex, "checkpoint": str(checkpoint), "checkpoint_step": int(ckpt["step"]),
         "test_pairs": int(len(x)), "test_subjects": n,
-        "ae_mae_mm": _stats(error.mean(1)),
-        "ae_mae_skin_mm": _stats(error[:, :v].mean(1)), "ae_mae_wrap_mm": _stats(error[:, v:].mean(1)),
+        "error_definition": "*_mae_mm: the paper's Eq. (10), mean |dx|,|dy|,|dz| over rows; "
+                            "*_euclidean_mm and every other distance: per-vertex Euclidean",
+        "ae_mae_mm": _stats(mean_absolute_error_mm(x_hat, x)),
+        "ae_mae_skin_mm": _stats(mean_absolute_error_mm(x_hat[:, :v], x[:, :v])),
+        "ae_mae_wrap_mm": _stats(mean_absolute_error_mm(x_hat[:, v:], x[:, v:])),
+        "ae_euclidean_mm": _stats(error.mean(1)),
+        "ae_euclidean_skin_mm": _stats(error[:, :v].mean(1)), "ae_euclidean_wrap_mm": _stats(error[:, v:].mean(1)),
         "ae_max_vertex_mm": float(per_vertex.max()), "ae_max_error_mm": float(error.max()),
         **fit, "fit_start_skin_mae_mm": _stats(guess_skin),
         "fit_code_units": "Adam on u = (z - mean) / sigma of the training codes (evaluation/fitting.py)",

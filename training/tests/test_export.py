@@ -152,3 +152,12 @@ def test_edit_directions_move_one_measurement_and_its_correlates():
     directions = edit_directions(codes, np.array([2, 3]))
     np.testing.assert_allclose(directions[:, 2:], np.eye(2))
     assert abs(directions[0, 0] - 0.8) < 0.05 and abs(directions[0, 1]) < 0.1 and abs(directions[1, 0]) < 0.1
+
+
+def test_mean_absolute_error_is_the_papers_eq_10():
+    """Eq. (10) averages |dx|, |dy|, |dz|; a (3, 4, 0) mm offset is 7/3 mm there and 5 mm Euclidean."""
+    from training.evaluation.report import euclidean_error_mm, mean_absolute_error_mm
+    a = np.zeros((2, 4, 3))
+    b = a + np.array([0.003, -0.004, 0.0])
+    np.testing.assert_allclose(mean_absolute_error_mm(a, b), [7 / 3, 7 / 3])
+    np.testing.assert_allclose(euclidean_error_mm(a, b), [5.0, 5.0])
