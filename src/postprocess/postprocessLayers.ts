@@ -81,7 +81,8 @@ export function postprocessLayers(skin: Float32Array, wrap: Float32Array, topolo
   if (steps.pushOut) {
     const input: PushOutInput = fixedLayer === 'skin'
       ? { free: w, fixed: s, faces: topology.faces, adjacency: topology.adjacency, side: 1, active: topology.collisionActive }
-      : { free: s, fixed: w, faces: topology.wrapSurfaceFaces, adjacency: topology.adjacency, side: -1, active: topology.collisionActive };
+      : { free: s, fixed: w, faces: topology.wrapSurfaceFaces, solidFaces: topology.faces, adjacency: topology.adjacency, side: -1,
+        active: topology.collisionActive };
     const result = pushOut(input);
     stats = result.stats;
     if (fixedLayer === 'skin') w = result.positions;

@@ -6,7 +6,10 @@
  * editing soft tissue over a given skeleton); the other ("free") layer is moved so that each
  * of its vertices lies at least `marginM` (2.5 mm) on the required side of the fixed surface:
  * side +1 = beneath it (wrap under skin), side −1 = above it (skin over wrap). Each round:
- *   1. test the free vertices (all in round one, then the ones the last solve moved);
+ *   1. test the free vertices (all in round one, then the ones the last solve moved): the side
+ *      by ray crossings with the fixed layer's closed surface (containment.ts), the distance
+ *      to its closest point (searched without limit for a vertex on the wrong side: a
+ *      protrusion deeper than the first search radius was once taken as clear);
  *   2. violators V (closer than the margin, or on the wrong side); their triangles' two-ring
  *      is the collision set C; the per-vertex weight w_i of a violator rises by 1 when its
  *      collision persists from the previous round;
@@ -14,7 +17,7 @@
  *      over C and a band of two more rings (vertices beyond are held where they are), where L
  *      is the uniform Laplacian, δ̃ the Laplacians at the start of the round (the paper updates
  *      them to the current solution each iteration), x̃ the input and π(x) the point `marginM`
- *      beneath the closest point's tangent plane. Solved by conjugate gradients on the normal
+ *      past the closest point into the required side (beneath the tangent plane inside a face). Solved by conjugate gradients on the normal
  *      equations (LᵀL + D) x = Lᵀδ̃ + D t, warm-started.
  * Deviations from the paper, on purpose: the uniform Laplacian instead of cotangent weights
  * (decoded meshes have obtuse triangles whose negative cotangents make the system
@@ -23,6 +26,7 @@
  * A violator left after `maxRounds` is set onto its target (`projected`) and tested again, for
  * a few passes; `finalViolations` counts those still closer than the margin, `outside` those
  * on the wrong side. */
+import { isInside, solidContainment } from './containment';
 import { buildSurfaceGrid, closestSurfacePoint, type SurfacePoint } from './surfaceQuery';
 import type { VertexAdjacency } from './meshTopology';
 
@@ -33,16 +37,19 @@ export interface PushOutSettings {
   collisionWeight: number;
   closeWeight: number;
   maxRounds: number;
-  /** Free vertices farther than this from the fixed surface are taken as clear of it. */
+  /** The closest-point search starts with this radius; a vertex on the wrong side that is
+   * farther away is searched for without limit (the side never depends on it). */
   searchRadiusM: number;
   cellSizeM: number;
   cgIterations: number;
   cgTolerance: number;
+  /** Cell of the ray grids of the inside test (containment.ts). */
+  containmentCellM: number;
 }
 
 export const PUSH_OUT_DEFAULTS: PushOutSettings = {
   marginM: 0.0025, toleranceM: 0.0001, collisionWeight: 50, closeWeight: 1, maxRounds: 10,
-  searchRadiusM: 0.02, cellSizeM: 0.01, cgIterations: 60, cgTolerance: 1e-8,
+  searchRadiusM: 0.02, cellSizeM: 0.01, cgIterations: 60, cgTolerance: 1e-8, containmentCellM: 0.005,
 };
 
 /** Hops from a violator: the collision set (the violators' triangles' two-ring) and the band. */
@@ -55,6 +62,9 @@ export interface PushOutInput {
   fixed: Float32Array;
   /** Triangles of the fixed surface (the free layer's neighbourhoods come from `adjacency`). */
   faces: Uint32Array;
+  /** The closed surface whose inside is tested (default `faces`): the whole wrap when only
+   * part of it (outside E) is the surface to keep the skin above. */
+  solidFaces?: Uint32Array;
   adjacency: VertexAdjacency;
   /** +1: free layer beneath the fixed one (wrap under skin); −1: above it. */
   side: 1 | -1;
@@ -85,6 +95,7 @@ export function pushOutReference(input: PushOutInput, settings: PushOutSettings 
   const active = input.active ?? new Uint8Array(n).fill(1);
   const { offsets, neighbors } = adjacency;
   const grid = buildSurfaceGrid(fixed, faces, settings.cellSizeM, settings.searchRadiusM);
+  const solid = solidContainment(fixed, input.solidFaces ?? faces, settings.containmentCellM);
   const x = Float64Array.from(free);
   const target = new Float64Array(3 * n);
   const violating = new Uint8Array(n);
@@ -109,17 +120,30 @@ export function pushOutReference(input: PushOutInput, settings: PushOutSettings 
       const i = list[k];
       violating[i] = 0;
       if (!active[i]) continue;
-      closestSurfacePoint(grid, x[3 * i], x[3 * i + 1], x[3 * i + 2], settings.searchRadiusM, point, weights);
-      if (!point.found) continue;
-      const nx = point.normal[0], ny = point.normal[1], nz = point.normal[2];
-      const depth = side * ((point.point[0] - x[3 * i]) * nx + (point.point[1] - x[3 * i + 1]) * ny + (point.point[2] - x[3 * i + 2]) * nz);
+      const px = x[3 * i], py = x[3 * i + 1], pz = x[3 * i + 2];
+      // The side from ray crossings (any depth, no normals); the distance from the closest point.
+      const wrongSide = isInside(solid, px, py, pz) !== (side > 0);
+      closestSurfacePoint(grid, px, py, pz, settings.searchRadiusM, point, weights);
+      if (!point.found) {
+        if (!wrongSide) continue;
+        closestSurfacePoint(grid, px, py, pz, Infinity, point, weights);
+        if (!point.found) continue;
+      }
+      const depth = wrongSide ? -point.distance : point.distance;
       depthOf[i] = depth;
       if (depth >= settings.marginM - settings.toleranceM) continue;
       violating[i] = 1;
-      const move = side * (depth - settings.marginM);
-      target[3 * i] = x[3 * i] + move * nx;
-      target[3 * i + 1] = x[3 * i + 1] + move * ny;
-      target[3 * i + 2] = x[3 * i + 2] + move * nz;
+      // π(x): `marginM` past the closest point into the required side, i.e. along c − x for a
+      // vertex on the wrong side and along x − c for one too close; the pseudonormal only
+      // where the two coincide.
+      let ux = -side * point.normal[0], uy = -side * point.normal[1], uz = -side * point.normal[2];
+      if (point.distance > 1e-9) {
+        const s = (wrongSide ? 1 : -1) / point.distance;
+        ux = s * (point.point[0] - px); uy = s * (point.point[1] - py); uz = s * (point.point[2] - pz);
+      }
+      target[3 * i] = point.point[0] + settings.marginM * ux;
+      target[3 * i + 1] = point.point[1] + settings.marginM * uy;
+      target[3 * i + 2] = point.point[2] + settings.marginM * uz;
     }
   };
 

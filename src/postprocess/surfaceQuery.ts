@@ -175,16 +175,22 @@ export function closestSurfacePoint(grid: SurfaceGrid, px: number, py: number, p
   // Cells in rings of growing Chebyshev distance around p's cell; a ring, and any cell, whose
   // box is farther than the best hit so far is skipped, so near points cost a few cells.
   const cx = Math.floor((px - origin[0]) / cellSize), cy = Math.floor((py - origin[1]) / cellSize), cz = Math.floor((pz - origin[2]) / cellSize);
-  const rings = Math.ceil(radius / cellSize);
+  // Rings are capped at the grid's extent seen from p (no cell lies farther), so a search
+  // with a huge radius ends once the whole grid was covered; only a ring's shell is visited.
+  const reach = Math.max(cx, dims[0] - 1 - cx, cy, dims[1] - 1 - cy, cz, dims[2] - 1 - cz);
+  const rings = Math.min(Math.ceil(radius / cellSize), Math.max(0, reach));
   for (let ring = 0; ring <= rings; ring++) {
     const near = (ring - 1) * cellSize;
     if (ring > 1 && near * near >= best) break;
     for (let z = Math.max(0, cz - ring); z <= Math.min(dims[2] - 1, cz + ring); z++) {
       const dz = Math.max(origin[2] + z * cellSize - pz, pz - (origin[2] + (z + 1) * cellSize), 0);
+      const zShell = z === cz - ring || z === cz + ring;
       for (let y = Math.max(0, cy - ring); y <= Math.min(dims[1] - 1, cy + ring); y++) {
         const dy = Math.max(origin[1] + y * cellSize - py, py - (origin[1] + (y + 1) * cellSize), 0);
-        for (let x = Math.max(0, cx - ring); x <= Math.min(dims[0] - 1, cx + ring); x++) {
-          if (Math.max(Math.abs(x - cx), Math.abs(y - cy), Math.abs(z - cz)) !== ring) continue;
+        // Inside the shell's z and y faces only its two x ends belong to the ring.
+        const step = zShell || y === cy - ring || y === cy + ring ? 1 : 2 * ring;
+        for (let x = step === 1 ? Math.max(0, cx - ring) : cx - ring; x <= Math.min(dims[0] - 1, cx + ring); x += step) {
+          if (x < 0) continue;
           const dx = Math.max(origin[0] + x * cellSize - px, px - (origin[0] + (x + 1) * cellSize), 0);
           if (dx * dx + dy * dy + dz * dz >= best) continue;
           const cell = (z * dims[1] + y) * dims[0] + x;

@@ -12,6 +12,7 @@ interface PushOutExports {
   fixedPtr(): number;
   outputPtr(): number;
   facesPtr(): number;
+  solidFacesPtr(): number;
   offsetsPtr(): number;
   neighborsPtr(): number;
   rounds(): number;
@@ -21,11 +22,12 @@ interface PushOutExports {
   outside(): number;
   maxCollisionSet(): number;
   pushOut(side: number, margin: number, tolerance: number, collisionWeight: number, closeWeight: number,
-    maxRounds: number, radius: number, cellSize: number, cgIterations: number, cgTolerance: number, triangleCount: number): void;
+    maxRounds: number, radius: number, cellSize: number, cgIterations: number, cgTolerance: number, triangleCount: number,
+    solidTriangleCount: number, containmentCell: number): void;
 }
 
 export class WasmPushOut {
-  private topology: { faces: Uint32Array | null; offsets: Int32Array; capacity: number } | null = null;
+  private topology: { faces: Uint32Array | null; solidFaces: Uint32Array | null; offsets: Int32Array; capacity: number } | null = null;
 
   private constructor(private readonly exports: PushOutExports) {}
 
@@ -51,16 +53,22 @@ export class WasmPushOut {
    * fixed surface's triangles when they differ from the last call's. */
   private ensureTopology(input: PushOutInput): void {
     const { faces, adjacency } = input;
+    const solidFaces = input.solidFaces ?? faces;
     const e = this.exports;
-    if (this.topology?.offsets !== adjacency.offsets || faces.length > this.topology.capacity) {
-      e.setup(adjacency.vertexCount, faces.length / 3, adjacency.neighbors.length);
+    const capacity = Math.max(faces.length, solidFaces.length);
+    if (this.topology?.offsets !== adjacency.offsets || capacity > this.topology.capacity) {
+      e.setup(adjacency.vertexCount, capacity / 3, adjacency.neighbors.length);
       this.view(Int32Array, e.offsetsPtr(), adjacency.offsets.length).set(adjacency.offsets);
       this.view(Int32Array, e.neighborsPtr(), adjacency.neighbors.length).set(adjacency.neighbors);
-      this.topology = { faces: null, offsets: adjacency.offsets, capacity: faces.length };
+      this.topology = { faces: null, solidFaces: null, offsets: adjacency.offsets, capacity };
     }
     if (this.topology.faces !== faces) {
       this.view(Uint32Array, e.facesPtr(), faces.length).set(faces);
       this.topology.faces = faces;
+    }
+    if (this.topology.solidFaces !== solidFaces) {
+      this.view(Uint32Array, e.solidFacesPtr(), solidFaces.length).set(solidFaces);
+      this.topology.solidFaces = solidFaces;
     }
   }
 
@@ -74,7 +82,8 @@ export class WasmPushOut {
     if (input.active) active.set(input.active);
     else active.fill(1);
     e.pushOut(input.side, settings.marginM, settings.toleranceM, settings.collisionWeight, settings.closeWeight,
-      settings.maxRounds, settings.searchRadiusM, settings.cellSizeM, settings.cgIterations, settings.cgTolerance, input.faces.length / 3);
+      settings.maxRounds, settings.searchRadiusM, settings.cellSizeM, settings.cgIterations, settings.cgTolerance, input.faces.length / 3,
+      (input.solidFaces ?? input.faces).length / 3, settings.containmentCellM);
     // Views are made after the call: memory may have grown (and detached old views) inside it.
     const positions = this.view(Float32Array, e.outputPtr(), length).slice();
     return { positions, stats: { rounds: e.rounds(), initialViolations: e.initialViolations(),

@@ -18,6 +18,8 @@ let active = new Uint8Array(0);
 let fixed = new Float32Array(0);
 let output = new Float32Array(0);
 let faces = new Uint32Array(0);
+let solidFaces = new Uint32Array(0);
+let solidCount: i32 = 0;
 let offsets = new Int32Array(0);
 let neighbors = new Int32Array(0);
 
@@ -52,7 +54,7 @@ let dimX: i32 = 1, dimY: i32 = 1, dimZ: i32 = 1;
 
 // Results of the last closest-point query and of the push-out.
 let qFound = false;
-let qPx: f64 = 0, qPy: f64 = 0, qPz: f64 = 0, qNx: f64 = 0, qNy: f64 = 0, qNz: f64 = 0;
+let qPx: f64 = 0, qPy: f64 = 0, qPz: f64 = 0, qNx: f64 = 0, qNy: f64 = 0, qNz: f64 = 0, qDist: f64 = 0;
 let wU: f64 = 0, wV: f64 = 0, wW: f64 = 0, wInside: f64 = 0;
 const TRIANGLE_STRIDE: i32 = 15;
 let statRounds: i32 = 0, statInitial: i32 = 0, statFinal: i32 = 0, statProjected: i32 = 0, statOutside: i32 = 0, statMaxCollision: i32 = 0;
@@ -74,6 +76,8 @@ export function setup(vertexCount: i32, triangles: i32, adjacencyLength: i32): v
   fixed = new Float32Array(3 * n);
   output = new Float32Array(3 * n);
   faces = new Uint32Array(3 * triangles);
+  solidFaces = new Uint32Array(3 * triangles);
+  solidRange = new Int32Array(4 * triangles);
   offsets = new Int32Array(n + 1);
   neighbors = new Int32Array(adjacencyLength);
   x = new Float64Array(3 * n);
@@ -107,6 +111,7 @@ export function activePtr(): usize { return active.dataStart; }
 export function fixedPtr(): usize { return fixed.dataStart; }
 export function outputPtr(): usize { return output.dataStart; }
 export function facesPtr(): usize { return faces.dataStart; }
+export function solidFacesPtr(): usize { return solidFaces.dataStart; }
 export function offsetsPtr(): usize { return offsets.dataStart; }
 export function neighborsPtr(): usize { return neighbors.dataStart; }
 export function rounds(): i32 { return statRounds; }
@@ -262,17 +267,20 @@ function closestSurfacePoint(px: f64, py: f64, pz: f64, radius: f64): void {
   let bestTriangle = -1;
   let bu: f64 = 0, bv: f64 = 0, bw: f64 = 0, bInside: f64 = 0;
   const cx = <i32>Math.floor((px - originX) / cellSize), cy = <i32>Math.floor((py - originY) / cellSize), cz = <i32>Math.floor((pz - originZ) / cellSize);
-  const rings = <i32>Math.ceil(radius / cellSize);
+  const reach = max<i32>(max<i32>(max<i32>(cx, dimX - 1 - cx), max<i32>(cy, dimY - 1 - cy)), max<i32>(cz, dimZ - 1 - cz));
+  const rings = <i32>Math.min(Math.ceil(radius / cellSize), <f64>max<i32>(0, reach));
   for (let ring = 0; ring <= rings; ring++) {
     const near = <f64>(ring - 1) * cellSize;
     if (ring > 1 && near * near >= best) break;
     const zEnd = min<i32>(dimZ - 1, cz + ring), yEnd = min<i32>(dimY - 1, cy + ring), xEnd = min<i32>(dimX - 1, cx + ring);
     for (let z = max<i32>(0, cz - ring); z <= zEnd; z++) {
       const dz = max<f64>(max<f64>(originZ + <f64>z * cellSize - pz, pz - (originZ + <f64>(z + 1) * cellSize)), 0);
+      const zShell = z == cz - ring || z == cz + ring;
       for (let y = max<i32>(0, cy - ring); y <= yEnd; y++) {
         const dy = max<f64>(max<f64>(originY + <f64>y * cellSize - py, py - (originY + <f64>(y + 1) * cellSize)), 0);
-        for (let xx = max<i32>(0, cx - ring); xx <= xEnd; xx++) {
-          if (max<i32>(max<i32>(abs<i32>(xx - cx), abs<i32>(y - cy)), abs<i32>(z - cz)) != ring) continue;
+        const step = zShell || y == cy - ring || y == cy + ring ? 1 : 2 * ring;
+        for (let xx = step == 1 ? max<i32>(0, cx - ring) : cx - ring; xx <= xEnd; xx += step) {
+          if (xx < 0) continue;
           const dx = max<f64>(max<f64>(originX + <f64>xx * cellSize - px, px - (originX + <f64>(xx + 1) * cellSize)), 0);
           if (dx * dx + dy * dy + dz * dz >= best) continue;
           const cell = (z * dimY + y) * dimX + xx;
@@ -294,6 +302,7 @@ function closestSurfacePoint(px: f64, py: f64, pz: f64, radius: f64): void {
   }
   qFound = bestTriangle >= 0;
   if (!qFound) return;
+  qDist = Math.sqrt(best);
   const a = 3 * <i32>unchecked(faces[3 * bestTriangle]), b = 3 * <i32>unchecked(faces[3 * bestTriangle + 1]), c = 3 * <i32>unchecked(faces[3 * bestTriangle + 2]);
   let nx = bu * unchecked(normals[a]) + bv * unchecked(normals[b]) + bw * unchecked(normals[c]);
   let ny = bu * unchecked(normals[a + 1]) + bv * unchecked(normals[b + 1]) + bw * unchecked(normals[c + 1]);
@@ -315,17 +324,118 @@ function check(count: i32, side: f64, margin: f64, tolerance: f64, radius: f64):
     const i = unchecked(checkList[k]);
     unchecked(violating[i] = 0);
     if (!unchecked(active[i])) continue;
-    closestSurfacePoint(unchecked(x[3 * i]), unchecked(x[3 * i + 1]), unchecked(x[3 * i + 2]), radius);
-    if (!qFound) continue;
-    const depth = side * ((qPx - unchecked(x[3 * i])) * qNx + (qPy - unchecked(x[3 * i + 1])) * qNy + (qPz - unchecked(x[3 * i + 2])) * qNz);
+    const px = unchecked(x[3 * i]), py = unchecked(x[3 * i + 1]), pz = unchecked(x[3 * i + 2]);
+    const wrongSide = isInside(px, py, pz) != (side > 0);
+    closestSurfacePoint(px, py, pz, radius);
+    if (!qFound) {
+      if (!wrongSide) continue;
+      closestSurfacePoint(px, py, pz, Infinity);
+      if (!qFound) continue;
+    }
+    const depth = wrongSide ? -qDist : qDist;
     unchecked(depthOf[i] = depth);
     if (depth >= margin - tolerance) continue;
     unchecked(violating[i] = 1);
-    const move = side * (depth - margin);
-    unchecked(target[3 * i] = x[3 * i] + move * qNx);
-    unchecked(target[3 * i + 1] = x[3 * i + 1] + move * qNy);
-    unchecked(target[3 * i + 2] = x[3 * i + 2] + move * qNz);
+    let ux = -side * qNx, uy = -side * qNy, uz = -side * qNz;
+    if (qDist > 1e-9) {
+      const s = (wrongSide ? 1.0 : -1.0) / qDist;
+      ux = s * (qPx - px); uy = s * (qPy - py); uz = s * (qPz - pz);
+    }
+    unchecked(target[3 * i] = qPx + margin * ux);
+    unchecked(target[3 * i + 1] = qPy + margin * uy);
+    unchecked(target[3 * i + 2] = qPz + margin * uz);
   }
+}
+
+// The inside test of src/postprocess/containment.ts: per ray axis a 2D grid (the plane across
+// the ray) of the solid's triangles, winding numbers along three axis rays, a 2-of-3 vote.
+const NUDGE_U: f64 = 3.1415926e-7;
+const NUDGE_V: f64 = 2.7182818e-7;
+let solidRange = new Int32Array(0);
+const axisStart: Int32Array[] = [new Int32Array(0), new Int32Array(0), new Int32Array(0)];
+const axisTriangles: Int32Array[] = [new Int32Array(0), new Int32Array(0), new Int32Array(0)];
+const axisOriginU = new Float64Array(3), axisOriginV = new Float64Array(3);
+const axisDimU = new Int32Array(3), axisDimV = new Int32Array(3);
+let solidCell: f64 = 0.005;
+
+function buildAxisGrid(axis: i32): void {
+  const u = (axis + 1) % 3, v = (axis + 2) % 3;
+  let loU = Infinity, loV = Infinity, hiU = -Infinity, hiV = -Infinity;
+  for (let i = 0; i < 3 * n; i += 3) {
+    loU = Math.min(loU, <f64>unchecked(fixed[i + u])); hiU = Math.max(hiU, <f64>unchecked(fixed[i + u]));
+    loV = Math.min(loV, <f64>unchecked(fixed[i + v])); hiV = Math.max(hiV, <f64>unchecked(fixed[i + v]));
+  }
+  const dimU = max<i32>(1, <i32>Math.ceil((hiU - loU) / solidCell) + 1);
+  const dimV = max<i32>(1, <i32>Math.ceil((hiV - loV) / solidCell) + 1);
+  const cells = dimU * dimV;
+  if (unchecked(axisStart[axis]).length < cells + 1) unchecked(axisStart[axis] = new Int32Array(cells + 1));
+  const start = unchecked(axisStart[axis]);
+  for (let c = 0; c <= cells; c++) unchecked(start[c] = 0);
+  for (let t = 0; t < solidCount; t++) {
+    let minU = Infinity, maxU = -Infinity, minV = Infinity, maxV = -Infinity;
+    for (let k = 0; k < 3; k++) {
+      const p = 3 * <i32>unchecked(solidFaces[3 * t + k]);
+      minU = Math.min(minU, <f64>unchecked(fixed[p + u])); maxU = Math.max(maxU, <f64>unchecked(fixed[p + u]));
+      minV = Math.min(minV, <f64>unchecked(fixed[p + v])); maxV = Math.max(maxV, <f64>unchecked(fixed[p + v]));
+    }
+    const r = 4 * t;
+    unchecked(solidRange[r] = <i32>Math.floor((minU - loU) / solidCell));
+    unchecked(solidRange[r + 1] = min<i32>(dimU - 1, <i32>Math.floor((maxU - loU) / solidCell)));
+    unchecked(solidRange[r + 2] = <i32>Math.floor((minV - loV) / solidCell));
+    unchecked(solidRange[r + 3] = min<i32>(dimV - 1, <i32>Math.floor((maxV - loV) / solidCell)));
+    for (let b = unchecked(solidRange[r + 2]); b <= unchecked(solidRange[r + 3]); b++)
+      for (let a = unchecked(solidRange[r]); a <= unchecked(solidRange[r + 1]); a++) unchecked(start[b * dimU + a + 1]++);
+  }
+  for (let c = 0; c < cells; c++) unchecked(start[c + 1] += start[c]);
+  const total = unchecked(start[cells]);
+  if (unchecked(axisTriangles[axis]).length < total) unchecked(axisTriangles[axis] = new Int32Array(total));
+  const list = unchecked(axisTriangles[axis]);
+  if (cellFill.length < cells) cellFill = new Int32Array(cells);
+  for (let c = 0; c < cells; c++) unchecked(cellFill[c] = start[c]);
+  for (let t = 0; t < solidCount; t++) {
+    const r = 4 * t;
+    for (let b = unchecked(solidRange[r + 2]); b <= unchecked(solidRange[r + 3]); b++)
+      for (let a = unchecked(solidRange[r]); a <= unchecked(solidRange[r + 1]); a++) {
+        const cell = b * dimU + a;
+        unchecked(list[cellFill[cell]] = t);
+        unchecked(cellFill[cell]++);
+      }
+  }
+  unchecked(axisOriginU[axis] = loU); unchecked(axisOriginV[axis] = loV);
+  unchecked(axisDimU[axis] = dimU); unchecked(axisDimV[axis] = dimV);
+}
+
+function winding(axis: i32, pu: f64, pv: f64, pa: f64): i32 {
+  const u = (axis + 1) % 3, v = (axis + 2) % 3;
+  const a = <i32>Math.floor((pu - unchecked(axisOriginU[axis])) / solidCell), b = <i32>Math.floor((pv - unchecked(axisOriginV[axis])) / solidCell);
+  const dimU = unchecked(axisDimU[axis]);
+  if (a < 0 || b < 0 || a >= dimU || b >= unchecked(axisDimV[axis])) return 0;
+  const cell = b * dimU + a;
+  const start = unchecked(axisStart[axis]), list = unchecked(axisTriangles[axis]);
+  let count = 0;
+  const end = unchecked(start[cell + 1]);
+  for (let k = unchecked(start[cell]); k < end; k++) {
+    const t = unchecked(list[k]);
+    const i0 = 3 * <i32>unchecked(solidFaces[3 * t]), i1 = 3 * <i32>unchecked(solidFaces[3 * t + 1]), i2 = 3 * <i32>unchecked(solidFaces[3 * t + 2]);
+    const u0 = <f64>unchecked(fixed[i0 + u]) - pu, v0 = <f64>unchecked(fixed[i0 + v]) - pv;
+    const u1 = <f64>unchecked(fixed[i1 + u]) - pu, v1 = <f64>unchecked(fixed[i1 + v]) - pv;
+    const u2 = <f64>unchecked(fixed[i2 + u]) - pu, v2 = <f64>unchecked(fixed[i2 + v]) - pv;
+    const w0 = u1 * v2 - u2 * v1, w1 = u2 * v0 - u0 * v2, w2 = u0 * v1 - u1 * v0;
+    const facing = w0 > 0 && w1 > 0 && w2 > 0 ? 1 : w0 < 0 && w1 < 0 && w2 < 0 ? -1 : 0;
+    if (facing == 0) continue;
+    const hit = (w0 * <f64>unchecked(fixed[i0 + axis]) + w1 * <f64>unchecked(fixed[i1 + axis]) + w2 * <f64>unchecked(fixed[i2 + axis])) / (w0 + w1 + w2);
+    if (hit > pa) count += facing;
+  }
+  return count;
+}
+
+function isInside(px: f64, py: f64, pz: f64): bool {
+  let votes = 0;
+  if (winding(0, py + NUDGE_U, pz + NUDGE_V, px) != 0) votes++;
+  if (winding(1, pz + NUDGE_U, px + NUDGE_V, py) != 0) votes++;
+  if (votes == 0) return false;
+  if (winding(2, px + NUDGE_U, py + NUDGE_V, pz) != 0) votes++;
+  return votes >= 2;
 }
 
 /** (Lv)_i = v_i − mean of the neighbours, for the listed rows. */
@@ -367,10 +477,13 @@ function applyTranspose(r: Float64Array, count: i32, out: Float64Array): void {
 /** Moves `free` off `fixed` (see src/postprocess/pushOut.ts); result in `output`. The fixed
  * surface is the first `triangleCount` triangles written at facesPtr. */
 export function pushOut(side: f64, margin: f64, tolerance: f64, collisionWeight: f64, closeWeight: f64, maxRounds: i32,
-  radius: f64, cellSize0: f64, cgIterations: i32, cgTolerance: f64, triangleCount: i32): void {
+  radius: f64, cellSize0: f64, cgIterations: i32, cgTolerance: f64, triangleCount: i32, solidTriangleCount: i32, containmentCell: f64): void {
   faceCount = triangleCount;
+  solidCount = solidTriangleCount;
+  solidCell = containmentCell;
   computeNormals();
   buildGrid(cellSize0, radius);
+  buildAxisGrid(0); buildAxisGrid(1); buildAxisGrid(2);
   for (let i = 0; i < 3 * n; i++) {
     unchecked(x[i] = <f64>free[i]);
     unchecked(scratch[i] = 0);

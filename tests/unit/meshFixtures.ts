@@ -54,3 +54,12 @@ export const bump = (axis: [number, number, number], height: number, width: numb
     const angle = Math.acos(Math.max(-1, Math.min(1, cos)));
     return angle < width ? height * 0.5 * (1 + Math.cos((Math.PI * angle) / width)) : 0;
   };
+
+/** A flat-topped bump: `height` within angle `width` of `axis`, falling to 0 over `edge` more. */
+export const plateau = (axis: [number, number, number], height: number, width: number, edge: number) =>
+  (x: number, y: number, z: number): number => {
+    const cos = x * axis[0] + y * axis[1] + z * axis[2];
+    const angle = Math.acos(Math.max(-1, Math.min(1, cos)));
+    if (angle <= width) return height;
+    return angle < width + edge ? height * 0.5 * (1 + Math.cos((Math.PI * (angle - width)) / edge)) : 0;
+  };

@@ -6,7 +6,7 @@ import { beforeAll, describe, expect, it } from 'vitest';
 import { vertexAdjacency } from '../../src/postprocess/meshTopology';
 import { pushOutReference, type PushOutInput } from '../../src/postprocess/pushOut';
 import { WasmPushOut } from '../../src/wasm/pushOutWasm';
-import { bump, icosphere, radialShape } from './meshFixtures';
+import { bump, icosphere, plateau, radialShape } from './meshFixtures';
 
 /** Compiles src/wasm/pushout.ts with the exact command of `npm run build:wasm` (to a temp file). */
 function compileWasm(): Uint8Array<ArrayBuffer> {
@@ -32,6 +32,11 @@ const cases: [string, PushOutInput][] = [
     radialShape(unit, (x, y) => 0.15 + 0.004 * Math.sin(5 * x) * Math.cos(4 * y)), 1)],
   ['skin dent into a fixed wrap', make(radialShape(unit, (x, y, z) => 0.15 - bump([0, 1, 0], 0.02, 0.5)(x, y, z)), radialShape(unit, () => 0.14), -1)],
   ['nothing to do', make(radialShape(unit, () => 0.12), radialShape(unit, () => 0.15), 1)],
+  ['a wrap plateau deeper than the search radius', make(radialShape(unit, (x, y, z) => 0.14 + plateau([0, 1, 0], 0.05, 0.6, 0.12)(x, y, z)),
+    radialShape(unit, () => 0.15), 1)],
+  ['a skin dent deeper than the search radius, inside test on the whole wrap', { ...make(
+    radialShape(unit, (x, y, z) => 0.15 - plateau([-1, 0, 0], 0.05, 0.6, 0.12)(x, y, z)), radialShape(unit, () => 0.14), -1),
+  faces: unit.faces.slice(0, unit.faces.length - 3 * 400), solidFaces: unit.faces }],
   ['skin over part of a fixed wrap (a subset of its triangles)', { ...make(
     radialShape(unit, (x, y, z) => 0.15 - bump([0, 0, -1], 0.02, 0.6)(x, y, z)), radialShape(unit, () => 0.14), -1),
   faces: unit.faces.slice(0, unit.faces.length - 3 * 400), active: new Uint8Array(unit.positions.length / 3).map((_, v) => (v % 7 === 0 ? 0 : 1)) }],
