@@ -7,9 +7,11 @@
  * x − s is harmonic there, fading from the edited neck into the head (a uniform move of the
  * neck moves the scan's head rigidly along).
  * The matrix is the graph Laplacian restricted to the unknowns (symmetric positive definite
- * since every part touches the fixed ring), solved by conjugate gradients warm-started at
- * the scan shifted by the neck's mean move. The bundle has no precomputed factor of this
- * system, so this is CG, not the back-substitution the issue asked for. */
+ * since every part touches the fixed ring) and depends on the triangulation only, so it is
+ * factorized once per loaded model (envelope Cholesky, envelopeCholesky.ts) and each edit is
+ * back-substitution, as the issue asks. The bundle has no factor of this system (and
+ * public/models is fixed), so the browser computes it in headStitchRegion. */
+import { factorEnvelope, solveEnvelope, type EnvelopeFactor } from './envelopeCholesky';
 import { hopDistances, type VertexAdjacency } from './meshTopology';
 
 export interface HeadStitchRegion {
@@ -19,6 +21,8 @@ export interface HeadStitchRegion {
   head: Uint8Array;
   /** Index into `unknowns` per vertex, or −1. */
   slot: Int32Array;
+  /** Cholesky factor of the Laplacian over the unknowns (null when there are none). */
+  factor: EnvelopeFactor | null;
 }
 
 export function headStitchRegion(adjacency: VertexAdjacency, head: Uint8Array, bandHops = 3): HeadStitchRegion {
@@ -30,93 +34,45 @@ export function headStitchRegion(adjacency: VertexAdjacency, head: Uint8Array, b
   for (let v = 0; v < head.length; v++) if (hops[v] > 0) unknowns.push(v);
   const slot = new Int32Array(head.length).fill(-1);
   unknowns.forEach((v, k) => (slot[v] = k));
-  return { unknowns: Int32Array.from(unknowns), head, slot };
+  const m = unknowns.length;
+  const { offsets, neighbors } = adjacency;
+  const rowOffsets = new Int32Array(m + 1);
+  const columns: number[] = [];
+  const diagonal = new Float64Array(m);
+  for (let k = 0; k < m; k++) {
+    const i = unknowns[k];
+    diagonal[k] = offsets[i + 1] - offsets[i];
+    for (let e = offsets[i]; e < offsets[i + 1]; e++) if (slot[neighbors[e]] >= 0) columns.push(slot[neighbors[e]]);
+    rowOffsets[k + 1] = columns.length;
+  }
+  const factor = m > 0 ? factorEnvelope({ size: m, diagonal, offsets: rowOffsets, columns: Int32Array.from(columns),
+    values: new Float64Array(columns.length).fill(-1) }) : null;
+  return { unknowns: Int32Array.from(unknowns), head, slot, factor };
 }
 
-export function stitchHead(edited: Float32Array, scan: Float32Array, adjacency: VertexAdjacency, region: HeadStitchRegion,
-  iterations = 150, toleranceM = 1e-6): Float32Array {
+export function stitchHead(edited: Float32Array, scan: Float32Array, adjacency: VertexAdjacency, region: HeadStitchRegion): Float32Array {
   const { offsets, neighbors } = adjacency;
-  const { unknowns, slot } = region;
+  const { unknowns, slot, factor } = region;
   const m = unknowns.length;
   const out = edited.slice();
-  if (m === 0) return out;
-  const x = new Float64Array(3 * m);
-  const b = new Float64Array(3 * m);
-  // Warm start: the scan moved by the mean displacement of the fixed ring (exact when the
-  // neck moved rigidly), so CG only has to spread the ring's variation.
-  const shift = [0, 0, 0];
-  let ring = 0;
+  if (m === 0 || !factor) return out;
+  // Right-hand side per coordinate: the scan's differential coordinates, plus the fixed
+  // neighbours' edited positions moved over from the left side.
+  const b = [new Float64Array(m), new Float64Array(m), new Float64Array(m)];
   for (let k = 0; k < m; k++) {
     const i = unknowns[k];
     for (let e = offsets[i]; e < offsets[i + 1]; e++) {
       const j = neighbors[e];
-      if (slot[j] >= 0) continue;
-      for (let a = 0; a < 3; a++) shift[a] += edited[3 * j + a] - scan[3 * j + a];
-      ring++;
-    }
-  }
-  for (let a = 0; a < 3; a++) shift[a] = ring > 0 ? shift[a] / ring : 0;
-  for (let k = 0; k < m; k++) {
-    const i = unknowns[k];
-    for (let a = 0; a < 3; a++) x[3 * k + a] = scan[3 * i + a] + shift[a];
-    for (let e = offsets[i]; e < offsets[i + 1]; e++) {
-      const j = neighbors[e];
+      const fixed = slot[j] < 0;
       for (let a = 0; a < 3; a++) {
-        b[3 * k + a] += scan[3 * i + a] - scan[3 * j + a];
-        if (slot[j] < 0) b[3 * k + a] += edited[3 * j + a]; // fixed neighbour moves to the right side
+        b[a][k] += scan[3 * i + a] - scan[3 * j + a];
+        if (fixed) b[a][k] += edited[3 * j + a];
       }
     }
   }
-  // (A v)_i = deg_i v_i − Σ_{j unknown} v_j, all three coordinates in one pass.
-  const apply = (v: Float64Array, result: Float64Array): void => {
-    for (let k = 0; k < m; k++) {
-      const i = unknowns[k];
-      let sx = 0, sy = 0, sz = 0;
-      for (let e = offsets[i]; e < offsets[i + 1]; e++) {
-        const s = 3 * slot[neighbors[e]];
-        if (s >= 0) {
-          sx += v[s]; sy += v[s + 1]; sz += v[s + 2];
-        }
-      }
-      const degree = offsets[i + 1] - offsets[i];
-      result[3 * k] = degree * v[3 * k] - sx;
-      result[3 * k + 1] = degree * v[3 * k + 1] - sy;
-      result[3 * k + 2] = degree * v[3 * k + 2] - sz;
-    }
-  };
-  // Three independent CG runs (one per coordinate) sharing each matrix product.
-  const r = new Float64Array(3 * m);
-  const p = new Float64Array(3 * m);
-  const q = new Float64Array(3 * m);
-  apply(x, q);
-  const rr = [0, 0, 0];
-  for (let i = 0; i < 3 * m; i++) {
-    r[i] = b[i] - q[i];
-    p[i] = r[i];
-    rr[i % 3] += r[i] * r[i];
-  }
-  // Stop when the RMS residual per vertex is below `toleranceM` (Laplacian rows are in meters).
-  const limit = toleranceM * toleranceM * m;
-  for (let iteration = 0; iteration < iterations; iteration++) {
-    if (rr[0] <= limit && rr[1] <= limit && rr[2] <= limit) break;
-    apply(p, q);
-    const pq = [0, 0, 0];
-    for (let i = 0; i < 3 * m; i++) pq[i % 3] += p[i] * q[i];
-    const alpha = [0, 1, 2].map((a) => (pq[a] > 0 ? rr[a] / pq[a] : 0));
-    const next = [0, 0, 0];
-    for (let i = 0; i < 3 * m; i++) {
-      const a = i % 3;
-      x[i] += alpha[a] * p[i];
-      r[i] -= alpha[a] * q[i];
-      next[a] += r[i] * r[i];
-    }
-    const beta = [0, 1, 2].map((a) => (rr[a] > 0 ? next[a] / rr[a] : 0));
-    for (let i = 0; i < 3 * m; i++) p[i] = r[i] + beta[i % 3] * p[i];
-    rr[0] = next[0]; rr[1] = next[1]; rr[2] = next[2];
-  }
-  for (let k = 0; k < m; k++) {
-    const i = unknowns[k];
-    for (let a = 0; a < 3; a++) out[3 * i + a] = x[3 * k + a];
+  for (let a = 0; a < 3; a++) {
+    solveEnvelope(factor, b[a]);
+    for (let k = 0; k < m; k++) out[3 * unknowns[k] + a] = b[a][k];
   }
   return out;
 }

@@ -66,15 +66,15 @@ export function postprocessLayers(skin: Float32Array, wrap: Float32Array, topolo
   lap('symmetrize');
   if (steps.smooth) s = laplacianSmoothingStep(s, topology.adjacency);
   lap('smooth');
-  if (steps.stitchHead && scanSkin) {
-    const stitched = stitchHead(s, scanSkin, topology.adjacency, topology.headRegion);
-    // The wrap's head rows follow the skin (they are the skin plus the template offset).
+  if (steps.stitchHead && scanSkin) s = stitchHead(s, scanSkin, topology.adjacency, topology.headRegion);
+  // The wrap's E rows (head, hands, feet) are the skin plus the template offset, not
+  // skeleton: they follow what symmetrization, smoothing and stitching did to the skin.
+  if (s !== skin) {
     w = w.slice();
-    for (let v = 0; v < topology.head.length; v++) {
-      if (!topology.head[v]) continue;
-      for (let a = 0; a < 3; a++) w[3 * v + a] += stitched[3 * v + a] - s[3 * v + a];
+    for (let v = 0; v < topology.collisionActive.length; v++) {
+      if (topology.collisionActive[v]) continue;
+      for (let a = 0; a < 3; a++) w[3 * v + a] += s[3 * v + a] - skin[3 * v + a];
     }
-    s = stitched;
   }
   lap('stitchHead');
   let stats: PushOutStats | null = null;
