@@ -25,8 +25,9 @@ export interface EnvelopeFactor {
   entries: Float64Array;
   /** permutation[k] = original index of permuted row k. */
   permutation: Int32Array;
-  /** Scratch of length `size` for a solve. */
+  /** Scratch of length `size` for a solve, 3·size for a three-coordinate solve. */
   work: Float64Array;
+  work3: Float64Array;
 }
 
 /** Reverse Cuthill–McKee: BFS by increasing degree from a low-degree start, per component. */
@@ -92,7 +93,7 @@ export function factorEnvelope(pattern: SymmetricPattern): EnvelopeFactor {
       }
     }
   }
-  return { size, first, start, entries, permutation, work: new Float64Array(size) };
+  return { size, first, start, entries, permutation, work: new Float64Array(size), work3: new Float64Array(3 * size) };
 }
 
 /** Solves A x = b for one right-hand side (original order), in place in `b`. */
@@ -113,4 +114,38 @@ export function solveEnvelope(factor: EnvelopeFactor, b: Float64Array): Float64A
   }
   for (let r = 0; r < size; r++) b[permutation[r]] = y[r];
   return b;
+}
+
+/** Solves A X = B for three right-hand sides at once (x, y, z of a layer), in place: one pass
+ * over the factor per sweep instead of three. */
+export function solveEnvelope3(factor: EnvelopeFactor, bx: Float64Array, by: Float64Array, bz: Float64Array): void {
+  const { size, first, start, entries, permutation, work3: y } = factor;
+  for (let r = 0; r < size; r++) {
+    const k = permutation[r];
+    y[3 * r] = bx[k]; y[3 * r + 1] = by[k]; y[3 * r + 2] = bz[k];
+  }
+  for (let r = 0; r < size; r++) {
+    const rowStart = start[r] - first[r];
+    let sx = y[3 * r], sy = y[3 * r + 1], sz = y[3 * r + 2];
+    for (let k = first[r]; k < r; k++) {
+      const l = entries[rowStart + k];
+      sx -= l * y[3 * k]; sy -= l * y[3 * k + 1]; sz -= l * y[3 * k + 2];
+    }
+    const d = entries[rowStart + r];
+    y[3 * r] = sx / d; y[3 * r + 1] = sy / d; y[3 * r + 2] = sz / d;
+  }
+  for (let r = size - 1; r >= 0; r--) {
+    const rowStart = start[r] - first[r];
+    const d = entries[rowStart + r];
+    const vx = y[3 * r] / d, vy = y[3 * r + 1] / d, vz = y[3 * r + 2] / d;
+    y[3 * r] = vx; y[3 * r + 1] = vy; y[3 * r + 2] = vz;
+    for (let k = first[r]; k < r; k++) {
+      const l = entries[rowStart + k];
+      y[3 * k] -= l * vx; y[3 * k + 1] -= l * vy; y[3 * k + 2] -= l * vz;
+    }
+  }
+  for (let r = 0; r < size; r++) {
+    const k = permutation[r];
+    bx[k] = y[3 * r]; by[k] = y[3 * r + 1]; bz[k] = y[3 * r + 2];
+  }
 }

@@ -11,7 +11,7 @@
  * factorized once per loaded model (envelope Cholesky, envelopeCholesky.ts) and each edit is
  * back-substitution, as the issue asks. The bundle has no factor of this system (and
  * public/models is fixed), so the browser computes it in headStitchRegion. */
-import { factorEnvelope, solveEnvelope, type EnvelopeFactor } from './envelopeCholesky';
+import { factorEnvelope, solveEnvelope3, type EnvelopeFactor } from './envelopeCholesky';
 import { hopDistances, type VertexAdjacency } from './meshTopology';
 
 export interface HeadStitchRegion {
@@ -70,9 +70,7 @@ export function stitchHead(edited: Float32Array, scan: Float32Array, adjacency: 
       }
     }
   }
-  for (let a = 0; a < 3; a++) {
-    solveEnvelope(factor, b[a]);
-    for (let k = 0; k < m; k++) out[3 * unknowns[k] + a] = b[a][k];
-  }
+  solveEnvelope3(factor, b[0], b[1], b[2]);
+  for (let a = 0; a < 3; a++) for (let k = 0; k < m; k++) out[3 * unknowns[k] + a] = b[a][k];
   return out;
 }

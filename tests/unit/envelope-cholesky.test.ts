@@ -1,5 +1,5 @@
 import { describe, expect, it } from 'vitest';
-import { factorEnvelope, solveEnvelope, type SymmetricPattern } from '../../src/postprocess/envelopeCholesky';
+import { factorEnvelope, solveEnvelope, solveEnvelope3, type SymmetricPattern } from '../../src/postprocess/envelopeCholesky';
 import { vertexAdjacency } from '../../src/postprocess/meshTopology';
 import { icosphere } from './meshFixtures';
 
@@ -30,6 +30,14 @@ describe('envelope Cholesky', () => {
       for (let k = 0; k < x.length; k++) worst = Math.max(worst, Math.abs(x[k] - truth[k]));
       expect(worst).toBeLessThan(1e-9);
     }
+  });
+  it('the three-coordinate solve equals three single solves', () => {
+    const { pattern, multiply } = meshSystem();
+    const factor = factorEnvelope(pattern);
+    const b = [0, 1, 2].map((a) => multiply(new Float64Array(pattern.size).map((_, k) => Math.cos(0.11 * k * (a + 1)))));
+    const single = b.map((v) => solveEnvelope(factor, v.slice()));
+    solveEnvelope3(factor, b[0], b[1], b[2]);
+    for (let a = 0; a < 3; a++) for (let k = 0; k < pattern.size; k++) expect(b[a][k]).toBeCloseTo(single[a][k], 12);
   });
   it('refuses a matrix that is not positive definite', () => {
     const { pattern } = meshSystem();
