@@ -10,18 +10,17 @@ import { decodeInt32, decodeUint8 } from '../geometry/base64';
 import { layeredBodyGeometry, type LayerTopology } from '../geometry/layeredBody';
 import { buildIncidence, vertexNormals, type Incidence } from '../geometry/normals';
 import { rbfCoefficients, warpPoints } from '../geometry/rbf';
-import { headMask, pairsInRegion } from '../postprocess/headRegion';
-import { headStitchRegion } from '../postprocess/headStitch';
-import { vertexAdjacency } from '../postprocess/meshTopology';
-import { facesOutside, postprocessLayers, type FixedLayer, type PostprocessSteps, type PostprocessTopology } from '../postprocess/postprocessLayers';
+import { pointsOutside, solidContainment } from '../postprocess/containment';
+import { ALL_STEPS, postprocessLayers, type FixedLayer, type PostprocessSteps, type PostprocessTopology } from '../postprocess/postprocessLayers';
+import { buildPostprocessTopology } from '../postprocess/postprocessTopology';
 import { pushOutReference, type PushOutInput, type PushOutResult, type PushOutStats } from '../postprocess/pushOut';
 import { WasmPushOut } from '../wasm/pushOutWasm';
 import { pushOutWasmUrl } from '../wasm/wasmAsset';
-import { applyDelta, displacementMm } from './deltaEdit';
+import { applyDelta, displacementMm, meanDistanceMm } from './deltaEdit';
 import { OrtFitModel } from './fitModel';
 import { LatentUnits } from './latentUnits';
 import { fitScan } from './scanFit';
-import type { PersonBody, PersonShown, ScanSessionRequest, ScanSessionResponse } from './scanSessionProtocol';
+import type { AuditedBody, PersonBody, PersonShown, PushOutRace, ScanSessionRequest, ScanSessionResponse } from './scanSessionProtocol';
 
 interface Loaded {
   assets: BodyAssets;
@@ -45,6 +44,9 @@ let loaded: Loaded | null = null;
 let fitted: FittedScan | null = null;
 let cancelled = new Set<number>();
 let queue: Promise<void> = Promise.resolve();
+let wasmPushOut: WasmPushOut | null = null;
+/** The last person's layers and push-out input, kept for the test hook's audit. */
+let lastPerson: { skin: Float32Array; wrap: Float32Array; pushOutInput: PushOutInput | null } | null = null;
 
 const post = (message: ScanSessionResponse, transfer: Transferable[] = []): void => scope.postMessage(message, transfer);
 
@@ -72,20 +74,19 @@ async function load(sex: 'female' | 'male', modelsUrl: string): Promise<void> {
     LatentUnits.fromLatents(assets.info.latents));
   const meanDecoded = await model.decode(Float32Array.from(assets.info.mean_code));
   const meanSkin = meanDecoded.slice(0, 3 * n);
-  const adjacency = vertexAdjacency(assets.faces, n);
   if (!topology.e_mask_u8_base64 || !topology.mirror_pairs_i32_base64) {
     throw new AssetError(`${sex}/topology.json`, `${sex}/topology.json has no E mask or mirror pairs (needed to post-process a scan)`);
   }
-  const eMask = decodeUint8(topology.e_mask_u8_base64);
-  const head = headMask(eMask, adjacency, meanSkin);
-  const postTopology: PostprocessTopology = { faces: assets.faces, adjacency, head, headRegion: headStitchRegion(adjacency, head),
-    collisionActive: eMask.map((e) => (e ? 0 : 1)), wrapSurfaceFaces: facesOutside(assets.faces, eMask),
-    facePairs: pairsInRegion(decodeInt32(topology.mirror_pairs_i32_base64), head) };
+  // Once per model: adjacency, regions, and the head-stitching factor (no edit pays for them).
+  const postTopology: PostprocessTopology = buildPostprocessTopology(assets.faces, n, decodeUint8(topology.e_mask_u8_base64),
+    decodeInt32(topology.mirror_pairs_i32_base64), meanSkin);
   let pushOut: (input: PushOutInput) => PushOutResult = (input) => pushOutReference(input);
   let backend: 'wasm' | 'typescript' = 'typescript';
+  wasmPushOut = null;
   if (pushOutWasmUrl) {
     try {
       const engine = await WasmPushOut.fromUrl(pushOutWasmUrl);
+      wasmPushOut = engine;
       pushOut = (input) => engine.run(input);
       backend = 'wasm';
     } catch {
@@ -103,19 +104,23 @@ async function load(sex: 'female' | 'male', modelsUrl: string): Promise<void> {
 
 /** Skin and wrap to a whole body: normals, measurements, tapes, bones warped into the wrap. */
 function personBody(state: Loaded, scan: FittedScan, skin: Float32Array, wrap: Float32Array, requestId: number,
-  postprocess: { pushOut: PushOutStats | null; ms: number }): PersonBody {
+  postprocess: { pushOut: PushOutStats | null; ms: number; stepsMs: Record<string, number> }): PersonBody {
   const n = 3 * state.layer.vertexCount;
   const rows = new Float32Array(2 * n);
   rows.set(skin, 0);
   rows.set(wrap, n);
   const started = performance.now();
   const body = layeredBodyGeometry(rows, state.layer, state.assets.measurements);
+  const warpStarted = performance.now();
+  // Section 5.3, the last post-processing step: the high-res bones re-embedded in the wrap.
   const coefficients = rbfCoefficients(state.assets.rbf, body.wrap);
   const bones = new Float32Array(state.assets.boneVertices.length);
   warpPoints(state.assets.rbf, coefficients, state.assets.boneVertices, bones);
+  const boneWarpMs = performance.now() - warpStarted;
   const boneNormals = vertexNormals(bones, state.assets.boneFaces, state.boneIncidence, new Float32Array(bones.length));
   return { requestId, ...body, bones, boneNormals, displacementMm: displacementMm(body.skin, scan.scanSkin),
-    scanSkin: scan.scanSkin.slice(), pushOut: postprocess.pushOut, postprocessMs: postprocess.ms,
+    scanSkin: scan.scanSkin.slice(), pushOut: postprocess.pushOut, postprocessMs: postprocess.ms + boneWarpMs,
+    postprocessStepsMs: { ...postprocess.stepsMs, boneWarp: boneWarpMs },
     inferenceMs: 0, totalMs: postprocess.ms + performance.now() - started };
 }
 
@@ -128,13 +133,78 @@ function editedPerson(state: Loaded, scan: FittedScan, decoded: Float32Array, st
   const n = 3 * state.layer.vertexCount;
   const started = performance.now();
   if (show === 'scan') {
-    return personBody(state, scan, scan.scanSkin, scan.wrap, requestId, { pushOut: null, ms: 0 });
+    lastPerson = { skin: scan.scanSkin, wrap: scan.wrap, pushOutInput: null };
+    return personBody(state, scan, scan.scanSkin, scan.wrap, requestId, { pushOut: null, ms: 0, stepsMs: {} });
   }
   // Eq. (11): X' = X + g(z) − g(z̃), for the skin (X = the scan) and the wrap (X = its fitted wrap).
   const skin = applyDelta(scan.scanSkin, decoded.subarray(0, n), scan.reference.subarray(0, n));
   const wrap = applyDelta(scan.wrap, decoded.subarray(n, 2 * n), scan.reference.subarray(n, 2 * n));
-  const result = postprocessLayers(skin, wrap, state.post, steps, fixedLayer, state.pushOut, scan.scanSkin);
-  return personBody(state, scan, result.skin, result.wrap, requestId, { pushOut: result.pushOut, ms: performance.now() - started });
+  const deltaMs = performance.now() - started;
+  let pushOutInput: PushOutInput | null = null;
+  const result = postprocessLayers(skin, wrap, state.post, steps, fixedLayer, (input) => {
+    pushOutInput = input;
+    return state.pushOut(input);
+  }, scan.scanSkin);
+  lastPerson = { skin: result.skin, wrap: result.wrap, pushOutInput };
+  return personBody(state, scan, result.skin, result.wrap, requestId, { pushOut: result.pushOut, ms: performance.now() - started,
+    stepsMs: { delta: deltaMs, ...result.ms } });
+}
+
+/** Wrap vertices outside the skin (winding-number test, no search radius): the skeleton part
+ * (outside E, what the push-out resolves) and all of them (E rows are skin plus an offset). */
+function protrusions(state: Loaded, skin: Float32Array, wrap: Float32Array): { skeleton: number; all: number } {
+  const solid = solidContainment(skin, state.post.faces);
+  return { skeleton: pointsOutside(solid, wrap, state.post.collisionActive).length, all: pointsOutside(solid, wrap).length };
+}
+
+/** Test hook (bench): decodes `codes` (K × code size, flat), post-processes each as a model
+ * body (symmetrize, smooth, push-out with `fixedLayer` kept; no scan, so no head stitching)
+ * and counts the protrusions left; without codes, audits the last person shown. */
+async function audit(state: Loaded, codes: Float32Array | null, fixedLayer: FixedLayer): Promise<AuditedBody[]> {
+  if (!codes) {
+    if (!lastPerson) throw new Error('no person to audit');
+    const counts = protrusions(state, lastPerson.skin, lastPerson.wrap);
+    return [{ outsideSkeleton: counts.skeleton, outsideAll: counts.all, postprocessMs: 0, pushOut: null }];
+  }
+  const size = state.assets.info.mean_code.length;
+  const n = 3 * state.layer.vertexCount;
+  const out: AuditedBody[] = [];
+  for (let k = 0; k < codes.length / size; k++) {
+    const decoded = await state.model.decode(codes.slice(k * size, (k + 1) * size));
+    const started = performance.now();
+    const result = postprocessLayers(decoded.slice(0, n), decoded.slice(n, 2 * n), state.post, { ...ALL_STEPS, stitchHead: false },
+      fixedLayer, state.pushOut, null);
+    const postprocessMs = performance.now() - started;
+    const counts = protrusions(state, result.skin, result.wrap);
+    out.push({ outsideSkeleton: counts.skeleton, outsideAll: counts.all, postprocessMs, pushOut: result.pushOut });
+  }
+  return out;
+}
+
+/** Test hook (bench): the last person's push-out input through the TypeScript oracle and the
+ * WebAssembly build, median of `repeats` runs each, and how far their results differ. */
+function racePushOut(repeats: number): PushOutRace {
+  const input = lastPerson?.pushOutInput;
+  if (!input || !wasmPushOut) throw new Error(input ? 'the WebAssembly push-out is not loaded' : 'no push-out to time (edit the person first)');
+  const engine = wasmPushOut;
+  const time = (run: () => PushOutResult): { ms: number; result: PushOutResult } => {
+    let result = run();
+    const samples: number[] = [];
+    for (let r = 0; r < repeats; r++) {
+      const t = performance.now();
+      result = run();
+      samples.push(performance.now() - t);
+    }
+    return { ms: samples.sort((a, b) => a - b)[Math.floor(samples.length / 2)], result };
+  };
+  const typescript = time(() => pushOutReference(input));
+  const wasm = time(() => engine.run(input));
+  let maxDifferenceM = 0;
+  for (let i = 0; i < wasm.result.positions.length; i++) {
+    maxDifferenceM = Math.max(maxDifferenceM, Math.abs(wasm.result.positions[i] - typescript.result.positions[i]));
+  }
+  return { typescriptMs: typescript.ms, wasmMs: wasm.ms, maxDifferenceM, vertices: input.free.length / 3,
+    initialViolations: wasm.result.stats.initialViolations };
 }
 
 async function runFit(state: Loaded, requestId: number, scanSkin: Float32Array, steps: PostprocessSteps): Promise<void> {
@@ -145,11 +215,18 @@ async function runFit(state: Loaded, requestId: number, scanSkin: Float32Array, 
   const n = 3 * state.layer.vertexCount;
   // The wrap inferred from the skin, pushed 2.5 mm under the scan (the scan is ground truth).
   const wrap0 = fit.decoded.slice(n, 2 * n);
+  // In E (head, hands, feet) the decoded wrap is the decoded skin plus the template offset:
+  // put it at that offset under the scan's own skin, not under the model's.
+  for (let v = 0; v < state.layer.vertexCount; v++) {
+    if (state.post.collisionActive[v]) continue;
+    for (let a = 0; a < 3; a++) wrap0[3 * v + a] += scanSkin[3 * v + a] - fit.decoded[3 * v + a];
+  }
   const wrap = steps.pushOut ? state.pushOut({ free: wrap0, fixed: scanSkin, faces: state.post.faces,
     adjacency: state.post.adjacency, side: 1, active: state.post.collisionActive }).positions : wrap0;
   fitted = { scanSkin, reference: fit.decoded, wrap };
   const person = editedPerson(state, fitted, fit.decoded, steps, 'skin', 'edited', requestId);
-  post({ type: 'fitted', requestId, person, fit: { code: fit.code, startMaeMm: fit.startMaeMm, maeMm: fit.maeMm, steps: fit.steps,
+  const fittedSkinToScanMm = meanDistanceMm(fit.decoded.subarray(0, n), scanSkin);
+  post({ type: 'fitted', requestId, person, fit: { code: fit.code, startMaeMm: fit.startMaeMm, maeMm: fit.maeMm, fittedSkinToScanMm, steps: fit.steps,
     stopReason: fit.stopReason, fitMs: fit.ms } }, transferables(person));
 }
 
@@ -176,6 +253,14 @@ scope.onmessage = (event: MessageEvent<ScanSessionRequest>) => {
       enqueue(async () => {
         if (!loaded) throw new Error('the fit model is not loaded');
         await runFit(loaded, request.requestId, request.scanSkin, request.steps);
+      }, request.requestId);
+      break;
+    case 'audit':
+      enqueue(async () => {
+        if (!loaded) throw new Error('the fit model is not loaded');
+        const bodies = request.codes || lastPerson ? await audit(loaded, request.codes, request.fixedLayer) : [];
+        const race = request.racePushOut ? racePushOut(request.racePushOut) : null;
+        post({ type: 'audit', requestId: request.requestId, bodies, race });
       }, request.requestId);
       break;
     case 'person':

@@ -3,7 +3,7 @@
  * flight, only the newest waits, and superseded requests resolve with null. */
 import type { Sex } from '../model/bundleTypes';
 import type { FixedLayer, PostprocessSteps } from '../postprocess/postprocessLayers';
-import type { FitSummary, PersonBody, PersonShown, ScanSessionRequest, ScanSessionResponse } from './scanSessionProtocol';
+import type { AuditedBody, FitSummary, PersonBody, PersonShown, PushOutRace, ScanSessionRequest, ScanSessionResponse } from './scanSessionProtocol';
 
 export interface SessionReady {
   sex: Sex;
@@ -31,6 +31,7 @@ export class ScanSessionClient {
     resolve: (r: { fit: FitSummary; person: PersonBody }) => void; reject: (e: Error) => void } | null = null;
   private personInFlight: { requestId: number; resolve: (p: PersonBody | null) => void } | null = null;
   private personWaiting: PersonAsk | null = null;
+  private auditWaiters = new Map<number, { resolve: (r: { bodies: AuditedBody[]; race: PushOutRace | null }) => void; reject: (e: Error) => void }>();
 
   constructor(private readonly modelsUrl: string) {
     this.worker.onmessage = (event: MessageEvent<ScanSessionResponse>) => this.receive(event.data);
@@ -67,6 +68,16 @@ export class ScanSessionClient {
         this.personWaiting?.resolve(null);
         this.personWaiting = ask;
       } else this.dispatchPerson(ask);
+    });
+  }
+
+  /** Test hook (bench): protrusions after post-processing of model bodies (or of the last
+   * person when `codes` is null), and the push-out timed in both builds. */
+  audit(codes: Float32Array | null, fixedLayer: FixedLayer, racePushOut = 0): Promise<{ bodies: AuditedBody[]; race: PushOutRace | null }> {
+    const requestId = this.nextId++;
+    return new Promise((resolve, reject) => {
+      this.auditWaiters.set(requestId, { resolve, reject });
+      this.send({ type: 'audit', requestId, codes, fixedLayer, racePushOut });
     });
   }
 
@@ -117,6 +128,10 @@ export class ScanSessionClient {
         break;
       case 'person':
         if (this.personInFlight?.requestId === message.requestId) this.personDone(message.person);
+        break;
+      case 'audit':
+        this.auditWaiters.get(message.requestId)?.resolve({ bodies: message.bodies, race: message.race });
+        this.auditWaiters.delete(message.requestId);
         break;
       case 'error': {
         const error = new Error(message.message);

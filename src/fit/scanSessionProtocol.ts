@@ -12,7 +12,11 @@ export type ScanSessionRequest =
   | { type: 'fit'; requestId: number; scanSkin: Float32Array; steps: PostprocessSteps }
   | { type: 'cancel'; requestId: number }
   /** The person edited to the code whose decoding is `decoded` (Eq. 11), post-processed. */
-  | { type: 'person'; requestId: number; decoded: Float32Array; steps: PostprocessSteps; fixedLayer: FixedLayer; show: PersonShown };
+  | { type: 'person'; requestId: number; decoded: Float32Array; steps: PostprocessSteps; fixedLayer: FixedLayer; show: PersonShown }
+  /** Test hook (bench): post-process model bodies of `codes` (flat K × code size) and count
+   * protrusions, or without codes audit the last person; optionally time the push-out in
+   * TypeScript and WebAssembly on the last person's input (`racePushOut` runs each). */
+  | { type: 'audit'; requestId: number; codes: Float32Array | null; fixedLayer: FixedLayer; racePushOut: number };
 
 /** 'edited': the delta-edited person; 'scan': the original scan with the inferred wrap. */
 export type PersonShown = 'edited' | 'scan';
@@ -25,13 +29,38 @@ export interface PersonBody extends DecodedBody {
   /** The original scan's skin, for the overlay. */
   scanSkin: Float32Array;
   pushOut: PushOutStats | null;
+  /** All of Section 5 for this edit in the worker: delta edit, symmetrization, smoothing, head
+   * stitching, push-out and the bones' RBF re-embedding (ms). */
   postprocessMs: number;
+  /** The same by step (delta, symmetrize, smooth, stitchHead, pushOut, boneWarp). */
+  postprocessStepsMs: Record<string, number>;
+}
+
+/** One body audited by the test hook: wrap vertices outside the skin after post-processing. */
+export interface AuditedBody {
+  /** Outside region E (the skeleton part of the wrap, which the push-out resolves). */
+  outsideSkeleton: number;
+  /** All wrap vertices, E rows included. */
+  outsideAll: number;
+  postprocessMs: number;
+  pushOut: PushOutStats | null;
+}
+
+/** The push-out timed in both builds on the same input (median ms). */
+export interface PushOutRace {
+  typescriptMs: number;
+  wasmMs: number;
+  maxDifferenceM: number;
+  vertices: number;
+  initialViolations: number;
 }
 
 export interface FitSummary {
   code: Float32Array;
   startMaeMm: number;
   maeMm: number;
+  /** Mean per-vertex Euclidean distance of the fitted model skin g(z̃) to the aligned scan, mm. */
+  fittedSkinToScanMm: number;
   steps: number;
   stopReason: StopReason;
   fitMs: number;
@@ -42,4 +71,5 @@ export type ScanSessionResponse =
   | { type: 'progress'; requestId: number; step: number; maxSteps: number; lossMm: number }
   | { type: 'fitted'; requestId: number; fit: FitSummary; person: PersonBody }
   | { type: 'person'; requestId: number; person: PersonBody }
+  | { type: 'audit'; requestId: number; bodies: AuditedBody[]; race: PushOutRace | null }
   | { type: 'error'; requestId?: number; message: string };

@@ -351,6 +351,7 @@ export class App {
       info: () => ({ sex: this.store.state.sex, bytesFetched: this.loadedModel?.bytesFetched ?? 0,
         threads: this.loadedModel?.threads ?? 0, firstBodyMs: this.firstBodyMs, decodes: this.decodes,
         framesRendered: this.view.framesRendered }),
+      scan: this.scanPanel.testHook(),
     });
   }
 }

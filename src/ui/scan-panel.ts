@@ -12,7 +12,9 @@ import { parseExampleList, type ExampleScan } from '../scan/examples';
 import { ScanSessionClient } from '../fit/scanSessionClient';
 import type { FitSummary, PersonBody, PersonShown } from '../fit/scanSessionProtocol';
 import { ALL_STEPS, type FixedLayer, type PostprocessSteps } from '../postprocess/postprocessLayers';
+import { sampleCode, seededUniform } from '../model/latentSpace';
 import { heatmapColors, legendMaxMm, rampCss } from './heatmap';
+import type { ScanFitReport, ScanTestHook } from './testHook';
 import { ScanCompareView } from './scan-compare-view';
 import './scan-panel.css';
 
@@ -70,6 +72,8 @@ export class ScanPanel {
   private lastPerson: PersonBody | null = null;
   private lastDecoded: DecodedBody | null = null;
   private busy = false;
+  /** Timings of the last file read → fitted person (for the test hook). */
+  private lastFitReport: ScanFitReport | null = null;
 
   constructor(private readonly host: ScanPanelHost) {
     this.build();
@@ -197,9 +201,12 @@ export class ScanPanel {
       this.scanClient ??= new ScanClient();
       const [bytes, ready] = await Promise.all([read(), this.session.load(sex)]);
       this.faces = ready.faces;
+      const loadedAt = performance.now();
       const { scan } = await this.scanClient.import(name, bytes, ready.meanSkin);
+      const importMs = performance.now() - loadedAt;
       this.status.textContent = `${name}: ${describeUnits(scan)}. Fitting…`;
-      await this.fit(scan, sex);
+      const fit = await this.fit(scan, sex);
+      this.lastFitReport = { file: name, importMs, fit, toPersonMs: performance.now() - loadedAt };
     } catch (error) {
       this.showError(error instanceof ScanError ? `Cannot use ${name}: ${error.message}`
         : `Cannot fit ${name}: ${error instanceof Error ? error.message : String(error)}`);
@@ -209,7 +216,7 @@ export class ScanPanel {
     }
   }
 
-  private async fit(scan: ImportedScan, sex: Sex): Promise<void> {
+  private async fit(scan: ImportedScan, sex: Sex): Promise<FitSummary> {
     const session = this.session!;
     this.progress.value = 0;
     const { fit, person } = await session.fit(scan.skin, this.steps, (step, maxSteps, lossMm) => {
@@ -227,6 +234,35 @@ export class ScanPanel {
     this.host.show(person, true);
     this.updateExtras(person);
     this.host.setCode(Array.from(fit.code));
+    return fit;
+  }
+
+  /** The test hook's view of the panel (window.__tailorme.scan): example fits through the same
+   * path as the button, and the worker's audit of post-processing. */
+  testHook(): ScanTestHook {
+    return {
+      fitExample: async (file) => {
+        const example = this.examples.find((e) => e.file === file);
+        if (!example) throw new Error(`no example ${file} (examples.json lists ${this.examples.map((e) => e.file).join(', ')})`);
+        this.lastFitReport = null;
+        await this.loadExample(example);
+        const report = this.lastFitReport as ScanFitReport | null; // set by loadExample's flow
+        if (!report || report.file !== file) throw new Error(this.errorLine.textContent || `${file} was not fitted`);
+        return report;
+      },
+      lastPerson: () => (this.lastPerson ? { postprocessMs: this.lastPerson.postprocessMs,
+        postprocessStepsMs: { ...this.lastPerson.postprocessStepsMs } } : null),
+      randomCodes: (count, spread, seed) => {
+        const latents = this.host.latents();
+        const mean = latents.map((l) => l.mean);
+        return Array.from({ length: count }, (_, k) => sampleCode(latents, mean, spread, 'all', seededUniform(seed + k)));
+      },
+      audit: async (codes, fixedLayer, racePushOut = 0) => {
+        if (!this.session) throw new Error('no scan session yet (fit an example first)');
+        await this.session.load(this.host.sex());
+        return this.session.audit(codes ? Float32Array.from(codes.flat()) : null, fixedLayer, racePushOut);
+      },
+    };
   }
 
   private showResult(fit: FitSummary): void {

@@ -1,5 +1,7 @@
 /** A small, read-mostly hook on window for end-to-end tests and the benchmark: reading the
  * vertices shown, the readouts, and timing decodes inside the page (apart from rendering). */
+import type { AuditedBody, FitSummary, PushOutRace } from '../fit/scanSessionProtocol';
+import type { FixedLayer } from '../postprocess/postprocessLayers';
 import type { BodyState } from './bodyState';
 import type { BodyReadouts } from './readouts';
 
@@ -25,6 +27,31 @@ export interface TailorMeTestHook {
   /** Pauses drawing (geometry buffers are still updated) so decodes are timed apart from it. */
   pauseRendering(paused: boolean): void;
   info(): { sex: string; bytesFetched: number; threads: number; firstBodyMs: number | null; decodes: number; framesRendered: number };
+  /** The Fit-a-scan panel (issue 5), for the benchmark and end-to-end tests. */
+  scan: ScanTestHook;
+}
+
+/** What one example fit took, from the panel's own flow ("Try an example"). */
+export interface ScanFitReport {
+  file: string;
+  /** File bytes in hand → parsed, validated, in meters and aligned (scan worker). */
+  importMs: number;
+  /** Skin encoder + Adam steps + final decode (fit worker). */
+  fit: FitSummary;
+  /** File bytes in hand → the fitted person shown (includes its post-processing). */
+  toPersonMs: number;
+}
+
+export interface ScanTestHook {
+  /** Fits example `file` (public/examples) through the panel; rejects with the panel's message. */
+  fitExample(file: string): Promise<ScanFitReport>;
+  /** Post-processing of the person shown last: total and by step (worker ms). */
+  lastPerson(): { postprocessMs: number; postprocessStepsMs: Record<string, number> } | null;
+  /** Random codes of the current sex: every latent N(mean, (spread σ)²), seeded. */
+  randomCodes(count: number, spread: number, seed: number): number[][];
+  /** Protrusions after post-processing (see ScanSessionClient.audit): of model bodies of
+   * `codes`, or of the last person when null; `racePushOut` > 0 also times the push-out. */
+  audit(codes: number[][] | null, fixedLayer: FixedLayer, racePushOut?: number): Promise<{ bodies: AuditedBody[]; race: PushOutRace | null }>;
 }
 
 declare global {
