@@ -7,10 +7,12 @@
  *   heap_growth_pct   memory of the page and its workers after 1,000 decodes vs before
  *   bundle_bytes      bytes the page downloads (transfer size) for one sex, cold
  * Options: --json PATH, --sex female|male, --decodes N (timed decodes, default 200),
+ *          --no-scan, --scan-samples N (random bodies, default 200), --scan-repeats N (fits per example, default 3),
  *          --no-build, --torch-weights PATH. */
 import { execFileSync, spawn } from 'node:child_process';
 import { existsSync, writeFileSync } from 'node:fs';
 import { chromium } from '@playwright/test';
+import { benchScan, scanTargets } from './bench-scan.mjs';
 
 const args = process.argv.slice(2);
 const option = (name, fallback) => {
@@ -161,6 +163,10 @@ async function main() {
     results.heap_after_bytes = after.bytes;
     results.heap_growth_pct = +(((after.bytes - before.bytes) / before.bytes) * 100).toFixed(1);
     results.heap_method = after.method;
+
+    // Issue 5: fit the example scans, edit, post-process (scripts/bench-scan.mjs; --no-scan skips).
+    if (!args.includes('--no-scan')) Object.assign(results, await benchScan(page, { sex, notes: results.notes,
+      samples: Number(option('scan-samples', 200)), repeats: Number(option('scan-repeats', 3)) }));
   } finally {
     await browser.close();
     stop();
@@ -181,6 +187,7 @@ async function main() {
     heap_growth_pct: ['≤ 10', (v) => v <= 10],
     bundle_bytes: ['', null],
     model_bytes_per_sex: ['≤ 15 MB', (v) => v <= 15e6],
+    ...scanTargets,
   };
   console.log(`\nTailorMe Web bench (${results.sex}, ${results.machine}, headless Chromium, wasm, ${results.ort_threads} thread(s))`);
   console.log('figure'.padEnd(40) + 'value'.padStart(14) + '  target');
