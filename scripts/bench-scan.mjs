@@ -6,10 +6,12 @@
  *                     final decode in the fit worker (worker clock); per example the median of
  *                     --scan-repeats fits after one warm-up fit, then the median over examples
  *   fit_steps         Adam steps of that fit (objective evaluations)
- *   fit_skin_mae_mm   mean per-vertex Euclidean distance of the fitted model skin g(z̃) to the
- *                     example scan as imported (the held-out subject with its 1 mm Gaussian
- *                     noise per coordinate, aligned to the model; the noise alone is ≈ 1.6 mm).
- *                     Not the shown person, which is the scan itself at z̃ (Eq. 11)
+ *   fit_skin_mae_mm   (mean over the examples) the paper's mean absolute error, Eq. (10): mean |dx|, |dy|, |dz| of the
+ *                     fitted model skin g(z̃) against the example scan as imported (the held-out
+ *                     subject with its 1 mm Gaussian noise per coordinate, aligned to the model;
+ *                     the noise alone is ≈ 0.8 mm there); fit_skin_euclidean_mm beside it is the
+ *                     mean per-vertex Euclidean distance (noise alone ≈ 1.6 mm). Not the shown
+ *                     person, which is the scan itself at z̃ (Eq. 11)
  *   postprocess_ms    one edit after a fit, in the fit worker: delta edit, face symmetrization,
  *                     smoothing, head stitching, push-out, RBF bone re-embedding (Section 5);
  *                     median over the edits below on every example
@@ -27,6 +29,7 @@ const median = (values) => {
   const sorted = [...values].sort((a, b) => a - b);
   return sorted.length ? sorted[Math.floor(sorted.length / 2)] : null;
 };
+const mean = (values) => (values.length ? values.reduce((a, b) => a + b, 0) / values.length : null);
 const round = (value, digits = 1) => (value === null || value === undefined ? null : +value.toFixed(digits));
 
 /** Targets in bench.mjs's format: name → [text, test]. */
@@ -122,8 +125,8 @@ export async function benchScan(page, { sex, notes, samples = 200, repeats = 3, 
       fit_worker_ms: round(median(run.fits.map((f) => f.fit.fitMs))),
       to_person_ms: round(median(run.fits.map((f) => f.toPersonMs))),
       fit_steps: run.fits[0].fit.steps, stop_reason: run.fits[0].fit.stopReason,
-      fit_skin_mae_mm: round(run.fits[0].fit.fittedSkinToScanMm, 2),
-      fit_loss_l1_mm: round(run.fits[0].fit.maeMm, 2), encoder_loss_l1_mm: round(run.fits[0].fit.startMaeMm, 2),
+      fit_skin_mae_mm: round(run.fits[0].fit.maeMm, 2), encoder_skin_mae_mm: round(run.fits[0].fit.startMaeMm, 2),
+      fit_skin_euclidean_mm: round(run.fits[0].fit.fittedSkinToScanMm, 2),
       postprocess_ms: round(median(run.postprocess)), postprocess_runs_ms: run.postprocess.map((v) => round(v)),
       postprocess_steps_ms: Object.fromEntries(Object.keys(run.steps[0] ?? {}).map((k) => [k, round(median(run.steps.map((s) => s[k] ?? 0)))])),
       protrusions: run.audits.map((a) => a.outsideSkeleton), protrusions_with_e: run.audits.map((a) => a.outsideAll),
@@ -148,7 +151,8 @@ export async function benchScan(page, { sex, notes, samples = 200, repeats = 3, 
   const results = {
     fit_ms: round(median(perExample.map((e) => e.fit_ms))),
     fit_steps: median(perExample.map((e) => e.fit_steps)),
-    fit_skin_mae_mm: round(median(perExample.map((e) => e.fit_skin_mae_mm)), 2),
+    fit_skin_mae_mm: round(mean(perExample.map((e) => e.fit_skin_mae_mm)), 2),
+    fit_skin_euclidean_mm: round(mean(perExample.map((e) => e.fit_skin_euclidean_mm)), 2),
     postprocess_ms: round(median(allEdits)),
     protrusions_after_postprocess: counts.reduce((a, b) => a + b, 0),
     protrusion_bodies: counts.filter((c) => c > 0).length,
@@ -165,10 +169,10 @@ export async function benchScan(page, { sex, notes, samples = 200, repeats = 3, 
     },
   };
   notes.push(`scan: fit_ms = import (scan worker) + encoder, Adam and final decode (fit worker), median over ${perExample.length} examples of the median of ${repeats} fits each`);
-  notes.push('scan: fit_skin_mae_mm = mean Euclidean distance of the fitted model skin g(z̃) to the imported example scan (held-out subject + 1 mm noise per coordinate, ≈ 1.6 mm from noise alone)');
+  notes.push('scan: fit_skin_mae_mm = Eq. (10), mean |dx|,|dy|,|dz| of the fitted model skin g(z̃) to the imported example scan (held-out subject + 1 mm noise per coordinate, ≈ 0.8 mm from noise alone); fit_skin_euclidean_mm = mean per-vertex distance (≈ 1.6 mm from noise)');
   notes.push(`scan: protrusions = skeleton-wrap vertices outside the skin, ${random.length} random bodies at 2σ (${results.scan.random_samples.protrusions} in ${results.scan.random_samples.bodies_with_protrusions}) + ${exampleBodies.length} fitted-example bodies (${results.scan.example_bodies.protrusions} in ${results.scan.example_bodies.bodies_with_protrusions})`);
   for (const e of perExample) {
-    notes.push(`scan ${e.file}: fit ${e.fit_ms} ms (${e.fit_steps} steps, ${e.stop_reason}), g(z̃)→scan ${e.fit_skin_mae_mm} mm, post-processing ${e.postprocess_ms} ms ${JSON.stringify(e.postprocess_steps_ms)}, protrusions ${e.protrusions.join('/')}`);
+    notes.push(`scan ${e.file}: fit ${e.fit_ms} ms (${e.fit_steps} steps, ${e.stop_reason}), g(z̃)→scan ${e.fit_skin_mae_mm} mm (Eq. 10; ${e.fit_skin_euclidean_mm} mm Euclidean), post-processing ${e.postprocess_ms} ms ${JSON.stringify(e.postprocess_steps_ms)}, protrusions ${e.protrusions.join('/')}`);
   }
   return results;
 }
