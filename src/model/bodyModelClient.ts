@@ -12,6 +12,13 @@ export interface ModelClientEvents {
   error(message: string, file?: string): void;
 }
 
+/** `?threads=N` in the page's address asks the worker for N ORT threads (benchmarks, kiosks with
+ * more cores); without it the worker's default holds. */
+export function requestedOrtThreads(search: string = globalThis.location?.search ?? ''): number | null {
+  const value = Number(new URLSearchParams(search).get('threads'));
+  return Number.isInteger(value) && value >= 1 ? value : null;
+}
+
 export class BodyModelClient {
   private readonly worker: Worker;
   private nextRequestId = 1;
@@ -28,7 +35,7 @@ export class BodyModelClient {
   load(sex: Sex): void {
     this.inFlight = null;
     this.waiting = null;
-    this.send({ type: 'load', sex, modelsUrl: this.modelsUrl });
+    this.send({ type: 'load', sex, modelsUrl: this.modelsUrl, threads: requestedOrtThreads() });
   }
 
   /** Asks for a decode of `code`; replaces any request not yet sent. */

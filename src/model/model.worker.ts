@@ -3,7 +3,7 @@
  * Decodes run one at a time; the bone warp runs in slices and gives way to any new decode. */
 import { AssetError, fetchManifest, VerifiedAssets } from './assets';
 import { loadBodyAssets, type BodyAssets } from './bodyAssets';
-import { DecoderSession, ORT_THREADS } from './decoderSession';
+import { DecoderSession, ortRuntime, preloadRuntime } from './decoderSession';
 import type { LoadedModel, WorkerRequest, WorkerResponse } from './protocol';
 import { buildIncidence, vertexNormals, type Incidence } from '../geometry/normals';
 import { layeredBodyGeometry, type LayerTopology } from '../geometry/layeredBody';
@@ -48,12 +48,14 @@ async function load(request: Extract<WorkerRequest, { type: 'load' }>): Promise<
   pendingBones = null;
   if (pumping) await pumping;
   if (previous) await previous.session.release();
+  const ort = ortRuntime(request.threads ?? null, self.crossOriginIsolated, navigator.hardwareConcurrency || 1);
+  preloadRuntime(ort.threads); // ORT's chunk loads while the assets are fetched and verified
   const manifest = await fetchManifest(request.modelsUrl);
   const verified = new VerifiedAssets(request.modelsUrl, manifest);
   const assets = await loadBodyAssets(verified, request.sex);
   const { info } = assets;
   const session = await DecoderSession.create(assets.decoderBytes, info.decoder.input, info.decoder.output,
-    info.decoder.input_shape);
+    info.decoder.input_shape, ort.threads);
   const warmup = Float32Array.from(info.mean_code);
   for (let i = 0; i < 2; i++) await session.decode(warmup);
   const vertexCount = info.vertex_count;
@@ -68,7 +70,7 @@ async function load(request: Extract<WorkerRequest, { type: 'load' }>): Promise<
     skeletonWrapVertices: assets.skeletonWrapVertices,
     boneVertexCount: assets.boneVertices.length / 3, templateBones: assets.boneVertices.slice(),
     measurementNames: assets.measurements.names, bytesFetched: verified.bytesFetched,
-    threads: ORT_THREADS, loadMs: performance.now() - started,
+    threads: ort.threads, threadsNote: ort.note, loadMs: performance.now() - started,
   };
   post({ type: 'ready', model });
 }
@@ -131,7 +133,11 @@ async function runQueue(): Promise<void> {
   }
 }
 
-scope.onmessage = (event: MessageEvent<WorkerRequest>) => {
+/** ORT's pthreads are named em-pthread; should one ever load this script, ORT's own handler must
+ * keep the thread's messages (replacing it is what hung threaded sessions before). */
+const isOrtThread = scope.name.startsWith('em-pthread');
+
+if (!isOrtThread) scope.onmessage = (event: MessageEvent<WorkerRequest>) => {
   const request = event.data;
   if (request.type === 'load') {
     loading = (loading ?? Promise.resolve()).then(() => load(request)).catch(reportError).then(() => pump());

@@ -4,7 +4,8 @@ import type { ModelInfo, Sex } from './bundleTypes';
 import type { LayeredBodyGeometry } from '../geometry/layeredBody';
 
 export type WorkerRequest =
-  | { type: 'load'; sex: Sex; modelsUrl: string }
+  /** `threads`: ORT threads asked for (null: the default); one when not cross-origin isolated. */
+  | { type: 'load'; sex: Sex; modelsUrl: string; threads: number | null }
   | { type: 'decode'; requestId: number; code: Float32Array }
   /** Warp the high-res bones into the last decoded wrap (abandoned if a decode arrives). */
   | { type: 'bones'; requestId: number };
@@ -24,7 +25,9 @@ export interface LoadedModel {
   templateBones: Float32Array;
   measurementNames: string[];
   bytesFetched: number;
+  /** ORT threads in use, and why that many. */
   threads: number;
+  threadsNote: string;
   loadMs: number;
 }
 
