@@ -142,9 +142,10 @@ export class App {
       if (this.loadingSex !== state.sex) this.loadModel(state.sex);
       return;
     }
-    this.controls.update(state);
+    // The worker starts decoding before the sliders are redrawn (that DOM work then overlaps it).
     if (state.code !== previous.code) this.client.decode(state.code);
-    else {
+    this.controls.update(state);
+    if (state.code === previous.code) {
       this.shownIsCurrent = true;
       this.bonesAreCurrent = true;
       this.updateReadouts();
@@ -349,7 +350,7 @@ export class App {
         this.store.setCode(code);
       }),
       info: () => ({ sex: this.store.state.sex, bytesFetched: this.loadedModel?.bytesFetched ?? 0,
-        threads: this.loadedModel?.threads ?? 0, firstBodyMs: this.firstBodyMs, decodes: this.decodes,
+        threads: this.loadedModel?.threads ?? 0, threadsNote: this.loadedModel?.threadsNote ?? '', firstBodyMs: this.firstBodyMs, decodes: this.decodes,
         framesRendered: this.view.framesRendered }),
       scan: this.scanPanel.testHook(),
     });
