@@ -14,6 +14,9 @@ export function dynamicGeometry(vertexCount: number, faces: Uint32Array): THREE.
   return geometry;
 }
 
+/** Copies one decode into the attributes. The bounding sphere is computed for the first body only:
+ * these meshes are never frustum-culled and their draw order is fixed by renderOrder, so a sphere
+ * per decode (two passes over 13k vertices on the critical path) would buy nothing. */
 export function updateGeometry(geometry: THREE.BufferGeometry, positions: Float32Array, normals: Float32Array): void {
   const position = geometry.getAttribute('position') as THREE.BufferAttribute;
   const normal = geometry.getAttribute('normal') as THREE.BufferAttribute;
@@ -21,7 +24,7 @@ export function updateGeometry(geometry: THREE.BufferGeometry, positions: Float3
   (normal.array as Float32Array).set(normals);
   position.needsUpdate = true;
   normal.needsUpdate = true;
-  geometry.computeBoundingSphere();
+  if (geometry.boundingSphere === null) geometry.computeBoundingSphere();
 }
 
 /** Fits a renderer and its perspective camera to the container's current size. */
