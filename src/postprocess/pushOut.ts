@@ -24,8 +24,10 @@
  * indefinite), no per-vertex rotations R_i (pushes are millimeters), the one-sided collision
  * term only on violators (a deep vertex in C is not pulled up to 2.5 mm), unnormalized sums.
  * A violator left after `maxRounds` is set onto its target (`projected`) and tested again, for
- * a few passes; `finalViolations` counts those still closer than the margin, `outside` those
- * on the wrong side. */
+ * a few passes; one still left is set a few margins beneath (or above) its partner vertex on
+ * the fixed layer or onto the mean of its clear neighbours, where the winding test accepts it
+ * (`anchored`); `finalViolations` counts
+ * those still closer than the margin, `outside` those on the wrong side. */
 import { isInside, solidContainment } from './containment';
 import { buildSurfaceGrid, closestSurfacePoint, type SurfacePoint } from './surfaceQuery';
 import type { VertexAdjacency } from './meshTopology';
@@ -56,6 +58,10 @@ export const PUSH_OUT_DEFAULTS: PushOutSettings = {
 const COLLISION_HOPS = 3;
 const BAND_HOPS = 5;
 const PROJECTION_PASSES = 8;
+/** Offsets tried (1, 2, 4, 8 margins) when a violator is anchored to its partner vertex. */
+const ANCHOR_STEPS = 4;
+/** Passes that set a still-violating vertex to the mean of its clear neighbours. */
+const NEIGHBOR_PASSES = 4;
 
 export interface PushOutInput {
   free: Float32Array;
@@ -79,6 +85,10 @@ export interface PushOutStats {
   finalViolations: number;
   /** Violators set onto their target after the last round (summed over the passes). */
   projected: number;
+  /** Violators that projection left and that were then set under (or over) their partner
+   * vertex on the fixed layer, or onto the mean of their clear neighbours, where the winding
+   * test accepted it. */
+  anchored: number;
   /** Of the final violators, those on the wrong side of the fixed layer (should be 0). */
   outside: number;
   maxCollisionSet: number;
@@ -113,7 +123,7 @@ export function pushOutReference(input: PushOutInput, settings: PushOutSettings 
   const weights = new Float64Array(4);
   let checkList = Int32Array.from({ length: n }, (_, i) => i);
   const queue = new Int32Array(n);
-  const stats: PushOutStats = { rounds: 0, initialViolations: 0, finalViolations: 0, projected: 0, outside: 0, maxCollisionSet: 0 };
+  const stats: PushOutStats = { rounds: 0, initialViolations: 0, finalViolations: 0, projected: 0, anchored: 0, outside: 0, maxCollisionSet: 0 };
 
   const check = (list: Int32Array): void => {
     for (let k = 0; k < list.length; k++) {
@@ -200,6 +210,86 @@ export function pushOutReference(input: PushOutInput, settings: PushOutSettings 
         check(list);
         left = 0;
         for (let k = 0; k < list.length; k++) if (violating[list[k]]) queue[left++] = list[k];
+      }
+      // Last resort, for a vertex that projection could not clear (in a crease of the fixed
+      // layer the closest point jumps between sheets): candidates are its own partner vertex
+      // on the fixed layer moved 1, 2, 4, 8 margins along its normal into the required side
+      // (the layers share a topology: that is where the vertex sits when the tissue is
+      // thinnest), then, where the fixed layer is folded and its normal misleads, the mean of
+      // its clear neighbours (a few passes, so a cleared vertex helps the next). A candidate is
+      // taken only when the winding test and the distance rank it above where the vertex is:
+      // clear of the margin, else at least on the required side.
+      const one = new Int32Array(1);
+      const score = (i: number): number => (violating[i] === 0 ? 2 : depthOf[i] > 0 ? 1 : 0);
+      /** Tries (cx, cy, cz) for vertex i; keeps it when it scores higher than the position now. */
+      const tryCandidate = (i: number, cx: number, cy: number, cz: number): void => {
+        const before = score(i);
+        const px = x[3 * i], py = x[3 * i + 1], pz = x[3 * i + 2];
+        x[3 * i] = cx; x[3 * i + 1] = cy; x[3 * i + 2] = cz;
+        one[0] = i;
+        check(one);
+        if (score(i) > before) return;
+        x[3 * i] = px; x[3 * i + 1] = py; x[3 * i + 2] = pz;
+        check(one);
+      };
+      for (let k = 0; k < left; k++) {
+        const i = queue[k];
+        const nx = grid.normals[3 * i], ny = grid.normals[3 * i + 1], nz = grid.normals[3 * i + 2];
+        if (nx === 0 && ny === 0 && nz === 0) continue;
+        for (let step = 0; step < ANCHOR_STEPS && score(i) < 2; step++) {
+          const m = -side * settings.marginM * (1 << step);
+          tryCandidate(i, fixed[3 * i] + m * nx, fixed[3 * i + 1] + m * ny, fixed[3 * i + 2] + m * nz);
+        }
+      }
+      for (let pass = 0; pass < NEIGHBOR_PASSES; pass++) {
+        let kept = 0;
+        for (let k = 0; k < left; k++) {
+          const i = queue[k];
+          if (score(i) < 2) {
+            let sx = 0, sy = 0, sz = 0, count = 0;
+            for (let e = offsets[i]; e < offsets[i + 1]; e++) {
+              const j = neighbors[e];
+              if (!active[j] || violating[j]) continue;
+              sx += x[3 * j]; sy += x[3 * j + 1]; sz += x[3 * j + 2];
+              count++;
+            }
+            if (count > 0) tryCandidate(i, sx / count, sy / count, sz / count);
+          }
+          if (score(i) === 2) stats.anchored++;
+          else queue[kept++] = i;
+        }
+        left = kept;
+      }
+      // Still not clear: the position of the nearest clear vertex by hops, which the test
+      // accepted already (two vertices then coincide; a handful at most, on folded skin).
+      if (left > 0) {
+        const seen = new Int32Array(n).fill(-1);
+        const ring = new Int32Array(n);
+        let kept = 0;
+        for (let k = 0; k < left; k++) {
+          const i = queue[k];
+          let found = -1;
+          let size = 1;
+          ring[0] = i;
+          seen[i] = k;
+          for (let head = 0; head < size && found < 0; head++) {
+            const v = ring[head];
+            for (let e = offsets[v]; e < offsets[v + 1]; e++) {
+              const j = neighbors[e];
+              if (seen[j] === k) continue;
+              seen[j] = k;
+              if (active[j] && !violating[j]) {
+                found = j;
+                break;
+              }
+              ring[size++] = j;
+            }
+          }
+          if (found >= 0) tryCandidate(i, x[3 * found], x[3 * found + 1], x[3 * found + 2]);
+          if (score(i) === 2) stats.anchored++;
+          else queue[kept++] = i;
+        }
+        left = kept;
       }
       stats.finalViolations = left;
       for (let k = 0; k < left; k++) if (depthOf[queue[k]] < 0) stats.outside++;

@@ -19,6 +19,7 @@ interface PushOutExports {
   initialViolations(): number;
   finalViolations(): number;
   projected(): number;
+  anchored(): number;
   outside(): number;
   maxCollisionSet(): number;
   pushOut(side: number, margin: number, tolerance: number, collisionWeight: number, closeWeight: number,
@@ -87,6 +88,6 @@ export class WasmPushOut {
     // Views are made after the call: memory may have grown (and detached old views) inside it.
     const positions = this.view(Float32Array, e.outputPtr(), length).slice();
     return { positions, stats: { rounds: e.rounds(), initialViolations: e.initialViolations(),
-      finalViolations: e.finalViolations(), projected: e.projected(), outside: e.outside(), maxCollisionSet: e.maxCollisionSet() } };
+      finalViolations: e.finalViolations(), projected: e.projected(), anchored: e.anchored(), outside: e.outside(), maxCollisionSet: e.maxCollisionSet() } };
   }
 }

@@ -9,6 +9,8 @@
 const COLLISION_HOPS: i32 = 3;
 const BAND_HOPS: i32 = 5;
 const PROJECTION_PASSES: i32 = 8;
+const ANCHOR_STEPS: i32 = 4;
+const NEIGHBOR_PASSES: i32 = 4;
 const MAX_CELLS: i32 = 1 << 21;
 
 let n: i32 = 0;
@@ -39,6 +41,8 @@ let product = new Float64Array(0);
 let queue = new Int32Array(0);
 let rows = new Int32Array(0);
 let checkList = new Int32Array(0);
+let seen = new Int32Array(0);
+let ring = new Int32Array(0);
 
 let normals = new Float64Array(0);
 let cellStart = new Int32Array(0);
@@ -57,7 +61,7 @@ let qFound = false;
 let qPx: f64 = 0, qPy: f64 = 0, qPz: f64 = 0, qNx: f64 = 0, qNy: f64 = 0, qNz: f64 = 0, qDist: f64 = 0;
 let wU: f64 = 0, wV: f64 = 0, wW: f64 = 0, wInside: f64 = 0;
 const TRIANGLE_STRIDE: i32 = 15;
-let statRounds: i32 = 0, statInitial: i32 = 0, statFinal: i32 = 0, statProjected: i32 = 0, statOutside: i32 = 0, statMaxCollision: i32 = 0;
+let statRounds: i32 = 0, statInitial: i32 = 0, statFinal: i32 = 0, statProjected: i32 = 0, statAnchored: i32 = 0, statOutside: i32 = 0, statMaxCollision: i32 = 0;
 
 // Raw loads through a local base pointer: a typed-array access in a loop with stores would
 // otherwise reload the array's data pointer every time.
@@ -96,6 +100,8 @@ export function setup(vertexCount: i32, triangles: i32, adjacencyLength: i32): v
   queue = new Int32Array(n);
   rows = new Int32Array(n);
   checkList = new Int32Array(n);
+  seen = new Int32Array(n);
+  ring = new Int32Array(n);
   normals = new Float64Array(3 * n);
   cellStart = new Int32Array(MAX_CELLS + 1);
   cellFill = new Int32Array(MAX_CELLS);
@@ -118,6 +124,7 @@ export function rounds(): i32 { return statRounds; }
 export function initialViolations(): i32 { return statInitial; }
 export function finalViolations(): i32 { return statFinal; }
 export function projected(): i32 { return statProjected; }
+export function anchored(): i32 { return statAnchored; }
 export function outside(): i32 { return statOutside; }
 export function maxCollisionSet(): i32 { return statMaxCollision; }
 
@@ -438,6 +445,23 @@ function isInside(px: f64, py: f64, pz: f64): bool {
   return votes >= 2;
 }
 
+/** 2 when vertex i is clear, 1 when it is at least on the required side, else 0. */
+function score(i: i32): i32 {
+  return unchecked(violating[i]) == 0 ? 2 : unchecked(depthOf[i]) > 0 ? 1 : 0;
+}
+
+/** Tries a position for vertex i; keeps it when it scores higher than the position now. */
+function tryCandidate(i: i32, cx: f64, cy: f64, cz: f64, side: f64, margin: f64, tolerance: f64, radius: f64): void {
+  const before = score(i);
+  const px = unchecked(x[3 * i]), py = unchecked(x[3 * i + 1]), pz = unchecked(x[3 * i + 2]);
+  unchecked(x[3 * i] = cx); unchecked(x[3 * i + 1] = cy); unchecked(x[3 * i + 2] = cz);
+  unchecked(checkList[0] = i);
+  check(1, side, margin, tolerance, radius);
+  if (score(i) > before) return;
+  unchecked(x[3 * i] = px); unchecked(x[3 * i + 1] = py); unchecked(x[3 * i + 2] = pz);
+  check(1, side, margin, tolerance, radius);
+}
+
 /** (Lv)_i = v_i − mean of the neighbours, for the listed rows. */
 function applyLaplacian(v: Float64Array, rowCount: i32, out: Float64Array): void {
   const vp = v.dataStart, op = out.dataStart, rp = rows.dataStart, offs = offsets.dataStart, nb = neighbors.dataStart;
@@ -497,7 +521,7 @@ export function pushOut(side: f64, margin: f64, tolerance: f64, collisionWeight:
     unchecked(checkList[i] = i);
   }
   let checkCount = n;
-  statRounds = 0; statInitial = 0; statFinal = 0; statProjected = 0; statOutside = 0; statMaxCollision = 0;
+  statRounds = 0; statInitial = 0; statFinal = 0; statProjected = 0; statAnchored = 0; statOutside = 0; statMaxCollision = 0;
   for (let round = 0; ; round++) {
     check(checkCount, side, margin, tolerance, radius);
     let violators = 0;
@@ -521,6 +545,68 @@ export function pushOut(side: f64, margin: f64, tolerance: f64, collisionWeight:
           const i = unchecked(checkList[k]);
           if (unchecked(violating[i])) unchecked(queue[left++] = i);
         }
+      }
+      // Last resort (see pushOut.ts): the partner vertex on the fixed layer a few margins into
+      // the required side, the mean of the clear neighbours, the nearest clear vertex.
+      for (let k = 0; k < left; k++) {
+        const i = unchecked(queue[k]);
+        const nx = unchecked(normals[3 * i]), ny = unchecked(normals[3 * i + 1]), nz = unchecked(normals[3 * i + 2]);
+        if (nx == 0 && ny == 0 && nz == 0) continue;
+        for (let step = 0; step < ANCHOR_STEPS && score(i) < 2; step++) {
+          const m = -side * margin * <f64>(1 << step);
+          tryCandidate(i, <f64>unchecked(fixed[3 * i]) + m * nx, <f64>unchecked(fixed[3 * i + 1]) + m * ny,
+            <f64>unchecked(fixed[3 * i + 2]) + m * nz, side, margin, tolerance, radius);
+        }
+      }
+      for (let pass = 0; pass < NEIGHBOR_PASSES; pass++) {
+        let kept = 0;
+        for (let k = 0; k < left; k++) {
+          const i = unchecked(queue[k]);
+          if (score(i) < 2) {
+            let sx: f64 = 0, sy: f64 = 0, sz: f64 = 0, count = 0;
+            const end = unchecked(offsets[i + 1]);
+            for (let e = unchecked(offsets[i]); e < end; e++) {
+              const j = unchecked(neighbors[e]);
+              if (!unchecked(active[j]) || unchecked(violating[j])) continue;
+              sx += unchecked(x[3 * j]); sy += unchecked(x[3 * j + 1]); sz += unchecked(x[3 * j + 2]);
+              count++;
+            }
+            if (count > 0) tryCandidate(i, sx / <f64>count, sy / <f64>count, sz / <f64>count, side, margin, tolerance, radius);
+          }
+          if (score(i) == 2) statAnchored++;
+          else unchecked(queue[kept++] = i);
+        }
+        left = kept;
+      }
+      if (left > 0) {
+        for (let v = 0; v < n; v++) unchecked(seen[v] = -1);
+        let kept = 0;
+        for (let k = 0; k < left; k++) {
+          const i = unchecked(queue[k]);
+          let found = -1;
+          let size = 1;
+          unchecked(ring[0] = i);
+          unchecked(seen[i] = k);
+          for (let head = 0; head < size && found < 0; head++) {
+            const v = unchecked(ring[head]);
+            const end = unchecked(offsets[v + 1]);
+            for (let e = unchecked(offsets[v]); e < end; e++) {
+              const j = unchecked(neighbors[e]);
+              if (unchecked(seen[j]) == k) continue;
+              unchecked(seen[j] = k);
+              if (unchecked(active[j]) && !unchecked(violating[j])) {
+                found = j;
+                break;
+              }
+              unchecked(ring[size++] = j);
+            }
+          }
+          if (found >= 0) tryCandidate(i, unchecked(x[3 * found]), unchecked(x[3 * found + 1]), unchecked(x[3 * found + 2]),
+            side, margin, tolerance, radius);
+          if (score(i) == 2) statAnchored++;
+          else unchecked(queue[kept++] = i);
+        }
+        left = kept;
       }
       statFinal = left;
       for (let k = 0; k < left; k++) if (unchecked(depthOf[queue[k]]) < 0) statOutside++;
