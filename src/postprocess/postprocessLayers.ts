@@ -1,12 +1,15 @@
 /** The post-processing of Section 5 in the paper's order, each step switchable: face
  * symmetrization, one smoothing step on the skin, head stitching (only when editing a scan),
- * and the collision push-out. The high-res bones are re-embedded afterwards by the model
+ * and the collision push-out (for a soft-tissue edit, with the wrap's own vertices tested
+ * against the moved skin after it). The high-res bones are re-embedded afterwards by the model
  * worker's RBF warp of the wrap this returns. */
 import { symmetrizePairs } from './faceSymmetry';
 import { stitchHead, type HeadStitchRegion } from './headStitch';
 import type { VertexAdjacency } from './meshTopology';
 import type { PushOutInput, PushOutResult, PushOutStats } from './pushOut';
+import { PUSH_OUT_DEFAULTS } from './pushOut';
 import { laplacianSmoothingStep } from './smoothing';
+import { clearSkinOverWrap, type WrapClearanceStats } from './wrapClearance';
 
 export interface PostprocessSteps {
   symmetrize: boolean;
@@ -47,6 +50,8 @@ export interface PostprocessResult {
   skin: Float32Array;
   wrap: Float32Array;
   pushOut: PushOutStats | null;
+  /** Soft-tissue edits: the wrap-side test after the push-out (null when the skin was fixed). */
+  clearance: WrapClearanceStats | null;
   ms: Record<keyof PostprocessSteps, number>;
 }
 
@@ -78,6 +83,7 @@ export function postprocessLayers(skin: Float32Array, wrap: Float32Array, topolo
   }
   lap('stitchHead');
   let stats: PushOutStats | null = null;
+  let clearance: WrapClearanceStats | null = null;
   if (steps.pushOut) {
     const input: PushOutInput = fixedLayer === 'skin'
       ? { free: w, fixed: s, faces: topology.faces, adjacency: topology.adjacency, side: 1, active: topology.collisionActive }
@@ -86,8 +92,13 @@ export function postprocessLayers(skin: Float32Array, wrap: Float32Array, topolo
     const result = pushOut(input);
     stats = result.stats;
     if (fixedLayer === 'skin') w = result.positions;
-    else s = result.positions;
+    else {
+      // The push-out tested skin vertices; the wrap's own vertices are tested here.
+      const cleared = clearSkinOverWrap(result.positions, w, topology.faces, topology.collisionActive, PUSH_OUT_DEFAULTS);
+      s = cleared.skin;
+      clearance = cleared.stats;
+    }
   }
   lap('pushOut');
-  return { skin: s, wrap: w, pushOut: stats, ms };
+  return { skin: s, wrap: w, pushOut: stats, clearance, ms };
 }

@@ -28,6 +28,8 @@ export interface SurfacePoint {
   point: Float64Array;
   normal: Float64Array;
   distance: number;
+  /** The triangle the closest point lies on (when found). */
+  triangle?: number;
 }
 
 const TRIANGLE_STRIDE = 15;
@@ -211,6 +213,7 @@ export function closestSurfacePoint(grid: SurfaceGrid, px: number, py: number, p
   }
   out.found = bestTriangle >= 0;
   if (!out.found) return out;
+  out.triangle = bestTriangle;
   const a = 3 * faces[3 * bestTriangle], b = 3 * faces[3 * bestTriangle + 1], c = 3 * faces[3 * bestTriangle + 2];
   // Inside a face its own normal gives the side; on an edge or corner the vertex normals
   // interpolated there (a pseudonormal that needs no edge table).

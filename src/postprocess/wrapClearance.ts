@@ -1,0 +1,78 @@
+/** The wrap side of a soft-tissue edit (Section 5.2 with the skeleton as ground truth): the
+ * push-out tests skin vertices against the fixed wrap, but a wrap vertex can still pierce a
+ * skin triangle between skin vertices, and wrap vertices outside the skin is what counts. So
+ * after it, each active wrap vertex is tested against the skin (winding numbers for the side,
+ * the closest point for the distance), and where one lies outside or within the margin, the
+ * three vertices of the skin triangle closest to it are moved out along the closest-point
+ * direction until it would lie `marginM` beneath; a few rounds, since a moved skin tilts. The
+ * wrap never moves. */
+import { isInside, solidContainment } from './containment';
+import type { PushOutSettings } from './pushOut';
+import { buildSurfaceGrid, closestSurfacePoint, type SurfacePoint } from './surfaceQuery';
+
+export interface WrapClearanceStats {
+  /** Wrap vertices outside the skin or within the margin: before, and after the last round. */
+  initialViolations: number;
+  finalViolations: number;
+  rounds: number;
+}
+
+const CLEARANCE_ROUNDS = 6;
+
+/** Moves `skin` (a copy is returned) so that no active vertex of `wrap` is outside it or
+ * within the margin; `faces` is the closed skin's triangulation. */
+export function clearSkinOverWrap(skin: Float32Array, wrap: Float32Array, faces: Uint32Array, active: Uint8Array,
+  settings: Pick<PushOutSettings, 'marginM' | 'toleranceM' | 'searchRadiusM' | 'cellSizeM' | 'containmentCellM'>):
+  { skin: Float32Array; stats: WrapClearanceStats } {
+  const n = skin.length / 3;
+  const out = skin.slice();
+  const need = new Float64Array(n);
+  const move = new Float64Array(3 * n);
+  const point: SurfacePoint = { found: false, point: new Float64Array(3), normal: new Float64Array(3), distance: 0 };
+  const stats: WrapClearanceStats = { initialViolations: 0, finalViolations: 0, rounds: 0 };
+  for (let round = 0; ; round++) {
+    const solid = solidContainment(out, faces, settings.containmentCellM);
+    const grid = buildSurfaceGrid(out, faces, settings.cellSizeM, settings.searchRadiusM);
+    need.fill(0);
+    let violators = 0;
+    for (let j = 0; j < n; j++) {
+      if (!active[j]) continue;
+      const px = wrap[3 * j], py = wrap[3 * j + 1], pz = wrap[3 * j + 2];
+      const outside = !isInside(solid, px, py, pz);
+      closestSurfacePoint(grid, px, py, pz, settings.searchRadiusM, point);
+      if (!point.found) {
+        if (!outside) continue;
+        closestSurfacePoint(grid, px, py, pz, Infinity, point);
+        if (!point.found) continue;
+      }
+      const depth = outside ? -point.distance : point.distance;
+      if (depth >= settings.marginM - settings.toleranceM) continue;
+      violators++;
+      // Outward: from the closest point towards the wrap vertex when it is outside, away from
+      // it when it is inside but too close; the surface normal where the two coincide.
+      let ux = point.normal[0], uy = point.normal[1], uz = point.normal[2];
+      if (point.distance > 1e-9) {
+        const s = (outside ? -1 : 1) / point.distance;
+        ux = s * (point.point[0] - px); uy = s * (point.point[1] - py); uz = s * (point.point[2] - pz);
+      }
+      const amount = settings.marginM - depth;
+      const t = point.triangle ?? -1;
+      if (t < 0) continue;
+      for (let k = 0; k < 3; k++) {
+        const v = faces[3 * t + k];
+        if (amount <= need[v]) continue;
+        need[v] = amount;
+        move[3 * v] = amount * ux; move[3 * v + 1] = amount * uy; move[3 * v + 2] = amount * uz;
+      }
+    }
+    if (round === 0) stats.initialViolations = violators;
+    stats.finalViolations = violators;
+    if (violators === 0 || round === CLEARANCE_ROUNDS) break;
+    stats.rounds = round + 1;
+    for (let v = 0; v < n; v++) {
+      if (need[v] === 0) continue;
+      out[3 * v] += move[3 * v]; out[3 * v + 1] += move[3 * v + 1]; out[3 * v + 2] += move[3 * v + 2];
+    }
+  }
+  return { skin: out, stats };
+}
