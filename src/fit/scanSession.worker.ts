@@ -9,7 +9,7 @@ import type { TopologyJson } from '../model/bundleTypes';
 import { decodeInt32, decodeUint8 } from '../geometry/base64';
 import { layeredBodyGeometry, type LayerTopology } from '../geometry/layeredBody';
 import { buildIncidence, vertexNormals, type Incidence } from '../geometry/normals';
-import { rbfCoefficients, warpPoints } from '../geometry/rbf';
+import { pointWarpReady, rbfCoefficients, warpPoints } from '../geometry/rbf';
 import { pointsOutside, solidContainment } from '../postprocess/containment';
 import { ALL_STEPS, postprocessLayers, type FixedLayer, type PostprocessSteps, type PostprocessTopology } from '../postprocess/postprocessLayers';
 import { buildPostprocessTopology } from '../postprocess/postprocessTopology';
@@ -93,6 +93,8 @@ async function load(sex: 'female' | 'male', modelsUrl: string): Promise<void> {
       backend = 'typescript';
     }
   }
+  // The bone warp's WebAssembly kernel (it loads by itself): in place before the first edit.
+  await pointWarpReady;
   loaded = {
     assets, model, post: postTopology, pushOut,
     layer: { vertexCount: n, faces: assets.faces, incidence: buildIncidence(assets.faces, n), faceNormals: new Float32Array(assets.faces.length) },

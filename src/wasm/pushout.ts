@@ -6,6 +6,9 @@
 // views on `memory.buffer` (pointers from the *Ptr exports), so nothing is copied per call
 // by bindings. Compiled by `npm run build:wasm` with -Ospeed --noAssert --enable simd --runtime stub.
 
+// The RBF bone warp (Section 5.3) lives in the same module: one build, one asset.
+export { rbfSetup, rbfPointsPtr, rbfOutputPtr, rbfCentersPtr, rbfAffinePtr, rbfWarp } from './rbfWarp';
+
 const COLLISION_HOPS: i32 = 3;
 const BAND_HOPS: i32 = 5;
 const PROJECTION_PASSES: i32 = 8;

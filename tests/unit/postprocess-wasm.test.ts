@@ -1,21 +1,9 @@
-import { execFileSync } from 'node:child_process';
-import { mkdtempSync, readFileSync } from 'node:fs';
-import { tmpdir } from 'node:os';
-import { join } from 'node:path';
 import { beforeAll, describe, expect, it } from 'vitest';
 import { vertexAdjacency } from '../../src/postprocess/meshTopology';
 import { pushOutReference, type PushOutInput } from '../../src/postprocess/pushOut';
 import { WasmPushOut } from '../../src/wasm/pushOutWasm';
 import { bump, icosphere, plateau, radialShape } from './meshFixtures';
-
-/** Compiles src/wasm/pushout.ts with the exact command of `npm run build:wasm` (to a temp file). */
-function compileWasm(): Uint8Array<ArrayBuffer> {
-  const script: string = JSON.parse(readFileSync('package.json', 'utf8')).scripts['build:wasm'];
-  const out = join(mkdtempSync(join(tmpdir(), 'pushout-')), 'pushout.wasm');
-  const args = script.replace(/^asc\s+/, '').replace(/-o\s+\S+/, `-o ${out}`).split(/\s+/);
-  execFileSync(join('node_modules', '.bin', 'asc'), args, { stdio: 'pipe' });
-  return new Uint8Array(readFileSync(out));
-}
+import { compileWasm } from './wasmBuild';
 
 let wasm: WasmPushOut;
 beforeAll(async () => {

@@ -1,6 +1,8 @@
-import { describe, expect, it } from 'vitest';
+import { beforeAll, describe, expect, it } from 'vitest';
 import { decodeFloat32 } from '../../src/geometry/base64';
-import { luSolveInPlace, parseRbfSystem, rbfCoefficients, warpPoints, type RbfJson, type RbfSystem } from '../../src/geometry/rbf';
+import { luSolveInPlace, parseRbfSystem, rbfCoefficients, warpPoints, warpPointsReference, type RbfJson, type RbfSystem } from '../../src/geometry/rbf';
+import { WasmRbfWarp } from '../../src/wasm/rbfWarpWasm';
+import { compileWasm } from './wasmBuild';
 import { hasBundleFile, readBundleJson, sexes } from './bundleFiles';
 
 /** Oracle: dense LU with partial pivoting in scipy.linalg.lu_factor's layout. */
@@ -100,6 +102,41 @@ describe('RBF warp', () => {
       for (let i = 0; i < expected.length; i++) worst = Math.max(worst, Math.abs(warped[i] - expected[i]));
       console.log(`${sex} RBF test vector: worst ${(worst * 1000).toFixed(5)} mm over ${test.bone_indices.length} bones`);
       expect(worst).toBeLessThan(1e-5);
+    });
+  });
+
+  describe('WebAssembly kernel', () => {
+    let kernel: WasmRbfWarp;
+    beforeAll(async () => {
+      kernel = await WasmRbfWarp.fromBytes(compileWasm());
+    }, 60_000);
+    const worst = (a: Float32Array, b: Float32Array): number => a.reduce((m, v, i) => Math.max(m, Math.abs(v - b[i])), 0);
+
+    it('equals the TypeScript warp on a synthetic system, any point count (SIMD tail)', () => {
+      const { system } = syntheticSystem(30);
+      const wrap = system.templateCenters.map((v, i) => v + 0.01 * Math.sin(7 * i));
+      const coefficients = rbfCoefficients(system, wrap);
+      for (const count of [1, 3, 4, 5, 37]) {
+        const points = Float32Array.from({ length: 3 * count }, (_, i) => 0.6 * Math.cos(1.7 * i + 0.3));
+        expect(worst(kernel.warp(system, coefficients, points, new Float32Array(points.length)),
+          warpPointsReference(system, coefficients, points))).toBeLessThan(1e-6);
+      }
+    });
+
+    it.each(sexes)('equals the TypeScript warp on every bone of the %s bundle (to 1e-6 m)', (sex) => {
+      if (!hasBundleFile(`${sex}/rbf.json`)) return;
+      const json = readBundleJson<RbfJson>(`${sex}/rbf.json`);
+      const system = parseRbfSystem(json);
+      const bones = decodeFloat32(readBundleJson<{ vertices_f32_base64: string }>(`${sex}/skeleton.json`).vertices_f32_base64);
+      const coefficients = rbfCoefficients(system, decodeFloat32(json.test!.wrap_f32_base64));
+      const reference = warpPointsReference(system, coefficients, bones);
+      const t = performance.now();
+      const built = kernel.warp(system, coefficients, bones, new Float32Array(bones.length));
+      const wasmMs = performance.now() - t;
+      const t2 = performance.now();
+      warpPointsReference(system, coefficients, bones);
+      console.log(`${sex} RBF warp of ${bones.length / 3} bone vertices: wasm ${wasmMs.toFixed(1)} ms, TypeScript ${(performance.now() - t2).toFixed(1)} ms`);
+      expect(worst(built, reference)).toBeLessThan(1e-6);
     });
   });
 });
