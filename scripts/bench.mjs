@@ -8,7 +8,7 @@
  *   bundle_bytes      bytes the page downloads (transfer size) for one sex, cold
  * Options: --json PATH, --sex female|male, --decodes N (timed decodes, default 200),
  *          --no-scan, --scan-samples N (random bodies, default 200), --scan-repeats N (fits per example, default 3),
- *          --no-build, --torch-weights PATH. */
+ *          --no-build, --torch-weights PATH, --threads N (ORT threads, via ?threads=N; default: the app's). */
 import { execFileSync, spawn } from 'node:child_process';
 import { existsSync, writeFileSync } from 'node:fs';
 import { chromium } from '@playwright/test';
@@ -22,6 +22,7 @@ const option = (name, fallback) => {
 const jsonPath = option('json', null);
 const sex = option('sex', 'female');
 const timedDecodes = Number(option('decodes', 200));
+const threadsQuery = option('threads', null) ? `?threads=${option('threads', null)}` : '';
 const port = 4179;
 const base = `http://127.0.0.1:${port}/`;
 const chromiumArgs = ['--no-sandbox', '--disable-gpu', '--disable-background-networking', '--disable-component-update',
@@ -66,7 +67,7 @@ async function coldStart(browser) {
   const page = await context.newPage();
   const responses = [];
   page.on('requestfinished', (request) => responses.push(request));
-  await page.goto(`${base}#sex=${sex}`);
+  await page.goto(`${base}${threadsQuery}#sex=${sex}`);
   await page.waitForFunction(() => window.__tailorme?.info().firstBodyMs != null, null, { timeout: 120_000 });
   const info = await page.evaluate(() => window.__tailorme.info());
   await page.evaluate(() => window.__tailorme.whenBonesReady());
@@ -116,6 +117,8 @@ async function main() {
     results.bundle_bytes_uncompressed = decoded;
     results.model_bytes_per_sex = info.bytesFetched;
     results.ort_threads = info.threads;
+    results.ort_threads_note = info.threadsNote;
+    results.cross_origin_isolated = await page.evaluate(() => self.crossOriginIsolated);
 
     // A slider drag: one latent (arm length) swept back and forth, each step a store edit.
     const sweep = (rendering) => page.evaluate(async ({ count, rendering }) => {
@@ -144,6 +147,10 @@ async function main() {
     results.decode_ms_p95 = +percentile(quiet.total, 95).toFixed(1);
     results.decode_ort_run_ms_p50 = +percentile(quiet.inference, 50).toFixed(1);
     results.decode_worker_ms_p50 = +percentile(quiet.worker, 50).toFixed(1);
+    // Where the rest goes, per decode: worker work after session.run (normals, measurements,
+    // tapes), and the two message hops plus the main thread's share (store edit, buffers, readouts).
+    results.decode_post_ms_p50 = +percentile(quiet.worker.map((w, i) => w - quiet.inference[i]), 50).toFixed(1);
+    results.decode_hops_main_ms_p50 = +percentile(quiet.total.map((t, i) => t - quiet.worker[i]), 50).toFixed(1);
     const drawn = await sweep(true);
     results.decode_ms_p50_with_software_rendering = +percentile(drawn.total, 50).toFixed(1);
 
@@ -182,6 +189,8 @@ async function main() {
     decode_ms_p95: ['', null],
     decode_ort_run_ms_p50: ['', null],
     decode_worker_ms_p50: ['', null],
+    decode_post_ms_p50: ['', null],
+    decode_hops_main_ms_p50: ['', null],
     decode_ms_p50_with_software_rendering: ['', null],
     decode_torch_ms: ['', null],
     heap_growth_pct: ['≤ 10', (v) => v <= 10],
