@@ -24,11 +24,13 @@ interface PushOutExports {
   maxCollisionSet(): number;
   pushOut(side: number, margin: number, tolerance: number, collisionWeight: number, closeWeight: number,
     maxRounds: number, radius: number, cellSize: number, cgIterations: number, cgTolerance: number, triangleCount: number,
-    solidTriangleCount: number, containmentCell: number): void;
+    solidTriangleCount: number, containmentCell: number, reuseFixed: number): void;
 }
 
 export class WasmPushOut {
   private topology: { faces: Uint32Array | null; solidFaces: Uint32Array | null; offsets: Int32Array; capacity: number } | null = null;
+  /** The fixed layer and settings of the last call, whose normals and grids the module keeps. */
+  private lastFixed: { fixed: Float32Array; settings: PushOutSettings } | null = null;
 
   private constructor(private readonly exports: PushOutExports) {}
 
@@ -62,14 +64,17 @@ export class WasmPushOut {
       this.view(Int32Array, e.offsetsPtr(), adjacency.offsets.length).set(adjacency.offsets);
       this.view(Int32Array, e.neighborsPtr(), adjacency.neighbors.length).set(adjacency.neighbors);
       this.topology = { faces: null, solidFaces: null, offsets: adjacency.offsets, capacity };
+      this.lastFixed = null;
     }
     if (this.topology.faces !== faces) {
       this.view(Uint32Array, e.facesPtr(), faces.length).set(faces);
       this.topology.faces = faces;
+      this.lastFixed = null;
     }
     if (this.topology.solidFaces !== solidFaces) {
       this.view(Uint32Array, e.solidFacesPtr(), solidFaces.length).set(solidFaces);
       this.topology.solidFaces = solidFaces;
+      this.lastFixed = null;
     }
   }
 
@@ -78,13 +83,19 @@ export class WasmPushOut {
     const e = this.exports;
     const length = input.free.length;
     this.view(Float32Array, e.freePtr(), length).set(input.free);
-    this.view(Float32Array, e.fixedPtr(), length).set(input.fixed);
+    const last = this.lastFixed;
+    let reuse = last !== null && last.settings === settings && last.fixed.length === length;
+    for (let i = 0; reuse && i < length; i++) reuse = last!.fixed[i] === input.fixed[i];
+    if (!reuse) {
+      this.view(Float32Array, e.fixedPtr(), length).set(input.fixed);
+      this.lastFixed = { fixed: input.fixed.slice(), settings };
+    }
     const active = new Uint8Array(this.exports.memory.buffer, e.activePtr(), length / 3);
     if (input.active) active.set(input.active);
     else active.fill(1);
     e.pushOut(input.side, settings.marginM, settings.toleranceM, settings.collisionWeight, settings.closeWeight,
       settings.maxRounds, settings.searchRadiusM, settings.cellSizeM, settings.cgIterations, settings.cgTolerance, input.faces.length / 3,
-      (input.solidFaces ?? input.faces).length / 3, settings.containmentCellM);
+      (input.solidFaces ?? input.faces).length / 3, settings.containmentCellM, reuse ? 1 : 0);
     // Views are made after the call: memory may have grown (and detached old views) inside it.
     const positions = this.view(Float32Array, e.outputPtr(), length).slice();
     return { positions, stats: { rounds: e.rounds(), initialViolations: e.initialViolations(),

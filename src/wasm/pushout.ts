@@ -504,13 +504,18 @@ function applyTranspose(r: Float64Array, count: i32, out: Float64Array): void {
 /** Moves `free` off `fixed` (see src/postprocess/pushOut.ts); result in `output`. The fixed
  * surface is the first `triangleCount` triangles written at facesPtr. */
 export function pushOut(side: f64, margin: f64, tolerance: f64, collisionWeight: f64, closeWeight: f64, maxRounds: i32,
-  radius: f64, cellSize0: f64, cgIterations: i32, cgTolerance: f64, triangleCount: i32, solidTriangleCount: i32, containmentCell: f64): void {
+  radius: f64, cellSize0: f64, cgIterations: i32, cgTolerance: f64, triangleCount: i32, solidTriangleCount: i32, containmentCell: f64,
+  reuseFixed: i32): void {
   faceCount = triangleCount;
   solidCount = solidTriangleCount;
   solidCell = containmentCell;
-  computeNormals();
-  buildGrid(cellSize0, radius);
-  buildAxisGrid(0); buildAxisGrid(1); buildAxisGrid(2);
+  // The fixed layer's normals and grids depend on it alone: kept when the caller wrote the
+  // same layer as last time (a fixed wrap across soft-tissue edits).
+  if (!reuseFixed) {
+    computeNormals();
+    buildGrid(cellSize0, radius);
+    buildAxisGrid(0); buildAxisGrid(1); buildAxisGrid(2);
+  }
   for (let i = 0; i < 3 * n; i++) {
     unchecked(x[i] = <f64>free[i]);
     unchecked(scratch[i] = 0);

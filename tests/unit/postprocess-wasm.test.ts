@@ -40,6 +40,19 @@ describe('WebAssembly push-out equals the TypeScript oracle', () => {
     expect(maxDiff).toBeLessThan(1e-7);
   });
 
+  it('reuses the fixed layer\'s grids only while the fixed layer is the same', () => {
+    // Soft-tissue edits push different skins over one fixed wrap; then another wrap.
+    const wrapA = radialShape(unit, () => 0.14);
+    const wrapB = radialShape(unit, (x, y, z) => 0.14 + bump([0, 0, 1], 0.012, 0.4)(x, y, z));
+    const skins = [0.02, 0.012].map((h) => radialShape(unit, (x, y, z) => 0.15 - bump([0, 1, 0], h, 0.5)(x, y, z)));
+    for (const input of [make(skins[0], wrapA, -1), make(skins[1], wrapA.slice(), -1), make(skins[1], wrapB, -1), make(skins[0], wrapA, -1)]) {
+      const reference = pushOutReference(input);
+      const built = wasm.run(input);
+      expect(built.stats).toEqual(reference.stats);
+      expect(Array.from(built.positions)).toEqual(Array.from(reference.positions));
+    }
+  });
+
   it('is at least twice as fast on a 10k-vertex mesh', () => {
     const big = icosphere(5);
     const bigAdjacency = vertexAdjacency(big.faces, big.positions.length / 3);
