@@ -32,6 +32,9 @@ const median = (values) => {
 const mean = (values) => (values.length ? values.reduce((a, b) => a + b, 0) / values.length : null);
 const round = (value, digits = 1) => (value === null || value === undefined ? null : +value.toFixed(digits));
 
+/** Seeds of the random bodies: the protrusion audit's and each example's two random edits. */
+export const SCAN_SEEDS = { scan_random_bodies: 20261214, scan_example_edits: 77 };
+
 /** Targets in bench.mjs's format: name → [text, test]. */
 export const scanTargets = {
   fit_ms: ['≤ 1500', (v) => v <= 1500],
@@ -55,7 +58,7 @@ async function switchSex(page, sex) {
 
 /** One example: `repeats` timed fits, then the edits, each audited for protrusions. */
 async function benchExample(page, example, repeats) {
-  return page.evaluate(async ({ file, repeats }) => {
+  return page.evaluate(async ({ file, repeats, seed }) => {
     const hook = window.__tailorme;
     const fits = [];
     for (let r = 0; r < repeats; r++) {
@@ -72,7 +75,7 @@ async function benchExample(page, example, repeats) {
       return code;
     };
     const edits = [cm('waist_circumference', -5), cm('waist_circumference', -3), cm('arm_length', 3), cm('arm_length', 2),
-      ...hook.scan.randomCodes(2, 2, 77)];
+      ...hook.scan.randomCodes(2, 2, seed)];
     const postprocess = [];
     const steps = [];
     let race = null;
@@ -89,7 +92,7 @@ async function benchExample(page, example, repeats) {
       await hook.whenIdle();
     }
     return { fits, audits, postprocess, steps, race };
-  }, { file: example.file, repeats });
+  }, { file: example.file, repeats, seed: SCAN_SEEDS.scan_example_edits });
 }
 
 /** Runs the scan part on an open bench page; returns the figures to merge into results. */
@@ -135,13 +138,13 @@ export async function benchScan(page, { sex, notes, samples = 200, repeats = 3, 
   }
   // Random model bodies of the bench's sex, post-processed in the fit worker, in chunks.
   await switchSex(page, sex);
-  const random = await page.evaluate(async (count) => {
+  const random = await page.evaluate(async ({ count, seed }) => {
     const hook = window.__tailorme;
-    const codes = hook.scan.randomCodes(count, 2, 20261214);
+    const codes = hook.scan.randomCodes(count, 2, seed);
     const bodies = [];
     for (let k = 0; k < codes.length; k += 20) bodies.push(...(await hook.scan.audit(codes.slice(k, k + 20), 'skin')).bodies);
     return bodies;
-  }, samples);
+  }, { count: samples, seed: SCAN_SEEDS.scan_random_bodies });
 
   const allEdits = perExample.flatMap((e) => e.postprocess_runs_ms);
   const exampleBodies = perExample.flatMap((e) => e.protrusions);

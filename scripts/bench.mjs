@@ -10,9 +10,9 @@
  *          --no-scan, --scan-samples N (random bodies, default 200), --scan-repeats N (fits per example, default 3),
  *          --no-build, --torch-weights PATH, --threads N (ORT threads, via ?threads=N; default: the app's). */
 import { execFileSync, spawn } from 'node:child_process';
-import { existsSync, writeFileSync } from 'node:fs';
+import { existsSync, readFileSync, writeFileSync } from 'node:fs';
 import { chromium } from '@playwright/test';
-import { benchScan, scanTargets } from './bench-scan.mjs';
+import { benchScan, SCAN_SEEDS, scanTargets } from './bench-scan.mjs';
 
 const args = process.argv.slice(2);
 const option = (name, fallback) => {
@@ -101,7 +101,14 @@ async function main() {
   process.on('exit', stop);
   await waitForServer(base);
   const browser = await chromium.launch({ executablePath: process.env.CHROMIUM_PATH ?? '/usr/bin/chromium', args: chromiumArgs });
-  const results = { sex, machine: `${(await import('node:os')).cpus().length} cores`, notes: [] };
+  const benchStarted = performance.now();
+  const packageVersion = (name) => JSON.parse(readFileSync(`node_modules/${name}/package.json`, 'utf8')).version;
+  const results = {
+    sex, machine: `${(await import('node:os')).cpus().length} cores`, date: new Date().toISOString(),
+    versions: { node: process.version, chromium: browser.version(), 'onnxruntime-web': packageVersion('onnxruntime-web'),
+      three: packageVersion('three'), '@playwright/test': packageVersion('@playwright/test') },
+    seeds: SCAN_SEEDS, notes: [],
+  };
   try {
     const colds = [];
     let last = null;
@@ -182,6 +189,7 @@ async function main() {
   results.decode_torch_ms = torch.value;
   if (torch.note) results.notes.push(torch.note);
   results.decode_vs_torch = torch.value ? +(results.decode_ms_p50 / torch.value).toFixed(2) : null;
+  results.wall_seconds = Math.round((performance.now() - benchStarted) / 1000);
 
   const targets = {
     cold_start_ms: ['≤ 4000', (v) => v <= 4000],
