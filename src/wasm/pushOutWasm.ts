@@ -3,6 +3,7 @@
  * reads the result back. Same contract as `pushOutReference` (src/postprocess/pushOut.ts). */
 import type { PushOutInput, PushOutResult, PushOutSettings } from '../postprocess/pushOut';
 import { PUSH_OUT_DEFAULTS } from '../postprocess/pushOut';
+import { fetchWasmBytes, instantiateWasm } from './instantiate';
 
 interface PushOutExports {
   memory: WebAssembly.Memory;
@@ -35,16 +36,11 @@ export class WasmPushOut {
   private constructor(private readonly exports: PushOutExports) {}
 
   static async fromBytes(bytes: BufferSource): Promise<WasmPushOut> {
-    const { instance } = await WebAssembly.instantiate(bytes, {
-      env: { abort: () => { throw new Error('push-out wasm aborted'); } },
-    });
-    return new WasmPushOut(instance.exports as unknown as PushOutExports);
+    return new WasmPushOut((await instantiateWasm(bytes, 'push-out')) as unknown as PushOutExports);
   }
 
   static async fromUrl(url: string): Promise<WasmPushOut> {
-    const response = await fetch(url);
-    if (!response.ok) throw new Error(`push-out wasm missing (HTTP ${response.status})`);
-    return WasmPushOut.fromBytes(await response.arrayBuffer());
+    return WasmPushOut.fromBytes(await fetchWasmBytes(url, 'push-out'));
   }
 
   private view<T extends Float32Array | Uint32Array | Int32Array>(Kind: new (buffer: ArrayBuffer, offset: number, length: number) => T,

@@ -3,6 +3,7 @@
  * f64x2 kernel and copies the warped points out. Same contract and same bits as
  * `warpPointsReference` (src/geometry/rbf.ts). */
 import type { PointWarpKernel, RbfSystem } from '../geometry/rbf';
+import { fetchWasmBytes, instantiateWasm } from './instantiate';
 
 interface RbfWarpExports {
   memory: WebAssembly.Memory;
@@ -18,16 +19,11 @@ export class WasmRbfWarp implements PointWarpKernel {
   private constructor(private readonly exports: RbfWarpExports) {}
 
   static async fromBytes(bytes: BufferSource): Promise<WasmRbfWarp> {
-    const { instance } = await WebAssembly.instantiate(bytes, {
-      env: { abort: () => { throw new Error('RBF warp wasm aborted'); } },
-    });
-    return new WasmRbfWarp(instance.exports as unknown as RbfWarpExports);
+    return new WasmRbfWarp((await instantiateWasm(bytes, 'RBF warp')) as unknown as RbfWarpExports);
   }
 
   static async fromUrl(url: string): Promise<WasmRbfWarp> {
-    const response = await fetch(url);
-    if (!response.ok) throw new Error(`RBF warp wasm missing (HTTP ${response.status})`);
-    return WasmRbfWarp.fromBytes(await response.arrayBuffer());
+    return WasmRbfWarp.fromBytes(await fetchWasmBytes(url, 'RBF warp'));
   }
 
   warp(system: RbfSystem, coefficients: Float64Array, points: Float32Array, out: Float32Array): Float32Array {
