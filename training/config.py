@@ -31,6 +31,8 @@ class WrapConfig:
     min_tissue_m: float = 0.004
     # Laplacian smoothing steps of the depth field (each clamped to the limits).
     smoothing_iterations: int = 30
+    # Length (m) over which the skin normals are diffused: the directions of the wrap's offset.
+    normal_smoothing_m: float = 0.006
     # Taubin relaxation steps of the wrap positions after the depth offset.
     relax_iterations: int = 60
     # Rounds that lift the wrap over bones still outside it (3 mm per round at most).
@@ -44,6 +46,10 @@ class WrapConfig:
     envelope_seed: int = 12345
     # The sample misses the most extreme tissues: the inward reach is widened by this factor.
     envelope_safety: float = 1.25
+    # Length (m) over which the skin normals are diffused for the innermost skin: its inward
+    # reach is a per-vertex maximum over bodies, up to 4 cm at the male armpit, so its
+    # directions must be smooth at that scale or the innermost skin folds through itself.
+    envelope_normal_smoothing_m: float = 0.05
     # Beyond this bone distance (m) the depth is bridged, not followed to the far bone: the
     # abdomen between ribs and pelvis, where the nearest bone is the spine.
     bridge_distance_m: float = 0.06

@@ -69,6 +69,11 @@ def inner_skin(config: PopulationConfig, wrap_config: WrapConfig, skin: np.ndarr
     by `envelope_safety` for the tissues the sample misses. Bones and wrap are built under
     this skin, so the tissue of every subject keeps its thickness.
 
+    The reach is measured along the skin's own normals but applied along normals diffused
+    over `envelope_normal_smoothing_m`: the reach jumps from vertex to vertex (it is a
+    maximum), and moved centimetres along the raw normals the skin folds through itself
+    (male upper arm, female breasts), which every surface built under it then inherits.
+
     (A strict bound, the sum over the linear local-change blend shapes of their most inward
     pull, was tried: it shrinks the chest so far that the wrap's prisms turn into slivers.)
     """
@@ -84,7 +89,9 @@ def inner_skin(config: PopulationConfig, wrap_config: WrapConfig, skin: np.ndarr
     laplacian = operators.uniform_laplacian(topology.faces, len(skin))
     for _ in range(3):  # widen a little, never below the measured value
         inward = np.maximum(inward, inward - 0.5 * (laplacian @ inward))
-    return skin - inward[:, None] * normals
+    directions = operators.diffused_vertex_normals(skin, topology.faces,
+                                                   wrap_config.envelope_normal_smoothing_m)
+    return skin - inward[:, None] * directions
 
 
 def build_template(config: PopulationConfig, wrap_config: WrapConfig = WrapConfig()) -> Template:

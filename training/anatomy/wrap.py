@@ -1,7 +1,8 @@
 """The skeleton wrap: the skin's triangulation shrink-wrapped onto the bones (paper Fig. 3).
 
 Built once per sex on the template's innermost skin (see `layered_data.inner_skin`). Every
-skin vertex moves inward along its (smoothed) normal by a tissue depth: its distance to the
+skin vertex moves inward along its normal, diffused over a few millimetres so that the offset
+does not fold under small convex features (nipples), by a tissue depth: its distance to the
 nearest bone minus a small margin, so the wrap hugs the bones without entering them (the ball
 of that radius around the skin vertex holds no bone). Where the nearest bone is far (the
 abdomen between ribcage and pelvis, the flanks, the neck) the depth is not followed down to
@@ -30,7 +31,7 @@ def build_wrap(skin: np.ndarray, faces: np.ndarray, bone_vertices: np.ndarray,
                config: WrapConfig = WrapConfig()) -> np.ndarray:
     """Wrap vertices (V, 3) for a skin (V, 3) around a bone mesh (vertices (P, 3), faces)."""
     laplacian = operators.uniform_laplacian(faces, len(skin))
-    normals = _smooth_normals(operators.vertex_normals(skin, faces), laplacian, 5)
+    normals = operators.diffused_vertex_normals(skin, faces, config.normal_smoothing_m)
     bone_distance, _ = cKDTree(bone_vertices).query(skin)
     # Along the inward normal the wrap stops at the first bone, so no bone is left outside it.
     ray = checks.ray_hit_distance(skin, -normals, bone_vertices, bone_faces, 1.0)
@@ -101,13 +102,6 @@ def _focal_distance(skin: np.ndarray, normals: np.ndarray, faces: np.ndarray) ->
     np.minimum.at(out, u, focal)
     np.minimum.at(out, v, focal)
     return out
-
-
-def _smooth_normals(normals: np.ndarray, laplacian: sp.csr_matrix, steps: int) -> np.ndarray:
-    for _ in range(steps):
-        normals = normals - 0.5 * (laplacian @ normals)
-        normals /= np.linalg.norm(normals, axis=1, keepdims=True)
-    return normals
 
 
 def _harmonic_fill(laplacian: sp.csr_matrix, values: np.ndarray, unknown: np.ndarray) -> np.ndarray:

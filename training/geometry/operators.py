@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import numpy as np
 import scipy.sparse as sp
+import scipy.sparse.linalg as spla
 
 
 def edge_matrices(points: np.ndarray, tets: np.ndarray) -> np.ndarray:
@@ -68,3 +69,39 @@ def vertex_normals(points: np.ndarray, faces: np.ndarray) -> np.ndarray:
     for k in range(3):
         np.add.at(normals, faces[:, k], face_normals)
     return normals / np.maximum(np.linalg.norm(normals, axis=1, keepdims=True), 1e-12)
+
+
+def cotan_laplacian(points: np.ndarray, faces: np.ndarray) -> tuple[sp.csr_matrix, np.ndarray]:
+    """Cotangent Laplacian L (V x V, positive semi-definite, rows sum to zero) and the lumped
+    vertex areas (V,) (a third of each incident triangle's area) of a triangle mesh."""
+    count = len(points)
+    rows, cols, weights = [], [], []
+    a, b, c = (points[faces[:, k]] for k in range(3))
+    double_area = np.linalg.norm(np.cross(b - a, c - a), axis=1)
+    for k in range(3):  # the angle at corner k weighs the opposite edge (i, j)
+        i, j = faces[:, (k + 1) % 3], faces[:, (k + 2) % 3]
+        u, v = points[i] - points[faces[:, k]], points[j] - points[faces[:, k]]
+        cot = np.einsum("ij,ij->i", u, v) / np.maximum(double_area, 1e-20)
+        rows += [i, j]
+        cols += [j, i]
+        weights += [-0.5 * cot, -0.5 * cot]
+    off = sp.coo_matrix((np.concatenate(weights), (np.concatenate(rows), np.concatenate(cols))),
+                        shape=(count, count)).tocsr()
+    laplacian = off - sp.diags(np.asarray(off.sum(1)).ravel())
+    areas = np.zeros(count)
+    for k in range(3):
+        np.add.at(areas, faces[:, k], double_area / 6.0)
+    return laplacian.tocsr(), areas
+
+
+def diffused_vertex_normals(points: np.ndarray, faces: np.ndarray, scale: float) -> np.ndarray:
+    """Unit vertex normals (V, 3) diffused over a length `scale`, meters: one implicit heat
+    step of time scale² with the cotangent Laplacian. Unlike a number of uniform smoothing
+    steps, the reach is a length, the same on dense (nipples, navel) and coarse parts of the
+    mesh: an offset of d along normals that turn within a length much below d folds."""
+    laplacian, areas = cotan_laplacian(points, faces)
+    mass = sp.diags(areas)
+    solve = spla.factorized((mass + scale**2 * laplacian).tocsc())
+    rhs = mass @ vertex_normals(points, faces)
+    normals = np.stack([solve(rhs[:, k]) for k in range(3)], 1)
+    return normals / np.linalg.norm(normals, axis=1, keepdims=True)
