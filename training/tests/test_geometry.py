@@ -61,3 +61,31 @@ def test_triangle_frames_are_orthonormal(sphere_layers):
     identity = np.swapaxes(frames, -1, -2) @ frames
     np.testing.assert_allclose(identity, np.broadcast_to(np.eye(3), identity.shape), atol=1e-9)
     assert (np.linalg.det(frames) > 0).all()
+
+
+def test_cotan_laplacian_is_symmetric_with_zero_rows_and_areas_sum(sphere_layers):
+    skin, _, faces, _ = sphere_layers
+    laplacian, areas = operators.cotan_laplacian(skin, faces)
+    np.testing.assert_allclose(abs(laplacian - laplacian.T).max(), 0.0, atol=1e-12)
+    np.testing.assert_allclose(np.asarray(laplacian.sum(1)).ravel(), 0.0, atol=1e-12)
+    a, b, c = (skin[faces[:, k]] for k in range(3))
+    total = 0.5 * np.linalg.norm(np.cross(b - a, c - a), axis=1).sum()
+    np.testing.assert_allclose(areas.sum(), total, rtol=1e-12)
+
+
+def test_diffused_normals_ignore_features_below_their_scale(sphere_layers):
+    """A bump much smaller than the diffusion length barely turns the diffused normals
+    (an offset along them does not fold under it); on the plain sphere they stay radial."""
+    skin, _, faces, _ = sphere_layers
+    smooth = operators.diffused_vertex_normals(skin, faces, 0.3)
+    assert np.einsum("ij,ij->i", smooth, skin / np.linalg.norm(skin, axis=1, keepdims=True)).min() > 0.999
+    bumped = skin.copy()
+    top = np.argmax(skin[:, 2])
+    bumped[top] *= 1.3  # a nipple-like spike on one vertex
+    ring = np.unique(faces[(faces == top).any(1)])
+    ring = ring[ring != top]
+    radial = skin[ring] / np.linalg.norm(skin[ring], axis=1, keepdims=True)
+    raw = np.einsum("ij,ij->i", operators.vertex_normals(bumped, faces)[ring], radial)
+    diffused = np.einsum("ij,ij->i", operators.diffused_vertex_normals(bumped, faces, 0.3)[ring], radial)
+    # Raw normals around the spike tilt by tens of degrees, diffused ones by a few.
+    assert raw.min() < 0.9 and 1 - diffused.min() < 0.25 * (1 - raw.min())

@@ -45,8 +45,19 @@ def test_layers_are_ordered_bones_wrap_skin(data):
         assert checks.signed_distance(data.wraps[i][~e_mask], data.skins[i], faces).max() < 0
 
 
-@pytest.mark.xfail(reason="known: the male template wrap inverts 53 prism tets at the upper arm "
-                          "(training/reports/data-report-male.json); to be fixed", strict=False)
+def test_wrap_is_free_of_self_intersections_and_keeps_the_tissue(data):
+    """Issue 2: outside E the wrap does not cross itself and lies >= 2 mm under every
+    subject's own skin (the innermost skin it is built under must not fold: see inner_skin)."""
+    faces, e_mask = data.topology.faces, data.topology.e_vertex_mask
+    for wrap, skin in zip(data.wraps, data.skins):
+        pairs = checks.self_intersecting_face_pairs(wrap, faces)
+        assert len(pairs) == 0 or e_mask[faces[pairs]].all(-1).all(-1).all()
+        assert checks.signed_distance(wrap[~e_mask], skin, faces).max() < -0.002
+
+
+@pytest.mark.xfail(reason="known: the male template tissue mesh still inverts a few dozen prism "
+                          "tets at the upper arm (training/reports/data-report-male.json)",
+                   strict=False)
 def test_template_tissue_mesh_is_mostly_positive(data):
     faces, e_mask = data.topology.faces, data.topology.e_vertex_mask
     system = TransferSystem(data.skins.mean(0), data.wraps.mean(0), faces, e_mask)
