@@ -43,11 +43,12 @@ class TransferSystem:
         # Prisms over every face with a vertex outside E; E's skin is fixed, so the seam into
         # E is constrained rather than left free.
         self.prism_faces = np.flatnonzero(~e_vertex_mask[faces].all(1))
-        self.tets = tet_mesh.prism_tets(faces[self.prism_faces], vertex_count)
+        mean_points = tet_mesh.stack_layers(mean_skin, mean_wrap)
+        # The prism split is chosen on the mean layers, where the index rule would invert tets.
+        self.tets = tet_mesh.prism_tets(faces[self.prism_faces], vertex_count, mean_points)
         self.tet_face = np.repeat(self.prism_faces, 3)
         self.faces = faces
         self.vertex_count = vertex_count
-        mean_points = tet_mesh.stack_layers(mean_skin, mean_wrap)
         self.mean_edge_inverse = np.linalg.inv(operators.edge_matrices(mean_points, self.tets))
         gradient, volumes = operators.gradient_matrix(mean_points, self.tets)
         weighted = (gradient.T @ sp.diags(np.repeat(volumes, 3))).tocsr()  # Gᵀ D

@@ -1,45 +1,116 @@
 """The soft-tissue tet mesh: prisms between wrap and skin faces, three tets each (Section 3.2).
 
 Vertices of the tet mesh are stacked as [skin (V), wrap (V)]: skin vertex i is i, wrap vertex
-i is V + i. Each prism (wrap a b c, skin a' b' c') is split by the sorted-index rule: with
-v0 < v1 < v2, the tets are (v0 v1 v2 v0'), (v1 v2 v0' v1'), (v2 v0' v1' v2'). Every quad side
-then gets the diagonal from the top of its lower index to the bottom of its higher index, a
-rule that depends on the edge alone, so neighbouring prisms agree and the mesh is conforming.
+i is V + i. A prism (wrap a b c, skin a' b' c') is split by an order v0, v1, v2 of its corners
+into (v0 v1 v2 v0'), (v1 v2 v0' v1'), (v2 v0' v1' v2'). Each quad side then gets the diagonal
+from the top of the earlier corner to the bottom of the later one. The order of a face's corners
+comes from a direction on every mesh edge, so the two prisms sharing a quad side always agree
+and the mesh is conforming; a face's three edge directions must not form a cycle.
+
+The plain rule directs every edge from lower to higher vertex index. With rest points, edges are
+re-directed (one edge at a time, greedily) where that raises the smallest tet volume of the
+prisms beside it: where the skin slides tangentially over the wrap, one of the six splits of a
+prism keeps all three tets positive while the index rule inverts one.
 """
 from __future__ import annotations
 
 import numpy as np
 
+_EDGE_CORNERS = ((0, 1), (1, 2), (2, 0))
+_ROTATIONS = np.array([[0, 1, 2], [1, 2, 0], [2, 0, 1]])
 
-def prism_tets(faces: np.ndarray, vertex_count: int) -> np.ndarray:
+
+def prism_tets(faces: np.ndarray, vertex_count: int, rest_points: np.ndarray | None = None,
+               passes: int = 6, candidates: int = 3000) -> np.ndarray:
     """(3F, 4) tets of the prisms over `faces`; wrap vertex i is i + vertex_count, skin is i.
 
     Tets are ordered face by face (tet 3f + k belongs to face f) and each is oriented so that
     its signed volume is positive when the skin lies outside the wrap along the face normal.
+    rest_points (2V, 3), stacked [skin; wrap]: choose the split on them (see module docstring);
+    `candidates` prisms of smallest volume are revisited in each of at most `passes` passes.
     """
-    v0, v1, v2 = np.sort(faces, axis=1).T
-    # Sorting may flip the winding; remember where, to keep volumes positive.
-    flipped = _is_odd_permutation(faces)
+    edges, face_edges, low_first = _face_edges(faces)
+    forward = np.ones(len(edges), bool)  # edge runs from its lower to its higher index
+    if rest_points is not None:
+        forward = _optimized_directions(faces, vertex_count, rest_points, face_edges, low_first,
+                                        forward, passes, candidates)
+    orders = _corner_orders(face_edges, low_first, forward)
+    assert (orders >= 0).all(), "edge directions form a cycle on a face"
+    return _tets(faces, orders, vertex_count).reshape(-1, 4)
+
+
+def _face_edges(faces: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Unique edges (E, 2) sorted by index, each face's edges (F, 3) in _EDGE_CORNERS order, and
+    whether the face's first corner of that edge has the lower index (F, 3)."""
+    pairs = np.stack([faces[:, list(c)] for c in _EDGE_CORNERS], 1)  # (F, 3, 2)
+    edges, inverse = np.unique(np.sort(pairs, -1).reshape(-1, 2), axis=0, return_inverse=True)
+    return edges, inverse.reshape(-1, 3), pairs[..., 0] < pairs[..., 1]
+
+
+def _corner_orders(face_edges: np.ndarray, low_first: np.ndarray, forward: np.ndarray) -> np.ndarray:
+    """(F, 3) local corner positions in split order v0, v1, v2; rows of -1 where the face's
+    edge directions form a cycle."""
+    first_precedes = low_first == forward[face_edges]  # (F, 3): corner i of edge k comes first
+    precedes = np.zeros((len(face_edges), 3), int)  # how many corners each corner comes before
+    for k, (i, j) in enumerate(_EDGE_CORNERS):
+        precedes[:, i] += first_precedes[:, k]
+        precedes[:, j] += ~first_precedes[:, k]
+    orders = np.argsort(-precedes, axis=1, kind="stable")
+    cyclic = (np.sort(precedes, 1) != [0, 1, 2]).any(1)
+    orders[cyclic] = -1
+    return orders
+
+
+def _tets(faces: np.ndarray, orders: np.ndarray, vertex_count: int) -> np.ndarray:
+    """(F, 3, 4) positively oriented tets for the given corner orders."""
+    v0, v1, v2 = np.take_along_axis(faces, orders, 1).T
     bottom = lambda v: v + vertex_count  # wrap (inner) layer
-    top = lambda v: v  # skin (outer) layer
     tets = np.stack([
-        np.stack([bottom(v0), bottom(v1), bottom(v2), top(v0)], 1),
-        np.stack([bottom(v1), bottom(v2), top(v0), top(v1)], 1),
-        np.stack([bottom(v2), top(v0), top(v1), top(v2)], 1),
-    ], 1)  # (F, 3, 4)
-    # Outward triangle (v0 v1 v2) with apex above it has negative orientation in our volume
-    # convention below; swap two vertices where needed so all rest volumes are positive.
-    swap = ~flipped
-    tets[swap] = tets[swap][:, :, [1, 0, 2, 3]]
-    return tets.reshape(-1, 4)
+        np.stack([bottom(v0), bottom(v1), bottom(v2), v0], 1),
+        np.stack([bottom(v1), bottom(v2), v0, v1], 1),
+        np.stack([bottom(v2), v0, v1, v2], 1),
+    ], 1)
+    # The outward triangle in the face's own winding with its apex above has negative volume in
+    # the convention of tet_signed_volumes; an even reordering keeps that winding, so swap there.
+    even = (orders[:, None, :] == _ROTATIONS[None]).all(-1).any(-1)
+    tets[even] = tets[even][:, :, [1, 0, 2, 3]]
+    return tets
 
 
-def _is_odd_permutation(faces: np.ndarray) -> np.ndarray:
-    order = np.argsort(faces, axis=1)
-    # Parity of a permutation of three: even iff it is a rotation of (0 1 2).
-    rotations = np.array([[0, 1, 2], [1, 2, 0], [2, 0, 1]])
-    even = (order[:, None, :] == rotations[None]).all(-1).any(-1)
-    return ~even
+def _smallest_volumes(faces, vertex_count, points, face_edges, low_first, forward, which):
+    """Smallest tet volume of each prism in `which` (−inf where the split would be cyclic)."""
+    orders = _corner_orders(face_edges[which], low_first[which], forward)
+    result = np.full(len(which), -np.inf)
+    ok = orders[:, 0] >= 0
+    tets = _tets(faces[which][ok], orders[ok], vertex_count).reshape(-1, 4)
+    result[ok] = tet_signed_volumes(points, tets).reshape(-1, 3).min(1)
+    return result
+
+
+def _optimized_directions(faces, vertex_count, points, face_edges, low_first, forward,
+                          passes, candidates):
+    forward = forward.copy()
+    edge_faces = [[] for _ in range(forward.size)]
+    for face, edges in enumerate(face_edges):
+        for edge in edges:
+            edge_faces[edge].append(face)
+    everything = np.arange(len(faces))
+    smallest = _smallest_volumes(faces, vertex_count, points, face_edges, low_first, forward, everything)
+    for _ in range(passes):
+        changed = 0
+        for face in np.argsort(smallest)[:candidates]:
+            for edge in face_edges[face]:
+                beside = np.array(edge_faces[edge])
+                forward[edge] = ~forward[edge]
+                after = _smallest_volumes(faces, vertex_count, points, face_edges, low_first, forward, beside)
+                if after.min() > smallest[beside].min():
+                    smallest[beside] = after
+                    changed += 1
+                else:
+                    forward[edge] = ~forward[edge]
+        if not changed:
+            break
+    return forward
 
 
 def tet_signed_volumes(points: np.ndarray, tets: np.ndarray) -> np.ndarray:

@@ -26,6 +26,36 @@ def test_prism_tets_are_positive_and_conforming(sphere_layers):
     assert abs(tets.tet_signed_volumes(points, tet).sum() - shell) / shell < 0.02
 
 
+def _conforming(tet: np.ndarray, face_count: int) -> bool:
+    """Every tet face is shared by two tets, except the skin and wrap triangles."""
+    counter = collections.Counter()
+    for t in tet:
+        for drop in range(4):
+            counter[tuple(sorted(np.delete(t, drop)))] += 1
+    boundary = [face for face, count in counter.items() if count == 1]
+    return all(count <= 2 for count in counter.values()) and len(boundary) == 2 * face_count
+
+
+def test_split_chosen_on_rest_points_inverts_fewer_tets_where_the_skin_slides(sphere_layers):
+    skin, _, faces, _ = sphere_layers
+    wrap = 0.95 * skin  # a thin shell, as the tissue of a lean body
+    # Twist the skin about z: the tissue shears tangentially, and the index rule inverts tets.
+    angle = 0.3 * np.sin(3 * skin[:, 2])[:, None]
+    c, s = np.cos(angle), np.sin(angle)
+    twisted = np.concatenate([c * skin[:, :1] - s * skin[:, 1:2], s * skin[:, :1] + c * skin[:, 1:2],
+                              skin[:, 2:]], 1)
+    points = tets.stack_layers(twisted, wrap)
+    plain = tets.prism_tets(faces, len(skin))
+    chosen = tets.prism_tets(faces, len(skin), points)
+    inverted = lambda t: int((tets.tet_signed_volumes(points, t) <= 0).sum())
+    assert inverted(plain) > 0
+    assert inverted(chosen) < inverted(plain)
+    assert _conforming(chosen, len(faces))
+    # Same prisms, same total volume: only the diagonals moved.
+    np.testing.assert_allclose(tets.tet_signed_volumes(points, chosen).sum(),
+                               tets.tet_signed_volumes(points, plain).sum(), rtol=1e-9)
+
+
 def test_gradient_matrix_is_exact_on_linear_functions(sphere_layers):
     skin, wrap, faces, _ = sphere_layers
     points = tets.stack_layers(skin, wrap)
