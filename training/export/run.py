@@ -23,6 +23,7 @@ from training.export.skin_encoder import SkinEncoderConfig, fit_skin_encoder, le
 from training.measurements import NAMES, LENGTHS
 from training.model.edit_directions import edit_directions, measurement_entries
 from training.model.network import latent_layout, latent_names
+from training.model.spiral import use_slot_major_layout
 from training.train import load_model
 
 DECODER_TOLERANCE_M = 1e-4
@@ -86,6 +87,9 @@ def export(sex: str, checkpoint: Path, out: Path, rbf_centers: int = 300) -> dic
         raise RuntimeError("the rebuilt template wrap differs from the training data's")
     folder = out / sex
     folder.mkdir(parents=True, exist_ok=True)
+
+    # The browser's graphs sum gathered rows slot-major (same function, faster in onnxruntime).
+    use_slot_major_layout(model)
 
     # Decoder.
     decoder = graphs.BrowserDecoder(model, data.template_skin, data.template_wrap, e_mask).eval()
@@ -201,7 +205,9 @@ def save_weights(checkpoint: Path, path: Path) -> Path:
 
 def bench_decoder(sex: str, weights: Path, runs: int = 50, threads: int = 2) -> dict:
     """decode_torch_ms: p50 of the browser decoder (z -> skin and full wrap) in torch eager,
-    one code at a time, as ``npm run bench`` compares it with the browser."""
+    one code at a time, as ``npm run bench`` compares it with the browser. Both sum layouts
+    are timed (interleaved) and the faster one is the baseline, so the browser's slot-major
+    graph is never compared against a torch run slowed by a layout torch does not like."""
     import platform
 
     torch.set_num_threads(threads)
@@ -212,16 +218,21 @@ def bench_decoder(sex: str, weights: Path, runs: int = 50, threads: int = 2) -> 
     template = ckpt["template_skin"].numpy()
     decoder = graphs.BrowserDecoder(model, template, template, e_mask).eval()  # offsets don't cost
     z = torch.zeros(1, model.config.latent_size)
-    times = []
+    times = {"vertex_major": [], "slot_major": []}
     with torch.no_grad():
         for i in range(runs + 5):
             z.normal_()
-            start = time.perf_counter()
-            decoder(z)
-            if i >= 5:
-                times.append((time.perf_counter() - start) * 1e3)
-    result = {"sex": sex, "decode_torch_ms": float(np.percentile(times, 50)),
-              "decode_torch_ms_p95": float(np.percentile(times, 95)), "runs": runs, "threads": threads,
+            for layout, slot_major in (("vertex_major", False), ("slot_major", True)):
+                use_slot_major_layout(model, slot_major)
+                start = time.perf_counter()
+                decoder(z)
+                if i >= 5:
+                    times[layout].append((time.perf_counter() - start) * 1e3)
+    p50 = {layout: float(np.percentile(t, 50)) for layout, t in times.items()}
+    best = min(p50, key=p50.get)
+    result = {"sex": sex, "decode_torch_ms": p50[best],
+              "decode_torch_ms_p95": float(np.percentile(times[best], 95)), "layout": best,
+              "decode_torch_ms_by_layout": p50, "runs": runs, "threads": threads,
               "torch": torch.__version__, "machine": platform.machine()}
     print(json.dumps(result))
     return result

@@ -58,7 +58,10 @@ class SpiralConv(nn.Module):
         self.layer = nn.Linear(self.spiral_length * in_channels, out_channels)
         nn.init.xavier_uniform_(self.layer.weight)
         nn.init.zeros_(self.layer.bias)
+        self.register_buffer("slot_major_flat", self.slot_flat.reshape(-1, self.spiral_length).T.reshape(-1),
+                             persistent=False)
         self.linear_first = out_channels < in_channels
+        self.slot_major = False  # see use_slot_major_layout
 
     def forward(self, x: torch.Tensor) -> torch.Tensor:
         batch = x.shape[0]
@@ -69,6 +72,9 @@ class SpiralConv(nn.Module):
         o = self.out_channels
         w = self.layer.weight.reshape(o, length, self.in_channels).permute(2, 1, 0)
         y = torch.matmul(x, w.reshape(self.in_channels, length * o))  # (B, V, L * C_out)
+        if self.slot_major:  # rows (k, v): the sum adds L contiguous (V, C_out) blocks
+            y = y.reshape(batch, v * length, o).index_select(1, self.slot_major_flat)
+            return y.reshape(batch, length, v, o).sum(dim=1) + self.layer.bias
         y = y.reshape(batch, v * length, o).index_select(1, self.slot_flat)
         return y.reshape(batch, v, length, o).sum(dim=2) + self.layer.bias
 
@@ -82,9 +88,14 @@ def downsample(x: torch.Tensor, keep: torch.Tensor) -> torch.Tensor:
     return x.index_select(1, keep)
 
 
-def upsample(x: torch.Tensor, idx: torch.Tensor, weight: torch.Tensor) -> torch.Tensor:
-    """(B, V_coarse, C) -> (B, V_fine, C): sum_k weight[:, k] * x[:, idx[:, k]], idx/weight (V_fine, 3)."""
+def upsample(x: torch.Tensor, idx: torch.Tensor, weight: torch.Tensor, slot_major: bool = False) -> torch.Tensor:
+    """(B, V_coarse, C) -> (B, V_fine, C): sum_k weight[:, k] * x[:, idx[:, k]], idx/weight (V_fine, 3).
+
+    slot_major: the same sum over a (B, 3, V_fine, C) gather (see use_slot_major_layout)."""
     fine, k = idx.shape
+    if slot_major:
+        gathered = x.index_select(1, idx.T.reshape(-1)).reshape(x.shape[0], k, fine, x.shape[2])
+        return (gathered * weight.T.unsqueeze(-1)).sum(dim=1)
     gathered = x.index_select(1, idx.reshape(-1)).reshape(x.shape[0], fine, k, x.shape[2])
     return (gathered * weight.unsqueeze(-1)).sum(dim=2)
 
@@ -102,9 +113,21 @@ class Pool(nn.Module):
         self.register_buffer("idx", _as_index(idx), persistent=False)
         self.register_buffer("weight", torch.as_tensor(np.asarray(weight), dtype=torch.float32),
                              persistent=False)
+        self.slot_major = False
 
     def down(self, x: torch.Tensor) -> torch.Tensor:
         return downsample(x, self.keep)
 
     def up(self, x: torch.Tensor) -> torch.Tensor:
-        return upsample(x, self.idx, self.weight.to(x.dtype))
+        return upsample(x, self.idx, self.weight.to(x.dtype), self.slot_major)
+
+
+def use_slot_major_layout(module: nn.Module, enabled: bool = True) -> nn.Module:
+    """Switches every SpiralConv and Pool in `module` to slot-major sums: the gathered rows are
+    laid out (slot, vertex) and summed over the leading axis, which adds whole contiguous
+    blocks. Same function, different rounding order; onnxruntime's Gather + ReduceSum on the
+    browser decoder runs faster this way than over the innermost axis."""
+    for layer in module.modules():
+        if isinstance(layer, (SpiralConv, Pool)):
+            layer.slot_major = enabled
+    return module

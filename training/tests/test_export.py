@@ -13,6 +13,7 @@ from training.export.bundle_files import mirror_pairs
 from training.export.rbf import build_rbf_system, farthest_points
 from training.export.skin_encoder import fit_skin_encoder, level_vertices
 from training.model.network import ModelConfig
+from training.model.spiral import use_slot_major_layout
 from training.tests.test_model import TINY, _model, one_thread, setup  # noqa: F401  (fixtures)
 
 
@@ -48,8 +49,24 @@ def test_wrap_ignores_the_soft_tissue_code(setup):
     assert torch.equal(a[:, split:], b[:, split:]) and not torch.allclose(a[:, :split], b[:, :split])
 
 
+def test_slot_major_layout_is_the_same_function(setup):
+    model = _model(setup)
+    z = torch.randn(3, TINY.latent_size, requires_grad=True)
+    target = torch.randn(3, model.split + (model.decode(z).shape[1] - model.split), 3)
+    outputs, gradients = [], []
+    for slot_major in (False, True):
+        use_slot_major_layout(model, slot_major)
+        x = model.decode(z)
+        (gradient,) = torch.autograd.grad((x - target).abs().sum(), z)
+        outputs.append(x.detach())
+        gradients.append(gradient)
+    torch.testing.assert_close(outputs[1], outputs[0], atol=1e-6, rtol=1e-5)
+    torch.testing.assert_close(gradients[1], gradients[0], atol=1e-5, rtol=1e-4)
+
+
 def test_onnx_decoder_and_gradient_match_torch(setup, sphere_layers, tmp_path):
     decoder = _browser_decoder(setup, sphere_layers)
+    use_slot_major_layout(decoder.model)  # as the export does
     z = torch.randn(1, TINY.latent_size)
     path = graphs.export_onnx(decoder, (z,), tmp_path / "decoder.onnx", ["z"], ["vertices"])
     assert graphs.narrow_gather_indices(path) > 0
