@@ -8,8 +8,10 @@
  * side +1 = beneath it (wrap under skin), side −1 = above it (skin over wrap). Each round:
  *   1. test the free vertices (all in round one, then the ones the last solve moved): the side
  *      by ray crossings with the fixed layer's closed surface (containment.ts), the distance
- *      to its closest point (searched without limit for a vertex on the wrong side: a
- *      protrusion deeper than the first search radius was once taken as clear);
+ *      to its closest point, searched only as far as the margin (a vertex on the required
+ *      side with nothing closer is clear, which is all the test decides; the search over a
+ *      2 cm radius cost most of the push-out) and without limit for a vertex on the wrong
+ *      side;
  *   2. violators V (closer than the margin, or on the wrong side); their triangles' two-ring
  *      is the collision set C; the per-vertex weight w_i of a violator rises by 1 when its
  *      collision persists from the previous round;
@@ -39,9 +41,6 @@ export interface PushOutSettings {
   collisionWeight: number;
   closeWeight: number;
   maxRounds: number;
-  /** The closest-point search starts with this radius; a vertex on the wrong side that is
-   * farther away is searched for without limit (the side never depends on it). */
-  searchRadiusM: number;
   cellSizeM: number;
   cgIterations: number;
   cgTolerance: number;
@@ -51,7 +50,7 @@ export interface PushOutSettings {
 
 export const PUSH_OUT_DEFAULTS: PushOutSettings = {
   marginM: 0.0025, toleranceM: 0.0001, collisionWeight: 50, closeWeight: 1, maxRounds: 10,
-  searchRadiusM: 0.02, cellSizeM: 0.01, cgIterations: 60, cgTolerance: 1e-8, containmentCellM: 0.005,
+  cellSizeM: 0.01, cgIterations: 60, cgTolerance: 1e-8, containmentCellM: 0.005,
 };
 
 /** Hops from a violator: the collision set (the violators' triangles' two-ring) and the band. */
@@ -104,7 +103,7 @@ export function pushOutReference(input: PushOutInput, settings: PushOutSettings 
   const n = free.length / 3;
   const active = input.active ?? new Uint8Array(n).fill(1);
   const { offsets, neighbors } = adjacency;
-  const grid = buildSurfaceGrid(fixed, faces, settings.cellSizeM, settings.searchRadiusM);
+  const grid = buildSurfaceGrid(fixed, faces, settings.cellSizeM, settings.marginM);
   const solid = solidContainment(fixed, input.solidFaces ?? faces, settings.containmentCellM);
   const x = Float64Array.from(free);
   const target = new Float64Array(3 * n);
@@ -133,7 +132,7 @@ export function pushOutReference(input: PushOutInput, settings: PushOutSettings 
       const px = x[3 * i], py = x[3 * i + 1], pz = x[3 * i + 2];
       // The side from ray crossings (any depth, no normals); the distance from the closest point.
       const wrongSide = isInside(solid, px, py, pz) !== (side > 0);
-      closestSurfacePoint(grid, px, py, pz, settings.searchRadiusM, point, weights);
+      closestSurfacePoint(grid, px, py, pz, settings.marginM, point, weights);
       if (!point.found) {
         if (!wrongSide) continue;
         closestSurfacePoint(grid, px, py, pz, Infinity, point, weights);

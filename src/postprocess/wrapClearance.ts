@@ -22,7 +22,7 @@ const CLEARANCE_ROUNDS = 6;
 /** Moves `skin` (a copy is returned) so that no active vertex of `wrap` is outside it or
  * within the margin; `faces` is the closed skin's triangulation. */
 export function clearSkinOverWrap(skin: Float32Array, wrap: Float32Array, faces: Uint32Array, active: Uint8Array,
-  settings: Pick<PushOutSettings, 'marginM' | 'toleranceM' | 'searchRadiusM' | 'cellSizeM' | 'containmentCellM'>):
+  settings: Pick<PushOutSettings, 'marginM' | 'toleranceM' | 'cellSizeM' | 'containmentCellM'>):
   { skin: Float32Array; stats: WrapClearanceStats } {
   const n = skin.length / 3;
   const out = skin.slice();
@@ -32,14 +32,14 @@ export function clearSkinOverWrap(skin: Float32Array, wrap: Float32Array, faces:
   const stats: WrapClearanceStats = { initialViolations: 0, finalViolations: 0, rounds: 0 };
   for (let round = 0; ; round++) {
     const solid = solidContainment(out, faces, settings.containmentCellM);
-    const grid = buildSurfaceGrid(out, faces, settings.cellSizeM, settings.searchRadiusM);
+    const grid = buildSurfaceGrid(out, faces, settings.cellSizeM, settings.marginM);
     need.fill(0);
     let violators = 0;
     for (let j = 0; j < n; j++) {
       if (!active[j]) continue;
       const px = wrap[3 * j], py = wrap[3 * j + 1], pz = wrap[3 * j + 2];
       const outside = !isInside(solid, px, py, pz);
-      closestSurfacePoint(grid, px, py, pz, settings.searchRadiusM, point);
+      closestSurfacePoint(grid, px, py, pz, settings.marginM, point);
       if (!point.found) {
         if (!outside) continue;
         closestSurfacePoint(grid, px, py, pz, Infinity, point);

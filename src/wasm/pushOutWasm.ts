@@ -90,7 +90,7 @@ export class WasmPushOut {
     if (input.active) active.set(input.active);
     else active.fill(1);
     e.pushOut(input.side, settings.marginM, settings.toleranceM, settings.collisionWeight, settings.closeWeight,
-      settings.maxRounds, settings.searchRadiusM, settings.cellSizeM, settings.cgIterations, settings.cgTolerance, input.faces.length / 3,
+      settings.maxRounds, settings.marginM, settings.cellSizeM, settings.cgIterations, settings.cgTolerance, input.faces.length / 3,
       (input.solidFaces ?? input.faces).length / 3, settings.containmentCellM, reuse ? 1 : 0);
     // Views are made after the call: memory may have grown (and detached old views) inside it.
     const positions = this.view(Float32Array, e.outputPtr(), length).slice();

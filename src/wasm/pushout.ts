@@ -329,6 +329,8 @@ function closestSurfacePoint(px: f64, py: f64, pz: f64, radius: f64): void {
   qPz = bu * <f64>unchecked(fixed[a + 2]) + bv * <f64>unchecked(fixed[b + 2]) + bw * <f64>unchecked(fixed[c + 2]);
 }
 
+// `radius`: how far the closest-point search reaches for a vertex on the required side; the
+// JS side passes the margin (pushOut.ts, step 1).
 function check(count: i32, side: f64, margin: f64, tolerance: f64, radius: f64): void {
   for (let k = 0; k < count; k++) {
     const i = unchecked(checkList[k]);
