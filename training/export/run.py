@@ -45,6 +45,15 @@ def training_codes(model, data: TrainingData, chunk: int = 32) -> tuple[np.ndarr
     return np.concatenate(codes).astype(np.float64), x[:, :data.vertex_count]
 
 
+def _float32_digits(values):
+    """Numbers (a scalar or an array) with the 9 significant digits that round-trip a float32:
+    the browser reads them into Float32Arrays, and the 17 digits of a float64 were a fifth of
+    model.json."""
+    array = np.asarray(values, dtype=np.float64)
+    rounded = [float(f"{v:.9g}") for v in array.ravel()]
+    return rounded[0] if array.ndim == 0 else np.reshape(rounded, array.shape).tolist()
+
+
 def latent_entries(model, codes: np.ndarray) -> list[dict]:
     config = model.config
     names = latent_names(config)
@@ -63,7 +72,7 @@ def latent_entries(model, codes: np.ndarray) -> list[dict]:
         entries.append({"index": i, "name": name,
                         "group": "skeleton" if part in ("skeleton", "lengths") else "soft",
                         "kind": "measurement" if measurement else "learned",
-                        "mean": float(codes[:, i].mean()), "sigma": float(codes[:, i].std()),
+                        "mean": _float32_digits(codes[:, i].mean()), "sigma": _float32_digits(codes[:, i].std()),
                         "measurement": measurement})
     return entries
 
@@ -170,12 +179,12 @@ def export(sex: str, checkpoint: Path, out: Path, rbf_centers: int = 300) -> dic
                 "loss": "weighted mean L1 skin distance in meters: sum_v w_v sum_c |x_vc - t_vc| / (3 sum_v w_v)"},
         "skin_encoder": {"input": "skin", "input_shape": [1, v, 3], "output": "z", "output_shape": [1, 103],
                          "config": dataclasses.asdict(encoder_config)},
-        "latents": latent_entries(model, codes), "mean_code": codes.mean(0).tolist(),
+        "latents": latent_entries(model, codes), "mean_code": _float32_digits(codes.mean(0)),
         "measurement_edit_directions": {
             "about": "per measurement, the code change per unit of its normalized value (value_m - mean_m) / std_m "
                      "that moves the body as the training codes move with it, the other six fixed "
                      "(training/model/edit_directions.py); a slider change of d meters adds d / std_m times this",
-            **{name: row.tolist() for name, row in zip(NAMES, edit_directions(
+            **{name: _float32_digits(row) for name, row in zip(NAMES, edit_directions(
                 codes, measurement_entries(dict(latent_layout(model.config)))))}},
         "density_kg_per_m3": DENSITY_KG_PER_M3,
         "training": {"checkpoint_step": int(ckpt["step"]), "parameters": int(ckpt["parameters"]),
