@@ -21,7 +21,7 @@ SEXES = ("female", "male")
 
 @dataclasses.dataclass(frozen=True)
 class BuildConfig:
-    subjects: int = 100  # per sex: 80 training skeletons x 80 tissues = 6,400 pairs
+    subjects: int = 100  # per sex: 59 training skeletons x 59 tissues = 3,481 pairs (8:1:1 of pairs)
     steps: int = 1000
     consistency_weight: float = 0.5  # train.TrainConfig: the measurement-consistency phase
     consistency_from_step: int = 600
