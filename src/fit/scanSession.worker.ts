@@ -8,7 +8,7 @@ import { loadBodyAssets, type BodyAssets } from '../model/bodyAssets';
 import type { TopologyJson } from '../model/bundleTypes';
 import { decodeInt32, decodeUint8 } from '../geometry/base64';
 import { layeredBodyGeometry, type LayerTopology } from '../geometry/layeredBody';
-import { buildIncidence, vertexNormals, type Incidence } from '../geometry/normals';
+import { vertexNormals } from '../geometry/normals';
 import { pointWarpReady, rbfCoefficients, warpPoints } from '../geometry/rbf';
 import { pointsOutside, solidContainment } from '../postprocess/containment';
 import { ALL_STEPS, postprocessLayers, type FixedLayer, type PostprocessSteps, type PostprocessTopology } from '../postprocess/postprocessLayers';
@@ -26,7 +26,6 @@ interface Loaded {
   assets: BodyAssets;
   model: OrtFitModel;
   layer: LayerTopology;
-  boneIncidence: Incidence;
   post: PostprocessTopology;
   pushOut: (input: PushOutInput) => PushOutResult;
 }
@@ -97,8 +96,7 @@ async function load(sex: 'female' | 'male', modelsUrl: string): Promise<void> {
   await pointWarpReady;
   loaded = {
     assets, model, post: postTopology, pushOut,
-    layer: { vertexCount: n, faces: assets.faces, incidence: buildIncidence(assets.faces, n), faceNormals: new Float32Array(assets.faces.length) },
-    boneIncidence: buildIncidence(assets.boneFaces, assets.boneVertices.length / 3),
+    layer: { vertexCount: n, faces: assets.faces },
   };
   const faces = assets.faces.slice();
   post({ type: 'ready', sex, meanSkin, faces, vertexCount: n, pushOutBackend: backend }, [meanSkin.buffer, faces.buffer]);
@@ -119,7 +117,7 @@ function personBody(state: Loaded, scan: FittedScan, skin: Float32Array, wrap: F
   const bones = new Float32Array(state.assets.boneVertices.length);
   warpPoints(state.assets.rbf, coefficients, state.assets.boneVertices, bones);
   const boneWarpMs = performance.now() - warpStarted;
-  const boneNormals = vertexNormals(bones, state.assets.boneFaces, state.boneIncidence, new Float32Array(bones.length));
+  const boneNormals = vertexNormals(bones, state.assets.boneFaces);
   return { requestId, ...body, bones, boneNormals, displacementMm: displacementMm(body.skin, scan.scanSkin),
     scanSkin: scan.scanSkin.slice(), pushOut: postprocess.pushOut, postprocessMs: postprocess.ms + boneWarpMs,
     postprocessStepsMs: { ...postprocess.stepsMs, boneWarp: boneWarpMs },

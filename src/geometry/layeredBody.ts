@@ -2,14 +2,11 @@
  * measurements, the tapes and the body metrics. Pure, so node tests can run it too. */
 import { bodyComposition } from './bodyMetrics';
 import { measureLengths, measureTapes, type MeasurementDefinitions } from './measurements';
-import { vertexNormals, type Incidence } from './normals';
+import { vertexNormals } from './normals';
 
 export interface LayerTopology {
   vertexCount: number;
   faces: Uint32Array;
-  incidence: Incidence;
-  /** Scratch for face normals (3F), reused every frame. */
-  faceNormals: Float32Array;
 }
 
 export interface LayeredBodyGeometry {
@@ -31,8 +28,8 @@ export function layeredBodyGeometry(decoded: Float32Array, topology: LayerTopolo
   if (decoded.length < 2 * n) throw new Error(`decoder output has ${decoded.length / 3} rows, expected ${2 * topology.vertexCount}`);
   const skin = decoded.slice(0, n);
   const wrap = decoded.slice(n, 2 * n);
-  const skinNormals = vertexNormals(skin, topology.faces, topology.incidence, new Float32Array(n), topology.faceNormals);
-  const wrapNormals = vertexNormals(wrap, topology.faces, topology.incidence, new Float32Array(n), topology.faceNormals);
+  const skinNormals = vertexNormals(skin, topology.faces);
+  const wrapNormals = vertexNormals(wrap, topology.faces);
   const body = { skin, wrap };
   const measurements: Record<string, number> = measureLengths(body, definitions);
   const tapes: LayeredBodyGeometry['tapes'] = {};

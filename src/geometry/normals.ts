@@ -1,32 +1,12 @@
-/** Per-vertex normals for meshes whose positions change every frame and whose faces never do.
- * Each update is two flat loops over typed arrays, far cheaper than three's
- * computeVertexNormals on 27k faces. The vertex -> face incidence (CSR) is still built for
- * callers that keep it; the normals no longer need it. */
-
-export interface Incidence {
-  /** offsets[v]..offsets[v+1] index into faces of vertex v. */
-  offsets: Uint32Array;
-  faces: Uint32Array;
-}
-
-export function buildIncidence(triangles: Uint32Array | Int32Array, vertexCount: number): Incidence {
-  const counts = new Uint32Array(vertexCount + 1);
-  for (let i = 0; i < triangles.length; i++) counts[triangles[i] + 1]++;
-  for (let v = 0; v < vertexCount; v++) counts[v + 1] += counts[v];
-  const offsets = counts.slice();
-  const cursor = counts.slice(0, vertexCount);
-  const faces = new Uint32Array(triangles.length);
-  for (let i = 0; i < triangles.length; i++) faces[cursor[triangles[i]]++] = (i / 3) | 0;
-  return { offsets, faces };
-}
+/** Per-vertex normals for meshes whose positions change every frame and whose faces never do:
+ * two flat loops over typed arrays, far cheaper than three's computeVertexNormals on 27k faces. */
 
 /** Area-weighted vertex normals (unit length) into `out` (3V). Each face's cross product is added
  * to its three corners in one pass over the faces, then each vertex is normalized: about 3x
- * faster in V8 than gathering face normals through the incidence (2 passes and an indirection),
- * measured on the 27k-face skin. `incidence` and `faceNormals` are kept for callers built
- * around the gather form; neither is needed. */
+ * faster in V8 than gathering face normals through a vertex -> face incidence (2 passes and an
+ * indirection), measured on the 27k-face skin. */
 export function vertexNormals(positions: Float32Array, triangles: Uint32Array | Int32Array,
-  _incidence: Incidence | null, out: Float32Array, _faceNormals?: Float32Array): Float32Array {
+  out: Float32Array = new Float32Array(positions.length)): Float32Array {
   out.fill(0);
   const p = positions;
   for (let f = 0; f < triangles.length; f += 3) {

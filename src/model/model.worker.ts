@@ -5,7 +5,7 @@ import { AssetError, fetchManifest, VerifiedAssets } from './assets';
 import { loadBodyAssets, type BodyAssets } from './bodyAssets';
 import { DecoderSession, ortRuntime, preloadRuntime } from './decoderSession';
 import type { LoadedModel, WorkerRequest, WorkerResponse } from './protocol';
-import { buildIncidence, vertexNormals, type Incidence } from '../geometry/normals';
+import { vertexNormals } from '../geometry/normals';
 import { layeredBodyGeometry, type LayerTopology } from '../geometry/layeredBody';
 import { rbfCoefficients, warpPoints } from '../geometry/rbf';
 
@@ -13,7 +13,6 @@ interface LoadedState {
   assets: BodyAssets;
   session: DecoderSession;
   topology: LayerTopology;
-  boneIncidence: Incidence;
   lastWrap: Float32Array | null;
 }
 
@@ -61,9 +60,7 @@ async function load(request: Extract<WorkerRequest, { type: 'load' }>): Promise<
   const vertexCount = info.vertex_count;
   loaded = {
     assets, session, lastWrap: null,
-    topology: { vertexCount, faces: assets.faces, incidence: buildIncidence(assets.faces, vertexCount),
-      faceNormals: new Float32Array(assets.faces.length) },
-    boneIncidence: buildIncidence(assets.boneFaces, assets.boneVertices.length / 3),
+    topology: { vertexCount, faces: assets.faces },
   };
   const model: LoadedModel = {
     sex: request.sex, info, faces: assets.faces, boneFaces: assets.boneFaces,
@@ -101,7 +98,7 @@ async function warpBones(state: LoadedState, requestId: number): Promise<boolean
     await yieldToMessages();
     if (pendingDecode || loaded !== state) return false;
   }
-  const normals = vertexNormals(out, state.assets.boneFaces, state.boneIncidence, new Float32Array(out.length));
+  const normals = vertexNormals(out, state.assets.boneFaces);
   post({ type: 'bones', bones: { requestId, vertices: out, normals, warpMs: performance.now() - started } },
     [out.buffer, normals.buffer]);
   return true;

@@ -57,7 +57,6 @@ describe('measurement primitives', () => {
 describe('layered body geometry from one decoder output', () => {
   it('splits skin and wrap rows and measures like measureBody', async () => {
     const { layeredBodyGeometry } = await import('../../src/geometry/layeredBody');
-    const { buildIncidence } = await import('../../src/geometry/normals');
     const definitions = parseMeasurementDefinitions(readBundleJson<MeasurementDefinitionsJson>('female/measurements.json'));
     const testCase = readBundleJson<TestVectors>('female/measurement-test-vectors.json').cases[0];
     const skin = decodeFloat32(testCase.skin_f32_base64);
@@ -67,8 +66,7 @@ describe('layered body geometry from one decoder output', () => {
     decoded.set(wrap, skin.length);
     const faces = Uint32Array.from(definitions.triangleSets.trunk);
     const vertexCount = testCase.vertex_count;
-    const body = layeredBodyGeometry(decoded, { vertexCount, faces, incidence: buildIncidence(faces, vertexCount),
-      faceNormals: new Float32Array(faces.length) }, definitions);
+    const body = layeredBodyGeometry(decoded, { vertexCount, faces }, definitions);
     expect(body.skin).toEqual(skin);
     expect(body.wrap).toEqual(wrap);
     for (const name of definitions.names) expect(Math.abs(body.measurements[name] - testCase.expected[name])).toBeLessThan(1e-5);

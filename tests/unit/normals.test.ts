@@ -1,5 +1,5 @@
 import { describe, expect, it } from 'vitest';
-import { buildIncidence, vertexNormals } from '../../src/geometry/normals';
+import { vertexNormals } from '../../src/geometry/normals';
 import { enclosedVolume, standingHeight } from '../../src/geometry/bodyMetrics';
 
 /** A closed octahedron of "radius" 1 (volume 4/3), outward-facing triangles. */
@@ -8,11 +8,9 @@ const octahedron = {
   faces: new Uint32Array([0, 2, 4, 2, 1, 4, 1, 3, 4, 3, 0, 4, 2, 0, 5, 1, 2, 5, 3, 1, 5, 0, 3, 5]),
 };
 
-describe('vertex normals with precomputed incidence', () => {
+describe('vertex normals', () => {
   it('point outward along the axes of an octahedron', () => {
-    const incidence = buildIncidence(octahedron.faces, 6);
-    expect(incidence.offsets[6]).toBe(24);
-    const normals = vertexNormals(octahedron.vertices, octahedron.faces, incidence, new Float32Array(18));
+    const normals = vertexNormals(octahedron.vertices, octahedron.faces);
     for (let i = 0; i < 18; i++) expect(normals[i]).toBeCloseTo(octahedron.vertices[i], 6);
   });
 });
