@@ -6,12 +6,10 @@
  * editing soft tissue over a given skeleton); the other ("free") layer is moved so that each
  * of its vertices lies at least `marginM` (2.5 mm) on the required side of the fixed surface:
  * side +1 = beneath it (wrap under skin), side −1 = above it (skin over wrap). Each round:
- *   1. test the free vertices (all in round one, then the ones the last solve moved): the side
- *      by ray crossings with the fixed layer's closed surface (containment.ts), the distance
- *      to its closest point, searched only as far as the margin (a vertex on the required
- *      side with nothing closer is clear, which is all the test decides; the search over a
- *      2 cm radius cost most of the push-out) and without limit for a vertex on the wrong
- *      side;
+ *   1. test the free vertices (all in round one, then the ones the last solve moved) against
+ *      the fixed layer's closed surface (clearance.ts: the side by winding numbers, the
+ *      distance to the closest point, searched only as far as the margin on the required
+ *      side; the search over a 2 cm radius had cost most of the push-out);
  *   2. violators V (closer than the margin, or on the wrong side); their triangles' two-ring
  *      is the collision set C; the per-vertex weight w_i of a violator rises by 1 when its
  *      collision persists from the previous round;
@@ -28,10 +26,11 @@
  * A violator left after `maxRounds` is set onto its target (`projected`) and tested again, for
  * a few passes; one still left is set a few margins beneath (or above) its partner vertex on
  * the fixed layer or onto the mean of its clear neighbours, where the winding test accepts it
- * (`anchored`); `finalViolations` counts
- * those still closer than the margin, `outside` those on the wrong side. */
-import { isInside, solidContainment } from './containment';
-import { buildSurfaceGrid, closestSurfacePoint, type SurfacePoint } from './surfaceQuery';
+ * (`anchored`); `finalViolations` counts those still closer than the margin, `outside` those on
+ * the wrong side. */
+import { measureClearance, newClearance } from './clearance';
+import { solidContainment } from './containment';
+import { buildSurfaceGrid, type SurfacePoint } from './surfaceQuery';
 import type { VertexAdjacency } from './meshTopology';
 
 export interface PushOutSettings {
@@ -119,7 +118,7 @@ export function pushOutReference(input: PushOutInput, settings: PushOutSettings 
   const direction = new Float64Array(3 * n);
   const product = new Float64Array(3 * n);
   const point: SurfacePoint = { found: false, point: new Float64Array(3), normal: new Float64Array(3), distance: 0 };
-  const weights = new Float64Array(4);
+  const clearance = newClearance();
   let checkList = Int32Array.from({ length: n }, (_, i) => i);
   const queue = new Int32Array(n);
   const stats: PushOutStats = { rounds: 0, initialViolations: 0, finalViolations: 0, projected: 0, anchored: 0, outside: 0, maxCollisionSet: 0 };
@@ -129,30 +128,16 @@ export function pushOutReference(input: PushOutInput, settings: PushOutSettings 
       const i = list[k];
       violating[i] = 0;
       if (!active[i]) continue;
-      const px = x[3 * i], py = x[3 * i + 1], pz = x[3 * i + 2];
-      // The side from ray crossings (any depth, no normals); the distance from the closest point.
-      const wrongSide = isInside(solid, px, py, pz) !== (side > 0);
-      closestSurfacePoint(grid, px, py, pz, settings.marginM, point, weights);
-      if (!point.found) {
-        if (!wrongSide) continue;
-        closestSurfacePoint(grid, px, py, pz, Infinity, point, weights);
-        if (!point.found) continue;
-      }
-      const depth = wrongSide ? -point.distance : point.distance;
-      depthOf[i] = depth;
-      if (depth >= settings.marginM - settings.toleranceM) continue;
+      const c = measureClearance(solid, grid, x[3 * i], x[3 * i + 1], x[3 * i + 2], side, settings.marginM, point, clearance);
+      if (!c.found) continue;
+      depthOf[i] = c.depth;
+      if (c.depth >= settings.marginM - settings.toleranceM) continue;
       violating[i] = 1;
-      // π(x): `marginM` past the closest point into the required side, i.e. along c − x for a
-      // vertex on the wrong side and along x − c for one too close; the pseudonormal only
-      // where the two coincide.
-      let ux = -side * point.normal[0], uy = -side * point.normal[1], uz = -side * point.normal[2];
-      if (point.distance > 1e-9) {
-        const s = (wrongSide ? 1 : -1) / point.distance;
-        ux = s * (point.point[0] - px); uy = s * (point.point[1] - py); uz = s * (point.point[2] - pz);
-      }
-      target[3 * i] = point.point[0] + settings.marginM * ux;
-      target[3 * i + 1] = point.point[1] + settings.marginM * uy;
-      target[3 * i + 2] = point.point[2] + settings.marginM * uz;
+      // π(x): `marginM` past the closest point into the required side.
+      const u = c.direction;
+      target[3 * i] = point.point[0] + settings.marginM * u[0];
+      target[3 * i + 1] = point.point[1] + settings.marginM * u[1];
+      target[3 * i + 2] = point.point[2] + settings.marginM * u[2];
     }
   };
 

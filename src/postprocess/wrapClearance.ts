@@ -6,9 +6,10 @@
  * three vertices of the skin triangle closest to it are moved out along the closest-point
  * direction until it would lie `marginM` beneath; a few rounds, since a moved skin tilts. The
  * wrap never moves. */
-import { isInside, solidContainment } from './containment';
+import { measureClearance, newClearance } from './clearance';
+import { solidContainment } from './containment';
 import type { PushOutSettings } from './pushOut';
-import { buildSurfaceGrid, closestSurfacePoint, type SurfacePoint } from './surfaceQuery';
+import { buildSurfaceGrid, type SurfacePoint } from './surfaceQuery';
 
 export interface WrapClearanceStats {
   /** Wrap vertices outside the skin or within the margin: before, and after the last round. */
@@ -29,6 +30,7 @@ export function clearSkinOverWrap(skin: Float32Array, wrap: Float32Array, faces:
   const need = new Float64Array(n);
   const move = new Float64Array(3 * n);
   const point: SurfacePoint = { found: false, point: new Float64Array(3), normal: new Float64Array(3), distance: 0 };
+  const clearance = newClearance();
   const stats: WrapClearanceStats = { initialViolations: 0, finalViolations: 0, rounds: 0 };
   for (let round = 0; ; round++) {
     const solid = solidContainment(out, faces, settings.containmentCellM);
@@ -37,24 +39,13 @@ export function clearSkinOverWrap(skin: Float32Array, wrap: Float32Array, faces:
     let violators = 0;
     for (let j = 0; j < n; j++) {
       if (!active[j]) continue;
-      const px = wrap[3 * j], py = wrap[3 * j + 1], pz = wrap[3 * j + 2];
-      const outside = !isInside(solid, px, py, pz);
-      closestSurfacePoint(grid, px, py, pz, settings.marginM, point);
-      if (!point.found) {
-        if (!outside) continue;
-        closestSurfacePoint(grid, px, py, pz, Infinity, point);
-        if (!point.found) continue;
-      }
-      const depth = outside ? -point.distance : point.distance;
+      const c = measureClearance(solid, grid, wrap[3 * j], wrap[3 * j + 1], wrap[3 * j + 2], 1, settings.marginM, point, clearance);
+      if (!c.found) continue;
+      const depth = c.depth;
       if (depth >= settings.marginM - settings.toleranceM) continue;
       violators++;
-      // Outward: from the closest point towards the wrap vertex when it is outside, away from
-      // it when it is inside but too close; the surface normal where the two coincide.
-      let ux = point.normal[0], uy = point.normal[1], uz = point.normal[2];
-      if (point.distance > 1e-9) {
-        const s = (outside ? -1 : 1) / point.distance;
-        ux = s * (point.point[0] - px); uy = s * (point.point[1] - py); uz = s * (point.point[2] - pz);
-      }
+      // The skin moves outward: against the direction that leads the wrap vertex beneath it.
+      const ux = -c.direction[0], uy = -c.direction[1], uz = -c.direction[2];
       const amount = settings.marginM - depth;
       const t = point.triangle ?? -1;
       if (t < 0) continue;

@@ -330,7 +330,7 @@ function closestSurfacePoint(px: f64, py: f64, pz: f64, radius: f64): void {
 }
 
 // `radius`: how far the closest-point search reaches for a vertex on the required side; the
-// JS side passes the margin (pushOut.ts, step 1).
+// JS side passes the margin (src/postprocess/clearance.ts does the same test in TypeScript).
 function check(count: i32, side: f64, margin: f64, tolerance: f64, radius: f64): void {
   for (let k = 0; k < count; k++) {
     const i = unchecked(checkList[k]);
