@@ -29,8 +29,8 @@ def prism_tets(faces: np.ndarray, vertex_count: int, rest_points: np.ndarray | N
     rest_points (2V, 3), stacked [skin; wrap]: choose the split on them (see module docstring);
     `candidates` prisms of smallest volume are revisited in each of at most `passes` passes.
     """
-    edges, face_edges, low_first = _face_edges(faces)
-    forward = np.ones(len(edges), bool)  # edge runs from its lower to its higher index
+    edge_count, face_edges, low_first = _face_edges(faces)
+    forward = np.ones(edge_count, bool)  # edge runs from its lower to its higher index
     if rest_points is not None:
         forward = _optimized_directions(faces, vertex_count, rest_points, face_edges, low_first,
                                         forward, passes, candidates)
@@ -39,12 +39,12 @@ def prism_tets(faces: np.ndarray, vertex_count: int, rest_points: np.ndarray | N
     return _tets(faces, orders, vertex_count).reshape(-1, 4)
 
 
-def _face_edges(faces: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Unique edges (E, 2) sorted by index, each face's edges (F, 3) in _EDGE_CORNERS order, and
-    whether the face's first corner of that edge has the lower index (F, 3)."""
+def _face_edges(faces: np.ndarray) -> tuple[int, np.ndarray, np.ndarray]:
+    """The number of unique edges E, each face's edges (F, 3) as ids < E in _EDGE_CORNERS order,
+    and whether the face's first corner of that edge has the lower index (F, 3)."""
     pairs = np.stack([faces[:, list(c)] for c in _EDGE_CORNERS], 1)  # (F, 3, 2)
     edges, inverse = np.unique(np.sort(pairs, -1).reshape(-1, 2), axis=0, return_inverse=True)
-    return edges, inverse.reshape(-1, 3), pairs[..., 0] < pairs[..., 1]
+    return len(edges), inverse.reshape(-1, 3), pairs[..., 0] < pairs[..., 1]
 
 
 def _corner_orders(face_edges: np.ndarray, low_first: np.ndarray, forward: np.ndarray) -> np.ndarray:
