@@ -37,6 +37,8 @@ def main(argv: list[str] | None = None) -> int:
     train.add_argument("--consistency-weight", type=float, default=None,
                        help="weight of the measurement-consistency term (train.TrainConfig)")
     train.add_argument("--consistency-from-step", type=int, default=None)
+    train.add_argument("--lr-decay-from-step", type=int, default=None,
+                       help="lr falls linearly from this step to 10%% at the end (train.TrainConfig)")
     export = commands.add_parser("export", help="write the browser bundle of a trained model")
     export.add_argument("--sex", choices=("female", "male"), required=True)
     export.add_argument("--checkpoint", type=pathlib.Path, default=None, help="default: runs/<sex>/best.pt, else training/weights/<sex>.pt")
@@ -70,7 +72,7 @@ def main(argv: list[str] | None = None) -> int:
         run(args.sex, args.out or pathlib.Path("runs") / args.sex, quick=args.quick,
             resume=args.resume, device=args.device, steps=args.steps, subjects=args.subjects,
             threads=args.threads, consistency_weight=args.consistency_weight,
-            consistency_from_step=args.consistency_from_step)
+            consistency_from_step=args.consistency_from_step, lr_decay_from_step=args.lr_decay_from_step)
     elif args.command == "evaluate":
         from training.evaluation.report import evaluate
 

@@ -22,9 +22,10 @@ SEXES = ("female", "male")
 @dataclasses.dataclass(frozen=True)
 class BuildConfig:
     subjects: int = 100  # per sex: 59 training skeletons x 59 tissues = 3,481 pairs (8:1:1 of pairs)
-    steps: int = 1000
+    steps: int = 2000
     consistency_weight: float = 0.5  # train.TrainConfig: the measurement-consistency phase
     consistency_from_step: int = 600
+    lr_decay_from_step: int = 1200  # train.TrainConfig: lr falls linearly to 10 % by the last step
     threads_per_run: int = 1
     runs: Path = Path("runs")
     reports: Path = Path("training/reports")
@@ -66,7 +67,8 @@ def build(config: BuildConfig = BuildConfig(), resume: bool = False, train: bool
             "train", "--sex", sex, "--subjects", str(config.subjects), "--steps", str(config.steps),
             "--threads", str(config.threads_per_run), "--out", str(config.runs / sex),
             "--consistency-weight", str(config.consistency_weight),
-            "--consistency-from-step", str(config.consistency_from_step), *(["--resume"] if resume else []))
+            "--consistency-from-step", str(config.consistency_from_step),
+            "--lr-decay-from-step", str(config.lr_decay_from_step), *(["--resume"] if resume else []))
             for sex in SEXES}, config.runs, env)
     train_seconds = time.perf_counter() - t0
     # Evaluation and export of each sex in one process per sex, both at once.

@@ -59,3 +59,5 @@ class WrapConfig:
 class TransferConfig:
     # Tets within this distance of region E blend toward the target's own gradients (w^t).
     e_blend_distance_m: float = 0.08
+    # Stacked prisms between each wrap face and its skin face (tets.py); the paper uses 1.
+    tissue_layers: int = 2

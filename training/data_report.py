@@ -82,12 +82,17 @@ def _layer_checks(data: LayeredData, system: TransferSystem) -> dict:
     e_mask = data.topology.e_vertex_mask
     faces = data.topology.faces
     thickness, inverted, intersections, bones_out = [], [], 0, 0
-    mean_points = tet_mesh.stack_layers(data.skins.mean(0), data.wraps.mean(0))
+    turned_over = inverted_in_turned = 0
+    mean_points = system.points(data.skins.mean(0), data.wraps.mean(0))
     mean_inverted = checks.inverted_tets(mean_points, system.tets)
     for i in range(len(data.skins)):
         distance = checks.signed_distance(data.wraps[i][~e_mask], data.skins[i], faces)
         thickness.append(-distance.max())
-        inverted.append(checks.inverted_tets(tet_mesh.stack_layers(data.skins[i], data.wraps[i]), system.tets))
+        volumes = tet_mesh.tet_signed_volumes(system.points(data.skins[i], data.wraps[i]), system.tets)
+        inverted.append(int((volumes <= 0).sum()))
+        turned = _turned_over_faces(data.skins[i], data.wraps[i], faces, system.prism_faces)
+        turned_over += len(turned)
+        inverted_in_turned += int(np.isin(system.tet_face[volumes <= 0], turned).sum())
         pairs = checks.self_intersecting_face_pairs(data.wraps[i], faces)
         outside = ~e_mask[faces[pairs]].all(-1).all(-1) if len(pairs) else np.zeros(0, bool)
         intersections += int(outside.sum())
@@ -99,9 +104,22 @@ def _layer_checks(data: LayeredData, system: TransferSystem) -> dict:
         "inverted_tets": int(sum(inverted)), "inverted_tets_mean_mesh": int(mean_inverted),
         "inverted_tets_per_subject_max": int(max(inverted)),
         "inverted_tets_fraction": float(sum(inverted) / (len(inverted) * len(system.tets))),
+        "prisms_turned_over": turned_over,
+        "inverted_tets_in_turned_over_prisms": inverted_in_turned,
         "wrap_self_intersections": intersections,
         "bone_vertices_outside_wrap_first5": bones_out,
     }
+
+
+def _turned_over_faces(skin: np.ndarray, wrap: np.ndarray, faces: np.ndarray,
+                       prism_faces: np.ndarray) -> np.ndarray:
+    """Prism faces whose skin triangle faces away from its wrap triangle (normals more than
+    90° apart): there the skin has slid over the wrap by about the prism's own width or more,
+    which is where inverted tets come from (checked on the male data: in 38 % of such prisms
+    none of the six splits keeps all three tets positive)."""
+    normal = lambda x: np.cross(x[:, 1] - x[:, 0], x[:, 2] - x[:, 0])
+    f = faces[prism_faces]
+    return prism_faces[(normal(skin[f]) * normal(wrap[f])).sum(1) <= 0]
 
 
 def _skeleton_separation(data: LayeredData) -> float:

@@ -51,6 +51,20 @@ class TrainConfig:
     consistency_from_step: int = 0
     consistency_samples: int = 16
     consistency_change_m: float = 0.03
+    # Learning-rate decay (not in the paper, which keeps lr constant): from this step on, lr
+    # falls linearly to final_lr_fraction * lr at the last step; None keeps it constant. A
+    # constant lr at batch 64 leaves the validation error jumping by ~0.4 mm between epochs.
+    lr_decay_from_step: int | None = None
+    final_lr_fraction: float = 0.1
+
+
+def learning_rate(config: TrainConfig, step: int) -> float:
+    """lr of the update that takes the model from `step` to `step + 1` (see TrainConfig)."""
+    start = config.lr_decay_from_step
+    if start is None or step < start or config.steps <= start:
+        return config.lr
+    progress = min(1.0, (step - start) / (config.steps - start))
+    return config.lr * (1.0 - (1.0 - config.final_lr_fraction) * progress)
 
 
 class DataSource(Protocol):
@@ -229,6 +243,8 @@ def train(data: DataSource, hierarchy: Hierarchy, out: Path, model_config: Model
             parts["total"] = float(loss.detach())
         optimizer.zero_grad(set_to_none=True)
         loss.backward()
+        for group in optimizer.param_groups:
+            group["lr"] = learning_rate(train_config, step)
         optimizer.step()
         step += 1
         if writer and progress:
@@ -281,8 +297,8 @@ def quick_configs() -> tuple[dict, TrainConfig]:
 
 def run(sex: str, out: Path, quick: bool = False, resume: bool = False, device: str = "cpu",
         steps: int | None = None, subjects: int | None = None, threads: int | None = None,
-        consistency_weight: float | None = None, consistency_from_step: int | None = None
-        ) -> TailorMeAutoencoder:
+        consistency_weight: float | None = None, consistency_from_step: int | None = None,
+        lr_decay_from_step: int | None = None) -> TailorMeAutoencoder:
     """The ``train`` command: builds or loads the data of one sex, then ``train``.
 
     threads: torch CPU threads per rank (default: the cores divided among the ranks). On a
@@ -303,6 +319,8 @@ def run(sex: str, out: Path, quick: bool = False, resume: bool = False, device: 
         train_config = dataclasses.replace(train_config, consistency_weight=consistency_weight)
     if consistency_from_step is not None:
         train_config = dataclasses.replace(train_config, consistency_from_step=consistency_from_step)
+    if lr_decay_from_step is not None:
+        train_config = dataclasses.replace(train_config, lr_decay_from_step=lr_decay_from_step)
     data_config = DataConfig(sex=sex, **data_values)
     model_config = ModelConfig()
     t0 = time.perf_counter()

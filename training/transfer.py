@@ -40,13 +40,15 @@ class TransferSystem:
     def __init__(self, mean_skin: np.ndarray, mean_wrap: np.ndarray, faces: np.ndarray,
                  e_vertex_mask: np.ndarray, config: TransferConfig = TransferConfig()):
         vertex_count = len(mean_skin)
+        self.tissue_layers = config.tissue_layers
         # Prisms over every face with a vertex outside E; E's skin is fixed, so the seam into
         # E is constrained rather than left free.
         self.prism_faces = np.flatnonzero(~e_vertex_mask[faces].all(1))
-        mean_points = tet_mesh.stack_layers(mean_skin, mean_wrap)
+        mean_points = self.points(mean_skin, mean_wrap)
         # The prism split is chosen on the mean layers, where the index rule would invert tets.
-        self.tets = tet_mesh.prism_tets(faces[self.prism_faces], vertex_count, mean_points)
-        self.tet_face = np.repeat(self.prism_faces, 3)
+        self.tets = tet_mesh.prism_tets(faces[self.prism_faces], vertex_count, mean_points,
+                                        layers=self.tissue_layers)
+        self.tet_face = np.repeat(self.prism_faces, 3 * self.tissue_layers)
         self.faces = faces
         self.vertex_count = vertex_count
         self.mean_edge_inverse = np.linalg.inv(operators.edge_matrices(mean_points, self.tets))
@@ -55,7 +57,10 @@ class TransferSystem:
         laplacian = (weighted @ gradient).tocsc()  # Gᵀ D G
         used = np.unique(self.tets)
         skin_used = used[used < vertex_count]
-        self.free = skin_used[~e_vertex_mask[skin_used]]
+        # Free: the skin outside E and every interior level; fixed: E's skin and the wrap.
+        interior = used[(used >= vertex_count) & (used < self.tissue_layers * vertex_count)]
+        self.free = np.concatenate([skin_used[~e_vertex_mask[skin_used]], interior])
+        self.skin_free = self.free < vertex_count
         self.constrained = np.setdiff1d(used, self.free)
         self._divergence_free = weighted[self.free]
         self._laplacian_fc = laplacian[self.free][:, self.constrained].tocsr()
@@ -68,9 +73,13 @@ class TransferSystem:
         s = np.clip(distance / config.e_blend_distance_m, 0.0, 1.0)
         self.blend_weight = s * s * (3 - 2 * s)
 
+    def points(self, skins: np.ndarray, wraps: np.ndarray) -> np.ndarray:
+        """Tet-mesh vertices (..., (L + 1)V, 3) of bodies given by skin and wrap (..., V, 3)."""
+        return tet_mesh.stack_layers(skins, wraps, self.tissue_layers)
+
     def layers(self, skins: np.ndarray, wraps: np.ndarray) -> Layers:
         """Precomputes M_i, R_i and R_iᵀ M_i for a batch of subjects."""
-        points = tet_mesh.stack_layers(skins, wraps)
+        points = self.points(skins, wraps)
         mean_to_subject = operators.edge_matrices(points, self.tets) @ self.mean_edge_inverse
         frames = operators.triangle_frames(wraps, self.faces[self.tet_face])
         return Layers(skins, wraps, mean_to_subject,
@@ -88,10 +97,10 @@ class TransferSystem:
         """Least-squares positions for per-tet deformation gradients (T, 3, 3); E and the wrap
         are taken from subject j."""
         stacked = np.swapaxes(gradients, -1, -2).reshape(-1, 3)  # rows of G X are Fᵀ
-        known = tet_mesh.stack_layers(skin_j, wrap_j)[self.constrained]
+        known = self.points(skin_j, wrap_j)[self.constrained]
         rhs = self._divergence_free @ stacked - self._laplacian_fc @ known
         result = skin_j.copy()
-        result[self.free] = self._solve(rhs)
+        result[self.free[self.skin_free]] = self._solve(rhs)[self.skin_free]
         return result
 
 

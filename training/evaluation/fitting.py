@@ -51,10 +51,13 @@ def fit_codes(decode_skin, z0: torch.Tensor, target: torch.Tensor, weights: torc
     steps = torch.zeros(len(z), dtype=torch.int64)
     b1, b2 = config.betas
     for step in range(1, config.max_steps + 1):
-        zg = z.clone().requires_grad_(True)
-        loss = skin_l1(decode_skin(mean + sigma * zg), target, weights)
-        (grad,) = torch.autograd.grad(loss.sum(), zg)
-        loss = loss.detach()
+        # Only the fits still running are decoded; a stopped one keeps its code and last loss.
+        rows = active.nonzero().squeeze(1)
+        zg = z[rows].clone().requires_grad_(True)
+        running = skin_l1(decode_skin(mean + sigma * zg), target[rows], weights[rows])
+        (running_grad,) = torch.autograd.grad(running.sum(), zg)
+        loss, grad = previous.clone(), torch.zeros_like(z)
+        loss[rows], grad[rows] = running.detach(), running_grad
         improved = loss < best
         best_z[improved], best[improved] = z[improved], loss[improved]
         relative = (previous - loss) / previous

@@ -1,11 +1,19 @@
 """The soft-tissue tet mesh: prisms between wrap and skin faces, three tets each (Section 3.2).
 
-Vertices of the tet mesh are stacked as [skin (V), wrap (V)]: skin vertex i is i, wrap vertex
-i is V + i. A prism (wrap a b c, skin a' b' c') is split by an order v0, v1, v2 of its corners
-into (v0 v1 v2 v0'), (v1 v2 v0' v1'), (v2 v0' v1' v2'). Each quad side then gets the diagonal
-from the top of the earlier corner to the bottom of the later one. The order of a face's corners
-comes from a direction on every mesh edge, so the two prisms sharing a quad side always agree
-and the mesh is conforming; a face's three edge directions must not form a cycle.
+The tissue between a wrap face and its skin face is cut into L stacked prisms (``layers``) by
+L - 1 interior layers, placed at k/L of the way from each skin vertex to its wrap vertex. The
+paper uses one prism; a prism 3-5 cm tall over a 1 cm face inverts a tet when the skin slides
+by about one face width over the wrap (groin, armpit, under the breasts), and L prisms each see
+1/L of that slide against the same face width.
+
+Vertices of the tet mesh are stacked level by level from the skin inward, [skin (V),
+interior 1 (V), ..., interior L-1 (V), wrap (V)]: skin vertex i is i, level k's vertex i is
+kV + i, wrap vertex i is LV + i. A prism (lower a b c, upper a' b' c') is split by an order
+v0, v1, v2 of its corners into (v0 v1 v2 v0'), (v1 v2 v0' v1'), (v2 v0' v1' v2'). Each quad
+side then gets the diagonal from the top of the earlier corner to the bottom of the later one.
+The order of a face's corners comes from a direction on every mesh edge (the same at every
+level), so the two prisms sharing a quad side always agree and the mesh is conforming; a
+face's three edge directions must not form a cycle.
 
 The plain rule directs every edge from lower to higher vertex index. With rest points, edges are
 re-directed (one edge at a time, greedily) where that raises the smallest tet volume of the
@@ -21,22 +29,24 @@ _ROTATIONS = np.array([[0, 1, 2], [1, 2, 0], [2, 0, 1]])
 
 
 def prism_tets(faces: np.ndarray, vertex_count: int, rest_points: np.ndarray | None = None,
-               passes: int = 6, candidates: int = 3000) -> np.ndarray:
-    """(3F, 4) tets of the prisms over `faces`; wrap vertex i is i + vertex_count, skin is i.
+               layers: int = 1, passes: int = 6, candidates: int = 3000) -> np.ndarray:
+    """(3LF, 4) tets of the L = `layers` stacked prisms over `faces` (vertex numbering in the
+    module docstring).
 
-    Tets are ordered face by face (tet 3f + k belongs to face f) and each is oriented so that
-    its signed volume is positive when the skin lies outside the wrap along the face normal.
-    rest_points (2V, 3), stacked [skin; wrap]: choose the split on them (see module docstring);
-    `candidates` prisms of smallest volume are revisited in each of at most `passes` passes.
+    Tets are ordered face by face, then level by level from the skin (tet 3Lf + 3l + k belongs
+    to face f and level l), and each is oriented so that its signed volume is positive when the
+    skin lies outside the wrap along the face normal. rest_points ((L + 1)V, 3), as
+    ``stack_layers`` gives them: choose the split on them (see module docstring); `candidates`
+    prisms of smallest volume are revisited in each of at most `passes` passes.
     """
     edge_count, face_edges, low_first = _face_edges(faces)
     forward = np.ones(edge_count, bool)  # edge runs from its lower to its higher index
     if rest_points is not None:
-        forward = _optimized_directions(faces, vertex_count, rest_points, face_edges, low_first,
-                                        forward, passes, candidates)
+        forward = _optimized_directions(faces, vertex_count, layers, rest_points, face_edges,
+                                        low_first, forward, passes, candidates)
     orders = _corner_orders(face_edges, low_first, forward)
     assert (orders >= 0).all(), "edge directions form a cycle on a face"
-    return _tets(faces, orders, vertex_count).reshape(-1, 4)
+    return _tets(faces, orders, vertex_count, layers).reshape(-1, 4)
 
 
 def _face_edges(faces: np.ndarray) -> tuple[int, np.ndarray, np.ndarray]:
@@ -61,33 +71,38 @@ def _corner_orders(face_edges: np.ndarray, low_first: np.ndarray, forward: np.nd
     return orders
 
 
-def _tets(faces: np.ndarray, orders: np.ndarray, vertex_count: int) -> np.ndarray:
-    """(F, 3, 4) positively oriented tets for the given corner orders."""
+def _tets(faces: np.ndarray, orders: np.ndarray, vertex_count: int, layers: int) -> np.ndarray:
+    """(F, L, 3, 4) positively oriented tets for the given corner orders."""
     v0, v1, v2 = np.take_along_axis(faces, orders, 1).T
-    bottom = lambda v: v + vertex_count  # wrap (inner) layer
-    tets = np.stack([
-        np.stack([bottom(v0), bottom(v1), bottom(v2), v0], 1),
-        np.stack([bottom(v1), bottom(v2), v0, v1], 1),
-        np.stack([bottom(v2), v0, v1, v2], 1),
-    ], 1)
+    levels = []
+    for level in range(layers):
+        top = lambda v: v + level * vertex_count  # toward the skin
+        bottom = lambda v: v + (level + 1) * vertex_count  # toward the wrap
+        levels.append(np.stack([
+            np.stack([bottom(v0), bottom(v1), bottom(v2), top(v0)], 1),
+            np.stack([bottom(v1), bottom(v2), top(v0), top(v1)], 1),
+            np.stack([bottom(v2), top(v0), top(v1), top(v2)], 1),
+        ], 1))
+    tets = np.stack(levels, 1)
     # The outward triangle in the face's own winding with its apex above has negative volume in
     # the convention of tet_signed_volumes; an even reordering keeps that winding, so swap there.
     even = (orders[:, None, :] == _ROTATIONS[None]).all(-1).any(-1)
-    tets[even] = tets[even][:, :, [1, 0, 2, 3]]
+    tets[even] = tets[even][..., [1, 0, 2, 3]]
     return tets
 
 
-def _smallest_volumes(faces, vertex_count, points, face_edges, low_first, forward, which):
-    """Smallest tet volume of each prism in `which` (−inf where the split would be cyclic)."""
+def _smallest_volumes(faces, vertex_count, layers, points, face_edges, low_first, forward, which):
+    """Smallest tet volume of each face's prism stack in `which` (−inf where the split would
+    be cyclic)."""
     orders = _corner_orders(face_edges[which], low_first[which], forward)
     result = np.full(len(which), -np.inf)
     ok = orders[:, 0] >= 0
-    tets = _tets(faces[which][ok], orders[ok], vertex_count).reshape(-1, 4)
-    result[ok] = tet_signed_volumes(points, tets).reshape(-1, 3).min(1)
+    tets = _tets(faces[which][ok], orders[ok], vertex_count, layers).reshape(-1, 4)
+    result[ok] = tet_signed_volumes(points, tets).reshape(-1, 3 * layers).min(1)
     return result
 
 
-def _optimized_directions(faces, vertex_count, points, face_edges, low_first, forward,
+def _optimized_directions(faces, vertex_count, layers, points, face_edges, low_first, forward,
                           passes, candidates):
     forward = forward.copy()
     edge_faces = [[] for _ in range(forward.size)]
@@ -95,14 +110,16 @@ def _optimized_directions(faces, vertex_count, points, face_edges, low_first, fo
         for edge in edges:
             edge_faces[edge].append(face)
     everything = np.arange(len(faces))
-    smallest = _smallest_volumes(faces, vertex_count, points, face_edges, low_first, forward, everything)
+    smallest = _smallest_volumes(faces, vertex_count, layers, points, face_edges, low_first, forward,
+                                 everything)
     for _ in range(passes):
         changed = 0
         for face in np.argsort(smallest)[:candidates]:
             for edge in face_edges[face]:
                 beside = np.array(edge_faces[edge])
                 forward[edge] = ~forward[edge]
-                after = _smallest_volumes(faces, vertex_count, points, face_edges, low_first, forward, beside)
+                after = _smallest_volumes(faces, vertex_count, layers, points, face_edges, low_first,
+                                          forward, beside)
                 if after.min() > smallest[beside].min():
                     smallest[beside] = after
                     changed += 1
@@ -120,6 +137,8 @@ def tet_signed_volumes(points: np.ndarray, tets: np.ndarray) -> np.ndarray:
     return np.linalg.det(edges) / 6.0
 
 
-def stack_layers(skin: np.ndarray, wrap: np.ndarray) -> np.ndarray:
-    """Tet-mesh vertex array [skin; wrap] for one body, (2V, 3)."""
-    return np.concatenate([skin, wrap], axis=-2)
+def stack_layers(skin: np.ndarray, wrap: np.ndarray, layers: int = 1) -> np.ndarray:
+    """Tet-mesh vertex array of bodies (..., V, 3): [skin; interior levels; wrap], ((L + 1)V, 3),
+    level k at skin + (k / L)(wrap - skin)."""
+    levels = [skin + (k / layers) * (wrap - skin) for k in range(1, layers)]
+    return np.concatenate([skin, *levels, wrap], axis=-2)

@@ -274,3 +274,14 @@ def test_pair_table_draws_like_the_sampler(sphere_layers):
     assert x_table.shape == (12, len(skin) + len(data.wrap_vertices), 3) and m_table.shape == (12, 7)
     np.testing.assert_allclose(x_table, x_fly, atol=1e-6)
     np.testing.assert_allclose(m_table, m_fly, atol=1e-5)
+
+
+def test_learning_rate_is_constant_then_falls_linearly_to_its_final_fraction():
+    from training.train import learning_rate
+
+    constant = TrainConfig(steps=100, lr=1e-3)
+    assert {learning_rate(constant, s) for s in range(100)} == {1e-3}
+    decayed = dataclasses.replace(constant, lr_decay_from_step=60, final_lr_fraction=0.1)
+    assert learning_rate(decayed, 59) == 1e-3 and learning_rate(decayed, 60) == 1e-3
+    assert abs(learning_rate(decayed, 80) - 0.55e-3) < 1e-12
+    assert abs(learning_rate(decayed, 100) - 0.1e-3) < 1e-12
