@@ -38,6 +38,7 @@ class SkeletonLayer:
     wraps: np.ndarray  # (B, V, 3)
     affines: np.ndarray  # (B, bones, 3, 4)
     reference_skins: np.ndarray  # (B, V, 3) the skeletons with the reference tissue
+    ground_offsets: np.ndarray  # (B, 3) added to anny's frame: the reference body's soles at z = 0
 
 
 @dataclasses.dataclass
@@ -113,20 +114,30 @@ def build_template(config: PopulationConfig, wrap_config: WrapConfig = WrapConfi
 
 def skeleton_layer(template: Template, phenotypes: np.ndarray, local_changes: np.ndarray) -> SkeletonLayer:
     """Skeleton layers of bodies given by their full parameters: the soft-tissue entries are
-    replaced by the reference tissue first, so the result depends on the skeleton alone."""
+    replaced by the reference tissue first, so the result depends on the skeleton alone.
+
+    Every body is also stood on the ground: anny places a body by its rig, and the soles of
+    our population lie anywhere between z = -0.91 and -0.75 m, 16 cm of placement that a model
+    must learn and that it then ties to whatever input correlates with it (an arm-length edit
+    moved the whole body 18 mm down). The offset lifts the reference body's lowest point to
+    z = 0, so it too depends on the skeleton alone; the subject's own skin gets the same offset
+    (``build_layered_data``), which keeps anny's skin-to-skeleton relation."""
     reference = body_model.rest_bodies(*population_module.with_reference_tissue(phenotypes, local_changes))
+    offsets = np.zeros((len(reference.skin_vertices), 3))
+    offsets[:, 2] = -reference.skin_vertices[:, :, 2].min(1)
     affines = np.stack([
         carry.fit_bone_affines(template.skin, skin, template.skin_weights, template.bone_heads,
                                template.bone_poses, poses)
         for skin, poses in zip(reference.skin_vertices, reference.bone_poses)])
+    affines[..., 3] += offsets[:, None, :]  # the skinning weights sum to 1: a pure translation
     wraps = np.stack([carry.blend_affines(template.wrap, template.skin_weights, a) for a in affines])
-    return SkeletonLayer(wraps, affines, reference.skin_vertices)
+    return SkeletonLayer(wraps, affines, reference.skin_vertices + offsets[:, None, :], offsets)
 
 
 def build_layered_data(config: PopulationConfig, wrap_config: WrapConfig = WrapConfig()) -> LayeredData:
     population = population_module.sample_population(config)
     template = build_template(config, wrap_config)
     phenotypes, local_changes = population.subjects()
-    skins = body_model.rest_bodies(phenotypes, local_changes).skin_vertices
-    return LayeredData(population, body_model.topology(), template, skins,
-                       skeleton_layer(template, phenotypes, local_changes))
+    layer = skeleton_layer(template, phenotypes, local_changes)
+    skins = body_model.rest_bodies(phenotypes, local_changes).skin_vertices + layer.ground_offsets[:, None, :]
+    return LayeredData(population, body_model.topology(), template, skins, layer)

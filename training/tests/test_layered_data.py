@@ -26,6 +26,15 @@ def test_wrap_depends_on_the_skeleton_only(data):
     assert np.abs(other[0] - wraps[0]).max() > 1e-3
 
 
+def test_bodies_stand_on_the_ground_by_their_skeleton(data):
+    """The reference body of each skeleton has its lowest point at z = 0; the subject's own
+    skin gets the same lift, so its soles stay within a few centimetres of the ground."""
+    layer = data.layer
+    np.testing.assert_allclose(layer.reference_skins[:, :, 2].min(1), 0.0, atol=1e-9)
+    assert np.abs(data.skins[:, :, 2].min(1)).max() < 0.03
+    assert np.allclose(layer.ground_offsets[:, :2], 0.0) and (layer.ground_offsets[:, 2] > 0.5).all()
+
+
 def test_identity_transfer_reproduces_each_subject(data):
     faces, e_mask = data.topology.faces, data.topology.e_vertex_mask
     system = TransferSystem(data.skins.mean(0), data.wraps.mean(0), faces, e_mask)
@@ -55,12 +64,9 @@ def test_wrap_is_free_of_self_intersections_and_keeps_the_tissue(data):
         assert checks.signed_distance(wrap[~e_mask], skin, faces).max() < -0.002
 
 
-@pytest.mark.xfail(reason="known: the male template tissue mesh still inverts a few dozen prism "
-                          "tets at the upper arm (training/reports/data-report-male.json)",
-                   strict=False)
 def test_template_tissue_mesh_is_mostly_positive(data):
     faces, e_mask = data.topology.faces, data.topology.e_vertex_mask
     system = TransferSystem(data.skins.mean(0), data.wraps.mean(0), faces, e_mask)
-    volumes = tets.tet_signed_volumes(tets.stack_layers(data.template.skin, data.template.wrap),
+    volumes = tets.tet_signed_volumes(system.points(data.template.skin, data.template.wrap),
                                       system.tets)
     assert np.mean(volumes > 0) > 0.999
