@@ -82,7 +82,7 @@ def _layer_checks(data: LayeredData, system: TransferSystem) -> dict:
     e_mask = data.topology.e_vertex_mask
     faces = data.topology.faces
     thickness, inverted, intersections, bones_out = [], [], 0, 0
-    turned_over = inverted_in_turned = 0
+    turned_over = inverted_in_turned = unsplittable = 0
     mean_points = system.points(data.skins.mean(0), data.wraps.mean(0))
     mean_inverted = checks.inverted_tets(mean_points, system.tets)
     for i in range(len(data.skins)):
@@ -93,6 +93,9 @@ def _layer_checks(data: LayeredData, system: TransferSystem) -> dict:
         turned = _turned_over_faces(data.skins[i], data.wraps[i], faces, system.prism_faces)
         turned_over += len(turned)
         inverted_in_turned += int(np.isin(system.tet_face[volumes <= 0], turned).sum())
+        unsplittable += int((tet_mesh.best_split_smallest_volumes(
+            faces[turned], data.topology.vertex_count, system.points(data.skins[i], data.wraps[i]),
+            system.tissue_layers) <= 0).sum())
         pairs = checks.self_intersecting_face_pairs(data.wraps[i], faces)
         outside = ~e_mask[faces[pairs]].all(-1).all(-1) if len(pairs) else np.zeros(0, bool)
         intersections += int(outside.sum())
@@ -106,6 +109,7 @@ def _layer_checks(data: LayeredData, system: TransferSystem) -> dict:
         "inverted_tets_fraction": float(sum(inverted) / (len(inverted) * len(system.tets))),
         "prisms_turned_over": turned_over,
         "inverted_tets_in_turned_over_prisms": inverted_in_turned,
+        "turned_over_prisms_no_split_keeps_positive": unsplittable,
         "wrap_self_intersections": intersections,
         "bone_vertices_outside_wrap_first5": bones_out,
     }
@@ -115,8 +119,8 @@ def _turned_over_faces(skin: np.ndarray, wrap: np.ndarray, faces: np.ndarray,
                        prism_faces: np.ndarray) -> np.ndarray:
     """Prism faces whose skin triangle faces away from its wrap triangle (normals more than
     90° apart): there the skin has slid over the wrap by about the prism's own width or more,
-    which is where inverted tets come from (checked on the male data: in 38 % of such prisms
-    none of the six splits keeps all three tets positive)."""
+    which is where inverted tets come from; the report also counts those that no split of
+    their own can keep positive (tets.best_split_smallest_volumes)."""
     normal = lambda x: np.cross(x[:, 1] - x[:, 0], x[:, 2] - x[:, 0])
     f = faces[prism_faces]
     return prism_faces[(normal(skin[f]) * normal(wrap[f])).sum(1) <= 0]

@@ -102,6 +102,19 @@ def _smallest_volumes(faces, vertex_count, layers, points, face_edges, low_first
     return result
 
 
+def best_split_smallest_volumes(faces: np.ndarray, vertex_count: int, points: np.ndarray,
+                                layers: int = 1) -> np.ndarray:
+    """Per face (F,), the smallest tet volume of its prism stack under the best of the six
+    corner orders, each prism split on its own (ignoring its neighbours). Where this is <= 0,
+    no split of the conforming mesh can keep that prism positive."""
+    best = np.full(len(faces), -np.inf)
+    for order in ((0, 1, 2), (0, 2, 1), (1, 0, 2), (1, 2, 0), (2, 0, 1), (2, 1, 0)):
+        orders = np.tile(order, (len(faces), 1))
+        tets = _tets(faces, orders, vertex_count, layers).reshape(-1, 4)
+        best = np.maximum(best, tet_signed_volumes(points, tets).reshape(-1, 3 * layers).min(1))
+    return best
+
+
 def _optimized_directions(faces, vertex_count, layers, points, face_edges, low_first, forward,
                           passes, candidates):
     forward = forward.copy()

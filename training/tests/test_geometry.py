@@ -119,3 +119,15 @@ def test_diffused_normals_ignore_features_below_their_scale(sphere_layers):
     diffused = np.einsum("ij,ij->i", operators.diffused_vertex_normals(bumped, faces, 0.3)[ring], radial)
     # Raw normals around the spike tilt by tens of degrees, diffused ones by a few.
     assert raw.min() < 0.9 and 1 - diffused.min() < 0.25 * (1 - raw.min())
+
+
+def test_best_split_finds_a_positive_split_of_a_sheared_prism_and_none_of_a_flipped_one():
+    faces = np.array([[0, 1, 2]])
+    wrap = np.array([[0.0, 0, 0], [1, 0, 0], [0, 1, 0]])
+    sheared = wrap + [0.3, 0.0, 0.5]
+    sheared[1] += [0.4, 0.0, 0.0]
+    flipped = wrap[[0, 2, 1]] + [0.0, 0.0, 0.5]  # the skin triangle wound the other way round
+    for layers in (1, 2):
+        best = lambda skin: tets.best_split_smallest_volumes(faces, 3, tets.stack_layers(skin, wrap, layers), layers)
+        assert best(sheared)[0] > 0
+        assert best(flipped)[0] <= 0
