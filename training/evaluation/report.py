@@ -25,7 +25,7 @@ from training.dataset import DataConfig, TrainingData
 from training.evaluation import figures
 from training.evaluation.fitting import FitConfig, fit_codes
 from training.evaluation.pca_baseline import fit_pca_regression
-from training.export.skin_encoder import SkinEncoderConfig, fit_skin_encoder, level_vertices
+from training.export.skin_encoder import SkinEncoderConfig, fit_skin_encoder, level_vertices, skin_encoder_for
 from training.export.run import training_codes
 from training.measurements import NAMES
 from training.model.edit_directions import edit_directions, measurement_entries
@@ -121,11 +121,14 @@ def evaluate(sex: str, checkpoint: Path, out: Path, seed: int = 0, smoke: bool =
 
     # Fitting to the skin alone, from the skin encoder's guess.
     train_codes, train_skins = training_codes(model, data)
-    keep = level_vertices([p.keep.numpy() for p in model.skin.pools], SkinEncoderConfig().level)
-    encoder = fit_skin_encoder(train_skins, train_codes, keep)
+    encoder_config = SkinEncoderConfig(refine_steps=3) if smoke else SkinEncoderConfig()
+    encoder, encoder_summary = skin_encoder_for(model, train_skins, train_codes, encoder_config)  # the bundle's
+    keep = level_vertices([p.keep.numpy() for p in model.skin.pools], encoder_config.level)
+    ridge_encoder = fit_skin_encoder(train_skins, train_codes, keep, encoder_config)  # before its refinement
     skins = torch.from_numpy(x[:, :v])
     with torch.no_grad():
         z0 = encoder(skins)
+        z0_ridge = ridge_encoder(skins)
     code_mean, code_sigma = (torch.from_numpy(s).float() for s in (train_codes.mean(0), train_codes.std(0)))
 
     def fit_figures(config: FitConfig) -> dict:
@@ -147,6 +150,7 @@ def evaluate(sex: str, checkpoint: Path, out: Path, seed: int = 0, smoke: bool =
     fit_small_step = fit_figures(dataclasses.replace(fit_config, lr=FIT_ABLATION_LR))
     x_guess = _decode(model, z0.numpy())
     guess_skin = mean_absolute_error_mm(x_guess[:, :v], x[:, :v])
+    guess_ridge_skin = mean_absolute_error_mm(_decode(model, z0_ridge.numpy())[:, :v], x[:, :v])
 
     # Barlow Twins cross-correlations on random test quadruplets (as in training, bigger batch).
     code_grid = _encode(model, xs.reshape(n * n, *xs.shape[2:]), ms.reshape(n * n, -1)).reshape(n, n, -1) \
@@ -237,6 +241,8 @@ def evaluate(sex: str, checkpoint: Path, out: Path, seed: int = 0, smoke: bool =
         "ae_euclidean_skin_mm": _stats(error[:, :v].mean(1)), "ae_euclidean_wrap_mm": _stats(error[:, v:].mean(1)),
         "ae_max_vertex_mm": float(per_vertex.max()), "ae_max_error_mm": float(error.max()),
         **fit, "fit_start_skin_mae_mm": _stats(guess_skin),
+        "fit_start_ridge_skin_mae_mm": _stats(guess_ridge_skin),
+        "skin_encoder": encoder_summary,
         "fit_code_units": "Adam on u = (z - mean) / sigma of the training codes (evaluation/fitting.py)",
         "fit_ablation_smaller_lr": fit_small_step,
         **barlow, **decoupling,

@@ -17,6 +17,8 @@ from __future__ import annotations
 from pathlib import Path
 
 import numpy as np
+import onnxscript.optimizer
+import onnxscript.rewriter.onnx_fusions
 import torch
 from torch import nn
 
@@ -93,9 +95,24 @@ def export_onnx(module: nn.Module, args: tuple[torch.Tensor, ...], path: Path,
     module.eval()
     program = torch.onnx.export(module, args, dynamo=True, external_data=False, opset_version=OPSET,
                                 input_names=input_names, output_names=output_names,
-                                optimize=True, verbose=False)
+                                optimize=False, verbose=False)
+    # The exporter's own optimization, except that an Expand of a constant stays an Expand:
+    # folded here it would be stored expanded (the pools' channel-wide weights, 0.8 MB);
+    # onnxruntime folds it at load time instead (graphOptimizationLevel 'all').
+    onnxscript.optimizer.optimize_ir(program.model, should_fold=_keep_expand)
+    onnxscript.rewriter.onnx_fusions.fuse(program.model)
+    # The exporter's per-node debug records (stack traces, fx nodes) are a fifth of a graph's
+    # non-weight bytes and name the checkout's path, so the file would depend on where it was
+    # built; the browser never reads them.
+    for node in program.model.graph.all_nodes():
+        node.metadata_props.clear()
     program.save(str(path), external_data=False)
     return path
+
+
+def _keep_expand(node) -> bool | None:
+    """Constant-folding rule for ``export_onnx``: never fold Expand, default for the rest."""
+    return False if node.op_type == "Expand" else None
 
 
 def onnx_outputs(path: Path, feeds: dict[str, np.ndarray]) -> list[np.ndarray]:

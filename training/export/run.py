@@ -19,7 +19,7 @@ from training import bundle
 from training.dataset import DataConfig, TrainingData
 from training.export import bundle_files, graphs
 from training.export.rbf import build_rbf_system
-from training.export.skin_encoder import SkinEncoderConfig, fit_skin_encoder, level_vertices
+from training.export.skin_encoder import SkinEncoderConfig, skin_encoder_for
 from training.measurements import NAMES, LENGTHS
 from training.model.edit_directions import edit_directions, measurement_entries
 from training.model.network import latent_layout, latent_names
@@ -141,8 +141,8 @@ def export(sex: str, checkpoint: Path, out: Path, rbf_centers: int = 300) -> dic
 
     # Skin encoder, fitted on the training pairs' codes.
     encoder_config = SkinEncoderConfig()
-    keep = level_vertices([p.keep.numpy() for p in model.skin.pools], encoder_config.level)
-    encoder = fit_skin_encoder(skins, codes, keep, encoder_config).eval()
+    encoder, encoder_summary = skin_encoder_for(model, skins, codes, encoder_config)
+    encoder = encoder.eval()
     skin_probe = torch.from_numpy(skins[:2].astype(np.float32))
     graphs.export_onnx(encoder, (skin_probe[:1],), folder / "skin_encoder.onnx", ["skin"], ["z"])
     with torch.no_grad():
@@ -178,7 +178,7 @@ def export(sex: str, checkpoint: Path, out: Path, rbf_centers: int = 300) -> dic
                 "outputs": {"loss": [1], "gradient": [1, 103]},
                 "loss": "weighted mean L1 skin distance in meters: sum_v w_v sum_c |x_vc - t_vc| / (3 sum_v w_v)"},
         "skin_encoder": {"input": "skin", "input_shape": [1, v, 3], "output": "z", "output_shape": [1, 103],
-                         "config": dataclasses.asdict(encoder_config)},
+                         "config": dataclasses.asdict(encoder_config), "training": encoder_summary},
         "latents": latent_entries(model, codes), "mean_code": _float32_digits(codes.mean(0)),
         "measurement_edit_directions": {
             "about": "per measurement, the code change per unit of its normalized value (value_m - mean_m) / std_m "

@@ -6,14 +6,30 @@ from their skins alone: PCA of the skin at the hierarchy's level-2 vertices (a f
 fine detail adds nothing to a starting guess and would cost megabytes of download), then
 ridge regression from the PCA coefficients to the code. Both steps are linear, so the ONNX
 graph is one gather and two small matrix products.
+
+The ridge fit learns the autoencoder's *encoder* codes, and those are not the codes that fit a
+new skin best: on the female test split they decode to 4.2 mm (Eq. 10) where a careful fit
+reaches 2.4 mm. So the ridge weights are then refined through the frozen decoder on the fit's
+own objective, the L1 distance of the decoded skin to the training skin (``refine_skin_encoder``;
+amortized fitting). The graph stays the same; only its weights and bias change. The refinement
+costs minutes, so ``skin_encoder_for`` caches it, keyed by the model's weights, the training
+skins and the config; evaluation and export then use the very same encoder.
 """
 from __future__ import annotations
 
 import dataclasses
+import hashlib
+import json
+import os
+import sys
+from pathlib import Path
+from typing import Callable
 
 import numpy as np
 import torch
 from torch import nn
+
+CACHE_DIR = Path(os.environ.get("TAILORME_CACHE", Path.home() / ".cache" / "tailorme")) / "skin-encoder"
 
 
 @dataclasses.dataclass(frozen=True)
@@ -21,6 +37,13 @@ class SkinEncoderConfig:
     level: int = 2  # hierarchy level whose vertices are read (0 = full resolution)
     components: int = 64  # PCA components of the level's skin
     ridge: float = 1e-3  # ridge weight, relative to the mean PCA variance
+    # Refinement through the frozen decoder (0 steps: the ridge fit alone).
+    refine_steps: int = 1500
+    refine_batch: int = 32
+    refine_lr: float = 0.01  # Adam lr relative to the mean magnitude of each refined tensor;
+    # constant for the first half of the steps, then falling linearly to a tenth (the batch
+    # noise otherwise leaves the test error swinging by ±0.1 mm from one step to the next)
+    seed: int = 0
 
 
 class SkinEncoder(nn.Module):
@@ -65,3 +88,79 @@ def fit_skin_encoder(skins: np.ndarray, codes: np.ndarray, keep: np.ndarray,
     ridge = config.ridge * np.trace(gram) / c
     weights = np.linalg.solve(gram + ridge * np.eye(c), coefficients.T @ (codes - y_mean))
     return SkinEncoder(keep, mean, basis, weights, y_mean)
+
+
+def refine_skin_encoder(encoder: SkinEncoder, decode_skin: Callable[[torch.Tensor], torch.Tensor],
+                        skins: np.ndarray, config: SkinEncoderConfig = SkinEncoderConfig(),
+                        log_every: int = 100) -> tuple[SkinEncoder, list[float]]:
+    """Adam on the encoder's weights and bias (basis and mean fixed) against the mean L1 skin
+    distance of decode_skin(encoder(skin)) to the skin, over random batches of training skins.
+    decode_skin: z (B, 103) -> skin (B, V, 3) m; its parameters are not touched. Returns the
+    refined encoder and the batch losses (m)."""
+    weights = encoder.weights.detach().clone().requires_grad_(True)
+    bias = encoder.bias.detach().clone().requires_grad_(True)
+    optimizer = torch.optim.Adam([
+        {"params": [weights], "lr": config.refine_lr * float(weights.detach().abs().mean())},
+        {"params": [bias], "lr": config.refine_lr * float(bias.detach().abs().mean().clamp_min(1e-6))}])
+    rng = np.random.default_rng(config.seed)
+    all_skins = torch.from_numpy(np.asarray(skins, np.float32))
+    with torch.no_grad():
+        coefficients = (all_skins.index_select(1, encoder.keep).reshape(len(all_skins), -1)
+                        - encoder.mean) @ encoder.basis
+    half = config.refine_steps // 2
+    schedule = torch.optim.lr_scheduler.LambdaLR(
+        optimizer, lambda done: 1.0 if done < half else 1.0 - 0.9 * (done - half) / max(1, config.refine_steps - half))
+    losses = []
+    for step in range(1, config.refine_steps + 1):
+        rows = torch.from_numpy(rng.choice(len(all_skins), min(config.refine_batch, len(all_skins)), replace=False))
+        batch = all_skins[rows]
+        skin = decode_skin(coefficients[rows] @ weights + bias)
+        loss = (skin - batch).abs().mean()
+        grads = torch.autograd.grad(loss, [weights, bias])
+        for tensor, grad in zip((weights, bias), grads):
+            tensor.grad = grad
+        optimizer.step()
+        schedule.step()
+        losses.append(float(loss.detach()))
+        if log_every and step % log_every == 0:
+            recent = np.mean(losses[-log_every:]) * 1e3
+            print(f"skin encoder refinement {step}/{config.refine_steps}: L1 {recent:.3f} mm", file=sys.stderr, flush=True)
+    refined = SkinEncoder(encoder.keep, encoder.mean, encoder.basis, weights.detach(), bias.detach())
+    return refined, losses
+
+
+def _cache_key(model: nn.Module, skins: np.ndarray, codes: np.ndarray, config: SkinEncoderConfig) -> str:
+    digest = hashlib.sha256(json.dumps(dataclasses.asdict(config), sort_keys=True).encode())
+    for name, tensor in sorted(model.state_dict().items()):
+        digest.update(name.encode())
+        digest.update(tensor.detach().cpu().contiguous().numpy().tobytes())
+    digest.update(np.ascontiguousarray(skins, np.float32).tobytes())
+    digest.update(np.ascontiguousarray(codes, np.float64).tobytes())
+    return digest.hexdigest()[:20]
+
+
+def skin_encoder_for(model, skins: np.ndarray, codes: np.ndarray, config: SkinEncoderConfig = SkinEncoderConfig(),
+                     cache_dir: Path | None = CACHE_DIR) -> tuple[SkinEncoder, dict]:
+    """The bundle's skin encoder for a trained model: ridge fit on the training pairs' skins
+    (S, V, 3) and codes (S, 103), then refined through the model's decoder; cached in cache_dir
+    (None: no cache). Returns the encoder and a summary (ridge and refined training loss)."""
+    key = _cache_key(model, skins, codes, config)
+    path = cache_dir / f"skin-encoder-{key}.pt" if cache_dir is not None else None
+    keep = level_vertices([p.keep.numpy() for p in model.skin.pools], config.level)
+    if path is not None and path.exists():
+        saved = torch.load(path, map_location="cpu", weights_only=True)
+        encoder = SkinEncoder(keep, saved["mean"], saved["basis"], saved["weights"], saved["bias"])
+        return encoder, json.loads(saved["summary"])
+    encoder = fit_skin_encoder(skins, codes, keep, config)
+    summary: dict = {"config": dataclasses.asdict(config)}
+    if config.refine_steps:
+        vertex_count = skins.shape[1]
+        encoder, losses = refine_skin_encoder(encoder, lambda z: model.decode(z)[:, :vertex_count], skins, config)
+        tail = max(1, min(100, len(losses)))
+        summary.update({"refine_first_loss_mm": losses[0] * 1e3,
+                        "refine_last_loss_mm": float(np.mean(losses[-tail:])) * 1e3})
+    if path is not None:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        torch.save({"mean": encoder.mean, "basis": encoder.basis, "weights": encoder.weights,
+                    "bias": encoder.bias, "summary": json.dumps(summary)}, path)
+    return encoder, summary

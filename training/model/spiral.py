@@ -95,7 +95,16 @@ def upsample(x: torch.Tensor, idx: torch.Tensor, weight: torch.Tensor, slot_majo
     fine, k = idx.shape
     if slot_major:
         gathered = x.index_select(1, idx.T.reshape(-1)).reshape(x.shape[0], k, fine, x.shape[2])
-        return (gathered * weight.T.unsqueeze(-1)).sum(dim=1)
+        # The weights expanded over the channels (an Expand of a constant, which onnxruntime
+        # folds once at load time, so the download stays small) and the three contiguous
+        # blocks added one by one: onnxruntime's Mul broadcasting over the innermost axis and
+        # its ReduceSum over a middle axis both ran about 3x slower than this.
+        scaled = gathered * weight.T.unsqueeze(-1).expand(k, fine, x.shape[2])
+        parts = scaled.unbind(1)
+        total = parts[0]
+        for part in parts[1:]:
+            total = total + part
+        return total
     gathered = x.index_select(1, idx.reshape(-1)).reshape(x.shape[0], fine, k, x.shape[2])
     return (gathered * weight.unsqueeze(-1)).sum(dim=2)
 

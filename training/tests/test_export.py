@@ -11,7 +11,8 @@ from training.evaluation.pca_baseline import fit_pca_regression
 from training.export import graphs
 from training.export.bundle_files import mirror_pairs
 from training.export.rbf import build_rbf_system, farthest_points
-from training.export.skin_encoder import fit_skin_encoder, level_vertices
+from training.export.skin_encoder import (SkinEncoderConfig, fit_skin_encoder, level_vertices, refine_skin_encoder,
+                                          skin_encoder_for)
 from training.model.network import ModelConfig
 from training.model.spiral import use_slot_major_layout
 from training.tests.test_model import TINY, _model, one_thread, setup  # noqa: F401  (fixtures)
@@ -70,6 +71,11 @@ def test_onnx_decoder_and_gradient_match_torch(setup, sphere_layers, tmp_path):
     z = torch.randn(1, TINY.latent_size)
     path = graphs.export_onnx(decoder, (z,), tmp_path / "decoder.onnx", ["z"], ["vertices"])
     assert graphs.narrow_gather_indices(path) > 0
+    import onnx
+
+    nodes = onnx.load(str(path)).graph.node
+    assert any(n.op_type == "Expand" for n in nodes)  # the pools' weights: expanded at load, not stored
+    assert not any(n.metadata_props for n in nodes)  # no stack traces naming the checkout
     with torch.no_grad():
         np.testing.assert_allclose(graphs.onnx_outputs(path, {"z": z.numpy()})[0], decoder(z).numpy(), atol=1e-5)
 
@@ -114,6 +120,41 @@ def test_skin_encoder_recovers_linear_codes(sphere_layers):
         got = encoder(torch.from_numpy(skins.astype(np.float32))).numpy()
     np.testing.assert_allclose(got, codes, atol=0.02)
     assert level_vertices([np.array([0, 2, 4, 6]), np.array([1, 3])], 2).tolist() == [2, 6]
+
+
+def test_skin_encoder_refinement_lowers_the_decoded_skin_error(sphere_layers):
+    """The ridge learns codes that decode badly (here: shrunk and shifted codes); refined
+    through the decoder, the same linear graph predicts codes whose skins fit."""
+    skin = sphere_layers[0]
+    rng = np.random.default_rng(2)
+    truth = rng.standard_normal((60, 4))
+    basis = torch.from_numpy(rng.standard_normal((4, *skin.shape)).astype(np.float32)) * 0.01
+    decode = lambda z: torch.from_numpy(skin.astype(np.float32)) + torch.einsum("bc,cvd->bvd", z, basis)
+    skins = decode(torch.from_numpy(truth.astype(np.float32))).numpy()
+    keep = np.arange(0, len(skin), 2)
+    ridge = fit_skin_encoder(skins, 0.4 * truth + 0.3, keep, SkinEncoderConfig(components=8))
+    config = SkinEncoderConfig(components=8, refine_steps=300, refine_batch=16, refine_lr=0.05)
+    refined, losses = refine_skin_encoder(ridge, decode, skins, config, log_every=0)
+    target = torch.from_numpy(skins)
+    with torch.no_grad():
+        before = (decode(ridge(target)) - target).abs().mean()
+        after = (decode(refined(target)) - target).abs().mean()
+    assert len(losses) == 300 and after < 0.2 * before
+    assert torch.equal(refined.basis, ridge.basis) and torch.equal(refined.keep, ridge.keep)
+
+
+def test_skin_encoder_for_caches_by_model_and_data(setup, sphere_layers, tmp_path):
+    model = _model(setup)
+    rng = np.random.default_rng(3)
+    skins = sphere_layers[0] * (1 + 0.05 * rng.standard_normal((10, 1, 1)))
+    codes = rng.standard_normal((10, TINY.latent_size))
+    config = SkinEncoderConfig(components=4, refine_steps=2, refine_batch=4)
+    first, summary = skin_encoder_for(model, skins, codes, config, cache_dir=tmp_path)
+    assert len(list(tmp_path.iterdir())) == 1 and summary["config"]["refine_steps"] == 2
+    again, summary_again = skin_encoder_for(model, skins, codes, config, cache_dir=tmp_path)
+    assert torch.equal(first.weights, again.weights) and summary_again == summary
+    skin_encoder_for(model, skins * 1.01, codes, config, cache_dir=tmp_path)  # other data, other entry
+    assert len(list(tmp_path.iterdir())) == 2
 
 
 def test_fit_codes_reaches_a_known_code():
