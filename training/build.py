@@ -76,7 +76,9 @@ def build(config: BuildConfig = BuildConfig(), resume: bool = False, train: bool
         _python("evaluate", "--sex", sex, "--checkpoint", str(config.runs / sex / "best.pt"), "--out", str(config.reports)),
         _python("export", "--sex", sex, "--checkpoint", str(config.runs / sex / "best.pt"), "--out", str(config.bundle),
                 "--weights", str(config.weights / f"{sex}.pt"))))] for sex in SEXES}
-    _run_parallel(chains, config.runs, env)
+    # One torch thread per process here too: two processes of two threads on two cores ran the
+    # skin encoder's refinement at half speed.
+    _run_parallel(chains, config.runs, {**env, "OMP_NUM_THREADS": str(config.threads_per_run)})
     from training.export.examples import write_examples
 
     write_examples(config.bundle.parent / "examples", config.subjects)
