@@ -26,7 +26,7 @@ from training.evaluation import figures
 from training.evaluation.fitting import FitConfig, fit_codes
 from training.evaluation.pca_baseline import fit_pca_regression
 from training.export.skin_encoder import SkinEncoderConfig, fit_skin_encoder, level_vertices, skin_encoder_for
-from training.export.run import training_codes
+from training.export.run import training_codes, training_layers
 from training.measurements import NAMES
 from training.model.edit_directions import edit_directions, measurement_entries
 from training.model.loss import SKELETON_PAIRS, SOFT_PAIRS, cross_correlation
@@ -122,7 +122,8 @@ def evaluate(sex: str, checkpoint: Path, out: Path, seed: int = 0, smoke: bool =
     # Fitting to the skin alone, from the skin encoder's guess.
     train_codes, train_skins = training_codes(model, data)
     encoder_config = SkinEncoderConfig(refine_steps=3) if smoke else SkinEncoderConfig()
-    encoder, encoder_summary = skin_encoder_for(model, train_skins, train_codes, encoder_config)  # the bundle's
+    encoder, encoder_summary = skin_encoder_for(model, train_skins, train_codes, encoder_config,
+                                                training_layers(data))  # the bundle's
     keep = level_vertices([p.keep.numpy() for p in model.skin.pools], encoder_config.level)
     ridge_encoder = fit_skin_encoder(train_skins, train_codes, keep, encoder_config)  # before its refinement
     skins = torch.from_numpy(x[:, :v])

@@ -31,6 +31,12 @@ GRADIENT_TOLERANCE = 1e-4  # relative to the largest gradient entry
 DENSITY_KG_PER_M3 = 1010  # default of the browser's mass estimate (lean/fat tissue mix)
 
 
+def training_layers(data: TrainingData) -> np.ndarray:
+    """X (S, V + W, 3) m of every training pair, in the order of ``training_codes``."""
+    xs, _ = data.pair_table("train")
+    return xs.reshape(-1, *xs.shape[2:])
+
+
 def training_codes(model, data: TrainingData, chunk: int = 32) -> tuple[np.ndarray, np.ndarray]:
     """(codes (S, 103), skins (S, V, 3)) of every training pair [skeleton, tissue]."""
     xs, ms = data.pair_table("train")
@@ -141,7 +147,7 @@ def export(sex: str, checkpoint: Path, out: Path, rbf_centers: int = 300) -> dic
 
     # Skin encoder, fitted on the training pairs' codes.
     encoder_config = SkinEncoderConfig()
-    encoder, encoder_summary = skin_encoder_for(model, skins, codes, encoder_config)
+    encoder, encoder_summary = skin_encoder_for(model, skins, codes, encoder_config, training_layers(data))
     encoder = encoder.eval()
     skin_probe = torch.from_numpy(skins[:2].astype(np.float32))
     graphs.export_onnx(encoder, (skin_probe[:1],), folder / "skin_encoder.onnx", ["skin"], ["z"])

@@ -9,11 +9,12 @@ graph is one gather and two small matrix products.
 
 The ridge fit learns the autoencoder's *encoder* codes, and those are not the codes that fit a
 new skin best: on the female test split they decode to 4.2 mm (Eq. 10) where a careful fit
-reaches 2.4 mm. So the ridge weights are then refined through the frozen decoder on the fit's
-own objective, the L1 distance of the decoded skin to the training skin (``refine_skin_encoder``;
-amortized fitting). The graph stays the same; only its weights and bias change. The refinement
-costs minutes, so ``skin_encoder_for`` caches it, keyed by the model's weights, the training
-skins and the config; evaluation and export then use the very same encoder.
+reaches 2.4 mm. So the ridge weights are then refined through the frozen decoder on the L1
+distance of the decoded sample to the training sample, skin and skeleton wrap
+(``refine_skin_encoder``; amortized fitting). The graph stays the same; only its weights and
+bias change. The refinement costs minutes, so ``skin_encoder_for`` caches it, keyed by the
+model's weights, the training data and the config; evaluation and export then use the very
+same encoder.
 """
 from __future__ import annotations
 
@@ -40,6 +41,10 @@ class SkinEncoderConfig:
     # Refinement through the frozen decoder (0 steps: the ridge fit alone).
     refine_steps: int = 1500
     refine_batch: int = 32
+    # Refine against both layers (the decoded skin and skeleton wrap against the training
+    # sample's): against the skin alone the refined start fitted skins 0.2 mm better but put
+    # the skeleton inferred from them 0.6 mm further from its truth.
+    refine_with_wrap: bool = True
     refine_lr: float = 0.01  # Adam lr relative to the mean magnitude of each refined tensor;
     # constant for the first half of the steps, then falling linearly to a tenth (the batch
     # noise otherwise leaves the test error swinging by ±0.1 mm from one step to the next)
@@ -90,13 +95,14 @@ def fit_skin_encoder(skins: np.ndarray, codes: np.ndarray, keep: np.ndarray,
     return SkinEncoder(keep, mean, basis, weights, y_mean)
 
 
-def refine_skin_encoder(encoder: SkinEncoder, decode_skin: Callable[[torch.Tensor], torch.Tensor],
+def refine_skin_encoder(encoder: SkinEncoder, decode: Callable[[torch.Tensor], torch.Tensor],
                         skins: np.ndarray, config: SkinEncoderConfig = SkinEncoderConfig(),
-                        log_every: int = 100) -> tuple[SkinEncoder, list[float]]:
-    """Adam on the encoder's weights and bias (basis and mean fixed) against the mean L1 skin
-    distance of decode_skin(encoder(skin)) to the skin, over random batches of training skins.
-    decode_skin: z (B, 103) -> skin (B, V, 3) m; its parameters are not touched. Returns the
-    refined encoder and the batch losses (m)."""
+                        targets: np.ndarray | None = None, log_every: int = 100) -> tuple[SkinEncoder, list[float]]:
+    """Adam on the encoder's weights and bias (basis and mean fixed) against the mean L1
+    distance of decode(encoder(skin)) to the sample's targets (S, R, 3) m (default: the skins
+    (S, V, 3) themselves), over random batches of training samples. decode: z (B, 103) ->
+    (B, R, 3) m; its parameters are not touched. Returns the refined encoder and the batch
+    losses (m)."""
     weights = encoder.weights.detach().clone().requires_grad_(True)
     bias = encoder.bias.detach().clone().requires_grad_(True)
     optimizer = torch.optim.Adam([
@@ -104,6 +110,7 @@ def refine_skin_encoder(encoder: SkinEncoder, decode_skin: Callable[[torch.Tenso
         {"params": [bias], "lr": config.refine_lr * float(bias.detach().abs().mean().clamp_min(1e-6))}])
     rng = np.random.default_rng(config.seed)
     all_skins = torch.from_numpy(np.asarray(skins, np.float32))
+    all_targets = all_skins if targets is None else torch.from_numpy(np.asarray(targets, np.float32))
     with torch.no_grad():
         coefficients = (all_skins.index_select(1, encoder.keep).reshape(len(all_skins), -1)
                         - encoder.mean) @ encoder.basis
@@ -113,9 +120,7 @@ def refine_skin_encoder(encoder: SkinEncoder, decode_skin: Callable[[torch.Tenso
     losses = []
     for step in range(1, config.refine_steps + 1):
         rows = torch.from_numpy(rng.choice(len(all_skins), min(config.refine_batch, len(all_skins)), replace=False))
-        batch = all_skins[rows]
-        skin = decode_skin(coefficients[rows] @ weights + bias)
-        loss = (skin - batch).abs().mean()
+        loss = (decode(coefficients[rows] @ weights + bias) - all_targets[rows]).abs().mean()
         grads = torch.autograd.grad(loss, [weights, bias])
         for tensor, grad in zip((weights, bias), grads):
             tensor.grad = grad
@@ -129,22 +134,27 @@ def refine_skin_encoder(encoder: SkinEncoder, decode_skin: Callable[[torch.Tenso
     return refined, losses
 
 
-def _cache_key(model: nn.Module, skins: np.ndarray, codes: np.ndarray, config: SkinEncoderConfig) -> str:
+def _cache_key(model: nn.Module, arrays: tuple[np.ndarray, ...], config: SkinEncoderConfig) -> str:
     digest = hashlib.sha256(json.dumps(dataclasses.asdict(config), sort_keys=True).encode())
     for name, tensor in sorted(model.state_dict().items()):
         digest.update(name.encode())
         digest.update(tensor.detach().cpu().contiguous().numpy().tobytes())
-    digest.update(np.ascontiguousarray(skins, np.float32).tobytes())
-    digest.update(np.ascontiguousarray(codes, np.float64).tobytes())
+    for array in arrays:
+        digest.update(np.ascontiguousarray(array).tobytes())
     return digest.hexdigest()[:20]
 
 
 def skin_encoder_for(model, skins: np.ndarray, codes: np.ndarray, config: SkinEncoderConfig = SkinEncoderConfig(),
-                     cache_dir: Path | None = CACHE_DIR) -> tuple[SkinEncoder, dict]:
+                     layers: np.ndarray | None = None, cache_dir: Path | None = CACHE_DIR) -> tuple[SkinEncoder, dict]:
     """The bundle's skin encoder for a trained model: ridge fit on the training pairs' skins
-    (S, V, 3) and codes (S, 103), then refined through the model's decoder; cached in cache_dir
-    (None: no cache). Returns the encoder and a summary (ridge and refined training loss)."""
-    key = _cache_key(model, skins, codes, config)
+    (S, V, 3) and codes (S, 103), then refined through the model's decoder against the skins or,
+    with ``config.refine_with_wrap``, against both layers, ``layers`` (S, rows, 3): the pairs'
+    X, skin then wrap outside E. Cached in cache_dir (None: no cache). Returns the encoder and a
+    summary (ridge and refined training loss)."""
+    with_wrap = config.refine_with_wrap and config.refine_steps > 0
+    if with_wrap and layers is None:
+        raise ValueError("refine_with_wrap needs the training pairs' layers")
+    key = _cache_key(model, (skins, codes) + ((layers,) if with_wrap else ()), config)
     path = cache_dir / f"skin-encoder-{key}.pt" if cache_dir is not None else None
     keep = level_vertices([p.keep.numpy() for p in model.skin.pools], config.level)
     if path is not None and path.exists():
@@ -155,7 +165,10 @@ def skin_encoder_for(model, skins: np.ndarray, codes: np.ndarray, config: SkinEn
     summary: dict = {"config": dataclasses.asdict(config)}
     if config.refine_steps:
         vertex_count = skins.shape[1]
-        encoder, losses = refine_skin_encoder(encoder, lambda z: model.decode(z)[:, :vertex_count], skins, config)
+        if with_wrap:
+            encoder, losses = refine_skin_encoder(encoder, model.decode, skins, config, targets=layers)
+        else:
+            encoder, losses = refine_skin_encoder(encoder, lambda z: model.decode(z)[:, :vertex_count], skins, config)
         tail = max(1, min(100, len(losses)))
         summary.update({"refine_first_loss_mm": losses[0] * 1e3,
                         "refine_last_loss_mm": float(np.mean(losses[-tail:])) * 1e3})

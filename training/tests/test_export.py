@@ -148,12 +148,15 @@ def test_skin_encoder_for_caches_by_model_and_data(setup, sphere_layers, tmp_pat
     rng = np.random.default_rng(3)
     skins = sphere_layers[0] * (1 + 0.05 * rng.standard_normal((10, 1, 1)))
     codes = rng.standard_normal((10, TINY.latent_size))
+    layers = np.concatenate([skins, 0.6 * skins[:, ~sphere_layers[3]]], 1)  # X: skin, wrap outside E
     config = SkinEncoderConfig(components=4, refine_steps=2, refine_batch=4)
-    first, summary = skin_encoder_for(model, skins, codes, config, cache_dir=tmp_path)
+    with pytest.raises(ValueError, match="layers"):
+        skin_encoder_for(model, skins, codes, config, cache_dir=tmp_path)
+    first, summary = skin_encoder_for(model, skins, codes, config, layers, cache_dir=tmp_path)
     assert len(list(tmp_path.iterdir())) == 1 and summary["config"]["refine_steps"] == 2
-    again, summary_again = skin_encoder_for(model, skins, codes, config, cache_dir=tmp_path)
+    again, summary_again = skin_encoder_for(model, skins, codes, config, layers, cache_dir=tmp_path)
     assert torch.equal(first.weights, again.weights) and summary_again == summary
-    skin_encoder_for(model, skins * 1.01, codes, config, cache_dir=tmp_path)  # other data, other entry
+    skin_encoder_for(model, skins, codes, config, layers * 1.01, cache_dir=tmp_path)  # other data, other entry
     assert len(list(tmp_path.iterdir())) == 2
 
 
