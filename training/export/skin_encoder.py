@@ -8,8 +8,8 @@ ridge regression from the PCA coefficients to the code. Both steps are linear, s
 graph is one gather and two small matrix products.
 
 The ridge fit learns the autoencoder's *encoder* codes, and those are not the codes that fit a
-new skin best: on the female test split they decode to 4.2 mm (Eq. 10) where a careful fit
-reaches 2.4 mm. So the ridge weights are then refined through the frozen decoder on the L1
+new skin best: on the female test split they decode to 4.2 mm (Eq. 10; a one-off check) where
+the report's lr-0.02 fit reaches 2.3 mm. So the ridge weights are then refined through the frozen decoder on the L1
 distance of the decoded sample to the training sample, skin and skeleton wrap
 (``refine_skin_encoder``; amortized fitting). The graph stays the same; only its weights and
 bias change. The refinement costs minutes, so ``skin_encoder_for`` caches it, keyed by the
@@ -42,8 +42,8 @@ class SkinEncoderConfig:
     refine_steps: int = 1500
     refine_batch: int = 32
     # Refine against both layers (the decoded skin and skeleton wrap against the training
-    # sample's): against the skin alone the refined start fitted skins 0.2 mm better but put
-    # the skeleton inferred from them 0.6 mm further from its truth.
+    # sample's). Against the skin alone the fits came out as good (female 3.07 vs 3.08 mm) but
+    # the skeleton inferred from them was 0.9 mm worse (3.96 vs 3.02 mm; reports of 66fa6f6).
     refine_with_wrap: bool = True
     refine_lr: float = 0.01  # Adam lr relative to the mean magnitude of each refined tensor;
     # constant for the first half of the steps, then falling linearly to a tenth (the batch
@@ -165,10 +165,8 @@ def skin_encoder_for(model, skins: np.ndarray, codes: np.ndarray, config: SkinEn
     summary: dict = {"config": dataclasses.asdict(config)}
     if config.refine_steps:
         vertex_count = skins.shape[1]
-        if with_wrap:
-            encoder, losses = refine_skin_encoder(encoder, model.decode, skins, config, targets=layers)
-        else:
-            encoder, losses = refine_skin_encoder(encoder, lambda z: model.decode(z)[:, :vertex_count], skins, config)
+        decode = model.decode if with_wrap else lambda z: model.decode(z)[:, :vertex_count]
+        encoder, losses = refine_skin_encoder(encoder, decode, skins, config, layers if with_wrap else None)
         tail = max(1, min(100, len(losses)))
         summary.update({"refine_first_loss_mm": losses[0] * 1e3,
                         "refine_last_loss_mm": float(np.mean(losses[-tail:])) * 1e3})

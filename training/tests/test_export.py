@@ -3,6 +3,7 @@ the tiny synthetic spheres of test_model (no anny, no trained model needed)."""
 from __future__ import annotations
 
 import numpy as np
+import onnx
 import pytest
 import torch
 
@@ -71,8 +72,6 @@ def test_onnx_decoder_and_gradient_match_torch(setup, sphere_layers, tmp_path):
     z = torch.randn(1, TINY.latent_size)
     path = graphs.export_onnx(decoder, (z,), tmp_path / "decoder.onnx", ["z"], ["vertices"])
     assert graphs.narrow_gather_indices(path) > 0
-    import onnx
-
     nodes = onnx.load(str(path)).graph.node
     assert any(n.op_type == "Expand" for n in nodes)  # the pools' weights: expanded at load, not stored
     assert not any(n.metadata_props for n in nodes)  # no stack traces naming the checkout
