@@ -1,6 +1,7 @@
 /** The UI thread's handle on the model worker. Decodes are coalesced: at most one request is
  * in flight, and while it runs only the newest code waits (a slider drag never queues up a
- * backlog, and the latest value always wins). When decoding goes idle, the bones are warped. */
+ * backlog, and the latest value always wins). When decoding goes idle, the bones are warped
+ * (when the shown body wants them). */
 import type { Sex } from './bundleTypes';
 import type { DecodedBody, LoadedModel, WarpedBones, WorkerRequest, WorkerResponse } from './protocol';
 
@@ -8,6 +9,9 @@ export interface ModelClientEvents {
   ready(model: LoadedModel): void;
   /** `latest`: no newer code is waiting, so this body shows the current state. */
   decoded(body: DecodedBody, latest: boolean): void;
+  /** Whether the shown body needs the model worker's bone warp: not while a fitted scan is
+   * shown, whose own worker warps the person's bones (the two warps had competed for the cores). */
+  wantsBones(): boolean;
   bones(bones: WarpedBones): void;
   error(message: string, file?: string): void;
 }
@@ -80,7 +84,7 @@ export class BodyModelClient {
           const next = this.waiting;
           this.waiting = null;
           this.dispatch(next);
-        } else if (!this.bonesRequested) {
+        } else if (!this.bonesRequested && this.events.wantsBones()) {
           this.bonesRequested = true;
           this.send({ type: 'bones', requestId: message.body.requestId });
         }

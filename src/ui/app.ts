@@ -57,6 +57,7 @@ export class App {
       decoded: (body, latest) => {
         if (!this.scanPanel.interceptDecoded(body, latest)) this.onDecoded(body, latest);
       },
+      wantsBones: () => !this.scanPanel.active,
       bones: (bones) => {
         if (this.scanPanel.active) return;
         this.shownBones = bones.vertices;

@@ -34,7 +34,7 @@ describe('model client coalescing', () => {
   it('keeps one decode in flight, sends only the latest waiting code, then asks for the bones', () => {
     const shown: [number, boolean][] = [];
     const client = new BodyModelClient({
-      ready: () => {}, bones: () => {}, error: () => {},
+      ready: () => {}, bones: () => {}, error: () => {}, wantsBones: () => true,
       decoded: (body, latest) => shown.push([body.requestId, latest]),
     }, '/models/');
     const worker = FakeWorker.last;
@@ -51,5 +51,20 @@ describe('model client coalescing', () => {
     expect(shown).toEqual([[1, false], [2, true]]);
     expect(worker.sent[worker.sent.length - 1]).toEqual({ type: 'bones', requestId: 2 });
     expect(client.idle).toBe(true);
+  });
+
+  it('does not ask for the bones while the shown body does not want them (a fitted scan)', () => {
+    let wanted = false;
+    const client = new BodyModelClient({
+      ready: () => {}, bones: () => {}, error: () => {}, decoded: () => {}, wantsBones: () => wanted,
+    }, '/models/');
+    const worker = FakeWorker.last;
+    client.decode([1]);
+    worker.reply(decoded(1));
+    expect(worker.sent.map((m) => m.type)).toEqual(['decode']);
+    wanted = true;
+    client.decode([2]);
+    worker.reply(decoded(2));
+    expect(worker.sent.map((m) => m.type)).toEqual(['decode', 'decode', 'bones']);
   });
 });
