@@ -11,7 +11,8 @@ import { layeredBodyGeometry, type LayerTopology } from '../geometry/layeredBody
 import { vertexNormals } from '../geometry/normals';
 import { pointWarpReady, rbfCoefficients, warpPoints } from '../geometry/rbf';
 import { pointsOutside, solidContainment } from '../postprocess/containment';
-import { ALL_STEPS, postprocessLayers, type FixedLayer, type PostprocessSteps, type PostprocessTopology } from '../postprocess/postprocessLayers';
+import { ALL_STEPS, postprocessLayers, REFERENCE_COLLISIONS, type CollisionSteps, type FixedLayer, type PostprocessSteps,
+  type PostprocessTopology } from '../postprocess/postprocessLayers';
 import { buildPostprocessTopology } from '../postprocess/postprocessTopology';
 import { pushOutReference, type PushOutInput, type PushOutResult, type PushOutStats } from '../postprocess/pushOut';
 import { WasmPushOut } from '../wasm/pushOutWasm';
@@ -27,7 +28,7 @@ interface Loaded {
   model: OrtFitModel;
   layer: LayerTopology;
   post: PostprocessTopology;
-  pushOut: (input: PushOutInput) => PushOutResult;
+  collisions: CollisionSteps;
 }
 
 interface FittedScan {
@@ -79,14 +80,17 @@ async function load(sex: 'female' | 'male', modelsUrl: string): Promise<void> {
   // Once per model: adjacency, regions, and the head-stitching factor (no edit pays for them).
   const postTopology: PostprocessTopology = buildPostprocessTopology(assets.faces, n, decodeUint8(topology.e_mask_u8_base64),
     decodeInt32(topology.mirror_pairs_i32_base64), meanSkin);
-  let pushOut: (input: PushOutInput) => PushOutResult = (input) => pushOutReference(input);
+  let collisions: CollisionSteps = REFERENCE_COLLISIONS;
   let backend: 'wasm' | 'typescript' = 'typescript';
   wasmPushOut = null;
   if (pushOutWasmUrl) {
     try {
       const engine = await WasmPushOut.fromUrl(pushOutWasmUrl);
       wasmPushOut = engine;
-      pushOut = (input) => engine.run(input);
+      collisions = {
+        pushOut: (input) => engine.run(input),
+        clearSkinOverWrap: (skin, wrap, faces, active, adjacency) => engine.clearSkinOverWrap(skin, wrap, faces, active, adjacency),
+      };
       backend = 'wasm';
     } catch {
       backend = 'typescript';
@@ -95,7 +99,7 @@ async function load(sex: 'female' | 'male', modelsUrl: string): Promise<void> {
   // The bone warp's WebAssembly kernel (it loads by itself): in place before the first edit.
   await pointWarpReady;
   loaded = {
-    assets, model, post: postTopology, pushOut,
+    assets, model, post: postTopology, collisions,
     layer: { vertexCount: n, faces: assets.faces },
   };
   const faces = assets.faces.slice();
@@ -141,9 +145,12 @@ function editedPerson(state: Loaded, scan: FittedScan, decoded: Float32Array, st
   const wrap = applyDelta(scan.wrap, decoded.subarray(n, 2 * n), scan.reference.subarray(n, 2 * n));
   const deltaMs = performance.now() - started;
   let pushOutInput: PushOutInput | null = null;
-  const result = postprocessLayers(skin, wrap, state.post, steps, fixedLayer, (input) => {
-    pushOutInput = input;
-    return state.pushOut(input);
+  const result = postprocessLayers(skin, wrap, state.post, steps, fixedLayer, {
+    ...state.collisions,
+    pushOut: (input) => {
+      pushOutInput = input;
+      return state.collisions.pushOut(input);
+    },
   }, scan.scanSkin);
   lastPerson = { skin: result.skin, wrap: result.wrap, pushOutInput };
   return personBody(state, scan, result.skin, result.wrap, requestId, { pushOut: result.pushOut, ms: performance.now() - started,
@@ -173,7 +180,7 @@ async function audit(state: Loaded, codes: Float32Array | null, fixedLayer: Fixe
     const decoded = await state.model.decode(codes.slice(k * size, (k + 1) * size));
     const started = performance.now();
     const result = postprocessLayers(decoded.slice(0, n), decoded.slice(n, 2 * n), state.post, { ...ALL_STEPS, stitchHead: false },
-      fixedLayer, state.pushOut, null);
+      fixedLayer, state.collisions, null);
     const postprocessMs = performance.now() - started;
     const counts = protrusions(state, result.skin, result.wrap);
     out.push({ outsideSkeleton: counts.skeleton, outsideAll: counts.all, postprocessMs, pushOut: result.pushOut });
@@ -221,7 +228,7 @@ async function runFit(state: Loaded, requestId: number, scanSkin: Float32Array, 
     if (state.post.collisionActive[v]) continue;
     for (let a = 0; a < 3; a++) wrap0[3 * v + a] += scanSkin[3 * v + a] - fit.decoded[3 * v + a];
   }
-  const wrap = steps.pushOut ? state.pushOut({ free: wrap0, fixed: scanSkin, faces: state.post.faces,
+  const wrap = steps.pushOut ? state.collisions.pushOut({ free: wrap0, fixed: scanSkin, faces: state.post.faces,
     adjacency: state.post.adjacency, side: 1, active: state.post.collisionActive }).positions : wrap0;
   fitted = { scanSkin, reference: fit.decoded, wrap };
   const person = editedPerson(state, fitted, fit.decoded, steps, 'skin', 'edited', requestId);

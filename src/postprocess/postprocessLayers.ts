@@ -7,9 +7,9 @@ import { symmetrizePairs } from './faceSymmetry';
 import { stitchHead, type HeadStitchRegion } from './headStitch';
 import type { VertexAdjacency } from './meshTopology';
 import type { PushOutInput, PushOutResult, PushOutStats } from './pushOut';
-import { PUSH_OUT_DEFAULTS } from './pushOut';
+import { PUSH_OUT_DEFAULTS, pushOutReference } from './pushOut';
 import { laplacianSmoothingStep } from './smoothing';
-import { clearSkinOverWrap, type WrapClearanceStats } from './wrapClearance';
+import { clearSkinOverWrap, type WrapClearanceResult, type WrapClearanceStats } from './wrapClearance';
 
 export interface PostprocessSteps {
   symmetrize: boolean;
@@ -42,6 +42,21 @@ export function facesOutside(faces: Uint32Array, mask: Uint8Array): Uint32Array 
   return Uint32Array.from(kept);
 }
 
+/** The two collision steps: the push-out, and the wrap-side test after it on a soft-tissue edit.
+ * In TypeScript (`REFERENCE_COLLISIONS`, the oracle) or WebAssembly (src/wasm/pushOutWasm.ts,
+ * which the worker runs). */
+export interface CollisionSteps {
+  pushOut(input: PushOutInput): PushOutResult;
+  /** `faces`: the closed skin's triangulation. */
+  clearSkinOverWrap(skin: Float32Array, wrap: Float32Array, faces: Uint32Array, active: Uint8Array,
+    adjacency: VertexAdjacency): WrapClearanceResult;
+}
+
+export const REFERENCE_COLLISIONS: CollisionSteps = {
+  pushOut: (input) => pushOutReference(input),
+  clearSkinOverWrap: (skin, wrap, faces, active) => clearSkinOverWrap(skin, wrap, faces, active, PUSH_OUT_DEFAULTS),
+};
+
 /** Which layer is ground truth and stays: the skin of a fitted scan, or the skeleton wrap
  * when only soft tissue was edited. */
 export type FixedLayer = 'skin' | 'wrap';
@@ -56,7 +71,7 @@ export interface PostprocessResult {
 }
 
 export function postprocessLayers(skin: Float32Array, wrap: Float32Array, topology: PostprocessTopology,
-  steps: PostprocessSteps, fixedLayer: FixedLayer, pushOut: (input: PushOutInput) => PushOutResult,
+  steps: PostprocessSteps, fixedLayer: FixedLayer, collisions: CollisionSteps,
   scanSkin: Float32Array | null = null): PostprocessResult {
   const ms = { symmetrize: 0, smooth: 0, stitchHead: 0, pushOut: 0 };
   let t = performance.now();
@@ -89,12 +104,12 @@ export function postprocessLayers(skin: Float32Array, wrap: Float32Array, topolo
       ? { free: w, fixed: s, faces: topology.faces, adjacency: topology.adjacency, side: 1, active: topology.collisionActive }
       : { free: s, fixed: w, faces: topology.wrapSurfaceFaces, solidFaces: topology.faces, adjacency: topology.adjacency, side: -1,
         active: topology.collisionActive };
-    const result = pushOut(input);
+    const result = collisions.pushOut(input);
     stats = result.stats;
     if (fixedLayer === 'skin') w = result.positions;
     else {
       // The push-out tested skin vertices; the wrap's own vertices are tested here.
-      const cleared = clearSkinOverWrap(result.positions, w, topology.faces, topology.collisionActive, PUSH_OUT_DEFAULTS);
+      const cleared = collisions.clearSkinOverWrap(result.positions, w, topology.faces, topology.collisionActive, topology.adjacency);
       s = cleared.skin;
       clearance = cleared.stats;
     }

@@ -11,8 +11,8 @@
  *      distance to the closest point, searched only as far as the margin on the required
  *      side; the search over a 2 cm radius had cost most of the push-out);
  *   2. violators V (closer than the margin, or on the wrong side); their triangles' two-ring
- *      is the collision set C; the per-vertex weight w_i of a violator rises by 1 when its
- *      collision persists from the previous round;
+ *      joins the collision set C, which only grows from round to round; the per-vertex weight
+ *      w_i of a violator rises by 1 when its collision persists from the previous round;
  *   3. minimize Σ‖(Lx)_i − δ̃_i‖² + λ_close Σ_{i∉C} ‖x_i − x̃_i‖² + w_coll Σ_{i∈V} w_i ‖x_i − π(x_i)‖²
  *      over C and a band of two more rings (vertices beyond are held where they are), where L
  *      is the uniform Laplacian, δ̃ the Laplacians at the start of the round (the paper updates
@@ -48,13 +48,14 @@ export interface PushOutSettings {
 }
 
 export const PUSH_OUT_DEFAULTS: PushOutSettings = {
-  marginM: 0.0025, toleranceM: 0.0001, collisionWeight: 50, closeWeight: 1, maxRounds: 10,
+  marginM: 0.0025, toleranceM: 0.0001, collisionWeight: 50, closeWeight: 1, maxRounds: 5,
   cellSizeM: 0.01, cgIterations: 60, cgTolerance: 1e-8, containmentCellM: 0.005,
 };
 
-/** Hops from a violator: the collision set (the violators' triangles' two-ring) and the band. */
+/** Hops from a violator that join the collision set (the violators' triangles' two-ring), and
+ * rings around the collision set that form the band. */
 const COLLISION_HOPS = 3;
-const BAND_HOPS = 5;
+const BAND_RINGS = 2;
 const PROJECTION_PASSES = 8;
 /** Offsets tried (1, 2, 4, 8 margins) when a violator is anchored to its partner vertex. */
 const ANCHOR_STEPS = 4;
@@ -111,6 +112,7 @@ export function pushOutReference(input: PushOutInput, settings: PushOutSettings 
   const wasViolating = new Uint8Array(n);
   const weight = new Float64Array(n).fill(1);
   const hops = new Int32Array(n).fill(-1);
+  const inCollisionSet = new Uint8Array(n);
   const diag = new Float64Array(n);
   const scratch = new Float64Array(3 * n);
   const residual = new Float64Array(3 * n);
@@ -286,17 +288,42 @@ export function pushOutReference(input: PushOutInput, settings: PushOutSettings 
     }
     wasViolating.set(violating);
 
-    // Breadth-first hops from the violators: ≤ COLLISION_HOPS collision set, ≤ BAND_HOPS unknowns,
-    // BAND_HOPS + 1 the Laplacian rows that see an unknown. queue[0 .. count) in hop order.
+    // Hops from the violators: their rings up to COLLISION_HOPS join the collision set C, which
+    // only grows over the rounds (the paper adds to C). A vertex pushed in one round and left
+    // out of C in the next was pulled back toward its input by the closeness term and collided
+    // again: the violators had oscillated for all ten rounds of the first version, and most
+    // were left to the projection after them. With C kept, five rounds leave fewer (bench:
+    // postprocess_steps_ms, push_out stats).
     let count = violators;
     for (let k = 0; k < count; k++) hops[queue[k]] = 0;
-    let unknownCount = 0, collisionCount = 0;
+    for (let head = 0; head < count; head++) {
+      const v = queue[head];
+      inCollisionSet[v] = 1;
+      if (hops[v] === COLLISION_HOPS) continue;
+      for (let e = offsets[v]; e < offsets[v + 1]; e++) {
+        const u = neighbors[e];
+        if (hops[u] < 0) {
+          hops[u] = hops[v] + 1;
+          queue[count++] = u;
+        }
+      }
+    }
+    for (let k = 0; k < count; k++) hops[queue[k]] = -1;
+    // Hops from C: ≤ BAND_RINGS the band (unknowns held near the input), BAND_RINGS + 1 the
+    // Laplacian rows that see an unknown. queue[0 .. count) in hop order, C first.
+    count = 0;
+    for (let i = 0; i < n; i++) {
+      if (!inCollisionSet[i]) continue;
+      hops[i] = 0;
+      queue[count++] = i;
+    }
+    const collisionCount = count;
+    let unknownCount = 0;
     for (let head = 0; head < count; head++) {
       const v = queue[head];
       const hop = hops[v];
-      if (hop <= COLLISION_HOPS) collisionCount = head + 1;
-      if (hop <= BAND_HOPS) unknownCount = head + 1;
-      if (hop > BAND_HOPS) continue;
+      if (hop > BAND_RINGS) continue;
+      unknownCount = head + 1;
       for (let e = offsets[v]; e < offsets[v + 1]; e++) {
         const u = neighbors[e];
         if (hops[u] < 0) {
@@ -320,7 +347,7 @@ export function pushOutReference(input: PushOutInput, settings: PushOutSettings 
       if (violating[i]) {
         d = settings.collisionWeight * weight[i];
         tx = target[3 * i]; ty = target[3 * i + 1]; tz = target[3 * i + 2];
-      } else if (hops[i] > COLLISION_HOPS) {
+      } else if (!inCollisionSet[i]) {
         d = settings.closeWeight;
         tx = free[3 * i]; ty = free[3 * i + 1]; tz = free[3 * i + 2];
       }

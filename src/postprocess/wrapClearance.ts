@@ -5,7 +5,8 @@
  * the closest point for the distance), and where one lies outside or within the margin, the
  * three vertices of the skin triangle closest to it are moved out along the closest-point
  * direction until it would lie `marginM` beneath; a few rounds, since a moved skin tilts. The
- * wrap never moves. */
+ * wrap never moves. The TypeScript reference of the WebAssembly build (src/wasm/pushout.ts,
+ * `clearSkinOverWrap`), which the worker runs. */
 import { measureClearance, newClearance } from './clearance';
 import { solidContainment } from './containment';
 import type { PushOutSettings } from './pushOut';
@@ -18,13 +19,17 @@ export interface WrapClearanceStats {
   rounds: number;
 }
 
-const CLEARANCE_ROUNDS = 6;
+export const CLEARANCE_ROUNDS = 6;
+
+export interface WrapClearanceResult {
+  skin: Float32Array;
+  stats: WrapClearanceStats;
+}
 
 /** Moves `skin` (a copy is returned) so that no active vertex of `wrap` is outside it or
  * within the margin; `faces` is the closed skin's triangulation. */
 export function clearSkinOverWrap(skin: Float32Array, wrap: Float32Array, faces: Uint32Array, active: Uint8Array,
-  settings: Pick<PushOutSettings, 'marginM' | 'toleranceM' | 'cellSizeM' | 'containmentCellM'>):
-  { skin: Float32Array; stats: WrapClearanceStats } {
+  settings: Pick<PushOutSettings, 'marginM' | 'toleranceM' | 'cellSizeM' | 'containmentCellM'>): WrapClearanceResult {
   const n = skin.length / 3;
   const out = skin.slice();
   const need = new Float64Array(n);

@@ -2,6 +2,7 @@
  * once, then per call writes the two layers into wasm memory through typed-array views and
  * reads the result back. Same contract as `pushOutReference` (src/postprocess/pushOut.ts). */
 import type { PushOutInput, PushOutResult, PushOutSettings } from '../postprocess/pushOut';
+import { CLEARANCE_ROUNDS, type WrapClearanceResult } from '../postprocess/wrapClearance';
 import { PUSH_OUT_DEFAULTS } from '../postprocess/pushOut';
 import { fetchWasmBytes, instantiateWasm } from './instantiate';
 
@@ -26,6 +27,8 @@ interface PushOutExports {
   pushOut(side: number, margin: number, tolerance: number, collisionWeight: number, closeWeight: number,
     maxRounds: number, radius: number, cellSize: number, cgIterations: number, cgTolerance: number, triangleCount: number,
     solidTriangleCount: number, containmentCell: number, reuseFixed: number): void;
+  clearSkinOverWrap(margin: number, tolerance: number, cellSize: number, triangleCount: number, containmentCell: number,
+    maxRounds: number): void;
 }
 
 export class WasmPushOut {
@@ -96,5 +99,22 @@ export class WasmPushOut {
     const positions = this.view(Float32Array, e.outputPtr(), length).slice();
     return { positions, stats: { rounds: e.rounds(), initialViolations: e.initialViolations(),
       finalViolations: e.finalViolations(), projected: e.projected(), anchored: e.anchored(), outside: e.outside(), maxCollisionSet: e.maxCollisionSet() } };
+  }
+
+  /** The wrap side of a soft-tissue edit: `clearSkinOverWrap` of src/postprocess/wrapClearance.ts
+   * (same contract and result), in this module. `faces` is the closed skin's triangulation. */
+  clearSkinOverWrap(skin: Float32Array, wrap: Float32Array, faces: Uint32Array, active: Uint8Array, adjacency: PushOutInput['adjacency'],
+    settings: PushOutSettings = PUSH_OUT_DEFAULTS): WrapClearanceResult {
+    this.ensureTopology({ free: wrap, fixed: skin, faces, solidFaces: faces, adjacency, side: 1 });
+    const e = this.exports;
+    const length = skin.length;
+    this.view(Float32Array, e.freePtr(), length).set(wrap);
+    this.view(Float32Array, e.fixedPtr(), length).set(skin);
+    // The fixed buffer now holds this skin, moved in place: the push-out's grids are stale.
+    this.lastFixed = null;
+    new Uint8Array(e.memory.buffer, e.activePtr(), length / 3).set(active);
+    e.clearSkinOverWrap(settings.marginM, settings.toleranceM, settings.cellSizeM, faces.length / 3, settings.containmentCellM, CLEARANCE_ROUNDS);
+    const moved = this.view(Float32Array, e.outputPtr(), length).slice();
+    return { skin: moved, stats: { initialViolations: e.initialViolations(), finalViolations: e.finalViolations(), rounds: e.rounds() } };
   }
 }

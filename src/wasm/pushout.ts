@@ -10,7 +10,7 @@
 export { rbfSetup, rbfPointsPtr, rbfOutputPtr, rbfCentersPtr, rbfAffinePtr, rbfWarp } from './rbfWarp';
 
 const COLLISION_HOPS: i32 = 3;
-const BAND_HOPS: i32 = 5;
+const BAND_RINGS: i32 = 2;
 const PROJECTION_PASSES: i32 = 8;
 const ANCHOR_STEPS: i32 = 4;
 const NEIGHBOR_PASSES: i32 = 4;
@@ -35,6 +35,7 @@ let depthOf = new Float64Array(0);
 let wasViolating = new Uint8Array(0);
 let weight = new Float64Array(0);
 let hops = new Int32Array(0);
+let inCollisionSet = new Uint8Array(0);
 let diag = new Float64Array(0);
 let scratch = new Float64Array(0);
 let residual = new Float64Array(0);
@@ -61,6 +62,7 @@ let dimX: i32 = 1, dimY: i32 = 1, dimZ: i32 = 1;
 
 // Results of the last closest-point query and of the push-out.
 let qFound = false;
+let qTriangle: i32 = -1;
 let qPx: f64 = 0, qPy: f64 = 0, qPz: f64 = 0, qNx: f64 = 0, qNy: f64 = 0, qNz: f64 = 0, qDist: f64 = 0;
 let wU: f64 = 0, wV: f64 = 0, wW: f64 = 0, wInside: f64 = 0;
 const TRIANGLE_STRIDE: i32 = 15;
@@ -94,6 +96,7 @@ export function setup(vertexCount: i32, triangles: i32, adjacencyLength: i32): v
   wasViolating = new Uint8Array(n);
   weight = new Float64Array(n);
   hops = new Int32Array(n);
+  inCollisionSet = new Uint8Array(n);
   diag = new Float64Array(n);
   scratch = new Float64Array(3 * n);
   residual = new Float64Array(3 * n);
@@ -311,6 +314,7 @@ function closestSurfacePoint(px: f64, py: f64, pz: f64, radius: f64): void {
     }
   }
   qFound = bestTriangle >= 0;
+  qTriangle = bestTriangle;
   if (!qFound) return;
   qDist = Math.sqrt(best);
   const a = 3 * <i32>unchecked(faces[3 * bestTriangle]), b = 3 * <i32>unchecked(faces[3 * bestTriangle + 1]), c = 3 * <i32>unchecked(faces[3 * bestTriangle + 2]);
@@ -528,6 +532,7 @@ export function pushOut(side: f64, margin: f64, tolerance: f64, collisionWeight:
     unchecked(wasViolating[i] = 0);
     unchecked(weight[i] = 1);
     unchecked(hops[i] = -1);
+    unchecked(inCollisionSet[i] = 0);
     unchecked(checkList[i] = i);
   }
   let checkCount = n;
@@ -629,15 +634,38 @@ export function pushOut(side: f64, margin: f64, tolerance: f64, collisionWeight:
     }
     for (let i = 0; i < n; i++) unchecked(wasViolating[i] = violating[i]);
 
+    // The violators' rings up to COLLISION_HOPS join the collision set, which only grows; then
+    // the band of BAND_RINGS rings around it and one more ring of Laplacian rows.
     let count = violators;
     for (let k = 0; k < count; k++) unchecked(hops[queue[k]] = 0);
-    let unknownCount = 0, collisionCount = 0;
+    for (let head = 0; head < count; head++) {
+      const v = unchecked(queue[head]);
+      unchecked(inCollisionSet[v] = 1);
+      const hop = unchecked(hops[v]);
+      if (hop == COLLISION_HOPS) continue;
+      const end = unchecked(offsets[v + 1]);
+      for (let e = unchecked(offsets[v]); e < end; e++) {
+        const u = unchecked(neighbors[e]);
+        if (unchecked(hops[u]) < 0) {
+          unchecked(hops[u] = hop + 1);
+          unchecked(queue[count++] = u);
+        }
+      }
+    }
+    for (let k = 0; k < count; k++) unchecked(hops[queue[k]] = -1);
+    count = 0;
+    for (let i = 0; i < n; i++) {
+      if (!unchecked(inCollisionSet[i])) continue;
+      unchecked(hops[i] = 0);
+      unchecked(queue[count++] = i);
+    }
+    const collisionCount = count;
+    let unknownCount = 0;
     for (let head = 0; head < count; head++) {
       const v = unchecked(queue[head]);
       const hop = unchecked(hops[v]);
-      if (hop <= COLLISION_HOPS) collisionCount = head + 1;
-      if (hop <= BAND_HOPS) unknownCount = head + 1;
-      if (hop > BAND_HOPS) continue;
+      if (hop > BAND_RINGS) continue;
+      unknownCount = head + 1;
       const end = unchecked(offsets[v + 1]);
       for (let e = unchecked(offsets[v]); e < end; e++) {
         const u = unchecked(neighbors[e]);
@@ -659,7 +687,7 @@ export function pushOut(side: f64, margin: f64, tolerance: f64, collisionWeight:
       if (unchecked(violating[i])) {
         d = collisionWeight * unchecked(weight[i]);
         tx = unchecked(target[3 * i]); ty = unchecked(target[3 * i + 1]); tz = unchecked(target[3 * i + 2]);
-      } else if (unchecked(hops[i]) > COLLISION_HOPS) {
+      } else if (!unchecked(inCollisionSet[i])) {
         d = closeWeight;
         tx = <f64>unchecked(free[3 * i]); ty = <f64>unchecked(free[3 * i + 1]); tz = <f64>unchecked(free[3 * i + 2]);
       }
@@ -722,4 +750,59 @@ export function pushOut(side: f64, margin: f64, tolerance: f64, collisionWeight:
     checkCount = unknownCount;
   }
   for (let i = 0; i < 3 * n; i++) unchecked(output[i] = <f32>x[i]);
+}
+
+/** The wrap side of a soft-tissue edit, the build of src/postprocess/wrapClearance.ts (its
+ * oracle): the skin, written at fixedPtr over the closed triangulation at facesPtr (and the
+ * same at solidFacesPtr), moves until no active wrap vertex (at freePtr) lies outside it or
+ * within the margin; the wrap stays. The skin's grids are rebuilt each round, since it moves.
+ * Result in `output`; rounds() and the violation counts as for the push-out. */
+export function clearSkinOverWrap(margin: f64, tolerance: f64, cellSize0: f64, triangleCount: i32, containmentCell: f64,
+  maxRounds: i32): void {
+  faceCount = triangleCount;
+  solidCount = triangleCount;
+  solidCell = containmentCell;
+  statRounds = 0; statInitial = 0; statFinal = 0; statProjected = 0; statAnchored = 0; statOutside = 0; statMaxCollision = 0;
+  // diag holds how far each skin vertex must move, scratch its move.
+  for (let round = 0; ; round++) {
+    computeNormals();
+    buildGrid(cellSize0, margin);
+    buildAxisGrid(0); buildAxisGrid(1); buildAxisGrid(2);
+    for (let v = 0; v < n; v++) unchecked(diag[v] = 0);
+    let violators = 0;
+    for (let j = 0; j < n; j++) {
+      if (!unchecked(active[j])) continue;
+      const px = <f64>unchecked(free[3 * j]), py = <f64>unchecked(free[3 * j + 1]), pz = <f64>unchecked(free[3 * j + 2]);
+      const wrongSide = !isInside(px, py, pz);
+      closestSurfacePoint(px, py, pz, margin);
+      if (!qFound && wrongSide) closestSurfacePoint(px, py, pz, Infinity);
+      if (!qFound) continue;
+      const depth = wrongSide ? -qDist : qDist;
+      if (depth >= margin - tolerance) continue;
+      violators++;
+      // u leads the wrap vertex beneath the skin; the skin moves against it.
+      let ux = -qNx, uy = -qNy, uz = -qNz;
+      if (qDist > 1e-9) {
+        const s = (wrongSide ? 1.0 : -1.0) / qDist;
+        ux = s * (qPx - px); uy = s * (qPy - py); uz = s * (qPz - pz);
+      }
+      const mx = -ux, my = -uy, mz = -uz;
+      const amount = margin - depth;
+      for (let k = 0; k < 3; k++) {
+        const v = <i32>unchecked(faces[3 * qTriangle + k]);
+        if (amount <= unchecked(diag[v])) continue;
+        unchecked(diag[v] = amount);
+        unchecked(scratch[3 * v] = amount * mx); unchecked(scratch[3 * v + 1] = amount * my); unchecked(scratch[3 * v + 2] = amount * mz);
+      }
+    }
+    if (round == 0) statInitial = violators;
+    statFinal = violators;
+    if (violators == 0 || round == maxRounds) break;
+    statRounds = round + 1;
+    for (let v = 0; v < n; v++) {
+      if (unchecked(diag[v]) == 0) continue;
+      for (let a = 0; a < 3; a++) unchecked(fixed[3 * v + a] = <f32>(<f64>unchecked(fixed[3 * v + a]) + unchecked(scratch[3 * v + a])));
+    }
+  }
+  for (let i = 0; i < 3 * n; i++) unchecked(output[i] = fixed[i]);
 }

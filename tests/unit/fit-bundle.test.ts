@@ -13,8 +13,7 @@ import { applyDelta } from '../../src/fit/deltaEdit';
 import { headMask, pairsInRegion } from '../../src/postprocess/headRegion';
 import { headStitchRegion } from '../../src/postprocess/headStitch';
 import { vertexAdjacency } from '../../src/postprocess/meshTopology';
-import { ALL_STEPS, facesOutside, postprocessLayers } from '../../src/postprocess/postprocessLayers';
-import { pushOutReference } from '../../src/postprocess/pushOut';
+import { ALL_STEPS, facesOutside, postprocessLayers, REFERENCE_COLLISIONS } from '../../src/postprocess/postprocessLayers';
 import { bundlePath, hasBundleFile } from './bundleFiles';
 
 const sex = 'female';
@@ -55,7 +54,7 @@ describe.skipIf(!present)('scan fit on the bundle', () => {
       wrapSurfaceFaces: facesOutside(faces, eMask),
       facePairs: pairsInRegion(decodeInt32(topology.mirror_pairs_i32_base64!), head) };
     expect(post.facePairs.length).toBeGreaterThan(100);
-    const run = () => postprocessLayers(target, fit.decoded.slice(n, 2 * n), post, ALL_STEPS, 'skin', (input) => pushOutReference(input), target);
+    const run = () => postprocessLayers(target, fit.decoded.slice(n, 2 * n), post, ALL_STEPS, 'skin', REFERENCE_COLLISIONS, target);
     const result = run();
     const warm = [run(), run(), run()].map((r) => r.ms);
     const median = (key: keyof typeof result.ms) => warm.map((m) => m[key]).sort((a, b) => a - b)[1].toFixed(0);

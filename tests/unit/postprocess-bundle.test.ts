@@ -8,9 +8,8 @@ import { decodeInt32, decodeUint8 } from '../../src/geometry/base64';
 import type { ModelInfo, TopologyJson } from '../../src/model/bundleTypes';
 import { sampleCode, seededUniform } from '../../src/model/latentSpace';
 import { pointsOutside, solidContainment } from '../../src/postprocess/containment';
-import { ALL_STEPS, postprocessLayers } from '../../src/postprocess/postprocessLayers';
+import { ALL_STEPS, postprocessLayers, REFERENCE_COLLISIONS } from '../../src/postprocess/postprocessLayers';
 import { buildPostprocessTopology } from '../../src/postprocess/postprocessTopology';
-import { pushOutReference } from '../../src/postprocess/pushOut';
 import { bundlePath, hasBundleFile } from './bundleFiles';
 
 const files = ['model.json', 'topology.json', 'decoder.onnx'];
@@ -33,7 +32,7 @@ describe.skipIf(!files.every((f) => hasBundleFile(`female/${f}`)))('post-process
     // The bench's random bodies: scripts/bench-scan.mjs, seed 20261214 + k, every latent at 2σ.
     const decoded = await decode(sampleCode(info.latents, info.latents.map((l) => l.mean), 2, 'all', seededUniform(20261214 + k)));
     const skin = decoded.slice(0, 3 * n), wrap = decoded.slice(3 * n);
-    const result = postprocessLayers(skin, wrap, post, { ...ALL_STEPS, stitchHead: false }, 'skin', (input) => pushOutReference(input));
+    const result = postprocessLayers(skin, wrap, post, { ...ALL_STEPS, stitchHead: false }, 'skin', REFERENCE_COLLISIONS);
     const solid = solidContainment(result.skin, post.faces);
     expect(pointsOutside(solidContainment(skin, post.faces), wrap, post.collisionActive).length).toBeGreaterThan(100);
     expect(pointsOutside(solid, result.wrap, post.collisionActive).length).toBe(0);

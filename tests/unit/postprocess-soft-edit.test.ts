@@ -4,8 +4,7 @@
 import { describe, expect, it } from 'vitest';
 import { pointsOutside, solidContainment } from '../../src/postprocess/containment';
 import { vertexAdjacency } from '../../src/postprocess/meshTopology';
-import { postprocessLayers, type PostprocessTopology } from '../../src/postprocess/postprocessLayers';
-import { pushOutReference } from '../../src/postprocess/pushOut';
+import { postprocessLayers, REFERENCE_COLLISIONS, type PostprocessTopology } from '../../src/postprocess/postprocessLayers';
 import { icosphere, radialShape } from './meshFixtures';
 
 const unit = icosphere(3);
@@ -52,7 +51,7 @@ describe('soft-tissue edit (wrap fixed, skin moved)', () => {
     // The setup: the spike is out, yet no skin vertex is inside the wrap.
     expect(outsideBefore).toBe(1);
     expect(n - pointsOutside(solidContainment(wrap, unit.faces), skin).length).toBe(0);
-    const result = postprocessLayers(skin, wrap, topology, steps, 'wrap', (input) => pushOutReference(input));
+    const result = postprocessLayers(skin, wrap, topology, steps, 'wrap', REFERENCE_COLLISIONS);
     expect(result.wrap).toBe(wrap);
     expect(pointsOutside(solidContainment(result.skin, unit.faces), result.wrap).length).toBe(0);
   });
@@ -60,7 +59,7 @@ describe('soft-tissue edit (wrap fixed, skin moved)', () => {
   it('leaves the skin alone when the wrap is well inside it', () => {
     const skin = radialShape(unit, () => 0.15);
     const wrap = radialShape(unit, () => 0.13);
-    const result = postprocessLayers(skin, wrap, topology, steps, 'wrap', (input) => pushOutReference(input));
+    const result = postprocessLayers(skin, wrap, topology, steps, 'wrap', REFERENCE_COLLISIONS);
     expect(Array.from(result.skin)).toEqual(Array.from(skin));
   });
 });

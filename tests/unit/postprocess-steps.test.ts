@@ -3,8 +3,7 @@ import { symmetrizePairs } from '../../src/postprocess/faceSymmetry';
 import { headMask, pairsInRegion } from '../../src/postprocess/headRegion';
 import { headStitchRegion, stitchHead } from '../../src/postprocess/headStitch';
 import { vertexAdjacency } from '../../src/postprocess/meshTopology';
-import { ALL_STEPS, postprocessLayers, type PostprocessTopology } from '../../src/postprocess/postprocessLayers';
-import { pushOutReference } from '../../src/postprocess/pushOut';
+import { ALL_STEPS, postprocessLayers, REFERENCE_COLLISIONS, type PostprocessTopology } from '../../src/postprocess/postprocessLayers';
 import { laplacianSmoothingStep } from '../../src/postprocess/smoothing';
 import { bump, icosphere, radialShape } from './meshFixtures';
 
@@ -98,7 +97,7 @@ describe('the whole post-processing', () => {
       headRegion: headStitchRegion(adjacency, head, 2), collisionActive: new Uint8Array(n).fill(1), wrapSurfaceFaces: unit.faces };
     const skin = radialShape(unit, () => 0.15);
     const wrap = radialShape(unit, (x, y, z) => 0.14 + bump([1, 0, 0], 0.02, 0.5)(x, y, z));
-    const result = postprocessLayers(skin, wrap, topology, ALL_STEPS, 'skin', (input) => pushOutReference(input), skin);
+    const result = postprocessLayers(skin, wrap, topology, ALL_STEPS, 'skin', REFERENCE_COLLISIONS, skin);
     expect(result.pushOut?.initialViolations).toBeGreaterThan(0);
     expect(result.pushOut?.finalViolations).toBe(0);
     expect(Object.keys(result.ms)).toEqual(['symmetrize', 'smooth', 'stitchHead', 'pushOut']);

@@ -1,6 +1,7 @@
 import { beforeAll, describe, expect, it } from 'vitest';
 import { vertexAdjacency } from '../../src/postprocess/meshTopology';
-import { pushOutReference, type PushOutInput } from '../../src/postprocess/pushOut';
+import { PUSH_OUT_DEFAULTS, pushOutReference, type PushOutInput } from '../../src/postprocess/pushOut';
+import { clearSkinOverWrap } from '../../src/postprocess/wrapClearance';
 import { WasmPushOut } from '../../src/wasm/pushOutWasm';
 import { bump, icosphere, plateau, radialShape } from './meshFixtures';
 import { compileWasm } from './wasmBuild';
@@ -51,6 +52,33 @@ describe('WebAssembly push-out equals the TypeScript oracle', () => {
       expect(built.stats).toEqual(reference.stats);
       expect(Array.from(built.positions)).toEqual(Array.from(reference.positions));
     }
+  });
+
+  // The wrap side of a soft-tissue edit: wrap vertices outside (or too close under) a skin that
+  // moves; the wrap stays.
+  const all = new Uint8Array(unit.positions.length / 3).fill(1);
+  const clearanceCases: [string, Float32Array, Float32Array, Uint8Array][] = [
+    ['a wrap bump through the skin', radialShape(unit, () => 0.15), radialShape(unit, (x, y, z) => 0.14 + bump([0, 0, 1], 0.02, 0.5)(x, y, z)), all],
+    ['a skin dent onto the wrap, every 5th wrap vertex left out', radialShape(unit, (x, y, z) => 0.15 - bump([1, 0, 0], 0.012, 0.4)(x, y, z)),
+      radialShape(unit, () => 0.142), all.map((_, v) => (v % 5 === 0 ? 0 : 1))],
+    ['nothing to do', radialShape(unit, () => 0.15), radialShape(unit, () => 0.12), all],
+  ];
+  it.each(clearanceCases)('wrap clearance: %s', (name, skin, wrap, active) => {
+    const reference = clearSkinOverWrap(skin, wrap, unit.faces, active, PUSH_OUT_DEFAULTS);
+    expect(reference.stats.initialViolations > 0).toBe(name !== 'nothing to do');
+    const built = wasm.clearSkinOverWrap(skin, wrap, unit.faces, active, adjacency);
+    expect(built.stats).toEqual(reference.stats);
+    expect(Array.from(built.skin)).toEqual(Array.from(reference.skin));
+  });
+
+  it('pushes out after a wrap clearance as it does alone (the module\'s grids are rebuilt)', () => {
+    const input = cases[2][1];
+    const alone = pushOutReference(input);
+    wasm.run(input);
+    wasm.clearSkinOverWrap(clearanceCases[0][1], clearanceCases[0][2], unit.faces, all, adjacency);
+    const again = wasm.run(input);
+    expect(again.stats).toEqual(alone.stats);
+    expect(Array.from(again.positions)).toEqual(Array.from(alone.positions));
   });
 
   it('is at least twice as fast on a 10k-vertex mesh', () => {
