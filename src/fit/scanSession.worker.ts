@@ -108,7 +108,8 @@ async function load(sex: 'female' | 'male', modelsUrl: string): Promise<void> {
 
 /** Skin and wrap to a whole body: normals, measurements, tapes, bones warped into the wrap. */
 function personBody(state: Loaded, scan: FittedScan, skin: Float32Array, wrap: Float32Array, requestId: number,
-  postprocess: { pushOut: PushOutStats | null; ms: number; stepsMs: Record<string, number> }): PersonBody {
+  postprocess: { pushOut: PushOutStats | null; wrapCollisions: PersonBody['wrapCollisions']; ms: number;
+    stepsMs: Record<string, number> }): PersonBody {
   const n = 3 * state.layer.vertexCount;
   const rows = new Float32Array(2 * n);
   rows.set(skin, 0);
@@ -123,7 +124,7 @@ function personBody(state: Loaded, scan: FittedScan, skin: Float32Array, wrap: F
   const boneWarpMs = performance.now() - warpStarted;
   const boneNormals = vertexNormals(bones, state.assets.boneFaces);
   return { requestId, ...body, bones, boneNormals, displacementMm: displacementMm(body.skin, scan.scanSkin),
-    scanSkin: scan.scanSkin.slice(), pushOut: postprocess.pushOut, postprocessMs: postprocess.ms + boneWarpMs,
+    scanSkin: scan.scanSkin.slice(), pushOut: postprocess.pushOut, wrapCollisions: postprocess.wrapCollisions, postprocessMs: postprocess.ms + boneWarpMs,
     postprocessStepsMs: { ...postprocess.stepsMs, boneWarp: boneWarpMs },
     inferenceMs: 0, totalMs: postprocess.ms + performance.now() - started };
 }
@@ -138,7 +139,7 @@ function editedPerson(state: Loaded, scan: FittedScan, decoded: Float32Array, st
   const started = performance.now();
   if (show === 'scan') {
     lastPerson = { skin: scan.scanSkin, wrap: scan.wrap, pushOutInput: null };
-    return personBody(state, scan, scan.scanSkin, scan.wrap, requestId, { pushOut: null, ms: 0, stepsMs: {} });
+    return personBody(state, scan, scan.scanSkin, scan.wrap, requestId, { pushOut: null, wrapCollisions: null, ms: 0, stepsMs: {} });
   }
   // Eq. (11): X' = X + g(z) − g(z̃), for the skin (X = the scan) and the wrap (X = its fitted wrap).
   const skin = applyDelta(scan.scanSkin, decoded.subarray(0, n), scan.reference.subarray(0, n));
@@ -153,8 +154,10 @@ function editedPerson(state: Loaded, scan: FittedScan, decoded: Float32Array, st
     },
   }, scan.scanSkin);
   lastPerson = { skin: result.skin, wrap: result.wrap, pushOutInput };
-  return personBody(state, scan, result.skin, result.wrap, requestId, { pushOut: result.pushOut, ms: performance.now() - started,
-    stepsMs: { delta: deltaMs, ...result.ms } });
+  const wrapSide = result.clearance ?? result.pushOut;
+  const wrapCollisions = wrapSide ? { tooClose: wrapSide.initialViolations, outside: wrapSide.outside } : null;
+  return personBody(state, scan, result.skin, result.wrap, requestId, { pushOut: result.pushOut, wrapCollisions,
+    ms: performance.now() - started, stepsMs: { delta: deltaMs, ...result.ms } });
 }
 
 /** Wrap vertices outside the skin (winding-number test, no search radius): the skeleton part

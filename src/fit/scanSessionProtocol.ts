@@ -29,6 +29,11 @@ export interface PersonBody extends DecodedBody {
   /** The original scan's skin, for the overlay. */
   scanSkin: Float32Array;
   pushOut: PushOutStats | null;
+  /** Wrap vertices (outside E) within the 2.5 mm margin of the skin before the collision
+   * steps, and those left outside the skin after them: from the push-out when the skin was
+   * kept, from the wrap-side test of a soft-tissue edit (after the skin's push-out) when the wrap
+   * was kept. */
+  wrapCollisions: { tooClose: number; outside: number } | null;
   /** All of Section 5 for this edit in the worker: delta edit, symmetrization, smoothing, head
    * stitching, push-out and the bones' RBF re-embedding (ms). */
   postprocessMs: number;

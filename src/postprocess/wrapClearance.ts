@@ -16,6 +16,8 @@ export interface WrapClearanceStats {
   /** Wrap vertices outside the skin or within the margin: before, and after the last round. */
   initialViolations: number;
   finalViolations: number;
+  /** Of the final violators, the wrap vertices still outside the skin. */
+  outside: number;
   rounds: number;
 }
 
@@ -36,12 +38,12 @@ export function clearSkinOverWrap(skin: Float32Array, wrap: Float32Array, faces:
   const move = new Float64Array(3 * n);
   const point: SurfacePoint = { found: false, point: new Float64Array(3), normal: new Float64Array(3), distance: 0 };
   const clearance = newClearance();
-  const stats: WrapClearanceStats = { initialViolations: 0, finalViolations: 0, rounds: 0 };
+  const stats: WrapClearanceStats = { initialViolations: 0, finalViolations: 0, outside: 0, rounds: 0 };
   for (let round = 0; ; round++) {
     const solid = solidContainment(out, faces, settings.containmentCellM);
     const grid = buildSurfaceGrid(out, faces, settings.cellSizeM, settings.marginM);
     need.fill(0);
-    let violators = 0;
+    let violators = 0, outside = 0;
     for (let j = 0; j < n; j++) {
       if (!active[j]) continue;
       const c = measureClearance(solid, grid, wrap[3 * j], wrap[3 * j + 1], wrap[3 * j + 2], 1, settings.marginM, point, clearance);
@@ -49,6 +51,7 @@ export function clearSkinOverWrap(skin: Float32Array, wrap: Float32Array, faces:
       const depth = c.depth;
       if (depth >= settings.marginM - settings.toleranceM) continue;
       violators++;
+      if (depth < 0) outside++;
       // The skin moves outward: against the direction that leads the wrap vertex beneath it.
       const ux = -c.direction[0], uy = -c.direction[1], uz = -c.direction[2];
       const amount = settings.marginM - depth;
@@ -63,6 +66,7 @@ export function clearSkinOverWrap(skin: Float32Array, wrap: Float32Array, faces:
     }
     if (round === 0) stats.initialViolations = violators;
     stats.finalViolations = violators;
+    stats.outside = outside;
     if (violators === 0 || round === CLEARANCE_ROUNDS) break;
     stats.rounds = round + 1;
     for (let v = 0; v < n; v++) {

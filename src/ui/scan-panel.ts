@@ -314,8 +314,8 @@ export class ScanPanel {
       element('span', { textContent: `Displacement from the scan: mean ${mean.toFixed(1)} mm` }),
       ...(heat ? [element('div', { className: 'scan-legend-bar' }), element('div', { className: 'scan-legend-labels' },
         element('span', { textContent: '0 mm' }), element('span', { textContent: `${max / 2} mm` }), element('span', { textContent: `${max} mm` }))] : []),
-      element('span', { className: 'note', textContent: person.pushOut
-        ? `Collisions: ${person.pushOut.initialViolations} wrap vertices within 2.5 mm of the skin, ${person.pushOut.outside} left outside · post-processing ${person.postprocessMs.toFixed(0)} ms`
+      element('span', { className: 'note', textContent: person.wrapCollisions
+        ? `Collisions: ${person.wrapCollisions.tooClose} wrap vertices within 2.5 mm of the skin, ${person.wrapCollisions.outside} left outside · post-processing ${person.postprocessMs.toFixed(0)} ms`
         : '' }));
     const bar = this.legend.querySelector<HTMLElement>('.scan-legend-bar');
     if (bar) bar.style.background = rampCss();

@@ -115,6 +115,7 @@ export class WasmPushOut {
     new Uint8Array(e.memory.buffer, e.activePtr(), length / 3).set(active);
     e.clearSkinOverWrap(settings.marginM, settings.toleranceM, settings.cellSizeM, faces.length / 3, settings.containmentCellM, CLEARANCE_ROUNDS);
     const moved = this.view(Float32Array, e.outputPtr(), length).slice();
-    return { skin: moved, stats: { initialViolations: e.initialViolations(), finalViolations: e.finalViolations(), rounds: e.rounds() } };
+    return { skin: moved, stats: { initialViolations: e.initialViolations(), finalViolations: e.finalViolations(), outside: e.outside(),
+      rounds: e.rounds() } };
   }
 }

@@ -769,7 +769,7 @@ export function clearSkinOverWrap(margin: f64, tolerance: f64, cellSize0: f64, t
     buildGrid(cellSize0, margin);
     buildAxisGrid(0); buildAxisGrid(1); buildAxisGrid(2);
     for (let v = 0; v < n; v++) unchecked(diag[v] = 0);
-    let violators = 0;
+    let violators = 0, outside = 0;
     for (let j = 0; j < n; j++) {
       if (!unchecked(active[j])) continue;
       const px = <f64>unchecked(free[3 * j]), py = <f64>unchecked(free[3 * j + 1]), pz = <f64>unchecked(free[3 * j + 2]);
@@ -780,6 +780,7 @@ export function clearSkinOverWrap(margin: f64, tolerance: f64, cellSize0: f64, t
       const depth = wrongSide ? -qDist : qDist;
       if (depth >= margin - tolerance) continue;
       violators++;
+      if (depth < 0) outside++;
       // u leads the wrap vertex beneath the skin; the skin moves against it.
       let ux = -qNx, uy = -qNy, uz = -qNz;
       if (qDist > 1e-9) {
@@ -797,6 +798,7 @@ export function clearSkinOverWrap(margin: f64, tolerance: f64, cellSize0: f64, t
     }
     if (round == 0) statInitial = violators;
     statFinal = violators;
+    statOutside = outside;
     if (violators == 0 || round == maxRounds) break;
     statRounds = round + 1;
     for (let v = 0; v < n; v++) {
