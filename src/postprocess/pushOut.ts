@@ -175,6 +175,18 @@ export function pushOutReference(input: PushOutInput, settings: PushOutSettings 
     }
   };
 
+  /** Appends v's unvisited neighbours to the queue, one hop further; returns the queue's length. */
+  const enqueueNeighbours = (v: number, count: number): number => {
+    for (let e = offsets[v]; e < offsets[v + 1]; e++) {
+      const u = neighbors[e];
+      if (hops[u] < 0) {
+        hops[u] = hops[v] + 1;
+        queue[count++] = u;
+      }
+    }
+    return count;
+  };
+
   for (let round = 0; ; round++) {
     check(checkList);
     let violators = 0;
@@ -299,14 +311,7 @@ export function pushOutReference(input: PushOutInput, settings: PushOutSettings 
     for (let head = 0; head < count; head++) {
       const v = queue[head];
       inCollisionSet[v] = 1;
-      if (hops[v] === COLLISION_HOPS) continue;
-      for (let e = offsets[v]; e < offsets[v + 1]; e++) {
-        const u = neighbors[e];
-        if (hops[u] < 0) {
-          hops[u] = hops[v] + 1;
-          queue[count++] = u;
-        }
-      }
+      if (hops[v] < COLLISION_HOPS) count = enqueueNeighbours(v, count);
     }
     for (let k = 0; k < count; k++) hops[queue[k]] = -1;
     // Hops from C: ≤ BAND_RINGS the band (unknowns held near the input), BAND_RINGS + 1 the
@@ -321,16 +326,9 @@ export function pushOutReference(input: PushOutInput, settings: PushOutSettings 
     let unknownCount = 0;
     for (let head = 0; head < count; head++) {
       const v = queue[head];
-      const hop = hops[v];
-      if (hop > BAND_RINGS) continue;
+      if (hops[v] > BAND_RINGS) continue;
       unknownCount = head + 1;
-      for (let e = offsets[v]; e < offsets[v + 1]; e++) {
-        const u = neighbors[e];
-        if (hops[u] < 0) {
-          hops[u] = hop + 1;
-          queue[count++] = u;
-        }
-      }
+      count = enqueueNeighbours(v, count);
     }
     const rowCount = count;
     stats.maxCollisionSet = Math.max(stats.maxCollisionSet, collisionCount);

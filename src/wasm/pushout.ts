@@ -507,6 +507,20 @@ function applyTranspose(r: Float64Array, count: i32, out: Float64Array): void {
   }
 }
 
+/** Appends v's unvisited neighbours to the queue, one hop further; returns the queue's length. */
+function enqueueNeighbours(v: i32, count: i32): i32 {
+  const hop = unchecked(hops[v]);
+  const end = unchecked(offsets[v + 1]);
+  for (let e = unchecked(offsets[v]); e < end; e++) {
+    const u = unchecked(neighbors[e]);
+    if (unchecked(hops[u]) < 0) {
+      unchecked(hops[u] = hop + 1);
+      unchecked(queue[count++] = u);
+    }
+  }
+  return count;
+}
+
 /** Moves `free` off `fixed` (see src/postprocess/pushOut.ts); result in `output`. The fixed
  * surface is the first `triangleCount` triangles written at facesPtr. */
 export function pushOut(side: f64, margin: f64, tolerance: f64, collisionWeight: f64, closeWeight: f64, maxRounds: i32,
@@ -641,16 +655,7 @@ export function pushOut(side: f64, margin: f64, tolerance: f64, collisionWeight:
     for (let head = 0; head < count; head++) {
       const v = unchecked(queue[head]);
       unchecked(inCollisionSet[v] = 1);
-      const hop = unchecked(hops[v]);
-      if (hop == COLLISION_HOPS) continue;
-      const end = unchecked(offsets[v + 1]);
-      for (let e = unchecked(offsets[v]); e < end; e++) {
-        const u = unchecked(neighbors[e]);
-        if (unchecked(hops[u]) < 0) {
-          unchecked(hops[u] = hop + 1);
-          unchecked(queue[count++] = u);
-        }
-      }
+      if (unchecked(hops[v]) < COLLISION_HOPS) count = enqueueNeighbours(v, count);
     }
     for (let k = 0; k < count; k++) unchecked(hops[queue[k]] = -1);
     count = 0;
@@ -663,17 +668,9 @@ export function pushOut(side: f64, margin: f64, tolerance: f64, collisionWeight:
     let unknownCount = 0;
     for (let head = 0; head < count; head++) {
       const v = unchecked(queue[head]);
-      const hop = unchecked(hops[v]);
-      if (hop > BAND_RINGS) continue;
+      if (unchecked(hops[v]) > BAND_RINGS) continue;
       unknownCount = head + 1;
-      const end = unchecked(offsets[v + 1]);
-      for (let e = unchecked(offsets[v]); e < end; e++) {
-        const u = unchecked(neighbors[e]);
-        if (unchecked(hops[u]) < 0) {
-          unchecked(hops[u] = hop + 1);
-          unchecked(queue[count++] = u);
-        }
-      }
+      count = enqueueNeighbours(v, count);
     }
     const rowCount = count;
     statMaxCollision = max<i32>(statMaxCollision, collisionCount);
