@@ -2,9 +2,8 @@
  * reverse Cuthill–McKee order. Head stitching (Section 6.5) solves with the same graph
  * Laplacian on every edit, so the factor is computed once (it depends on the triangulation
  * only) and each edit costs two triangular sweeps per coordinate instead of a CG run. The
- * bundle ships no factor of this system; the browser computes it once per loaded model
- * (tens of milliseconds), since public/models is fixed. On a surface mesh RCM keeps the
- * envelope near m·√m, so factor and solve stay small. */
+ * bundle ships no factor of this system (5.5 MB, see headStitch.ts); the scan worker computes
+ * it once per loaded model. On a surface mesh RCM keeps the envelope near m·√m. */
 
 export interface SymmetricPattern {
   /** Order of the matrix. */

@@ -9,8 +9,11 @@
  * The matrix is the graph Laplacian restricted to the unknowns (symmetric positive definite
  * since every part touches the fixed ring) and depends on the triangulation only, so it is
  * factorized once per loaded model (envelope Cholesky, envelopeCholesky.ts) and each edit is
- * back-substitution, as the issue asks. The bundle has no factor of this system (and
- * public/models is fixed), so the browser computes it in headStitchRegion. */
+ * back-substitution, as the issue asks. The factor is computed here, in the scan worker when a
+ * model loads, not shipped: anny's head is dense (4,200 of the 13,348 skin vertices, 4,326
+ * unknowns with the band), and its envelope factor has 683,727 float64 entries, 5.5 MB,
+ * against the 0.3 MB the 15 MB bundle per sex has left; computing it takes about 0.25 s once
+ * (node, female model). */
 import { factorEnvelope, solveEnvelope3, type EnvelopeFactor } from './envelopeCholesky';
 import { hopDistances, type VertexAdjacency } from './meshTopology';
 
