@@ -1,9 +1,10 @@
 /** The JS side of the WebAssembly push-out: instantiates the module, copies the topology in
  * once, then per call writes the two layers into wasm memory through typed-array views and
- * reads the result back. Same contract as `pushOutReference` (src/postprocess/pushOut.ts). */
+ * reads the result back. Same contracts as `pushOutReference` (src/postprocess/pushOut.ts) and
+ * `clearSkinOverWrap` (src/postprocess/wrapClearance.ts), their TypeScript oracles. */
 import type { PushOutInput, PushOutResult, PushOutSettings } from '../postprocess/pushOut';
-import { CLEARANCE_ROUNDS, type WrapClearanceResult } from '../postprocess/wrapClearance';
 import { PUSH_OUT_DEFAULTS } from '../postprocess/pushOut';
+import { CLEARANCE_ROUNDS, type WrapClearanceResult } from '../postprocess/wrapClearance';
 import { fetchWasmBytes, instantiateWasm } from './instantiate';
 
 interface PushOutExports {
