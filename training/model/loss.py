@@ -17,8 +17,13 @@ the measurement inputs as the only carriers of the measurements.
 L_Q: the sum of four Barlow Twins terms (Eq. 3) on the learned latents of the quadruplet
 rows (X_km, X_kn, X_lm, X_ln) sharing a skeleton (B parts) or a soft tissue (S parts):
 (z_km^B, z_kn^B), (z_lm^B, z_ln^B), (z_km^S, z_lm^S), (z_kn^S, z_ln^S).
-C (Eq. 4) is the cross-correlation of the batch-standardized latents (each column minus its
-batch mean, divided by its batch std; no BatchNorm layer): C_ij = (1/BS) Σ_b a_bi b_bj.
+C (Eq. 4): by default (``barlow_correlation="standardized"``) the cross-correlation of the
+batch-standardized latents, each column minus its batch mean and divided by its batch std,
+as the original Barlow Twins does; C_ij = (1/BS) Σ_b a_bi b_bj of those. The paper prints C of
+the latents themselves and says it does not batch-normalize them (``"raw"``). We trained that
+on 15 December (female, same data, steps and seed) and it came out worse on every figure that
+moved: autoencoder 4.33 vs 4.08 mm, fit 3.32 vs 3.08 mm, measurement error 11.8 vs 8.8 mm, and
+a raw Barlow diagonal of 0.74 (README, "Barlow Twins C"). So the default deviates, on purpose.
 """
 from __future__ import annotations
 
@@ -42,6 +47,7 @@ class LossConfig:
     reconstruction: str = "mm"  # "mm" or "normalized" (see the module docstring)
     # Weight γ of L_M = Σ C(lengths, B)² + Σ C(circumferences, S)² (beyond the paper; see above).
     measurement_decorrelation: float = 1.0
+    barlow_correlation: str = "standardized"  # Eq. 4: "standardized" or "raw" (as printed; see above)
 
 
 def standardize(z: torch.Tensor) -> torch.Tensor:
@@ -50,14 +56,18 @@ def standardize(z: torch.Tensor) -> torch.Tensor:
     return centred / (centred.pow(2).mean(0, keepdim=True) + STD_EPS**2).sqrt()
 
 
-def cross_correlation(a: torch.Tensor, b: torch.Tensor) -> torch.Tensor:
-    """Eq. 4: C (D, D) of two batches (BS, D) of embeddings, standardized over the batch."""
-    return standardize(a).T @ standardize(b) / a.shape[0]
+def cross_correlation(a: torch.Tensor, b: torch.Tensor, standardized: bool = True) -> torch.Tensor:
+    """C (D, D) of two batches (BS, D) of embeddings: of the columns standardized over the batch
+    (a correlation), or raw, Eq. 4 as printed: C_ij = (1/BS) Σ_b a_bi b_bj."""
+    if standardized:
+        a, b = standardize(a), standardize(b)
+    return a.T @ b / a.shape[0]
 
 
-def barlow_twins(a: torch.Tensor, b: torch.Tensor, lam: float) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:
+def barlow_twins(a: torch.Tensor, b: torch.Tensor, lam: float, standardized: bool = True
+                 ) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:
     """Eq. 3: (Σ_i (1 - C_ii)² + λ Σ_{i≠j} C_ij², on-diagonal part, off-diagonal sum)."""
-    c = cross_correlation(a, b)
+    c = cross_correlation(a, b, standardized)
     diagonal = torch.diagonal(c)
     on = (1 - diagonal).pow(2).sum()
     off = c.pow(2).sum() - diagonal.pow(2).sum()
@@ -95,11 +105,14 @@ def quadruplet_loss(x_hat: torch.Tensor, x: torch.Tensor, x_std: torch.Tensor, z
     skeleton, soft = z[:, :nb], z[:, start:start + ns]
     quads = lambda t: t.reshape(-1, 4, t.shape[1])
     skeleton, soft = quads(skeleton), quads(soft)
+    if config.barlow_correlation not in ("raw", "standardized"):
+        raise ValueError(f"unknown Barlow correlation {config.barlow_correlation!r}")
+    standardized = config.barlow_correlation == "standardized"
     terms = {"skeleton": [], "soft": []}
     on_total = off_total = 0.0
     for name, part, pairs in (("skeleton", skeleton, SKELETON_PAIRS), ("soft", soft, SOFT_PAIRS)):
         for i, j in pairs:
-            term, on, off = barlow_twins(part[:, i], part[:, j], config.lam)
+            term, on, off = barlow_twins(part[:, i], part[:, j], config.lam, standardized)
             terms[name].append(term)
             on_total, off_total = on_total + on.detach(), off_total + off.detach()
     barlow_skeleton, barlow_soft = sum(terms["skeleton"]), sum(terms["soft"])

@@ -125,9 +125,11 @@ def test_normalization_lives_in_buffers(setup):
 
 
 def _quadruplet_latents(q: int, b: int, s: int, seed: int = 0) -> torch.Tensor:
-    """(4q, b + s) latents with exactly shared parts: km, kn share B_k; km, lm share S_m."""
+    """(4q, b + s) latents with exactly shared parts: km, kn share B_k; km, lm share S_m. Each
+    part's columns have a unit second moment, so the raw C of Eq. 4 has a unit diagonal too."""
     g = torch.Generator().manual_seed(seed)
-    bk, bl, sm, sn = (torch.randn(q, d, generator=g) for d in (b, b, s, s))
+    unit = lambda t: t / t.pow(2).mean(0, keepdim=True).sqrt()
+    bk, bl, sm, sn = (unit(torch.randn(q, d, generator=g)) for d in (b, b, s, s))
     rows = [torch.cat(p, 1) for p in ((bk, sm), (bk, sn), (bl, sm), (bl, sn))]
     return torch.stack(rows, 1).reshape(4 * q, b + s)
 
@@ -136,18 +138,28 @@ def test_barlow_terms():
     config = ModelConfig(skeleton_latents=8, soft_latents=8)
     z = _quadruplet_latents(32, 8, 8)
     x = torch.zeros(128, 5, 3)
-    _, parts = loss_module.quadruplet_loss(x, x, torch.ones(5, 3), z, config)
-    assert parts["on_diagonal"] < 1e-6 and parts["reconstruction"] == 0.0
     shuffled = z[torch.randperm(128, generator=torch.Generator().manual_seed(1))]
-    _, mixed = loss_module.quadruplet_loss(x, x, torch.ones(5, 3), shuffled, config)
-    assert mixed["on_diagonal"] > 1.0
-    # Eq. 4 from standardized columns; a batch with itself has unit diagonal.
+    for correlation in ("raw", "standardized"):
+        loss_config = loss_module.LossConfig(barlow_correlation=correlation)
+        _, parts = loss_module.quadruplet_loss(x, x, torch.ones(5, 3), z, config, loss_config)
+        assert parts["on_diagonal"] < 1e-6 and parts["reconstruction"] == 0.0
+        _, mixed = loss_module.quadruplet_loss(x, x, torch.ones(5, 3), shuffled, config, loss_config)
+        assert mixed["on_diagonal"] > 1.0
+    # Raw (Eq. 4 as printed) sees the latents' scale, standardized does not.
+    _, doubled = loss_module.quadruplet_loss(x, x, torch.ones(5, 3), 2 * z, config,
+                                             loss_module.LossConfig(barlow_correlation="raw"))
+    assert doubled["on_diagonal"] > 1.0
+    _, doubled = loss_module.quadruplet_loss(x, x, torch.ones(5, 3), 2 * z, config,
+                                             loss_module.LossConfig(barlow_correlation="standardized"))
+    assert doubled["on_diagonal"] < 1e-6
     a = torch.randn(50, 4, dtype=torch.float64)
+    torch.testing.assert_close(loss_module.cross_correlation(a, a + 1, standardized=False), a.T @ (a + 1) / 50)
+    # Standardized: a batch with itself has unit diagonal.
     c = loss_module.cross_correlation(a, a)
     torch.testing.assert_close(torch.diagonal(c), torch.ones(4, dtype=torch.float64), atol=1e-6, rtol=0)
     expected = np.corrcoef(a.numpy().T)
     np.testing.assert_allclose(c.numpy(), expected, atol=1e-6)
-    total, on, off = loss_module.barlow_twins(a, a, lam=0.5)
+    total, on, off = loss_module.barlow_twins(a, a, lam=0.5, standardized=True)
     assert float(on) < 1e-9 and abs(float(total) - 0.5 * float(off)) < 1e-9
 
 
