@@ -58,6 +58,9 @@ def main(argv: list[str] | None = None) -> int:
     build.add_argument("--resume", action="store_true", help="continue the trainings from runs/<sex>/last.pt")
     build.add_argument("--steps", type=int, default=None)
     build.add_argument("--skip-training", action="store_true", help="evaluate and export runs/<sex>/best.pt only")
+    for parser_ in (train, build):
+        parser_.add_argument("--barlow-correlation", choices=("standardized", "raw"), default=None,
+                             help="C of Eq. 4: standardized latents (default) or raw, as the paper prints it")
     args = parser.parse_args(argv)
 
     if args.command == "data-report":
@@ -72,7 +75,8 @@ def main(argv: list[str] | None = None) -> int:
         run(args.sex, args.out or pathlib.Path("runs") / args.sex, quick=args.quick,
             resume=args.resume, device=args.device, steps=args.steps, subjects=args.subjects,
             threads=args.threads, consistency_weight=args.consistency_weight,
-            consistency_from_step=args.consistency_from_step, lr_decay_from_step=args.lr_decay_from_step)
+            consistency_from_step=args.consistency_from_step, lr_decay_from_step=args.lr_decay_from_step,
+            barlow_correlation=args.barlow_correlation)
     elif args.command == "evaluate":
         from training.evaluation.report import evaluate
 
@@ -88,7 +92,8 @@ def main(argv: list[str] | None = None) -> int:
 
         from training.build import BuildConfig, build
 
-        config = BuildConfig() if args.steps is None else dataclasses.replace(BuildConfig(), steps=args.steps)
+        overrides = {k: v for k, v in (("steps", args.steps), ("barlow_correlation", args.barlow_correlation)) if v is not None}
+        config = dataclasses.replace(BuildConfig(), **overrides)
         build(config, resume=args.resume, train=not args.skip_training)
     elif args.command == "export":
         from training.export.run import export

@@ -26,6 +26,7 @@ class BuildConfig:
     consistency_weight: float = 0.5  # train.TrainConfig: the measurement-consistency phase
     consistency_from_step: int = 600
     lr_decay_from_step: int = 1200  # train.TrainConfig: lr falls linearly to 10 % by the last step
+    barlow_correlation: str = "standardized"  # model.loss.LossConfig ("raw": Eq. 4 as printed)
     threads_per_run: int = 1
     runs: Path = Path("runs")
     reports: Path = Path("training/reports")
@@ -68,7 +69,8 @@ def build(config: BuildConfig = BuildConfig(), resume: bool = False, train: bool
             "--threads", str(config.threads_per_run), "--out", str(config.runs / sex),
             "--consistency-weight", str(config.consistency_weight),
             "--consistency-from-step", str(config.consistency_from_step),
-            "--lr-decay-from-step", str(config.lr_decay_from_step), *(["--resume"] if resume else []))
+            "--lr-decay-from-step", str(config.lr_decay_from_step),
+            "--barlow-correlation", config.barlow_correlation, *(["--resume"] if resume else []))
             for sex in SEXES}, config.runs, env)
     train_seconds = time.perf_counter() - t0
     # Evaluation and export of each sex in one process per sex, both at once.

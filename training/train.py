@@ -298,7 +298,7 @@ def quick_configs() -> tuple[dict, TrainConfig]:
 def run(sex: str, out: Path, quick: bool = False, resume: bool = False, device: str = "cpu",
         steps: int | None = None, subjects: int | None = None, threads: int | None = None,
         consistency_weight: float | None = None, consistency_from_step: int | None = None,
-        lr_decay_from_step: int | None = None) -> TailorMeAutoencoder:
+        lr_decay_from_step: int | None = None, barlow_correlation: str | None = None) -> TailorMeAutoencoder:
     """The ``train`` command: builds or loads the data of one sex, then ``train``.
 
     threads: torch CPU threads per rank (default: the cores divided among the ranks). On a
@@ -323,6 +323,7 @@ def run(sex: str, out: Path, quick: bool = False, resume: bool = False, device: 
         train_config = dataclasses.replace(train_config, lr_decay_from_step=lr_decay_from_step)
     data_config = DataConfig(sex=sex, **data_values)
     model_config = ModelConfig()
+    loss_config = LossConfig() if barlow_correlation is None else LossConfig(barlow_correlation=barlow_correlation)
     t0 = time.perf_counter()
     if rank == 0:  # rank 0 builds the caches, the others then load them
         data = TrainingData(data_config)
@@ -338,7 +339,7 @@ def run(sex: str, out: Path, quick: bool = False, resume: bool = False, device: 
               f"{ {k: len(v) for k, v in data.splits.items()} }", file=sys.stderr)
     extra = {"data_config": dataclasses.asdict(data_config),
              "template_skin": torch.from_numpy(np.asarray(data.template_skin, np.float64))}
-    model = train(data, hierarchy, out, model_config, train_config, resume=resume, device=device,
+    model = train(data, hierarchy, out, model_config, train_config, loss_config, resume=resume, device=device,
                   extra=extra)
     if rank == 0:
         print(f"\ntrained {parameter_count(model)} parameters to step {train_config.steps} in "

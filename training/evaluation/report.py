@@ -159,15 +159,27 @@ def evaluate(sex: str, checkpoint: Path, out: Path, seed: int = 0, smoke: bool =
     k, l = np.array([rng.choice(n, 2, replace=False) for _ in range(BARLOW_QUADRUPLETS)]).T
     a, b = np.array([rng.choice(n, 2, replace=False) for _ in range(BARLOW_QUADRUPLETS)]).T
     quad = np.stack([code_grid[k, a], code_grid[k, b], code_grid[l, a], code_grid[l, b]], 1)
-    diagonals, off = [], []
-    for part, pairs in ((layout["skeleton"], SKELETON_PAIRS), (layout["soft"], SOFT_PAIRS)):
-        for i, j in pairs:
-            c = cross_correlation(torch.from_numpy(quad[:, i, part]), torch.from_numpy(quad[:, j, part])).numpy()
-            diagonals.append(np.diag(c))
-            off.append(c[~np.eye(len(c), dtype=bool)])
+    def barlow_matrices(standardized: bool) -> tuple[list[np.ndarray], list[np.ndarray]]:
+        diagonals, off = [], []
+        for part, pairs in ((layout["skeleton"], SKELETON_PAIRS), (layout["soft"], SOFT_PAIRS)):
+            for i, j in pairs:
+                c = cross_correlation(torch.from_numpy(quad[:, i, part]), torch.from_numpy(quad[:, j, part]),
+                                      standardized).numpy()
+                diagonals.append(np.diag(c))
+                off.append(c[~np.eye(len(c), dtype=bool)])
+        return diagonals, off
+
+    # The figures use the C the model was trained with (model.loss); the other one beside them.
+    correlation = ckpt["loss_config"].get("barlow_correlation", "standardized")
+    other = "raw" if correlation == "standardized" else "standardized"
+    diagonals, off = barlow_matrices(correlation == "standardized")
+    other_diagonals, other_off = barlow_matrices(other == "standardized")
     barlow = {"barlow_diag_mean": float(np.mean(diagonals)),
               "barlow_offdiag_rms": float(np.sqrt(np.mean(np.square(off)))),
-              "barlow_diag_mean_per_matrix": [float(d.mean()) for d in diagonals]}
+              "barlow_diag_mean_per_matrix": [float(d.mean()) for d in diagonals],
+              "barlow_correlation": correlation,
+              f"barlow_{other}": {"diag_mean": float(np.mean(other_diagonals)),
+                                  "offdiag_rms": float(np.sqrt(np.mean(np.square(other_off))))}}
 
     # Decoupling: every soft-tissue entry moved by ±2σ (random signs), skeleton entries kept.
     sigma = train_codes.std(0)

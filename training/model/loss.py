@@ -20,10 +20,11 @@ rows (X_km, X_kn, X_lm, X_ln) sharing a skeleton (B parts) or a soft tissue (S p
 C (Eq. 4): by default (``barlow_correlation="standardized"``) the cross-correlation of the
 batch-standardized latents, each column minus its batch mean and divided by its batch std,
 as the original Barlow Twins does; C_ij = (1/BS) Σ_b a_bi b_bj of those. The paper prints C of
-the latents themselves and says it does not batch-normalize them (``"raw"``). We trained that
-on 15 December (female, same data, steps and seed) and it came out worse on every figure that
-moved: autoencoder 4.33 vs 4.08 mm, fit 3.32 vs 3.08 mm, measurement error 11.8 vs 8.8 mm, and
-a raw Barlow diagonal of 0.74 (README, "Barlow Twins C"). So the default deviates, on purpose.
+the latents themselves and says it does not batch-normalize them (``"raw"``; ``python -m
+training build --barlow-correlation raw``). A build with it on 15 December (same data, steps and
+seeds) came out worse on every figure that moved, female / male: autoencoder 4.33 / 4.50 vs
+4.08 / 4.10 mm, fit 3.32 / 3.57 vs 3.08 / 3.05 mm, measurement error 11.8 / 15.4 vs 8.8 / 10.0 mm
+(README, "Barlow Twins C"). So the default deviates, on purpose.
 """
 from __future__ import annotations
 
@@ -48,6 +49,10 @@ class LossConfig:
     # Weight γ of L_M = Σ C(lengths, B)² + Σ C(circumferences, S)² (beyond the paper; see above).
     measurement_decorrelation: float = 1.0
     barlow_correlation: str = "standardized"  # Eq. 4: "standardized" or "raw" (as printed; see above)
+
+    def __post_init__(self):
+        if self.barlow_correlation not in ("raw", "standardized"):
+            raise ValueError(f"unknown Barlow correlation {self.barlow_correlation!r}")
 
 
 def standardize(z: torch.Tensor) -> torch.Tensor:
@@ -105,8 +110,6 @@ def quadruplet_loss(x_hat: torch.Tensor, x: torch.Tensor, x_std: torch.Tensor, z
     skeleton, soft = z[:, :nb], z[:, start:start + ns]
     quads = lambda t: t.reshape(-1, 4, t.shape[1])
     skeleton, soft = quads(skeleton), quads(soft)
-    if config.barlow_correlation not in ("raw", "standardized"):
-        raise ValueError(f"unknown Barlow correlation {config.barlow_correlation!r}")
     standardized = config.barlow_correlation == "standardized"
     terms = {"skeleton": [], "soft": []}
     on_total = off_total = 0.0
