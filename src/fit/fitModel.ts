@@ -1,6 +1,6 @@
-/** The three ONNX graphs a scan fit needs, behind one small interface so the fit itself can be
- * tested with a toy model: the skin encoder (start code), fit.onnx (skin L1 loss and its
- * gradient with respect to the code) and the decoder (skin and wrap of a code). */
+/** The ONNX graphs a scan fit needs, behind one small interface so the fit itself can be
+ * tested with a toy model: the skin encoder and the start step (the start code), fit.onnx (skin
+ * L1 loss and its gradient with respect to the code) and the decoder (skin and wrap of a code). */
 import type { InferenceSession, Tensor } from 'onnxruntime-web';
 import type { LatentUnits } from './latentUnits';
 
@@ -9,12 +9,26 @@ export interface FitModel {
   readonly codeSize: number;
   /** The sigma units Adam fits the code in (model.json's latent mean and sigma). */
   readonly units: LatentUnits;
-  /** skin_encoder.onnx: skin (3N) → code. */
-  encode(skin: Float32Array): Promise<Float32Array>;
+  /** The fit's start: skin_encoder.onnx's code, then the bundle's start steps. */
+  start(skin: Float32Array): Promise<FitStart>;
   /** fit.onnx: weighted mean L1 skin distance (m) and its gradient over the code. */
   lossAndGradient(code: Float32Array, target: Float32Array, weights: Float32Array): Promise<{ loss: number; gradient: Float32Array }>;
   /** decoder.onnx: skin rows then wrap rows (2 × 3N). */
   decode(code: Float32Array): Promise<Float32Array>;
+}
+
+export interface FitStart {
+  code: Float32Array;
+  /** Skin L1 (Eq. 10, m) of the encoder's code before the start steps; NaN without steps. */
+  encoderLoss: number;
+  steps: number;
+}
+
+/** Mean |dx|, |dy|, |dz| (m) of the first skin.length values of decoded against skin. */
+function skinL1(decoded: Float32Array, skin: Float32Array): number {
+  let sum = 0;
+  for (let i = 0; i < skin.length; i++) sum += Math.abs(decoded[i] - skin[i]);
+  return sum / skin.length;
 }
 
 type TensorClass = new (type: 'float32', data: Float32Array, dims: readonly number[]) => Tensor;
@@ -25,6 +39,8 @@ type TensorClass = new (type: 'float32', data: Float32Array, dims: readonly numb
 export class OrtFitModel implements FitModel {
   constructor(private readonly TensorType: TensorClass, private readonly sessions: {
     encoder: InferenceSession; fit: InferenceSession; decoder: InferenceSession;
+    /** start_step.onnx with the number of times to run it (model.json's start_step.steps). */
+    startStep?: { session: InferenceSession; steps: number };
   }, readonly vertexCount: number, readonly codeSize: number, readonly units: LatentUnits) {}
 
   private async run(session: InferenceSession, feeds: Record<string, Tensor>): Promise<Record<string, Float32Array>> {
@@ -38,10 +54,22 @@ export class OrtFitModel implements FitModel {
     return out;
   }
 
-  async encode(skin: Float32Array): Promise<Float32Array> {
-    const s = this.sessions.encoder;
-    const out = await this.run(s, { [s.inputNames[0]]: new this.TensorType('float32', skin, [1, this.vertexCount, 3]) });
-    return out[s.outputNames[0]];
+  async start(skin: Float32Array): Promise<FitStart> {
+    const encoder = this.sessions.encoder;
+    const shape = [1, this.vertexCount, 3];
+    let code = (await this.run(encoder, { [encoder.inputNames[0]]: new this.TensorType('float32', skin, shape) }))[encoder.outputNames[0]];
+    const step = this.sessions.startStep;
+    let encoderLoss = NaN;
+    for (let i = 0; i < (step?.steps ?? 0); i++) {
+      const decoded = await this.decode(code);
+      if (i === 0) encoderLoss = skinL1(decoded, skin);
+      code = (await this.run(step!.session, {
+        skin: new this.TensorType('float32', skin, shape),
+        vertices: new this.TensorType('float32', decoded, [1, 2 * this.vertexCount, 3]),
+        z: new this.TensorType('float32', code, [1, this.codeSize]),
+      })).z_next;
+    }
+    return { code, encoderLoss, steps: step?.steps ?? 0 };
   }
 
   async lossAndGradient(code: Float32Array, target: Float32Array, weights: Float32Array): Promise<{ loss: number; gradient: Float32Array }> {

@@ -59,19 +59,24 @@ async function load(sex: 'female' | 'male', modelsUrl: string): Promise<void> {
   const verified = new VerifiedAssets(modelsUrl, await fetchManifest(modelsUrl));
   const assets = await loadBodyAssets(verified, sex);
   const file = (key: string, fallback: string): string => `${sex}/${assets.info.files[key] ?? fallback}`;
-  const [fitBytes, encoderBytes, topology] = await Promise.all([
+  // The start step is optional: a bundle without it starts the fit from the encoder's code.
+  const startStepFile = assets.info.start_step && assets.info.files.start_step ? `${sex}/${assets.info.files.start_step}` : null;
+  const [fitBytes, encoderBytes, startStepBytes, topology] = await Promise.all([
     verified.bytes(file('fit', 'fit.onnx')), verified.bytes(file('skin_encoder', 'skin_encoder.onnx')),
+    startStepFile ? verified.bytes(startStepFile) : Promise.resolve(null),
     verified.json<TopologyJson>(file('topology', 'topology.json')),
   ]);
   const options: ort.InferenceSession.SessionOptions = { executionProviders: ['wasm'], graphOptimizationLevel: 'all', logSeverityLevel: 3 };
-  const [encoder, fit, decoder] = await Promise.all([
+  const [encoder, fit, decoder, startStep] = await Promise.all([
     ort.InferenceSession.create(new Uint8Array(encoderBytes), options),
     ort.InferenceSession.create(new Uint8Array(fitBytes), options),
     ort.InferenceSession.create(new Uint8Array(assets.decoderBytes), options),
+    startStepBytes ? ort.InferenceSession.create(new Uint8Array(startStepBytes), options) : Promise.resolve(null),
   ]);
   const n = assets.info.vertex_count;
-  const model = new OrtFitModel(ort.Tensor, { encoder, fit, decoder }, n, assets.info.mean_code.length,
-    LatentUnits.fromLatents(assets.info.latents));
+  const model = new OrtFitModel(ort.Tensor, {
+    encoder, fit, decoder, startStep: startStep ? { session: startStep, steps: assets.info.start_step!.steps } : undefined,
+  }, n, assets.info.mean_code.length, LatentUnits.fromLatents(assets.info.latents));
   const meanDecoded = await model.decode(Float32Array.from(assets.info.mean_code));
   const meanSkin = meanDecoded.slice(0, 3 * n);
   if (!topology.e_mask_u8_base64 || !topology.mirror_pairs_i32_base64) {
@@ -236,7 +241,7 @@ async function runFit(state: Loaded, requestId: number, scanSkin: Float32Array, 
   fitted = { scanSkin, reference: fit.decoded, wrap };
   const person = editedPerson(state, fitted, fit.decoded, steps, 'skin', 'edited', requestId);
   const fittedSkinToScanMm = meanDistanceMm(fit.decoded.subarray(0, n), scanSkin);
-  post({ type: 'fitted', requestId, person, fit: { code: fit.code, startMaeMm: fit.startMaeMm, maeMm: fit.maeMm, fittedSkinToScanMm, steps: fit.steps,
+  post({ type: 'fitted', requestId, person, fit: { code: fit.code, encoderMaeMm: fit.encoderMaeMm, startMaeMm: fit.startMaeMm, maeMm: fit.maeMm, fittedSkinToScanMm, steps: fit.steps,
     stopReason: fit.stopReason, fitMs: fit.ms } }, transferables(person));
 }
 

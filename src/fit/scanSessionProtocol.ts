@@ -62,6 +62,9 @@ export interface PushOutRace {
 
 export interface FitSummary {
   code: Float32Array;
+  /** Skin MAE (Eq. 10, mm) of the skin encoder's code (NaN without start steps), of the start
+   * code after the start steps, and of the fit. */
+  encoderMaeMm: number;
   startMaeMm: number;
   maeMm: number;
   /** Mean per-vertex Euclidean distance of the fitted model skin g(z̃) to the aligned scan, mm. */

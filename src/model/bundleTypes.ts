@@ -42,6 +42,9 @@ export interface ModelInfo {
   vertex_count: number;
   files: Record<string, string>;
   decoder: { input: string; input_shape: number[]; output: string; output_shape: number[] };
+  /** start_step.onnx (skin, decoder vertices, z) → z_next, run `steps` times after the skin
+   * encoder; bundles without it start the fit from the encoder's code. */
+  start_step?: { steps: number };
   latents: LatentInfo[];
   mean_code: number[];
   density_kg_per_m3: number;

@@ -270,7 +270,7 @@ export class ScanPanel {
       'max-steps': 'step limit', cancelled: 'cancelled, best so far kept' };
     this.result.hidden = false;
     this.result.textContent = `Skin error (mean absolute, Eq. 10): ${fit.maeMm.toFixed(2)} mm ` +
-      `(encoder start ${fit.startMaeMm.toFixed(2)} mm) · ${fit.steps} steps, ${reasons[fit.stopReason]} · ${(fit.fitMs / 1000).toFixed(1)} s`;
+      `(start ${fit.startMaeMm.toFixed(2)} mm${Number.isFinite(fit.encoderMaeMm) ? `, encoder ${fit.encoderMaeMm.toFixed(2)} mm` : ''}) · ${fit.steps} steps, ${reasons[fit.stopReason]} · ${(fit.fitMs / 1000).toFixed(1)} s`;
     this.result.dataset.maeMm = fit.maeMm.toFixed(3);
   }
 

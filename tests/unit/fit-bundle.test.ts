@@ -1,12 +1,10 @@
 /** The scan fit on the real bundle's graphs (onnxruntime-web in node): the encoder's start,
  * Adam over fit.onnx, and the post-processing of the fitted layers. Skipped without a bundle. */
 import { readFileSync } from 'node:fs';
-import * as ort from 'onnxruntime-web/wasm';
 import { beforeAll, describe, expect, it } from 'vitest';
 import { decodeInt32, decodeUint8 } from '../../src/geometry/base64';
 import type { ModelInfo, TopologyJson } from '../../src/model/bundleTypes';
-import { OrtFitModel } from '../../src/fit/fitModel';
-import { LatentUnits } from '../../src/fit/latentUnits';
+import type { OrtFitModel } from '../../src/fit/fitModel';
 import { fitScan } from '../../src/fit/scanFit';
 import { PAPER_FIT } from '../../src/fit/fitLoop';
 import { applyDelta } from '../../src/fit/deltaEdit';
@@ -15,29 +13,28 @@ import { headStitchRegion } from '../../src/postprocess/headStitch';
 import { vertexAdjacency } from '../../src/postprocess/meshTopology';
 import { ALL_STEPS, facesOutside, postprocessLayers, REFERENCE_COLLISIONS } from '../../src/postprocess/postprocessLayers';
 import { bundlePath, hasBundleFile } from './bundleFiles';
+import { bundleFitModel, FIT_GRAPHS } from './bundleFitModel';
 
 const sex = 'female';
-const present = ['model.json', 'fit.onnx', 'skin_encoder.onnx', 'decoder.onnx', 'topology.json'].every((f) => hasBundleFile(`${sex}/${f}`));
+const present = [...FIT_GRAPHS, 'topology.json'].every((f) => hasBundleFile(`${sex}/${f}`));
 
 describe.skipIf(!present)('scan fit on the bundle', () => {
   let model: OrtFitModel;
   let info: ModelInfo;
   beforeAll(async () => {
-    ort.env.wasm.numThreads = 1;
-    ort.env.wasm.wasmBinary = readFileSync('node_modules/onnxruntime-web/dist/ort-wasm-simd-threaded.wasm');
-    info = JSON.parse(readFileSync(bundlePath(`${sex}/model.json`), 'utf8'));
-    const session = (file: string) => ort.InferenceSession.create(readFileSync(bundlePath(`${sex}/${file}`)), { executionProviders: ['wasm'], logSeverityLevel: 3 });
-    model = new OrtFitModel(ort.Tensor, { encoder: await session('skin_encoder.onnx'), fit: await session('fit.onnx'),
-      decoder: await session('decoder.onnx') }, info.vertex_count, info.mean_code.length, LatentUnits.fromLatents(info.latents));
+    ({ model, info } = await bundleFitModel(sex));
   }, 120_000);
 
-  it('fits a decoded body: the loss falls from the encoder\'s start, delta editing at z̃ gives the scan back, post-processing clears the wrap', async () => {
+  it('fits a decoded body: the start steps and the fit lower the encoder\'s error, delta editing at z̃ gives the scan back, post-processing clears the wrap', async () => {
     const n = 3 * info.vertex_count;
     const truth = Float32Array.from(info.latents.map((l, i) => info.mean_code[i] + 0.8 * l.sigma * Math.sin(3 * i + 1)));
     const target = (await model.decode(truth)).slice(0, n);
     const progress: number[] = [];
     const fit = await fitScan(model, target, { onProgress: (p) => progress.push(p.loss) }, { ...PAPER_FIT, maxSteps: 12 });
     expect(fit.steps).toBeGreaterThan(0);
+    // The bundle's start steps take the encoder's code closer to the body before Adam starts.
+    expect(info.start_step?.steps).toBeGreaterThan(0);
+    expect(fit.startMaeMm).toBeLessThan(0.8 * fit.encoderMaeMm);
     expect(fit.maeMm).toBeLessThanOrEqual(fit.startMaeMm);
     expect(fit.maeMm).toBeLessThan(20);
     const edited = applyDelta(target, fit.decoded.subarray(0, n), fit.decoded.subarray(0, n));

@@ -1,31 +1,24 @@
 /** The three example scans end to end in node: read, units, alignment, fit on the bundle of
  * their sex. Skipped when the examples or the bundle are missing. */
 import { existsSync, readFileSync } from 'node:fs';
-import * as ort from 'onnxruntime-web/wasm';
 import { beforeAll, describe, expect, it } from 'vitest';
-import type { ModelInfo, Sex } from '../../src/model/bundleTypes';
-import { OrtFitModel } from '../../src/fit/fitModel';
-import { LatentUnits } from '../../src/fit/latentUnits';
+import type { Sex } from '../../src/model/bundleTypes';
+import type { OrtFitModel } from '../../src/fit/fitModel';
 import { fitScan } from '../../src/fit/scanFit';
 import { importScan } from '../../src/scan/importScan';
 import { parseExampleList } from '../../src/scan/examples';
 import { bundlePath, hasBundleFile } from './bundleFiles';
+import { bundleFitModel, FIT_GRAPHS } from './bundleFitModel';
 
 const examplesDir = bundlePath('../examples/');
 const examples = existsSync(`${examplesDir}examples.json`) ? parseExampleList(JSON.parse(readFileSync(`${examplesDir}examples.json`, 'utf8'))) : [];
-const graphs = ['model.json', 'fit.onnx', 'skin_encoder.onnx', 'decoder.onnx'];
-const usable = examples.filter((e) => e.sex && graphs.every((f) => hasBundleFile(`${e.sex}/${f}`)));
+const usable = examples.filter((e) => e.sex && FIT_GRAPHS.every((f) => hasBundleFile(`${e.sex}/${f}`)));
 
 describe.skipIf(usable.length === 0)('example scans', () => {
   const models = new Map<Sex, { model: OrtFitModel; meanSkin: Float32Array }>();
   beforeAll(async () => {
-    ort.env.wasm.numThreads = 1;
-    ort.env.wasm.wasmBinary = readFileSync('node_modules/onnxruntime-web/dist/ort-wasm-simd-threaded.wasm');
     for (const sex of new Set(usable.map((e) => e.sex!))) {
-      const info: ModelInfo = JSON.parse(readFileSync(bundlePath(`${sex}/model.json`), 'utf8'));
-      const session = (file: string) => ort.InferenceSession.create(readFileSync(bundlePath(`${sex}/${file}`)), { executionProviders: ['wasm'], logSeverityLevel: 3 });
-      const model = new OrtFitModel(ort.Tensor, { encoder: await session('skin_encoder.onnx'), fit: await session('fit.onnx'),
-        decoder: await session('decoder.onnx') }, info.vertex_count, info.mean_code.length, LatentUnits.fromLatents(info.latents));
+      const { model, info } = await bundleFitModel(sex);
       const meanSkin = (await model.decode(Float32Array.from(info.mean_code))).slice(0, 3 * info.vertex_count);
       models.set(sex, { model, meanSkin });
     }
@@ -38,8 +31,9 @@ describe.skipIf(usable.length === 0)('example scans', () => {
     expect(scan.heightM).toBeGreaterThan(1.3);
     const fit = await fitScan(model, scan.skin);
     console.log(`${example.file}: ${scan.unit}, height ${(scan.heightM * 100).toFixed(1)} cm, aligned RMS ${(scan.alignedRmsM * 1000).toFixed(1)} mm;`,
-      `fit ${fit.steps} steps (${fit.stopReason}), skin MAE ${fit.startMaeMm.toFixed(2)} → ${fit.maeMm.toFixed(2)} mm, ${fit.ms.toFixed(0)} ms`);
+      `fit ${fit.steps} steps (${fit.stopReason}), skin MAE ${fit.encoderMaeMm.toFixed(2)} (encoder) → ${fit.startMaeMm.toFixed(2)} (start) → ${fit.maeMm.toFixed(2)} mm, ${fit.ms.toFixed(0)} ms`);
     expect(fit.maeMm).toBeLessThanOrEqual(fit.startMaeMm);
+    if (Number.isFinite(fit.encoderMaeMm)) expect(fit.startMaeMm).toBeLessThan(fit.encoderMaeMm);
     expect(fit.maeMm).toBeLessThan(15);
   }, 180_000);
 });

@@ -26,6 +26,7 @@ from training.evaluation import figures
 from training.evaluation.fitting import FitConfig, fit_codes
 from training.evaluation.pca_baseline import fit_pca_regression
 from training.export.skin_encoder import SkinEncoderConfig, fit_skin_encoder, level_vertices, skin_encoder_for
+from training.export.start_step import StartStepConfig, gauss_newton_start_step, refine_start, soft_tissue_latents
 from training.export.run import training_codes, training_layers
 from training.measurements import NAMES
 from training.model.edit_directions import edit_directions, measurement_entries
@@ -128,13 +129,20 @@ def evaluate(sex: str, checkpoint: Path, out: Path, seed: int = 0, smoke: bool =
     ridge_encoder = fit_skin_encoder(train_skins, train_codes, keep, encoder_config)  # before its refinement
     skins = torch.from_numpy(x[:, :v])
     with torch.no_grad():
-        z0 = encoder(skins)
+        z_encoder = encoder(skins)
         z0_ridge = ridge_encoder(skins)
+    decode_skin = lambda z: model.decode(z)[:, :v]
+    # The start the fits begin from, as in the browser: the encoder's code, then the start steps.
+    start_config = StartStepConfig()
+    start_step = gauss_newton_start_step(decode_skin, train_codes.mean(0), train_codes.std(0),
+                                         level_vertices([p.keep.numpy() for p in model.skin.pools], start_config.level),
+                                         soft_tissue_latents(model.config), start_config)
+    z0 = refine_start(start_step, decode_skin, skins, z_encoder, start_config.steps)
     code_mean, code_sigma = (torch.from_numpy(s).float() for s in (train_codes.mean(0), train_codes.std(0)))
 
     def fit_figures(config: FitConfig) -> dict:
         started = time.perf_counter()
-        z_fit, _, steps = fit_codes(lambda z: model.decode(z)[:, :v], z0, skins, torch.ones(len(x), v),
+        z_fit, _, steps = fit_codes(decode_skin, z0, skins, torch.ones(len(x), v),
                                     code_mean, code_sigma, config)
         seconds = time.perf_counter() - started
         x_fit = _decode(model, z_fit.numpy())
@@ -152,6 +160,7 @@ def evaluate(sex: str, checkpoint: Path, out: Path, seed: int = 0, smoke: bool =
     x_guess = _decode(model, z0.numpy())
     guess_skin = mean_absolute_error_mm(x_guess[:, :v], x[:, :v])
     guess_ridge_skin = mean_absolute_error_mm(_decode(model, z0_ridge.numpy())[:, :v], x[:, :v])
+    guess_encoder_skin = mean_absolute_error_mm(_decode(model, z_encoder.numpy())[:, :v], x[:, :v])
 
     # Barlow Twins cross-correlations on random test quadruplets (as in training, bigger batch).
     code_grid = _encode(model, xs.reshape(n * n, *xs.shape[2:]), ms.reshape(n * n, -1)).reshape(n, n, -1) \
@@ -254,7 +263,9 @@ def evaluate(sex: str, checkpoint: Path, out: Path, seed: int = 0, smoke: bool =
         "ae_euclidean_skin_mm": _stats(error[:, :v].mean(1)), "ae_euclidean_wrap_mm": _stats(error[:, v:].mean(1)),
         "ae_max_vertex_mm": float(per_vertex.max()), "ae_max_error_mm": float(error.max()),
         **fit, "fit_start_skin_mae_mm": _stats(guess_skin),
+        "fit_start_encoder_skin_mae_mm": _stats(guess_encoder_skin),
         "fit_start_ridge_skin_mae_mm": _stats(guess_ridge_skin),
+        "fit_start_step": dataclasses.asdict(start_config),
         "skin_encoder": encoder_summary,
         "fit_code_units": "Adam on u = (z - mean) / sigma of the training codes (evaluation/fitting.py)",
         "fit_ablation_smaller_lr": fit_small_step,

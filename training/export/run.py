@@ -1,6 +1,6 @@
 """``python -m training export --sex S --checkpoint runs/S/best.pt --out public/models``.
 
-Writes public/models/<sex>/: decoder.onnx, fit.onnx, skin_encoder.onnx, model.json,
+Writes public/models/<sex>/: decoder.onnx, fit.onnx, skin_encoder.onnx, start_step.onnx, model.json,
 topology.json, skeleton.json, rbf.json (plus the measurement files the data report wrote),
 checks every graph against torch with onnxruntime, and refreshes manifest.json.
 """
@@ -19,7 +19,8 @@ from training import bundle
 from training.dataset import DataConfig, TrainingData
 from training.export import bundle_files, graphs
 from training.export.rbf import build_rbf_system
-from training.export.skin_encoder import SkinEncoderConfig, skin_encoder_for
+from training.export.skin_encoder import SkinEncoderConfig, level_vertices, skin_encoder_for
+from training.export.start_step import StartStepConfig, gauss_newton_start_step, soft_tissue_latents
 from training.measurements import NAMES, LENGTHS
 from training.model.edit_directions import edit_directions, measurement_entries
 from training.model.network import latent_layout, latent_names
@@ -156,6 +157,22 @@ def export(sex: str, checkpoint: Path, out: Path, rbf_centers: int = 300) -> dic
     got = graphs.onnx_outputs(folder / "skin_encoder.onnx", {"skin": skin_probe[:1].numpy()})[0]
     encoder_error = float(np.abs(got - ref).max())
 
+    # The start step after the encoder: the decoder's linearization at the mean code.
+    start_config = StartStepConfig()
+    start_step = gauss_newton_start_step(
+        lambda z: model.decode(z)[:, :v], codes.mean(0), codes.std(0),
+        level_vertices([p.keep.numpy() for p in model.skin.pools], start_config.level),
+        soft_tissue_latents(model.config), start_config).eval()
+    with torch.no_grad():
+        z_probe = encoder(skin_probe[:1])
+        decoded_probe = decoder(z_probe)
+        ref = start_step(skin_probe[:1], decoded_probe, z_probe).numpy()
+    graphs.export_onnx(start_step, (skin_probe[:1], decoded_probe, z_probe), folder / "start_step.onnx",
+                       ["skin", "vertices", "z"], ["z_next"])
+    got = graphs.onnx_outputs(folder / "start_step.onnx", {
+        "skin": skin_probe[:1].numpy(), "vertices": decoded_probe.numpy(), "z": z_probe.numpy()})[0]
+    start_step_error = float(np.abs(got - ref).max())
+
     # Topology, skeleton, RBF warp.
     wrap32 = data.template_wrap.astype(np.float32).astype(np.float64)
     rbf = build_rbf_system(wrap32, rbf_centers, candidates=np.flatnonzero(~e_mask))
@@ -170,11 +187,13 @@ def export(sex: str, checkpoint: Path, out: Path, rbf_centers: int = 300) -> dic
     for name, payload in files.items():
         (folder / name).write_text(json.dumps(payload, separators=(",", ":")) + "\n")
     checks = {"decoder_max_abs_error_m": decoder_error, "fit_max_relative_error": gradient_error,
-              "skin_encoder_max_abs_error": encoder_error, "int32_index_bytes_saved": saved}
+              "skin_encoder_max_abs_error": encoder_error, "start_step_max_abs_error": start_step_error,
+              "int32_index_bytes_saved": saved}
     model_json = {
         "format": "tailorme-bundle", "version": bundle.BUNDLE_VERSION, "sex": sex, "vertex_count": v,
         "units": "meters", "axes": "z up, +x the body's left, -y the front",
         "files": {"decoder": "decoder.onnx", "fit": "fit.onnx", "skin_encoder": "skin_encoder.onnx",
+                  "start_step": "start_step.onnx",
                   "topology": "topology.json", "skeleton": "skeleton.json", "rbf": "rbf.json",
                   "measurements": "measurements.json", "test_vectors": "measurement-test-vectors.json"},
         "decoder": {"input": "z", "input_shape": [1, 103], "output": "vertices",
@@ -185,6 +204,12 @@ def export(sex: str, checkpoint: Path, out: Path, rbf_centers: int = 300) -> dic
                 "loss": "weighted mean L1 skin distance in meters: sum_v w_v sum_c |x_vc - t_vc| / (3 sum_v w_v)"},
         "skin_encoder": {"input": "skin", "input_shape": [1, v, 3], "output": "z", "output_shape": [1, 103],
                          "config": dataclasses.asdict(encoder_config), "training": encoder_summary},
+        "start_step": {"inputs": {"skin": [1, v, 3], "vertices": [1, 2 * v, 3], "z": [1, 103]},
+                       "outputs": {"z_next": [1, 103]}, "steps": start_config.steps,
+                       "about": "after skin_encoder: repeat steps times z = start_step(skin, decoder(z), z), "
+                                "a Gauss-Newton step of the soft-tissue latents with the decoder linearized at the mean code "
+                                "(training/export/start_step.py); then the Adam fit",
+                       "config": dataclasses.asdict(start_config)},
         "latents": latent_entries(model, codes), "mean_code": _float32_digits(codes.mean(0)),
         "measurement_edit_directions": {
             "about": "per measurement, the code change per unit of its normalized value (value_m - mean_m) / std_m "

@@ -1,0 +1,91 @@
+"""The fit's start step (training/export/start_step.py) on small synthetic decoders."""
+from __future__ import annotations
+
+import numpy as np
+import torch
+
+from training.export import graphs
+from training.export.start_step import StartStepConfig, gauss_newton_start_step, refine_start, soft_tissue_latents
+from training.model.network import ModelConfig, latent_layout
+
+VERTICES, CODE = 60, 5
+ALL = np.ones(CODE, bool)
+
+
+def _linear_decoder(seed: int = 0):
+    rng = np.random.default_rng(seed)
+    base = torch.from_numpy(rng.standard_normal((VERTICES, 3)).astype(np.float32))
+    basis = torch.from_numpy(rng.standard_normal((CODE, VERTICES, 3)).astype(np.float32)) * 0.01
+    return lambda z: base + torch.einsum("bc,cvd->bvd", z, basis)
+
+
+def test_one_step_solves_a_linear_decoder_from_its_kept_vertices():
+    decode = _linear_decoder()
+    mean, sigma = np.full(CODE, 0.3), np.linspace(0.5, 2.0, CODE)
+    keep = np.arange(0, VERTICES, 4)  # 15 vertices, 45 rows for 5 unknowns
+    step = gauss_newton_start_step(decode, mean, sigma, keep, ALL, StartStepConfig(ridge=1e-9))
+    truth = torch.tensor([[0.1, -1.2, 2.0, 0.4, -0.7]])
+    start = torch.zeros(1, CODE)
+    skin = decode(truth)
+    # The decoded input may carry wrap rows after the skin; only kept skin rows are read.
+    decoded = torch.cat([decode(start), torch.full((1, VERTICES, 3), 9.0)], 1)
+    with torch.no_grad():
+        got = step(skin, decoded, start)
+    np.testing.assert_allclose(got.numpy(), truth.numpy(), atol=1e-4)
+    assert step.gain.shape == (CODE, 3 * len(keep))
+
+
+def test_steps_bring_a_curved_decoder_closer_and_the_ridge_holds_them_back():
+    linear = _linear_decoder(1)
+    decode = lambda z: linear(z) + 0.004 * torch.sin(2 * z).sum(1)[:, None, None]
+    mean, sigma = np.zeros(CODE), np.ones(CODE)
+    keep = np.arange(VERTICES)
+    truth = torch.tensor([[0.8, -0.5, 0.3, 1.0, -0.9]])
+    skin = decode(truth)
+    errors = []
+    for steps in range(4):
+        z = refine_start(gauss_newton_start_step(decode, mean, sigma, keep, ALL, StartStepConfig(ridge=1e-6)),
+                         decode, skin, torch.zeros(1, CODE), steps)
+        errors.append(float((decode(z) - skin).abs().mean()))
+    assert errors[1] < 0.5 * errors[0] and errors[3] < errors[1]
+    stiff = gauss_newton_start_step(decode, mean, sigma, keep, ALL, StartStepConfig(ridge=100.0))
+    moved = refine_start(stiff, decode, skin, torch.zeros(1, CODE), 1)
+    assert float(moved.abs().max()) < 0.1 * float(truth.abs().max())
+
+
+def test_start_step_onnx_matches_torch(tmp_path):
+    decode = _linear_decoder(2)
+    moved = np.array([False, True, True, False, True])
+    step = gauss_newton_start_step(decode, np.zeros(CODE), np.ones(CODE), np.arange(0, VERTICES, 3), moved).eval()
+    z = torch.randn(1, CODE)
+    skin, decoded = decode(torch.randn(1, CODE)), torch.cat([decode(z), decode(z)], 1)
+    with torch.no_grad():
+        ref = step(skin, decoded, z).numpy()
+    path = tmp_path / "start_step.onnx"
+    graphs.export_onnx(step, (skin, decoded, z), path, ["skin", "vertices", "z"], ["z_next"])
+    got = graphs.onnx_outputs(path, {"skin": skin.numpy(), "vertices": decoded.numpy(), "z": z.numpy()})[0]
+    np.testing.assert_allclose(got, ref, atol=1e-5)
+    np.testing.assert_array_equal(got[0, ~moved], z.numpy()[0, ~moved])  # unmoved latents pass through
+
+
+def test_a_step_of_the_soft_latents_solves_them_with_the_skeleton_held():
+    decode = _linear_decoder(3)
+    moved = np.array([False, False, True, True, True])
+    step = gauss_newton_start_step(decode, np.zeros(CODE), np.ones(CODE), np.arange(VERTICES), moved,
+                                   StartStepConfig(ridge=1e-9))
+    truth = torch.tensor([[0.5, -0.4, 1.1, -0.6, 0.9]])
+    start = truth.clone()
+    start[0, 2:] = 0.0  # skeleton right, soft tissue unknown
+    with torch.no_grad():
+        got = step(decode(truth), decode(start), start)
+    np.testing.assert_allclose(got.numpy(), truth.numpy(), atol=1e-4)
+    assert step.gain.shape == (3, 3 * VERTICES)
+
+
+def test_soft_tissue_latents_are_the_soft_part_and_the_circumferences():
+    config = ModelConfig()
+    layout = dict(latent_layout(config))
+    moved = soft_tissue_latents(config)
+    assert len(moved) == config.latent_size
+    assert moved[layout["soft"]].all() and moved[layout["circumferences"]].all()
+    assert not moved[layout["skeleton"]].any() and not moved[layout["lengths"]].any()
