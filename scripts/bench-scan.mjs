@@ -2,7 +2,7 @@
  * through the app's test hook window.__tailorme.scan (src/ui/testHook.ts), i.e. the panel's
  * own flow and its workers:
  *   fit_ms            file bytes in hand → converged fit: parse, validate, units and alignment
- *                     in the scan worker (page clock) + skin encoder, Adam over fit.onnx and the
+ *                     in the scan worker (page clock) + skin encoder, start steps, Adam over fit.onnx and the
  *                     final decode in the fit worker (worker clock); per example the median of
  *                     --scan-repeats fits after one warm-up fit, then the median over examples
  *   fit_steps         Adam steps of that fit (objective evaluations)
@@ -22,7 +22,9 @@
  *   wasm_vs_ts_speedup  the push-out's TypeScript oracle ÷ its WebAssembly build on the same
  *                     input (the last edit's), median of 5 runs each, median over examples
  * Edits per example: waist −5 cm and −3 cm (soft tissue only: the wrap is kept), arm +3 cm and
- * +2 cm (skeleton: the skin is kept), and two random bodies at 2σ (skin kept). */
+ * +2 cm (skeleton: the skin is kept), and two random bodies at 2σ (skin kept). Beside the
+ * figures, scan.soft_edits: wrap vertices outside the skin after 10 soft-tissue-only samples at
+ * 2σ per example (the inferred skeleton kept), the case the README lists as open. */
 import { readFileSync } from 'node:fs';
 
 const median = (values) => {
@@ -32,8 +34,11 @@ const median = (values) => {
 const mean = (values) => (values.length ? values.reduce((a, b) => a + b, 0) / values.length : null);
 const round = (value, digits = 1) => (value === null || value === undefined ? null : +value.toFixed(digits));
 
-/** Seeds of the random bodies: the protrusion audit's and each example's two random edits. */
-export const SCAN_SEEDS = { scan_random_bodies: 20261214, scan_example_edits: 77 };
+/** Seeds of the random bodies: the protrusion audit's, each example's two random edits, and
+ * each example's soft-tissue-only samples. */
+export const SCAN_SEEDS = { scan_random_bodies: 20261214, scan_example_edits: 77, scan_soft_edits: 4242 };
+/** Soft-tissue-only samples per example (the skeleton kept, as the panel keeps it). */
+const SOFT_EDITS = 10;
 
 /** Targets in bench.mjs's format: name → [text, test]. */
 export const scanTargets = {
@@ -58,7 +63,7 @@ async function switchSex(page, sex) {
 
 /** One example: `repeats` timed fits, then the edits, each audited for protrusions. */
 async function benchExample(page, example, repeats) {
-  return page.evaluate(async ({ file, repeats, seed }) => {
+  return page.evaluate(async ({ file, repeats, seed, softSeed, softCount }) => {
     const hook = window.__tailorme;
     const fits = [];
     for (let r = 0; r < repeats; r++) {
@@ -91,8 +96,18 @@ async function benchExample(page, example, repeats) {
       await hook.timeDecode(fitted);
       await hook.whenIdle();
     }
-    return { fits, audits, postprocess, steps, race };
-  }, { file: example.file, repeats, seed: SCAN_SEEDS.scan_example_edits });
+    // Soft-tissue-only samples at 2σ on the person: the panel keeps the inferred skeleton and
+    // moves the skin over it (the wrap side of Section 5.2). Reported beside the figure.
+    const softEdits = [];
+    for (const code of hook.scan.randomCodes(softCount, 2, softSeed, 'soft', Array.from(fitted))) {
+      await hook.timeDecode(code);
+      await hook.whenIdle();
+      softEdits.push((await hook.scan.audit(null, 'skin')).bodies[0].outsideSkeleton);
+    }
+    await hook.timeDecode(fitted);
+    await hook.whenIdle();
+    return { fits, audits, postprocess, steps, race, softEdits };
+  }, { file: example.file, repeats, seed: SCAN_SEEDS.scan_example_edits, softSeed: SCAN_SEEDS.scan_soft_edits, softCount: SOFT_EDITS });
 }
 
 /** Runs the scan part on an open bench page; returns the figures to merge into results. */
@@ -134,6 +149,7 @@ export async function benchScan(page, { sex, notes, samples = 200, repeats = 3, 
       postprocess_ms: round(median(run.postprocess)), postprocess_runs_ms: run.postprocess.map((v) => round(v)),
       postprocess_steps_ms: Object.fromEntries(Object.keys(run.steps[0] ?? {}).map((k) => [k, round(median(run.steps.map((s) => s[k] ?? 0)))])),
       protrusions: run.audits.map((a) => a.outsideSkeleton), protrusions_with_e: run.audits.map((a) => a.outsideAll),
+      soft_edit_protrusions: run.softEdits,
       push_out_race: run.race,
     });
   }
@@ -151,6 +167,7 @@ export async function benchScan(page, { sex, notes, samples = 200, repeats = 3, 
   const exampleBodies = perExample.flatMap((e) => e.protrusions);
   const randomCounts = random.map((b) => b.outsideSkeleton);
   const counts = [...randomCounts, ...exampleBodies];
+  const softCounts = perExample.flatMap((e) => e.soft_edit_protrusions);
   const races = perExample.map((e) => e.push_out_race).filter(Boolean);
   const results = {
     fit_ms: round(median(perExample.map((e) => e.fit_ms))),
@@ -170,11 +187,15 @@ export async function benchScan(page, { sex, notes, samples = 200, repeats = 3, 
         final_violations: random.reduce((a, b) => a + (b.pushOut?.finalViolations ?? 0), 0) },
       example_bodies: { count: exampleBodies.length, protrusions: exampleBodies.reduce((a, b) => a + b, 0),
         bodies_with_protrusions: exampleBodies.filter((c) => c > 0).length },
+      soft_edits: { count: softCounts.length, spread_sigma: 2, fixed_layer: 'wrap', protrusions: softCounts.reduce((a, b) => a + b, 0),
+        bodies_with_protrusions: softCounts.filter((c) => c > 0).length },
     },
   };
-  notes.push(`scan: fit_ms = import (scan worker) + encoder, Adam and final decode (fit worker), median over ${perExample.length} examples of the median of ${repeats} fits each`);
+  notes.push(`scan: fit_ms = import (scan worker) + encoder, start steps, Adam and final decode (fit worker), median over ${perExample.length} examples of the median of ${repeats} fits each`);
   notes.push('scan: fit_skin_mae_mm = Eq. (10), mean |dx|,|dy|,|dz| of the fitted model skin g(z̃) to the imported example scan (held-out subject + 1 mm noise per coordinate, ≈ 0.8 mm from noise alone); fit_skin_euclidean_mm = mean per-vertex distance (≈ 1.6 mm from noise)');
   notes.push(`scan: protrusions = skeleton-wrap vertices outside the skin, ${random.length} random bodies at 2σ (${results.scan.random_samples.protrusions} in ${results.scan.random_samples.bodies_with_protrusions}) + ${exampleBodies.length} fitted-example bodies (${results.scan.example_bodies.protrusions} in ${results.scan.example_bodies.bodies_with_protrusions})`);
+  const soft = results.scan.soft_edits;
+  notes.push(`scan: not in that figure: ${soft.count} soft-tissue-only samples at 2σ on the fitted examples (skeleton kept) leave ${soft.protrusions} wrap vertices outside the skin in ${soft.bodies_with_protrusions} bodies (scan.soft_edits)`);
   for (const e of perExample) {
     notes.push(`scan ${e.file}: fit ${e.fit_ms} ms (${e.fit_steps} steps, ${e.stop_reason}), g(z̃)→scan ${e.fit_skin_mae_mm} mm (Eq. 10; ${e.fit_skin_euclidean_mm} mm Euclidean), post-processing ${e.postprocess_ms} ms ${JSON.stringify(e.postprocess_steps_ms)}, protrusions ${e.protrusions.join('/')}`);
   }

@@ -252,10 +252,10 @@ export class ScanPanel {
       },
       lastPerson: () => (this.lastPerson ? { postprocessMs: this.lastPerson.postprocessMs,
         postprocessStepsMs: { ...this.lastPerson.postprocessStepsMs } } : null),
-      randomCodes: (count, spread, seed) => {
+      randomCodes: (count, spread, seed, group = 'all', base) => {
         const latents = this.host.latents();
-        const mean = latents.map((l) => l.mean);
-        return Array.from({ length: count }, (_, k) => sampleCode(latents, mean, spread, 'all', seededUniform(seed + k)));
+        const kept = base ?? latents.map((l) => l.mean);
+        return Array.from({ length: count }, (_, k) => sampleCode(latents, kept, spread, group, seededUniform(seed + k)));
       },
       audit: async (codes, fixedLayer, racePushOut = 0) => {
         if (!this.session) throw new Error('no scan session yet (fit an example first)');

@@ -1,6 +1,7 @@
 /** A small, read-mostly hook on window for end-to-end tests and the benchmark: reading the
  * vertices shown, the readouts, and timing decodes inside the page (apart from rendering). */
 import type { AuditedBody, FitSummary, PushOutRace } from '../fit/scanSessionProtocol';
+import type { LatentGroup } from '../model/latentSpace';
 import type { FixedLayer } from '../postprocess/postprocessLayers';
 import type { BodyState } from './bodyState';
 import type { BodyReadouts } from './readouts';
@@ -47,8 +48,9 @@ export interface ScanTestHook {
   fitExample(file: string): Promise<ScanFitReport>;
   /** Post-processing of the person shown last: total and by step (worker ms). */
   lastPerson(): { postprocessMs: number; postprocessStepsMs: Record<string, number> } | null;
-  /** Random codes of the current sex: every latent N(mean, (spread σ)²), seeded. */
-  randomCodes(count: number, spread: number, seed: number): number[][];
+  /** Random codes of the current sex, seeded: the latents of `group` N(mean, (spread σ)²), the
+   * others those of `base` (default: the mean code). */
+  randomCodes(count: number, spread: number, seed: number, group?: LatentGroup, base?: number[]): number[][];
   /** Protrusions after post-processing (see ScanSessionClient.audit): of model bodies of
    * `codes`, or of the last person when null; `racePushOut` > 0 also times the push-out. */
   audit(codes: number[][] | null, fixedLayer: FixedLayer, racePushOut?: number): Promise<{ bodies: AuditedBody[]; race: PushOutRace | null }>;
