@@ -54,7 +54,7 @@ export interface CollisionSteps {
 
 export const REFERENCE_COLLISIONS: CollisionSteps = {
   pushOut: (input) => pushOutReference(input),
-  clearSkinOverWrap: (skin, wrap, faces, active) => clearSkinOverWrap(skin, wrap, faces, active, PUSH_OUT_DEFAULTS),
+  clearSkinOverWrap: (skin, wrap, faces, active, adjacency) => clearSkinOverWrap(skin, wrap, faces, active, adjacency, PUSH_OUT_DEFAULTS),
 };
 
 /** Which layer is ground truth and stays: the skin of a fitted scan, or the skeleton wrap

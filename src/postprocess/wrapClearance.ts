@@ -9,6 +9,7 @@
  * `clearSkinOverWrap`), which the worker runs. */
 import { measureClearance, newClearance } from './clearance';
 import { solidContainment } from './containment';
+import type { VertexAdjacency } from './meshTopology';
 import type { PushOutSettings } from './pushOut';
 import { buildSurfaceGrid, type SurfacePoint } from './surfaceQuery';
 
@@ -22,6 +23,46 @@ export interface WrapClearanceStats {
 }
 
 export const CLEARANCE_ROUNDS = 6;
+/** Rings of skin neighbours that follow a moved vertex; ring r moves by the smoothstep taper
+ * w(r) = 1 − 3t² + 2t³, t = r / (SPREAD_RINGS + 1), of the seeds' move, so it falls smoothly
+ * to 0 (a polynomial, so that the WebAssembly build computes the same bits). */
+export const SPREAD_RINGS = 6;
+
+/** w(r) / w(r − 1): the share of ring r − 1's mean move that ring r keeps. */
+export function spreadFactor(r: number, rings: number): number {
+  const w = (k: number): number => {
+    const t = k / (rings + 1);
+    return 1 - t * t * (3 - 2 * t);
+  };
+  return w(r) / w(r - 1);
+}
+
+/** Spreads the moves of the vertices with need > 0 over SPREAD_RINGS rings around them: each
+ * vertex of ring r moves by spreadFactor(r) times the mean move of its neighbours in ring
+ * r − 1, so that the skin moves as a sheet and not as spikes where the wrap is far outside it.
+ * `ring` (scratch, n) marks the ring of each vertex (0: seed, −1: none). */
+export function spreadMoves(need: Float64Array, move: Float64Array, adjacency: VertexAdjacency, ring: Int32Array): void {
+  const n = need.length;
+  for (let v = 0; v < n; v++) ring[v] = need[v] > 0 ? 0 : -1;
+  for (let r = 1; r <= SPREAD_RINGS; r++) {
+    const factor = spreadFactor(r, SPREAD_RINGS);
+    for (let v = 0; v < n; v++) {
+      if (ring[v] !== -1) continue;
+      let count = 0, x = 0, y = 0, z = 0;
+      for (let k = adjacency.offsets[v]; k < adjacency.offsets[v + 1]; k++) {
+        const u = adjacency.neighbors[k];
+        if (ring[u] !== r - 1) continue;
+        count++;
+        x += move[3 * u]; y += move[3 * u + 1]; z += move[3 * u + 2];
+      }
+      if (count === 0) continue;
+      const f = factor / count;
+      move[3 * v] = f * x; move[3 * v + 1] = f * y; move[3 * v + 2] = f * z;
+      need[v] = Math.sqrt(move[3 * v] * move[3 * v] + move[3 * v + 1] * move[3 * v + 1] + move[3 * v + 2] * move[3 * v + 2]);
+      ring[v] = r;
+    }
+  }
+}
 
 export interface WrapClearanceResult {
   skin: Float32Array;
@@ -31,11 +72,13 @@ export interface WrapClearanceResult {
 /** Moves `skin` (a copy is returned) so that no active vertex of `wrap` is outside it or
  * within the margin; `faces` is the closed skin's triangulation. */
 export function clearSkinOverWrap(skin: Float32Array, wrap: Float32Array, faces: Uint32Array, active: Uint8Array,
+  adjacency: VertexAdjacency,
   settings: Pick<PushOutSettings, 'marginM' | 'toleranceM' | 'cellSizeM' | 'containmentCellM'>): WrapClearanceResult {
   const n = skin.length / 3;
   const out = skin.slice();
   const need = new Float64Array(n);
   const move = new Float64Array(3 * n);
+  const ring = new Int32Array(n);
   const point: SurfacePoint = { found: false, point: new Float64Array(3), normal: new Float64Array(3), distance: 0 };
   const clearance = newClearance();
   const stats: WrapClearanceStats = { initialViolations: 0, finalViolations: 0, outside: 0, rounds: 0 };
@@ -69,6 +112,7 @@ export function clearSkinOverWrap(skin: Float32Array, wrap: Float32Array, faces:
     stats.outside = outside;
     if (violators === 0 || round === CLEARANCE_ROUNDS) break;
     stats.rounds = round + 1;
+    spreadMoves(need, move, adjacency, ring);
     for (let v = 0; v < n; v++) {
       if (need[v] === 0) continue;
       out[3 * v] += move[3 * v]; out[3 * v + 1] += move[3 * v + 1]; out[3 * v + 2] += move[3 * v + 2];

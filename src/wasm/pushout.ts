@@ -749,13 +749,44 @@ export function pushOut(side: f64, margin: f64, tolerance: f64, collisionWeight:
   for (let i = 0; i < 3 * n; i++) unchecked(output[i] = <f32>x[i]);
 }
 
+/** `spreadMoves` (and `spreadFactor`) of src/postprocess/wrapClearance.ts over diag (how far each skin vertex must
+ * move) and scratch (its move), with `ring` marking each vertex's ring (0: seed, −1: none). */
+function spreadWeight(k: i32, rings: i32): f64 {
+  const t = <f64>k / <f64>(rings + 1);
+  return 1 - t * t * (3 - 2 * t);
+}
+
+function spreadMoves(rings: i32): void {
+  for (let v = 0; v < n; v++) unchecked(ring[v] = unchecked(diag[v]) > 0 ? 0 : -1);
+  for (let r = 1; r <= rings; r++) {
+    const factor = spreadWeight(r, rings) / spreadWeight(r - 1, rings);
+    for (let v = 0; v < n; v++) {
+      if (unchecked(ring[v]) != -1) continue;
+      let count = 0;
+      let sx: f64 = 0, sy: f64 = 0, sz: f64 = 0;
+      for (let k = unchecked(offsets[v]); k < unchecked(offsets[v + 1]); k++) {
+        const u = unchecked(neighbors[k]);
+        if (unchecked(ring[u]) != r - 1) continue;
+        count++;
+        sx += unchecked(scratch[3 * u]); sy += unchecked(scratch[3 * u + 1]); sz += unchecked(scratch[3 * u + 2]);
+      }
+      if (count == 0) continue;
+      const f = factor / <f64>count;
+      const mx = f * sx, my = f * sy, mz = f * sz;
+      unchecked(scratch[3 * v] = mx); unchecked(scratch[3 * v + 1] = my); unchecked(scratch[3 * v + 2] = mz);
+      unchecked(diag[v] = Math.sqrt(mx * mx + my * my + mz * mz));
+      unchecked(ring[v] = r);
+    }
+  }
+}
+
 /** The wrap side of a soft-tissue edit, the build of src/postprocess/wrapClearance.ts (its
  * oracle): the skin, written at fixedPtr over the closed triangulation at facesPtr (and the
  * same at solidFacesPtr), moves until no active wrap vertex (at freePtr) lies outside it or
  * within the margin; the wrap stays. The skin's grids are rebuilt each round, since it moves.
  * Result in `output`; rounds() and the violation counts as for the push-out. */
 export function clearSkinOverWrap(margin: f64, tolerance: f64, cellSize0: f64, triangleCount: i32, containmentCell: f64,
-  maxRounds: i32): void {
+  maxRounds: i32, spreadRings: i32): void {
   faceCount = triangleCount;
   solidCount = triangleCount;
   solidCell = containmentCell;
@@ -798,6 +829,7 @@ export function clearSkinOverWrap(margin: f64, tolerance: f64, cellSize0: f64, t
     statOutside = outside;
     if (violators == 0 || round == maxRounds) break;
     statRounds = round + 1;
+    spreadMoves(spreadRings);
     for (let v = 0; v < n; v++) {
       if (unchecked(diag[v]) == 0) continue;
       for (let a = 0; a < 3; a++) unchecked(fixed[3 * v + a] = <f32>(<f64>unchecked(fixed[3 * v + a]) + unchecked(scratch[3 * v + a])));
