@@ -20,7 +20,7 @@ from training.dataset import DataConfig, TrainingData
 from training.export import bundle_files, graphs
 from training.export.rbf import build_rbf_system
 from training.export.skin_encoder import SkinEncoderConfig, level_vertices, skin_encoder_for
-from training.export.start_step import StartStepConfig, gauss_newton_start_step, soft_tissue_latents
+from training.export.start_step import StartStepConfig, gauss_newton_start_step, learned_soft_latents
 from training.measurements import NAMES, LENGTHS
 from training.model.edit_directions import edit_directions, measurement_entries
 from training.model.network import latent_layout, latent_names
@@ -162,7 +162,7 @@ def export(sex: str, checkpoint: Path, out: Path, rbf_centers: int = 300) -> dic
     start_step = gauss_newton_start_step(
         lambda z: model.decode(z)[:, :v], codes.mean(0), codes.std(0),
         level_vertices([p.keep.numpy() for p in model.skin.pools], start_config.level),
-        soft_tissue_latents(model.config), start_config).eval()
+        learned_soft_latents(model.config), start_config).eval()
     with torch.no_grad():
         z_probe = encoder(skin_probe[:1])
         decoded_probe = decoder(z_probe)
@@ -207,7 +207,7 @@ def export(sex: str, checkpoint: Path, out: Path, rbf_centers: int = 300) -> dic
         "start_step": {"inputs": {"skin": [1, v, 3], "vertices": [1, 2 * v, 3], "z": [1, 103]},
                        "outputs": {"z_next": [1, 103]}, "steps": start_config.steps,
                        "about": "after skin_encoder: repeat steps times z = start_step(skin, decoder(z), z), "
-                                "a Gauss-Newton step of the soft-tissue latents with the decoder linearized at the mean code "
+                                "a Gauss-Newton step of the learned soft-tissue latents with the decoder linearized at the mean code "
                                 "(training/export/start_step.py); then the Adam fit",
                        "config": dataclasses.asdict(start_config)},
         "latents": latent_entries(model, codes), "mean_code": _float32_digits(codes.mean(0)),

@@ -11,15 +11,19 @@ The step is the decoder's linearization at the mean code, prefactorized once:
 with u the code in sigma units (as the fit uses), S the latents the step moves, J_S = d
 g_skin[keep] / d u_S at the mean code, and r = ridge times the mean diagonal of J_S^T J_S.
 
-S is the soft-tissue part (the 48 learned soft latents and the four circumferences): the
-skeleton stays the skin encoder's, which was refined against skin and skeleton wrap together,
-and the soft tissue explains what the skin still misses. Moving every latent fits the skin
-closer but lets the skeleton absorb the residual the autoencoder cannot represent (validation
-split, female, 3 steps: skin 2.69 vs 2.83 mm, skeleton wrap 5.21 vs 3.10 mm, Eq. 10).
+S is the 48 learned soft-tissue latents. The skeleton stays the skin encoder's, which was
+refined against skin and skeleton wrap together, and the soft tissue explains what the skin
+still misses. Moving every latent fits the skin closer but lets the skeleton absorb the
+residual the autoencoder cannot represent (validation split, female, 3 steps: skin 2.69 vs
+2.83 mm, skeleton wrap 5.21 vs 3.10 mm, Eq. 10). The four circumference inputs stay the
+encoder's too: they are what the sliders show in centimeters, and a step over them fitted the
+skin about as well (2.86 vs 2.89 mm on 60 female test pairs, a one-off check) but moved them
+away from the scan's own circumferences (waist 2.8 -> 4.3 cm, abdomen 2.2 -> 4.0 cm mean
+absolute difference).
 
 K has sigma folded in, so the graph is one gather, a subtraction and two matrix products (the
 second places the |S| entries into the code): the skin vertices kept at hierarchy level 3 (209
-of them) keep it at about 0.14 MB of the bundle. Each step needs one decode of the current
+of them) keep it at about 0.13 MB of the bundle. Each step needs one decode of the current
 code, which the browser runs with decoder.onnx, so the step's graph holds no decoder.
 """
 from __future__ import annotations
@@ -38,10 +42,10 @@ from training.model.network import ModelConfig, latent_layout
 class StartStepConfig:
     level: int = 3  # the hierarchy level whose skin vertices the step reads
     # Ridge relative to the mean diagonal of J_S^T J_S. Picked on the validation split (female
-    # and male, from 0.03, 0.1, 0.3), not on the test split the reports use.
+    # and male, from 0.03, 0.1, 0.3; with the circumferences in S), not on the test split.
     ridge: float = 0.1
-    # Validation split, ridge 0.1, soft latents: skin 3.03 / 2.87 / 2.83 mm (female) and 2.94 /
-    # 2.80 / 2.77 mm (male) after 1 / 2 / 3 steps, from the encoder's 3.64 / 3.62 mm.
+    # Validation split, ridge 0.1, soft latents with the circumferences: skin 3.03 / 2.87 / 2.83
+    # mm (female) and 2.94 / 2.80 / 2.77 mm (male) after 1 / 2 / 3 steps, from 3.64 / 3.62 mm.
     steps: int = 3
 
 
@@ -64,12 +68,10 @@ class StartStep(nn.Module):
         return z + (residual @ self.gain.T) @ self.placement
 
 
-def soft_tissue_latents(config: ModelConfig) -> np.ndarray:
-    """(D,) bool: the latents of the soft-tissue part, learned and circumferences."""
-    layout = dict(latent_layout(config))
+def learned_soft_latents(config: ModelConfig) -> np.ndarray:
+    """(D,) bool: the learned soft-tissue latents (not the injected circumferences)."""
     moved = np.zeros(config.latent_size, bool)
-    for part in ("soft", "circumferences"):
-        moved[layout[part]] = True
+    moved[dict(latent_layout(config))["soft"]] = True
     return moved
 
 
@@ -78,7 +80,7 @@ def gauss_newton_start_step(decode_skin: Callable[[torch.Tensor], torch.Tensor],
                             config: StartStepConfig = StartStepConfig()) -> StartStep:
     """The step for a decoder; decode_skin: z (B, D) -> skin (B, V, 3) m. code_mean and
     code_sigma (D,) are the training codes' (the fit's sigma units); moved (D,) bool: the
-    latents the step changes (``soft_tissue_latents`` for the bundle's)."""
+    latents the step changes (``learned_soft_latents`` for the bundle's)."""
     mean = torch.as_tensor(code_mean, dtype=torch.float32)
     sigma = torch.as_tensor(code_sigma, dtype=torch.float32)
     ids = torch.as_tensor(np.asarray(keep), dtype=torch.int64)

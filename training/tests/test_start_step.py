@@ -5,7 +5,7 @@ import numpy as np
 import torch
 
 from training.export import graphs
-from training.export.start_step import StartStepConfig, gauss_newton_start_step, refine_start, soft_tissue_latents
+from training.export.start_step import StartStepConfig, gauss_newton_start_step, refine_start, learned_soft_latents
 from training.model.network import ModelConfig, latent_layout
 
 VERTICES, CODE = 60, 5
@@ -82,10 +82,11 @@ def test_a_step_of_the_soft_latents_solves_them_with_the_skeleton_held():
     assert step.gain.shape == (3, 3 * VERTICES)
 
 
-def test_soft_tissue_latents_are_the_soft_part_and_the_circumferences():
+def test_the_bundle_step_moves_the_learned_soft_latents_only():
     config = ModelConfig()
     layout = dict(latent_layout(config))
-    moved = soft_tissue_latents(config)
-    assert len(moved) == config.latent_size
-    assert moved[layout["soft"]].all() and moved[layout["circumferences"]].all()
-    assert not moved[layout["skeleton"]].any() and not moved[layout["lengths"]].any()
+    moved = learned_soft_latents(config)
+    assert len(moved) == config.latent_size and moved.sum() == config.soft_latents
+    assert moved[layout["soft"]].all()
+    for part in ("skeleton", "lengths", "circumferences"):
+        assert not moved[layout[part]].any()
