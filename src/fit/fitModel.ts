@@ -2,7 +2,22 @@
  * tested with a toy model: the skin encoder and the start step (the start code), fit.onnx (skin
  * L1 loss and its gradient with respect to the code) and the decoder (skin and wrap of a code). */
 import type { InferenceSession, Tensor } from 'onnxruntime-web';
+import { AssetError } from '../model/assets';
+import type { ModelInfo } from '../model/bundleTypes';
 import type { LatentUnits } from './latentUnits';
+
+/** More start steps than this in model.json means a corrupt bundle (the export writes 3). */
+export const MAX_START_STEPS = 10;
+
+/** model.json's start_step.steps (0 when the bundle has no start step), checked: a corrupt
+ * value is an AssetError naming `file`. */
+export function startStepCount(info: Pick<ModelInfo, 'start_step'>, file: string): number {
+  const steps: unknown = info.start_step?.steps ?? 0;
+  if (typeof steps !== 'number' || !Number.isInteger(steps) || steps < 0 || steps > MAX_START_STEPS) {
+    throw new AssetError(file, `${file}: start_step.steps must be a whole number from 0 to ${MAX_START_STEPS}, not ${JSON.stringify(steps)}`);
+  }
+  return steps;
+}
 
 export interface FitModel {
   readonly vertexCount: number;

@@ -18,7 +18,7 @@ import { pushOutReference, type PushOutInput, type PushOutResult, type PushOutSt
 import { WasmPushOut } from '../wasm/pushOutWasm';
 import { pushOutWasmUrl } from '../wasm/wasmAsset';
 import { applyDelta, displacementMm, meanDistanceMm } from './deltaEdit';
-import { OrtFitModel } from './fitModel';
+import { OrtFitModel, startStepCount } from './fitModel';
 import { LatentUnits } from './latentUnits';
 import { fitScan } from './scanFit';
 import type { AuditedBody, PersonBody, PersonShown, PushOutRace, ScanSessionRequest, ScanSessionResponse } from './scanSessionProtocol';
@@ -60,7 +60,8 @@ async function load(sex: 'female' | 'male', modelsUrl: string): Promise<void> {
   const assets = await loadBodyAssets(verified, sex);
   const file = (key: string, fallback: string): string => `${sex}/${assets.info.files[key] ?? fallback}`;
   // The start step is optional: a bundle without it starts the fit from the encoder's code.
-  const startStepFile = assets.info.start_step && assets.info.files.start_step ? `${sex}/${assets.info.files.start_step}` : null;
+  const startSteps = startStepCount(assets.info, `${sex}/model.json`);
+  const startStepFile = startSteps && assets.info.files.start_step ? `${sex}/${assets.info.files.start_step}` : null;
   const [fitBytes, encoderBytes, startStepBytes, topology] = await Promise.all([
     verified.bytes(file('fit', 'fit.onnx')), verified.bytes(file('skin_encoder', 'skin_encoder.onnx')),
     startStepFile ? verified.bytes(startStepFile) : Promise.resolve(null),
@@ -75,7 +76,7 @@ async function load(sex: 'female' | 'male', modelsUrl: string): Promise<void> {
   ]);
   const n = assets.info.vertex_count;
   const model = new OrtFitModel(ort.Tensor, {
-    encoder, fit, decoder, startStep: startStep ? { session: startStep, steps: assets.info.start_step!.steps } : undefined,
+    encoder, fit, decoder, startStep: startStep && startSteps ? { session: startStep, steps: startSteps } : undefined,
   }, n, assets.info.mean_code.length, LatentUnits.fromLatents(assets.info.latents));
   const meanDecoded = await model.decode(Float32Array.from(assets.info.mean_code));
   const meanSkin = meanDecoded.slice(0, 3 * n);

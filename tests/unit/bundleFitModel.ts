@@ -3,7 +3,7 @@
 import { readFileSync } from 'node:fs';
 import * as ort from 'onnxruntime-web/wasm';
 import type { ModelInfo, Sex } from '../../src/model/bundleTypes';
-import { OrtFitModel } from '../../src/fit/fitModel';
+import { OrtFitModel, startStepCount } from '../../src/fit/fitModel';
 import { LatentUnits } from '../../src/fit/latentUnits';
 import { bundlePath } from './bundleFiles';
 
@@ -15,8 +15,8 @@ export async function bundleFitModel(sex: Sex): Promise<{ model: OrtFitModel; in
   const info: ModelInfo = JSON.parse(readFileSync(bundlePath(`${sex}/model.json`), 'utf8'));
   const session = (file: string) => ort.InferenceSession.create(readFileSync(bundlePath(`${sex}/${file}`)),
     { executionProviders: ['wasm'], logSeverityLevel: 3 });
-  const startStep = info.start_step && info.files.start_step
-    ? { session: await session(info.files.start_step), steps: info.start_step.steps } : undefined;
+  const steps = startStepCount(info, `${sex}/model.json`);
+  const startStep = steps && info.files.start_step ? { session: await session(info.files.start_step), steps } : undefined;
   const model = new OrtFitModel(ort.Tensor, {
     encoder: await session('skin_encoder.onnx'), fit: await session('fit.onnx'), decoder: await session('decoder.onnx'), startStep,
   }, info.vertex_count, info.mean_code.length, LatentUnits.fromLatents(info.latents));
