@@ -37,8 +37,9 @@ const round = (value, digits = 1) => (value === null || value === undefined ? nu
 /** Seeds of the random bodies: the protrusion audit's, each example's two random edits, and
  * each example's soft-tissue-only samples. */
 export const SCAN_SEEDS = { scan_random_bodies: 20261214, scan_example_edits: 77, scan_soft_edits: 4242 };
-/** Soft-tissue-only samples per example (the skeleton kept, as the panel keeps it). */
-const SOFT_EDITS = 10;
+/** Soft-tissue-only samples per example (the skeleton kept, as the panel keeps it), at the
+ * panel's default spread. */
+const SOFT_EDITS = { count: 10, spreadSigma: 2 };
 
 /** Targets in bench.mjs's format: name → [text, test]. */
 export const scanTargets = {
@@ -63,7 +64,7 @@ async function switchSex(page, sex) {
 
 /** One example: `repeats` timed fits, then the edits, each audited for protrusions. */
 async function benchExample(page, example, repeats) {
-  return page.evaluate(async ({ file, repeats, seed, softSeed, softCount }) => {
+  return page.evaluate(async ({ file, repeats, seed, softSeed, soft }) => {
     const hook = window.__tailorme;
     const fits = [];
     for (let r = 0; r < repeats; r++) {
@@ -99,7 +100,7 @@ async function benchExample(page, example, repeats) {
     // Soft-tissue-only samples at 2σ on the person: the panel keeps the inferred skeleton and
     // moves the skin over it (the wrap side of Section 5.2). Reported beside the figure.
     const softEdits = [];
-    for (const code of hook.scan.randomCodes(softCount, 2, softSeed, 'soft', Array.from(fitted))) {
+    for (const code of hook.scan.randomCodes(soft.count, soft.spreadSigma, softSeed, 'soft', Array.from(fitted))) {
       await hook.timeDecode(code);
       await hook.whenIdle();
       softEdits.push((await hook.scan.audit(null, 'skin')).bodies[0].outsideSkeleton);
@@ -107,7 +108,7 @@ async function benchExample(page, example, repeats) {
     await hook.timeDecode(fitted);
     await hook.whenIdle();
     return { fits, audits, postprocess, steps, race, softEdits };
-  }, { file: example.file, repeats, seed: SCAN_SEEDS.scan_example_edits, softSeed: SCAN_SEEDS.scan_soft_edits, softCount: SOFT_EDITS });
+  }, { file: example.file, repeats, seed: SCAN_SEEDS.scan_example_edits, softSeed: SCAN_SEEDS.scan_soft_edits, soft: SOFT_EDITS });
 }
 
 /** Runs the scan part on an open bench page; returns the figures to merge into results. */
@@ -187,7 +188,7 @@ export async function benchScan(page, { sex, notes, samples = 200, repeats = 3, 
         final_violations: random.reduce((a, b) => a + (b.pushOut?.finalViolations ?? 0), 0) },
       example_bodies: { count: exampleBodies.length, protrusions: exampleBodies.reduce((a, b) => a + b, 0),
         bodies_with_protrusions: exampleBodies.filter((c) => c > 0).length },
-      soft_edits: { count: softCounts.length, spread_sigma: 2, fixed_layer: 'wrap', protrusions: softCounts.reduce((a, b) => a + b, 0),
+      soft_edits: { count: softCounts.length, spread_sigma: SOFT_EDITS.spreadSigma, fixed_layer: 'wrap', protrusions: softCounts.reduce((a, b) => a + b, 0),
         bodies_with_protrusions: softCounts.filter((c) => c > 0).length },
     },
   };
@@ -195,7 +196,7 @@ export async function benchScan(page, { sex, notes, samples = 200, repeats = 3, 
   notes.push('scan: fit_skin_mae_mm = Eq. (10), mean |dx|,|dy|,|dz| of the fitted model skin g(z̃) to the imported example scan (held-out subject + 1 mm noise per coordinate, ≈ 0.8 mm from noise alone); fit_skin_euclidean_mm = mean per-vertex distance (≈ 1.6 mm from noise)');
   notes.push(`scan: protrusions = skeleton-wrap vertices outside the skin, ${random.length} random bodies at 2σ (${results.scan.random_samples.protrusions} in ${results.scan.random_samples.bodies_with_protrusions}) + ${exampleBodies.length} fitted-example bodies (${results.scan.example_bodies.protrusions} in ${results.scan.example_bodies.bodies_with_protrusions})`);
   const soft = results.scan.soft_edits;
-  notes.push(`scan: not in that figure: ${soft.count} soft-tissue-only samples at 2σ on the fitted examples (skeleton kept) leave ${soft.protrusions} wrap vertices outside the skin in ${soft.bodies_with_protrusions} bodies (scan.soft_edits)`);
+  notes.push(`scan: not in that figure: ${soft.count} soft-tissue-only samples at ${soft.spread_sigma}σ on the fitted examples (skeleton kept) leave ${soft.protrusions} wrap vertices outside the skin in ${soft.bodies_with_protrusions} bodies (scan.soft_edits)`);
   for (const e of perExample) {
     notes.push(`scan ${e.file}: fit ${e.fit_ms} ms (${e.fit_steps} steps, ${e.stop_reason}), g(z̃)→scan ${e.fit_skin_mae_mm} mm (Eq. 10; ${e.fit_skin_euclidean_mm} mm Euclidean), post-processing ${e.postprocess_ms} ms ${JSON.stringify(e.postprocess_steps_ms)}, protrusions ${e.protrusions.join('/')}`);
   }

@@ -36,7 +36,6 @@ export interface FitStart {
   code: Float32Array;
   /** Skin L1 (Eq. 10, m) of the encoder's code before the start steps; NaN without steps. */
   encoderLoss: number;
-  steps: number;
 }
 
 /** Mean |dx|, |dy|, |dz| (m) of the first skin.length values of decoded against skin. */
@@ -84,7 +83,7 @@ export class OrtFitModel implements FitModel {
         z: new this.TensorType('float32', code, [1, this.codeSize]),
       })).z_next;
     }
-    return { code, encoderLoss, steps: step?.steps ?? 0 };
+    return { code, encoderLoss };
   }
 
   async lossAndGradient(code: Float32Array, target: Float32Array, weights: Float32Array): Promise<{ loss: number; gradient: Float32Array }> {

@@ -61,10 +61,9 @@ async function load(sex: 'female' | 'male', modelsUrl: string): Promise<void> {
   const file = (key: string, fallback: string): string => `${sex}/${assets.info.files[key] ?? fallback}`;
   // The start step is optional: a bundle without it starts the fit from the encoder's code.
   const startSteps = startStepCount(assets.info, `${sex}/model.json`);
-  const startStepFile = startSteps && assets.info.files.start_step ? `${sex}/${assets.info.files.start_step}` : null;
   const [fitBytes, encoderBytes, startStepBytes, topology] = await Promise.all([
     verified.bytes(file('fit', 'fit.onnx')), verified.bytes(file('skin_encoder', 'skin_encoder.onnx')),
-    startStepFile ? verified.bytes(startStepFile) : Promise.resolve(null),
+    startSteps > 0 ? verified.bytes(file('start_step', 'start_step.onnx')) : Promise.resolve(null),
     verified.json<TopologyJson>(file('topology', 'topology.json')),
   ]);
   const options: ort.InferenceSession.SessionOptions = { executionProviders: ['wasm'], graphOptimizationLevel: 'all', logSeverityLevel: 3 };
@@ -76,7 +75,7 @@ async function load(sex: 'female' | 'male', modelsUrl: string): Promise<void> {
   ]);
   const n = assets.info.vertex_count;
   const model = new OrtFitModel(ort.Tensor, {
-    encoder, fit, decoder, startStep: startStep && startSteps ? { session: startStep, steps: startSteps } : undefined,
+    encoder, fit, decoder, startStep: startStep ? { session: startStep, steps: startSteps } : undefined,
   }, n, assets.info.mean_code.length, LatentUnits.fromLatents(assets.info.latents));
   const meanDecoded = await model.decode(Float32Array.from(assets.info.mean_code));
   const meanSkin = meanDecoded.slice(0, 3 * n);

@@ -749,13 +749,14 @@ export function pushOut(side: f64, margin: f64, tolerance: f64, collisionWeight:
   for (let i = 0; i < 3 * n; i++) unchecked(output[i] = <f32>x[i]);
 }
 
-/** `spreadMoves` (and `spreadFactor`) of src/postprocess/wrapClearance.ts over diag (how far each skin vertex must
- * move) and scratch (its move), with `ring` marking each vertex's ring (0: seed, −1: none). */
+/** The smoothstep taper w(k) of `spreadFactor` in src/postprocess/wrapClearance.ts. */
 function spreadWeight(k: i32, rings: i32): f64 {
   const t = <f64>k / <f64>(rings + 1);
   return 1 - t * t * (3 - 2 * t);
 }
 
+/** `spreadMoves` of src/postprocess/wrapClearance.ts over diag (how far each skin vertex must
+ * move) and scratch (its move), with `ring` marking each vertex's ring (0: seed, −1: none). */
 function spreadMoves(rings: i32): void {
   for (let v = 0; v < n; v++) unchecked(ring[v] = unchecked(diag[v]) > 0 ? 0 : -1);
   for (let r = 1; r <= rings; r++) {

@@ -16,7 +16,7 @@ export async function bundleFitModel(sex: Sex): Promise<{ model: OrtFitModel; in
   const session = (file: string) => ort.InferenceSession.create(readFileSync(bundlePath(`${sex}/${file}`)),
     { executionProviders: ['wasm'], logSeverityLevel: 3 });
   const steps = startStepCount(info, `${sex}/model.json`);
-  const startStep = steps && info.files.start_step ? { session: await session(info.files.start_step), steps } : undefined;
+  const startStep = steps > 0 ? { session: await session(info.files.start_step ?? 'start_step.onnx'), steps } : undefined;
   const model = new OrtFitModel(ort.Tensor, {
     encoder: await session('skin_encoder.onnx'), fit: await session('fit.onnx'), decoder: await session('decoder.onnx'), startStep,
   }, info.vertex_count, info.mean_code.length, LatentUnits.fromLatents(info.latents));

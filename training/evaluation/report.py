@@ -26,7 +26,7 @@ from training.evaluation import figures
 from training.evaluation.fitting import FitConfig, fit_codes
 from training.evaluation.pca_baseline import fit_pca_regression
 from training.export.skin_encoder import SkinEncoderConfig, fit_skin_encoder, level_vertices, skin_encoder_for
-from training.export.start_step import StartStepConfig, gauss_newton_start_step, refine_start, learned_soft_latents
+from training.export.start_step import StartStepConfig, bundle_start_step, refine_start
 from training.export.run import training_codes, training_layers
 from training.measurements import NAMES
 from training.model.edit_directions import edit_directions, measurement_entries
@@ -134,10 +134,7 @@ def evaluate(sex: str, checkpoint: Path, out: Path, seed: int = 0, smoke: bool =
     decode_skin = lambda z: model.decode(z)[:, :v]
     # The start the fits begin from, as in the browser: the encoder's code, then the start steps.
     start_config = StartStepConfig()
-    start_step = gauss_newton_start_step(decode_skin, train_codes.mean(0), train_codes.std(0),
-                                         level_vertices([p.keep.numpy() for p in model.skin.pools], start_config.level),
-                                         learned_soft_latents(model.config), start_config)
-    z0 = refine_start(start_step, decode_skin, skins, z_encoder, start_config.steps)
+    z0 = refine_start(bundle_start_step(model, train_codes, start_config), decode_skin, skins, z_encoder, start_config.steps)
     code_mean, code_sigma = (torch.from_numpy(s).float() for s in (train_codes.mean(0), train_codes.std(0)))
 
     def fit_figures(config: FitConfig) -> dict:

@@ -19,8 +19,8 @@ from training import bundle
 from training.dataset import DataConfig, TrainingData
 from training.export import bundle_files, graphs
 from training.export.rbf import build_rbf_system
-from training.export.skin_encoder import SkinEncoderConfig, level_vertices, skin_encoder_for
-from training.export.start_step import StartStepConfig, gauss_newton_start_step, learned_soft_latents
+from training.export.skin_encoder import SkinEncoderConfig, skin_encoder_for
+from training.export.start_step import StartStepConfig, bundle_start_step
 from training.measurements import NAMES, LENGTHS
 from training.model.edit_directions import edit_directions, measurement_entries
 from training.model.network import latent_layout, latent_names
@@ -159,10 +159,7 @@ def export(sex: str, checkpoint: Path, out: Path, rbf_centers: int = 300) -> dic
 
     # The start step after the encoder: the decoder's linearization at the mean code.
     start_config = StartStepConfig()
-    start_step = gauss_newton_start_step(
-        lambda z: model.decode(z)[:, :v], codes.mean(0), codes.std(0),
-        level_vertices([p.keep.numpy() for p in model.skin.pools], start_config.level),
-        learned_soft_latents(model.config), start_config).eval()
+    start_step = bundle_start_step(model, codes, start_config).eval()
     with torch.no_grad():
         z_probe = encoder(skin_probe[:1])
         decoded_probe = decoder(z_probe)

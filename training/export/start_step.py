@@ -35,6 +35,7 @@ import numpy as np
 import torch
 from torch import nn
 
+from training.export.skin_encoder import level_vertices
 from training.model.network import ModelConfig, latent_layout
 
 
@@ -94,6 +95,16 @@ def gauss_newton_start_step(decode_skin: Callable[[torch.Tensor], torch.Tensor],
     ridge = config.ridge * torch.trace(normal) / len(normal)
     gain = torch.linalg.solve(normal + ridge * torch.eye(len(normal), dtype=normal.dtype), jacobian.T)
     return StartStep(keep, (sigma.double()[columns, None] * gain).float().numpy(), moved)
+
+
+def bundle_start_step(model, codes: np.ndarray, config: StartStepConfig = StartStepConfig()) -> StartStep:
+    """The bundle's step for a trained model: its skin decoder, the training codes (S, D) for the
+    sigma units, the level-``config.level`` skin vertices, the learned soft latents. Evaluation
+    and export both build it here, so the report measures the graph the browser runs."""
+    skin_rows = model.split
+    keep = level_vertices([p.keep.numpy() for p in model.skin.pools], config.level)
+    return gauss_newton_start_step(lambda z: model.decode(z)[:, :skin_rows], codes.mean(0), codes.std(0), keep,
+                                   learned_soft_latents(model.config), config)
 
 
 def refine_start(step: StartStep, decode_skin: Callable[[torch.Tensor], torch.Tensor], skins: torch.Tensor,

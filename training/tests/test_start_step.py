@@ -1,12 +1,14 @@
-"""The fit's start step (training/export/start_step.py) on small synthetic decoders."""
+"""The fit's start step (training/export/start_step.py) on small synthetic decoders and a tiny model."""
 from __future__ import annotations
 
 import numpy as np
 import torch
 
 from training.export import graphs
-from training.export.start_step import StartStepConfig, gauss_newton_start_step, refine_start, learned_soft_latents
+from training.export.start_step import (StartStepConfig, bundle_start_step, gauss_newton_start_step, learned_soft_latents,
+                                        refine_start)
 from training.model.network import ModelConfig, latent_layout
+from training.tests.test_model import _model, one_thread, setup  # noqa: F401  (fixtures)
 
 VERTICES, CODE = 60, 5
 ALL = np.ones(CODE, bool)
@@ -90,3 +92,18 @@ def test_the_bundle_step_moves_the_learned_soft_latents_only():
     assert moved[layout["soft"]].all()
     for part in ("skeleton", "lengths", "circumferences"):
         assert not moved[layout[part]].any()
+
+
+def test_bundle_start_step_of_a_trained_model_moves_its_soft_latents(setup):
+    model = _model(setup)
+    rng = np.random.default_rng(4)
+    codes = rng.standard_normal((30, model.config.latent_size))
+    step = bundle_start_step(model, codes, StartStepConfig(level=1))
+    assert step.gain.shape == (model.config.soft_latents, 3 * len(step.keep))
+    assert int(step.keep.max()) < model.split  # skin vertices only
+    z = torch.from_numpy(codes[:2].astype(np.float32))
+    with torch.no_grad():
+        decoded = model.decode(z)
+        moved = step(decoded[:, :model.split] + 0.001, decoded, z)
+    changed = (moved - z).abs().amax(0) > 0
+    assert torch.equal(changed, torch.from_numpy(learned_soft_latents(model.config)))
