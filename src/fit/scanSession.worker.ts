@@ -5,7 +5,7 @@ import * as ort from 'onnxruntime-web/wasm';
 import wasmUrl from 'onnxruntime-web/ort-wasm-simd-threaded.wasm?url';
 import { AssetError, fetchManifest, VerifiedAssets } from '../model/assets';
 import { loadBodyAssets, type BodyAssets } from '../model/bodyAssets';
-import type { TopologyJson } from '../model/bundleTypes';
+import type { HeadStitchJson, TopologyJson } from '../model/bundleTypes';
 import { decodeInt32, decodeUint8 } from '../geometry/base64';
 import { layeredBodyGeometry, type LayerTopology } from '../geometry/layeredBody';
 import { vertexNormals } from '../geometry/normals';
@@ -13,6 +13,7 @@ import { pointWarpReady, rbfCoefficients, warpPoints } from '../geometry/rbf';
 import { pointsOutside, solidContainment } from '../postprocess/containment';
 import { ALL_STEPS, postprocessLayers, REFERENCE_COLLISIONS, type CollisionSteps, type FixedLayer, type PostprocessSteps,
   type PostprocessTopology } from '../postprocess/postprocessLayers';
+import { parseHeadStitch, type HeadStitchRegion } from '../postprocess/headStitch';
 import { buildPostprocessTopology } from '../postprocess/postprocessTopology';
 import { pushOutReference, type PushOutInput, type PushOutResult, type PushOutStats } from '../postprocess/pushOut';
 import { WasmPushOut } from '../wasm/pushOutWasm';
@@ -61,10 +62,11 @@ async function load(sex: 'female' | 'male', modelsUrl: string): Promise<void> {
   const file = (key: string, fallback: string): string => `${sex}/${assets.info.files[key] ?? fallback}`;
   // The start step is optional: a bundle without it starts the fit from the encoder's code.
   const startSteps = startStepCount(assets.info, `${sex}/model.json`);
-  const [fitBytes, encoderBytes, startStepBytes, topology] = await Promise.all([
+  const [fitBytes, encoderBytes, startStepBytes, topology, headStitchJson] = await Promise.all([
     verified.bytes(file('fit', 'fit.onnx')), verified.bytes(file('skin_encoder', 'skin_encoder.onnx')),
     startSteps > 0 ? verified.bytes(file('start_step', 'start_step.onnx')) : Promise.resolve(null),
     verified.json<TopologyJson>(file('topology', 'topology.json')),
+    verified.json<HeadStitchJson>(file('head_stitch', 'head_stitch.json')),
   ]);
   const options: ort.InferenceSession.SessionOptions = { executionProviders: ['wasm'], graphOptimizationLevel: 'all', logSeverityLevel: 3 };
   const [encoder, fit, decoder, startStep] = await Promise.all([
@@ -82,9 +84,16 @@ async function load(sex: 'female' | 'male', modelsUrl: string): Promise<void> {
   if (!topology.e_mask_u8_base64 || !topology.mirror_pairs_i32_base64) {
     throw new AssetError(`${sex}/topology.json`, `${sex}/topology.json has no E mask or mirror pairs (needed to post-process a scan)`);
   }
-  // Once per model: adjacency, regions, and the head-stitching factor (no edit pays for them).
+  let headRegion: HeadStitchRegion;
+  try {
+    headRegion = parseHeadStitch(headStitchJson, n);
+  } catch (error) {
+    const name = file('head_stitch', 'head_stitch.json');
+    throw new AssetError(name, `${name}: ${error instanceof Error ? error.message : String(error)}`);
+  }
+  // Once per model: adjacency and regions (no edit pays for them).
   const postTopology: PostprocessTopology = buildPostprocessTopology(assets.faces, n, decodeUint8(topology.e_mask_u8_base64),
-    decodeInt32(topology.mirror_pairs_i32_base64), meanSkin);
+    decodeInt32(topology.mirror_pairs_i32_base64), headRegion);
   let collisions: CollisionSteps = REFERENCE_COLLISIONS;
   let backend: 'wasm' | 'typescript' = 'typescript';
   wasmPushOut = null;

@@ -21,3 +21,12 @@ export function symmetrizePairs(positions: Float32Array, pairs: Int32Array, out 
   }
   return out;
 }
+
+/** Mirror pairs (P×2, flat) with both vertices in `mask` (the head: the face is symmetrized). */
+export function pairsInRegion(pairs: Int32Array, mask: Uint8Array): Int32Array {
+  const kept: number[] = [];
+  for (let p = 0; p < pairs.length; p += 2) {
+    if (mask[pairs[p]] && mask[pairs[p + 1]]) kept.push(pairs[p], pairs[p + 1]);
+  }
+  return Int32Array.from(kept);
+}

@@ -1,21 +1,18 @@
 /** Head stitching with differential coordinates (Section 6.5, after Döllinger et al.): after a
  * delta edit the scan's own head is put back and blended into the edited body. Unknowns are
- * the head and a band of `bandHops` rings below it; the vertices just outside stay at the
- * edited body. We solve the graph-Laplacian system
- *   Σ_{j∈N(i)} (x_i − x_j) = Σ_{j∈N(i)} (s_i − s_j)  for every unknown i,
- * s = the scan: the region keeps the scan's differential coordinates, and the displacement
- * x − s is harmonic there, fading from the edited neck into the head (a uniform move of the
- * neck moves the scan's head rigidly along).
- * The matrix is the graph Laplacian restricted to the unknowns (symmetric positive definite
- * since every part touches the fixed ring) and depends on the triangulation only, so it is
- * factorized once per loaded model (envelope Cholesky, envelopeCholesky.ts) and each edit is
- * back-substitution, as the issue asks. The factor is computed here, in the scan worker when a
- * model loads, not shipped: anny's head is dense (4,200 of the 13,348 skin vertices, 4,326
- * unknowns with the band), and its envelope factor has 683,727 float64 entries, 5.5 MB,
- * against the 0.3 MB the 15 MB bundle per sex has left; computing it takes about 0.25 s once
- * (node, female model). */
-import { factorEnvelope, solveEnvelope3, type EnvelopeFactor } from './envelopeCholesky';
-import { hopDistances, type VertexAdjacency } from './meshTopology';
+ * the head and a band of rings below it; the vertices just outside stay at the edited body.
+ * With d = x − s the displacement from the scan s, every unknown i satisfies
+ *   deg(i) d_i − Σ_{j∈N(i), unknown} d_j = Σ_{j∈N(i), fixed} d_j,
+ * i.e. Σ_{j∈N(i)} (x_i − x_j) = Σ_{j∈N(i)} (s_i − s_j): the region keeps the scan's differential
+ * coordinates, and the displacement is harmonic there, fading from the edited neck into the
+ * head (a uniform move of the neck moves the scan's head rigidly along).
+ * The matrix depends on the triangulation only, so the export factorizes it once
+ * (training/export/head_stitch.py, the bundle's head_stitch.json) and each edit is
+ * back-substitution, as the issue asks. */
+import type { HeadStitchJson } from '../model/bundleTypes';
+import { decodeFloat32, decodeFloat64, decodeInt32, decodeUint16 } from '../geometry/base64';
+import type { VertexAdjacency } from './meshTopology';
+import { choleskyFactorProblem, solveCholesky3, type CholeskyFactor } from './sparseCholesky';
 
 export interface HeadStitchRegion {
   /** Unknown vertices (head first, then the band). */
@@ -25,32 +22,34 @@ export interface HeadStitchRegion {
   /** Index into `unknowns` per vertex, or −1. */
   slot: Int32Array;
   /** Cholesky factor of the Laplacian over the unknowns (null when there are none). */
-  factor: EnvelopeFactor | null;
+  factor: CholeskyFactor | null;
 }
 
-export function headStitchRegion(adjacency: VertexAdjacency, head: Uint8Array, bandHops = 3): HeadStitchRegion {
-  const seeds: number[] = [];
-  for (let v = 0; v < head.length; v++) if (head[v]) seeds.push(v);
-  const hops = hopDistances(adjacency, seeds, bandHops);
-  const unknowns: number[] = [];
-  for (let v = 0; v < head.length; v++) if (hops[v] === 0) unknowns.push(v);
-  for (let v = 0; v < head.length; v++) if (hops[v] > 0) unknowns.push(v);
-  const slot = new Int32Array(head.length).fill(-1);
-  unknowns.forEach((v, k) => (slot[v] = k));
-  const m = unknowns.length;
-  const { offsets, neighbors } = adjacency;
-  const rowOffsets = new Int32Array(m + 1);
-  const columns: number[] = [];
-  const diagonal = new Float64Array(m);
-  for (let k = 0; k < m; k++) {
-    const i = unknowns[k];
-    diagonal[k] = offsets[i + 1] - offsets[i];
-    for (let e = offsets[i]; e < offsets[i + 1]; e++) if (slot[neighbors[e]] >= 0) columns.push(slot[neighbors[e]]);
-    rowOffsets[k + 1] = columns.length;
+/** The region and factor of head_stitch.json; throws an Error saying what is wrong. */
+export function parseHeadStitch(json: HeadStitchJson, vertexCount: number): HeadStitchRegion {
+  const unknowns = decodeInt32(json.unknowns_i32_base64);
+  const m = json.unknown_count;
+  if (unknowns.length !== m || !(json.head_count >= 0 && json.head_count <= m)) {
+    throw new Error(`${unknowns.length} unknowns listed for unknown_count ${m}, head_count ${json.head_count}`);
   }
-  const factor = m > 0 ? factorEnvelope({ size: m, diagonal, offsets: rowOffsets, columns: Int32Array.from(columns),
-    values: new Float64Array(columns.length).fill(-1) }) : null;
-  return { unknowns: Int32Array.from(unknowns), head, slot, factor };
+  const slot = new Int32Array(vertexCount).fill(-1);
+  const head = new Uint8Array(vertexCount);
+  unknowns.forEach((v, k) => {
+    if (!(v >= 0 && v < vertexCount) || slot[v] >= 0) throw new Error(`unknown ${v} is repeated or not one of the ${vertexCount} skin vertices`);
+    slot[v] = k;
+    if (k < json.head_count) head[v] = 1;
+  });
+  const rows = json.rows_u16_base64 ? decodeUint16(json.rows_u16_base64)
+    : json.rows_i32_base64 ? decodeInt32(json.rows_i32_base64) : null;
+  if (!rows) throw new Error('no factor rows (rows_u16_base64)');
+  const values = json.values_f32_base64 ? decodeFloat32(json.values_f32_base64)
+    : json.values_f64_base64 ? decodeFloat64(json.values_f64_base64) : null;
+  if (!values) throw new Error('no factor values (values_f32_base64)');
+  const factor = { size: m, columnStarts: decodeInt32(json.column_starts_i32_base64), rows, values,
+    order: decodeInt32(json.order_i32_base64) };
+  const problem = choleskyFactorProblem(factor);
+  if (problem) throw new Error(`the factor is corrupt: ${problem}`);
+  return { unknowns, head, slot, factor: m > 0 ? { ...factor, work: new Float64Array(3 * m) } : null };
 }
 
 export function stitchHead(edited: Float32Array, scan: Float32Array, adjacency: VertexAdjacency, region: HeadStitchRegion): Float32Array {
@@ -59,21 +58,17 @@ export function stitchHead(edited: Float32Array, scan: Float32Array, adjacency: 
   const m = unknowns.length;
   const out = edited.slice();
   if (m === 0 || !factor) return out;
-  // Right-hand side per coordinate: the scan's differential coordinates, plus the fixed
-  // neighbours' edited positions moved over from the left side.
+  // Right-hand side per coordinate: the fixed neighbours' displacement from the scan.
   const b = [new Float64Array(m), new Float64Array(m), new Float64Array(m)];
   for (let k = 0; k < m; k++) {
     const i = unknowns[k];
     for (let e = offsets[i]; e < offsets[i + 1]; e++) {
       const j = neighbors[e];
-      const fixed = slot[j] < 0;
-      for (let a = 0; a < 3; a++) {
-        b[a][k] += scan[3 * i + a] - scan[3 * j + a];
-        if (fixed) b[a][k] += edited[3 * j + a];
-      }
+      if (slot[j] >= 0) continue;
+      for (let a = 0; a < 3; a++) b[a][k] += edited[3 * j + a] - scan[3 * j + a];
     }
   }
-  solveEnvelope3(factor, b[0], b[1], b[2]);
-  for (let a = 0; a < 3; a++) for (let k = 0; k < m; k++) out[3 * unknowns[k] + a] = b[a][k];
+  solveCholesky3(factor, b[0], b[1], b[2]);
+  for (let a = 0; a < 3; a++) for (let k = 0; k < m; k++) out[3 * unknowns[k] + a] = scan[3 * unknowns[k] + a] + b[a][k];
   return out;
 }

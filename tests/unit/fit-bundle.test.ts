@@ -3,20 +3,19 @@
 import { readFileSync } from 'node:fs';
 import { beforeAll, describe, expect, it } from 'vitest';
 import { decodeInt32, decodeUint8 } from '../../src/geometry/base64';
-import type { ModelInfo, TopologyJson } from '../../src/model/bundleTypes';
+import type { HeadStitchJson, ModelInfo, TopologyJson } from '../../src/model/bundleTypes';
 import type { OrtFitModel } from '../../src/fit/fitModel';
 import { fitScan } from '../../src/fit/scanFit';
 import { PAPER_FIT } from '../../src/fit/fitLoop';
 import { applyDelta } from '../../src/fit/deltaEdit';
-import { headMask, pairsInRegion } from '../../src/postprocess/headRegion';
-import { headStitchRegion } from '../../src/postprocess/headStitch';
-import { vertexAdjacency } from '../../src/postprocess/meshTopology';
-import { ALL_STEPS, facesOutside, postprocessLayers, REFERENCE_COLLISIONS } from '../../src/postprocess/postprocessLayers';
-import { bundlePath, hasBundleFile } from './bundleFiles';
+import { parseHeadStitch } from '../../src/postprocess/headStitch';
+import { ALL_STEPS, postprocessLayers, REFERENCE_COLLISIONS } from '../../src/postprocess/postprocessLayers';
+import { buildPostprocessTopology } from '../../src/postprocess/postprocessTopology';
+import { bundlePath, hasBundleFile, readBundleJson } from './bundleFiles';
 import { bundleFitModel, FIT_GRAPHS } from './bundleFitModel';
 
 const sex = 'female';
-const present = [...FIT_GRAPHS, 'topology.json'].every((f) => hasBundleFile(`${sex}/${f}`));
+const present = [...FIT_GRAPHS, 'topology.json', 'head_stitch.json'].every((f) => hasBundleFile(`${sex}/${f}`));
 
 describe.skipIf(!present)('scan fit on the bundle', () => {
   let model: OrtFitModel;
@@ -42,14 +41,11 @@ describe.skipIf(!present)('scan fit on the bundle', () => {
 
     const topology: TopologyJson = JSON.parse(readFileSync(bundlePath(`${sex}/topology.json`), 'utf8'));
     const faces = new Uint32Array(decodeInt32(topology.faces_i32_base64));
-    const adjacency = vertexAdjacency(faces, info.vertex_count);
     const eMask = decodeUint8(topology.e_mask_u8_base64!);
-    const head = headMask(eMask, adjacency, target);
-    const headCount = head.reduce((a, b) => a + b, 0);
+    const headRegion = parseHeadStitch(readBundleJson<HeadStitchJson>(`${sex}/head_stitch.json`), info.vertex_count);
+    const post = buildPostprocessTopology(faces, info.vertex_count, eMask, decodeInt32(topology.mirror_pairs_i32_base64!), headRegion);
+    const headCount = post.head.reduce((a, b) => a + b, 0);
     expect(headCount).toBeGreaterThan(200);
-    const post = { faces, adjacency, head, headRegion: headStitchRegion(adjacency, head), collisionActive: eMask.map((e) => 1 - e),
-      wrapSurfaceFaces: facesOutside(faces, eMask),
-      facePairs: pairsInRegion(decodeInt32(topology.mirror_pairs_i32_base64!), head) };
     expect(post.facePairs.length).toBeGreaterThan(100);
     const run = () => postprocessLayers(target, fit.decoded.slice(n, 2 * n), post, ALL_STEPS, 'skin', REFERENCE_COLLISIONS, target);
     const result = run();

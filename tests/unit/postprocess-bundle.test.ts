@@ -5,14 +5,15 @@ import { readFileSync } from 'node:fs';
 import * as ort from 'onnxruntime-web/wasm';
 import { describe, expect, it } from 'vitest';
 import { decodeInt32, decodeUint8 } from '../../src/geometry/base64';
-import type { ModelInfo, TopologyJson } from '../../src/model/bundleTypes';
+import type { HeadStitchJson, ModelInfo, TopologyJson } from '../../src/model/bundleTypes';
 import { sampleCode, seededUniform } from '../../src/model/latentSpace';
 import { pointsOutside, solidContainment } from '../../src/postprocess/containment';
+import { parseHeadStitch } from '../../src/postprocess/headStitch';
 import { ALL_STEPS, postprocessLayers, REFERENCE_COLLISIONS } from '../../src/postprocess/postprocessLayers';
 import { buildPostprocessTopology } from '../../src/postprocess/postprocessTopology';
-import { bundlePath, hasBundleFile } from './bundleFiles';
+import { bundlePath, hasBundleFile, readBundleJson } from './bundleFiles';
 
-const files = ['model.json', 'topology.json', 'decoder.onnx'];
+const files = ['model.json', 'topology.json', 'head_stitch.json', 'decoder.onnx'];
 
 describe.skipIf(!files.every((f) => hasBundleFile(`female/${f}`)))('post-processing random female bodies at 2σ', () => {
   it.each([16, 20])('body %i of the bench seed: no wrap vertex outside the skin (skin fixed)', async (k) => {
@@ -26,9 +27,8 @@ describe.skipIf(!files.every((f) => hasBundleFile(`female/${f}`)))('post-process
       return (results[session.outputNames[0]].data as Float32Array).slice();
     };
     const n = info.vertex_count;
-    const mean = await decode(info.mean_code);
     const post = buildPostprocessTopology(new Uint32Array(decodeInt32(topology.faces_i32_base64!)), n, decodeUint8(topology.e_mask_u8_base64!),
-      decodeInt32(topology.mirror_pairs_i32_base64!), mean.slice(0, 3 * n));
+      decodeInt32(topology.mirror_pairs_i32_base64!), parseHeadStitch(readBundleJson<HeadStitchJson>('female/head_stitch.json'), n));
     // The bench's random bodies: scripts/bench-scan.mjs, seed 20261214 + k, every latent at 2σ.
     const decoded = await decode(sampleCode(info.latents, info.latents.map((l) => l.mean), 2, 'all', seededUniform(20261214 + k)));
     const skin = decoded.slice(0, 3 * n), wrap = decoded.slice(3 * n);

@@ -1,10 +1,10 @@
 import { describe, expect, it } from 'vitest';
-import { symmetrizePairs } from '../../src/postprocess/faceSymmetry';
-import { headMask, pairsInRegion } from '../../src/postprocess/headRegion';
-import { headStitchRegion, stitchHead } from '../../src/postprocess/headStitch';
+import { pairsInRegion, symmetrizePairs } from '../../src/postprocess/faceSymmetry';
+import { stitchHead } from '../../src/postprocess/headStitch';
 import { vertexAdjacency } from '../../src/postprocess/meshTopology';
 import { ALL_STEPS, postprocessLayers, REFERENCE_COLLISIONS, type PostprocessTopology } from '../../src/postprocess/postprocessLayers';
 import { laplacianSmoothingStep } from '../../src/postprocess/smoothing';
+import { syntheticHeadStitchRegion } from './headStitchFixture';
 import { bump, icosphere, radialShape } from './meshFixtures';
 
 const unit = icosphere(3);
@@ -45,7 +45,7 @@ describe('face symmetrization', () => {
   });
 });
 
-describe('smoothing and head region', () => {
+describe('smoothing', () => {
   it('one explicit step lowers the noise of a noisy sphere', () => {
     const noisy = radialShape(unit, (x, y, z) => 1 + 0.02 * Math.sin(40 * x + 17 * y + 29 * z));
     const roughness = (p: Float32Array): number => {
@@ -55,18 +55,18 @@ describe('smoothing and head region', () => {
     };
     expect(roughness(laplacianSmoothingStep(noisy, adjacency))).toBeLessThan(0.7 * roughness(noisy));
   });
-  it('the head is the E component holding the top vertex', () => {
-    const e = new Uint8Array(n);
-    for (let v = 0; v < n; v++) e[v] = unit.positions[3 * v + 2] > 0.7 || unit.positions[3 * v + 2] < -0.7 ? 1 : 0;
-    const head = headMask(e, adjacency, unit.positions);
-    for (let v = 0; v < n; v++) expect(head[v]).toBe(unit.positions[3 * v + 2] > 0.7 ? 1 : 0);
-    expect(pairsInRegion(pairs, head).length).toBeLessThan(pairs.length);
+  it('symmetrizes only the pairs inside the head', () => {
+    const head = new Uint8Array(n).map((_, v) => (unit.positions[3 * v + 2] > 0.7 ? 1 : 0));
+    const kept = pairsInRegion(pairs, head);
+    expect(kept.length).toBeGreaterThan(0);
+    expect(kept.length).toBeLessThan(pairs.length);
+    for (const v of kept) expect(head[v]).toBe(1);
   });
 });
 
 describe('head stitching', () => {
   const head = new Uint8Array(n).map((_, v) => (unit.positions[3 * v + 2] > 0.6 ? 1 : 0));
-  const region = headStitchRegion(adjacency, head, 2);
+  const region = syntheticHeadStitchRegion(adjacency, head, 2);
   const scan = radialShape(unit, (x, y, z) => 1 + 0.05 * Math.sin(7 * x) * Math.cos(5 * y) * (z > 0.5 ? 1 : 0));
   it('an unedited body gives the scan back', () => {
     const out = stitchHead(scan, scan, adjacency, region);
@@ -91,10 +91,9 @@ describe('head stitching', () => {
 
 describe('the whole post-processing', () => {
   it('runs every step and leaves no wrap vertex outside the skin', () => {
-    const e = new Uint8Array(n).map((_, v) => (unit.positions[3 * v + 2] > 0.8 ? 1 : 0));
-    const head = headMask(e, adjacency, unit.positions);
+    const head = new Uint8Array(n).map((_, v) => (unit.positions[3 * v + 2] > 0.8 ? 1 : 0));
     const topology: PostprocessTopology = { faces: unit.faces, adjacency, facePairs: pairsInRegion(pairs, head), head,
-      headRegion: headStitchRegion(adjacency, head, 2), collisionActive: new Uint8Array(n).fill(1), wrapSurfaceFaces: unit.faces };
+      headRegion: syntheticHeadStitchRegion(adjacency, head, 2), collisionActive: new Uint8Array(n).fill(1), wrapSurfaceFaces: unit.faces };
     const skin = radialShape(unit, () => 0.15);
     const wrap = radialShape(unit, (x, y, z) => 0.14 + bump([1, 0, 0], 0.02, 0.5)(x, y, z));
     const result = postprocessLayers(skin, wrap, topology, ALL_STEPS, 'skin', REFERENCE_COLLISIONS, skin);

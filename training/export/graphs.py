@@ -127,10 +127,13 @@ def onnx_outputs(path: Path, feeds: dict[str, np.ndarray]) -> list[np.ndarray]:
 
 
 def narrow_gather_indices(path: Path) -> int:
-    """Stores the int64 index constants that only Gather nodes read as int32 (ONNX allows
-    both); they are half the decoder's bytes (spirals, pools). Returns the bytes saved."""
+    """Stores the large int64 index constants as int32 (half the decoder's bytes are spirals and
+    pools; the fit graph's gradient adds the same indices for ScatterND). Those that only Gather
+    nodes read become int32 in place (ONNX allows both); the others (ScatterND takes int64 only)
+    are stored as int32 and widened by a Cast at the top of the graph, which onnxruntime folds
+    into a constant when the session loads, so a run costs the same. Returns the bytes saved."""
     import onnx
-    from onnx import numpy_helper
+    from onnx import helper, numpy_helper
 
     model = onnx.load(str(path))
     consumers: dict[str, list[tuple[str, int]]] = {}
@@ -147,22 +150,31 @@ def narrow_gather_indices(path: Path) -> int:
                                   for use in uses)
 
     saved = 0
+    casts = []
     for i, tensor in enumerate(model.graph.initializer):
         if tensor.data_type != onnx.TensorProto.INT64:
             continue
         values = numpy_helper.to_array(tensor)
-        if (not only_indices(tensor.name) or values.size < 64
-                or values.max(initial=0) >= 2**31 or values.min(initial=0) < -2**31):
+        if values.size < 64 or values.max(initial=0) >= 2**31 or values.min(initial=0) < -2**31:
             continue
-        narrow = numpy_helper.from_array(values.astype(np.int32), tensor.name)
+        name = tensor.name  # `tensor` is the graph's entry: CopyFrom renames it
+        if not only_indices(name):
+            narrow = numpy_helper.from_array(values.astype(np.int32), f"{name}_int32")
+            saved += len(tensor.raw_data) - len(narrow.raw_data)
+            model.graph.initializer[i].CopyFrom(narrow)
+            casts.append(helper.make_node("Cast", [narrow.name], [name], to=onnx.TensorProto.INT64,
+                                          name=f"{name}_widen"))
+            continue
+        narrow = numpy_helper.from_array(values.astype(np.int32), name)
         saved += len(tensor.raw_data) - len(narrow.raw_data)
         model.graph.initializer[i].CopyFrom(narrow)
-        name = tensor.name
         while name in reshaped:  # the declared types of the reshaped copies follow
             name = reshaped[name]
             for info in model.graph.value_info:
                 if info.name == name:
                     info.type.tensor_type.elem_type = onnx.TensorProto.INT32
+    for cast in reversed(casts):
+        model.graph.node.insert(0, cast)
     onnx.checker.check_model(model)
     onnx.save(model, str(path))
     return saved

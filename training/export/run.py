@@ -1,7 +1,7 @@
 """``python -m training export --sex S --checkpoint runs/S/best.pt --out public/models``.
 
 Writes public/models/<sex>/: decoder.onnx, fit.onnx, skin_encoder.onnx, start_step.onnx, model.json,
-topology.json, skeleton.json, rbf.json (plus the measurement files the data report wrote),
+topology.json, skeleton.json, rbf.json, head_stitch.json (plus the measurement files the data report wrote),
 checks every graph against torch with onnxruntime, and refreshes manifest.json.
 """
 from __future__ import annotations
@@ -18,6 +18,7 @@ import torch
 from training import bundle
 from training.dataset import DataConfig, TrainingData
 from training.export import bundle_files, graphs
+from training.export.head_stitch import head_stitch_json, head_stitch_system
 from training.export.rbf import build_rbf_system
 from training.export.skin_encoder import SkinEncoderConfig, skin_encoder_for
 from training.export.start_step import StartStepConfig, bundle_start_step
@@ -170,16 +171,18 @@ def export(sex: str, checkpoint: Path, out: Path, rbf_centers: int = 300) -> dic
         "skin": skin_probe[:1].numpy(), "vertices": decoded_probe.numpy(), "z": z_probe.numpy()})[0]
     start_step_error = float(np.abs(got - ref).max())
 
-    # Topology, skeleton, RBF warp.
+    # Topology, skeleton, RBF warp, head stitching's factor.
     wrap32 = data.template_wrap.astype(np.float32).astype(np.float64)
     rbf = build_rbf_system(wrap32, rbf_centers, candidates=np.flatnonzero(~e_mask))
     with torch.no_grad():
         mean_wrap = decoder(mean_code).numpy()[0, v:].astype(np.float64)
     bones = template.skeleton.vertices
+    head_stitch = head_stitch_system(topology.faces, e_mask, data.template_skin)
     files = {
         "topology.json": bundle_files.topology_json(topology.faces, e_mask, data.template_skin),
         "skeleton.json": bundle_files.skeleton_json(bones, template.skeleton.faces),
         "rbf.json": bundle_files.rbf_json(rbf, mean_wrap, bones),
+        "head_stitch.json": head_stitch_json(head_stitch),
     }
     for name, payload in files.items():
         (folder / name).write_text(json.dumps(payload, separators=(",", ":")) + "\n")
@@ -192,7 +195,7 @@ def export(sex: str, checkpoint: Path, out: Path, rbf_centers: int = 300) -> dic
         "files": {"decoder": "decoder.onnx", "fit": "fit.onnx", "skin_encoder": "skin_encoder.onnx",
                   "start_step": "start_step.onnx",
                   "topology": "topology.json", "skeleton": "skeleton.json", "rbf": "rbf.json",
-                  "measurements": "measurements.json", "test_vectors": "measurement-test-vectors.json"},
+                  "head_stitch": "head_stitch.json", "measurements": "measurements.json", "test_vectors": "measurement-test-vectors.json"},
         "decoder": {"input": "z", "input_shape": [1, 103], "output": "vertices",
                     "output_shape": [1, 2 * v, 3],
                     "layout": "rows 0..V-1 skin, V..2V-1 full wrap (skin triangulation), meters"},
