@@ -103,7 +103,8 @@ async function benchExample(page, example, repeats) {
     for (const code of hook.scan.randomCodes(soft.count, soft.spreadSigma, softSeed, 'soft', Array.from(fitted))) {
       await hook.timeDecode(code);
       await hook.whenIdle();
-      softEdits.push((await hook.scan.audit(null, 'skin')).bodies[0].outsideSkeleton);
+      const body = (await hook.scan.audit(null, 'skin')).bodies[0];
+      softEdits.push({ outside: body.outsideSkeleton, deepestMm: body.deepestOutsideMm });
     }
     await hook.timeDecode(fitted);
     await hook.whenIdle();
@@ -150,7 +151,8 @@ export async function benchScan(page, { sex, notes, samples = 200, repeats = 3, 
       postprocess_ms: round(median(run.postprocess)), postprocess_runs_ms: run.postprocess.map((v) => round(v)),
       postprocess_steps_ms: Object.fromEntries(Object.keys(run.steps[0] ?? {}).map((k) => [k, round(median(run.steps.map((s) => s[k] ?? 0)))])),
       protrusions: run.audits.map((a) => a.outsideSkeleton), protrusions_with_e: run.audits.map((a) => a.outsideAll),
-      soft_edit_protrusions: run.softEdits,
+      soft_edit_protrusions: run.softEdits.map((b) => b.outside),
+      soft_edit_deepest_outside_mm: round(Math.max(0, ...run.softEdits.map((b) => b.deepestMm))),
       push_out_race: run.race,
     });
   }
@@ -189,14 +191,15 @@ export async function benchScan(page, { sex, notes, samples = 200, repeats = 3, 
       example_bodies: { count: exampleBodies.length, protrusions: exampleBodies.reduce((a, b) => a + b, 0),
         bodies_with_protrusions: exampleBodies.filter((c) => c > 0).length },
       soft_edits: { count: softCounts.length, spread_sigma: SOFT_EDITS.spreadSigma, fixed_layer: 'wrap', protrusions: softCounts.reduce((a, b) => a + b, 0),
-        bodies_with_protrusions: softCounts.filter((c) => c > 0).length },
+        bodies_with_protrusions: softCounts.filter((c) => c > 0).length,
+        deepest_outside_mm: Math.max(0, ...perExample.map((e) => e.soft_edit_deepest_outside_mm)) },
     },
   };
   notes.push(`scan: fit_ms = import (scan worker) + encoder, start steps, Adam and final decode (fit worker), median over ${perExample.length} examples of the median of ${repeats} fits each`);
   notes.push('scan: fit_skin_mae_mm = Eq. (10), mean |dx|,|dy|,|dz| of the fitted model skin g(z̃) to the imported example scan (held-out subject + 1 mm noise per coordinate, ≈ 0.8 mm from noise alone); fit_skin_euclidean_mm = mean per-vertex distance (≈ 1.6 mm from noise)');
   notes.push(`scan: protrusions = skeleton-wrap vertices outside the skin, ${random.length} random bodies at 2σ (${results.scan.random_samples.protrusions} in ${results.scan.random_samples.bodies_with_protrusions}) + ${exampleBodies.length} fitted-example bodies (${results.scan.example_bodies.protrusions} in ${results.scan.example_bodies.bodies_with_protrusions})`);
   const soft = results.scan.soft_edits;
-  notes.push(`scan: not in that figure: ${soft.count} soft-tissue-only samples at ${soft.spread_sigma}σ on the fitted examples (skeleton kept) leave ${soft.protrusions} wrap vertices outside the skin in ${soft.bodies_with_protrusions} bodies (scan.soft_edits)`);
+  notes.push(`scan: not in that figure: ${soft.count} soft-tissue-only samples at ${soft.spread_sigma}σ on the fitted examples (skeleton kept) leave ${soft.protrusions} wrap vertices outside the skin in ${soft.bodies_with_protrusions} bodies, the farthest ${soft.deepest_outside_mm} mm outside (scan.soft_edits)`);
   for (const e of perExample) {
     notes.push(`scan ${e.file}: fit ${e.fit_ms} ms (${e.fit_steps} steps, ${e.stop_reason}), g(z̃)→scan ${e.fit_skin_mae_mm} mm (Eq. 10; ${e.fit_skin_euclidean_mm} mm Euclidean), post-processing ${e.postprocess_ms} ms ${JSON.stringify(e.postprocess_steps_ms)}, protrusions ${e.protrusions.join('/')}`);
   }

@@ -15,7 +15,8 @@ import { ALL_STEPS, postprocessLayers, REFERENCE_COLLISIONS, type CollisionSteps
   type PostprocessTopology } from '../postprocess/postprocessLayers';
 import { parseHeadStitch, type HeadStitchRegion } from '../postprocess/headStitch';
 import { buildPostprocessTopology } from '../postprocess/postprocessTopology';
-import { pushOutReference, type PushOutInput, type PushOutResult, type PushOutStats } from '../postprocess/pushOut';
+import { PUSH_OUT_DEFAULTS, pushOutReference, type PushOutInput, type PushOutResult, type PushOutStats } from '../postprocess/pushOut';
+import { buildSurfaceGrid, closestSurfacePoint, type SurfacePoint } from '../postprocess/surfaceQuery';
 import { WasmPushOut } from '../wasm/pushOutWasm';
 import { pushOutWasmUrl } from '../wasm/wasmAsset';
 import { applyDelta, displacementMm, meanDistanceMm } from './deltaEdit';
@@ -175,10 +176,21 @@ function editedPerson(state: Loaded, scan: FittedScan, decoded: Float32Array, st
 }
 
 /** Wrap vertices outside the skin (winding-number test, no search radius): the skeleton part
- * (outside E, what the push-out resolves) and all of them (E rows are skin plus an offset). */
-function protrusions(state: Loaded, skin: Float32Array, wrap: Float32Array): { skeleton: number; all: number } {
+ * (outside E, what the push-out resolves) and all of them (E rows are skin plus an offset), and
+ * how far the skeleton part's farthest one lies outside (mm, to the closest skin point). */
+function protrusions(state: Loaded, skin: Float32Array, wrap: Float32Array): { skeleton: number; all: number; deepestMm: number } {
   const solid = solidContainment(skin, state.post.faces);
-  return { skeleton: pointsOutside(solid, wrap, state.post.collisionActive).length, all: pointsOutside(solid, wrap).length };
+  const outside = pointsOutside(solid, wrap, state.post.collisionActive);
+  let deepest = 0;
+  if (outside.length > 0) {
+    const grid = buildSurfaceGrid(skin, state.post.faces, PUSH_OUT_DEFAULTS.cellSizeM, PUSH_OUT_DEFAULTS.marginM);
+    const point: SurfacePoint = { found: false, point: new Float64Array(3), normal: new Float64Array(3), distance: 0 };
+    for (const v of outside) {
+      closestSurfacePoint(grid, wrap[3 * v], wrap[3 * v + 1], wrap[3 * v + 2], Infinity, point);
+      if (point.found) deepest = Math.max(deepest, point.distance);
+    }
+  }
+  return { skeleton: outside.length, all: pointsOutside(solid, wrap).length, deepestMm: 1000 * deepest };
 }
 
 /** Test hook (bench): decodes `codes` (K × code size, flat), post-processes each as a model
@@ -188,7 +200,7 @@ async function audit(state: Loaded, codes: Float32Array | null, fixedLayer: Fixe
   if (!codes) {
     if (!lastPerson) throw new Error('no person to audit');
     const counts = protrusions(state, lastPerson.skin, lastPerson.wrap);
-    return [{ outsideSkeleton: counts.skeleton, outsideAll: counts.all, postprocessMs: 0, pushOut: null }];
+    return [{ outsideSkeleton: counts.skeleton, outsideAll: counts.all, deepestOutsideMm: counts.deepestMm, postprocessMs: 0, pushOut: null }];
   }
   const size = state.assets.info.mean_code.length;
   const n = 3 * state.layer.vertexCount;
@@ -200,7 +212,7 @@ async function audit(state: Loaded, codes: Float32Array | null, fixedLayer: Fixe
       fixedLayer, state.collisions, null);
     const postprocessMs = performance.now() - started;
     const counts = protrusions(state, result.skin, result.wrap);
-    out.push({ outsideSkeleton: counts.skeleton, outsideAll: counts.all, postprocessMs, pushOut: result.pushOut });
+    out.push({ outsideSkeleton: counts.skeleton, outsideAll: counts.all, deepestOutsideMm: counts.deepestMm, postprocessMs, pushOut: result.pushOut });
   }
   return out;
 }

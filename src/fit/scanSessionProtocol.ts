@@ -47,6 +47,8 @@ export interface AuditedBody {
   outsideSkeleton: number;
   /** All wrap vertices, E rows included. */
   outsideAll: number;
+  /** The farthest of the `outsideSkeleton` vertices from the skin, mm (0 when none). */
+  deepestOutsideMm: number;
   postprocessMs: number;
   pushOut: PushOutStats | null;
 }
