@@ -64,3 +64,33 @@ test('a broken file shows its message and the previous body stays', async ({ pag
   await expect(page.locator('.scan-panel .scan-error')).toContainText('13,348');
   expect(await page.evaluate(() => window.__tailorme!.skinVertices().slice(0, 30))).toEqual(before);
 });
+
+test('a corrupt head-stitching factor stops the fit with a message naming the file, and the body stays', async ({ page }) => {
+  // A well-formed file that passes the manifest's sha256 (patched to match) but whose factor
+  // does not fit its unknowns: what parseHeadStitch must catch, not the hash.
+  const { createHash } = await import('node:crypto');
+  let corrupted: Buffer | null = null;
+  await page.route('**/models/female/head_stitch.json', async (route) => {
+    const json = await (await route.fetch()).json();
+    corrupted = Buffer.from(JSON.stringify({ ...json, unknown_count: json.unknown_count + 1 }));
+    await route.fulfill({ status: 200, contentType: 'application/json', body: corrupted });
+  });
+  await page.route('**/models/manifest.json', async (route) => {
+    const manifest = await (await route.fetch()).json();
+    const original = await (await page.request.get('/models/female/head_stitch.json')).json();
+    const body = Buffer.from(JSON.stringify({ ...original, unknown_count: original.unknown_count + 1 }));
+    manifest.files['female/head_stitch.json'] = { ...manifest.files['female/head_stitch.json'],
+      sha256: createHash('sha256').update(body).digest('hex'), bytes: body.length };
+    await route.fulfill({ status: 200, contentType: 'application/json', body: JSON.stringify(manifest) });
+  });
+  await openApp(page);
+  await skipWithoutPanel(page);
+  const before = await page.evaluate(() => window.__tailorme!.skinVertices().slice(0, 30));
+  const panel = page.locator('.scan-panel');
+  await panel.scrollIntoViewIfNeeded();
+  await panel.getByRole('button', { name: 'Try an example' }).click();
+  await expect(panel.locator('.scan-error')).toContainText('female/head_stitch.json', { timeout: 60_000 });
+  await expect(panel.locator('.scan-error')).toContainText('unknown_count');
+  expect(corrupted).not.toBeNull();
+  expect(await page.evaluate(() => window.__tailorme!.skinVertices().slice(0, 30))).toEqual(before);
+});
