@@ -9,7 +9,8 @@ import type { HeadStitchJson, TopologyJson } from '../model/bundleTypes';
 import { decodeInt32, decodeUint8 } from '../geometry/base64';
 import { layeredBodyGeometry, type LayerTopology } from '../geometry/layeredBody';
 import { vertexNormals } from '../geometry/normals';
-import { pointWarpReady, rbfCoefficients, warpPoints } from '../geometry/rbf';
+import { embedBones, wrapResidualWeights, type WrapResidualWeights } from '../geometry/boneEmbedding';
+import { pointWarpReady, rbfCoefficients } from '../geometry/rbf';
 import { pointsOutside, solidContainment } from '../postprocess/containment';
 import { ALL_STEPS, postprocessLayers, REFERENCE_COLLISIONS, type CollisionSteps, type FixedLayer, type PostprocessSteps,
   type PostprocessTopology } from '../postprocess/postprocessLayers';
@@ -31,6 +32,7 @@ interface Loaded {
   layer: LayerTopology;
   post: PostprocessTopology;
   collisions: CollisionSteps;
+  boneResidual: WrapResidualWeights | null;
 }
 
 interface FittedScan {
@@ -113,8 +115,10 @@ async function load(sex: 'female' | 'male', modelsUrl: string): Promise<void> {
   }
   // The bone warp's WebAssembly kernel (it loads by itself): in place before the first edit.
   await pointWarpReady;
+  const templateWrap = assets.rbf.templateWrap;
   loaded = {
     assets, model, post: postTopology, collisions,
+    boneResidual: templateWrap ? wrapResidualWeights(templateWrap, assets.boneVertices) : null,
     layer: { vertexCount: n, faces: assets.faces },
   };
   const faces = assets.faces.slice();
@@ -133,9 +137,10 @@ function personBody(state: Loaded, scan: FittedScan, skin: Float32Array, wrap: F
   const body = layeredBodyGeometry(rows, state.layer, state.assets.measurements);
   const warpStarted = performance.now();
   // Section 5.3, the last post-processing step: the high-res bones re-embedded in the wrap.
+  // The warp, then its residual at the wrap: the person's own head, hands and feet (E) hold
+  // the bones there, not the warp's extrapolation from outside E (boneEmbedding.ts).
   const coefficients = rbfCoefficients(state.assets.rbf, body.wrap);
-  const bones = new Float32Array(state.assets.boneVertices.length);
-  warpPoints(state.assets.rbf, coefficients, state.assets.boneVertices, bones);
+  const bones = embedBones(state.assets.rbf, coefficients, body.wrap, state.assets.boneVertices, state.boneResidual);
   const boneWarpMs = performance.now() - warpStarted;
   const boneNormals = vertexNormals(bones, state.assets.boneFaces);
   return { requestId, ...body, bones, boneNormals, displacementMm: displacementMm(body.skin, scan.scanSkin),

@@ -19,6 +19,9 @@ export interface RbfSystem {
   lu: Float64Array | Float32Array;
   /** LAPACK-style 0-based pivots: row i was swapped with row pivots[i], applied for i = 0..n-1. */
   pivots: Int32Array;
+  /** The whole template wrap (flat 3V) the centers were drawn from, for the residual of the
+   * warp at the wrap's own vertices (boneEmbedding.ts); null in bundles without it. */
+  templateWrap: Float32Array | null;
 }
 
 /** Solves A x = b in place for one right-hand side from the LU factors (float64 arithmetic). */
@@ -136,6 +139,8 @@ export interface RbfJson {
   lu_f64_base64?: string;
   lu_f32_base64?: string;
   pivots_i32_base64: string;
+  wrap_vertex_count?: number;
+  template_wrap_f32_base64?: string;
   test?: { wrap_f32_base64: string; bone_indices: number[]; expected_f32_base64: string };
 }
 
@@ -150,10 +155,14 @@ export function parseRbfSystem(json: RbfJson): RbfSystem {
     templateCenters: decodeFloat32(json.template_centers_f32_base64),
     lu,
     pivots: decodeInt32(json.pivots_i32_base64),
+    templateWrap: json.template_wrap_f32_base64 ? decodeFloat32(json.template_wrap_f32_base64) : null,
   };
   const n = json.center_count + 4;
   if (json.system_size !== n || lu.length !== n * n || system.pivots.length !== n || system.centers.length !== json.center_count) {
     throw new Error(`rbf.json: factors, pivots or centers do not match system_size ${json.system_size}`);
+  }
+  if (system.templateWrap && system.templateWrap.length !== 3 * (json.wrap_vertex_count ?? -1)) {
+    throw new Error(`rbf.json: the template wrap holds ${system.templateWrap.length / 3} vertices, wrap_vertex_count ${json.wrap_vertex_count}`);
   }
   return system;
 }

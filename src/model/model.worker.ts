@@ -7,6 +7,7 @@ import { DecoderSession, ortRuntime, preloadRuntime } from './decoderSession';
 import type { LoadedModel, WorkerRequest, WorkerResponse } from './protocol';
 import { vertexNormals } from '../geometry/normals';
 import { layeredBodyGeometry, type LayerTopology } from '../geometry/layeredBody';
+import { addWrapResidual, wrapResidualWeights, type WrapResidualWeights } from '../geometry/boneEmbedding';
 import { rbfCoefficients, warpPoints } from '../geometry/rbf';
 
 interface LoadedState {
@@ -14,6 +15,14 @@ interface LoadedState {
   session: DecoderSession;
   topology: LayerTopology;
   lastWrap: Float32Array | null;
+  lastCode: Float32Array | null;
+  /** The bones' nearest template-wrap vertices, found at the first bone warp. */
+  boneResidual: WrapResidualWeights | null;
+  /** The wrap of the last code's skeleton with the mean soft tissue, which the bones' residual
+   * follows (so that the bones depend on the skeleton code alone), and that skeleton code. */
+  skeletonReference: { key: string; wrap: Float32Array } | null;
+  /** Code entries of the soft-tissue group (set to the mean for the skeleton reference). */
+  softEntries: number[];
 }
 
 const scope = self as unknown as DedicatedWorkerGlobalScope;
@@ -59,7 +68,8 @@ async function load(request: Extract<WorkerRequest, { type: 'load' }>): Promise<
   for (let i = 0; i < 2; i++) await session.decode(warmup);
   const vertexCount = info.vertex_count;
   loaded = {
-    assets, session, lastWrap: null,
+    assets, session, lastWrap: null, lastCode: null, boneResidual: null, skeletonReference: null,
+    softEntries: info.latents.flatMap((latent, i) => (latent.group === 'soft' ? [i] : [])),
     topology: { vertexCount, faces: assets.faces },
   };
   const model: LoadedModel = {
@@ -78,6 +88,7 @@ async function decode(state: LoadedState, requestId: number, code: Float32Array)
   const inferenceMs = performance.now() - started;
   const body = layeredBodyGeometry(output, state.topology, state.assets.measurements);
   state.lastWrap = body.wrap.slice();
+  state.lastCode = code.slice();
   const tapes = body.tapes;
   const transfer: Transferable[] = [body.skin.buffer, body.wrap.buffer, body.skinNormals.buffer, body.wrapNormals.buffer,
     ...Object.values(tapes).map((t) => t.hull.buffer)];
@@ -98,10 +109,33 @@ async function warpBones(state: LoadedState, requestId: number): Promise<boolean
     await yieldToMessages();
     if (pendingDecode || loaded !== state) return false;
   }
+  const templateWrap = state.assets.rbf.templateWrap;
+  if (templateWrap && state.lastCode) {
+    state.boneResidual ??= wrapResidualWeights(templateWrap, bones);
+    const reference = await skeletonReferenceWrap(state, state.lastCode);
+    if (pendingDecode || loaded !== state) return false;
+    // Outside E the reference wrap is the wrap itself (the wrap decoder reads the skeleton
+    // code alone), so the warp's coefficients are the same; inside E it is the skin of the
+    // mean soft tissue plus the offset, so a soft-tissue edit moves no bone.
+    addWrapResidual(state.assets.rbf, coefficients, reference, state.boneResidual, out);
+  }
   const normals = vertexNormals(out, state.assets.boneFaces);
   post({ type: 'bones', bones: { requestId, vertices: out, normals, warpMs: performance.now() - started } },
     [out.buffer, normals.buffer]);
   return true;
+}
+
+/** The wrap decoded from `code` with its soft-tissue entries at the mean: one more decode
+ * when the skeleton code changed since the last bone warp, none while only soft tissue moves. */
+async function skeletonReferenceWrap(state: LoadedState, code: Float32Array): Promise<Float32Array> {
+  const reference = code.slice();
+  for (const i of state.softEntries) reference[i] = state.assets.info.mean_code[i];
+  const key = Array.from(reference).join(',');
+  if (state.skeletonReference?.key !== key) {
+    const output = await state.session.decode(reference);
+    state.skeletonReference = { key, wrap: output.slice(3 * state.topology.vertexCount) };
+  }
+  return state.skeletonReference.wrap;
 }
 
 /** Runs queued work one job at a time: the latest decode first, then the bones. */

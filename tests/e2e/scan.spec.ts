@@ -1,7 +1,10 @@
 /** The scan flow in the browser: an example scan is read, fitted and shown with its skin error;
- * the waist slider is lowered by 5 cm, the edit reaches the person, and it is exported; a broken
- * file shows its message and leaves the body as it was. */
+ * the waist slider is lowered by 5 cm, the edit reaches the person, and it is exported; the
+ * bones shown lie inside the person's skin; a broken file shows its message and leaves the body
+ * as it was. */
+import { readFileSync } from 'node:fs';
 import type { Page } from '@playwright/test';
+import { pointsOutside, solidContainment } from '../../src/postprocess/containment';
 import { expect, idle, maxAbsDifference, openApp, readouts, test } from './guard';
 
 /** The panel is mounted by the app; without it there is nothing to test here. */
@@ -51,6 +54,26 @@ test('fit an example scan, lower the waist by 5 cm, export', async ({ page }) =>
   const download = page.waitForEvent('download');
   await page.locator('#export').click();
   expect((await download).suggestedFilename()).toMatch(/\.obj$/);
+});
+
+test('the bones shown lie inside the fitted person\'s skin, skull under the scan\'s own head included', async ({ page }) => {
+  test.setTimeout(240_000);
+  await openApp(page);
+  await skipWithoutPanel(page);
+  const topology = JSON.parse(readFileSync('public/models/female/topology.json', 'utf8'));
+  const faces = new Uint32Array(new Int32Array(new Uint8Array(Buffer.from(topology.faces_i32_base64, 'base64')).buffer));
+  const bonesOutside = async (): Promise<number> => {
+    await page.evaluate(() => window.__tailorme!.whenBonesReady());
+    const skin = Float32Array.from(await page.evaluate(() => window.__tailorme!.skinVertices()));
+    const bones = Float32Array.from(await page.evaluate(() => window.__tailorme!.boneVertices()));
+    return pointsOutside(solidContainment(skin, faces), bones).length;
+  };
+  // The RBF warp alone left 3,065 finger and toe vertices outside the mean body, and under
+  // female-a's own head the skull up to 40 mm out (src/geometry/boneEmbedding.ts).
+  expect(await bonesOutside()).toBe(0);
+  await page.evaluate(() => window.__tailorme!.scan.fitExample('female-a.obj'));
+  await idle(page);
+  expect(await bonesOutside()).toBe(0);
 });
 
 test('a broken file shows its message and the previous body stays', async ({ page }) => {

@@ -49,7 +49,7 @@ function syntheticSystem(k: number): { system: RbfSystem; matrix: Float64Array }
   return {
     matrix,
     system: { centerCount: k, centers: Int32Array.from({ length: k }, (_, i) => i), templateCenters: centers,
-      lu: Float32Array.from(lu), pivots },
+      lu: Float32Array.from(lu), pivots, templateWrap: null },
   };
 }
 

@@ -43,7 +43,11 @@ def skeleton_json(vertices: np.ndarray, faces: np.ndarray) -> dict:
             faces_key: b64(faces, dtype)}
 
 
-def rbf_json(system: RbfSystem, test_wrap: np.ndarray, bones: np.ndarray, test_count: int = 100) -> dict:
+def rbf_json(system: RbfSystem, template_wrap: np.ndarray, test_wrap: np.ndarray, bones: np.ndarray,
+             test_count: int = 100) -> dict:
+    """The warp's factors, plus the whole template wrap it was built on: the browser carries
+    the wrap's own vertices through the warp too, and moves each bone by what the warp misses
+    at the wrap vertices nearest to it (src/geometry/boneEmbedding.ts)."""
     ids = np.linspace(0, len(bones) - 1, test_count).astype(np.int64)
     f32 = lambda a: np.asarray(a, np.float32).astype(np.float64)  # what the browser reads
     expected = system.warp(f32(bones[ids]), f32(test_wrap))
@@ -51,6 +55,7 @@ def rbf_json(system: RbfSystem, test_wrap: np.ndarray, bones: np.ndarray, test_c
             "center_count": int(len(system.center_ids)), "system_size": int(len(system.lu)),
             "centers_i32_base64": b64(system.center_ids, "<i4"),
             "template_centers_f32_base64": b64(system.centers, "<f4"),
+            "wrap_vertex_count": int(len(template_wrap)), "template_wrap_f32_base64": b64(template_wrap, "<f4"),
             "lu_f64_base64": b64(system.lu, "<f8"), "pivots_i32_base64": b64(system.pivots, "<i4"),
             "note": "LU as scipy.linalg.lu_factor (row-major, unit lower L below the diagonal); "
                     "pivots 0-based, row i swapped with row pivots[i] for i = 0..n-1; float64 "

@@ -181,7 +181,7 @@ def export(sex: str, checkpoint: Path, out: Path, rbf_centers: int = 300) -> dic
     files = {
         "topology.json": bundle_files.topology_json(topology.faces, e_mask, data.template_skin),
         "skeleton.json": bundle_files.skeleton_json(bones, template.skeleton.faces),
-        "rbf.json": bundle_files.rbf_json(rbf, mean_wrap, bones),
+        "rbf.json": bundle_files.rbf_json(rbf, wrap32, mean_wrap, bones),
         "head_stitch.json": head_stitch_json(head_stitch),
     }
     for name, payload in files.items():

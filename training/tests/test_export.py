@@ -10,7 +10,7 @@ import torch
 from training.evaluation.fitting import FitConfig, fit_codes
 from training.evaluation.pca_baseline import fit_pca_regression
 from training.export import graphs
-from training.export.bundle_files import mirror_pairs
+from training.export.bundle_files import mirror_pairs, rbf_json
 from training.export.rbf import build_rbf_system, farthest_points
 from training.export.skin_encoder import (SkinEncoderConfig, fit_skin_encoder, level_vertices, refine_skin_encoder,
                                           skin_encoder_for)
@@ -108,6 +108,19 @@ def test_rbf_warp_interpolates_the_centers(sphere_layers):
     bent = wrap + 0.02 * np.sin(3 * wrap)
     np.testing.assert_allclose(system.warp(wrap[system.center_ids], bent)[:, :], bent[system.center_ids], atol=1e-9)
     assert farthest_points(wrap, 5)[0] == 0
+
+
+def test_rbf_json_carries_the_whole_template_wrap(sphere_layers):
+    import base64
+
+    skin, wrap, _, _ = sphere_layers
+    system = build_rbf_system(wrap, centers=40)
+    payload = rbf_json(system, wrap, wrap, skin[:50] * 0.5, test_count=10)
+    stored = np.frombuffer(base64.b64decode(payload["template_wrap_f32_base64"]), "<f4").reshape(-1, 3)
+    assert payload["wrap_vertex_count"] == len(wrap)
+    np.testing.assert_array_equal(stored, wrap.astype(np.float32))
+    # The centers are rows of that wrap, so the browser's residual vanishes at them.
+    np.testing.assert_array_equal(stored[system.center_ids], system.centers.astype(np.float32))
 
 
 def test_skin_encoder_recovers_linear_codes(sphere_layers):

@@ -1,0 +1,85 @@
+/** The bones in a decoded wrap: the K nearest template-wrap vertices and their weights, the
+ * residual that moves the warped bones onto the wrap, and on the bundle, bones inside the wrap
+ * and skin of the mean body, and mostly inside the wrap of random bodies, where the warp alone
+ * left thousands of finger, toe and skull vertices outside. */
+import { readFileSync } from 'node:fs';
+import { describe, expect, it } from 'vitest';
+import { decodeFloat32, decodeInt32 } from '../../src/geometry/base64';
+import { addWrapResidual, embedBones, wrapResidualWeights } from '../../src/geometry/boneEmbedding';
+import { parseRbfSystem, rbfCoefficients, warpPoints, type RbfJson } from '../../src/geometry/rbf';
+import type { SkeletonJson, TopologyJson } from '../../src/model/bundleTypes';
+import { sampleCode, seededUniform } from '../../src/model/latentSpace';
+import { pointsOutside, solidContainment } from '../../src/postprocess/containment';
+import { bundlePath, hasBundleFile, readBundleJson, sexes } from './bundleFiles';
+import { bundleFitModel, FIT_GRAPHS } from './bundleFitModel';
+
+function seededPoints(count: number, seed: number, scale = 1): Float32Array {
+  let state = seed >>> 0;
+  return new Float32Array(3 * count).map(() => scale * ((state = (state * 1664525 + 1013904223) >>> 0) / 2 ** 32 - 0.5));
+}
+
+describe('wrap residual weights', () => {
+  const wrap = seededPoints(2000, 7);
+  const bones = seededPoints(300, 11, 0.9);
+  const residual = wrapResidualWeights(wrap, bones, 6, 0.05);
+
+  it('are the K nearest wrap vertices, weights summing to 1 and falling with distance', () => {
+    for (let b = 0; b < 300; b++) {
+      const d = (i: number) => Math.hypot(wrap[3 * i] - bones[3 * b], wrap[3 * i + 1] - bones[3 * b + 1], wrap[3 * i + 2] - bones[3 * b + 2]);
+      const nearest = Array.from({ length: 2000 }, (_, i) => i).sort((i, j) => d(i) - d(j)).slice(0, 6);
+      const ids = Array.from(residual.ids.subarray(6 * b, 6 * b + 6));
+      expect(ids).toEqual(nearest);
+      const w = Array.from(residual.weights.subarray(6 * b, 6 * b + 6));
+      expect(w.reduce((a, c) => a + c, 0)).toBeCloseTo(1, 6);
+      for (let j = 1; j < 6; j++) expect(w[j]).toBeLessThanOrEqual(w[j - 1] + 1e-7);
+    }
+  });
+
+  it('carry a uniform miss of the warp to every bone', () => {
+    // An identity warp (no centers): the wrap moved by (1, 2, 3) cm moves every bone so.
+    const system = { centerCount: 0, centers: new Int32Array(0), templateCenters: new Float32Array(0),
+      lu: new Float64Array([1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1]), pivots: Int32Array.from([0, 1, 2, 3]), templateWrap: wrap };
+    const moved = wrap.map((v, i) => v + [0.01, 0.02, 0.03][i % 3]);
+    const coefficients = new Float64Array(12); // zero: the warp is the identity
+    const out = embedBones(system, coefficients, moved, bones, residual);
+    for (let i = 0; i < out.length; i++) expect(out[i]).toBeCloseTo(bones[i] + [0.01, 0.02, 0.03][i % 3], 6);
+    expect(addWrapResidual({ ...system, templateWrap: null }, coefficients, moved, residual, bones.slice())).toEqual(bones);
+  });
+});
+
+const ready = (sex: string) => [...FIT_GRAPHS, 'rbf.json', 'skeleton.json', 'topology.json'].every((f) => hasBundleFile(`${sex}/${f}`))
+  && Boolean(readBundleJson<RbfJson>(`${sex}/rbf.json`).template_wrap_f32_base64);
+
+describe.each(sexes.filter(ready))('bones of %s bodies', (sex) => {
+  it('lie inside the mean body\'s wrap and skin, and mostly inside the wrap of random bodies, where the warp alone left finger and toe bones outside', async () => {
+    const { model, info } = await bundleFitModel(sex);
+    const system = parseRbfSystem(readBundleJson<RbfJson>(`${sex}/rbf.json`));
+    const skeleton = readBundleJson<SkeletonJson>(`${sex}/skeleton.json`);
+    const bones = decodeFloat32(skeleton.vertices_f32_base64);
+    const topology: TopologyJson = JSON.parse(readFileSync(bundlePath(`${sex}/topology.json`), 'utf8'));
+    const faces = new Uint32Array(decodeInt32(topology.faces_i32_base64));
+    const residual = wrapResidualWeights(system.templateWrap!, bones);
+    const n = 3 * info.vertex_count;
+    const codes = [info.mean_code, ...[1, 2].map((k) => sampleCode(info.latents, info.mean_code, 2, 'all', seededUniform(90 + k)))];
+    for (const [k, code] of codes.entries()) {
+      const decoded = await model.decode(Float32Array.from(code));
+      const skin = decoded.slice(0, n), wrap = decoded.slice(n);
+      const coefficients = rbfCoefficients(system, wrap);
+      const warped = warpPoints(system, coefficients, bones);
+      const embedded = embedBones(system, coefficients, wrap, bones, residual);
+      // Random bodies at 2σ are not post-processed here, so their wrap may pierce their skin:
+      // the bones are held to the wrap they are embedded in; the mean body's to its skin too.
+      const layers = k === 0 ? { wrap, skin } : { wrap };
+      for (const [layer, positions] of Object.entries(layers)) {
+        const solid = solidContainment(positions, faces);
+        const warpOnly = pointsOutside(solid, warped).length, withResidual = pointsOutside(solid, embedded).length;
+        console.log(`${sex} body ${k}: bone vertices outside the ${layer}, warp alone ${warpOnly}, with the wrap's residual ${withResidual} (of ${bones.length / 3})`);
+        // The mean body: none outside (the warp alone: ~3,000 finger and toe vertices). At 2σ,
+        // under a third of what the warp alone leaves (head and hands keep 2,000–4,300 of 64,168).
+        if (k === 0) expect(withResidual).toBe(0);
+        else expect(withResidual).toBeLessThan(warpOnly / 3);
+        expect(warpOnly).toBeGreaterThan(1000);
+      }
+    }
+  }, 120_000);
+});
