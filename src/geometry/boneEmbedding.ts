@@ -23,9 +23,10 @@ export interface WrapResidualWeights {
 }
 
 /** The weights of `bones` (flat 3P, template pose) among `templateWrap` (flat 3V): a uniform
- * grid over the wrap, searched ring by ring until the K + 1 nearest are certain. */
+ * grid over the wrap, searched ring by ring until the K + 1 nearest are certain (3 cm cells:
+ * 64,168 bones among 13,348 wrap vertices in about 0.12 s, against 0.35–0.43 s with 1 cm). */
 export function wrapResidualWeights(templateWrap: Float32Array, bones: Float32Array,
-  neighbours = RESIDUAL_NEIGHBOURS, cellSize = 0.01): WrapResidualWeights {
+  neighbours = RESIDUAL_NEIGHBOURS, cellSize = 0.03): WrapResidualWeights {
   const v = templateWrap.length / 3, p = bones.length / 3, k = neighbours;
   const lo = [Infinity, Infinity, Infinity], hi = [-Infinity, -Infinity, -Infinity];
   for (let i = 0; i < v; i++) for (let a = 0; a < 3; a++) {
