@@ -4,7 +4,8 @@
  * after it, each active wrap vertex is tested against the skin (winding numbers for the side,
  * the closest point for the distance), and where one lies outside or within the margin, the
  * three vertices of the skin triangle closest to it are moved out along the closest-point
- * direction until it would lie `marginM` beneath; a few rounds, since a moved skin tilts. The
+ * direction until it would lie `marginM` beneath; a few rounds, since a moved skin tilts (six,
+ * and up to twelve while a wrap vertex is still outside rather than only too close). The
  * wrap never moves. The TypeScript reference of the WebAssembly build (src/wasm/pushout.ts,
  * `clearSkinOverWrap`), which the worker runs. */
 import { measureClearance, newClearance } from './clearance';
@@ -23,6 +24,9 @@ export interface WrapClearanceStats {
 }
 
 export const CLEARANCE_ROUNDS = 6;
+/** Rounds allowed while a wrap vertex is still outside the skin (not only within the margin):
+ * on 20 soft-tissue-only 2σ samples six rounds left 27 outside, twelve 15 (a one-off). */
+export const CLEARANCE_ROUNDS_OUTSIDE = 12;
 /** Rings of skin neighbours that follow a moved vertex; ring r moves by the smoothstep taper
  * w(r) = 1 − 3t² + 2t³, t = r / (SPREAD_RINGS + 1), of the seeds' move, so it falls smoothly
  * to 0 (a polynomial, so that the WebAssembly build computes the same bits). */
@@ -110,7 +114,7 @@ export function clearSkinOverWrap(skin: Float32Array, wrap: Float32Array, faces:
     if (round === 0) stats.initialViolations = violators;
     stats.finalViolations = violators;
     stats.outside = outside;
-    if (violators === 0 || round === CLEARANCE_ROUNDS) break;
+    if (violators === 0 || round === CLEARANCE_ROUNDS_OUTSIDE || (round >= CLEARANCE_ROUNDS && outside === 0)) break;
     stats.rounds = round + 1;
     spreadMoves(need, move, adjacency, ring);
     for (let v = 0; v < n; v++) {

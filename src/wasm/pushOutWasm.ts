@@ -4,7 +4,7 @@
  * `clearSkinOverWrap` (src/postprocess/wrapClearance.ts), their TypeScript oracles. */
 import type { PushOutInput, PushOutResult, PushOutSettings } from '../postprocess/pushOut';
 import { PUSH_OUT_DEFAULTS } from '../postprocess/pushOut';
-import { CLEARANCE_ROUNDS, SPREAD_RINGS, type WrapClearanceResult } from '../postprocess/wrapClearance';
+import { CLEARANCE_ROUNDS, CLEARANCE_ROUNDS_OUTSIDE, SPREAD_RINGS, type WrapClearanceResult } from '../postprocess/wrapClearance';
 import { fetchWasmBytes, instantiateWasm } from './instantiate';
 
 interface PushOutExports {
@@ -29,7 +29,7 @@ interface PushOutExports {
     maxRounds: number, radius: number, cellSize: number, cgIterations: number, cgTolerance: number, triangleCount: number,
     solidTriangleCount: number, containmentCell: number, reuseFixed: number): void;
   clearSkinOverWrap(margin: number, tolerance: number, cellSize: number, triangleCount: number, containmentCell: number,
-    maxRounds: number, spreadRings: number): void;
+    maxRounds: number, outsideRounds: number, spreadRings: number): void;
 }
 
 export class WasmPushOut {
@@ -115,7 +115,7 @@ export class WasmPushOut {
     this.lastFixed = null;
     new Uint8Array(e.memory.buffer, e.activePtr(), length / 3).set(active);
     e.clearSkinOverWrap(settings.marginM, settings.toleranceM, settings.cellSizeM, faces.length / 3, settings.containmentCellM, CLEARANCE_ROUNDS,
-      SPREAD_RINGS);
+      CLEARANCE_ROUNDS_OUTSIDE, SPREAD_RINGS);
     const moved = this.view(Float32Array, e.outputPtr(), length).slice();
     return { skin: moved, stats: { initialViolations: e.initialViolations(), finalViolations: e.finalViolations(), outside: e.outside(),
       rounds: e.rounds() } };
