@@ -131,6 +131,8 @@ async function skeletonReferenceWrap(state: LoadedState, code: Float32Array): Pr
   const reference = code.slice();
   for (const i of state.softEntries) reference[i] = state.assets.info.mean_code[i];
   const key = Array.from(reference).join(',');
+  // Soft tissue at the mean already: the body shown is its own reference.
+  if (state.lastWrap && key === Array.from(code).join(',')) return state.lastWrap;
   if (state.skeletonReference?.key !== key) {
     const output = await state.session.decode(reference);
     state.skeletonReference = { key, wrap: output.slice(3 * state.topology.vertexCount) };

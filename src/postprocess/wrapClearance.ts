@@ -25,7 +25,8 @@ export interface WrapClearanceStats {
 
 export const CLEARANCE_ROUNDS = 6;
 /** Rounds allowed while a wrap vertex is still outside the skin (not only within the margin):
- * on 20 soft-tissue-only 2σ samples six rounds left 27 outside, twelve 15 (a one-off). */
+ * on 20 soft-tissue-only 2σ samples from the mean female code six rounds left 27 outside in 11
+ * bodies, up to twelve 11 in 5 (a one-off). */
 export const CLEARANCE_ROUNDS_OUTSIDE = 12;
 /** Rings of skin neighbours that follow a moved vertex; ring r moves by the smoothstep taper
  * w(r) = 1 − 3t² + 2t³, t = r / (SPREAD_RINGS + 1), of the seeds' move, so it falls smoothly

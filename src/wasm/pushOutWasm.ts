@@ -29,7 +29,7 @@ interface PushOutExports {
     maxRounds: number, radius: number, cellSize: number, cgIterations: number, cgTolerance: number, triangleCount: number,
     solidTriangleCount: number, containmentCell: number, reuseFixed: number): void;
   clearSkinOverWrap(margin: number, tolerance: number, cellSize: number, triangleCount: number, containmentCell: number,
-    maxRounds: number, outsideRounds: number, spreadRings: number): void;
+    marginRounds: number, outsideRounds: number, spreadRings: number): void;
 }
 
 export class WasmPushOut {

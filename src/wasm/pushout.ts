@@ -787,7 +787,7 @@ function spreadMoves(rings: i32): void {
  * within the margin; the wrap stays. The skin's grids are rebuilt each round, since it moves.
  * Result in `output`; rounds() and the violation counts as for the push-out. */
 export function clearSkinOverWrap(margin: f64, tolerance: f64, cellSize0: f64, triangleCount: i32, containmentCell: f64,
-  maxRounds: i32, outsideRounds: i32, spreadRings: i32): void {
+  marginRounds: i32, outsideRounds: i32, spreadRings: i32): void {
   faceCount = triangleCount;
   solidCount = triangleCount;
   solidCell = containmentCell;
@@ -828,7 +828,7 @@ export function clearSkinOverWrap(margin: f64, tolerance: f64, cellSize0: f64, t
     if (round == 0) statInitial = violators;
     statFinal = violators;
     statOutside = outside;
-    if (violators == 0 || round == outsideRounds || (round >= maxRounds && outside == 0)) break;
+    if (violators == 0 || round == outsideRounds || (round >= marginRounds && outside == 0)) break;
     statRounds = round + 1;
     spreadMoves(spreadRings);
     for (let v = 0; v < n; v++) {

@@ -126,7 +126,7 @@ def onnx_outputs(path: Path, feeds: dict[str, np.ndarray]) -> list[np.ndarray]:
     return session.run(None, feeds)
 
 
-def narrow_gather_indices(path: Path) -> int:
+def narrow_index_constants(path: Path) -> int:
     """Stores the large int64 index constants as int32 (half the decoder's bytes are spirals and
     pools; the fit graph's gradient adds the same indices for ScatterND). Those that only Gather
     nodes read become int32 in place (ONNX allows both); the others (ScatterND takes int64 only)

@@ -113,7 +113,7 @@ def export(sex: str, checkpoint: Path, out: Path, rbf_centers: int = 300) -> dic
     codes, skins = training_codes(model, data)
     mean_code = torch.from_numpy(codes.mean(0, keepdims=True).astype(np.float32))
     graphs.export_onnx(decoder, (mean_code,), folder / "decoder.onnx", ["z"], ["vertices"])
-    saved = graphs.narrow_gather_indices(folder / "decoder.onnx")
+    saved = graphs.narrow_index_constants(folder / "decoder.onnx")
     rng = np.random.default_rng(0)
     probe = (codes[rng.choice(len(codes), 4)] + 0.5 * rng.standard_normal((4, 103)) * codes.std(0)).astype(np.float32)
     decoder_error = 0.0
@@ -133,7 +133,7 @@ def export(sex: str, checkpoint: Path, out: Path, rbf_centers: int = 300) -> dic
     traced = graphs.loss_and_gradient_module(loss, mean_code, target, weights)
     graphs.export_onnx(traced, (mean_code, target, weights), folder / "fit.onnx",
                        ["z", "target_skin", "weights"], ["loss", "gradient"])
-    saved += graphs.narrow_gather_indices(folder / "fit.onnx")
+    saved += graphs.narrow_index_constants(folder / "fit.onnx")
     gradient_error = 0.0
     for z in probe:
         zt = torch.from_numpy(z[None]).requires_grad_(True)

@@ -71,7 +71,7 @@ def test_onnx_decoder_and_gradient_match_torch(setup, sphere_layers, tmp_path):
     use_slot_major_layout(decoder.model)  # as the export does
     z = torch.randn(1, TINY.latent_size)
     path = graphs.export_onnx(decoder, (z,), tmp_path / "decoder.onnx", ["z"], ["vertices"])
-    assert graphs.narrow_gather_indices(path) > 0
+    assert graphs.narrow_index_constants(path) > 0
     nodes = onnx.load(str(path)).graph.node
     assert any(n.op_type == "Expand" for n in nodes)  # the pools' weights: expanded at load, not stored
     assert not any(n.metadata_props for n in nodes)  # no stack traces naming the checkout
@@ -86,7 +86,7 @@ def test_onnx_decoder_and_gradient_match_torch(setup, sphere_layers, tmp_path):
     path = graphs.export_onnx(traced, (z, target, weights), tmp_path / "fit.onnx",
                               ["z", "target_skin", "weights"], ["loss", "gradient"])
     # The gradient's ScatterND indices (int64 only) are stored as int32 and widened by a Cast.
-    assert graphs.narrow_gather_indices(path) > 0
+    assert graphs.narrow_index_constants(path) > 0
     assert any(n.op_type == "Cast" and n.input[0].endswith("_int32") for n in onnx.load(str(path)).graph.node)
     z2 = torch.randn(1, TINY.latent_size)  # a different point than the traced one
     got_loss, got_grad = graphs.onnx_outputs(path, {"z": z2.numpy(), "target_skin": target.numpy(),
