@@ -7,9 +7,11 @@
  * moves by the residual r_j = wrap_j − warp(template wrap_j) of its K nearest template-wrap
  * vertices, weighted w_j = (1 − d_j / d_{K+1})² (normalized; continuous as neighbours change):
  * the bones then follow the wrap everywhere, E included, where the warp alone follows it only
- * at the centers. The model worker takes the residual at the wrap of the same skeleton code with
- * the mean soft tissue (inside E the wrap follows the skin, which soft tissue moves), so its bones
- * depend on the skeleton code alone; the scan worker at the person's own wrap. */
+ * at the centers. Both workers take the residual at the wrap shown (a model body's, a person's).
+ * Outside E that wrap depends on the skeleton alone; inside E it is the skin at the template
+ * offset, so the skull, hand and foot bones follow the skin (holding them at the mean soft
+ * tissue's wrap instead left thousands of them outside the skin of soft-tissue samples, whose
+ * heads and hands the decoder moves by centimetres). */
 import { warpPoints, type RbfSystem } from './rbf';
 
 export const RESIDUAL_NEIGHBOURS = 8;
@@ -123,4 +125,15 @@ export function addWrapResidual(system: RbfSystem, coefficients: Float64Array, w
     warped[3 * b] += dx; warped[3 * b + 1] += dy; warped[3 * b + 2] += dz;
   }
   return warped;
+}
+
+/** 1 for each bone vertex with a neighbour (of nonzero weight) in `regionMask` (per wrap
+ * vertex): the bones that move with region E's skin rather than with the skeleton alone. */
+export function bonesFollowingRegion(residual: WrapResidualWeights, regionMask: Uint8Array): Uint8Array {
+  const { neighbours: k, ids, weights } = residual;
+  const out = new Uint8Array(ids.length / k);
+  for (let b = 0; b < out.length; b++) {
+    for (let j = b * k; j < (b + 1) * k; j++) if (weights[j] > 0 && regionMask[ids[j]]) out[b] = 1;
+  }
+  return out;
 }

@@ -1,5 +1,5 @@
 /** The model worker: owns the ORT session of the current sex, decodes codes into skin and
- * wrap (with normals, measurements, tapes) and warps the high-res bones into the wrap.
+ * wrap (with normals, measurements, tapes) and embeds the high-res bones in the wrap.
  * Decodes run one at a time; the bone warp runs in slices and gives way to any new decode. */
 import { AssetError, fetchManifest, VerifiedAssets } from './assets';
 import { loadBodyAssets, type BodyAssets } from './bodyAssets';
@@ -7,7 +7,7 @@ import { DecoderSession, ortRuntime, preloadRuntime } from './decoderSession';
 import type { LoadedModel, WorkerRequest, WorkerResponse } from './protocol';
 import { vertexNormals } from '../geometry/normals';
 import { layeredBodyGeometry, type LayerTopology } from '../geometry/layeredBody';
-import { addWrapResidual, wrapResidualWeights, type WrapResidualWeights } from '../geometry/boneEmbedding';
+import { addWrapResidual, bonesFollowingRegion, wrapResidualWeights, type WrapResidualWeights } from '../geometry/boneEmbedding';
 import { rbfCoefficients, warpPoints } from '../geometry/rbf';
 
 interface LoadedState {
@@ -15,14 +15,9 @@ interface LoadedState {
   session: DecoderSession;
   topology: LayerTopology;
   lastWrap: Float32Array | null;
-  lastCode: Float32Array | null;
-  /** The bones' nearest template-wrap vertices, found at the first bone warp. */
-  boneResidual: WrapResidualWeights | null;
-  /** The wrap of the last code's skeleton with the mean soft tissue, which the bones' residual
-   * follows (so that the bones depend on the skeleton code alone), and that skeleton code. */
-  skeletonReference: { key: string; wrap: Float32Array } | null;
-  /** Code entries of the soft-tissue group (set to the mean for the skeleton reference). */
-  softEntries: number[];
+  /** The bones' nearest template-wrap vertices, and which bones they tie to region E (head,
+   * hands, feet), found at the first bone warp. */
+  boneResidual: { weights: WrapResidualWeights; inRegionE: Uint8Array } | null;
 }
 
 const scope = self as unknown as DedicatedWorkerGlobalScope;
@@ -68,8 +63,7 @@ async function load(request: Extract<WorkerRequest, { type: 'load' }>): Promise<
   for (let i = 0; i < 2; i++) await session.decode(warmup);
   const vertexCount = info.vertex_count;
   loaded = {
-    assets, session, lastWrap: null, lastCode: null, boneResidual: null, skeletonReference: null,
-    softEntries: info.latents.flatMap((latent, i) => (latent.group === 'soft' ? [i] : [])),
+    assets, session, lastWrap: null, boneResidual: null,
     topology: { vertexCount, faces: assets.faces },
   };
   const model: LoadedModel = {
@@ -88,18 +82,22 @@ async function decode(state: LoadedState, requestId: number, code: Float32Array)
   const inferenceMs = performance.now() - started;
   const body = layeredBodyGeometry(output, state.topology, state.assets.measurements);
   state.lastWrap = body.wrap.slice();
-  state.lastCode = code.slice();
   const tapes = body.tapes;
   const transfer: Transferable[] = [body.skin.buffer, body.wrap.buffer, body.skinNormals.buffer, body.wrapNormals.buffer,
     ...Object.values(tapes).map((t) => t.hull.buffer)];
   post({ type: 'decoded', body: { requestId, ...body, inferenceMs, totalMs: performance.now() - started } }, transfer);
 }
 
-/** The bone warp in slices of vertices; returns false if a decode arrived meanwhile. */
+/** The bone warp in slices of vertices, then the wrap's residual (boneEmbedding.ts); returns
+ * false if a decode arrived meanwhile. The bones follow the wrap shown: outside region E it is
+ * decoded from the skeleton code alone, so soft tissue moves none of the bones held there;
+ * inside E the wrap is the skin at the template offset, and the skull, hand and foot bones
+ * follow the skin that the decoder gives those regions. */
 async function warpBones(state: LoadedState, requestId: number): Promise<boolean> {
   if (!state.lastWrap) return false;
+  const wrap = state.lastWrap;
   const started = performance.now();
-  const coefficients = rbfCoefficients(state.assets.rbf, state.lastWrap);
+  const coefficients = rbfCoefficients(state.assets.rbf, wrap);
   const bones = state.assets.boneVertices;
   const out = new Float32Array(bones.length);
   const slice = 3 * 4096;
@@ -110,34 +108,23 @@ async function warpBones(state: LoadedState, requestId: number): Promise<boolean
     if (pendingDecode || loaded !== state) return false;
   }
   const templateWrap = state.assets.rbf.templateWrap;
-  if (templateWrap && state.lastCode) {
-    state.boneResidual ??= wrapResidualWeights(templateWrap, bones);
-    const reference = await skeletonReferenceWrap(state, state.lastCode);
-    if (pendingDecode || loaded !== state) return false;
-    // Outside E the reference wrap is the wrap itself (the wrap decoder reads the skeleton
-    // code alone), so the warp's coefficients are the same; inside E it is the skin of the
-    // mean soft tissue plus the offset, so a soft-tissue edit moves no bone.
-    addWrapResidual(state.assets.rbf, coefficients, reference, state.boneResidual, out);
+  if (templateWrap && !state.boneResidual) {
+    const weights = wrapResidualWeights(templateWrap, bones);
+    state.boneResidual = { weights, inRegionE: bonesFollowingRegion(weights, regionE(state)) };
   }
+  if (state.boneResidual) addWrapResidual(state.assets.rbf, coefficients, wrap, state.boneResidual.weights, out);
   const normals = vertexNormals(out, state.assets.boneFaces);
-  post({ type: 'bones', bones: { requestId, vertices: out, normals, warpMs: performance.now() - started } },
-    [out.buffer, normals.buffer]);
+  const inRegionE = state.boneResidual?.inRegionE.slice() ?? new Uint8Array(bones.length / 3);
+  post({ type: 'bones', bones: { requestId, vertices: out, normals, inRegionE, warpMs: performance.now() - started } },
+    [out.buffer, normals.buffer, inRegionE.buffer]);
   return true;
 }
 
-/** The wrap decoded from `code` with its soft-tissue entries at the mean: one more decode
- * when the skeleton code changed since the last bone warp, none while only soft tissue moves. */
-async function skeletonReferenceWrap(state: LoadedState, code: Float32Array): Promise<Float32Array> {
-  const reference = code.slice();
-  for (const i of state.softEntries) reference[i] = state.assets.info.mean_code[i];
-  const key = Array.from(reference).join(',');
-  // Soft tissue at the mean already: the body shown is its own reference.
-  if (state.lastWrap && key === Array.from(code).join(',')) return state.lastWrap;
-  if (state.skeletonReference?.key !== key) {
-    const output = await state.session.decode(reference);
-    state.skeletonReference = { key, wrap: output.slice(3 * state.topology.vertexCount) };
-  }
-  return state.skeletonReference.wrap;
+/** Region E as a vertex mask: the wrap vertices that are not skeleton proper. */
+function regionE(state: LoadedState): Uint8Array {
+  const mask = new Uint8Array(state.topology.vertexCount).fill(1);
+  for (const v of state.assets.skeletonWrapVertices) mask[v] = 0;
+  return mask;
 }
 
 /** Runs queued work one job at a time: the latest decode first, then the bones. */

@@ -7,7 +7,7 @@ export type WorkerRequest =
   /** `threads`: ORT threads asked for (null: the default); one when not cross-origin isolated. */
   | { type: 'load'; sex: Sex; modelsUrl: string; threads: number | null }
   | { type: 'decode'; requestId: number; code: Float32Array }
-  /** Warp the high-res bones into the last decoded wrap (abandoned if a decode arrives). */
+  /** Embed the high-res bones in the last decoded wrap (abandoned if a decode arrives). */
   | { type: 'bones'; requestId: number };
 
 export type TapeData = LayeredBodyGeometry['tapes'][string];
@@ -42,6 +42,9 @@ export interface WarpedBones {
   requestId: number;
   vertices: Float32Array;
   normals: Float32Array;
+  /** 1 for a bone vertex tied to region E (skull, hands, feet), which follows the skin there;
+   * the others follow the skeleton part of the wrap alone. */
+  inRegionE: Uint8Array;
   warpMs: number;
 }
 

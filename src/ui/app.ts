@@ -35,6 +35,8 @@ export class App {
   private loadingSex: Sex | null = null;
   private shown: DecodedBody | null = null;
   private shownBones: Float32Array | null = null;
+  /** Of the model worker's last bones, those tied to region E (they follow its skin). */
+  private boneRegionE: Uint8Array | null = null;
   private readoutsShown: BodyReadouts | null = null;
   private activeTape: string | null = null;
   private hashTimer = 0;
@@ -61,6 +63,7 @@ export class App {
       bones: (bones) => {
         if (this.scanPanel.active) return;
         this.shownBones = bones.vertices;
+        this.boneRegionE = bones.inRegionE;
         this.view.setBones(bones.vertices, bones.normals);
         this.bonesAreCurrent = true;
         this.flush(this.boneWaiters);
@@ -78,6 +81,7 @@ export class App {
       show: (person, latest) => {
         this.onDecoded(person, latest);
         this.shownBones = person.bones;
+        this.boneRegionE = null;
         this.view.setBones(person.bones, person.boneNormals);
         this.bonesAreCurrent = true;
         this.flush(this.boneWaiters);
@@ -338,6 +342,7 @@ export class App {
         return Array.from(vertices).flatMap((v) => [wrap[3 * v], wrap[3 * v + 1], wrap[3 * v + 2]]);
       },
       boneVertices: () => Array.from(this.shownBones ?? []),
+      boneRegionE: () => Array.from(this.boneRegionE ?? []),
       tape: () => {
         const tape = this.activeTape && this.shown?.tapes[this.activeTape];
         return tape ? { name: this.activeTape!, points: tape.hull.length / 2 } : null;

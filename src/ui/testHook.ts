@@ -18,6 +18,9 @@ export interface TailorMeTestHook {
   /** The wrap outside region E (xyz per vertex), the part that is skeleton only. */
   skeletonWrapVertices(): number[];
   boneVertices(): number[];
+  /** Per bone vertex, 1 where it is tied to region E (skull, hands, feet) and follows the skin
+   * there (model bodies; empty until their first bone warp). */
+  boneRegionE(): number[];
   /** Sets a code through the store and resolves with ms until its geometry is in the buffers. */
   timeDecode(code: number[]): Promise<number>;
   meanCode(): number[];

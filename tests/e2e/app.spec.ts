@@ -89,17 +89,33 @@ test('soft-tissue random sampling leaves the skeleton (wrap outside region E) wi
   expect(wrapMoved).toBeLessThanOrEqual(0.001);
 });
 
-test('soft-tissue random sampling leaves the high-resolution bones within 1 mm', async ({ page }) => {
+test('soft-tissue random sampling leaves the high-resolution bones of the skeleton proper within 1 mm; skull, hand and foot bones follow the skin', async ({ page }) => {
   await openApp(page);
   await page.evaluate(() => window.__tailorme!.whenBonesReady());
   const before = await page.evaluate(() => window.__tailorme!.boneVertices());
+  const inE = await page.evaluate(() => window.__tailorme!.boneRegionE());
+  expect(inE).toHaveLength(before.length / 3);
   await page.locator('#random-group').selectOption('soft');
   await page.locator('#random').click();
   await idle(page);
   await page.evaluate(() => window.__tailorme!.whenBonesReady());
-  const moved = maxAbsDifference(before, await page.evaluate(() => window.__tailorme!.boneVertices()));
-  console.log(`bones moved at most ${(moved * 1000).toFixed(3)} mm`);
-  expect(moved).toBeLessThanOrEqual(0.001);
+  const after = await page.evaluate(() => window.__tailorme!.boneVertices());
+  const moved = { skeleton: 0, regionE: 0 };
+  let counted = 0;
+  for (let b = 0; b < inE.length; b++) {
+    const d = Math.hypot(after[3 * b] - before[3 * b], after[3 * b + 1] - before[3 * b + 1], after[3 * b + 2] - before[3 * b + 2]);
+    const key = inE[b] ? 'regionE' : 'skeleton';
+    moved[key] = Math.max(moved[key], d);
+    counted += inE[b];
+  }
+  console.log(`bones moved at most ${(moved.skeleton * 1000).toFixed(3)} mm (skeleton proper, ${inE.length - counted} vertices), `
+    + `${(moved.regionE * 1000).toFixed(1)} mm (tied to head, hands and feet, ${counted})`);
+  // Region E (head, hands, feet) is skin at the template offset, and the decoder moves its
+  // skin with soft tissue: the bones there go with it, so that they stay inside.
+  expect(counted).toBeGreaterThan(1000);
+  expect(inE.length - counted).toBeGreaterThan(30_000);
+  expect(moved.skeleton).toBeLessThanOrEqual(0.001);
+  expect(moved.regionE).toBeGreaterThan(0.001);
 });
 
 test('the sex switch loads the other model and back', async ({ page }) => {

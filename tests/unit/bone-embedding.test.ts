@@ -5,7 +5,7 @@
 import { readFileSync } from 'node:fs';
 import { describe, expect, it } from 'vitest';
 import { decodeFloat32, decodeInt32 } from '../../src/geometry/base64';
-import { addWrapResidual, embedBones, wrapResidualWeights } from '../../src/geometry/boneEmbedding';
+import { addWrapResidual, bonesFollowingRegion, embedBones, wrapResidualWeights } from '../../src/geometry/boneEmbedding';
 import { parseRbfSystem, rbfCoefficients, warpPoints, type RbfJson } from '../../src/geometry/rbf';
 import type { SkeletonJson, TopologyJson } from '../../src/model/bundleTypes';
 import { sampleCode, seededUniform } from '../../src/model/latentSpace';
@@ -45,6 +45,16 @@ describe('wrap residual weights', () => {
     for (let i = 0; i < out.length; i++) expect(out[i]).toBeCloseTo(bones[i] + [0.01, 0.02, 0.03][i % 3], 6);
     expect(addWrapResidual({ ...system, templateWrap: null }, coefficients, moved, residual, bones.slice())).toEqual(bones);
   });
+
+  it('tie to a region exactly the bones with a weighted neighbour in it', () => {
+    const region = new Uint8Array(2000).map((_, i) => (i % 7 === 0 ? 1 : 0));
+    const tied = bonesFollowingRegion(residual, region);
+    for (let b = 0; b < 300; b++) {
+      const expected = Array.from({ length: 6 }, (_, j) => 6 * b + j).some((j) => residual.weights[j] > 0 && region[residual.ids[j]] === 1);
+      expect(tied[b]).toBe(expected ? 1 : 0);
+    }
+    expect(bonesFollowingRegion(residual, new Uint8Array(2000)).every((t) => t === 0)).toBe(true);
+  });
 });
 
 const ready = (sex: string) => [...FIT_GRAPHS, 'rbf.json', 'skeleton.json', 'topology.json'].every((f) => hasBundleFile(`${sex}/${f}`))
@@ -80,6 +90,34 @@ describe.each(sexes.filter(ready))('bones of %s bodies', (sex) => {
         else expect(withResidual).toBeLessThan(warpOnly / 3);
         expect(warpOnly).toBeGreaterThan(1000);
       }
+    }
+  }, 120_000);
+
+  it('stay inside the skin of soft-tissue samples when they follow the body\'s own wrap in region E, where the decoder moves head and hands with soft tissue', async () => {
+    const { model, info } = await bundleFitModel(sex);
+    const system = parseRbfSystem(readBundleJson<RbfJson>(`${sex}/rbf.json`));
+    const bones = decodeFloat32(readBundleJson<SkeletonJson>(`${sex}/skeleton.json`).vertices_f32_base64);
+    const topology: TopologyJson = JSON.parse(readFileSync(bundlePath(`${sex}/topology.json`), 'utf8'));
+    const faces = new Uint32Array(decodeInt32(topology.faces_i32_base64));
+    const residual = wrapResidualWeights(system.templateWrap!, bones);
+    const n = 3 * info.vertex_count;
+    const softEntries = info.latents.flatMap((latent, i) => (latent.group === 'soft' ? [i] : []));
+    for (const seed of [501, 502]) {
+      const code = sampleCode(info.latents, info.mean_code, 1, 'soft', seededUniform(seed));
+      const skeletonOnly = code.map((value, i) => (softEntries.includes(i) ? info.mean_code[i] : value));
+      const decoded = await model.decode(Float32Array.from(code));
+      const skin = decoded.slice(0, n), wrap = decoded.slice(n);
+      const meanTissueWrap = (await model.decode(Float32Array.from(skeletonOnly))).slice(n);
+      const coefficients = rbfCoefficients(system, wrap);
+      const own = embedBones(system, coefficients, wrap, bones, residual);
+      const held = addWrapResidual(system, coefficients, meanTissueWrap, residual, warpPoints(system, coefficients, bones));
+      const solid = solidContainment(skin, faces);
+      const outsideOwn = pointsOutside(solid, own).length, outsideHeld = pointsOutside(solid, held).length;
+      console.log(`${sex} soft-tissue sample ${seed} at 1σ: bone vertices outside the skin, at its own wrap ${outsideOwn}, held at its skeleton's mean-tissue wrap ${outsideHeld}`);
+      // Held, the skull, hand and foot bones stand out by thousands (5,000–11,700 here); what is
+      // left at the own wrap is mostly where the decoded wrap pierces the skin (not post-processed).
+      expect(outsideHeld).toBeGreaterThan(2000);
+      expect(outsideOwn).toBeLessThan(outsideHeld / 3);
     }
   }, 120_000);
 });
