@@ -5,6 +5,7 @@ import { decodeFloat32, decodeInt32, decodeUint16, decodeUint8 } from '../geomet
 import { parseMeasurementDefinitions, type MeasurementDefinitions, type MeasurementDefinitionsJson } from '../geometry/measurements';
 import { parseRbfSystem, type RbfJson, type RbfSystem } from '../geometry/rbf';
 import { AssetError, VerifiedAssets } from './assets';
+import { unpackCorrelation } from './latentSpace';
 import type { ModelInfo, Sex, SkeletonJson, TopologyJson } from './bundleTypes';
 
 export interface BodyAssets {
@@ -50,6 +51,13 @@ export async function loadBodyAssets(assets: VerifiedAssets, sex: Sex): Promise<
   const info = await assets.json<ModelInfo>(`${sex}/model.json`);
   if (info.format !== 'tailorme-bundle') {
     throw new AssetError(`${sex}/model.json`, `${sex}/model.json is not a tailorme-bundle (format ${String(info.format)})`);
+  }
+  if (info.code_correlation) {
+    try {
+      unpackCorrelation(info.code_correlation, info.latents.length);
+    } catch (error) {
+      throw new AssetError(`${sex}/model.json`, `${sex}/model.json: ${error instanceof Error ? error.message : String(error)}`);
+    }
   }
   const [decoderBytes, topology, skeleton, rbf, measurements] = await Promise.all([
     assets.bytes(requireFile(info, sex, 'decoder')),

@@ -47,6 +47,9 @@ export interface ModelInfo {
   start_step?: { steps: number };
   latents: LatentInfo[];
   mean_code: number[];
+  /** The training codes' correlation, lower triangle row by row (entry (i, j), j ≤ i, at
+   * i(i + 1)/2 + j): random bodies keep the latents' correlations (latentSpace.ts). */
+  code_correlation?: { size: number; lower_f32_base64: string };
   density_kg_per_m3: number;
   training?: Record<string, unknown>;
 }

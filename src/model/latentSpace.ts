@@ -1,7 +1,8 @@
 /** Latent code arithmetic: slider units (sigma, centimeters) to code units and back. A
  * measurement latent's code is (value_m - mean_m) / std_m (the model's measurement injection);
  * every latent's sigma slider is (code - mean) / sigma over the training codes. */
-import type { LatentInfo } from './bundleTypes';
+import type { LatentInfo, ModelInfo } from './bundleTypes';
+import { decodeFloat32 } from '../geometry/base64';
 import { centimeters, sigmas, type Centimeters, type Sigmas } from '../geometry/units';
 
 export const toSigma = (latent: LatentInfo, code: number): Sigmas =>
@@ -43,13 +44,80 @@ function standardNormal(uniform: () => number): number {
   return Math.sqrt(-2 * Math.log(u)) * Math.cos(2 * Math.PI * v);
 }
 
-/** A random body at `spread` sigmas: each latent of the group is drawn from
- * N(mean, (spread * sigma)^2); latents outside the group keep their value from `code`
- * (soft tissue only = same skeleton, the paper's headline use). */
+/** Per latent group, the lower Cholesky factor of the training codes' correlation over the
+ * group's latents (row-major, n × n): a draw L·ε keeps their correlations and gives each
+ * latent unit variance. */
+export type CodeSampler = Record<LatentGroup, { indices: Int32Array; factor: Float64Array }>;
+
+/** The correlation's packed lower triangle, checked: an Error says what is wrong. */
+export function unpackCorrelation(correlation: NonNullable<ModelInfo['code_correlation']>, size: number): Float64Array {
+  if (correlation.size !== size) throw new Error(`code_correlation is ${correlation.size} × ${correlation.size}, the code has ${size} latents`);
+  const lower = decodeFloat32(correlation.lower_f32_base64);
+  if (lower.length !== (size * (size + 1)) / 2) throw new Error(`code_correlation holds ${lower.length} entries, a ${size} × ${size} lower triangle has ${(size * (size + 1)) / 2}`);
+  if (!lower.every(Number.isFinite)) throw new Error('code_correlation holds a non-finite entry');
+  const full = new Float64Array(size * size);
+  for (let i = 0; i < size; i++) for (let j = 0; j <= i; j++) full[i * size + j] = full[j * size + i] = lower[(i * (i + 1)) / 2 + j];
+  return full;
+}
+
+/** Cholesky factor of a symmetric positive semi-definite matrix (n × n, row-major); a pivot
+ * that rounding leaves at or below zero (the codes have near-dependent latents, eigenvalues
+ * down to 7e-4) is floored, so the factor always exists. */
+export function choleskyLower(matrix: Float64Array, n: number): Float64Array {
+  const l = new Float64Array(n * n);
+  for (let j = 0; j < n; j++) {
+    let pivot = matrix[j * n + j];
+    for (let k = 0; k < j; k++) pivot -= l[j * n + k] ** 2;
+    const d = Math.sqrt(Math.max(pivot, 1e-9 * Math.max(matrix[j * n + j], 1e-12)));
+    l[j * n + j] = d;
+    for (let i = j + 1; i < n; i++) {
+      let s = matrix[i * n + j];
+      for (let k = 0; k < j; k++) s -= l[i * n + k] * l[j * n + k];
+      l[i * n + j] = s / d;
+    }
+  }
+  return l;
+}
+
+/** The sampler of a model: from the bundle's correlation, or null without one (then each
+ * latent is drawn on its own). */
+export function codeSampler(latents: readonly LatentInfo[], correlation: ModelInfo['code_correlation']): CodeSampler | null {
+  if (!correlation) return null;
+  const size = latents.length;
+  const full = unpackCorrelation(correlation, size);
+  const block = (group: LatentGroup) => {
+    const indices = Int32Array.from(latents.flatMap((latent, i) => (group === 'all' || latent.group === group ? [i] : [])));
+    const n = indices.length;
+    const sub = new Float64Array(n * n);
+    for (let a = 0; a < n; a++) for (let b = 0; b < n; b++) sub[a * n + b] = full[indices[a] * size + indices[b]];
+    return { indices, factor: choleskyLower(sub, n) };
+  };
+  return { all: block('all'), skeleton: block('skeleton'), soft: block('soft') };
+}
+
+/** A random body at `spread` sigmas: the latents of the group are drawn from N(mean, (spread
+ * σ)² R) with R their training codes' correlation (`sampler`), so each one spreads by spread σ
+ * and they keep their correlations (drawn one by one, a 1σ body lay about nine times farther
+ * out than a training body, where the two decoders disagree); without a sampler each latent is
+ * drawn on its own. Latents outside the group keep their value from `code` (soft tissue only =
+ * same skeleton, the paper's headline use). */
 export function sampleCode(latents: readonly LatentInfo[], code: readonly number[], spread: number,
-  group: LatentGroup, uniform: () => number): number[] {
-  return latents.map((latent, i) =>
-    group === 'all' || latent.group === group
-      ? latent.mean + spread * (latent.sigma || 1) * standardNormal(uniform)
-      : code[i]);
+  group: LatentGroup, uniform: () => number, sampler: CodeSampler | null = null): number[] {
+  if (!sampler) {
+    return latents.map((latent, i) =>
+      group === 'all' || latent.group === group
+        ? latent.mean + spread * (latent.sigma || 1) * standardNormal(uniform)
+        : code[i]);
+  }
+  const { indices, factor } = sampler[group];
+  const n = indices.length;
+  const normal = Array.from({ length: n }, () => standardNormal(uniform));
+  const out = code.slice();
+  for (let a = 0; a < n; a++) {
+    let unit = 0;
+    for (let b = 0; b <= a; b++) unit += factor[a * n + b] * normal[b];
+    const latent = latents[indices[a]];
+    out[indices[a]] = latent.mean + spread * (latent.sigma || 1) * unit;
+  }
+  return out;
 }

@@ -3,7 +3,7 @@
 import { AssetError, fetchManifest, VerifiedAssets } from '../model/assets';
 import { BodyModelClient } from '../model/bodyModelClient';
 import { SEXES, type ModelInfo, type Sex } from '../model/bundleTypes';
-import { sampleCode, seededUniform, type LatentGroup } from '../model/latentSpace';
+import { codeSampler, sampleCode, seededUniform, type CodeSampler, type LatentGroup } from '../model/latentSpace';
 import type { DecodedBody, LoadedModel } from '../model/protocol';
 import { BodyView, type ViewDirection } from '../view/bodyView';
 import { BodyStore } from './bodyStore';
@@ -37,6 +37,8 @@ export class App {
   private shownBones: Float32Array | null = null;
   /** Of the model worker's last bones, those tied to region E (they follow its skin). */
   private boneRegionE: Uint8Array | null = null;
+  /** Random bodies of the loaded model (its codes' correlation; null: latent by latent). */
+  private sampler: CodeSampler | null = null;
   private readoutsShown: BodyReadouts | null = null;
   private activeTape: string | null = null;
   private hashTimer = 0;
@@ -77,7 +79,7 @@ export class App {
       },
     });
     this.scanPanel = new ScanPanel({ modelsUrl, sex: () => this.store.state.sex, code: () => this.store.state.code,
-      latents: () => this.latents(), setCode: (code) => this.store.setCode(code), release: () => this.client.decode(this.store.state.code),
+      latents: () => this.latents(), sampler: () => this.sampler, setCode: (code) => this.store.setCode(code), release: () => this.client.decode(this.store.state.code),
       show: (person, latest) => {
         this.onDecoded(person, latest);
         this.shownBones = person.bones;
@@ -120,6 +122,7 @@ export class App {
     this.loadingSex = null;
     this.loadedModel = model;
     this.infos[model.sex] = model.info;
+    this.sampler = codeSampler(model.info.latents, model.info.code_correlation);
     this.view.setTopology({ vertexCount: model.info.vertex_count, faces: model.faces,
       boneVertexCount: model.boneVertexCount, boneFaces: model.boneFaces }, model.templateBones);
     this.shownBones = model.templateBones;
@@ -244,7 +247,7 @@ export class App {
       const spread = Number(byId<HTMLSelectElement>('random-spread').value);
       const group = byId<HTMLSelectElement>('random-group').value as LatentGroup;
       const seed = crypto.getRandomValues(new Uint32Array(1))[0];
-      this.store.setCode(sampleCode(this.latents(), this.store.state.code, spread, group, seededUniform(seed)));
+      this.store.setCode(sampleCode(this.latents(), this.store.state.code, spread, group, seededUniform(seed), this.sampler));
     });
     const density = byId<HTMLInputElement>('density');
     density.addEventListener('change', () => {

@@ -12,7 +12,7 @@ import { parseExampleList, type ExampleScan } from '../scan/examples';
 import { ScanSessionClient } from '../fit/scanSessionClient';
 import type { FitSummary, PersonBody, PersonShown } from '../fit/scanSessionProtocol';
 import { ALL_STEPS, type FixedLayer, type PostprocessSteps } from '../postprocess/postprocessLayers';
-import { sampleCode, seededUniform } from '../model/latentSpace';
+import { sampleCode, seededUniform, type CodeSampler } from '../model/latentSpace';
 import { heatmapColors, legendMaxMm, rampCss } from './heatmap';
 import type { ScanFitReport, ScanTestHook } from './testHook';
 import { ScanCompareView } from './scan-compare-view';
@@ -23,6 +23,8 @@ export interface ScanPanelHost {
   sex(): Sex;
   code(): readonly number[];
   latents(): readonly LatentInfo[];
+  /** Random bodies with the codes' correlation (null: latent by latent). */
+  sampler(): CodeSampler | null;
   /** Sets the code through the store (an undoable edit). */
   setCode(code: readonly number[]): void;
   /** Shows a person body (skin, wrap, bones, readouts). */
@@ -255,7 +257,7 @@ export class ScanPanel {
       randomCodes: (count, spread, seed, group = 'all', base) => {
         const latents = this.host.latents();
         const kept = base ?? latents.map((l) => l.mean);
-        return Array.from({ length: count }, (_, k) => sampleCode(latents, kept, spread, group, seededUniform(seed + k)));
+        return Array.from({ length: count }, (_, k) => sampleCode(latents, kept, spread, group, seededUniform(seed + k), this.host.sampler()));
       },
       audit: async (codes, fixedLayer, racePushOut = 0) => {
         if (!this.session) throw new Error('no scan session yet (fit an example first)');

@@ -51,8 +51,9 @@ export interface ScanTestHook {
   fitExample(file: string): Promise<ScanFitReport>;
   /** Post-processing of the person shown last: total and by step (worker ms). */
   lastPerson(): { postprocessMs: number; postprocessStepsMs: Record<string, number> } | null;
-  /** Random codes of the current sex, seeded: the latents of `group` N(mean, (spread σ)²), the
-   * others those of `base` (default: the mean code). */
+  /** Random codes of the current sex, seeded, as the Random button draws them: the latents of
+   * `group` from N(mean, (spread σ)² R) with R the codes' correlation, the others those of
+   * `base` (default: the mean code). */
   randomCodes(count: number, spread: number, seed: number, group?: LatentGroup, base?: number[]): number[][];
   /** Protrusions after post-processing (see ScanSessionClient.audit): of model bodies of
    * `codes`, or of the last person when null; `racePushOut` > 0 also times the push-out. */

@@ -62,3 +62,19 @@ def rbf_json(system: RbfSystem, template_wrap: np.ndarray, test_wrap: np.ndarray
                     "because the r^3 system's condition number is ~1e6",
             "test": {"wrap_f32_base64": b64(test_wrap, "<f4"), "bone_indices": ids.tolist(),
                      "expected_f32_base64": b64(expected, "<f4")}}
+
+
+def code_correlation_json(codes: np.ndarray) -> dict:
+    """The training codes' correlation matrix (D, D), as its lower triangle row by row.
+
+    Why: the latents are far from independent (within the soft-tissue group, correlations
+    reach 0.99, e.g. the waist and abdomen inputs), so a random body drawn latent by latent at
+    1 sigma lies about nine times farther out, in the codes' Mahalanobis norm, than a training
+    body, where the two decoders disagree and the skeleton wrap pierces the skin by centimetres.
+    Drawn from N(mean, (k sigma) R (k sigma)) instead, every latent still spreads by k sigma.
+    """
+    correlation = np.corrcoef(np.asarray(codes, dtype=np.float64), rowvar=False)
+    rows, cols = np.tril_indices(len(correlation))
+    return {"about": "correlation of the training codes (the latents' mean and sigma are in 'latents'); "
+                     "lower triangle row by row: entry (i, j), j <= i, at i (i + 1) / 2 + j",
+            "size": int(len(correlation)), "lower_f32_base64": b64(correlation[rows, cols], "<f4")}

@@ -211,6 +211,7 @@ def export(sex: str, checkpoint: Path, out: Path, rbf_centers: int = 300) -> dic
                                 "(training/export/start_step.py); then the Adam fit",
                        "config": dataclasses.asdict(start_config)},
         "latents": latent_entries(model, codes), "mean_code": _float32_digits(codes.mean(0)),
+        "code_correlation": bundle_files.code_correlation_json(codes),
         "measurement_edit_directions": {
             "about": "per measurement, the code change per unit of its normalized value (value_m - mean_m) / std_m "
                      "that moves the body as the training codes move with it, the other six fixed "

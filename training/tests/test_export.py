@@ -10,7 +10,7 @@ import torch
 from training.evaluation.fitting import FitConfig, fit_codes
 from training.evaluation.pca_baseline import fit_pca_regression
 from training.export import graphs
-from training.export.bundle_files import mirror_pairs, rbf_json
+from training.export.bundle_files import code_correlation_json, mirror_pairs, rbf_json
 from training.export.rbf import build_rbf_system, farthest_points
 from training.export.skin_encoder import (SkinEncoderConfig, fit_skin_encoder, level_vertices, refine_skin_encoder,
                                           skin_encoder_for)
@@ -121,6 +121,22 @@ def test_rbf_json_carries_the_whole_template_wrap(sphere_layers):
     np.testing.assert_array_equal(stored, wrap.astype(np.float32))
     # The centers are rows of that wrap, so the browser's residual vanishes at them.
     np.testing.assert_array_equal(stored[system.center_ids], system.centers.astype(np.float32))
+
+
+def test_code_correlation_is_the_training_codes_packed_lower_triangle():
+    import base64
+
+    rng = np.random.default_rng(3)
+    mixing = rng.standard_normal((6, 6)) * np.array([1.0, 0.5, 0.1, 2.0, 0.3, 1.0])
+    codes = rng.standard_normal((500, 6)) @ mixing + 4.0
+    payload = code_correlation_json(codes)
+    lower = np.frombuffer(base64.b64decode(payload["lower_f32_base64"]), "<f4")
+    assert payload["size"] == 6 and len(lower) == 21
+    expected = np.corrcoef(codes, rowvar=False)
+    for i in range(6):
+        for j in range(i + 1):
+            assert lower[i * (i + 1) // 2 + j] == pytest.approx(expected[i, j], abs=1e-6)
+    assert all(lower[i * (i + 1) // 2 + i] == pytest.approx(1.0) for i in range(6))
 
 
 def test_skin_encoder_recovers_linear_codes(sphere_layers):
