@@ -6,6 +6,8 @@
  *   decode_torch_ms   the same decoder in torch on this machine (python -m training bench-decoder)
  *   heap_growth_pct   memory of the page and its workers after 1,000 decodes vs before
  *   bundle_bytes      bytes the page downloads (transfer size) for one sex, cold
+ *   model_view_collision_*  the model view's collision step once an edit settles (skin pushed over
+ *                     the skeleton), on seeded random bodies at 1σ (informational, no target)
  * Options: --json PATH, --sex female|male, --decodes N (timed decodes, default 200),
  *          --no-scan, --scan-samples N (random bodies, default 200), --scan-repeats N (fits per example, default 3),
  *          --no-build, --torch-weights PATH, --threads N (ORT threads, via ?threads=N; default: the app's). */
@@ -178,6 +180,35 @@ async function main() {
     results.heap_growth_pct = +(((after.bytes - before.bytes) / before.bytes) * 100).toFixed(1);
     results.heap_method = after.method;
 
+    // The model view's collision step on seeded random bodies (soft tissue only, then everything).
+    const collisionSeed = 20261215;
+    results.seeds = { ...results.seeds, model_view_collision: collisionSeed };
+    const steps = await page.evaluate(async (seed) => {
+      const hook = window.__tailorme;
+      const out = [];
+      for (const group of ['soft', 'all']) {
+        for (const code of hook.scan.randomCodes(10, 1, seed, group)) {
+          await hook.timeDecode(code);
+          await hook.whenIdle();
+          out.push({ group, step: hook.lastCollisionStep() });
+        }
+      }
+      await hook.timeDecode(hook.meanCode());
+      await hook.whenIdle();
+      return out;
+    }, collisionSeed);
+    const ran = steps.filter((s) => s.step);
+    results.model_view_collision_bodies = steps.length;
+    results.model_view_collision_ms_p50 = ran.length ? +median(ran.map((s) => s.step.ms)).toFixed(1) : null;
+    results.model_view_collision_ms_max = ran.length ? +Math.max(...ran.map((s) => s.step.ms)).toFixed(1) : null;
+    results.model_view_collision_skin_vertices_moved_p50 = ran.length ? median(ran.map((s) => s.step.skinVerticesMoved)) : 0;
+    results.model_view_collision_skin_max_move_mm = ran.length ? +Math.max(...ran.map((s) => s.step.skinMaxMoveMm)).toFixed(1) : 0;
+    results.model_view_collision_wrap_outside = ran.reduce((sum, s) => sum + s.step.wrapOutside, 0);
+    results.notes.push(`model view: collision step (skin pushed 2.5 mm over the kept skeleton, ${ran[0]?.step.backend ?? 'n/a'}) on `
+      + `${steps.length} seeded 1σ bodies (10 soft tissue only, 10 of everything), ${ran.length} of them changed: `
+      + `median ${results.model_view_collision_ms_p50} ms, skin vertices moved > 0.5 mm median ${results.model_view_collision_skin_vertices_moved_p50}, `
+      + `largest move ${results.model_view_collision_skin_max_move_mm} mm, wrap vertices left outside ${results.model_view_collision_wrap_outside}`);
+
     // Issue 5: fit the example scans, edit, post-process (scripts/bench-scan.mjs; --no-scan skips).
     if (!args.includes('--no-scan')) Object.assign(results, await benchScan(page, { sex, notes: results.notes,
       samples: Number(option('scan-samples', 200)), repeats: Number(option('scan-repeats', 3)) }));
@@ -204,6 +235,9 @@ async function main() {
     heap_growth_pct: ['≤ 10', (v) => v <= 10],
     bundle_bytes: ['', null],
     model_bytes_per_sex: ['≤ 15 MB', (v) => v <= 15e6],
+    model_view_collision_ms_p50: ['', null],
+    model_view_collision_skin_max_move_mm: ['', null],
+    model_view_collision_wrap_outside: ['', null],
     ...scanTargets,
   };
   console.log(`\nTailorMe Web bench (${results.sex}, ${results.machine}, headless Chromium, wasm, ${results.ort_threads} thread(s))`);

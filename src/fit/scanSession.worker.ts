@@ -12,14 +12,14 @@ import { vertexNormals } from '../geometry/normals';
 import { embedBones, wrapResidualWeights, type WrapResidualWeights } from '../geometry/boneEmbedding';
 import { pointWarpReady, rbfCoefficients } from '../geometry/rbf';
 import { pointsOutside, solidContainment } from '../postprocess/containment';
-import { ALL_STEPS, postprocessLayers, REFERENCE_COLLISIONS, type CollisionSteps, type FixedLayer, type PostprocessSteps,
+import { ALL_STEPS, postprocessLayers, type CollisionSteps, type FixedLayer, type PostprocessSteps,
   type PostprocessTopology } from '../postprocess/postprocessLayers';
 import { parseHeadStitch, type HeadStitchRegion } from '../postprocess/headStitch';
 import { buildPostprocessTopology } from '../postprocess/postprocessTopology';
 import { PUSH_OUT_DEFAULTS, pushOutReference, type PushOutInput, type PushOutResult, type PushOutStats } from '../postprocess/pushOut';
 import { buildSurfaceGrid, closestSurfacePoint, type SurfacePoint } from '../postprocess/surfaceQuery';
-import { WasmPushOut } from '../wasm/pushOutWasm';
-import { pushOutWasmUrl } from '../wasm/wasmAsset';
+import type { WasmPushOut } from '../wasm/pushOutWasm';
+import { loadCollisionEngine } from '../wasm/collisionEngine';
 import { applyDelta, displacementMm, meanDistanceMm } from './deltaEdit';
 import { OrtFitModel, startStepCount } from './fitModel';
 import { LatentUnits } from './latentUnits';
@@ -97,22 +97,10 @@ async function load(sex: 'female' | 'male', modelsUrl: string): Promise<void> {
   // Once per model: adjacency and regions (no edit pays for them).
   const postTopology: PostprocessTopology = buildPostprocessTopology(assets.faces, n, decodeUint8(topology.e_mask_u8_base64),
     decodeInt32(topology.mirror_pairs_i32_base64), headRegion);
-  let collisions: CollisionSteps = REFERENCE_COLLISIONS;
-  let backend: 'wasm' | 'typescript' = 'typescript';
-  wasmPushOut = null;
-  if (pushOutWasmUrl) {
-    try {
-      const engine = await WasmPushOut.fromUrl(pushOutWasmUrl);
-      wasmPushOut = engine;
-      collisions = {
-        pushOut: (input) => engine.run(input),
-        clearSkinOverWrap: (skin, wrap, faces, active, adjacency) => engine.clearSkinOverWrap(skin, wrap, faces, active, adjacency),
-      };
-      backend = 'wasm';
-    } catch {
-      backend = 'typescript';
-    }
-  }
+  const engine = await loadCollisionEngine();
+  const collisions = engine.steps;
+  const backend = engine.backend;
+  wasmPushOut = engine.wasm;
   // The bone warp's WebAssembly kernel (it loads by itself): in place before the first edit.
   await pointWarpReady;
   const templateWrap = assets.rbf.templateWrap;

@@ -1,7 +1,7 @@
 /** The UI thread's handle on the model worker. Decodes are coalesced: at most one request is
  * in flight, and while it runs only the newest code waits (a slider drag never queues up a
  * backlog, and the latest value always wins). When decoding goes idle, the bones are warped
- * (when the shown body wants them). */
+ * (when the shown body wants them), after the collision step when it is switched on. */
 import type { Sex } from './bundleTypes';
 import type { DecodedBody, LoadedModel, WarpedBones, WorkerRequest, WorkerResponse } from './protocol';
 
@@ -12,6 +12,9 @@ export interface ModelClientEvents {
   /** Whether the shown body needs the model worker's bone warp: not while a fitted scan is
    * shown, whose own worker warps the person's bones (the two warps had competed for the cores). */
   wantsBones(): boolean;
+  /** Whether the bone phase first runs the collision step (skin pushed over the skeleton). */
+  resolvesCollisions(): boolean;
+  /** The bones of the body shown, and that body after the collision step when it changed. */
   bones(bones: WarpedBones): void;
   error(message: string, file?: string): void;
 }
@@ -86,7 +89,7 @@ export class BodyModelClient {
           this.dispatch(next);
         } else if (!this.bonesRequested && this.events.wantsBones()) {
           this.bonesRequested = true;
-          this.send({ type: 'bones', requestId: message.body.requestId });
+          this.send({ type: 'bones', requestId: message.body.requestId, resolveCollisions: this.events.resolvesCollisions() });
         }
         break;
       }

@@ -1,10 +1,14 @@
 /** The model worker: owns the ORT session of the current sex, decodes codes into skin and
- * wrap (with normals, measurements, tapes) and embeds the high-res bones in the wrap.
+ * wrap (with normals, measurements, tapes) and embeds the high-res bones in the wrap; once an
+ * edit settles, the collision step pushes the skin out over the wrap (switchable in the page).
  * Decodes run one at a time; the bone warp runs in slices and gives way to any new decode. */
 import { AssetError, fetchManifest, VerifiedAssets } from './assets';
 import { loadBodyAssets, type BodyAssets } from './bodyAssets';
 import { DecoderSession, ortRuntime, preloadRuntime } from './decoderSession';
-import type { LoadedModel, WorkerRequest, WorkerResponse } from './protocol';
+import type { LoadedModel, SettledBody, WorkerRequest, WorkerResponse } from './protocol';
+import { resolveCollisions, type CollisionTopology } from '../postprocess/postprocessLayers';
+import { buildCollisionTopology } from '../postprocess/postprocessTopology';
+import { loadCollisionEngine, type CollisionEngine } from '../wasm/collisionEngine';
 import { vertexNormals } from '../geometry/normals';
 import { layeredBodyGeometry, type LayerTopology } from '../geometry/layeredBody';
 import { addWrapResidual, bonesFollowingRegion, wrapResidualWeights, type WrapResidualWeights } from '../geometry/boneEmbedding';
@@ -15,6 +19,9 @@ interface LoadedState {
   session: DecoderSession;
   topology: LayerTopology;
   lastWrap: Float32Array | null;
+  lastSkin: Float32Array | null;
+  /** The collision step's topology and engine, made at its first use. */
+  collisions: { topology: CollisionTopology; engine: CollisionEngine } | null;
   /** The bones' nearest template-wrap vertices, and which bones they tie to region E (head,
    * hands, feet), found at the first bone warp. */
   boneResidual: { weights: WrapResidualWeights; inRegionE: Uint8Array } | null;
@@ -24,8 +31,28 @@ const scope = self as unknown as DedicatedWorkerGlobalScope;
 let loaded: LoadedState | null = null;
 let loading: Promise<void> | null = null;
 let pendingDecode: { requestId: number; code: Float32Array } | null = null;
-let pendingBones: number | null = null;
+let pendingBones: { requestId: number; resolveCollisions: boolean } | null = null;
 let pumping: Promise<void> | null = null;
+
+/** The collision step starts only after the body has been left alone this long: it runs in
+ * one piece (tens of milliseconds, more on the first call), so it waits out a drag's pauses. */
+const COLLISION_QUIET_MS = 150;
+let interruptQuietWait: (() => void) | null = null;
+
+/** Resolves true after `ms`, or false as soon as a decode request arrives. */
+function quietFor(ms: number): Promise<boolean> {
+  return new Promise((resolve) => {
+    const timer = setTimeout(() => {
+      interruptQuietWait = null;
+      resolve(true);
+    }, ms);
+    interruptQuietWait = () => {
+      clearTimeout(timer);
+      interruptQuietWait = null;
+      resolve(false);
+    };
+  });
+}
 
 const post = (message: WorkerResponse, transfer: Transferable[] = []): void => scope.postMessage(message, transfer);
 
@@ -49,6 +76,7 @@ async function load(request: Extract<WorkerRequest, { type: 'load' }>): Promise<
   loaded = null;
   pendingDecode = null;
   pendingBones = null;
+  interruptQuietWait?.();
   if (pumping) await pumping;
   if (previous) await previous.session.release();
   const ort = ortRuntime(request.threads ?? null, self.crossOriginIsolated, navigator.hardwareConcurrency || 1);
@@ -63,7 +91,7 @@ async function load(request: Extract<WorkerRequest, { type: 'load' }>): Promise<
   for (let i = 0; i < 2; i++) await session.decode(warmup);
   const vertexCount = info.vertex_count;
   loaded = {
-    assets, session, lastWrap: null, boneResidual: null,
+    assets, session, lastWrap: null, lastSkin: null, collisions: null, boneResidual: null,
     topology: { vertexCount, faces: assets.faces },
   };
   const model: LoadedModel = {
@@ -82,6 +110,7 @@ async function decode(state: LoadedState, requestId: number, code: Float32Array)
   const inferenceMs = performance.now() - started;
   const body = layeredBodyGeometry(output, state.topology, state.assets.measurements);
   state.lastWrap = body.wrap.slice();
+  state.lastSkin = body.skin.slice();
   const tapes = body.tapes;
   const transfer: Transferable[] = [body.skin.buffer, body.wrap.buffer, body.skinNormals.buffer, body.wrapNormals.buffer,
     ...Object.values(tapes).map((t) => t.hull.buffer)];
@@ -93,9 +122,10 @@ async function decode(state: LoadedState, requestId: number, code: Float32Array)
  * decoded from the skeleton code alone, so soft tissue moves none of the bones held there;
  * inside E the wrap is the skin at the template offset, and the skull, hand and foot bones
  * follow the skin that the decoder gives those regions. */
-async function warpBones(state: LoadedState, requestId: number): Promise<boolean> {
-  if (!state.lastWrap) return false;
+async function warpBones(state: LoadedState, requestId: number, withCollisions: boolean): Promise<boolean> {
+  if (!state.lastWrap || !state.lastSkin) return false;
   const wrap = state.lastWrap;
+  const skin = state.lastSkin;
   const started = performance.now();
   const coefficients = rbfCoefficients(state.assets.rbf, wrap);
   const bones = state.assets.boneVertices;
@@ -113,11 +143,52 @@ async function warpBones(state: LoadedState, requestId: number): Promise<boolean
     state.boneResidual = { weights, inRegionE: bonesFollowingRegion(weights, regionE(state)) };
   }
   if (state.boneResidual) addWrapResidual(state.assets.rbf, coefficients, wrap, state.boneResidual.weights, out);
+  const warpMs = performance.now() - started;
+  if (withCollisions && !(await quietFor(COLLISION_QUIET_MS))) return false;
+  if (pendingDecode || loaded !== state) return false;
+  const settled = withCollisions ? await settleCollisions(state, requestId, skin, wrap) : null;
+  if (pendingDecode || loaded !== state) return false;
   const normals = vertexNormals(out, state.assets.boneFaces);
   const inRegionE = state.boneResidual?.inRegionE.slice() ?? new Uint8Array(bones.length / 3);
-  post({ type: 'bones', bones: { requestId, vertices: out, normals, inRegionE, warpMs: performance.now() - started } },
-    [out.buffer, normals.buffer, inRegionE.buffer]);
+  const transfer: Transferable[] = [out.buffer, normals.buffer, inRegionE.buffer];
+  if (settled) {
+    transfer.push(settled.skin.buffer, settled.wrap.buffer, settled.skinNormals.buffer, settled.wrapNormals.buffer,
+      ...Object.values(settled.tapes).map((t) => t.hull.buffer));
+  }
+  post({ type: 'bones', bones: { requestId, vertices: out, normals, inRegionE, settled, warpMs } }, transfer);
   return true;
+}
+
+/** The collision step on the decoded body with the skeleton kept (the paper's rule for a
+ * soft-tissue edit; in the model view the skeleton code alone defines the skeleton, so it is
+ * kept for every edit, and the bones, which follow it, still move with the skeleton only): the
+ * skin pushed out over the wrap, then measured again. Null when nothing moved. */
+async function settleCollisions(state: LoadedState, requestId: number, skin: Float32Array, wrap: Float32Array): Promise<SettledBody | null> {
+  const started = performance.now();
+  if (!state.collisions) {
+    state.collisions = {
+      topology: buildCollisionTopology(state.assets.faces, state.topology.vertexCount, regionE(state)),
+      engine: await loadCollisionEngine(),
+    };
+    if (pendingDecode || loaded !== state) return null;
+  }
+  const { topology, engine } = state.collisions;
+  const resolved = resolveCollisions(skin, wrap, topology, 'wrap', engine.steps);
+  let moved = 0, maxMove = 0;
+  for (let v = 0; v < state.topology.vertexCount; v++) {
+    const d = Math.hypot(resolved.skin[3 * v] - skin[3 * v], resolved.skin[3 * v + 1] - skin[3 * v + 1], resolved.skin[3 * v + 2] - skin[3 * v + 2]);
+    if (d > 0.0005) moved++;
+    maxMove = Math.max(maxMove, d);
+  }
+  if (maxMove === 0) return null;
+  const n = 3 * state.topology.vertexCount;
+  const rows = new Float32Array(2 * n);
+  rows.set(resolved.skin, 0);
+  rows.set(wrap, n);
+  const body = layeredBodyGeometry(rows, state.topology, state.assets.measurements);
+  const ms = performance.now() - started;
+  return { requestId, ...body, inferenceMs: 0, totalMs: ms, skinVerticesMoved: moved, skinMaxMoveMm: 1000 * maxMove,
+    wrapOutside: resolved.clearance?.outside ?? 0, collisionMs: ms, backend: engine.backend };
 }
 
 /** Region E as a vertex mask: the wrap vertices that are not skeleton proper. */
@@ -142,9 +213,9 @@ async function runQueue(): Promise<void> {
         pendingDecode = null;
         await decode(state, requestId, code);
       } else if (pendingBones !== null) {
-        const requestId = pendingBones;
+        const { requestId, resolveCollisions: withCollisions } = pendingBones;
         pendingBones = null;
-        if (!(await warpBones(state, requestId))) post({ type: 'bonesSkipped', requestId });
+        if (!(await warpBones(state, requestId, withCollisions))) post({ type: 'bonesSkipped', requestId });
       }
       await yieldToMessages();
     }
@@ -163,9 +234,10 @@ if (!isOrtThread) scope.onmessage = (event: MessageEvent<WorkerRequest>) => {
     loading = (loading ?? Promise.resolve()).then(() => load(request)).catch(reportError).then(() => pump());
   } else if (request.type === 'decode') {
     pendingDecode = { requestId: request.requestId, code: request.code };
+    interruptQuietWait?.();
     if (loaded) void pump();
   } else if (request.type === 'bones') {
-    pendingBones = request.requestId;
+    pendingBones = { requestId: request.requestId, resolveCollisions: request.resolveCollisions };
     if (loaded) void pump();
   }
 };

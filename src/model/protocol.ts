@@ -7,8 +7,9 @@ export type WorkerRequest =
   /** `threads`: ORT threads asked for (null: the default); one when not cross-origin isolated. */
   | { type: 'load'; sex: Sex; modelsUrl: string; threads: number | null }
   | { type: 'decode'; requestId: number; code: Float32Array }
-  /** Embed the high-res bones in the last decoded wrap (abandoned if a decode arrives). */
-  | { type: 'bones'; requestId: number };
+  /** Embed the high-res bones in the last decoded wrap (abandoned if a decode arrives); with
+   * `resolveCollisions`, first push the skin out over that wrap (the skeleton is kept). */
+  | { type: 'bones'; requestId: number; resolveCollisions: boolean };
 
 export type TapeData = LayeredBodyGeometry['tapes'][string];
 
@@ -38,6 +39,18 @@ export interface DecodedBody extends LayeredBodyGeometry {
   totalMs: number;
 }
 
+/** A decoded body after the collision step (Section 5.2) with the skeleton kept: the skin is
+ * pushed 2.5 mm out over the wrap wherever the decoder put it closer or inside. */
+export interface SettledBody extends DecodedBody {
+  /** Skin vertices the step moved by more than 0.5 mm, and the largest move (mm). */
+  skinVerticesMoved: number;
+  skinMaxMoveMm: number;
+  /** Wrap vertices (outside E) still outside the skin after it (the winding test). */
+  wrapOutside: number;
+  collisionMs: number;
+  backend: 'wasm' | 'typescript';
+}
+
 export interface WarpedBones {
   requestId: number;
   vertices: Float32Array;
@@ -45,6 +58,8 @@ export interface WarpedBones {
   /** 1 for a bone vertex tied to region E (skull, hands, feet), which follows the skin there;
    * the others follow the skeleton part of the wrap alone. */
   inRegionE: Uint8Array;
+  /** The body the bones belong to, when the collision step changed the decoded one. */
+  settled: SettledBody | null;
   warpMs: number;
 }
 

@@ -20,17 +20,21 @@ export interface PostprocessSteps {
 
 export const ALL_STEPS: PostprocessSteps = { symmetrize: true, smooth: true, stitchHead: true, pushOut: true };
 
-export interface PostprocessTopology {
+/** What the collision step needs: the triangulation and region E only. */
+export interface CollisionTopology {
   faces: Uint32Array;
   adjacency: VertexAdjacency;
-  /** Mirror pairs inside the head (flat P×2). */
-  facePairs: Int32Array;
-  head: Uint8Array;
-  headRegion: HeadStitchRegion;
   /** Vertices tested for collisions: outside E (in E the wrap is the skin plus an offset). */
   collisionActive: Uint8Array;
   /** The wrap's triangles without an E vertex: the surface the skin is kept above. */
   wrapSurfaceFaces: Uint32Array;
+}
+
+export interface PostprocessTopology extends CollisionTopology {
+  /** Mirror pairs inside the head (flat P×2). */
+  facePairs: Int32Array;
+  head: Uint8Array;
+  headRegion: HeadStitchRegion;
 }
 
 /** Triangles with no vertex in `mask` (flat 3F). */
@@ -70,6 +74,24 @@ export interface PostprocessResult {
   ms: Record<keyof PostprocessSteps, number>;
 }
 
+/** The collision step alone (Section 5.2): the free layer pushed to the margin on its side of
+ * the fixed one; when the wrap is fixed, the wrap's own vertices are then tested against the
+ * moved skin. The model view runs only this on a decoded body (skeleton fixed); the scan flow
+ * runs it last in `postprocessLayers`. */
+export function resolveCollisions(skin: Float32Array, wrap: Float32Array, topology: CollisionTopology, fixedLayer: FixedLayer,
+  collisions: CollisionSteps): Omit<PostprocessResult, 'ms'> {
+  if (fixedLayer === 'skin') {
+    const result = collisions.pushOut({ free: wrap, fixed: skin, faces: topology.faces, adjacency: topology.adjacency, side: 1,
+      active: topology.collisionActive });
+    return { skin, wrap: result.positions, pushOut: result.stats, clearance: null };
+  }
+  const result = collisions.pushOut({ free: skin, fixed: wrap, faces: topology.wrapSurfaceFaces, solidFaces: topology.faces,
+    adjacency: topology.adjacency, side: -1, active: topology.collisionActive });
+  // The push-out tested skin vertices; the wrap's own vertices are tested here.
+  const cleared = collisions.clearSkinOverWrap(result.positions, wrap, topology.faces, topology.collisionActive, topology.adjacency);
+  return { skin: cleared.skin, wrap, pushOut: result.stats, clearance: cleared.stats };
+}
+
 export function postprocessLayers(skin: Float32Array, wrap: Float32Array, topology: PostprocessTopology,
   steps: PostprocessSteps, fixedLayer: FixedLayer, collisions: CollisionSteps,
   scanSkin: Float32Array | null = null): PostprocessResult {
@@ -100,19 +122,11 @@ export function postprocessLayers(skin: Float32Array, wrap: Float32Array, topolo
   let stats: PushOutStats | null = null;
   let clearance: WrapClearanceStats | null = null;
   if (steps.pushOut) {
-    const input: PushOutInput = fixedLayer === 'skin'
-      ? { free: w, fixed: s, faces: topology.faces, adjacency: topology.adjacency, side: 1, active: topology.collisionActive }
-      : { free: s, fixed: w, faces: topology.wrapSurfaceFaces, solidFaces: topology.faces, adjacency: topology.adjacency, side: -1,
-        active: topology.collisionActive };
-    const result = collisions.pushOut(input);
-    stats = result.stats;
-    if (fixedLayer === 'skin') w = result.positions;
-    else {
-      // The push-out tested skin vertices; the wrap's own vertices are tested here.
-      const cleared = collisions.clearSkinOverWrap(result.positions, w, topology.faces, topology.collisionActive, topology.adjacency);
-      s = cleared.skin;
-      clearance = cleared.stats;
-    }
+    const resolved = resolveCollisions(s, w, topology, fixedLayer, collisions);
+    s = resolved.skin;
+    w = resolved.wrap;
+    stats = resolved.pushOut;
+    clearance = resolved.clearance;
   }
   lap('pushOut');
   return { skin: s, wrap: w, pushOut: stats, clearance, ms };

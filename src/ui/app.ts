@@ -4,7 +4,7 @@ import { AssetError, fetchManifest, VerifiedAssets } from '../model/assets';
 import { BodyModelClient } from '../model/bodyModelClient';
 import { SEXES, type ModelInfo, type Sex } from '../model/bundleTypes';
 import { codeSampler, sampleCode, seededUniform, type CodeSampler, type LatentGroup } from '../model/latentSpace';
-import type { DecodedBody, LoadedModel } from '../model/protocol';
+import type { DecodedBody, LoadedModel, SettledBody } from '../model/protocol';
 import { BodyView, type ViewDirection } from '../view/bodyView';
 import { BodyStore } from './bodyStore';
 import { DEFAULT_DENSITY_KG_PER_M3, type BodyState } from './bodyState';
@@ -62,13 +62,16 @@ export class App {
         if (!this.scanPanel.interceptDecoded(body, latest)) this.onDecoded(body, latest);
       },
       wantsBones: () => !this.scanPanel.active,
+      resolvesCollisions: () => byId<HTMLInputElement>('resolve-collisions').checked,
       bones: (bones) => {
         if (this.scanPanel.active) return;
+        if (bones.settled) this.showSettled(bones.settled);
         this.shownBones = bones.vertices;
         this.boneRegionE = bones.inRegionE;
         this.view.setBones(bones.vertices, bones.normals);
         this.bonesAreCurrent = true;
         this.flush(this.boneWaiters);
+        this.flushIdle();
       },
       error: (message, file) => this.showError(message, file),
     }, modelsUrl);
@@ -87,6 +90,7 @@ export class App {
         this.view.setBones(person.bones, person.boneNormals);
         this.bonesAreCurrent = true;
         this.flush(this.boneWaiters);
+        this.flushIdle();
       } });
     this.scanPanel.mount(document.querySelector<HTMLElement>('aside.panel')!);
     this.store.subscribe((state, previous) => this.onStateChange(state, previous));
@@ -157,6 +161,7 @@ export class App {
       this.shownIsCurrent = true;
       this.bonesAreCurrent = true;
       this.updateReadouts();
+      this.flushIdle();
     }
   }
 
@@ -171,8 +176,26 @@ export class App {
     for (const listener of this.decodeListeners.splice(0)) listener();
     if (latest && this.loadingSex === null) {
       this.shownIsCurrent = true;
-      this.flush(this.idleWaiters);
+      this.flushIdle();
     }
+  }
+
+  /** The decoded body after the model worker's collision step: the skin now shown, measured. */
+  private showSettled(body: SettledBody): void {
+    this.shown = body;
+    this.view.setSkinAndWrap(body.skin, body.skinNormals, body.wrap, body.wrapNormals);
+    this.updateReadouts();
+    this.showTape();
+  }
+
+  /** Idle: the body of the current state is shown, with its bones (and so after its
+   * collision step), and nothing is waiting to decode. */
+  private get isIdle(): boolean {
+    return this.shownIsCurrent && this.bonesAreCurrent && this.client.idle;
+  }
+
+  private flushIdle(): void {
+    if (this.isIdle) this.flush(this.idleWaiters);
   }
 
   private updateReadouts(): void {
@@ -272,6 +295,13 @@ export class App {
       bones: byId<HTMLInputElement>('show-bones').checked, wrap: byId<HTMLInputElement>('show-wrap').checked });
     byId('show-bones').addEventListener('change', layers);
     byId('show-wrap').addEventListener('change', layers);
+    // The decoded body again, with or without the collision step (a view choice: no undo step).
+    byId('resolve-collisions').addEventListener('change', () => {
+      if (this.scanPanel.active || !this.loadedModel) return;
+      this.shownIsCurrent = false;
+      this.bonesAreCurrent = false;
+      this.client.decode(this.store.state.code);
+    });
     layers();
 
     byId('export').addEventListener('click', () => void this.exportShown());
@@ -332,7 +362,7 @@ export class App {
       });
     };
     installTestHook({
-      whenIdle: () => waitFor(() => this.shownIsCurrent && this.client.idle, this.idleWaiters),
+      whenIdle: () => waitFor(() => this.isIdle, this.idleWaiters),
       whenBonesReady: () => waitFor(() => this.bonesAreCurrent, this.boneWaiters),
       state: () => this.store.state,
       readouts: () => this.readoutsShown,
@@ -346,6 +376,13 @@ export class App {
       },
       boneVertices: () => Array.from(this.shownBones ?? []),
       boneRegionE: () => Array.from(this.boneRegionE ?? []),
+      lastCollisionStep: () => {
+        const body = this.shown;
+        if (!body || !('collisionMs' in body)) return null;
+        const settled = body as SettledBody;
+        return { skinVerticesMoved: settled.skinVerticesMoved, skinMaxMoveMm: settled.skinMaxMoveMm, wrapOutside: settled.wrapOutside,
+          ms: settled.collisionMs, backend: settled.backend };
+      },
       tape: () => {
         const tape = this.activeTape && this.shown?.tapes[this.activeTape];
         return tape ? { name: this.activeTape!, points: tape.hull.length / 2 } : null;

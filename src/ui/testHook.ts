@@ -21,6 +21,8 @@ export interface TailorMeTestHook {
   /** Per bone vertex, 1 where it is tied to region E (skull, hands, feet) and follows the skin
    * there (model bodies; empty until their first bone warp). */
   boneRegionE(): number[];
+  /** The model view's last collision step (null: off, or nothing to move on the body shown). */
+  lastCollisionStep(): { skinVerticesMoved: number; skinMaxMoveMm: number; wrapOutside: number; ms: number; backend: string } | null;
   /** Sets a code through the store and resolves with ms until its geometry is in the buffers. */
   timeDecode(code: number[]): Promise<number>;
   meanCode(): number[];

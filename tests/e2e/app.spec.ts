@@ -1,6 +1,11 @@
 import { readFileSync } from 'node:fs';
 import { expect, idle, maxAbsDifference, openApp, readouts, test } from './guard';
 import { readGlbPositions } from '../../src/io/glb';
+import { decodeInt32 } from '../../src/geometry/base64';
+import type { ModelInfo, TopologyJson } from '../../src/model/bundleTypes';
+import { codeSampler, sampleCode, seededUniform } from '../../src/model/latentSpace';
+import { pointsOutside, solidContainment } from '../../src/postprocess/containment';
+import { encodeStateHash } from '../../src/ui/urlState';
 
 test('the page loads a body with WebGL2, no console error, and a screenshot for review', async ({ page }) => {
   await openApp(page);
@@ -218,4 +223,37 @@ test('a slider drag is one undo step', async ({ page }) => {
   await idle(page);
   await expect(typed).toHaveValue(start);
   await expect(page.locator('#undo')).toBeDisabled();
+});
+
+test('once a soft-tissue edit settles, the skin is pushed out over the skeleton and the bones lie inside it; switched off, the decoded skin comes back', async ({ page }) => {
+  // A seeded 1σ soft-tissue body whose decoded skin lies inside its skeleton wrap at the arms.
+  const info: ModelInfo = JSON.parse(readFileSync('public/models/female/model.json', 'utf8'));
+  const code = sampleCode(info.latents, info.mean_code, 1, 'soft', seededUniform(703), codeSampler(info.latents, info.code_correlation));
+  const topology: TopologyJson = JSON.parse(readFileSync('public/models/female/topology.json', 'utf8'));
+  const faces = new Uint32Array(decodeInt32(topology.faces_i32_base64));
+  const bonesOutside = async () => {
+    const skin = Float32Array.from(await page.evaluate(() => window.__tailorme!.skinVertices()));
+    const bones = Float32Array.from(await page.evaluate(() => window.__tailorme!.boneVertices()));
+    return pointsOutside(solidContainment(skin, faces), bones).length;
+  };
+  await openApp(page, `/${encodeStateHash({ sex: 'female', code, densityKgPerM3: 1010 })}`);
+  const step = await page.evaluate(() => window.__tailorme!.lastCollisionStep());
+  const settledSkin = await page.evaluate(() => window.__tailorme!.skinVertices());
+  const wrap = await page.evaluate(() => window.__tailorme!.skeletonWrapVertices());
+  const settledOutside = await bonesOutside();
+  await page.locator('#resolve-collisions').uncheck();
+  await idle(page);
+  expect(await page.evaluate(() => window.__tailorme!.lastCollisionStep())).toBeNull();
+  const decodedOutside = await bonesOutside();
+  const moved = maxAbsDifference(settledSkin, await page.evaluate(() => window.__tailorme!.skinVertices()));
+  console.log(`collision step: ${step?.skinVerticesMoved} skin vertices moved, at most ${step?.skinMaxMoveMm.toFixed(1)} mm, `
+    + `${step?.ms.toFixed(0)} ms (${step?.backend}); bone vertices outside the skin ${settledOutside}, without it ${decodedOutside}`);
+  expect(step).not.toBeNull();
+  expect(step!.backend).toBe('wasm');
+  expect(step!.wrapOutside).toBe(0);
+  expect(decodedOutside).toBeGreaterThan(500);
+  expect(settledOutside).toBeLessThan(decodedOutside / 20);
+  expect(moved).toBeGreaterThan(0.002);
+  // The skeleton is what the step keeps.
+  expect(maxAbsDifference(wrap, await page.evaluate(() => window.__tailorme!.skeletonWrapVertices()))).toBe(0);
 });

@@ -34,7 +34,7 @@ describe('model client coalescing', () => {
   it('keeps one decode in flight, sends only the latest waiting code, then asks for the bones', () => {
     const shown: [number, boolean][] = [];
     const client = new BodyModelClient({
-      ready: () => {}, bones: () => {}, error: () => {}, wantsBones: () => true,
+      ready: () => {}, bones: () => {}, error: () => {}, wantsBones: () => true, resolvesCollisions: () => true,
       decoded: (body, latest) => shown.push([body.requestId, latest]),
     }, '/models/');
     const worker = FakeWorker.last;
@@ -49,14 +49,14 @@ describe('model client coalescing', () => {
     worker.reply(decoded(1)); // stale: ignored
     worker.reply(decoded(2));
     expect(shown).toEqual([[1, false], [2, true]]);
-    expect(worker.sent[worker.sent.length - 1]).toEqual({ type: 'bones', requestId: 2 });
+    expect(worker.sent[worker.sent.length - 1]).toEqual({ type: 'bones', requestId: 2, resolveCollisions: true });
     expect(client.idle).toBe(true);
   });
 
   it('does not ask for the bones while the shown body does not want them (a fitted scan)', () => {
     let wanted = false;
     const client = new BodyModelClient({
-      ready: () => {}, bones: () => {}, error: () => {}, decoded: () => {}, wantsBones: () => wanted,
+      ready: () => {}, bones: () => {}, error: () => {}, decoded: () => {}, wantsBones: () => wanted, resolvesCollisions: () => false,
     }, '/models/');
     const worker = FakeWorker.last;
     client.decode([1]);

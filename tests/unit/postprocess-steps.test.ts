@@ -2,7 +2,9 @@ import { describe, expect, it } from 'vitest';
 import { pairsInRegion, symmetrizePairs } from '../../src/postprocess/faceSymmetry';
 import { stitchHead } from '../../src/postprocess/headStitch';
 import { vertexAdjacency } from '../../src/postprocess/meshTopology';
-import { ALL_STEPS, postprocessLayers, REFERENCE_COLLISIONS, type PostprocessTopology } from '../../src/postprocess/postprocessLayers';
+import { ALL_STEPS, postprocessLayers, REFERENCE_COLLISIONS, resolveCollisions, type PostprocessTopology } from '../../src/postprocess/postprocessLayers';
+import { pointsOutside, solidContainment } from '../../src/postprocess/containment';
+import { buildCollisionTopology } from '../../src/postprocess/postprocessTopology';
 import { laplacianSmoothingStep } from '../../src/postprocess/smoothing';
 import { syntheticHeadStitchRegion } from './headStitchFixture';
 import { bump, icosphere, radialShape } from './meshFixtures';
@@ -100,5 +102,23 @@ describe('the whole post-processing', () => {
     expect(result.pushOut?.initialViolations).toBeGreaterThan(0);
     expect(result.pushOut?.finalViolations).toBe(0);
     expect(Object.keys(result.ms)).toEqual(['symmetrize', 'smooth', 'stitchHead', 'pushOut']);
+  });
+});
+
+describe('the collision step alone (the model view: skeleton kept)', () => {
+  it('pushes the skin out over a wrap that pierces it, leaves the wrap as it was, and moves only skin near the bump', () => {
+    const topology = buildCollisionTopology(unit.faces, n, new Uint8Array(n));
+    const skin = radialShape(unit, () => 0.15);
+    const wrap = radialShape(unit, (x, y, z) => 0.14 + bump([1, 0, 0], 0.02, 0.5)(x, y, z));
+    expect(pointsOutside(solidContainment(skin, unit.faces), wrap).length).toBeGreaterThan(0);
+    const result = resolveCollisions(skin, wrap, topology, 'wrap', REFERENCE_COLLISIONS);
+    expect(result.wrap).toBe(wrap);
+    expect(pointsOutside(solidContainment(result.skin, unit.faces), wrap).length).toBe(0);
+    expect(result.clearance?.outside).toBe(0);
+    // Opposite the bump (x < −0.05) the skin keeps its place.
+    for (let v = 0; v < n; v++) {
+      if (unit.positions[3 * v] > -0.5) continue;
+      for (let a = 0; a < 3; a++) expect(result.skin[3 * v + a]).toBe(skin[3 * v + a]);
+    }
   });
 });
