@@ -66,6 +66,7 @@ export class App {
       bones: (bones) => {
         if (this.scanPanel.active) return;
         if (bones.settled) this.showSettled(bones.settled);
+        this.showCollisionStatus(bones.settled);
         this.shownBones = bones.vertices;
         this.boneRegionE = bones.inRegionE;
         this.view.setBones(bones.vertices, bones.normals);
@@ -186,6 +187,14 @@ export class App {
     this.view.setSkinAndWrap(body.skin, body.skinNormals, body.wrap, body.wrapNormals);
     this.updateReadouts();
     this.showTape();
+  }
+
+  /** What the collision step did to the body shown, beside its switch. */
+  private showCollisionStatus(settled: SettledBody | null): void {
+    const on = byId<HTMLInputElement>('resolve-collisions').checked;
+    byId('collision-status').textContent = !on ? ''
+      : settled ? `skin moved at ${settled.skinVerticesMoved.toLocaleString('en')} vertices, by up to ${settled.skinMaxMoveMm.toFixed(0)} mm`
+        : 'skin clear of the skeleton';
   }
 
   /** Idle: the body of the current state is shown, with its bones (and so after its

@@ -241,9 +241,11 @@ test('once a soft-tissue edit settles, the skin is pushed out over the skeleton 
   const settledSkin = await page.evaluate(() => window.__tailorme!.skinVertices());
   const wrap = await page.evaluate(() => window.__tailorme!.skeletonWrapVertices());
   const settledOutside = await bonesOutside();
+  await expect(page.locator('#collision-status')).toContainText(`skin moved at ${step!.skinVerticesMoved.toLocaleString('en')} vertices`);
   await page.locator('#resolve-collisions').uncheck();
   await idle(page);
   expect(await page.evaluate(() => window.__tailorme!.lastCollisionStep())).toBeNull();
+  await expect(page.locator('#collision-status')).toHaveText('');
   const decodedOutside = await bonesOutside();
   const moved = maxAbsDifference(settledSkin, await page.evaluate(() => window.__tailorme!.skinVertices()));
   console.log(`collision step: ${step?.skinVerticesMoved} skin vertices moved, at most ${step?.skinMaxMoveMm.toFixed(1)} mm, `
