@@ -173,7 +173,14 @@ async function settleCollisions(state: LoadedState, requestId: number, skin: Flo
     if (pendingDecode || loaded !== state) return null;
   }
   const { topology, engine } = state.collisions;
-  const resolved = resolveCollisions(skin, wrap, topology, 'wrap', engine.steps);
+  let resolved: ReturnType<typeof resolveCollisions>;
+  try {
+    resolved = resolveCollisions(skin, wrap, topology, 'wrap', engine.steps);
+  } catch (error) {
+    // A failed post-processing step leaves the decoded body as it is; it is not a model error.
+    console.warn(`the collision step failed, the decoded skin is shown: ${error instanceof Error ? error.message : String(error)}`);
+    return null;
+  }
   let moved = 0, maxMove = 0;
   for (let v = 0; v < state.topology.vertexCount; v++) {
     const d = Math.hypot(resolved.skin[3 * v] - skin[3 * v], resolved.skin[3 * v + 1] - skin[3 * v + 1], resolved.skin[3 * v + 2] - skin[3 * v + 2]);
