@@ -20,6 +20,8 @@ interface LoadedState {
   topology: LayerTopology;
   lastWrap: Float32Array | null;
   lastSkin: Float32Array | null;
+  /** The last decode's times, which its settled body carries on. */
+  lastTimings: { inferenceMs: number; totalMs: number };
   /** The collision step's topology and engine, made at its first use. */
   collisions: { topology: CollisionTopology; engine: CollisionEngine } | null;
   /** The bones' nearest template-wrap vertices, and which bones they tie to region E (head,
@@ -91,7 +93,7 @@ async function load(request: Extract<WorkerRequest, { type: 'load' }>): Promise<
   for (let i = 0; i < 2; i++) await session.decode(warmup);
   const vertexCount = info.vertex_count;
   loaded = {
-    assets, session, lastWrap: null, lastSkin: null, collisions: null, boneResidual: null,
+    assets, session, lastWrap: null, lastSkin: null, lastTimings: { inferenceMs: 0, totalMs: 0 }, collisions: null, boneResidual: null,
     topology: { vertexCount, faces: assets.faces },
   };
   const model: LoadedModel = {
@@ -114,7 +116,8 @@ async function decode(state: LoadedState, requestId: number, code: Float32Array)
   const tapes = body.tapes;
   const transfer: Transferable[] = [body.skin.buffer, body.wrap.buffer, body.skinNormals.buffer, body.wrapNormals.buffer,
     ...Object.values(tapes).map((t) => t.hull.buffer)];
-  post({ type: 'decoded', body: { requestId, ...body, inferenceMs, totalMs: performance.now() - started } }, transfer);
+  state.lastTimings = { inferenceMs, totalMs: performance.now() - started };
+  post({ type: 'decoded', body: { requestId, ...body, ...state.lastTimings } }, transfer);
 }
 
 /** The bone warp in slices of vertices, then the wrap's residual (boneEmbedding.ts); returns
@@ -194,7 +197,7 @@ async function settleCollisions(state: LoadedState, requestId: number, skin: Flo
   rows.set(wrap, n);
   const body = layeredBodyGeometry(rows, state.topology, state.assets.measurements);
   const ms = performance.now() - started;
-  return { requestId, ...body, inferenceMs: 0, totalMs: ms, skinVerticesMoved: moved, skinMaxMoveMm: 1000 * maxMove,
+  return { requestId, ...body, ...state.lastTimings, skinVerticesMoved: moved, skinMaxMoveMm: 1000 * maxMove,
     wrapOutside: resolved.clearance?.outside ?? 0, collisionMs: ms, backend: engine.backend };
 }
 

@@ -40,7 +40,8 @@ export interface DecodedBody extends LayeredBodyGeometry {
 }
 
 /** A decoded body after the collision step (Section 5.2) with the skeleton kept: the skin is
- * pushed 2.5 mm out over the wrap wherever the decoder put it closer or inside. */
+ * pushed 2.5 mm out over the wrap wherever the decoder put it closer or inside. Its
+ * `inferenceMs` / `totalMs` are those of the decode it came from. */
 export interface SettledBody extends DecodedBody {
   /** Skin vertices the step moved by more than 0.5 mm, and the largest move (mm). */
   skinVerticesMoved: number;
