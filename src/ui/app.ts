@@ -88,6 +88,7 @@ export class App {
         this.onDecoded(person, latest);
         this.shownBones = person.bones;
         this.boneRegionE = null;
+        this.showCollisionStatus(null, false); // the scan flow post-processes by its own steps
         this.view.setBones(person.bones, person.boneNormals);
         this.bonesAreCurrent = true;
         this.flush(this.boneWaiters);
@@ -190,8 +191,8 @@ export class App {
   }
 
   /** What the collision step did to the body shown, beside its switch. */
-  private showCollisionStatus(settled: SettledBody | null): void {
-    const on = byId<HTMLInputElement>('resolve-collisions').checked;
+  private showCollisionStatus(settled: SettledBody | null, modelView = true): void {
+    const on = modelView && byId<HTMLInputElement>('resolve-collisions').checked;
     byId('collision-status').textContent = !on ? ''
       : settled ? `skin moved at ${settled.skinVerticesMoved.toLocaleString('en')} vertices, by up to ${settled.skinMaxMoveMm.toFixed(0)} mm`
         : 'skin clear of the skeleton';
