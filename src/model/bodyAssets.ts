@@ -5,7 +5,7 @@ import { decodeFloat32, decodeInt32, decodeUint16, decodeUint8 } from '../geomet
 import { parseMeasurementDefinitions, type MeasurementDefinitions, type MeasurementDefinitionsJson } from '../geometry/measurements';
 import { parseRbfSystem, type RbfJson, type RbfSystem } from '../geometry/rbf';
 import { AssetError, VerifiedAssets } from './assets';
-import { unpackCorrelation } from './latentSpace';
+import { codeSampler, type CodeSampler } from './latentSpace';
 import type { ModelInfo, Sex, SkeletonJson, TopologyJson } from './bundleTypes';
 
 export interface BodyAssets {
@@ -14,6 +14,10 @@ export interface BodyAssets {
   faces: Uint32Array;
   /** Wrap vertices that belong to the skeleton layer proper (outside region E). */
   skeletonWrapVertices: Uint32Array;
+  /** Region E (head, hands, feet) per vertex: the complement of `skeletonWrapVertices`. */
+  regionE: Uint8Array;
+  /** Random bodies with the training codes' correlation (null: the bundle has none). */
+  sampler: CodeSampler | null;
   boneVertices: Float32Array;
   boneFaces: Uint32Array;
   rbf: RbfSystem;
@@ -52,12 +56,11 @@ export async function loadBodyAssets(assets: VerifiedAssets, sex: Sex): Promise<
   if (info.format !== 'tailorme-bundle') {
     throw new AssetError(`${sex}/model.json`, `${sex}/model.json is not a tailorme-bundle (format ${String(info.format)})`);
   }
-  if (info.code_correlation) {
-    try {
-      unpackCorrelation(info.code_correlation, info.latents.length);
-    } catch (error) {
-      throw new AssetError(`${sex}/model.json`, `${sex}/model.json: ${error instanceof Error ? error.message : String(error)}`);
-    }
+  let sampler: CodeSampler | null;
+  try {
+    sampler = codeSampler(info.latents, info.code_correlation);
+  } catch (error) {
+    throw new AssetError(`${sex}/model.json`, `${sex}/model.json: ${error instanceof Error ? error.message : String(error)}`);
   }
   const [decoderBytes, topology, skeleton, rbf, measurements] = await Promise.all([
     assets.bytes(requireFile(info, sex, 'decoder')),
@@ -74,8 +77,11 @@ export async function loadBodyAssets(assets: VerifiedAssets, sex: Sex): Promise<
   } catch (error) {
     throw new AssetError(`${sex}/rbf.json`, `${sex}/${error instanceof Error ? error.message : String(error)}`);
   }
+  const skeletonWrap = skeletonWrapVertices(topology);
+  const regionE = new Uint8Array(topology.vertex_count).fill(1);
+  for (const v of skeletonWrap) regionE[v] = 0;
   return {
-    info, decoderBytes, faces, boneVertices, skeletonWrapVertices: skeletonWrapVertices(topology),
+    info, decoderBytes, faces, boneVertices, skeletonWrapVertices: skeletonWrap, regionE, sampler,
     boneFaces: meshFaces(skeleton, `${sex}/skeleton.json`),
     rbf: rbfSystem,
     measurements: parseMeasurementDefinitions(measurements),

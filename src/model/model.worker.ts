@@ -18,8 +18,8 @@ interface LoadedState {
   assets: BodyAssets;
   session: DecoderSession;
   topology: LayerTopology;
-  lastWrap: Float32Array | null;
-  lastSkin: Float32Array | null;
+  /** The last decoder output (ORT's own copy, kept as it is: skin rows, then wrap rows). */
+  lastOutput: Float32Array | null;
   /** The last decode's times, which its settled body carries on. */
   lastTimings: { inferenceMs: number; totalMs: number };
   /** The collision step's topology and engine, made at its first use. */
@@ -93,12 +93,12 @@ async function load(request: Extract<WorkerRequest, { type: 'load' }>): Promise<
   for (let i = 0; i < 2; i++) await session.decode(warmup);
   const vertexCount = info.vertex_count;
   loaded = {
-    assets, session, lastWrap: null, lastSkin: null, lastTimings: { inferenceMs: 0, totalMs: 0 }, collisions: null, boneResidual: null,
+    assets, session, lastOutput: null, lastTimings: { inferenceMs: 0, totalMs: 0 }, collisions: null, boneResidual: null,
     topology: { vertexCount, faces: assets.faces },
   };
   const model: LoadedModel = {
     sex: request.sex, info, faces: assets.faces, boneFaces: assets.boneFaces,
-    skeletonWrapVertices: assets.skeletonWrapVertices,
+    skeletonWrapVertices: assets.skeletonWrapVertices, sampler: assets.sampler,
     boneVertexCount: assets.boneVertices.length / 3, templateBones: assets.boneVertices.slice(),
     measurementNames: assets.measurements.names, bytesFetched: verified.bytesFetched,
     threads: ort.threads, threadsNote: ort.note, loadMs: performance.now() - started,
@@ -111,8 +111,7 @@ async function decode(state: LoadedState, requestId: number, code: Float32Array)
   const output = await state.session.decode(code);
   const inferenceMs = performance.now() - started;
   const body = layeredBodyGeometry(output, state.topology, state.assets.measurements);
-  state.lastWrap = body.wrap.slice();
-  state.lastSkin = body.skin.slice();
+  state.lastOutput = output;
   const tapes = body.tapes;
   const transfer: Transferable[] = [body.skin.buffer, body.wrap.buffer, body.skinNormals.buffer, body.wrapNormals.buffer,
     ...Object.values(tapes).map((t) => t.hull.buffer)];
@@ -126,9 +125,10 @@ async function decode(state: LoadedState, requestId: number, code: Float32Array)
  * inside E the wrap is the skin at the template offset, and the skull, hand and foot bones
  * follow the skin that the decoder gives those regions. */
 async function warpBones(state: LoadedState, requestId: number, withCollisions: boolean): Promise<boolean> {
-  if (!state.lastWrap || !state.lastSkin) return false;
-  const wrap = state.lastWrap;
-  const skin = state.lastSkin;
+  if (!state.lastOutput) return false;
+  const n = 3 * state.topology.vertexCount;
+  const skin = state.lastOutput.subarray(0, n);
+  const wrap = state.lastOutput.subarray(n, 2 * n);
   const started = performance.now();
   const coefficients = rbfCoefficients(state.assets.rbf, wrap);
   const bones = state.assets.boneVertices;
@@ -143,7 +143,7 @@ async function warpBones(state: LoadedState, requestId: number, withCollisions: 
   const templateWrap = state.assets.rbf.templateWrap;
   if (templateWrap && !state.boneResidual) {
     const weights = wrapResidualWeights(templateWrap, bones);
-    state.boneResidual = { weights, inRegionE: bonesFollowingRegion(weights, regionE(state)) };
+    state.boneResidual = { weights, inRegionE: bonesFollowingRegion(weights, state.assets.regionE) };
   }
   if (state.boneResidual) addWrapResidual(state.assets.rbf, coefficients, wrap, state.boneResidual.weights, out);
   const warpMs = performance.now() - started;
@@ -170,7 +170,7 @@ async function settleCollisions(state: LoadedState, requestId: number, skin: Flo
   const started = performance.now();
   if (!state.collisions) {
     state.collisions = {
-      topology: buildCollisionTopology(state.assets.faces, state.topology.vertexCount, regionE(state)),
+      topology: buildCollisionTopology(state.assets.faces, state.topology.vertexCount, state.assets.regionE),
       engine: await loadCollisionEngine(),
     };
     if (pendingDecode || loaded !== state) return null;
@@ -199,13 +199,6 @@ async function settleCollisions(state: LoadedState, requestId: number, skin: Flo
   const ms = performance.now() - started;
   return { requestId, ...body, ...state.lastTimings, skinVerticesMoved: moved, skinMaxMoveMm: 1000 * maxMove,
     wrapOutside: resolved.clearance?.outside ?? 0, collisionMs: ms, backend: engine.backend };
-}
-
-/** Region E as a vertex mask: the wrap vertices that are not skeleton proper. */
-function regionE(state: LoadedState): Uint8Array {
-  const mask = new Uint8Array(state.topology.vertexCount).fill(1);
-  for (const v of state.assets.skeletonWrapVertices) mask[v] = 0;
-  return mask;
 }
 
 /** Runs queued work one job at a time: the latest decode first, then the bones. */

@@ -2,6 +2,7 @@
  * Vertex arrays travel as transferred buffers; nothing here touches the DOM. */
 import type { ModelInfo, Sex } from './bundleTypes';
 import type { LayeredBodyGeometry } from '../geometry/layeredBody';
+import type { CodeSampler } from './latentSpace';
 
 export type WorkerRequest =
   /** `threads`: ORT threads asked for (null: the default); one when not cross-origin isolated. */
@@ -22,6 +23,8 @@ export interface LoadedModel {
   skeletonWrapVertices: Uint32Array;
   boneVertexCount: number;
   boneFaces: Uint32Array;
+  /** Random bodies with the codes' correlation (built and checked once, in the worker). */
+  sampler: CodeSampler | null;
   /** Template bones (3B), shown until the first warp arrives. */
   templateBones: Float32Array;
   measurementNames: string[];

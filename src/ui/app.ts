@@ -3,7 +3,7 @@
 import { AssetError, fetchManifest, VerifiedAssets } from '../model/assets';
 import { BodyModelClient } from '../model/bodyModelClient';
 import { SEXES, type ModelInfo, type Sex } from '../model/bundleTypes';
-import { codeSampler, sampleCode, seededUniform, type CodeSampler, type LatentGroup } from '../model/latentSpace';
+import { sampleCode, seededUniform, type LatentGroup } from '../model/latentSpace';
 import type { DecodedBody, LoadedModel, SettledBody } from '../model/protocol';
 import { BodyView, type ViewDirection } from '../view/bodyView';
 import { BodyStore } from './bodyStore';
@@ -37,8 +37,8 @@ export class App {
   private shownBones: Float32Array | null = null;
   /** Of the model worker's last bones, those tied to region E (they follow its skin). */
   private boneRegionE: Uint8Array | null = null;
-  /** Random bodies of the loaded model (its codes' correlation; null: latent by latent). */
-  private sampler: CodeSampler | null = null;
+  /** The body shown after the model worker's collision step (null: the decoded body). */
+  private settledShown: SettledBody | null = null;
   private readoutsShown: BodyReadouts | null = null;
   private activeTape: string | null = null;
   private hashTimer = 0;
@@ -83,7 +83,7 @@ export class App {
       },
     });
     this.scanPanel = new ScanPanel({ modelsUrl, sex: () => this.store.state.sex, code: () => this.store.state.code,
-      latents: () => this.latents(), sampler: () => this.sampler, setCode: (code) => this.store.setCode(code), release: () => this.client.decode(this.store.state.code),
+      latents: () => this.latents(), sampler: () => this.loadedModel?.sampler ?? null, setCode: (code) => this.store.setCode(code), release: () => this.client.decode(this.store.state.code),
       show: (person, latest) => {
         this.onDecoded(person, latest);
         this.shownBones = person.bones;
@@ -128,7 +128,6 @@ export class App {
     this.loadingSex = null;
     this.loadedModel = model;
     this.infos[model.sex] = model.info;
-    this.sampler = codeSampler(model.info.latents, model.info.code_correlation);
     this.view.setTopology({ vertexCount: model.info.vertex_count, faces: model.faces,
       boneVertexCount: model.boneVertexCount, boneFaces: model.boneFaces }, model.templateBones);
     this.shownBones = model.templateBones;
@@ -169,6 +168,7 @@ export class App {
 
   private onDecoded(body: DecodedBody, latest: boolean): void {
     this.shown = body;
+    this.settledShown = null;
     this.decodes++;
     this.view.setSkinAndWrap(body.skin, body.skinNormals, body.wrap, body.wrapNormals);
     this.updateReadouts();
@@ -185,6 +185,7 @@ export class App {
   /** The decoded body after the model worker's collision step: the skin now shown, measured. */
   private showSettled(body: SettledBody): void {
     this.shown = body;
+    this.settledShown = body;
     this.view.setSkinAndWrap(body.skin, body.skinNormals, body.wrap, body.wrapNormals);
     this.updateReadouts();
     this.showTape();
@@ -280,7 +281,7 @@ export class App {
       const spread = Number(byId<HTMLSelectElement>('random-spread').value);
       const group = byId<HTMLSelectElement>('random-group').value as LatentGroup;
       const seed = crypto.getRandomValues(new Uint32Array(1))[0];
-      this.store.setCode(sampleCode(this.latents(), this.store.state.code, spread, group, seededUniform(seed), this.sampler));
+      this.store.setCode(sampleCode(this.latents(), this.store.state.code, spread, group, seededUniform(seed), this.loadedModel?.sampler ?? null));
     });
     const density = byId<HTMLInputElement>('density');
     density.addEventListener('change', () => {
@@ -387,9 +388,8 @@ export class App {
       boneVertices: () => Array.from(this.shownBones ?? []),
       boneRegionE: () => Array.from(this.boneRegionE ?? []),
       lastCollisionStep: () => {
-        const body = this.shown;
-        if (!body || !('collisionMs' in body)) return null;
-        const settled = body as SettledBody;
+        const settled = this.settledShown;
+        if (!settled) return null;
         return { skinVerticesMoved: settled.skinVerticesMoved, skinMaxMoveMm: settled.skinMaxMoveMm, wrapOutside: settled.wrapOutside,
           ms: settled.collisionMs, backend: settled.backend };
       },
