@@ -5,7 +5,7 @@ import { decodeFloat32, decodeInt32, decodeUint16, decodeUint8 } from '../geomet
 import { parseMeasurementDefinitions, type MeasurementDefinitions, type MeasurementDefinitionsJson } from '../geometry/measurements';
 import { parseRbfSystem, type RbfJson, type RbfSystem } from '../geometry/rbf';
 import { AssetError, VerifiedAssets } from './assets';
-import { codeSampler, type CodeSampler } from './latentSpace';
+import { codeSampler, editDirections, type CodeSampler, type EditDirections } from './latentSpace';
 import type { ModelInfo, Sex, SkeletonJson, TopologyJson } from './bundleTypes';
 
 export interface BodyAssets {
@@ -18,6 +18,8 @@ export interface BodyAssets {
   regionE: Uint8Array;
   /** Random bodies with the training codes' correlation (null: the bundle has none). */
   sampler: CodeSampler | null;
+  /** What each measurement slider moves the code along (null: the bundle has none). */
+  editDirections: EditDirections | null;
   boneVertices: Float32Array;
   boneFaces: Uint32Array;
   rbf: RbfSystem;
@@ -57,8 +59,10 @@ export async function loadBodyAssets(assets: VerifiedAssets, sex: Sex): Promise<
     throw new AssetError(`${sex}/model.json`, `${sex}/model.json is not a tailorme-bundle (format ${String(info.format)})`);
   }
   let sampler: CodeSampler | null;
+  let directions: EditDirections | null;
   try {
     sampler = codeSampler(info.latents, info.code_correlation);
+    directions = editDirections(info.latents, info.measurement_edit_directions);
   } catch (error) {
     throw new AssetError(`${sex}/model.json`, `${sex}/model.json: ${error instanceof Error ? error.message : String(error)}`);
   }
@@ -81,7 +85,7 @@ export async function loadBodyAssets(assets: VerifiedAssets, sex: Sex): Promise<
   const regionE = new Uint8Array(topology.vertex_count).fill(1);
   for (const v of skeletonWrap) regionE[v] = 0;
   return {
-    info, decoderBytes, faces, boneVertices, skeletonWrapVertices: skeletonWrap, regionE, sampler,
+    info, decoderBytes, faces, boneVertices, skeletonWrapVertices: skeletonWrap, regionE, sampler, editDirections: directions,
     boneFaces: meshFaces(skeleton, `${sex}/skeleton.json`),
     rbf: rbfSystem,
     measurements: parseMeasurementDefinitions(measurements),

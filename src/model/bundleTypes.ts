@@ -50,6 +50,9 @@ export interface ModelInfo {
   /** The training codes' correlation, lower triangle row by row (entry (i, j), j ≤ i, at
    * i(i + 1)/2 + j): random bodies keep the latents' correlations (latentSpace.ts). */
   code_correlation?: { size: number; lower_f32_base64: string };
+  /** Per measurement (by latent name), the code change per code unit of its input that its
+   * slider moves along (training/model/edit_directions.py); `about` and `config` describe them. */
+  measurement_edit_directions?: Record<string, unknown>;
   density_kg_per_m3: number;
   training?: Record<string, unknown>;
 }

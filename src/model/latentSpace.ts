@@ -121,3 +121,43 @@ export function sampleCode(latents: readonly LatentInfo[], code: readonly number
   }
   return out;
 }
+
+/** Per measurement latent (by code index), the direction its slider moves the code along, in
+ * code units per code unit of that latent: the input itself moves by that unit, the other
+ * measurement inputs stay, only learned latents of its own layer move (a circumference keeps
+ * the bones), and the decoded body outside its region changes as little as the model allows
+ * (model.json's `measurement_edit_directions`, training/model/edit_directions.py). */
+export type EditDirections = ReadonlyMap<number, Float64Array>;
+
+/** The bundle's edit directions, checked (an Error says what is wrong); null without any. */
+export function editDirections(latents: readonly LatentInfo[], directions: ModelInfo['measurement_edit_directions']): EditDirections | null {
+  if (!directions) return null;
+  const measurements = latents.filter((latent) => latent.kind === 'measurement');
+  const out = new Map<number, Float64Array>();
+  for (const latent of measurements) {
+    const row = directions[latent.name];
+    if (!Array.isArray(row) || row.length !== latents.length) {
+      throw new Error(`measurement_edit_directions.${latent.name} is not a list of ${latents.length} numbers`);
+    }
+    const direction = Float64Array.from(row, Number);
+    if (!direction.every(Number.isFinite)) throw new Error(`measurement_edit_directions.${latent.name} holds a non-finite entry`);
+    for (const other of latents) {
+      const expected = other.index === latent.index ? 1 : other.kind === 'measurement' || other.group !== latent.group ? 0 : null;
+      if (expected !== null && direction[other.index] !== expected) {
+        throw new Error(`measurement_edit_directions.${latent.name} moves ${other.name} by ${direction[other.index]} (expected ${expected})`);
+      }
+    }
+    out.set(latent.index, direction);
+  }
+  return out;
+}
+
+/** The code with latent `index` set to `value` (code units), the rest moved along `direction`
+ * by the same amount (null: that latent alone). */
+export function editAlong(code: readonly number[], index: number, value: number, direction: Float64Array | null): number[] {
+  const out = code.slice();
+  const change = value - code[index];
+  if (direction) for (let i = 0; i < out.length; i++) out[i] += direction[i] * change;
+  out[index] = value;
+  return out;
+}

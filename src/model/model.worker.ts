@@ -98,7 +98,7 @@ async function load(request: Extract<WorkerRequest, { type: 'load' }>): Promise<
   };
   const model: LoadedModel = {
     sex: request.sex, info, faces: assets.faces, boneFaces: assets.boneFaces,
-    skeletonWrapVertices: assets.skeletonWrapVertices, sampler: assets.sampler,
+    skeletonWrapVertices: assets.skeletonWrapVertices, sampler: assets.sampler, editDirections: assets.editDirections,
     boneVertexCount: assets.boneVertices.length / 3, templateBones: assets.boneVertices.slice(),
     measurementNames: assets.measurements.names, bytesFetched: verified.bytesFetched,
     threads: ort.threads, threadsNote: ort.note, loadMs: performance.now() - started,

@@ -2,7 +2,7 @@
  * Vertex arrays travel as transferred buffers; nothing here touches the DOM. */
 import type { ModelInfo, Sex } from './bundleTypes';
 import type { LayeredBodyGeometry } from '../geometry/layeredBody';
-import type { CodeSampler } from './latentSpace';
+import type { CodeSampler, EditDirections } from './latentSpace';
 
 export type WorkerRequest =
   /** `threads`: ORT threads asked for (null: the default); one when not cross-origin isolated. */
@@ -25,6 +25,8 @@ export interface LoadedModel {
   boneFaces: Uint32Array;
   /** Random bodies with the codes' correlation (built and checked once, in the worker). */
   sampler: CodeSampler | null;
+  /** What each measurement slider moves the code along (null: the bundle has none). */
+  editDirections: EditDirections | null;
   /** Template bones (3B), shown until the first warp arrives. */
   templateBones: Float32Array;
   measurementNames: string[];

@@ -131,7 +131,7 @@ export class App {
     this.view.setTopology({ vertexCount: model.info.vertex_count, faces: model.faces,
       boneVertexCount: model.boneVertexCount, boneFaces: model.boneFaces }, model.templateBones);
     this.shownBones = model.templateBones;
-    this.controls.build(model.info.latents);
+    this.controls.build(model.info.latents, model.editDirections);
     const state = this.store.state;
     if (state.code.length !== model.info.latents.length) {
       const fromHash = decodeStateHash(location.hash, model.info.latents.length);

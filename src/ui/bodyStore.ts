@@ -2,6 +2,7 @@
  * undo, and is announced to subscribers (view, readouts, URL, worker client), so later modes
  * (study, kiosk) are new views over the same store. */
 import type { Sex } from '../model/bundleTypes';
+import { editAlong } from '../model/latentSpace';
 import { UndoHistory } from './history';
 import { sameState, type BodyState } from './bodyState';
 
@@ -39,6 +40,12 @@ export class BodyStore {
     const code = this.current.code.slice();
     code[index] = value;
     this.apply({ ...this.current, code }, mergeKey);
+  }
+
+  /** A measurement input (code units), the rest of the code moved along its edit direction
+   * (latentSpace.editAlong; null: the input alone). Edits sharing `mergeKey` form one undo step. */
+  setMeasurement(index: number, value: number, direction: Float64Array | null, mergeKey?: string): void {
+    this.apply({ ...this.current, code: editAlong(this.current.code, index, value, direction) }, mergeKey);
   }
 
   /** A whole code at once (reset, random sample, loaded file): one undo step. */

@@ -1,8 +1,10 @@
 /** The Skeleton and Soft tissue tabs: a centimeter slider (with a typed field) per measurement
  * latent, and the learned latents in sigma units behind "show all". Edits go to the store;
- * a drag is one undo step (its input events share a merge key until `change`). */
+ * a drag is one undo step (its input events share a merge key until `change`). A measurement
+ * slider moves the code along the model's edit direction for it (latentSpace.EditDirections),
+ * so that the body changes by what the slider says, where it says. */
 import type { LatentInfo } from '../model/bundleTypes';
-import { centimetersToCode, codeToCentimeters, fromSigma, toSigma } from '../model/latentSpace';
+import { centimetersToCode, codeToCentimeters, fromSigma, toSigma, type EditDirections } from '../model/latentSpace';
 import { centimeters, sigmas } from '../geometry/units';
 import type { BodyStore } from './bodyStore';
 import type { BodyState } from './bodyState';
@@ -27,13 +29,15 @@ export interface LatentControlsEvents {
 export class LatentControls {
   private rows: LatentRow[] = [];
   private gesture = 0;
+  private directions: EditDirections | null = null;
 
   constructor(private readonly panels: Record<'skeleton' | 'soft', HTMLElement>, private readonly store: BodyStore,
     private readonly events: LatentControlsEvents) {}
 
   /** Builds the rows for a model's latents (called on load and on sex switch). */
-  build(latents: readonly LatentInfo[]): void {
+  build(latents: readonly LatentInfo[], directions: EditDirections | null): void {
     this.rows = [];
+    this.directions = directions;
     for (const group of ['skeleton', 'soft'] as const) {
       const panel = this.panels[group];
       panel.replaceChildren();
@@ -104,9 +108,11 @@ export class LatentControls {
       const limit = TYPED_SIGMAS * latent.sigma;
       return Math.min(latent.mean + limit, Math.max(latent.mean - limit, code));
     };
-    range.addEventListener('input', () => {
-      this.store.setLatent(latent.index, codeOf(Number(range.value)), `latent-${latent.index}-${this.gesture}`);
-    });
+    const set = (code: number, mergeKey?: string): void => {
+      if (isMeasurement) this.store.setMeasurement(latent.index, code, this.directions?.get(latent.index) ?? null, mergeKey);
+      else this.store.setLatent(latent.index, code, mergeKey);
+    };
+    range.addEventListener('input', () => set(codeOf(Number(range.value)), `latent-${latent.index}-${this.gesture}`));
     range.addEventListener('change', () => {
       this.store.endGesture();
       this.gesture++;
@@ -114,7 +120,7 @@ export class LatentControls {
     typed.addEventListener('change', () => {
       const value = Number(typed.value);
       if (typed.value === '' || !Number.isFinite(value)) return;
-      this.store.setLatent(latent.index, codeOf(value));
+      set(codeOf(value));
       this.store.endGesture();
     });
     if (latent.group === 'soft' && isMeasurement) {

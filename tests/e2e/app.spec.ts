@@ -51,6 +51,39 @@ test('+3 cm on the arm-length slider: arm readout +3 ± 0.5 cm, leg readout with
   expect(Math.abs(leg)).toBeLessThanOrEqual(0.5);
 });
 
+// The waist slider moves the code along the bundle's edit direction for the waist: soft-tissue
+// latents only, so the skeleton wrap and the lengths stay to the bit. At the mean body, where the
+// page starts, the direction's gain is about 1.2–1.35 (0.8–1.3 at training bodies; the waist
+// input alone gives 0.6 there).
+test('+3 cm on the waist slider moves the code along the waist edit direction: waist readout +3 cm ± 50 %, the skeleton wrap and the lengths unchanged', async ({ page }) => {
+  await openApp(page);
+  await page.locator('#tab-soft').click();
+  const info = JSON.parse(readFileSync('public/models/female/model.json', 'utf8')) as ModelInfo;
+  const waistLatent = info.latents.find((l) => l.name === 'waist_circumference')!;
+  const direction = info.measurement_edit_directions!.waist_circumference as number[];
+  const before = await readouts(page);
+  const codeBefore = (await page.evaluate(() => window.__tailorme!.state())).code;
+  const wrapBefore = await page.evaluate(() => window.__tailorme!.skeletonWrapVertices());
+  const slider = page.locator('[data-latent=waist_circumference] input[type=range]');
+  await slider.focus();
+  for (let i = 0; i < 30; i++) await slider.press('ArrowRight');
+  await idle(page);
+  const codeAfter = (await page.evaluate(() => window.__tailorme!.state())).code;
+  const change = codeAfter[waistLatent.index] - codeBefore[waistLatent.index];
+  const changeCm = change * waistLatent.measurement!.std_m * 100; // 3 cm less the start's rounding to 0.1 cm
+  expect(Math.abs(changeCm - 3)).toBeLessThanOrEqual(0.1);
+  codeAfter.forEach((value, i) => expect(value).toBeCloseTo(codeBefore[i] + direction[i] * change, 9));
+  expect(info.latents.filter((l) => l.group === 'soft' && l.kind === 'learned').some((l) => codeAfter[l.index] !== codeBefore[l.index])).toBe(true);
+  const after = await readouts(page);
+  const waist = after.measurementsCm.waist_circumference - before.measurementsCm.waist_circumference;
+  console.log(`waist readout ${waist.toFixed(2)} cm for +${changeCm.toFixed(2)} cm on the slider`);
+  expect(Math.abs(waist - changeCm)).toBeLessThanOrEqual(0.5 * changeCm);
+  for (const length of ['torso_length', 'arm_length', 'leg_length']) {
+    expect(after.measurementsCm[length]).toBe(before.measurementsCm[length]);
+  }
+  expect(maxAbsDifference(wrapBefore, await page.evaluate(() => window.__tailorme!.skeletonWrapVertices()))).toBe(0);
+});
+
 test('a typed centimeter value drives its slider, and undo takes the edit back in one step', async ({ page }) => {
   await openApp(page);
   const typed = page.locator('[data-latent=arm_length] input[type=number]');

@@ -29,7 +29,7 @@ from training.export.skin_encoder import SkinEncoderConfig, fit_skin_encoder, le
 from training.export.start_step import StartStepConfig, bundle_start_step, refine_start
 from training.export.run import training_codes, training_layers
 from training.measurements import NAMES
-from training.model.edit_directions import edit_directions, measurement_entries
+from training.model.edit_directions import measurement_entries, model_edit_directions
 from training.model.loss import SKELETON_PAIRS, SOFT_PAIRS, cross_correlation
 from training.model.network import latent_layout
 from training.train import load_model
@@ -204,7 +204,7 @@ def evaluate(sex: str, checkpoint: Path, out: Path, seed: int = 0, smoke: bool =
     arm = NAMES.index("arm_length")
     arm_entry = layout["lengths"].start + arm
     entries = measurement_entries(layout)
-    directions = edit_directions(train_codes, entries)  # (7, 103) per normalized unit
+    directions = model_edit_directions(model, data, train_codes)  # (7, 103) per normalized unit, as the bundle's
     shorter = codes.copy()
     shorter[:, arm_entry] += ARM_LENGTH_CHANGE_M / float(model.m_std[arm])
     ours = np.linalg.norm(_decode(model, shorter) - x_hat, axis=-1) * 1e3

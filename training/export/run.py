@@ -23,7 +23,7 @@ from training.export.rbf import build_rbf_system
 from training.export.skin_encoder import SkinEncoderConfig, skin_encoder_for
 from training.export.start_step import StartStepConfig, bundle_start_step
 from training.measurements import NAMES, LENGTHS
-from training.model.edit_directions import edit_directions, measurement_entries
+from training.model.edit_directions import EditDirectionConfig, model_edit_directions
 from training.model.network import latent_layout, latent_names
 from training.model.spiral import use_slot_major_layout
 from training.train import load_model
@@ -213,11 +213,12 @@ def export(sex: str, checkpoint: Path, out: Path, rbf_centers: int = 300) -> dic
         "latents": latent_entries(model, codes), "mean_code": _float32_digits(codes.mean(0)),
         "code_correlation": bundle_files.code_correlation_json(codes),
         "measurement_edit_directions": {
-            "about": "per measurement, the code change per unit of its normalized value (value_m - mean_m) / std_m "
-                     "that moves the body as the training codes move with it, the other six fixed "
+            "about": "per measurement, the code change per unit of its normalized value (value_m - mean_m) / std_m: "
+                     "its input moves by that unit and the other six stay, only learned latents of its own layer move, "
+                     "its measured value moves by std_m and the body outside its region changes as little as possible "
                      "(training/model/edit_directions.py); a slider change of d meters adds d / std_m times this",
-            **{name: _float32_digits(row) for name, row in zip(NAMES, edit_directions(
-                codes, measurement_entries(dict(latent_layout(model.config)))))}},
+            "config": dataclasses.asdict(EditDirectionConfig()),
+            **{name: _float32_digits(row) for name, row in zip(NAMES, model_edit_directions(model, data, codes))}},
         "density_kg_per_m3": DENSITY_KG_PER_M3,
         "training": {"checkpoint_step": int(ckpt["step"]), "parameters": int(ckpt["parameters"]),
                      "data_config": ckpt["data_config"], "model_config": ckpt["model_config"],

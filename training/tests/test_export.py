@@ -233,19 +233,6 @@ def test_mirror_pairs_on_a_symmetric_mesh(sphere_layers):
     np.testing.assert_allclose(skin[pairs[:, 0]] * [-1, 1, 1], skin[pairs[:, 1]], atol=2e-3)
 
 
-def test_edit_directions_move_one_measurement_and_its_correlates():
-    from training.model.edit_directions import edit_directions
-
-    rng = np.random.default_rng(3)
-    m = rng.standard_normal((500, 2))
-    copy_of_first = 0.8 * m[:, 0] + 0.1 * rng.standard_normal(500)  # a latent that copies m_0
-    independent = rng.standard_normal(500)
-    codes = np.stack([copy_of_first, independent, m[:, 0], m[:, 1]], 1)
-    directions = edit_directions(codes, np.array([2, 3]))
-    np.testing.assert_allclose(directions[:, 2:], np.eye(2))
-    assert abs(directions[0, 0] - 0.8) < 0.05 and abs(directions[0, 1]) < 0.1 and abs(directions[1, 0]) < 0.1
-
-
 def test_mean_absolute_error_is_the_papers_eq_10():
     """Eq. (10) averages |dx|, |dy|, |dz|; a (3, 4, 0) mm offset is 7/3 mm there and 5 mm Euclidean."""
     from training.evaluation.report import euclidean_error_mm, mean_absolute_error_mm
