@@ -1,14 +1,12 @@
 /** The model worker: owns the ORT session of the current sex, decodes codes into skin and
  * wrap (with normals, measurements, tapes) and embeds the high-res bones in the wrap; once an
- * edit settles, the collision step pushes the skin out over the wrap (switchable in the page).
- * Decodes run one at a time; the bone warp runs in slices and gives way to any new decode. */
+ * edit settles, the collision step (in collision.worker.ts) pushes the skin out over the wrap
+ * (switchable in the page). Decodes run one at a time; the bone warp runs in slices, and both
+ * it and the wait for the collision step give way to any new decode. */
 import { AssetError, fetchManifest, VerifiedAssets } from './assets';
 import { loadBodyAssets, type BodyAssets } from './bodyAssets';
 import { DecoderSession, ortRuntime, preloadRuntime } from './decoderSession';
-import type { LoadedModel, SettledBody, WorkerRequest, WorkerResponse } from './protocol';
-import { resolveCollisions, type CollisionTopology } from '../postprocess/postprocessLayers';
-import { buildCollisionTopology } from '../postprocess/postprocessTopology';
-import { loadCollisionEngine, type CollisionEngine } from '../wasm/collisionEngine';
+import type { CollisionRequest, CollisionResponse, LoadedModel, SettledBody, WorkerRequest, WorkerResponse } from './protocol';
 import { vertexNormals } from '../geometry/normals';
 import { layeredBodyGeometry, type LayerTopology } from '../geometry/layeredBody';
 import { addWrapResidual, bonesFollowingRegion, wrapResidualWeights, type WrapResidualWeights } from '../geometry/boneEmbedding';
@@ -22,8 +20,8 @@ interface LoadedState {
   lastOutput: Float32Array | null;
   /** The last decode's times, which its settled body carries on. */
   lastTimings: { inferenceMs: number; totalMs: number };
-  /** The collision step's topology and engine, made at its first use. */
-  collisions: { topology: CollisionTopology; engine: CollisionEngine } | null;
+  /** Whether the collision worker holds this model's triangulation (sent at the first step). */
+  collisionTopologySent: boolean;
   /** The bones' nearest template-wrap vertices, and which bones they tie to region E (head,
    * hands, feet), found at the first bone warp. */
   boneResidual: { weights: WrapResidualWeights; inRegionE: Uint8Array } | null;
@@ -39,19 +37,52 @@ let pumping: Promise<void> | null = null;
 /** The collision step starts only after the body has been left alone this long: it runs in
  * one piece (tens of milliseconds, more on the first call), so it waits out a drag's pauses. */
 const COLLISION_QUIET_MS = 150;
-let interruptQuietWait: (() => void) | null = null;
+/** Ends the current wait (the quiet time, or the collision worker's answer) when a decode arrives. */
+let interruptWait: (() => void) | null = null;
 
 /** Resolves true after `ms`, or false as soon as a decode request arrives. */
 function quietFor(ms: number): Promise<boolean> {
   return new Promise((resolve) => {
     const timer = setTimeout(() => {
-      interruptQuietWait = null;
+      interruptWait = null;
       resolve(true);
     }, ms);
-    interruptQuietWait = () => {
+    interruptWait = () => {
       clearTimeout(timer);
-      interruptQuietWait = null;
+      interruptWait = null;
       resolve(false);
+    };
+  });
+}
+
+/** The collision worker, started at the first collision step; its answers by job. */
+let collisionWorker: Worker | null = null;
+let collisionJobs = 0;
+const collisionWaiters = new Map<number, (response: CollisionResponse | null) => void>();
+
+function collisionStep(state: LoadedState, skin: Float32Array, wrap: Float32Array): Promise<CollisionResponse | null> {
+  if (!collisionWorker) {
+    collisionWorker = new Worker(new URL('./collision.worker.ts', import.meta.url), { type: 'module', name: 'tailorme-collisions' });
+    collisionWorker.onmessage = (event: MessageEvent<CollisionResponse>) => {
+      collisionWaiters.get(event.data.jobId)?.(event.data);
+      collisionWaiters.delete(event.data.jobId);
+    };
+  }
+  const send = (message: CollisionRequest, transfer: Transferable[] = []) => collisionWorker!.postMessage(message, transfer);
+  if (!state.collisionTopologySent) {
+    send({ type: 'topology', faces: state.assets.faces, vertexCount: state.topology.vertexCount, regionE: state.assets.regionE });
+    state.collisionTopologySent = true;
+  }
+  const jobId = ++collisionJobs;
+  const job = { skin: skin.slice(), wrap: wrap.slice() };
+  send({ type: 'resolve', jobId, ...job }, [job.skin.buffer, job.wrap.buffer]);
+  return new Promise((resolve) => {
+    collisionWaiters.set(jobId, resolve);
+    // A decode request (or another model) ends the wait; the worker's late answer is dropped.
+    interruptWait = () => {
+      interruptWait = null;
+      collisionWaiters.delete(jobId);
+      resolve(null);
     };
   });
 }
@@ -78,7 +109,7 @@ async function load(request: Extract<WorkerRequest, { type: 'load' }>): Promise<
   loaded = null;
   pendingDecode = null;
   pendingBones = null;
-  interruptQuietWait?.();
+  interruptWait?.();
   if (pumping) await pumping;
   if (previous) await previous.session.release();
   const ort = ortRuntime(request.threads ?? null, self.crossOriginIsolated, navigator.hardwareConcurrency || 1);
@@ -93,7 +124,7 @@ async function load(request: Extract<WorkerRequest, { type: 'load' }>): Promise<
   for (let i = 0; i < 2; i++) await session.decode(warmup);
   const vertexCount = info.vertex_count;
   loaded = {
-    assets, session, lastOutput: null, lastTimings: { inferenceMs: 0, totalMs: 0 }, collisions: null, boneResidual: null,
+    assets, session, lastOutput: null, lastTimings: { inferenceMs: 0, totalMs: 0 }, collisionTopologySent: false, boneResidual: null,
     topology: { vertexCount, faces: assets.faces },
   };
   const model: LoadedModel = {
@@ -168,37 +199,29 @@ async function warpBones(state: LoadedState, requestId: number, withCollisions: 
  * skin pushed out over the wrap, then measured again. Null when nothing moved. */
 async function settleCollisions(state: LoadedState, requestId: number, skin: Float32Array, wrap: Float32Array): Promise<SettledBody | null> {
   const started = performance.now();
-  if (!state.collisions) {
-    state.collisions = {
-      topology: buildCollisionTopology(state.assets.faces, state.topology.vertexCount, state.assets.regionE),
-      engine: await loadCollisionEngine(),
-    };
-    if (pendingDecode || loaded !== state) return null;
-  }
-  const { topology, engine } = state.collisions;
-  let resolved: ReturnType<typeof resolveCollisions>;
-  try {
-    resolved = resolveCollisions(skin, wrap, topology, 'wrap', engine.steps);
-  } catch (error) {
+  const response = await collisionStep(state, skin, wrap);
+  if (!response || pendingDecode || loaded !== state) return null;
+  if (response.type === 'failed') {
     // A failed post-processing step leaves the decoded body as it is; it is not a model error.
-    console.warn(`the collision step failed, the decoded skin is shown: ${error instanceof Error ? error.message : String(error)}`);
+    console.warn(`the collision step failed, the decoded skin is shown: ${response.message}`);
     return null;
   }
+  const resolvedSkin = response.skin;
   let moved = 0, maxMove = 0;
   for (let v = 0; v < state.topology.vertexCount; v++) {
-    const d = Math.hypot(resolved.skin[3 * v] - skin[3 * v], resolved.skin[3 * v + 1] - skin[3 * v + 1], resolved.skin[3 * v + 2] - skin[3 * v + 2]);
+    const d = Math.hypot(resolvedSkin[3 * v] - skin[3 * v], resolvedSkin[3 * v + 1] - skin[3 * v + 1], resolvedSkin[3 * v + 2] - skin[3 * v + 2]);
     if (d > 0.0005) moved++;
     maxMove = Math.max(maxMove, d);
   }
   if (maxMove === 0) return null;
   const n = 3 * state.topology.vertexCount;
   const rows = new Float32Array(2 * n);
-  rows.set(resolved.skin, 0);
+  rows.set(resolvedSkin, 0);
   rows.set(wrap, n);
   const body = layeredBodyGeometry(rows, state.topology, state.assets.measurements);
   const ms = performance.now() - started;
   return { requestId, ...body, ...state.lastTimings, skinVerticesMoved: moved, skinMaxMoveMm: 1000 * maxMove,
-    wrapOutside: resolved.clearance?.outside ?? 0, collisionMs: ms, backend: engine.backend };
+    wrapOutside: response.wrapOutside, collisionMs: ms, backend: response.backend };
 }
 
 /** Runs queued work one job at a time: the latest decode first, then the bones. */
@@ -237,7 +260,7 @@ if (!isOrtThread) scope.onmessage = (event: MessageEvent<WorkerRequest>) => {
     loading = (loading ?? Promise.resolve()).then(() => load(request)).catch(reportError).then(() => pump());
   } else if (request.type === 'decode') {
     pendingDecode = { requestId: request.requestId, code: request.code };
-    interruptQuietWait?.();
+    interruptWait?.();
     if (loaded) void pump();
   } else if (request.type === 'bones') {
     pendingBones = { requestId: request.requestId, resolveCollisions: request.resolveCollisions };

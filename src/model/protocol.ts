@@ -75,3 +75,13 @@ export type WorkerResponse =
   | { type: 'bones'; bones: WarpedBones }
   | { type: 'bonesSkipped'; requestId: number }
   | { type: 'error'; message: string; file?: string };
+
+/** Model worker → collision worker (collision.worker.ts): the body's triangulation once per
+ * model, then one job per settled edit. */
+export type CollisionRequest =
+  | { type: 'topology'; faces: Uint32Array; vertexCount: number; regionE: Uint8Array }
+  | { type: 'resolve'; jobId: number; skin: Float32Array; wrap: Float32Array };
+
+export type CollisionResponse =
+  | { type: 'resolved'; jobId: number; skin: Float32Array; wrapOutside: number; backend: 'wasm' | 'typescript'; stepMs: number }
+  | { type: 'failed'; jobId: number; message: string };
