@@ -24,11 +24,9 @@ scope.onmessage = async (event: MessageEvent<CollisionRequest>) => {
     if (!topology) throw new Error('no body topology yet');
     engine ??= loadCollisionEngine();
     const { steps, backend } = await engine;
-    const started = performance.now();
     const resolved = resolveCollisions(skin, wrap, topology, 'wrap', steps);
     const resolvedSkin = Float32Array.from(resolved.skin);
-    post({ type: 'resolved', jobId, skin: resolvedSkin, wrapOutside: resolved.clearance?.outside ?? 0, backend,
-      stepMs: performance.now() - started }, [resolvedSkin.buffer]);
+    post({ type: 'resolved', jobId, skin: resolvedSkin, wrapOutside: resolved.clearance?.outside ?? 0, backend }, [resolvedSkin.buffer]);
   } catch (error) {
     post({ type: 'failed', jobId, message: error instanceof Error ? error.message : String(error) });
   }

@@ -67,6 +67,16 @@ function collisionStep(state: LoadedState, skin: Float32Array, wrap: Float32Arra
       collisionWaiters.get(event.data.jobId)?.(event.data);
       collisionWaiters.delete(event.data.jobId);
     };
+    // A worker that cannot load or crashes fails its jobs (the decoded body stays shown) and is
+    // started again at the next step, so no wait is left hanging.
+    collisionWorker.onerror = (event) => {
+      event.preventDefault();
+      collisionWorker?.terminate();
+      collisionWorker = null;
+      for (const [jobId, resolve] of collisionWaiters) resolve({ type: 'failed', jobId, message: event.message || 'the collision worker stopped' });
+      collisionWaiters.clear();
+      if (loaded) loaded.collisionTopologySent = false;
+    };
   }
   const send = (message: CollisionRequest, transfer: Transferable[] = []) => collisionWorker!.postMessage(message, transfer);
   if (!state.collisionTopologySent) {

@@ -83,5 +83,5 @@ export type CollisionRequest =
   | { type: 'resolve'; jobId: number; skin: Float32Array; wrap: Float32Array };
 
 export type CollisionResponse =
-  | { type: 'resolved'; jobId: number; skin: Float32Array; wrapOutside: number; backend: 'wasm' | 'typescript'; stepMs: number }
+  | { type: 'resolved'; jobId: number; skin: Float32Array; wrapOutside: number; backend: 'wasm' | 'typescript' }
   | { type: 'failed'; jobId: number; message: string };

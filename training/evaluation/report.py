@@ -29,7 +29,7 @@ from training.export.skin_encoder import SkinEncoderConfig, fit_skin_encoder, le
 from training.export.start_step import StartStepConfig, bundle_start_step, refine_start
 from training.export.run import training_codes, training_layers
 from training.measurements import NAMES
-from training.model.edit_directions import measurement_entries, model_edit_directions
+from training.model.edit_directions import ARM_BONES, LEG_BONES, measurement_entries, model_edit_directions
 from training.model.loss import SKELETON_PAIRS, SOFT_PAIRS, cross_correlation
 from training.model.network import latent_layout
 from training.train import load_model
@@ -40,11 +40,7 @@ DECOUPLING_SIGMAS = 2.0
 DECOUPLING_CODES = 200
 FIT_ABLATION_LR = 0.02  # an lr ablation beside the paper's 0.075 (see fit_ablation_smaller_lr)
 BARLOW_QUADRUPLETS = 512
-REGION_BONES = {
-    "arm": ("upperarm", "lowerarm", "wrist", "finger", "metacarpal"),
-    "leg": ("upperleg", "lowerleg", "foot", "toe"),
-    "torso": ("root", "pelvis", "spine", "clavicle", "shoulder"),
-}
+REGION_BONES = {"arm": ARM_BONES, "leg": LEG_BONES, "torso": ("root", "pelvis", "spine", "clavicle", "shoulder")}
 
 
 def region_rows(topology, wrap_vertices: np.ndarray) -> dict[str, np.ndarray]:
@@ -204,7 +200,7 @@ def evaluate(sex: str, checkpoint: Path, out: Path, seed: int = 0, smoke: bool =
     arm = NAMES.index("arm_length")
     arm_entry = layout["lengths"].start + arm
     entries = measurement_entries(layout)
-    directions = model_edit_directions(model, data, train_codes)  # (7, 103) per normalized unit, as the bundle's
+    directions = model_edit_directions(model, data, train_codes)  # (7, 103) per normalized unit; export computes the same
     shorter = codes.copy()
     shorter[:, arm_entry] += ARM_LENGTH_CHANGE_M / float(model.m_std[arm])
     ours = np.linalg.norm(_decode(model, shorter) - x_hat, axis=-1) * 1e3

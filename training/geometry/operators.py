@@ -51,6 +51,12 @@ def triangle_edge_frames(points: np.ndarray, faces: np.ndarray) -> np.ndarray:
     return np.stack([b - a, c - a, normal], axis=-1)
 
 
+def unique_edges(faces: np.ndarray) -> np.ndarray:
+    """(E, 2) the undirected edges of a triangle list, each once, lower index first."""
+    edges = np.concatenate([faces[:, [0, 1]], faces[:, [1, 2]], faces[:, [2, 0]]])
+    return np.unique(np.sort(edges, 1), axis=0)
+
+
 def uniform_laplacian(faces: np.ndarray, vertex_count: int) -> sp.csr_matrix:
     """Graph Laplacian L = I - D^-1 A over the mesh edges (rows sum to zero)."""
     i = np.concatenate([faces[:, 0], faces[:, 1], faces[:, 2]])

@@ -33,13 +33,14 @@ from typing import Callable
 
 import numpy as np
 
+from training.geometry.operators import unique_edges
 from training.measurements import CIRCUMFERENCES, LENGTHS, NAMES
 
 # Bones (anny's label prefixes) of each measurement's region: where the edit may change shape.
 ARM_BONES = ("upperarm", "lowerarm", "wrist", "finger", "metacarpal")
 LEG_BONES = ("upperleg", "lowerleg", "foot", "toe")
 TORSO_BONES = ("root", "pelvis", "spine", "neck", "clavicle", "shoulder")
-REGION_BONES = {"torso_length": TORSO_BONES, "arm_length": ARM_BONES, "leg_length": LEG_BONES}
+MEASUREMENT_REGION_BONES = {"torso_length": TORSO_BONES, "arm_length": ARM_BONES, "leg_length": LEG_BONES}
 ANCHORED = ("arm_length",)  # edits whose outside should not even move
 
 
@@ -79,7 +80,7 @@ def outside_weights(name: str, membership: dict[str, np.ndarray], template_skin:
 
     Lengths: outside the region's bones. Circumferences: outside a horizontal band around the
     landmark on the body without the arms (a hanging hand at hip height is not the hip)."""
-    if name in REGION_BONES:
+    if name in MEASUREMENT_REGION_BONES:
         return 1.0 - membership[name]
     band = np.exp(-((template_skin[:, 2] - landmark_height_m) / band_m) ** 2)
     return 1.0 - band * (1.0 - membership["arm_length"])
@@ -109,15 +110,9 @@ def solve_direction(shape: np.ndarray, gradient: np.ndarray, free: np.ndarray, f
     return v
 
 
-def mesh_edges(faces: np.ndarray) -> np.ndarray:
-    """(E, 2) unique undirected edges of a triangle list."""
-    edges = np.concatenate([faces[:, [0, 1]], faces[:, [1, 2]], faces[:, [2, 0]]])
-    return np.unique(np.sort(edges, 1), axis=0)
-
-
 def row_edges(faces: np.ndarray, vertex_count: int, wrap_vertices: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Edges between rows of X (skin V rows, then the wrap rows outside E) and each row's vertex id."""
-    skin = mesh_edges(faces)
+    skin = unique_edges(faces)
     row_of_wrap = np.full(vertex_count, -1, np.int64)
     row_of_wrap[wrap_vertices] = vertex_count + np.arange(len(wrap_vertices))
     wrap = row_of_wrap[skin]
@@ -197,7 +192,7 @@ def model_edit_directions(model, data, codes: np.ndarray, config: EditDirectionC
     topology = body_model.topology()
     layout = dict(latent_layout(model.config))
     membership = {name: region_membership(topology.vertex_bone_indices, topology.vertex_bone_weights,
-                                          topology.bone_labels, bones) for name, bones in REGION_BONES.items()}
+                                          topology.bone_labels, bones) for name, bones in MEASUREMENT_REGION_BONES.items()}
     skin = data.template_skin
     outside = {}
     for name in NAMES:

@@ -13,6 +13,7 @@ import numpy as np
 import torch
 from scipy.spatial import ConvexHull, QhullError
 
+from training.geometry.operators import unique_edges
 from training.measurements import CIRCUMFERENCES, LENGTHS
 
 
@@ -35,7 +36,7 @@ class DifferentiableMeasurements:
         for name in CIRCUMFERENCES:
             definition = definitions["circumferences"][name]
             faces = np.asarray(definitions["triangle_sets"][definition["triangles"]])
-            edges = np.unique(np.sort(np.concatenate([faces[:, [0, 1]], faces[:, [1, 2]], faces[:, [2, 0]]]), 1), axis=0)
+            edges = unique_edges(faces)
             self.circumferences.append((torch.as_tensor(definition["landmarks"]), torch.as_tensor(edges)))
 
     def __call__(self, x: torch.Tensor) -> torch.Tensor:
