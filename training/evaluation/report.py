@@ -23,6 +23,7 @@ import torch
 from training import body_model
 from training.dataset import DataConfig, TrainingData
 from training.evaluation import figures
+from training.evaluation.barlow import barlow_statistics, offdiagonal_rms_floor, random_quadruplets
 from training.evaluation.fitting import FitConfig, fit_codes
 from training.evaluation.pca_baseline import fit_pca_regression
 from training.export.skin_encoder import SkinEncoderConfig, fit_skin_encoder, level_vertices, skin_encoder_for
@@ -30,7 +31,6 @@ from training.export.start_step import StartStepConfig, bundle_start_step, refin
 from training.export.run import training_codes, training_layers
 from training.measurements import NAMES
 from training.model.edit_directions import ARM_BONES, LEG_BONES, measurement_entries, model_edit_directions
-from training.model.loss import SKELETON_PAIRS, SOFT_PAIRS, cross_correlation
 from training.model.network import latent_layout
 from training.train import load_model
 
@@ -158,30 +158,27 @@ def evaluate(sex: str, checkpoint: Path, out: Path, seed: int = 0, smoke: bool =
     # Barlow Twins cross-correlations on random test quadruplets (as in training, bigger batch).
     code_grid = _encode(model, xs.reshape(n * n, *xs.shape[2:]), ms.reshape(n * n, -1)).reshape(n, n, -1) \
         if smoke else codes.reshape(n, n, -1)
-    k, l = np.array([rng.choice(n, 2, replace=False) for _ in range(BARLOW_QUADRUPLETS)]).T
-    a, b = np.array([rng.choice(n, 2, replace=False) for _ in range(BARLOW_QUADRUPLETS)]).T
-    quad = np.stack([code_grid[k, a], code_grid[k, b], code_grid[l, a], code_grid[l, b]], 1)
-    def barlow_matrices(standardized: bool) -> tuple[list[np.ndarray], list[np.ndarray]]:
-        diagonals, off = [], []
-        for part, pairs in ((layout["skeleton"], SKELETON_PAIRS), (layout["soft"], SOFT_PAIRS)):
-            for i, j in pairs:
-                c = cross_correlation(torch.from_numpy(quad[:, i, part]), torch.from_numpy(quad[:, j, part]),
-                                      standardized).numpy()
-                diagonals.append(np.diag(c))
-                off.append(c[~np.eye(len(c), dtype=bool)])
-        return diagonals, off
-
+    quad = random_quadruplets(code_grid, BARLOW_QUADRUPLETS, rng)
     # The figures use the C the model was trained with (model.loss); the other one beside them.
     correlation = ckpt["loss_config"].get("barlow_correlation", "standardized")
     other = "raw" if correlation == "standardized" else "standardized"
-    diagonals, off = barlow_matrices(correlation == "standardized")
-    other_diagonals, other_off = barlow_matrices(other == "standardized")
-    barlow = {"barlow_diag_mean": float(np.mean(diagonals)),
-              "barlow_offdiag_rms": float(np.sqrt(np.mean(np.square(off)))),
-              "barlow_diag_mean_per_matrix": [float(d.mean()) for d in diagonals],
+    ours = barlow_statistics(quad, layout, correlation == "standardized")
+    # The same on the training split (59 subjects), from its own seeded draw: what the model
+    # reaches where the split does not bound it (barlow.offdiagonal_rms_floor).
+    train_grid = train_codes.reshape(*data.pair_table("train")[1].shape[:2], -1)
+    on_train = barlow_statistics(random_quadruplets(train_grid, BARLOW_QUADRUPLETS, np.random.default_rng(seed)),
+                                 layout, correlation == "standardized")
+    latents = layout["skeleton"].stop - layout["skeleton"].start
+    barlow = {"barlow_diag_mean": ours["diag_mean"], "barlow_offdiag_rms": ours["offdiag_rms"],
+              "barlow_diag_mean_per_matrix": ours["diag_mean_per_matrix"],
               "barlow_correlation": correlation,
-              f"barlow_{other}": {"diag_mean": float(np.mean(other_diagonals)),
-                                  "offdiag_rms": float(np.sqrt(np.mean(np.square(other_off))))}}
+              f"barlow_{other}": {k: v for k, v in barlow_statistics(quad, layout, other == "standardized").items()
+                                  if k != "diag_mean_per_matrix"},
+              "barlow_offdiag_rms_floor": offdiagonal_rms_floor(latents, n),
+              "barlow_train_split": {"diag_mean": on_train["diag_mean"], "offdiag_rms": on_train["offdiag_rms"],
+                                     "offdiag_rms_floor": offdiagonal_rms_floor(latents, train_grid.shape[0])},
+              "barlow_floor_definition": "the least off-diagonal rms of an exactly invariant part over the "
+                                         "split's distinct subjects (evaluation/barlow.py)"}
 
     # Decoupling: every soft-tissue entry moved by ±2σ (random signs), skeleton entries kept.
     sigma = train_codes.std(0)
