@@ -39,6 +39,12 @@ def main(argv: list[str] | None = None) -> int:
     train.add_argument("--consistency-from-step", type=int, default=None)
     train.add_argument("--lr-decay-from-step", type=int, default=None,
                        help="lr falls linearly from this step to 10%% at the end (train.TrainConfig)")
+    train.add_argument("--lr", type=float, default=None, help="override the learning rate")
+    train.add_argument("--locality-weight", type=float, default=None,
+                       help="weight of the measurement-locality term (model/locality.py)")
+    train.add_argument("--locality-from-step", type=int, default=None)
+    train.add_argument("--init", type=pathlib.Path, default=None,
+                       help="start from this checkpoint's weights (fine-tuning: fresh optimizer and schedule)")
     export = commands.add_parser("export", help="write the browser bundle of a trained model")
     export.add_argument("--sex", choices=("female", "male"), required=True)
     export.add_argument("--checkpoint", type=pathlib.Path, default=None, help="default: runs/<sex>/best.pt, else training/weights/<sex>.pt")
@@ -76,7 +82,8 @@ def main(argv: list[str] | None = None) -> int:
             resume=args.resume, device=args.device, steps=args.steps, subjects=args.subjects,
             threads=args.threads, consistency_weight=args.consistency_weight,
             consistency_from_step=args.consistency_from_step, lr_decay_from_step=args.lr_decay_from_step,
-            barlow_correlation=args.barlow_correlation)
+            barlow_correlation=args.barlow_correlation, lr=args.lr, locality_weight=args.locality_weight,
+            locality_from_step=args.locality_from_step, init=args.init)
     elif args.command == "evaluate":
         from training.evaluation.report import evaluate
 

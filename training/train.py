@@ -56,6 +56,15 @@ class TrainConfig:
     # constant lr at batch 64 leaves the validation error jumping by ~0.4 mm between epochs.
     lr_decay_from_step: int | None = None
     final_lr_fraction: float = 0.1
+    # Measurement locality (beyond the paper; model/locality.py): from ``locality_from_step``
+    # on, the first ``locality_samples`` codes of each batch get one measurement input moved
+    # by ±``locality_change_m``, and L_L (mm of change outside its region per cm) is added
+    # with ``locality_weight``; ``locality_edge_weight`` weighs its edge-vector part.
+    locality_weight: float = 0.0
+    locality_from_step: int = 0
+    locality_samples: int = 8  # each decoded twice (as is and moved)
+    locality_change_m: float = 0.02
+    locality_edge_weight: float = 10.0
 
 
 def learning_rate(config: TrainConfig, step: int) -> float:
@@ -149,11 +158,21 @@ def consistency_loss(model: TailorMeAutoencoder, measurer, z: torch.Tensor, m_no
     return (measurer(model.decode(moved)) - target).abs().mean() * 1e3
 
 
+def phase_at(config: TrainConfig, step: int) -> str:
+    """Which optional terms are on at a step ("base", "consistency", "consistency+locality", ...):
+    validation totals are compared (for best.pt) only within one phase."""
+    terms = [name for name, weight, start in (("consistency", config.consistency_weight, config.consistency_from_step),
+                                              ("locality", config.locality_weight, config.locality_from_step))
+             if weight > 0 and step >= start]
+    return "+".join(terms) or "base"
+
+
 def evaluate(model: TailorMeAutoencoder, batches: list[tuple[torch.Tensor, torch.Tensor]],
              model_config: ModelConfig, loss_config: LossConfig, measurer=None,
-             train_config: TrainConfig | None = None) -> dict[str, float]:
+             train_config: TrainConfig | None = None, locality=None) -> dict[str, float]:
     """Mean loss parts over fixed batches (each a whole number of quadruplets); with a
-    measurer, the consistency term too (fixed δ), counted into the total."""
+    measurer, the consistency term too (fixed δ), and with a locality penalty L_L (fixed
+    moves), each counted into the total with its weight."""
     totals: dict[str, float] = {}
     rng = np.random.default_rng(VALIDATION_SEED)
     with torch.no_grad():
@@ -163,6 +182,9 @@ def evaluate(model: TailorMeAutoencoder, batches: list[tuple[torch.Tensor, torch
             if measurer is not None:
                 parts["consistency_mm"] = float(consistency_loss(model, measurer, z, m, train_config, rng))
                 parts["total"] += train_config.consistency_weight * parts["consistency_mm"]
+            if locality is not None:
+                parts["locality_mm_per_cm"] = float(locality(model, z, rng))
+                parts["total"] += train_config.locality_weight * parts["locality_mm_per_cm"]
             for key, value in parts.items():
                 totals[key] = totals.get(key, 0.0) + value / len(batches)
     return totals
@@ -171,10 +193,12 @@ def evaluate(model: TailorMeAutoencoder, batches: list[tuple[torch.Tensor, torch
 def train(data: DataSource, hierarchy: Hierarchy, out: Path, model_config: ModelConfig = ModelConfig(),
           train_config: TrainConfig = TrainConfig(), loss_config: LossConfig = LossConfig(),
           resume: bool = False, device: str = "cpu", extra: dict | None = None,
-          progress: bool = True) -> TailorMeAutoencoder:
+          progress: bool = True, init: Path | None = None) -> TailorMeAutoencoder:
     """Trains (or resumes) and returns the model (unwrapped, on ``device``).
 
     extra: JSON/tensor-safe entries stored in every checkpoint (data config, template skin).
+    init: a checkpoint whose weights the run starts from (a fine-tuning run: its own steps,
+    schedule and a fresh optimizer; its path, step and sha256 go into every checkpoint).
     """
     rank, world = _world()
     if world > 1:
@@ -184,6 +208,14 @@ def train(data: DataSource, hierarchy: Hierarchy, out: Path, model_config: Model
     out = Path(out)
     torch.manual_seed(train_config.seed)  # same initial weights on every rank
     model = build_model(model_config, hierarchy, data).to(device)
+    if init is not None:
+        start_from = torch.load(init, map_location=device, weights_only=True)
+        if model_config_from(start_from["model_config"]) != model_config:
+            raise ValueError(f"{init} was trained with {start_from['model_config']}, not {model_config}")
+        model.load_state_dict(start_from["model"])
+        extra = {**(extra or {}), "init": {"path": str(init), "step": int(start_from["step"]),
+                                           "sha256": hashlib.sha256(Path(init).read_bytes()).hexdigest(),
+                                           "history": start_from["history"]}}
     optimizer = torch.optim.Adam(model.parameters(), lr=train_config.lr)
     step, best, history, best_phase = 0, math.inf, [], "base"
     last = out / "last.pt"
@@ -203,6 +235,17 @@ def train(data: DataSource, hierarchy: Hierarchy, out: Path, model_config: Model
         from training.model.measure_torch import DifferentiableMeasurements
 
         measurer = DifferentiableMeasurements(data.definitions, data.vertex_count, data.wrap_vertices)
+    locality = None
+    if train_config.locality_weight > 0:
+        if world > 1:
+            raise NotImplementedError("the locality term is not wired for DDP yet")
+        from training.model.edit_directions import EditDirectionConfig
+        from training.model.locality import LocalityPenalty
+        from training.model.network import latent_layout
+
+        locality = LocalityPenalty.for_data(data, dict(latent_layout(model_config)), train_config.locality_samples,
+                                   train_config.locality_change_m, EditDirectionConfig().band_m,
+                                   train_config.locality_edge_weight)
     net = model
     if world > 1:
         net = torch.nn.parallel.DistributedDataParallel(model, broadcast_buffers=False)
@@ -235,12 +278,16 @@ def train(data: DataSource, hierarchy: Hierarchy, out: Path, model_config: Model
         x, m = (to(a) for a in data.batch("train", train_config.quadruplets, rng))
         x_hat, z = net(x, m)
         loss, parts = quadruplet_loss(x_hat, x, model.x_std, z, model_config, loss_config)
-        phase = "consistency" if consistent and step >= train_config.consistency_from_step else "base"
-        if phase == "consistency":
+        phase = phase_at(train_config, step)
+        if "consistency" in phase:
             term = consistency_loss(model, measurer, z, m, train_config, rng)
             loss = loss + train_config.consistency_weight * term
             parts["consistency_mm"] = float(term.detach())
-            parts["total"] = float(loss.detach())
+        if "locality" in phase:
+            term = locality(model, z, rng)
+            loss = loss + train_config.locality_weight * term
+            parts["locality_mm_per_cm"] = float(term.detach())
+        parts["total"] = float(loss.detach())
         optimizer.zero_grad(set_to_none=True)
         loss.backward()
         for group in optimizer.param_groups:
@@ -253,16 +300,18 @@ def train(data: DataSource, hierarchy: Hierarchy, out: Path, model_config: Model
             sys.stderr.write(f"\rstep {step}/{train_config.steps} loss {parts['total']:.4f} "
                              f"rec {parts['reconstruction']:.4f} bt_B {parts['barlow_skeleton']:.2f} "
                              f"bt_S {parts['barlow_soft']:.2f} mae {parts['mae_mm']:.1f}mm "
-                             + (f"meas {parts['consistency_mm']:.1f}mm " if "consistency_mm" in parts else "") +
+                             + (f"meas {parts['consistency_mm']:.1f}mm " if "consistency_mm" in parts else "")
+                             + (f"loc {parts['locality_mm_per_cm']:.2f}mm/cm " if "locality_mm_per_cm" in parts else "") +
                              f"{rate:.2f} steps/s ETA {_format_eta(eta)}  ")
             sys.stderr.flush()
         done = step == train_config.steps
         if writer and (step % train_config.epoch_steps == 0 or done):
             net.eval()
             scores = evaluate(model, validation, model_config, loss_config,
-                              measurer if phase == "consistency" else None, train_config)
+                              measurer if "consistency" in phase else None, train_config,
+                              locality if "locality" in phase else None)
             net.train()
-            if phase != best_phase:  # the totals of the two phases are not comparable
+            if phase != best_phase:  # the totals of two phases are not comparable
                 best, best_phase = math.inf, phase
             history.append({"step": step, "train": parts, "validation": scores,
                             "seconds": round(time.perf_counter() - start, 1)})
@@ -298,8 +347,12 @@ def quick_configs() -> tuple[dict, TrainConfig]:
 def run(sex: str, out: Path, quick: bool = False, resume: bool = False, device: str = "cpu",
         steps: int | None = None, subjects: int | None = None, threads: int | None = None,
         consistency_weight: float | None = None, consistency_from_step: int | None = None,
-        lr_decay_from_step: int | None = None, barlow_correlation: str | None = None) -> TailorMeAutoencoder:
+        lr_decay_from_step: int | None = None, barlow_correlation: str | None = None,
+        lr: float | None = None, locality_weight: float | None = None, locality_from_step: int | None = None,
+        init: Path | None = None) -> TailorMeAutoencoder:
     """The ``train`` command: builds or loads the data of one sex, then ``train``.
+
+    init: start from this checkpoint's weights (a fine-tuning run; see ``train``).
 
     threads: torch CPU threads per rank (default: the cores divided among the ranks). On a
     machine whose other core is busy, 1 thread is ~2x faster than 2 (see network.py).
@@ -319,8 +372,9 @@ def run(sex: str, out: Path, quick: bool = False, resume: bool = False, device: 
         train_config = dataclasses.replace(train_config, consistency_weight=consistency_weight)
     if consistency_from_step is not None:
         train_config = dataclasses.replace(train_config, consistency_from_step=consistency_from_step)
-    if lr_decay_from_step is not None:
-        train_config = dataclasses.replace(train_config, lr_decay_from_step=lr_decay_from_step)
+    overrides = {"lr_decay_from_step": lr_decay_from_step, "lr": lr, "locality_weight": locality_weight,
+                 "locality_from_step": locality_from_step}
+    train_config = dataclasses.replace(train_config, **{k: v for k, v in overrides.items() if v is not None})
     data_config = DataConfig(sex=sex, **data_values)
     model_config = ModelConfig()
     loss_config = LossConfig() if barlow_correlation is None else LossConfig(barlow_correlation=barlow_correlation)
@@ -340,7 +394,7 @@ def run(sex: str, out: Path, quick: bool = False, resume: bool = False, device: 
     extra = {"data_config": dataclasses.asdict(data_config),
              "template_skin": torch.from_numpy(np.asarray(data.template_skin, np.float64))}
     model = train(data, hierarchy, out, model_config, train_config, loss_config, resume=resume, device=device,
-                  extra=extra)
+                  extra=extra, init=init)
     if rank == 0:
         print(f"\ntrained {parameter_count(model)} parameters to step {train_config.steps} in "
               f"{time.perf_counter() - t0:.1f} s; checkpoints in {out}", file=sys.stderr)

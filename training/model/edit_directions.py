@@ -181,6 +181,23 @@ def edit_directions(decode: Callable[[np.ndarray], np.ndarray], measure: Callabl
     return directions
 
 
+def measurement_outside_weights(data, band_m: float) -> dict[str, np.ndarray]:
+    """Per measurement name, (V,) outside_weights on a data set's template (dataset.TrainingData)."""
+    from training import body_model
+
+    topology = body_model.topology()
+    membership = {name: region_membership(topology.vertex_bone_indices, topology.vertex_bone_weights,
+                                          topology.bone_labels, bones) for name, bones in MEASUREMENT_REGION_BONES.items()}
+    skin = data.template_skin
+    outside = {}
+    for name in NAMES:
+        height = None
+        if name in CIRCUMFERENCES:
+            height = float(skin[data.definitions["circumferences"][name]["landmarks"], 2].mean())
+        outside[name] = outside_weights(name, membership, skin, height, band_m)
+    return outside
+
+
 def model_edit_directions(model, data, codes: np.ndarray, config: EditDirectionConfig = EditDirectionConfig()
                           ) -> np.ndarray:
     """edit_directions of a trained model (network.TailorMeAutoencoder) on its training data."""
@@ -191,15 +208,7 @@ def model_edit_directions(model, data, codes: np.ndarray, config: EditDirectionC
 
     topology = body_model.topology()
     layout = dict(latent_layout(model.config))
-    membership = {name: region_membership(topology.vertex_bone_indices, topology.vertex_bone_weights,
-                                          topology.bone_labels, bones) for name, bones in MEASUREMENT_REGION_BONES.items()}
-    skin = data.template_skin
-    outside = {}
-    for name in NAMES:
-        height = None
-        if name in CIRCUMFERENCES:
-            height = float(skin[data.definitions["circumferences"][name]["landmarks"], 2].mean())
-        outside[name] = outside_weights(name, membership, skin, height, config.band_m)
+    outside = measurement_outside_weights(data, config.band_m)
     edges, row_vertex = row_edges(topology.faces, data.vertex_count, data.wrap_vertices)
 
     def decode(z: np.ndarray, chunk: int = 52) -> np.ndarray:
