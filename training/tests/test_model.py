@@ -235,6 +235,19 @@ def test_resume_continues_the_step_counter(setup, tmp_path):
         torch.testing.assert_close(a, b)  # same batches per step, same optimizer state
 
 
+def test_init_starts_from_another_runs_weights(setup, tmp_path):
+    """A fine-tuning run (init=) starts from the given checkpoint's weights, not from the seed's,
+    with its own step counter, and records where it started."""
+    short = dataclasses.replace(QUICK, steps=3, checkpoint_every=100, epoch_steps=100)
+    first = train(setup[1], setup[0], tmp_path / "a", TINY, short, progress=False)
+    tuned = train(setup[1], setup[0], tmp_path / "b", TINY, dataclasses.replace(short, steps=0),
+                  init=tmp_path / "a" / "last.pt", progress=False)
+    for a, b in zip(first.parameters(), tuned.parameters()):
+        torch.testing.assert_close(a, b)
+    ckpt = torch.load(tmp_path / "b" / "last.pt", weights_only=True)
+    assert ckpt["step"] == 0 and ckpt["init"]["step"] == 3 and len(ckpt["init"]["sha256"]) == 64
+
+
 def _free_port() -> int:
     with socket.socket() as s:
         s.bind(("127.0.0.1", 0))
