@@ -743,7 +743,7 @@ def _foot(P: _Parts, q, rig: _Rig):
 
 
 # ---------------------------------------------------------------------------------- assemble
-def _soft_best(points: np.ndarray, score: np.ndarray, softness: float = 0.0005) -> np.ndarray:
+def _soft_best(points: np.ndarray, score: np.ndarray, softness: float = 0.0001) -> np.ndarray:
     """Per row, the points (n, k, 3) averaged with weights exp(score / softness), score (n, k)
     in metres: the best-scoring point, but continuous in the inputs (the argmax jumped between
     near-equal candidates with the last bits of the skin)."""
@@ -751,14 +751,17 @@ def _soft_best(points: np.ndarray, score: np.ndarray, softness: float = 0.0005) 
     return np.einsum("nk,nkd->nd", w, points) / w.sum(1)[:, None]
 
 
-def _deepest_vertex(q, v: np.ndarray) -> np.ndarray:
-    """The deepest of vertices (n, 3), depths compared to the micrometre, the first one on a tie.
+def _deepest_vertex(q, v: np.ndarray, centre: np.ndarray) -> np.ndarray:
+    """The deepest of vertices (n, 3), depths compared to the micrometre; of those tied, the
+    one nearest ``centre`` (the bone's centre before the push).
 
-    A push leaves many vertices at exactly its target depth; compared to the last bit, the
-    choice among them followed the last bits of the skin, and another machine's build moved a
-    fingertip bone by up to 7 mm."""
+    A push leaves many vertices at exactly its target depth. Compared to the last bit, the
+    choice among them followed the last bits of the skin, and another machine's build moved
+    a fingertip bone by up to 7 mm; the nearest to the centre keeps the bone where it was
+    built."""
     micrometres = np.round(q.signed_depth(v, 0.05) * 1e6)
-    return v[int(np.argmax(micrometres))]
+    tied = np.flatnonzero(micrometres == micrometres.max())
+    return v[tied[np.argmin(np.linalg.norm(v[tied] - centre, axis=1))]]
 
 
 def _assemble(P: _Parts, q, rig: _Rig) -> Skeleton:
@@ -779,7 +782,7 @@ def _assemble(P: _Parts, q, rig: _Rig) -> Skeleton:
         if bs.signed_volume(v, f) < 0.5 * bs.signed_volume(v0, f):
             # crushed by the push (digit thinner than the bone): a scaled copy around the
             # deepest pushed vertex, small enough to stay md deep (distance is 1-Lipschitz)
-            c = _deepest_vertex(q, v)
+            c = _deepest_vertex(q, v, v0.mean(0))
             off0 = v0 - v0.mean(0)
             k = min(1.0, 0.9 * (float(q.signed_depth(c[None], 0.05)[0]) - md) / np.linalg.norm(off0, axis=1).max())
             v = c + off0 * k
