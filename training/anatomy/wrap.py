@@ -49,32 +49,19 @@ def build_wrap(skin: np.ndarray, faces: np.ndarray, bone_vertices: np.ndarray,
     return _enclose_bones(wrap, skin, normals, faces, bone_vertices, config, ~e_vertex_mask)
 
 
-ENCLOSE_REACH_M = 0.015  # how far along the wrap one poking bone vertex lifts it
-
-
 def _enclose_bones(wrap: np.ndarray, skin: np.ndarray, normals: np.ndarray, faces: np.ndarray,
                    bone_vertices: np.ndarray, config: WrapConfig, movable: np.ndarray) -> np.ndarray:
     """Where a bone still pokes out of the wrap (thin bones between the rays: first rib,
     clavicle), the wrap is lifted toward the skin until it is enclosed. The lift is a smooth
-    field (diffused over the mesh), so the wrap bulges over the bone instead of spiking.
-
-    Each poking bone vertex asks for a lift of twice how far it pokes out (at most 3 mm per
-    round), fading linearly to zero over ENCLOSE_REACH_M around it. A fixed 3 mm lift of its
-    four nearest wrap vertices, as before, made the wrap jump wherever a bone vertex lay at the
-    margin: another machine's last bits moved 26 wrap vertices, two of them by more than 1 mm."""
+    field (diffused over the mesh), so the wrap bulges over the bone instead of spiking."""
     laplacian = operators.uniform_laplacian(faces, len(wrap))
     for _ in range(config.enclose_rounds):
-        excess = checks.signed_distance(bone_vertices, wrap, faces) + config.bone_margin_m
-        poking = np.flatnonzero(excess > 0)
-        if not len(poking):
+        outside = checks.signed_distance(bone_vertices, wrap, faces) > -config.bone_margin_m
+        if not outside.any():
             break
-        asked = np.minimum(2.0 * excess[poking], 0.003)
+        _, near = cKDTree(wrap).query(bone_vertices[outside], k=4)
         lift = np.zeros(len(wrap))
-        for point, amount, near in zip(bone_vertices[poking], asked,
-                                       cKDTree(wrap).query_ball_point(bone_vertices[poking], ENCLOSE_REACH_M)):
-            near = np.asarray(near, dtype=np.int64)
-            fade = 1.0 - np.linalg.norm(wrap[near] - point, axis=1) / ENCLOSE_REACH_M
-            lift[near] = np.maximum(lift[near], amount * fade)
+        lift[near.ravel()] = 0.003
         for _ in range(6):
             lift = np.maximum(lift, lift - 0.5 * (laplacian @ lift))
         tissue = np.einsum("ij,ij->i", skin - wrap, normals)
