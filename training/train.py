@@ -366,14 +366,9 @@ def run(sex: str, out: Path, quick: bool = False, resume: bool = False, device: 
     data_values, train_config = quick_configs() if quick else ({}, TrainConfig())
     if subjects is not None:
         data_values["subjects"] = subjects
-    if steps is not None:
-        train_config = dataclasses.replace(train_config, steps=steps)
-    if consistency_weight is not None:
-        train_config = dataclasses.replace(train_config, consistency_weight=consistency_weight)
-    if consistency_from_step is not None:
-        train_config = dataclasses.replace(train_config, consistency_from_step=consistency_from_step)
-    overrides = {"lr_decay_from_step": lr_decay_from_step, "lr": lr, "locality_weight": locality_weight,
-                 "locality_from_step": locality_from_step}
+    overrides = {"steps": steps, "consistency_weight": consistency_weight,
+                 "consistency_from_step": consistency_from_step, "lr_decay_from_step": lr_decay_from_step,
+                 "lr": lr, "locality_weight": locality_weight, "locality_from_step": locality_from_step}
     train_config = dataclasses.replace(train_config, **{k: v for k, v in overrides.items() if v is not None})
     data_config = DataConfig(sex=sex, **data_values)
     model_config = ModelConfig()
