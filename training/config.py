@@ -37,8 +37,6 @@ class WrapConfig:
     relax_iterations: int = 60
     # Rounds that lift the wrap over bones still outside it (3 mm per round at most).
     enclose_rounds: int = 10
-    # Clearance beyond the margin (m) over which a bone's lift grows from 0 to 3 mm.
-    enclose_band_m: float = 0.0005
     # Depth at most this fraction of the distance at which neighbouring normals cross.
     focal_fraction: float = 0.5
     # Wrap depth inside region E (not part of the skeleton layer; shown as a thin shell), m.

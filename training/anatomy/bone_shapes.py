@@ -158,11 +158,6 @@ def smooth_curve(points: np.ndarray, n: int) -> np.ndarray:
                   + (-p0 + 3 * p1 - 3 * p2 + p3) * s ** 3)
 
 
-# Barycentric slack of a ray hit: at 1 cm triangles, 10 nm past an edge still counts. Near a
-# shared edge both triangles give almost the same distance, so the hit is continuous there.
-RAY_EDGE_TOLERANCE = 1e-6
-
-
 class SkinQuery:
     """Exact ray hits and signed depth against a watertight triangle mesh (the skin)."""
 
@@ -215,13 +210,7 @@ class SkinQuery:
         self.cover = 0.004
 
     def ray_hits(self, origins: np.ndarray, dirs: np.ndarray, max_len: float = 0.5) -> np.ndarray:
-        """First positive hit distance (n,) m of rays; inf where none within ``max_len``.
-
-        A ray through an edge counts for both triangles beside it (RAY_EDGE_TOLERANCE): the
-        spine's rays run in the body's plane of symmetry, along the skin's midline edges, and
-        with exact barycentric bounds the last bit of a coordinate decided between a hit and a
-        miss (the miss then interpolated from the neighbours), which moved whole vertebrae by
-        up to 2 mm between machines."""
+        """First positive hit distance (n,) m of rays; inf where none within ``max_len``."""
         o = np.atleast_2d(origins).astype(float)
         d = normalize(np.atleast_2d(dirs).astype(float))
         o, d = np.broadcast_arrays(o, d)
@@ -242,8 +231,7 @@ class SkinQuery:
             q = np.cross(tv, e1[None])
             vv = np.einsum("rtk,rtk->rt", np.broadcast_to(dd, q.shape), q) * inv
             tt = np.einsum("rtk,tk->rt", q, e2) * inv
-            tol = RAY_EDGE_TOLERANCE
-            ok = (uu >= -tol) & (vv >= -tol) & (uu + vv <= 1 + tol) & (tt > 1e-9) & (tt <= max_len)
+            ok = (uu >= 0) & (vv >= 0) & (uu + vv <= 1) & (tt > 1e-9) & (tt <= max_len)
             out[s:s + step] = np.where(ok, tt, np.inf).min(1) if len(cand) else np.inf
         return out
 

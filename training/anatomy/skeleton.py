@@ -459,7 +459,7 @@ def _skull(P: _Parts, q, rig: _Rig, s: float):
     dep = q.signed_depth(cand.reshape(-1, 3), 0.02).reshape(len(ang), -1)
     z_t = np.linspace(z_base - 0.047 * s, z_base - 0.03 * s, len(ang))
     dep -= 0.5 * np.abs(cand[..., 2].reshape(len(ang), -1) - z_t[:, None]) + 0.25 * np.tile(inset, 15)[None]
-    pm = _soft_best(cand.reshape(len(ang), -1, 3), dep)
+    pm = cand.reshape(len(ang), -1, 3)[np.arange(len(ang)), np.argmax(dep, 1)]
     pm[0, 0] = -0.002
     pm = np.array([np.convolve(np.pad(pm[:, i], 1, mode="edge"), [0.25, 0.5, 0.25], "valid") for i in range(3)]).T
     pm[0, 0] = -0.002
@@ -743,27 +743,6 @@ def _foot(P: _Parts, q, rig: _Rig):
 
 
 # ---------------------------------------------------------------------------------- assemble
-def _soft_best(points: np.ndarray, score: np.ndarray, softness: float = 0.0001) -> np.ndarray:
-    """Per row, the points (n, k, 3) averaged with weights exp(score / softness), score (n, k)
-    in metres: the best-scoring point, but continuous in the inputs (the argmax jumped between
-    near-equal candidates with the last bits of the skin)."""
-    w = np.exp((score - score.max(1, keepdims=True)) / softness)
-    return np.einsum("nk,nkd->nd", w, points) / w.sum(1)[:, None]
-
-
-def _deepest_vertex(q, v: np.ndarray, centre: np.ndarray) -> np.ndarray:
-    """The deepest of vertices (n, 3), depths compared to the micrometre; of those tied, the
-    one nearest ``centre`` (the bone's centre before the push).
-
-    A push leaves many vertices at exactly its target depth. Compared to the last bit, the
-    choice among them followed the last bits of the skin, and another machine's build moved
-    a fingertip bone by up to 7 mm; the nearest to the centre keeps the bone where it was
-    built."""
-    micrometres = np.round(q.signed_depth(v, 0.05) * 1e6)
-    tied = np.flatnonzero(micrometres == micrometres.max())
-    return v[tied[np.argmin(np.linalg.norm(v[tied] - centre, axis=1))]]
-
-
 def _assemble(P: _Parts, q, rig: _Rig) -> Skeleton:
     from scipy.spatial import cKDTree
     items = P.items
@@ -782,9 +761,10 @@ def _assemble(P: _Parts, q, rig: _Rig) -> Skeleton:
         if bs.signed_volume(v, f) < 0.5 * bs.signed_volume(v0, f):
             # crushed by the push (digit thinner than the bone): a scaled copy around the
             # deepest pushed vertex, small enough to stay md deep (distance is 1-Lipschitz)
-            c = _deepest_vertex(q, v, v0.mean(0))
+            d = q.signed_depth(v, 0.05)
+            c = v[np.argmax(d)]
             off0 = v0 - v0.mean(0)
-            k = min(1.0, 0.9 * (float(q.signed_depth(c[None], 0.05)[0]) - md) / np.linalg.norm(off0, axis=1).max())
+            k = min(1.0, 0.9 * (d.max() - md) / np.linalg.norm(off0, axis=1).max())
             v = c + off0 * k
         if side == "M":
             v = 0.5 * (v + v[perms[i]] * [-1, 1, 1])

@@ -49,38 +49,19 @@ def build_wrap(skin: np.ndarray, faces: np.ndarray, bone_vertices: np.ndarray,
     return _enclose_bones(wrap, skin, normals, faces, bone_vertices, config, ~e_vertex_mask)
 
 
-ENCLOSE_REACH_M = 0.015  # how far along the wrap one poking bone vertex lifts it
-
-
 def _enclose_bones(wrap: np.ndarray, skin: np.ndarray, normals: np.ndarray, faces: np.ndarray,
                    bone_vertices: np.ndarray, config: WrapConfig, movable: np.ndarray) -> np.ndarray:
     """Where a bone still pokes out of the wrap (thin bones between the rays: first rib,
     clavicle), the wrap is lifted toward the skin until it is enclosed. The lift is a smooth
-    field (diffused over the mesh), so the wrap bulges over the bone instead of spiking.
-
-    A bone vertex closer to the wrap than the margin plus ``enclose_band_m`` asks for a lift
-    that grows from zero at that clearance to 3 mm (one round's most) at the margin, fading
-    linearly to zero over ENCLOSE_REACH_M around it. Rounds go on until every bone vertex has
-    that clearance, so the bones keep more than the margin after they are carried to a
-    subject and decoded. A fixed 3 mm lift of the four nearest wrap vertices, as before, made
-    the wrap jump wherever a bone vertex lay at the margin: another machine's last bits moved
-    26 wrap vertices, two of them by more than 1 mm. A lift proportional to the excess over
-    the margin alone was continuous but left the bones just at the margin, and some left the
-    wrap once carried to the subjects."""
+    field (diffused over the mesh), so the wrap bulges over the bone instead of spiking."""
     laplacian = operators.uniform_laplacian(faces, len(wrap))
-    clearance = config.bone_margin_m + config.enclose_band_m
     for _ in range(config.enclose_rounds):
-        excess = checks.signed_distance(bone_vertices, wrap, faces) + clearance
-        poking = np.flatnonzero(excess > 0)
-        if not len(poking):
+        outside = checks.signed_distance(bone_vertices, wrap, faces) > -config.bone_margin_m
+        if not outside.any():
             break
-        asked = np.minimum(0.003 * excess[poking] / config.enclose_band_m, 0.003)
+        _, near = cKDTree(wrap).query(bone_vertices[outside], k=4)
         lift = np.zeros(len(wrap))
-        for point, amount, near in zip(bone_vertices[poking], asked,
-                                       cKDTree(wrap).query_ball_point(bone_vertices[poking], ENCLOSE_REACH_M)):
-            near = np.asarray(near, dtype=np.int64)
-            fade = 1.0 - np.linalg.norm(wrap[near] - point, axis=1) / ENCLOSE_REACH_M
-            lift[near] = np.maximum(lift[near], amount * fade)
+        lift[near.ravel()] = 0.003
         for _ in range(6):
             lift = np.maximum(lift, lift - 0.5 * (laplacian @ lift))
         tissue = np.einsum("ij,ij->i", skin - wrap, normals)
