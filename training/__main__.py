@@ -34,6 +34,8 @@ def main(argv: list[str] | None = None) -> int:
     train.add_argument("--steps", type=int, default=None, help="override the step count")
     train.add_argument("--subjects", type=int, default=None, help="override the subject count")
     train.add_argument("--threads", type=int, default=None, help="torch CPU threads per rank")
+    train.add_argument("--pair-table-gb", type=float, default=None,
+                       help="largest in-memory pair table of a split (dataset.DataConfig; larger splits are drawn on the fly)")
     train.add_argument("--consistency-weight", type=float, default=None,
                        help="weight of the measurement-consistency term (train.TrainConfig)")
     train.add_argument("--consistency-from-step", type=int, default=None)
@@ -83,7 +85,8 @@ def main(argv: list[str] | None = None) -> int:
             threads=args.threads, consistency_weight=args.consistency_weight,
             consistency_from_step=args.consistency_from_step, lr_decay_from_step=args.lr_decay_from_step,
             barlow_correlation=args.barlow_correlation, lr=args.lr, locality_weight=args.locality_weight,
-            locality_from_step=args.locality_from_step, init=args.init)
+            locality_from_step=args.locality_from_step, init=args.init,
+            pair_table_bytes=None if args.pair_table_gb is None else int(args.pair_table_gb * 1024**3))
     elif args.command == "evaluate":
         from training.evaluation.report import evaluate
 

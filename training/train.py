@@ -349,7 +349,7 @@ def run(sex: str, out: Path, quick: bool = False, resume: bool = False, device: 
         consistency_weight: float | None = None, consistency_from_step: int | None = None,
         lr_decay_from_step: int | None = None, barlow_correlation: str | None = None,
         lr: float | None = None, locality_weight: float | None = None, locality_from_step: int | None = None,
-        init: Path | None = None) -> TailorMeAutoencoder:
+        init: Path | None = None, pair_table_bytes: int | None = None) -> TailorMeAutoencoder:
     """The ``train`` command: builds or loads the data of one sex, then ``train``.
 
     init: start from this checkpoint's weights (a fine-tuning run; see ``train``).
@@ -366,6 +366,8 @@ def run(sex: str, out: Path, quick: bool = False, resume: bool = False, device: 
     data_values, train_config = quick_configs() if quick else ({}, TrainConfig())
     if subjects is not None:
         data_values["subjects"] = subjects
+    if pair_table_bytes is not None:  # memory only: not part of the data's cache key
+        data_values["pair_table_bytes"] = pair_table_bytes
     overrides = {"steps": steps, "consistency_weight": consistency_weight,
                  "consistency_from_step": consistency_from_step, "lr_decay_from_step": lr_decay_from_step,
                  "lr": lr, "locality_weight": locality_weight, "locality_from_step": locality_from_step}
