@@ -216,6 +216,11 @@ def evaluate(sex: str, checkpoint: Path, out: Path, seed: int = 0, smoke: bool =
                 "pca": {r: float(pca_motion[rows].mean()) for r, rows in regions.items()},
                 "ours_edit_direction": {r: float(ours_direction[:, rows].mean()) for r, rows in regions.items()}}
     ratio = {k: locality[k]["leg"] / locality[k]["arm"] for k in locality}
+    # The same motions, skin rows and wrap rows apart: whether a region's skin moves with its
+    # skeleton or over it (the soft tissue changing with a length input).
+    by_layer = {k: {r: {"skin": float(motion[..., rows[rows < v]].mean()), "wrap": float(motion[..., rows[rows >= v]].mean())}
+                    for r, rows in regions.items()}
+                for k, motion in (("ours", ours), ("pca", pca_motion), ("ours_edit_direction", ours_direction))}
 
     # Measurement fidelity: each input set to its value ±3 cm, the decoded mesh measured.
     values = m * model.m_std.numpy() + model.m_mean.numpy()  # (S, 7) m, the test samples' own
@@ -263,6 +268,7 @@ def evaluate(sex: str, checkpoint: Path, out: Path, seed: int = 0, smoke: bool =
         "decoupling_definition": "all 52 soft-group code entries moved by +-2 sigma (random signs) on "
                                  f"{DECOUPLING_CODES} codes of test samples; wrap = wrap rows outside E",
         "locality_mean_displacement_mm": locality,
+        "locality_mean_displacement_by_layer_mm": by_layer,
         "locality_leg_to_arm_ratio": ratio,
         "locality_definition": "ours: the arm-length input alone; ours_edit_direction: the code moved "
                                "along the arm-length edit direction (model/edit_directions.py), as the app's slider does",
