@@ -212,15 +212,13 @@ def evaluate(sex: str, checkpoint: Path, out: Path, seed: int = 0, smoke: bool =
     change = np.zeros(7)
     change[arm] = ARM_LENGTH_CHANGE_M
     pca_motion = np.linalg.norm(pca.displacement(change).reshape(-1, 3), axis=-1) * 1e3
-    locality = {"ours": {r: float(ours[:, rows].mean()) for r, rows in regions.items()},
-                "pca": {r: float(pca_motion[rows].mean()) for r, rows in regions.items()},
-                "ours_edit_direction": {r: float(ours_direction[:, rows].mean()) for r, rows in regions.items()}}
+    motions = {"ours": ours, "pca": pca_motion, "ours_edit_direction": ours_direction}
+    locality = {k: {r: float(motion[..., rows].mean()) for r, rows in regions.items()} for k, motion in motions.items()}
     ratio = {k: locality[k]["leg"] / locality[k]["arm"] for k in locality}
     # The same motions, skin rows and wrap rows apart: whether a region's skin moves with its
     # skeleton or over it (the soft tissue changing with a length input).
     by_layer = {k: {r: {"skin": float(motion[..., rows[rows < v]].mean()), "wrap": float(motion[..., rows[rows >= v]].mean())}
-                    for r, rows in regions.items()}
-                for k, motion in (("ours", ours), ("pca", pca_motion), ("ours_edit_direction", ours_direction))}
+                    for r, rows in regions.items()} for k, motion in motions.items()}
 
     # Measurement fidelity: each input set to its value ±3 cm, the decoded mesh measured.
     values = m * model.m_std.numpy() + model.m_mean.numpy()  # (S, 7) m, the test samples' own
