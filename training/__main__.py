@@ -66,6 +66,8 @@ def main(argv: list[str] | None = None) -> int:
     build.add_argument("--resume", action="store_true", help="continue the trainings from runs/<sex>/last.pt")
     build.add_argument("--steps", type=int, default=None)
     build.add_argument("--skip-training", action="store_true", help="evaluate and export runs/<sex>/best.pt only")
+    train.add_argument("--measurement-decorrelation", type=float, default=None,
+                       help="weight γ of L_M, the measurements' decorrelation from the learned latents (model.loss.LossConfig)")
     for parser_ in (train, build):
         parser_.add_argument("--barlow-correlation", choices=("standardized", "raw"), default=None,
                              help="C of Eq. 4: standardized latents (default) or raw, as the paper prints it")
@@ -86,6 +88,7 @@ def main(argv: list[str] | None = None) -> int:
             consistency_from_step=args.consistency_from_step, lr_decay_from_step=args.lr_decay_from_step,
             barlow_correlation=args.barlow_correlation, lr=args.lr, locality_weight=args.locality_weight,
             locality_from_step=args.locality_from_step, init=args.init,
+            measurement_decorrelation=args.measurement_decorrelation,
             pair_table_bytes=None if args.pair_table_gb is None else int(args.pair_table_gb * 1024**3))
     elif args.command == "evaluate":
         from training.evaluation.report import evaluate

@@ -349,7 +349,8 @@ def run(sex: str, out: Path, quick: bool = False, resume: bool = False, device: 
         consistency_weight: float | None = None, consistency_from_step: int | None = None,
         lr_decay_from_step: int | None = None, barlow_correlation: str | None = None,
         lr: float | None = None, locality_weight: float | None = None, locality_from_step: int | None = None,
-        init: Path | None = None, pair_table_bytes: int | None = None) -> TailorMeAutoencoder:
+        init: Path | None = None, pair_table_bytes: int | None = None,
+        measurement_decorrelation: float | None = None) -> TailorMeAutoencoder:
     """The ``train`` command: builds or loads the data of one sex, then ``train``.
 
     init: start from this checkpoint's weights (a fine-tuning run; see ``train``).
@@ -374,7 +375,8 @@ def run(sex: str, out: Path, quick: bool = False, resume: bool = False, device: 
     train_config = dataclasses.replace(train_config, **{k: v for k, v in overrides.items() if v is not None})
     data_config = DataConfig(sex=sex, **data_values)
     model_config = ModelConfig()
-    loss_config = LossConfig() if barlow_correlation is None else LossConfig(barlow_correlation=barlow_correlation)
+    loss_overrides = {"barlow_correlation": barlow_correlation, "measurement_decorrelation": measurement_decorrelation}
+    loss_config = LossConfig(**{k: v for k, v in loss_overrides.items() if v is not None})
     t0 = time.perf_counter()
     if rank == 0:  # rank 0 builds the caches, the others then load them
         data = TrainingData(data_config)
