@@ -32,7 +32,7 @@ def main(argv: list[str] | None = None) -> int:
     train.add_argument("--out", type=pathlib.Path, default=None, help="default: runs/<sex>")
     train.add_argument("--device", default="cpu", help="cpu or cuda")
     train.add_argument("--steps", type=int, default=None, help="override the step count")
-    train.add_argument("--subjects", type=int, default=None, help="override the subject count")
+    train.add_argument("--subjects", type=int, default=None, help="override the subject count (default: the data config's, or with --init that checkpoint's)")
     train.add_argument("--threads", type=int, default=None, help="torch CPU threads per rank")
     train.add_argument("--pair-table-gb", type=float, default=None,
                        help="largest in-memory pair table of a split (dataset.DataConfig; larger splits are drawn on the fly)")

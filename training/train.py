@@ -344,6 +344,11 @@ def quick_configs() -> tuple[dict, TrainConfig]:
                         validation_quadruplets=4))
 
 
+def inherited_subjects(checkpoint: Path) -> int:
+    """The subject count of the data a checkpoint was trained on."""
+    return int(torch.load(checkpoint, map_location="cpu", weights_only=True)["data_config"]["subjects"])
+
+
 def run(sex: str, out: Path, quick: bool = False, resume: bool = False, device: str = "cpu",
         steps: int | None = None, subjects: int | None = None, threads: int | None = None,
         consistency_weight: float | None = None, consistency_from_step: int | None = None,
@@ -353,7 +358,8 @@ def run(sex: str, out: Path, quick: bool = False, resume: bool = False, device: 
         measurement_decorrelation: float | None = None) -> TailorMeAutoencoder:
     """The ``train`` command: builds or loads the data of one sex, then ``train``.
 
-    init: start from this checkpoint's weights (a fine-tuning run; see ``train``).
+    init: start from this checkpoint's weights (a fine-tuning run; see ``train``), on the same
+    number of subjects unless ``subjects`` says otherwise.
 
     threads: torch CPU threads per rank (default: the cores divided among the ranks). On a
     machine whose other core is busy, 1 thread is ~2x faster than 2 (see network.py).
@@ -365,6 +371,11 @@ def run(sex: str, out: Path, quick: bool = False, resume: bool = False, device: 
     if threads or world > 1:
         torch.set_num_threads(threads or max(1, (os.cpu_count() or 1) // world))
     data_values, train_config = quick_configs() if quick else ({}, TrainConfig())
+    if init is not None and subjects is None:
+        # A fine-tune continues on its checkpoint's data unless told otherwise (the default
+        # data set is the small one: a fine-tune of the N = 100 weights would quietly move to
+        # N = 40 subjects that the weights never saw).
+        subjects = inherited_subjects(init)
     if subjects is not None:
         data_values["subjects"] = subjects
     if pair_table_bytes is not None:  # memory only: not part of the data's cache key

@@ -14,7 +14,7 @@ from training.model.hierarchy import Hierarchy, build_hierarchy
 from training.model.network import (LATENT_LAYOUT, ModelConfig, TailorMeAutoencoder, latent_names,
                                     parameter_count)
 from training.tests.conftest import deformed
-from training.train import TrainConfig, build_model, load_model, train
+from training.train import TrainConfig, build_model, inherited_subjects, load_model, train
 
 TINY = ModelConfig(channels=(4, 8, 16), skeleton_latents=6, soft_latents=5)
 SUBJECTS = 6
@@ -264,6 +264,12 @@ def _ddp_worker(rank: int, world: int, port: int, setup, out: str) -> None:
     model = train(setup[1], setup[0], f"{out}/run", TINY, config, progress=False)
     torch.save(model.state_dict(), f"{out}/rank{rank}.pt")
     torch.distributed.destroy_process_group()
+
+
+def test_a_fine_tune_inherits_its_checkpoints_subject_count(tmp_path):
+    """`train --init` without --subjects continues on the data its weights were trained on."""
+    torch.save({"data_config": {"sex": "female", "subjects": 100}}, tmp_path / "weights.pt")
+    assert inherited_subjects(tmp_path / "weights.pt") == 100
 
 
 def test_ddp_ranks_stay_identical(setup, tmp_path):
