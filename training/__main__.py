@@ -68,6 +68,11 @@ def main(argv: list[str] | None = None) -> int:
     build.add_argument("--skip-training", action="store_true", help="evaluate and export runs/<sex>/best.pt only")
     train.add_argument("--measurement-decorrelation", type=float, default=None,
                        help="weight γ of L_M, the measurements' decorrelation from the learned latents (model.loss.LossConfig)")
+    train.add_argument("--measurement-blendshapes", action="store_true",
+                       help="add the full-resolution linear measurement path (model.network.ModelConfig); "
+                            "with --init it starts at zero on top of the checkpoint")
+    train.add_argument("--blendshape-lr-scale", type=float, default=None,
+                       help="lr of the measurement blendshapes as a multiple of --lr")
     for parser_ in (train, build):
         parser_.add_argument("--barlow-correlation", choices=("standardized", "raw"), default=None,
                              help="C of Eq. 4: standardized latents (default) or raw, as the paper prints it")
@@ -89,6 +94,7 @@ def main(argv: list[str] | None = None) -> int:
             barlow_correlation=args.barlow_correlation, lr=args.lr, locality_weight=args.locality_weight,
             locality_from_step=args.locality_from_step, init=args.init,
             measurement_decorrelation=args.measurement_decorrelation,
+            measurement_blendshapes=args.measurement_blendshapes, blendshape_lr_scale=args.blendshape_lr_scale,
             pair_table_bytes=None if args.pair_table_gb is None else int(args.pair_table_gb * 1024**3))
     elif args.command == "evaluate":
         from training.evaluation.report import evaluate

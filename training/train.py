@@ -65,6 +65,10 @@ class TrainConfig:
     locality_samples: int = 8  # each decoded twice (as is and moved)
     locality_change_m: float = 0.02
     locality_edge_weight: float = 10.0
+    # The measurement blendshapes (ModelConfig.measurement_blendshapes) are in meters per
+    # normalized unit, not behind a normalization like the network's weights: their lr is
+    # this multiple of lr.
+    blendshape_lr_scale: float = 1.0
 
 
 def learning_rate(config: TrainConfig, step: int) -> float:
@@ -210,13 +214,24 @@ def train(data: DataSource, hierarchy: Hierarchy, out: Path, model_config: Model
     model = build_model(model_config, hierarchy, data).to(device)
     if init is not None:
         start_from = torch.load(init, map_location=device, weights_only=True)
-        if model_config_from(start_from["model_config"]) != model_config:
+        initial = model_config_from(start_from["model_config"])
+        # A fine-tune may add the (zero) measurement blendshapes to a model trained without.
+        adds_blendshapes = (model_config.measurement_blendshapes and not initial.measurement_blendshapes
+                            and dataclasses.replace(initial, measurement_blendshapes=True) == model_config)
+        if initial != model_config and not adds_blendshapes:
             raise ValueError(f"{init} was trained with {start_from['model_config']}, not {model_config}")
-        model.load_state_dict(start_from["model"])
+        missing, unexpected = model.load_state_dict(start_from["model"], strict=not adds_blendshapes)
+        if unexpected or set(missing) - {"skin_blendshapes", "wrap_blendshapes"}:
+            raise ValueError(f"{init}: unexpected {unexpected}, missing {missing}")
         extra = {**(extra or {}), "init": {"path": str(init), "step": int(start_from["step"]),
                                            "sha256": hashlib.sha256(Path(init).read_bytes()).hexdigest(),
                                            "history": start_from["history"]}}
-    optimizer = torch.optim.Adam(model.parameters(), lr=train_config.lr)
+    blendshapes = [p for name, p in model.named_parameters() if name.endswith("_blendshapes")]
+    rest = [p for name, p in model.named_parameters() if not name.endswith("_blendshapes")]
+    groups = [{"params": rest, "lr_scale": 1.0}]
+    if blendshapes:
+        groups.append({"params": blendshapes, "lr_scale": train_config.blendshape_lr_scale})
+    optimizer = torch.optim.Adam(groups, lr=train_config.lr)
     step, best, history, best_phase = 0, math.inf, [], "base"
     last = out / "last.pt"
     if resume and last.exists():
@@ -291,7 +306,7 @@ def train(data: DataSource, hierarchy: Hierarchy, out: Path, model_config: Model
         optimizer.zero_grad(set_to_none=True)
         loss.backward()
         for group in optimizer.param_groups:
-            group["lr"] = learning_rate(train_config, step)
+            group["lr"] = learning_rate(train_config, step) * group.get("lr_scale", 1.0)
         optimizer.step()
         step += 1
         if writer and progress:
@@ -344,6 +359,19 @@ def quick_configs() -> tuple[dict, TrainConfig]:
                         validation_quadruplets=4))
 
 
+def hierarchy_template(data, init: Path | None) -> np.ndarray:
+    """The template skin that the mesh hierarchy is decimated on: a fine-tune's is its
+    checkpoint's. Quadric decimation is chaotic in the last bits of its input (two templates
+    1e-13 m apart, from data built on two machines, gave hierarchies with no level in
+    common), and weights only fit the hierarchy they were trained with."""
+    if init is None:
+        return np.asarray(data.template_skin, np.float64)
+    template = torch.load(init, map_location="cpu", weights_only=True)["template_skin"].numpy()
+    if np.abs(template - data.template_skin).max() > 1e-6:
+        raise ValueError(f"{init} was trained on another template skin than this data's")
+    return template
+
+
 def inherited_subjects(checkpoint: Path) -> int:
     """The subject count of the data a checkpoint was trained on."""
     return int(torch.load(checkpoint, map_location="cpu", weights_only=True)["data_config"]["subjects"])
@@ -355,7 +383,8 @@ def run(sex: str, out: Path, quick: bool = False, resume: bool = False, device: 
         lr_decay_from_step: int | None = None, barlow_correlation: str | None = None,
         lr: float | None = None, locality_weight: float | None = None, locality_from_step: int | None = None,
         init: Path | None = None, pair_table_bytes: int | None = None,
-        measurement_decorrelation: float | None = None) -> TailorMeAutoencoder:
+        measurement_decorrelation: float | None = None, measurement_blendshapes: bool = False,
+        blendshape_lr_scale: float | None = None) -> TailorMeAutoencoder:
     """The ``train`` command: builds or loads the data of one sex, then ``train``.
 
     init: start from this checkpoint's weights (a fine-tuning run; see ``train``), on the same
@@ -382,27 +411,28 @@ def run(sex: str, out: Path, quick: bool = False, resume: bool = False, device: 
         data_values["pair_table_bytes"] = pair_table_bytes
     overrides = {"steps": steps, "consistency_weight": consistency_weight,
                  "consistency_from_step": consistency_from_step, "lr_decay_from_step": lr_decay_from_step,
-                 "lr": lr, "locality_weight": locality_weight, "locality_from_step": locality_from_step}
+                 "lr": lr, "locality_weight": locality_weight, "locality_from_step": locality_from_step,
+                 "blendshape_lr_scale": blendshape_lr_scale}
     train_config = dataclasses.replace(train_config, **{k: v for k, v in overrides.items() if v is not None})
     data_config = DataConfig(sex=sex, **data_values)
-    model_config = ModelConfig()
+    model_config = ModelConfig(measurement_blendshapes=measurement_blendshapes)
     loss_overrides = {"barlow_correlation": barlow_correlation, "measurement_decorrelation": measurement_decorrelation}
     loss_config = LossConfig(**{k: v for k, v in loss_overrides.items() if v is not None})
     t0 = time.perf_counter()
     if rank == 0:  # rank 0 builds the caches, the others then load them
         data = TrainingData(data_config)
-        hierarchy = hierarchy_for(data.template_skin, model_config, CACHE_DIR)
+        hierarchy = hierarchy_for(hierarchy_template(data, init), model_config, CACHE_DIR)
     if world > 1:
         dist.barrier()
     if rank != 0:
         data = TrainingData(data_config)
-        hierarchy = hierarchy_for(data.template_skin, model_config, CACHE_DIR)
+        hierarchy = hierarchy_for(hierarchy_template(data, init), model_config, CACHE_DIR)
     data.pair_table("train")
     if rank == 0:
         print(f"data {data_config} ready in {time.perf_counter() - t0:.1f} s; splits "
               f"{ {k: len(v) for k, v in data.splits.items()} }", file=sys.stderr)
     extra = {"data_config": dataclasses.asdict(data_config),
-             "template_skin": torch.from_numpy(np.asarray(data.template_skin, np.float64))}
+             "template_skin": torch.from_numpy(hierarchy_template(data, init))}  # load_model's hierarchy
     model = train(data, hierarchy, out, model_config, train_config, loss_config, resume=resume, device=device,
                   extra=extra, init=init)
     if rank == 0:

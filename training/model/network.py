@@ -68,6 +68,18 @@ class ModelConfig:
     # agree, and a soft-tissue edit can never move a bone (beyond the paper, whose decoder
     # reads all 103 entries and learns this only approximately).
     wrap_from_skeleton_only: bool = True
+    # A full-resolution linear path from the 7 measurement inputs to the vertices, added to
+    # the decoder's output (beyond the paper): X += reshape(m_normalized @ W). The spiral
+    # decoder starts from ~52 coarse skin vertices, where the waist, abdomen and hip bands
+    # share vertices, so a tape could only move with its neighbours; W gives each input its
+    # own per-vertex direction. Lengths reach skin and wrap, circumferences the skin only
+    # (the wrap keeps depending on the skeleton alone). Zero at initialization, so turning it
+    # on for a fine-tune starts from the same function. They live on hierarchy level
+    # ``blendshape_level`` (1: ~3.3 k skin vertices, a few cm apart) and reach the full mesh by
+    # the decoder's own barycentric upsampling, so they stay smooth: per-vertex directions
+    # at level 0 pick up the sign noise of the L1 gradient.
+    measurement_blendshapes: bool = False
+    blendshape_level: int = 1
 
     @property
     def levels(self) -> int:
@@ -148,6 +160,11 @@ class TailorMeAutoencoder(nn.Module):
         wrap_inputs = self.skeleton_code if config.wrap_from_skeleton_only else config.latent_size
         self.skin_from_latent = nn.Linear(config.latent_size, flat[0])
         self.wrap_from_latent = nn.Linear(wrap_inputs, flat[1])
+        if config.measurement_blendshapes:
+            level = config.blendshape_level
+            self.skin_blendshapes = nn.Parameter(torch.zeros(len(LENGTHS) + len(CIRCUMFERENCES),
+                                                             hierarchy.skin.vertex_counts[level], 3))
+            self.wrap_blendshapes = nn.Parameter(torch.zeros(len(LENGTHS), hierarchy.wrap.vertex_counts[level], 3))
         as_f32 = lambda a: torch.as_tensor(np.asarray(a), dtype=torch.float32).clone()
         for name, value, shape in (("x_mean", x_mean, (vertices, 3)), ("x_std", x_std, (vertices, 3)),
                                    ("m_mean", m_mean, (7,)), ("m_std", m_std, (7,))):
@@ -187,7 +204,26 @@ class TailorMeAutoencoder(nn.Module):
         wrap_h = self.wrap_from_latent(z103[:, :self.skeleton_code] if
                                        self.config.wrap_from_skeleton_only else z103)
         xn = torch.cat([self.skin.decode(skin_h), self.wrap.decode(wrap_h)], 1)
-        return xn * self.x_std + self.x_mean
+        x = xn * self.x_std + self.x_mean
+        if self.config.measurement_blendshapes:
+            x = x + self.measurement_offsets(z103)
+        return x
+
+    def measurement_offsets(self, z103: torch.Tensor) -> torch.Tensor:
+        """(B, N, 3) m: the linear measurement path of ``ModelConfig.measurement_blendshapes``."""
+        b, nl, s = self.config.skeleton_latents, len(LENGTHS), self.config.soft_latents
+        lengths = z103[:, b:b + nl]
+        measurements = torch.cat([lengths, z103[:, b + nl + s:]], 1)
+        skin = self._full_resolution(self.skin, self.skin_blendshapes)
+        wrap = self._full_resolution(self.wrap, self.wrap_blendshapes)
+        return torch.cat([torch.einsum("bi,ivc->bvc", measurements, skin),
+                          torch.einsum("bi,ivc->bvc", lengths, wrap)], 1)
+
+    def _full_resolution(self, component: "_Component", shapes: torch.Tensor) -> torch.Tensor:
+        """(K, V_level, 3) blendshapes -> (K, V_0, 3) through the component's upsampling."""
+        for level in reversed(range(self.config.blendshape_level)):
+            shapes = component.pools[level].up(shapes)
+        return shapes
 
     def forward(self, x: torch.Tensor, measurements_normalized: torch.Tensor
                 ) -> tuple[torch.Tensor, torch.Tensor]:

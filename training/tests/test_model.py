@@ -248,6 +248,31 @@ def test_init_starts_from_another_runs_weights(setup, tmp_path):
     assert ckpt["step"] == 0 and ckpt["init"]["step"] == 3 and len(ckpt["init"]["sha256"]) == 64
 
 
+def test_measurement_blendshapes_start_at_zero_and_keep_the_wrap_on_the_skeleton(setup, tmp_path):
+    """A fine-tune that adds the blendshapes starts from the same function; once they are
+    trained, a circumference input moves the skin through them but never the wrap."""
+    short = dataclasses.replace(QUICK, steps=3, checkpoint_every=100, epoch_steps=100)
+    base = train(setup[1], setup[0], tmp_path / "a", TINY, short, progress=False)
+    shaped = dataclasses.replace(TINY, measurement_blendshapes=True)
+    tuned = train(setup[1], setup[0], tmp_path / "b", shaped, dataclasses.replace(short, steps=0),
+                  init=tmp_path / "a" / "last.pt", progress=False)
+    x, m = _tensors(setup[1])
+    with torch.no_grad():
+        torch.testing.assert_close(tuned(x, m)[0], base(x, m)[0])
+        tuned.skin_blendshapes.normal_()
+        tuned.wrap_blendshapes.normal_()
+        z = tuned(x, m)[1]
+        moved = z.clone()
+        moved[:, -4:] += 1.0  # the circumferences
+        split = tuned.split
+        before, after = tuned.decode(z), tuned.decode(moved)
+    assert (after[:, :split] - before[:, :split]).abs().max() > 0.1
+    torch.testing.assert_close(after[:, split:], before[:, split:])
+    with pytest.raises(ValueError):  # the other way round is not a fine-tune of the same model
+        train(setup[1], setup[0], tmp_path / "c", TINY, dataclasses.replace(short, steps=0),
+              init=tmp_path / "b" / "last.pt", progress=False)
+
+
 def _free_port() -> int:
     with socket.socket() as s:
         s.bind(("127.0.0.1", 0))
@@ -316,3 +341,19 @@ def test_learning_rate_is_constant_then_falls_linearly_to_its_final_fraction():
     assert learning_rate(decayed, 59) == 1e-3 and learning_rate(decayed, 60) == 1e-3
     assert abs(learning_rate(decayed, 80) - 0.55e-3) < 1e-12
     assert abs(learning_rate(decayed, 100) - 0.1e-3) < 1e-12
+
+
+def test_a_fine_tune_decimates_on_its_checkpoints_template(tmp_path):
+    """Data rebuilt on another machine can differ in the last bits, and decimation would then
+    give another hierarchy: a fine-tune (and its checkpoints) keep the weights' template."""
+    from types import SimpleNamespace
+
+    from training.train import hierarchy_template
+
+    template = np.random.default_rng(0).normal(size=(10, 3))
+    torch.save({"template_skin": torch.from_numpy(template)}, tmp_path / "weights.pt")
+    data = SimpleNamespace(template_skin=template + 1e-13)
+    np.testing.assert_array_equal(hierarchy_template(data, tmp_path / "weights.pt"), template)
+    np.testing.assert_array_equal(hierarchy_template(data, None), template + 1e-13)
+    with pytest.raises(ValueError, match="another template"):
+        hierarchy_template(SimpleNamespace(template_skin=template + 0.01), tmp_path / "weights.pt")
