@@ -2,6 +2,8 @@
 the tiny synthetic spheres of test_model (no anny, no trained model needed)."""
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 import onnx
 import pytest
@@ -16,12 +18,20 @@ from training.export.skin_encoder import (SkinEncoderConfig, fit_skin_encoder, l
                                           skin_encoder_for)
 from training.model.network import ModelConfig
 from training.model.spiral import use_slot_major_layout
+from training.train import build_model
 from training.tests.test_model import TINY, _model, one_thread, setup  # noqa: F401  (fixtures)
 
 
-def _browser_decoder(setup, sphere_layers):
+def _browser_decoder(setup, sphere_layers, blendshapes: bool = False):
     skin, wrap, _, e_mask = sphere_layers
-    return graphs.BrowserDecoder(_model(setup), skin, wrap, e_mask).eval()
+    if not blendshapes:
+        return graphs.BrowserDecoder(_model(setup), skin, wrap, e_mask).eval()
+    torch.manual_seed(0)
+    model = build_model(dataclasses.replace(TINY, measurement_blendshapes=True), *setup)
+    with torch.no_grad():
+        model.skin_blendshapes.normal_(std=0.01)
+        model.wrap_blendshapes.normal_(std=0.01)
+    return graphs.BrowserDecoder(model, skin, wrap, e_mask).eval()
 
 
 def test_browser_decoder_layout(setup, sphere_layers):
@@ -66,8 +76,9 @@ def test_slot_major_layout_is_the_same_function(setup):
     torch.testing.assert_close(gradients[1], gradients[0], atol=1e-5, rtol=1e-4)
 
 
-def test_onnx_decoder_and_gradient_match_torch(setup, sphere_layers, tmp_path):
-    decoder = _browser_decoder(setup, sphere_layers)
+@pytest.mark.parametrize("blendshapes", [False, True], ids=["plain", "measurement-blendshapes"])
+def test_onnx_decoder_and_gradient_match_torch(setup, sphere_layers, tmp_path, blendshapes):
+    decoder = _browser_decoder(setup, sphere_layers, blendshapes)
     use_slot_major_layout(decoder.model)  # as the export does
     z = torch.randn(1, TINY.latent_size)
     path = graphs.export_onnx(decoder, (z,), tmp_path / "decoder.onnx", ["z"], ["vertices"])
