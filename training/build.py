@@ -27,6 +27,11 @@ class BuildConfig:
     consistency_from_step: int = 600
     lr_decay_from_step: int = 1200  # train.TrainConfig: lr falls linearly to 10 % by the last step
     barlow_correlation: str = "standardized"  # model.loss.LossConfig ("raw": Eq. 4 as printed)
+    # model.network.ModelConfig: the full-resolution linear path from the measurement inputs.
+    # Off in the build of the committed bundle; a 300-step fine-tune with it took the
+    # measurement error from 8.0 to 5.7 mm (README, the model section).
+    measurement_blendshapes: bool = False
+    blendshape_lr_scale: float = 4.0
     threads_per_run: int = 1
     runs: Path = Path("runs")
     reports: Path = Path("training/reports")
@@ -58,20 +63,25 @@ def _minutes(checkpoint: Path) -> float:
     return training_minutes(json.loads(torch.load(checkpoint, map_location="cpu", weights_only=True)["history"]))
 
 
+def train_command(config: BuildConfig, sex: str, resume: bool = False) -> list[str]:
+    """The ``train`` command line of one sex in the build."""
+    shapes = (["--measurement-blendshapes", "--blendshape-lr-scale", str(config.blendshape_lr_scale)]
+              if config.measurement_blendshapes else [])
+    return _python("train", "--sex", sex, "--subjects", str(config.subjects), "--steps", str(config.steps),
+                   "--threads", str(config.threads_per_run), "--out", str(config.runs / sex),
+                   "--consistency-weight", str(config.consistency_weight),
+                   "--consistency-from-step", str(config.consistency_from_step),
+                   "--lr-decay-from-step", str(config.lr_decay_from_step),
+                   "--barlow-correlation", config.barlow_correlation, *shapes, *(["--resume"] if resume else []))
+
+
 def build(config: BuildConfig = BuildConfig(), resume: bool = False, train: bool = True) -> dict:
     """train=False: only evaluation and export of the trained runs (e.g. after a resumed training)."""
     t0 = time.perf_counter()
     env = {**os.environ, "PYTHONPATH": str(Path(__file__).resolve().parent.parent)}
     config.runs.mkdir(parents=True, exist_ok=True)
     if train:
-        _run_parallel({f"train-{sex}": _python(
-            "train", "--sex", sex, "--subjects", str(config.subjects), "--steps", str(config.steps),
-            "--threads", str(config.threads_per_run), "--out", str(config.runs / sex),
-            "--consistency-weight", str(config.consistency_weight),
-            "--consistency-from-step", str(config.consistency_from_step),
-            "--lr-decay-from-step", str(config.lr_decay_from_step),
-            "--barlow-correlation", config.barlow_correlation, *(["--resume"] if resume else []))
-            for sex in SEXES}, config.runs, env)
+        _run_parallel({f"train-{sex}": train_command(config, sex, resume) for sex in SEXES}, config.runs, env)
     train_seconds = time.perf_counter() - t0
     # Evaluation and export of each sex in one process per sex, both at once.
     chains = {f"finish-{sex}": ["bash", "-c", " && ".join(" ".join(c) for c in (
