@@ -1,8 +1,9 @@
 """``python -m training build``: data, training, evaluation and export for both sexes.
 
 The two sexes train at once, one process and one torch thread each (on the 2-core machine a
-second thread per process only waits; see model/network.py), then each is evaluated and
-exported. The committed bundle (public/models/), reports (training/reports/model-report-*.json
+second thread per process only waits; see model/network.py), in two stages: the autoencoder,
+then a short fine-tune that adds the measurement blendshapes (``BuildConfig``). Then each is
+evaluated and exported. The committed bundle (public/models/), reports (training/reports/model-report-*.json
 and figures) and weights (training/weights/<sex>.pt) come from this command; its wall time
 goes to training/reports/build.json.
 """
@@ -27,10 +28,13 @@ class BuildConfig:
     consistency_from_step: int = 600
     lr_decay_from_step: int = 1200  # train.TrainConfig: lr falls linearly to 10 % by the last step
     barlow_correlation: str = "standardized"  # model.loss.LossConfig ("raw": Eq. 4 as printed)
-    # model.network.ModelConfig: the full-resolution linear path from the measurement inputs.
-    # Off in the build of the committed bundle; a 300-step fine-tune with it took the
-    # measurement error from 8.0 to 5.7 mm (README, the model section).
-    measurement_blendshapes: bool = False
+    # Second stage: the full-resolution linear path from the measurement inputs
+    # (model.network.ModelConfig.measurement_blendshapes) added at zero to the first stage's
+    # best checkpoint and fine-tuned with the consistency term on (runs/<sex>-shaped/); its
+    # best checkpoint is the one evaluated and exported. False: the first stage's.
+    measurement_blendshapes: bool = True
+    shape_steps: int = 300
+    shape_lr: float = 5e-5  # constant; a fresh Adam
     blendshape_lr_scale: float = 4.0
     threads_per_run: int = 1
     runs: Path = Path("runs")
@@ -55,24 +59,38 @@ def _run_parallel(commands: dict[str, list[str]], logs: Path, env: dict) -> None
 
 
 def _minutes(checkpoint: Path) -> float:
-    """Training wall minutes recorded in a checkpoint's history (summed over resumed runs)."""
+    """Training wall minutes recorded in a checkpoint (both stages, each summed over resumed runs)."""
     import torch
 
-    from training.evaluation.report import training_minutes
+    from training.evaluation.report import training_stages
 
-    return training_minutes(json.loads(torch.load(checkpoint, map_location="cpu", weights_only=True)["history"]))
+    stages = training_stages(torch.load(checkpoint, map_location="cpu", weights_only=True))
+    return round(sum(stage["wall_minutes"] for stage in stages), 1)
 
 
 def train_command(config: BuildConfig, sex: str, resume: bool = False) -> list[str]:
-    """The ``train`` command line of one sex in the build."""
-    shapes = (["--measurement-blendshapes", "--blendshape-lr-scale", str(config.blendshape_lr_scale)]
-              if config.measurement_blendshapes else [])
+    """The first stage's ``train`` command line of one sex."""
     return _python("train", "--sex", sex, "--subjects", str(config.subjects), "--steps", str(config.steps),
                    "--threads", str(config.threads_per_run), "--out", str(config.runs / sex),
                    "--consistency-weight", str(config.consistency_weight),
                    "--consistency-from-step", str(config.consistency_from_step),
                    "--lr-decay-from-step", str(config.lr_decay_from_step),
-                   "--barlow-correlation", config.barlow_correlation, *shapes, *(["--resume"] if resume else []))
+                   "--barlow-correlation", config.barlow_correlation, *(["--resume"] if resume else []))
+
+
+def shape_command(config: BuildConfig, sex: str, resume: bool = False) -> list[str]:
+    """The second stage's ``train`` command line: the measurement blendshapes' fine-tune."""
+    return _python("train", "--sex", sex, "--init", str(config.runs / sex / "best.pt"),
+                   "--steps", str(config.shape_steps), "--lr", str(config.shape_lr),
+                   "--consistency-weight", str(config.consistency_weight), "--consistency-from-step", "0",
+                   "--threads", str(config.threads_per_run), "--out", str(final_run(config, sex)),
+                   "--measurement-blendshapes", "--blendshape-lr-scale", str(config.blendshape_lr_scale),
+                   "--barlow-correlation", config.barlow_correlation, *(["--resume"] if resume else []))
+
+
+def final_run(config: BuildConfig, sex: str) -> Path:
+    """The run whose best checkpoint is evaluated and exported."""
+    return config.runs / (f"{sex}-shaped" if config.measurement_blendshapes else sex)
 
 
 def build(config: BuildConfig = BuildConfig(), resume: bool = False, train: bool = True) -> dict:
@@ -82,11 +100,13 @@ def build(config: BuildConfig = BuildConfig(), resume: bool = False, train: bool
     config.runs.mkdir(parents=True, exist_ok=True)
     if train:
         _run_parallel({f"train-{sex}": train_command(config, sex, resume) for sex in SEXES}, config.runs, env)
+        if config.measurement_blendshapes:
+            _run_parallel({f"shape-{sex}": shape_command(config, sex, resume) for sex in SEXES}, config.runs, env)
     train_seconds = time.perf_counter() - t0
     # Evaluation and export of each sex in one process per sex, both at once.
     chains = {f"finish-{sex}": ["bash", "-c", " && ".join(" ".join(c) for c in (
-        _python("evaluate", "--sex", sex, "--checkpoint", str(config.runs / sex / "best.pt"), "--out", str(config.reports)),
-        _python("export", "--sex", sex, "--checkpoint", str(config.runs / sex / "best.pt"), "--out", str(config.bundle),
+        _python("evaluate", "--sex", sex, "--checkpoint", str(final_run(config, sex) / "best.pt"), "--out", str(config.reports)),
+        _python("export", "--sex", sex, "--checkpoint", str(final_run(config, sex) / "best.pt"), "--out", str(config.bundle),
                 "--weights", str(config.weights / f"{sex}.pt"))))] for sex in SEXES}
     # One torch thread per process here too: two processes of two threads on two cores ran the
     # skin encoder's refinement at half speed.
@@ -96,7 +116,7 @@ def build(config: BuildConfig = BuildConfig(), resume: bool = False, train: bool
     write_examples(config.bundle.parent / "examples", config.subjects)
     result = {"config": {k: str(v) for k, v in dataclasses.asdict(config).items()},
               "train_wall_minutes_this_run": round(train_seconds / 60, 1) if train else 0.0,
-              "train_wall_minutes_per_sex": {sex: _minutes(config.runs / sex / "best.pt") for sex in SEXES},
+              "train_wall_minutes_per_sex": {sex: _minutes(final_run(config, sex) / "best.pt") for sex in SEXES},
               "evaluate_export_wall_minutes": round((time.perf_counter() - t0 - train_seconds) / 60, 1),
               "reports": {sex: json.loads((config.reports / f"model-report-{sex}.json").read_text())["ae_mae_mm"]
                           for sex in SEXES}}

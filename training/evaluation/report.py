@@ -64,6 +64,13 @@ def training_minutes(history: list[dict]) -> float:
     return round(total / 60, 1)
 
 
+def training_stages(ckpt: dict) -> list[dict]:
+    """Steps and wall minutes per training stage of a checkpoint: a fine-tune's starting
+    checkpoint (``init``, one level) first, then its own run."""
+    runs = ([(ckpt["init"]["step"], ckpt["init"]["history"])] if "init" in ckpt else []) + [(ckpt["step"], ckpt["history"])]
+    return [{"steps": int(step), "wall_minutes": training_minutes(json.loads(history))} for step, history in runs]
+
+
 def mean_absolute_error_mm(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     """Eq. (10) per sample: (S, rows, 3) twice -> (S,) mm, the mean over rows and coordinates."""
     return np.abs(a - b).mean(axis=(1, 2)) * 1e3
@@ -243,6 +250,7 @@ def evaluate(sex: str, checkpoint: Path, out: Path, seed: int = 0, smoke: bool =
     own = np.abs(np.stack([data.measure(s.astype(np.float64)) for s in x_hat]) - values) * 1e3
 
     history = json.loads(ckpt["history"])
+    stages = training_stages(ckpt)
     train_config = ckpt["train_config"]
     report = {
         "sex": sex, "checkpoint": str(checkpoint), "checkpoint_step": int(ckpt["step"]),
@@ -275,9 +283,10 @@ def evaluate(sex: str, checkpoint: Path, out: Path, seed: int = 0, smoke: bool =
         "measurement_reconstruction_error_mm": {k: float(own[:, i].mean()) for i, k in enumerate(NAMES)},
         "measurement_change_m": MEASUREMENT_CHANGE_M,
         "parameters": int(ckpt["parameters"]),
-        "train_wall_minutes": training_minutes(history),
-        "train_steps": int(ckpt["step"]),
-        "train_samples_seen": int(ckpt["step"]) * 4 * int(train_config["quadruplets"]),
+        "train_wall_minutes": round(sum(stage["wall_minutes"] for stage in stages), 1),
+        "train_steps": sum(stage["steps"] for stage in stages),
+        "train_samples_seen": sum(stage["steps"] for stage in stages) * 4 * int(train_config["quadruplets"]),
+        "train_stages": stages,
         "seed": int(train_config["seed"]), "evaluation_seed": seed,
         "data_config": ckpt["data_config"], "model_config": ckpt["model_config"],
         "loss_config": ckpt["loss_config"], "train_config": train_config,

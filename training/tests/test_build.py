@@ -1,16 +1,36 @@
-"""The build's training command lines (the build itself runs for ~100 min: not a test)."""
+"""The build's training command lines and stage bookkeeping (the build itself runs for ~100
+min: not a test)."""
 from __future__ import annotations
 
 import dataclasses
+import json
+from pathlib import Path
 
-from training.build import BuildConfig, train_command
+from training.build import BuildConfig, final_run, shape_command, train_command
+from training.evaluation.report import training_stages
 
 
-def test_the_build_trains_with_blendshapes_only_when_asked():
-    plain = train_command(BuildConfig(), "female")
-    assert "--measurement-blendshapes" not in plain and "--resume" not in plain
-    shaped = train_command(dataclasses.replace(BuildConfig(), measurement_blendshapes=True, blendshape_lr_scale=4.0),
-                           "male", resume=True)
-    at = shaped.index("--measurement-blendshapes")
-    assert shaped[at + 1:at + 3] == ["--blendshape-lr-scale", "4.0"] and shaped[-1] == "--resume"
-    assert shaped[shaped.index("--sex") + 1] == "male"
+def _value(command: list[str], option: str) -> str:
+    return command[command.index(option) + 1]
+
+
+def test_the_second_stage_fine_tunes_the_first_stages_best_checkpoint_with_blendshapes():
+    config = BuildConfig()
+    first, second = train_command(config, "female"), shape_command(config, "female")
+    assert "--measurement-blendshapes" not in first and "--init" not in first
+    assert _value(second, "--init") == str(Path(_value(first, "--out")) / "best.pt")
+    assert "--measurement-blendshapes" in second and _value(second, "--steps") == str(config.shape_steps)
+    assert _value(second, "--out") == str(final_run(config, "female")) != _value(first, "--out")
+    assert _value(second, "--consistency-weight") == _value(first, "--consistency-weight")
+    assert shape_command(config, "male", resume=True)[-1] == "--resume"
+    # Without the second stage, the first stage's run is the one exported.
+    plain = dataclasses.replace(config, measurement_blendshapes=False)
+    assert str(final_run(plain, "male")) == _value(train_command(plain, "male"), "--out")
+
+
+def test_a_fine_tunes_training_counts_its_starting_checkpoint():
+    history = lambda *seconds: json.dumps([{"seconds": s} for s in seconds])
+    tuned = {"step": 300, "history": history(60, 120),
+             "init": {"step": 1900, "history": history(600, 1200, 60, 3000)}}  # resumed once
+    assert training_stages(tuned) == [{"steps": 1900, "wall_minutes": 70.0}, {"steps": 300, "wall_minutes": 2.0}]
+    assert training_stages({"step": 5, "history": history(30)}) == [{"steps": 5, "wall_minutes": 0.5}]
