@@ -66,8 +66,8 @@ def main(argv: list[str] | None = None) -> int:
     build.add_argument("--resume", action="store_true", help="continue the trainings from runs/<sex>/last.pt")
     build.add_argument("--steps", type=int, default=None)
     build.add_argument("--skip-training", action="store_true", help="evaluate and export runs/<sex>/best.pt only")
-    build.add_argument("--measurement-blendshapes", action="store_true",
-                       help="train with the full-resolution measurement path (model.network.ModelConfig)")
+    build.add_argument("--no-measurement-blendshapes", action="store_true",
+                       help="skip the second stage (the measurement blendshapes' fine-tune) and export the first")
     train.add_argument("--measurement-decorrelation", type=float, default=None,
                        help="weight γ of L_M, the measurements' decorrelation from the learned latents (model.loss.LossConfig)")
     train.add_argument("--measurement-blendshapes", action="store_true",
@@ -114,7 +114,7 @@ def main(argv: list[str] | None = None) -> int:
         from training.build import BuildConfig, build
 
         overrides = {k: v for k, v in (("steps", args.steps), ("barlow_correlation", args.barlow_correlation),
-                                       ("measurement_blendshapes", args.measurement_blendshapes or None))
+                                       ("measurement_blendshapes", False if args.no_measurement_blendshapes else None))
                      if v is not None}
         config = dataclasses.replace(BuildConfig(), **overrides)
         build(config, resume=args.resume, train=not args.skip_training)
