@@ -127,11 +127,13 @@ def onnx_outputs(path: Path, feeds: dict[str, np.ndarray]) -> list[np.ndarray]:
 
 
 def narrow_index_constants(path: Path) -> int:
-    """Stores the large int64 index constants as int32 (half the decoder's bytes are spirals and
-    pools; the fit graph's gradient adds the same indices for ScatterND). Those that only Gather
-    nodes read become int32 in place (ONNX allows both); the others (ScatterND takes int64 only)
-    are stored as int32 and widened by a Cast at the top of the graph, which onnxruntime folds
-    into a constant when the session loads, so a run costs the same. Returns the bytes saved."""
+    """Stores the large int64 index constants narrower (half the decoder's bytes are spirals and
+    pools; the fit graph's gradient adds the same indices for ScatterND): as int16 where every
+    value fits (the skin has 13,348 vertices), else as int32. Gather takes int32 indices, so
+    an int32 constant that only Gather nodes read is changed in place; every other one is
+    stored narrow and widened by a Cast at the top of the graph (to int32 for Gather, to int64
+    for ScatterND, which takes nothing else), which onnxruntime folds into a constant when the
+    session loads, so a run costs the same. Returns the bytes saved."""
     import onnx
     from onnx import helper, numpy_helper
 
@@ -158,21 +160,21 @@ def narrow_index_constants(path: Path) -> int:
         if values.size < 64 or values.max(initial=0) >= 2**31 or values.min(initial=0) < -2**31:
             continue
         name = tensor.name  # `tensor` is the graph's entry: CopyFrom renames it
-        if not only_indices(name):
-            narrow = numpy_helper.from_array(values.astype(np.int32), f"{name}_int32")
-            saved += len(tensor.raw_data) - len(narrow.raw_data)
-            model.graph.initializer[i].CopyFrom(narrow)
-            casts.append(helper.make_node("Cast", [narrow.name], [name], to=onnx.TensorProto.INT64,
-                                          name=f"{name}_widen"))
-            continue
-        narrow = numpy_helper.from_array(values.astype(np.int32), name)
+        gather_only = only_indices(name)
+        storage = np.int16 if values.max(initial=0) < 2**15 and values.min(initial=0) >= -2**15 else np.int32
+        if storage is np.int32 and gather_only:
+            narrow = numpy_helper.from_array(values.astype(np.int32), name)
+        else:
+            narrow = numpy_helper.from_array(values.astype(storage), f"{name}_{np.dtype(storage).name}")
+            casts.append(helper.make_node("Cast", [narrow.name], [name], name=f"{name}_widen",
+                                          to=onnx.TensorProto.INT32 if gather_only else onnx.TensorProto.INT64))
         saved += len(tensor.raw_data) - len(narrow.raw_data)
         model.graph.initializer[i].CopyFrom(narrow)
-        while name in reshaped:  # the declared types of the reshaped copies follow
-            name = reshaped[name]
+        while gather_only and name:  # the declared types of it and its reshaped copies follow
             for info in model.graph.value_info:
                 if info.name == name:
                     info.type.tensor_type.elem_type = onnx.TensorProto.INT32
+            name = reshaped.get(name)
     for cast in reversed(casts):
         model.graph.node.insert(0, cast)
     onnx.checker.check_model(model)

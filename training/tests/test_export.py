@@ -96,9 +96,9 @@ def test_onnx_decoder_and_gradient_match_torch(setup, sphere_layers, tmp_path, b
     traced = graphs.loss_and_gradient_module(loss, z, target, weights)
     path = graphs.export_onnx(traced, (z, target, weights), tmp_path / "fit.onnx",
                               ["z", "target_skin", "weights"], ["loss", "gradient"])
-    # The gradient's ScatterND indices (int64 only) are stored as int32 and widened by a Cast.
+    # The gradient's ScatterND indices (int64 only) are stored as int16 and widened by a Cast.
     assert graphs.narrow_index_constants(path) > 0
-    assert any(n.op_type == "Cast" and n.input[0].endswith("_int32") for n in onnx.load(str(path)).graph.node)
+    assert any(n.op_type == "Cast" and n.input[0].endswith("_int16") for n in onnx.load(str(path)).graph.node)
     z2 = torch.randn(1, TINY.latent_size)  # a different point than the traced one
     got_loss, got_grad = graphs.onnx_outputs(path, {"z": z2.numpy(), "target_skin": target.numpy(),
                                                     "weights": weights.numpy()})
