@@ -68,7 +68,7 @@ class SkinFitLoss(nn.Module):
         self.split = model.split
 
     def forward(self, z: torch.Tensor, target: torch.Tensor, weights: torch.Tensor) -> torch.Tensor:
-        return skin_l1(self.model.decode(z)[:, :self.split], target, weights)
+        return skin_l1(self.model.decode_skin(z), target, weights)  # the wrap is not in the graph
 
 
 def loss_and_gradient_module(loss: SkinFitLoss, z: torch.Tensor, target: torch.Tensor,

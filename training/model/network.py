@@ -200,24 +200,26 @@ class TailorMeAutoencoder(nn.Module):
 
     def decode(self, z103: torch.Tensor) -> torch.Tensor:
         """z103 (B, 103) -> X (B, N, 3) meters."""
-        skin_h = self.skin_from_latent(z103)
-        wrap_h = self.wrap_from_latent(z103[:, :self.skeleton_code] if
-                                       self.config.wrap_from_skeleton_only else z103)
-        xn = torch.cat([self.skin.decode(skin_h), self.wrap.decode(wrap_h)], 1)
-        x = xn * self.x_std + self.x_mean
+        return torch.cat([self.decode_skin(z103), self.decode_wrap(z103)], 1)
+
+    def decode_skin(self, z103: torch.Tensor) -> torch.Tensor:
+        """z103 (B, 103) -> the skin rows of X (B, Vs, 3) m, without computing the wrap."""
+        x = self.skin.decode(self.skin_from_latent(z103)) * self.x_std[:self.split] + self.x_mean[:self.split]
         if self.config.measurement_blendshapes:
-            x = x + self.measurement_offsets(z103)
+            b, nl, s = self.config.skeleton_latents, len(LENGTHS), self.config.soft_latents
+            measurements = torch.cat([z103[:, b:b + nl], z103[:, b + nl + s:]], 1)
+            x = x + torch.einsum("bi,ivc->bvc", measurements, self._full_resolution(self.skin, self.skin_blendshapes))
         return x
 
-    def measurement_offsets(self, z103: torch.Tensor) -> torch.Tensor:
-        """(B, N, 3) m: the linear measurement path of ``ModelConfig.measurement_blendshapes``."""
-        b, nl, s = self.config.skeleton_latents, len(LENGTHS), self.config.soft_latents
-        lengths = z103[:, b:b + nl]
-        measurements = torch.cat([lengths, z103[:, b + nl + s:]], 1)
-        skin = self._full_resolution(self.skin, self.skin_blendshapes)
-        wrap = self._full_resolution(self.wrap, self.wrap_blendshapes)
-        return torch.cat([torch.einsum("bi,ivc->bvc", measurements, skin),
-                          torch.einsum("bi,ivc->bvc", lengths, wrap)], 1)
+    def decode_wrap(self, z103: torch.Tensor) -> torch.Tensor:
+        """z103 (B, 103) -> the wrap rows of X (B, Vw, 3) m (from the skeleton code only, by default)."""
+        wrap_h = self.wrap_from_latent(z103[:, :self.skeleton_code] if
+                                       self.config.wrap_from_skeleton_only else z103)
+        x = self.wrap.decode(wrap_h) * self.x_std[self.split:] + self.x_mean[self.split:]
+        if self.config.measurement_blendshapes:
+            lengths = z103[:, self.config.skeleton_latents:self.skeleton_code]
+            x = x + torch.einsum("bi,ivc->bvc", lengths, self._full_resolution(self.wrap, self.wrap_blendshapes))
+        return x
 
     def _full_resolution(self, component: "_Component", shapes: torch.Tensor) -> torch.Tensor:
         """(K, V_level, 3) blendshapes -> (K, V_0, 3) through the component's upsampling."""
