@@ -7,12 +7,18 @@ import sys
 
 
 def _checkpoint(given: pathlib.Path | None, sex: str) -> pathlib.Path:
-    """The checkpoint to read: the one given, else this machine's runs/<sex>/best.pt, else the
-    committed training/weights/<sex>.pt (so a fresh clone can evaluate and export)."""
+    """The checkpoint to read: the one given, else this machine's last build stage that has one
+    (runs/<sex>-shaped/best.pt, then runs/<sex>/best.pt), else the committed
+    training/weights/<sex>.pt (so a fresh clone can evaluate and export)."""
+    import dataclasses
+
+    from training.build import BuildConfig, final_run
+
     if given is not None:
         return given
-    run = pathlib.Path("runs") / sex / "best.pt"
-    return run if run.exists() else pathlib.Path("training/weights") / f"{sex}.pt"
+    stages = [final_run(BuildConfig(), sex), final_run(dataclasses.replace(BuildConfig(), measurement_blendshapes=False), sex)]
+    runs = [stage / "best.pt" for stage in stages if (stage / "best.pt").exists()]
+    return runs[0] if runs else pathlib.Path("training/weights") / f"{sex}.pt"
 
 
 def main(argv: list[str] | None = None) -> int:
