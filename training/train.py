@@ -421,18 +421,20 @@ def run(sex: str, out: Path, quick: bool = False, resume: bool = False, device: 
     t0 = time.perf_counter()
     if rank == 0:  # rank 0 builds the caches, the others then load them
         data = TrainingData(data_config)
-        hierarchy = hierarchy_for(hierarchy_template(data, init), model_config, CACHE_DIR)
+        template = hierarchy_template(data, init)
+        hierarchy = hierarchy_for(template, model_config, CACHE_DIR)
     if world > 1:
         dist.barrier()
     if rank != 0:
         data = TrainingData(data_config)
-        hierarchy = hierarchy_for(hierarchy_template(data, init), model_config, CACHE_DIR)
+        template = hierarchy_template(data, init)
+        hierarchy = hierarchy_for(template, model_config, CACHE_DIR)
     data.pair_table("train")
     if rank == 0:
         print(f"data {data_config} ready in {time.perf_counter() - t0:.1f} s; splits "
               f"{ {k: len(v) for k, v in data.splits.items()} }", file=sys.stderr)
     extra = {"data_config": dataclasses.asdict(data_config),
-             "template_skin": torch.from_numpy(hierarchy_template(data, init))}  # load_model's hierarchy
+             "template_skin": torch.from_numpy(template)}  # the hierarchy load_model rebuilds
     model = train(data, hierarchy, out, model_config, train_config, loss_config, resume=resume, device=device,
                   extra=extra, init=init)
     if rank == 0:
