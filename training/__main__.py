@@ -45,6 +45,8 @@ def main(argv: list[str] | None = None) -> int:
     train.add_argument("--consistency-weight", type=float, default=None,
                        help="weight of the measurement-consistency term (train.TrainConfig)")
     train.add_argument("--consistency-from-step", type=int, default=None)
+    train.add_argument("--consistency-mixed-fraction", type=float, default=None,
+                       help="share of the consistency codes that are mixes of two batch codes (train.TrainConfig)")
     train.add_argument("--lr-decay-from-step", type=int, default=None,
                        help="lr falls linearly from this step to 10%% at the end (train.TrainConfig)")
     train.add_argument("--lr", type=float, default=None, help="override the learning rate")
@@ -103,6 +105,7 @@ def main(argv: list[str] | None = None) -> int:
             locality_from_step=args.locality_from_step, init=args.init,
             measurement_decorrelation=args.measurement_decorrelation,
             measurement_blendshapes=args.measurement_blendshapes, blendshape_lr_scale=args.blendshape_lr_scale,
+            consistency_mixed_fraction=args.consistency_mixed_fraction,
             pair_table_bytes=None if args.pair_table_gb is None else int(args.pair_table_gb * 1024**3))
     elif args.command == "evaluate":
         from training.evaluation.report import evaluate

@@ -51,6 +51,12 @@ class TrainConfig:
     consistency_from_step: int = 0
     consistency_samples: int = 16
     consistency_change_m: float = 0.03
+    # This fraction of those codes are not the batch's own but mixes z_a + α (z_b - z_a),
+    # α ~ U(0, 1), of two batch codes (detached): codes between the training bodies, where
+    # unseen bodies' codes lie. The training codes' own L_C fell to 3.3 mm while the
+    # validation's stayed at 5.8 (stage 2 of 17 December): the decoder honoured the inputs at
+    # the 59 x 59 training codes only. Mixes ask the same of the space between them.
+    consistency_mixed_fraction: float = 0.0
     # Learning-rate decay (not in the paper, which keeps lr constant): from this step on, lr
     # falls linearly to final_lr_fraction * lr at the last step; None keeps it constant. A
     # constant lr at batch 64 leaves the validation error jumping by ~0.4 mm between epochs.
@@ -146,8 +152,8 @@ def _format_eta(seconds: float) -> str:
     return f"{seconds // 3600}:{seconds // 60 % 60:02d}:{seconds % 60:02d}"
 
 
-def consistency_loss(model: TailorMeAutoencoder, measurer, z: torch.Tensor, m_normalized: torch.Tensor,
-                     config: TrainConfig, rng: np.random.Generator) -> torch.Tensor:
+def consistency_loss(model: TailorMeAutoencoder, measurer, z: torch.Tensor, config: TrainConfig,
+                     rng: np.random.Generator) -> torch.Tensor:
     """L_C in mm (see TrainConfig): decode codes with moved measurement inputs and measure."""
     from training.measurements import LENGTHS
 
@@ -156,10 +162,20 @@ def consistency_loss(model: TailorMeAutoencoder, measurer, z: torch.Tensor, m_no
     entries = list(range(nb, nb + nl)) + list(range(nb + nl + ns, model.config.latent_size))
     delta = torch.from_numpy(rng.uniform(-config.consistency_change_m, config.consistency_change_m,
                                          (k, len(entries))).astype(np.float32)).to(z.device)
-    moved = z[:k].clone()
+    mixed = mixed_codes(z, round(config.consistency_mixed_fraction * k), rng)
+    codes = torch.cat([z[:k - len(mixed)], mixed])
+    moved = codes.clone()
     moved[:, entries] = moved[:, entries] + delta / model.m_std
-    target = m_normalized[:k] * model.m_std + model.m_mean + delta
+    target = codes[:, entries] * model.m_std + model.m_mean + delta  # the codes' own inputs, moved
     return (measurer(model.decode(moved)) - target).abs().mean() * 1e3
+
+
+def mixed_codes(z: torch.Tensor, count: int, rng: np.random.Generator) -> torch.Tensor:
+    """count (detached) codes z_a + α (z_b - z_a) of random pairs of rows of z, α ~ U(0, 1)."""
+    a, b = (torch.from_numpy(rng.integers(0, len(z), count)).to(z.device) for _ in range(2))
+    alpha = torch.from_numpy(rng.uniform(0.0, 1.0, (count, 1)).astype(np.float32)).to(z.device)
+    za, zb = z.detach()[a], z.detach()[b]
+    return za + alpha * (zb - za)
 
 
 def phase_at(config: TrainConfig, step: int) -> str:
@@ -179,12 +195,13 @@ def evaluate(model: TailorMeAutoencoder, batches: list[tuple[torch.Tensor, torch
     moves), each counted into the total with its weight."""
     totals: dict[str, float] = {}
     rng = np.random.default_rng(VALIDATION_SEED)
+    own_codes = train_config and dataclasses.replace(train_config, consistency_mixed_fraction=0.0)
     with torch.no_grad():
         for x, m in batches:
             x_hat, z = model(x, m)
             _, parts = quadruplet_loss(x_hat, x, model.x_std, z, model_config, loss_config)
-            if measurer is not None:
-                parts["consistency_mm"] = float(consistency_loss(model, measurer, z, m, train_config, rng))
+            if measurer is not None:  # on the validation codes themselves, never mixes
+                parts["consistency_mm"] = float(consistency_loss(model, measurer, z, own_codes, rng))
                 parts["total"] += train_config.consistency_weight * parts["consistency_mm"]
             if locality is not None:
                 parts["locality_mm_per_cm"] = float(locality(model, z, rng))
@@ -295,7 +312,7 @@ def train(data: DataSource, hierarchy: Hierarchy, out: Path, model_config: Model
         loss, parts = quadruplet_loss(x_hat, x, model.x_std, z, model_config, loss_config)
         phase = phase_at(train_config, step)
         if "consistency" in phase:
-            term = consistency_loss(model, measurer, z, m, train_config, rng)
+            term = consistency_loss(model, measurer, z, train_config, rng)
             loss = loss + train_config.consistency_weight * term
             parts["consistency_mm"] = float(term.detach())
         if "locality" in phase:
@@ -384,7 +401,8 @@ def run(sex: str, out: Path, quick: bool = False, resume: bool = False, device: 
         lr: float | None = None, locality_weight: float | None = None, locality_from_step: int | None = None,
         init: Path | None = None, pair_table_bytes: int | None = None,
         measurement_decorrelation: float | None = None, measurement_blendshapes: bool = False,
-        blendshape_lr_scale: float | None = None) -> TailorMeAutoencoder:
+        blendshape_lr_scale: float | None = None,
+        consistency_mixed_fraction: float | None = None) -> TailorMeAutoencoder:
     """The ``train`` command: builds or loads the data of one sex, then ``train``.
 
     init: start from this checkpoint's weights (a fine-tuning run; see ``train``), on the same
@@ -412,7 +430,8 @@ def run(sex: str, out: Path, quick: bool = False, resume: bool = False, device: 
     overrides = {"steps": steps, "consistency_weight": consistency_weight,
                  "consistency_from_step": consistency_from_step, "lr_decay_from_step": lr_decay_from_step,
                  "lr": lr, "locality_weight": locality_weight, "locality_from_step": locality_from_step,
-                 "blendshape_lr_scale": blendshape_lr_scale}
+                 "blendshape_lr_scale": blendshape_lr_scale,
+                 "consistency_mixed_fraction": consistency_mixed_fraction}
     train_config = dataclasses.replace(train_config, **{k: v for k, v in overrides.items() if v is not None})
     data_config = DataConfig(sex=sex, **data_values)
     model_config = ModelConfig(measurement_blendshapes=measurement_blendshapes)

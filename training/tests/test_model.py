@@ -357,3 +357,16 @@ def test_a_fine_tune_decimates_on_its_checkpoints_template(tmp_path):
     np.testing.assert_array_equal(hierarchy_template(data, None), template + 1e-13)
     with pytest.raises(ValueError, match="another template"):
         hierarchy_template(SimpleNamespace(template_skin=template + 0.01), tmp_path / "weights.pt")
+
+
+
+def test_mixed_codes_lie_between_two_batch_codes_and_carry_no_gradient():
+    from training.train import mixed_codes
+
+    z = torch.randn(2, 103, requires_grad=True)  # two rows: every mix lies on their segment
+    mixed = mixed_codes(z, 50, np.random.default_rng(1))
+    assert mixed.shape == (50, 103) and not mixed.requires_grad
+    start, step = z.detach()[0], z.detach()[1] - z.detach()[0]
+    t = (mixed - start) @ step / (step @ step)
+    assert torch.allclose(mixed, start + t[:, None] * step, atol=1e-5)
+    assert t.min() >= -1e-6 and t.max() <= 1 + 1e-6 and len(torch.unique(t.round(decimals=4))) > 10
