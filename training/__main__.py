@@ -83,6 +83,8 @@ def main(argv: list[str] | None = None) -> int:
                             "with --init it starts at zero on top of the checkpoint")
     train.add_argument("--blendshape-lr-scale", type=float, default=None,
                        help="lr of the measurement blendshapes as a multiple of --lr")
+    train.add_argument("--blendshape-level", type=int, default=None,
+                       help="hierarchy level the blendshapes' direction fields live on (model.network.ModelConfig; default 1)")
     for parser_ in (train, build):
         parser_.add_argument("--barlow-correlation", choices=("standardized", "raw"), default=None,
                              help="C of Eq. 4: standardized latents (default) or raw, as the paper prints it")
@@ -105,7 +107,7 @@ def main(argv: list[str] | None = None) -> int:
             locality_from_step=args.locality_from_step, init=args.init,
             measurement_decorrelation=args.measurement_decorrelation,
             measurement_blendshapes=args.measurement_blendshapes, blendshape_lr_scale=args.blendshape_lr_scale,
-            consistency_mixed_fraction=args.consistency_mixed_fraction,
+            consistency_mixed_fraction=args.consistency_mixed_fraction, blendshape_level=args.blendshape_level,
             pair_table_bytes=None if args.pair_table_gb is None else int(args.pair_table_gb * 1024**3))
     elif args.command == "evaluate":
         from training.evaluation.report import evaluate

@@ -234,7 +234,8 @@ def train(data: DataSource, hierarchy: Hierarchy, out: Path, model_config: Model
         initial = model_config_from(start_from["model_config"])
         # A fine-tune may add the (zero) measurement blendshapes to a model trained without.
         adds_blendshapes = (model_config.measurement_blendshapes and not initial.measurement_blendshapes
-                            and dataclasses.replace(initial, measurement_blendshapes=True) == model_config)
+                            and dataclasses.replace(initial, measurement_blendshapes=True,
+                                                    blendshape_level=model_config.blendshape_level) == model_config)
         if initial != model_config and not adds_blendshapes:
             raise ValueError(f"{init} was trained with {start_from['model_config']}, not {model_config}")
         missing, unexpected = model.load_state_dict(start_from["model"], strict=not adds_blendshapes)
@@ -402,7 +403,7 @@ def run(sex: str, out: Path, quick: bool = False, resume: bool = False, device: 
         init: Path | None = None, pair_table_bytes: int | None = None,
         measurement_decorrelation: float | None = None, measurement_blendshapes: bool = False,
         blendshape_lr_scale: float | None = None,
-        consistency_mixed_fraction: float | None = None) -> TailorMeAutoencoder:
+        consistency_mixed_fraction: float | None = None, blendshape_level: int | None = None) -> TailorMeAutoencoder:
     """The ``train`` command: builds or loads the data of one sex, then ``train``.
 
     init: start from this checkpoint's weights (a fine-tuning run; see ``train``), on the same
@@ -434,7 +435,8 @@ def run(sex: str, out: Path, quick: bool = False, resume: bool = False, device: 
                  "consistency_mixed_fraction": consistency_mixed_fraction}
     train_config = dataclasses.replace(train_config, **{k: v for k, v in overrides.items() if v is not None})
     data_config = DataConfig(sex=sex, **data_values)
-    model_config = ModelConfig(measurement_blendshapes=measurement_blendshapes)
+    model_config = ModelConfig(measurement_blendshapes=measurement_blendshapes,
+                               **({} if blendshape_level is None else {"blendshape_level": blendshape_level}))
     loss_overrides = {"barlow_correlation": barlow_correlation, "measurement_decorrelation": measurement_decorrelation}
     loss_config = LossConfig(**{k: v for k, v in loss_overrides.items() if v is not None})
     t0 = time.perf_counter()

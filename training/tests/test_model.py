@@ -248,12 +248,14 @@ def test_init_starts_from_another_runs_weights(setup, tmp_path):
     assert ckpt["step"] == 0 and ckpt["init"]["step"] == 3 and len(ckpt["init"]["sha256"]) == 64
 
 
-def test_measurement_blendshapes_start_at_zero_and_keep_the_wrap_on_the_skeleton(setup, tmp_path):
-    """A fine-tune that adds the blendshapes starts from the same function; once they are
-    trained, a circumference input moves the skin through them but never the wrap."""
+@pytest.mark.parametrize("level", [1, 2])
+def test_measurement_blendshapes_start_at_zero_and_keep_the_wrap_on_the_skeleton(setup, tmp_path, level):
+    """A fine-tune that adds the blendshapes (on any hierarchy level) starts from the same
+    function; once they are trained, a circumference input moves the skin through them but
+    never the wrap."""
     short = dataclasses.replace(QUICK, steps=3, checkpoint_every=100, epoch_steps=100)
     base = train(setup[1], setup[0], tmp_path / "a", TINY, short, progress=False)
-    shaped = dataclasses.replace(TINY, measurement_blendshapes=True)
+    shaped = dataclasses.replace(TINY, measurement_blendshapes=True, blendshape_level=level)
     tuned = train(setup[1], setup[0], tmp_path / "b", shaped, dataclasses.replace(short, steps=0),
                   init=tmp_path / "a" / "last.pt", progress=False)
     x, m = _tensors(setup[1])
