@@ -22,12 +22,14 @@ from training.train import build_model
 from training.tests.test_model import TINY, _model, one_thread, setup  # noqa: F401  (fixtures)
 
 
-def _browser_decoder(setup, sphere_layers, blendshapes: bool = False):
+def _browser_decoder(setup, sphere_layers, blendshape_level: int = 0):
+    """blendshape_level 0: no measurement blendshapes; else their fields' hierarchy level."""
     skin, wrap, _, e_mask = sphere_layers
-    if not blendshapes:
+    if not blendshape_level:
         return graphs.BrowserDecoder(_model(setup), skin, wrap, e_mask).eval()
     torch.manual_seed(0)
-    model = build_model(dataclasses.replace(TINY, measurement_blendshapes=True), *setup)
+    model = build_model(dataclasses.replace(TINY, measurement_blendshapes=True, blendshape_level=blendshape_level),
+                        *setup)
     with torch.no_grad():
         model.skin_blendshapes.normal_(std=0.01)
         model.wrap_blendshapes.normal_(std=0.01)
@@ -76,9 +78,9 @@ def test_slot_major_layout_is_the_same_function(setup):
     torch.testing.assert_close(gradients[1], gradients[0], atol=1e-5, rtol=1e-4)
 
 
-@pytest.mark.parametrize("blendshapes", [False, True], ids=["plain", "measurement-blendshapes"])
-def test_onnx_decoder_and_gradient_match_torch(setup, sphere_layers, tmp_path, blendshapes):
-    decoder = _browser_decoder(setup, sphere_layers, blendshapes)
+@pytest.mark.parametrize("blendshape_level", [0, 1, 2], ids=["plain", "blendshapes-level-1", "blendshapes-level-2"])
+def test_onnx_decoder_and_gradient_match_torch(setup, sphere_layers, tmp_path, blendshape_level):
+    decoder = _browser_decoder(setup, sphere_layers, blendshape_level)
     use_slot_major_layout(decoder.model)  # as the export does
     z = torch.randn(1, TINY.latent_size)
     path = graphs.export_onnx(decoder, (z,), tmp_path / "decoder.onnx", ["z"], ["vertices"])
