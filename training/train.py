@@ -155,11 +155,11 @@ def _format_eta(seconds: float) -> str:
 def consistency_loss(model: TailorMeAutoencoder, measurer, z: torch.Tensor, config: TrainConfig,
                      rng: np.random.Generator) -> torch.Tensor:
     """L_C in mm (see TrainConfig): decode codes with moved measurement inputs and measure."""
-    from training.measurements import LENGTHS
+    from training.model.edit_directions import measurement_entries
+    from training.model.network import latent_layout
 
     k = min(config.consistency_samples, len(z))
-    nb, nl, ns = model.config.skeleton_latents, len(LENGTHS), model.config.soft_latents
-    entries = list(range(nb, nb + nl)) + list(range(nb + nl + ns, model.config.latent_size))
+    entries = torch.as_tensor(measurement_entries(dict(latent_layout(model.config))))
     delta = torch.from_numpy(rng.uniform(-config.consistency_change_m, config.consistency_change_m,
                                          (k, len(entries))).astype(np.float32)).to(z.device)
     mixed = mixed_codes(z, round(config.consistency_mixed_fraction * k), rng)
@@ -195,12 +195,13 @@ def evaluate(model: TailorMeAutoencoder, batches: list[tuple[torch.Tensor, torch
     moves), each counted into the total with its weight."""
     totals: dict[str, float] = {}
     rng = np.random.default_rng(VALIDATION_SEED)
-    own_codes = train_config and dataclasses.replace(train_config, consistency_mixed_fraction=0.0)
+    own_codes = (None if train_config is None  # L_C on the validation codes themselves, never mixes
+                 else dataclasses.replace(train_config, consistency_mixed_fraction=0.0))
     with torch.no_grad():
         for x, m in batches:
             x_hat, z = model(x, m)
             _, parts = quadruplet_loss(x_hat, x, model.x_std, z, model_config, loss_config)
-            if measurer is not None:  # on the validation codes themselves, never mixes
+            if measurer is not None:
                 parts["consistency_mm"] = float(consistency_loss(model, measurer, z, own_codes, rng))
                 parts["total"] += train_config.consistency_weight * parts["consistency_mm"]
             if locality is not None:

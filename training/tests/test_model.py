@@ -361,7 +361,6 @@ def test_a_fine_tune_decimates_on_its_checkpoints_template(tmp_path):
         hierarchy_template(SimpleNamespace(template_skin=template + 0.01), tmp_path / "weights.pt")
 
 
-
 def test_mixed_codes_lie_between_two_batch_codes_and_carry_no_gradient():
     from training.train import mixed_codes
 
