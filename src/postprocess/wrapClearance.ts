@@ -4,7 +4,8 @@
  * after it, each active wrap vertex is tested against the skin (winding numbers for the side,
  * the closest point for the distance), and where one lies outside or within the margin, the
  * three vertices of the skin triangle closest to it are moved out along the closest-point
- * direction until it would lie `marginM` beneath; a few rounds, since a moved skin tilts (six,
+ * direction until it would lie `marginM` beneath (a skin vertex for which that direction
+ * points inward, against its own normal, moves along its normal: where the skin folds); a few rounds, since a moved skin tilts (six,
  * and up to twelve while a wrap vertex is still outside rather than only too close). The
  * wrap never moves. The TypeScript reference of the WebAssembly build (src/wasm/pushout.ts,
  * `clearSkinOverWrap`), which the worker runs. */
@@ -26,7 +27,10 @@ export interface WrapClearanceStats {
 export const CLEARANCE_ROUNDS = 6;
 /** Rounds allowed while a wrap vertex is still outside the skin (not only within the margin):
  * on 20 soft-tissue-only 2σ samples from the mean female code six rounds left 27 outside in 11
- * bodies, up to twelve 11 in 5 (a one-off). */
+ * bodies, up to twelve 11 in 5 (a one-off). With the fold rule below, twelve rounds left 1
+ * outside in 1 of 52 soft-tissue-only bodies (16 at 1σ, 10 at 2σ, each sex) of the 17 December
+ * bundle, and 1 in 1 of 52 of the level-2 bundle; without it 85 in 5 and 52 in 8 (a one-off replay
+ * of the bodies the app decoded). */
 export const CLEARANCE_ROUNDS_OUTSIDE = 12;
 /** Rings of skin neighbours that follow a moved vertex; ring r moves by the smoothstep taper
  * w(r) = 1 − 3t² + 2t³, t = r / (SPREAD_RINGS + 1), of the seeds' move, so it falls smoothly
@@ -109,7 +113,15 @@ export function clearSkinOverWrap(skin: Float32Array, wrap: Float32Array, faces:
         const v = faces[3 * t + k];
         if (amount <= need[v]) continue;
         need[v] = amount;
-        move[3 * v] = amount * ux; move[3 * v + 1] = amount * uy; move[3 * v + 2] = amount * uz;
+        const nx = grid.normals[3 * v], ny = grid.normals[3 * v + 1], nz = grid.normals[3 * v + 2];
+        if (depth < 0 && ux * nx + uy * ny + uz * nz < 0) {
+          // A fold: covering this outside wrap vertex along u would move the skin vertex
+          // inward, against its own normal, and the next round finds a wrap vertex outside
+          // on the other side of the same triangle. It moves out along its normal instead.
+          move[3 * v] = amount * nx; move[3 * v + 1] = amount * ny; move[3 * v + 2] = amount * nz;
+        } else {
+          move[3 * v] = amount * ux; move[3 * v + 1] = amount * uy; move[3 * v + 2] = amount * uz;
+        }
       }
     }
     if (round === 0) stats.initialViolations = violators;

@@ -822,7 +822,13 @@ export function clearSkinOverWrap(margin: f64, tolerance: f64, cellSize0: f64, t
         const v = <i32>unchecked(faces[3 * qTriangle + k]);
         if (amount <= unchecked(diag[v])) continue;
         unchecked(diag[v] = amount);
-        unchecked(scratch[3 * v] = amount * mx); unchecked(scratch[3 * v + 1] = amount * my); unchecked(scratch[3 * v + 2] = amount * mz);
+        const nx = unchecked(normals[3 * v]), ny = unchecked(normals[3 * v + 1]), nz = unchecked(normals[3 * v + 2]);
+        if (depth < 0 && mx * nx + my * ny + mz * nz < 0) {
+          // A fold: the skin vertex moves out along its own normal (as in the oracle).
+          unchecked(scratch[3 * v] = amount * nx); unchecked(scratch[3 * v + 1] = amount * ny); unchecked(scratch[3 * v + 2] = amount * nz);
+        } else {
+          unchecked(scratch[3 * v] = amount * mx); unchecked(scratch[3 * v + 1] = amount * my); unchecked(scratch[3 * v + 2] = amount * mz);
+        }
       }
     }
     if (round == 0) statInitial = violators;
