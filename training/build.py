@@ -34,8 +34,14 @@ class BuildConfig:
     # best checkpoint is the one evaluated and exported. False: the first stage's.
     measurement_blendshapes: bool = True
     shape_steps: int = 300
-    shape_lr: float = 5e-5  # constant; a fresh Adam
-    blendshape_lr_scale: float = 4.0
+    shape_lr: float = 5e-5  # a fresh Adam
+    # The blendshapes' fields on hierarchy level 2 (~830 skin vertices), at 12 x lr, and lr
+    # falling linearly from the first step to 10 % by the last. On 150 validation codes the
+    # tapes' error at ±3 cm fell 5.77 / 7.10 -> 5.10 / 6.07 mm against level 1, 4 x and a
+    # constant lr, at ae 3.80 / 3.67 -> 3.84 / 3.70 mm (docs/notes/model.md, 20 December).
+    blendshape_level: int = 2
+    shape_lr_decay_from_step: int | None = 0
+    blendshape_lr_scale: float = 12.0
     threads_per_run: int = 1
     runs: Path = Path("runs")
     reports: Path = Path("training/reports")
@@ -85,6 +91,9 @@ def shape_command(config: BuildConfig, sex: str, resume: bool = False) -> list[s
                    "--consistency-weight", str(config.consistency_weight), "--consistency-from-step", "0",
                    "--threads", str(config.threads_per_run), "--out", str(final_run(config, sex)),
                    "--measurement-blendshapes", "--blendshape-lr-scale", str(config.blendshape_lr_scale),
+                   "--blendshape-level", str(config.blendshape_level),
+                   *([] if config.shape_lr_decay_from_step is None
+                     else ["--lr-decay-from-step", str(config.shape_lr_decay_from_step)]),
                    "--barlow-correlation", config.barlow_correlation, *(["--resume"] if resume else []))
 
 

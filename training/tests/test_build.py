@@ -22,6 +22,9 @@ def test_the_second_stage_fine_tunes_the_first_stages_best_checkpoint_with_blend
     assert "--measurement-blendshapes" in second and _value(second, "--steps") == str(config.shape_steps)
     assert _value(second, "--out") == str(final_run(config, "female")) != _value(first, "--out")
     assert _value(second, "--consistency-weight") == _value(first, "--consistency-weight")
+    assert _value(second, "--blendshape-level") == "2" and _value(second, "--lr-decay-from-step") == "0"
+    constant = shape_command(dataclasses.replace(config, shape_lr_decay_from_step=None), "female")
+    assert "--lr-decay-from-step" not in constant
     assert shape_command(config, "male", resume=True)[-1] == "--resume"
     # Without the second stage, the first stage's run is the one exported.
     plain = dataclasses.replace(config, measurement_blendshapes=False)
