@@ -7,7 +7,8 @@
  *   heap_growth_pct   memory of the page and its workers after 1,000 decodes vs before
  *   bundle_bytes      bytes the page downloads (transfer size) for one sex, cold
  *   model_view_collision_*  the model view's collision step once an edit settles (skin pushed over
- *                     the skeleton), on seeded random bodies at 1σ (informational, no target)
+ *                     the skeleton), on seeded random bodies at 1σ, and soft tissue only at 2σ
+ *                     (informational, no target)
  * Options: --json PATH, --sex female|male, --decodes N (timed decodes, default 200),
  *          --no-scan, --scan-samples N (random bodies, default 200), --scan-repeats N (fits per example, default 3),
  *          --no-build, --torch-weights PATH, --threads N (ORT threads, via ?threads=N; default: the app's). */
@@ -180,24 +181,31 @@ async function main() {
     results.heap_growth_pct = +(((after.bytes - before.bytes) / before.bytes) * 100).toFixed(1);
     results.heap_method = after.method;
 
-    // The model view's collision step on seeded random bodies (soft tissue only, then everything).
+    // The model view's collision step on seeded random bodies (soft tissue only, then everything,
+    // at 1σ; then soft tissue only at 2σ, where the pushed-out skin folds at armpits and wrists).
     const collisionSeed = 20261215;
     results.seeds = { ...results.seeds, model_view_collision: collisionSeed };
-    const steps = await page.evaluate(async (seed) => {
+    const allSteps = await page.evaluate(async (seed) => {
       const hook = window.__tailorme;
       const out = [];
-      for (const group of ['soft', 'all']) {
-        for (const code of hook.scan.randomCodes(10, 1, seed, group)) {
+      for (const [group, sigma] of [['soft', 1], ['all', 1], ['soft', 2]]) {
+        for (const code of hook.scan.randomCodes(10, sigma, seed, group)) {
           await hook.timeDecode(code);
           await hook.whenIdle();
-          out.push({ group, step: hook.lastCollisionStep() });
+          out.push({ group, sigma, step: hook.lastCollisionStep() });
         }
       }
       await hook.timeDecode(hook.meanCode());
       await hook.whenIdle();
       return out;
     }, collisionSeed);
+    const steps = allSteps.filter((s) => s.sigma === 1);
     const ran = steps.filter((s) => s.step);
+    const softAt2 = allSteps.filter((s) => s.sigma === 2 && s.step);
+    results.model_view_collision_2sigma_soft_bodies = allSteps.length - steps.length;
+    results.model_view_collision_2sigma_soft_wrap_outside = softAt2.reduce((sum, s) => sum + s.step.wrapOutside, 0);
+    results.model_view_collision_2sigma_soft_bodies_with_outside = softAt2.filter((s) => s.step.wrapOutside > 0).length;
+    results.model_view_collision_2sigma_soft_ms_p50 = softAt2.length ? +median(softAt2.map((s) => s.step.ms)).toFixed(1) : null;
     results.model_view_collision_bodies = steps.length;
     results.model_view_collision_ms_p50 = ran.length ? +median(ran.map((s) => s.step.ms)).toFixed(1) : null;
     results.model_view_collision_ms_max = ran.length ? +Math.max(...ran.map((s) => s.step.ms)).toFixed(1) : null;
@@ -208,6 +216,9 @@ async function main() {
       + `${steps.length} seeded 1σ bodies (10 soft tissue only, 10 of everything), ${ran.length} of them changed: `
       + `median ${results.model_view_collision_ms_p50} ms, skin vertices moved > 0.5 mm median ${results.model_view_collision_skin_vertices_moved_p50}, `
       + `largest move ${results.model_view_collision_skin_max_move_mm} mm, wrap vertices left outside ${results.model_view_collision_wrap_outside}`);
+    results.notes.push(`model view: the same on ${results.model_view_collision_2sigma_soft_bodies} seeded soft-tissue-only bodies at 2σ: `
+      + `median ${results.model_view_collision_2sigma_soft_ms_p50} ms, wrap vertices left outside `
+      + `${results.model_view_collision_2sigma_soft_wrap_outside} in ${results.model_view_collision_2sigma_soft_bodies_with_outside} bodies`);
 
     // Issue 5: fit the example scans, edit, post-process (scripts/bench-scan.mjs; --no-scan skips).
     if (!args.includes('--no-scan')) Object.assign(results, await benchScan(page, { sex, notes: results.notes,
@@ -238,6 +249,7 @@ async function main() {
     model_view_collision_ms_p50: ['', null],
     model_view_collision_skin_max_move_mm: ['', null],
     model_view_collision_wrap_outside: ['', null],
+    model_view_collision_2sigma_soft_wrap_outside: ['', null],
     ...scanTargets,
   };
   console.log(`\nTailorMe Web bench (${results.sex}, ${results.machine}, headless Chromium, wasm, ${results.ort_threads} thread(s))`);
