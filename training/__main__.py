@@ -83,6 +83,8 @@ def main(argv: list[str] | None = None) -> int:
                             "with --init it starts at zero on top of the checkpoint")
     train.add_argument("--blendshape-lr-scale", type=float, default=None,
                        help="lr of the measurement blendshapes as a multiple of --lr")
+    train.add_argument("--consistency-change-m", type=float, default=None,
+                       help="L_C moves each measurement input by δ ~ U(±this), meters (TrainConfig; default 0.03)")
     train.add_argument("--blendshape-level", type=int, default=None,
                        help="hierarchy level the blendshapes' direction fields live on (model.network.ModelConfig; default 1)")
     for parser_ in (train, build):
@@ -108,6 +110,7 @@ def main(argv: list[str] | None = None) -> int:
             measurement_decorrelation=args.measurement_decorrelation,
             measurement_blendshapes=args.measurement_blendshapes, blendshape_lr_scale=args.blendshape_lr_scale,
             consistency_mixed_fraction=args.consistency_mixed_fraction, blendshape_level=args.blendshape_level,
+            consistency_change_m=args.consistency_change_m,
             pair_table_bytes=None if args.pair_table_gb is None else int(args.pair_table_gb * 1024**3))
     elif args.command == "evaluate":
         from training.evaluation.report import evaluate

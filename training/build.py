@@ -42,6 +42,11 @@ class BuildConfig:
     blendshape_level: int = 2
     shape_lr_decay_from_step: int | None = 0
     blendshape_lr_scale: float = 12.0
+    # L_C's moves of the measurement inputs in the second stage, δ ~ U(±this) m: wider than the
+    # ±3 cm that `evaluate` asks for, so that ±3 cm lies inside the trained range rather than
+    # at its edge. Test-split measurement error 5.63 / 5.94 -> 4.85 / 4.73 mm against ±3 cm,
+    # validation reconstruction unchanged (docs/notes/model.md, 20 December).
+    shape_consistency_change_m: float = 0.045
     threads_per_run: int = 1
     runs: Path = Path("runs")
     reports: Path = Path("training/reports")
@@ -92,6 +97,7 @@ def shape_command(config: BuildConfig, sex: str, resume: bool = False) -> list[s
                    "--threads", str(config.threads_per_run), "--out", str(final_run(config, sex)),
                    "--measurement-blendshapes", "--blendshape-lr-scale", str(config.blendshape_lr_scale),
                    "--blendshape-level", str(config.blendshape_level),
+                   "--consistency-change-m", str(config.shape_consistency_change_m),
                    *([] if config.shape_lr_decay_from_step is None
                      else ["--lr-decay-from-step", str(config.shape_lr_decay_from_step)]),
                    "--barlow-correlation", config.barlow_correlation, *(["--resume"] if resume else []))

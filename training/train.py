@@ -47,6 +47,8 @@ class TrainConfig:
     # independent δ ~ U(±consistency_change_m), are decoded and measured (measure_torch.py),
     # and L_C = mean |m(decoded) - (m + δ)| in mm is added with ``consistency_weight``: the
     # decoder must honour the measurement inputs, which reconstruction alone never asks.
+    # The build's second stage moves them wider than the ±3 cm the report measures
+    # (build.BuildConfig.shape_consistency_change_m), so that ±3 cm is inside the range.
     consistency_weight: float = 0.0
     consistency_from_step: int = 0
     consistency_samples: int = 16
@@ -404,7 +406,8 @@ def run(sex: str, out: Path, quick: bool = False, resume: bool = False, device: 
         init: Path | None = None, pair_table_bytes: int | None = None,
         measurement_decorrelation: float | None = None, measurement_blendshapes: bool = False,
         blendshape_lr_scale: float | None = None,
-        consistency_mixed_fraction: float | None = None, blendshape_level: int | None = None) -> TailorMeAutoencoder:
+        consistency_mixed_fraction: float | None = None, blendshape_level: int | None = None,
+        consistency_change_m: float | None = None) -> TailorMeAutoencoder:
     """The ``train`` command: builds or loads the data of one sex, then ``train``.
 
     init: start from this checkpoint's weights (a fine-tuning run; see ``train``), on the same
@@ -433,7 +436,7 @@ def run(sex: str, out: Path, quick: bool = False, resume: bool = False, device: 
                  "consistency_from_step": consistency_from_step, "lr_decay_from_step": lr_decay_from_step,
                  "lr": lr, "locality_weight": locality_weight, "locality_from_step": locality_from_step,
                  "blendshape_lr_scale": blendshape_lr_scale,
-                 "consistency_mixed_fraction": consistency_mixed_fraction}
+                 "consistency_mixed_fraction": consistency_mixed_fraction, "consistency_change_m": consistency_change_m}
     train_config = dataclasses.replace(train_config, **{k: v for k, v in overrides.items() if v is not None})
     data_config = DataConfig(sex=sex, **data_values)
     model_config = ModelConfig(measurement_blendshapes=measurement_blendshapes,

@@ -23,6 +23,7 @@ def test_the_second_stage_fine_tunes_the_first_stages_best_checkpoint_with_blend
     assert _value(second, "--out") == str(final_run(config, "female")) != _value(first, "--out")
     assert _value(second, "--consistency-weight") == _value(first, "--consistency-weight")
     assert _value(second, "--blendshape-level") == "2" and _value(second, "--lr-decay-from-step") == "0"
+    assert _value(second, "--consistency-change-m") == "0.045" and "--consistency-change-m" not in first
     constant = shape_command(dataclasses.replace(config, shape_lr_decay_from_step=None), "female")
     assert "--lr-decay-from-step" not in constant
     assert shape_command(config, "male", resume=True)[-1] == "--resume"
