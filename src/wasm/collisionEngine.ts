@@ -15,14 +15,16 @@ export async function loadCollisionEngine(): Promise<CollisionEngine> {
   if (!pushOutWasmUrl) return { steps: REFERENCE_COLLISIONS, backend: 'typescript', wasm: null };
   try {
     const engine = await WasmPushOut.fromUrl(pushOutWasmUrl);
-    return {
-      steps: {
-        pushOut: (input) => engine.run(input),
-        clearSkinOverWrap: (skin, wrap, faces, active, adjacency) => engine.clearSkinOverWrap(skin, wrap, faces, active, adjacency),
-      },
-      backend: 'wasm', wasm: engine,
-    };
+    return { steps: wasmCollisionSteps(engine), backend: 'wasm', wasm: engine };
   } catch {
     return { steps: REFERENCE_COLLISIONS, backend: 'typescript', wasm: null };
   }
+}
+
+/** The two collision steps run by one instantiated WebAssembly module. */
+export function wasmCollisionSteps(engine: WasmPushOut): CollisionSteps {
+  return {
+    pushOut: (input) => engine.run(input),
+    clearSkinOverWrap: (skin, wrap, faces, active, adjacency) => engine.clearSkinOverWrap(skin, wrap, faces, active, adjacency),
+  };
 }

@@ -6,7 +6,7 @@
  * round. Skipped without the bundle. */
 import { readFileSync } from 'node:fs';
 import * as ort from 'onnxruntime-web/wasm';
-import { describe, expect, it } from 'vitest';
+import { beforeAll, describe, expect, it } from 'vitest';
 import { decodeInt32, decodeUint8 } from '../../src/geometry/base64';
 import type { HeadStitchJson, ModelInfo, TopologyJson } from '../../src/model/bundleTypes';
 import { codeSampler, sampleCode, seededUniform } from '../../src/model/latentSpace';
@@ -14,6 +14,7 @@ import { pointsOutside, solidContainment } from '../../src/postprocess/containme
 import { parseHeadStitch } from '../../src/postprocess/headStitch';
 import { ALL_STEPS, postprocessLayers, REFERENCE_COLLISIONS, resolveCollisions } from '../../src/postprocess/postprocessLayers';
 import { buildCollisionTopology, buildPostprocessTopology } from '../../src/postprocess/postprocessTopology';
+import { wasmCollisionSteps } from '../../src/wasm/collisionEngine';
 import { WasmPushOut } from '../../src/wasm/pushOutWasm';
 import { bundlePath, hasBundleFile, readBundleJson } from './bundleFiles';
 import { compileWasm } from './wasmBuild';
@@ -53,6 +54,10 @@ describe.skipIf(!files.every((f) => hasBundleFile(`female/${f}`)))('post-process
 });
 
 describe.skipIf(!files.every((f) => hasBundleFile(`female/${f}`)))('soft-tissue edits of female bodies (wrap fixed)', () => {
+  let wasm: WasmPushOut;
+  beforeAll(async () => {
+    wasm = await WasmPushOut.fromBytes(compileWasm());
+  }, 60_000);
   // Soft-tissue-only codes as the app samples them (the Playwright test's body is 1σ, seed 703).
   it.each([[1, 703], [2, 3], [2, 6]])('%iσ, seed %i: the WebAssembly collision step equals the oracle', async (sigma, seed) => {
     const { info, topology, session, decode } = await openFemaleDecoder();
@@ -62,12 +67,8 @@ describe.skipIf(!files.every((f) => hasBundleFile(`female/${f}`)))('soft-tissue 
     const code = sampleCode(info.latents, info.mean_code, sigma, 'soft', seededUniform(seed), codeSampler(info.latents, info.code_correlation));
     const decoded = await decode(code);
     const skin = decoded.slice(0, 3 * n), wrap = decoded.slice(3 * n);
-    const wasm = await WasmPushOut.fromBytes(compileWasm());
     const reference = resolveCollisions(skin, wrap, collision, 'wrap', REFERENCE_COLLISIONS);
-    const built = resolveCollisions(skin, wrap, collision, 'wrap', {
-      pushOut: (input) => wasm.run(input),
-      clearSkinOverWrap: (s, w, faces, active, adjacency) => wasm.clearSkinOverWrap(s, w, faces, active, adjacency),
-    });
+    const built = resolveCollisions(skin, wrap, collision, 'wrap', wasmCollisionSteps(wasm));
     console.log(`${sigma}σ seed ${seed}: wrap clearance ${JSON.stringify(reference.clearance)}`);
     expect(reference.clearance!.initialViolations).toBeGreaterThan(100);
     expect(built.clearance).toEqual(reference.clearance);
