@@ -4,6 +4,7 @@
 import type { InferenceSession, Tensor } from 'onnxruntime-web';
 import { AssetError } from '../model/assets';
 import type { ModelInfo } from '../model/bundleTypes';
+import type { DecoderPartFeed } from '../model/decoderParts';
 import type { LatentUnits } from './latentUnits';
 
 /** More start steps than this in model.json means a corrupt bundle (the export writes 3). */
@@ -45,14 +46,19 @@ function skinL1(decoded: Float32Array, skin: Float32Array): number {
   return sum / skin.length;
 }
 
-type TensorClass = new (type: 'float32', data: Float32Array, dims: readonly number[]) => Tensor;
+interface TensorClass {
+  new (type: 'float32', data: Float32Array, dims: readonly number[]): Tensor;
+  new (type: 'int64', data: BigInt64Array, dims: readonly number[]): Tensor;
+}
 
 /** A FitModel over onnxruntime sessions (created by the caller, so node tests and the
  * browser worker each set up the runtime their way). Runs are never concurrent: the fit is
  * a sequence of awaited calls. */
 export class OrtFitModel implements FitModel {
   constructor(private readonly TensorType: TensorClass, private readonly sessions: {
-    encoder: InferenceSession; fit: InferenceSession; decoder: InferenceSession;
+    encoder: InferenceSession; fit: InferenceSession;
+    /** decoder.onnx, and the feed of its part input that selects both layers (decoderParts.ts). */
+    decoder: InferenceSession; decoderPart: DecoderPartFeed;
     /** start_step.onnx with the number of times to run it (model.json's start_step.steps). */
     startStep?: { session: InferenceSession; steps: number };
   }, readonly vertexCount: number, readonly codeSize: number, readonly units: LatentUnits) {}
@@ -97,7 +103,10 @@ export class OrtFitModel implements FitModel {
 
   async decode(code: Float32Array): Promise<Float32Array> {
     const s = this.sessions.decoder;
-    const out = await this.run(s, { [s.inputNames[0]]: new this.TensorType('float32', code, [1, this.codeSize]) });
+    const { input, value } = this.sessions.decoderPart;
+    const codeInput = s.inputNames.find((name) => name !== input) ?? 'z';
+    const out = await this.run(s, { [codeInput]: new this.TensorType('float32', code, [1, this.codeSize]),
+      [input]: new this.TensorType('int64', value, []) });
     return out[s.outputNames[0]];
   }
 }

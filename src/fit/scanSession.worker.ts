@@ -5,6 +5,7 @@ import * as ort from 'onnxruntime-web/wasm';
 import wasmUrl from 'onnxruntime-web/ort-wasm-simd-threaded.wasm?url';
 import { AssetError, fetchManifest, VerifiedAssets } from '../model/assets';
 import { loadBodyAssets, type BodyAssets } from '../model/bodyAssets';
+import { decoderPartFeed } from '../model/decoderParts';
 import type { HeadStitchJson, TopologyJson } from '../model/bundleTypes';
 import { decodeInt32, decodeUint8 } from '../geometry/base64';
 import { layeredBodyGeometry, type LayerTopology } from '../geometry/layeredBody';
@@ -80,7 +81,8 @@ async function load(sex: 'female' | 'male', modelsUrl: string): Promise<void> {
   ]);
   const n = assets.info.vertex_count;
   const model = new OrtFitModel(ort.Tensor, {
-    encoder, fit, decoder, startStep: startStep ? { session: startStep, steps: startSteps } : undefined,
+    encoder, fit, decoder, decoderPart: decoderPartFeed(assets.info.decoder, 'both', `${sex}/model.json`),
+    startStep: startStep ? { session: startStep, steps: startSteps } : undefined,
   }, n, assets.info.mean_code.length, LatentUnits.fromLatents(assets.info.latents));
   const meanDecoded = await model.decode(Float32Array.from(assets.info.mean_code));
   const meanSkin = meanDecoded.slice(0, 3 * n);

@@ -3,12 +3,17 @@
  * backlog, and the latest value always wins). When decoding goes idle, the bones are warped
  * (when the shown body wants them), after the collision step when it is switched on. */
 import type { Sex } from './bundleTypes';
-import type { DecodedBody, LoadedModel, WarpedBones, WorkerRequest, WorkerResponse } from './protocol';
+import type { DecodedBody, DecodedLayers, LoadedModel, WarpedBones, WorkerRequest, WorkerResponse } from './protocol';
 
 export interface ModelClientEvents {
   ready(model: LoadedModel): void;
-  /** `latest`: no newer code is waiting, so this body shows the current state. */
+  /** A decode's first answer: the layers to draw (the readings follow in `decoded`). */
+  layers(layers: DecodedLayers): void;
+  /** The whole body once its readings arrive. `latest`: no newer code is in flight or waiting,
+   * so this body shows the current state. */
   decoded(body: DecodedBody, latest: boolean): void;
+  /** Whether the wrap is drawn (its normals then come with the layers). */
+  wrapShown(): boolean;
   /** Whether the shown body needs the model worker's bone warp: not while a fitted scan is
    * shown, whose own worker warps the person's bones (the two warps had competed for the cores). */
   wantsBones(): boolean;
@@ -32,6 +37,8 @@ export class BodyModelClient {
   private inFlight: number | null = null;
   private waiting: Float32Array | null = null;
   private bonesRequested = false;
+  /** The layers of the last decode, until its readings arrive. */
+  private drawn: DecodedLayers | null = null;
 
   constructor(private readonly events: ModelClientEvents, private readonly modelsUrl: string) {
     this.worker = new Worker(new URL('./model.worker.ts', import.meta.url), { type: 'module', name: 'tailorme-model' });
@@ -42,6 +49,7 @@ export class BodyModelClient {
   load(sex: Sex): void {
     this.inFlight = null;
     this.waiting = null;
+    this.drawn = null;
     this.send({ type: 'load', sex, modelsUrl: this.modelsUrl, threads: requestedOrtThreads() });
   }
 
@@ -67,7 +75,7 @@ export class BodyModelClient {
     const requestId = this.nextRequestId++;
     this.inFlight = requestId;
     this.bonesRequested = false;
-    this.send({ type: 'decode', requestId, code }, [code.buffer]);
+    this.send({ type: 'decode', requestId, code, wrapShown: this.events.wrapShown() }, [code.buffer]);
   }
 
   private send(request: WorkerRequest, transfer: Transferable[] = []): void {
@@ -80,17 +88,29 @@ export class BodyModelClient {
         this.events.ready(message.model);
         break;
       case 'decoded': {
-        if (message.body.requestId !== this.inFlight) return;
+        const { layers } = message;
+        if (layers.requestId !== this.inFlight) return;
         this.inFlight = null;
-        this.events.decoded(message.body, this.waiting === null);
+        this.drawn = layers;
+        this.events.layers(layers);
         if (this.waiting) {
           const next = this.waiting;
           this.waiting = null;
           this.dispatch(next);
         } else if (!this.bonesRequested && this.events.wantsBones()) {
           this.bonesRequested = true;
-          this.send({ type: 'bones', requestId: message.body.requestId, resolveCollisions: this.events.resolvesCollisions() });
+          this.send({ type: 'bones', requestId: layers.requestId, resolveCollisions: this.events.resolvesCollisions() });
         }
+        break;
+      }
+      case 'measured': {
+        const { body } = message;
+        const layers = this.drawn;
+        if (!layers || layers.requestId !== body.requestId) return;
+        this.drawn = null;
+        const wrapNormals = layers.wrapNormals ?? body.wrapNormals;
+        if (!wrapNormals) return; // the worker sends them in one of the two answers
+        this.events.decoded({ ...layers, ...body.readings, wrapNormals }, this.idle);
         break;
       }
       case 'bones':

@@ -41,7 +41,13 @@ export interface ModelInfo {
   sex: Sex;
   vertex_count: number;
   files: Record<string, string>;
-  decoder: { input: string; input_shape: number[]; output: string; output_shape: number[] };
+  /** decoder.onnx; `part_input` picks both layers, the skin or the wrap (decoderParts.ts), and
+   * `wrap_reads` says which code entries the wrap part reads. */
+  decoder: {
+    input: string; input_shape: number[]; output: string; output_shape: number[];
+    part_input?: string; parts?: Partial<Record<'both' | 'skin' | 'wrap', number>>;
+    wrap_reads?: 'skeleton group' | 'all';
+  };
   /** start_step.onnx (skin, decoder vertices, z) → z_next, run `steps` times after the skin
    * encoder; bundles without it start the fit from the encoder's code. */
   start_step?: { steps: number };

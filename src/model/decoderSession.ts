@@ -9,6 +9,7 @@
  * session creation hung. In a chunk of its own ORT loads nothing of ours into its pthreads (and
  * `model.worker.ts` also installs no handler in a thread named em-pthread). */
 import type * as Ort from 'onnxruntime-web/wasm';
+import type { DecoderPartFeed } from './decoderParts';
 
 /** How ORT runs on this page: threads, and why this many. */
 export interface OrtRuntime {
@@ -68,14 +69,17 @@ export class DecoderSession {
     return new DecoderSession(ort, session, input, output, inputShape);
   }
 
-  /** Decodes one code; the output is ORT's own copy (never pre-allocated outputs). */
-  async decode(code: Float32Array): Promise<Float32Array> {
-    const tensor = new this.ort.Tensor('float32', code, this.inputShape);
-    const results = await this.session.run({ [this.input]: tensor });
+  /** Decodes one code, the part that `part` selects (decoderParts.ts); the output is ORT's own
+   * copy (never pre-allocated outputs). */
+  async decode(code: Float32Array, part: DecoderPartFeed): Promise<Float32Array> {
+    const feeds = {
+      [this.input]: new this.ort.Tensor('float32', code, this.inputShape),
+      [part.input]: new this.ort.Tensor('int64', part.value, []),
+    };
+    const results = await this.session.run(feeds);
     const output = results[this.output];
     const data = output.data as Float32Array;
     output.dispose();
-    tensor.dispose();
     return data;
   }
 

@@ -1,5 +1,7 @@
 /** The model worker: owns the ORT session of the current sex, decodes codes into skin and
- * wrap (with normals, measurements, tapes) and embeds the high-res bones in the wrap; once an
+ * wrap (with normals, measurements, tapes) and embeds the high-res bones in the wrap. It
+ * decodes the skin itself while a worker of its own decodes the wrap (wrapDecoder.ts), so
+ * the two parts of decoder.onnx run at once on two cores; once an
  * edit settles, the collision step (in collision.worker.ts) pushes the skin out over the wrap
  * (switchable in the page). Decodes run one at a time; the bone warp runs in slices, and both
  * it and the wait for the collision step give way to any new decode. */
@@ -8,16 +10,21 @@ import { loadBodyAssets, type BodyAssets } from './bodyAssets';
 import { DecoderSession, ortRuntime, preloadRuntime } from './decoderSession';
 import type { CollisionRequest, CollisionResponse, LoadedModel, SettledBody, WorkerRequest, WorkerResponse } from './protocol';
 import { vertexNormals } from '../geometry/normals';
-import { layeredBodyGeometry, type LayerTopology } from '../geometry/layeredBody';
+import { bodyReadings, layersGeometry, type LayerTopology } from '../geometry/layeredBody';
+import { addSkinInRegionE, decoderPartFeed, wrapCodeEntries, type DecoderPartFeed } from './decoderParts';
+import { WrapDecoder } from './wrapDecoder';
 import { addWrapResidual, bonesFollowingRegion, wrapResidualWeights, type WrapResidualWeights } from '../geometry/boneEmbedding';
 import { rbfCoefficients, warpPoints } from '../geometry/rbf';
 
 interface LoadedState {
   assets: BodyAssets;
+  /** The skin part of decoder.onnx, run here; the wrap part runs in `wrapDecoder`. */
   session: DecoderSession;
+  skinPart: DecoderPartFeed;
+  wrapDecoder: WrapDecoder;
   topology: LayerTopology;
-  /** The last decoder output (ORT's own copy, kept as it is: skin rows, then wrap rows). */
-  lastOutput: Float32Array | null;
+  /** The last decoded layers (kept for the bone warp and the collision step). */
+  lastLayers: { skin: Float32Array; wrap: Float32Array } | null;
   /** The last decode's times, which its settled body carries on. */
   lastTimings: { inferenceMs: number; totalMs: number };
   /** Whether the collision worker holds this model's triangulation (sent at the first step). */
@@ -30,7 +37,7 @@ interface LoadedState {
 const scope = self as unknown as DedicatedWorkerGlobalScope;
 let loaded: LoadedState | null = null;
 let loading: Promise<void> | null = null;
-let pendingDecode: { requestId: number; code: Float32Array } | null = null;
+let pendingDecode: { requestId: number; code: Float32Array; wrapShown: boolean } | null = null;
 let pendingBones: { requestId: number; resolveCollisions: boolean } | null = null;
 let pumping: Promise<void> | null = null;
 
@@ -121,21 +128,39 @@ async function load(request: Extract<WorkerRequest, { type: 'load' }>): Promise<
   pendingBones = null;
   interruptWait?.();
   if (pumping) await pumping;
-  if (previous) await previous.session.release();
+  if (previous) {
+    previous.wrapDecoder.terminate();
+    await previous.session.release();
+  }
   const ort = ortRuntime(request.threads ?? null, self.crossOriginIsolated, navigator.hardwareConcurrency || 1);
   preloadRuntime(ort.threads); // ORT's chunk loads while the assets are fetched and verified
   const manifest = await fetchManifest(request.modelsUrl);
   const verified = new VerifiedAssets(request.modelsUrl, manifest);
   const assets = await loadBodyAssets(verified, request.sex);
   const { info } = assets;
-  const session = await DecoderSession.create(assets.decoderBytes, info.decoder.input, info.decoder.output,
-    info.decoder.input_shape, ort.threads);
+  const file = `${request.sex}/model.json`;
+  const skinPart = decoderPartFeed(info.decoder, 'skin', file);
+  const { input, output, input_shape: inputShape } = info.decoder;
+  // The wrap decoder's worker starts its session while this one starts the skin's.
+  const wrapDecoder = new WrapDecoder(assets.decoderBytes, input, output, inputShape,
+    decoderPartFeed(info.decoder, 'wrap', file), wrapCodeEntries(info));
+  let session: DecoderSession;
+  try {
+    [session] = await Promise.all([DecoderSession.create(assets.decoderBytes, input, output, inputShape, ort.threads),
+      wrapDecoder.whenReady()]);
+  } catch (error) {
+    wrapDecoder.terminate();
+    throw error;
+  }
   const warmup = Float32Array.from(info.mean_code);
-  for (let i = 0; i < 2; i++) await session.decode(warmup);
+  for (let i = 0; i < 2; i++) {
+    warmup[0] = info.mean_code[0] + i; // two different skeleton codes: the wrap part runs too
+    await Promise.all([session.decode(warmup, skinPart), wrapDecoder.decode(warmup)]);
+  }
   const vertexCount = info.vertex_count;
   loaded = {
-    assets, session, lastOutput: null, lastTimings: { inferenceMs: 0, totalMs: 0 }, collisionTopologySent: false, boneResidual: null,
-    topology: { vertexCount, faces: assets.faces },
+    assets, session, skinPart, wrapDecoder, lastLayers: null, lastTimings: { inferenceMs: 0, totalMs: 0 },
+    collisionTopologySent: false, boneResidual: null, topology: { vertexCount, faces: assets.faces },
   };
   const model: LoadedModel = {
     sex: request.sex, info, faces: assets.faces, boneFaces: assets.boneFaces,
@@ -147,17 +172,28 @@ async function load(request: Extract<WorkerRequest, { type: 'load' }>): Promise<
   post({ type: 'ready', model });
 }
 
-async function decode(state: LoadedState, requestId: number, code: Float32Array): Promise<void> {
+/** Both parts at once: the wrap in its worker (or kept, when the edit left the entries it reads
+ * alone), the skin here; then the skin's region-E rows are added to the wrap. What the view
+ * draws is posted first; the readings (and the wrap's normals, when the wrap is hidden)
+ * follow in a second message, so the body on screen never waits for them. */
+async function decode(state: LoadedState, requestId: number, code: Float32Array, wrapShown: boolean): Promise<void> {
   const started = performance.now();
-  const output = await state.session.decode(code);
+  const wrapRows = state.wrapDecoder.decode(code);
+  const skin = await state.session.decode(code, state.skinPart);
+  const wrap = addSkinInRegionE((await wrapRows).rows.slice(), skin, state.assets.regionE);
   const inferenceMs = performance.now() - started;
-  const body = layeredBodyGeometry(output, state.topology, state.assets.measurements);
-  state.lastOutput = output;
-  const tapes = body.tapes;
-  const transfer: Transferable[] = [body.skin.buffer, body.wrap.buffer, body.skinNormals.buffer, body.wrapNormals.buffer,
-    ...Object.values(tapes).map((t) => t.hull.buffer)];
+  const { faces } = state.topology;
+  const skinNormals = vertexNormals(skin, faces);
+  const wrapNormals = wrapShown ? vertexNormals(wrap, faces) : null;
+  const kept = { skin: skin.slice(), wrap: wrap.slice() };
+  state.lastLayers = kept;
   state.lastTimings = { inferenceMs, totalMs: performance.now() - started };
-  post({ type: 'decoded', body: { requestId, ...body, ...state.lastTimings } }, transfer);
+  const drawn: Transferable[] = [skin.buffer, wrap.buffer, skinNormals.buffer, ...(wrapNormals ? [wrapNormals.buffer] : [])];
+  post({ type: 'decoded', layers: { requestId, skin, wrap, skinNormals, wrapNormals, ...state.lastTimings } }, drawn);
+  const readings = bodyReadings(kept.skin, kept.wrap, state.topology, state.assets.measurements);
+  const lateNormals = wrapNormals ? null : vertexNormals(kept.wrap, faces);
+  const transfer: Transferable[] = [...(lateNormals ? [lateNormals.buffer] : []), ...Object.values(readings.tapes).map((t) => t.hull.buffer)];
+  post({ type: 'measured', body: { requestId, readings, wrapNormals: lateNormals } }, transfer);
 }
 
 /** The bone warp in slices of vertices, then the wrap's residual (boneEmbedding.ts); returns
@@ -166,10 +202,8 @@ async function decode(state: LoadedState, requestId: number, code: Float32Array)
  * inside E the wrap is the skin at the template offset, and the skull, hand and foot bones
  * follow the skin that the decoder gives those regions. */
 async function warpBones(state: LoadedState, requestId: number, withCollisions: boolean): Promise<boolean> {
-  if (!state.lastOutput) return false;
-  const n = 3 * state.topology.vertexCount;
-  const skin = state.lastOutput.subarray(0, n);
-  const wrap = state.lastOutput.subarray(n, 2 * n);
+  if (!state.lastLayers) return false;
+  const { skin, wrap } = state.lastLayers;
   const started = performance.now();
   const coefficients = rbfCoefficients(state.assets.rbf, wrap);
   const bones = state.assets.boneVertices;
@@ -224,11 +258,7 @@ async function settleCollisions(state: LoadedState, requestId: number, skin: Flo
     maxMove = Math.max(maxMove, d);
   }
   if (maxMove === 0) return null;
-  const n = 3 * state.topology.vertexCount;
-  const rows = new Float32Array(2 * n);
-  rows.set(resolvedSkin, 0);
-  rows.set(wrap, n);
-  const body = layeredBodyGeometry(rows, state.topology, state.assets.measurements);
+  const body = layersGeometry(resolvedSkin, wrap.slice(), state.topology, state.assets.measurements);
   const ms = performance.now() - started;
   return { requestId, ...body, ...state.lastTimings, skinVerticesMoved: moved, skinMaxMoveMm: 1000 * maxMove,
     wrapOutside: response.wrapOutside, collisionMs: ms, backend: response.backend };
@@ -245,9 +275,9 @@ async function runQueue(): Promise<void> {
     while (loaded && (pendingDecode || pendingBones !== null)) {
       const state = loaded;
       if (pendingDecode) {
-        const { requestId, code } = pendingDecode;
+        const { requestId, code, wrapShown } = pendingDecode;
         pendingDecode = null;
-        await decode(state, requestId, code);
+        await decode(state, requestId, code, wrapShown);
       } else if (pendingBones !== null) {
         const { requestId, resolveCollisions: withCollisions } = pendingBones;
         pendingBones = null;
@@ -269,7 +299,7 @@ if (!isOrtThread) scope.onmessage = (event: MessageEvent<WorkerRequest>) => {
   if (request.type === 'load') {
     loading = (loading ?? Promise.resolve()).then(() => load(request)).catch(reportError).then(() => pump());
   } else if (request.type === 'decode') {
-    pendingDecode = { requestId: request.requestId, code: request.code };
+    pendingDecode = { requestId: request.requestId, code: request.code, wrapShown: request.wrapShown };
     interruptWait?.();
     if (loaded) void pump();
   } else if (request.type === 'bones') {

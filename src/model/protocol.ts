@@ -1,13 +1,15 @@
 /** Messages between the UI thread and the model worker (which owns the ORT sessions).
  * Vertex arrays travel as transferred buffers; nothing here touches the DOM. */
 import type { ModelInfo, Sex } from './bundleTypes';
-import type { LayeredBodyGeometry } from '../geometry/layeredBody';
+import type { BodyReadings, LayeredBodyGeometry } from '../geometry/layeredBody';
 import type { CodeSampler, EditDirections } from './latentSpace';
 
 export type WorkerRequest =
   /** `threads`: ORT threads asked for (null: the default); one when not cross-origin isolated. */
   | { type: 'load'; sex: Sex; modelsUrl: string; threads: number | null }
-  | { type: 'decode'; requestId: number; code: Float32Array }
+  /** `wrapShown`: the wrap is drawn, so its normals belong in the first answer (else they come
+   * with the readings). */
+  | { type: 'decode'; requestId: number; code: Float32Array; wrapShown: boolean }
   /** Embed the high-res bones in the last decoded wrap (abandoned if a decode arrives); with
    * `resolveCollisions`, first push the skin out over that wrap (the skeleton is kept). */
   | { type: 'bones'; requestId: number; resolveCollisions: boolean };
@@ -35,6 +37,27 @@ export interface LoadedModel {
   threads: number;
   threadsNote: string;
   loadMs: number;
+}
+
+/** The first answer to a decode, what the view draws: both layers, the skin's normals, and the
+ * wrap's when the wrap is shown. It is posted before the readings are measured, so the body
+ * on screen never waits for them. */
+export interface DecodedLayers {
+  requestId: number;
+  skin: Float32Array;
+  wrap: Float32Array;
+  skinNormals: Float32Array;
+  /** Null when the wrap was hidden at the request: then they come in `MeasuredLayers`. */
+  wrapNormals: Float32Array | null;
+  inferenceMs: number;
+  totalMs: number;
+}
+
+/** The second answer: the readings of that body, and the wrap's normals if they were left out. */
+export interface MeasuredLayers {
+  requestId: number;
+  readings: BodyReadings;
+  wrapNormals: Float32Array | null;
 }
 
 /** A decoded body: the layered geometry the worker derived from one decoder output. */
@@ -71,7 +94,8 @@ export interface WarpedBones {
 
 export type WorkerResponse =
   | { type: 'ready'; model: LoadedModel }
-  | { type: 'decoded'; body: DecodedBody }
+  | { type: 'decoded'; layers: DecodedLayers }
+  | { type: 'measured'; body: MeasuredLayers }
   | { type: 'bones'; bones: WarpedBones }
   | { type: 'bonesSkipped'; requestId: number }
   | { type: 'error'; message: string; file?: string };

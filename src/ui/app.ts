@@ -4,7 +4,7 @@ import { AssetError, fetchManifest, VerifiedAssets } from '../model/assets';
 import { BodyModelClient } from '../model/bodyModelClient';
 import { SEXES, type ModelInfo, type Sex } from '../model/bundleTypes';
 import { sampleCode, seededUniform, type LatentGroup } from '../model/latentSpace';
-import type { DecodedBody, LoadedModel, SettledBody } from '../model/protocol';
+import type { DecodedBody, DecodedLayers, LoadedModel, SettledBody } from '../model/protocol';
 import { BodyView, type ViewDirection } from '../view/bodyView';
 import { BodyStore } from './bodyStore';
 import { DEFAULT_DENSITY_KG_PER_M3, type BodyState } from './bodyState';
@@ -44,7 +44,12 @@ export class App {
   private hashTimer = 0;
   private idleWaiters: (() => void)[] = [];
   private boneWaiters: (() => void)[] = [];
+  /** Called when a decode's layers are drawn, and when its readouts are shown. */
   private decodeListeners: (() => void)[] = [];
+  private readoutListeners: (() => void)[] = [];
+  /** The timings of the last layers drawn. */
+  private drawnTimings: { inferenceMs: number; workerMs: number } | null = null;
+  private drawnSkin: Float32Array | null = null;
   private shownIsCurrent = false;
   private bonesAreCurrent = false;
   private firstBodyMs: number | null = null;
@@ -58,6 +63,10 @@ export class App {
     this.store = new BodyStore({ sex, code: [], densityKgPerM3: DEFAULT_DENSITY_KG_PER_M3 });
     this.client = new BodyModelClient({
       ready: (model) => this.onReady(model),
+      layers: (layers) => {
+        if (!this.scanPanel.active) this.showLayers(layers);
+      },
+      wrapShown: () => byId<HTMLInputElement>('show-wrap').checked,
       decoded: (body, latest) => {
         if (!this.scanPanel.interceptDecoded(body, latest)) this.onDecoded(body, latest);
       },
@@ -166,16 +175,30 @@ export class App {
     }
   }
 
+  /** A decode's first answer: the layers go to the view at once (the readings follow). */
+  private showLayers(layers: DecodedLayers): void {
+    this.drawnSkin = layers.skin;
+    this.view.setSkinAndWrap(layers.skin, layers.skinNormals, layers.wrap, layers.wrapNormals);
+    this.drawnTimings = { inferenceMs: layers.inferenceMs, workerMs: layers.totalMs };
+    for (const listener of this.decodeListeners.splice(0)) listener();
+  }
+
+  /** A whole body: a decode once its readings arrived, or a fitted person of the scan flow. */
   private onDecoded(body: DecodedBody, latest: boolean): void {
     this.shown = body;
     this.settledShown = null;
     this.decodes++;
-    this.view.setSkinAndWrap(body.skin, body.skinNormals, body.wrap, body.wrapNormals);
+    // A decode's layers are drawn already (showLayers): only the wrap's late normals are new.
+    const drawn = body.skin === this.drawnSkin;
+    if (drawn) this.view.setWrapNormals(body.wrapNormals);
+    else this.view.setSkinAndWrap(body.skin, body.skinNormals, body.wrap, body.wrapNormals);
     this.updateReadouts();
     this.showTape();
     if (this.firstBodyMs === null) this.view.afterNextRender(() => (this.firstBodyMs ??= performance.now()));
-    byId('loading').hidden = true;
-    for (const listener of this.decodeListeners.splice(0)) listener();
+    const loading = byId('loading');
+    if (!loading.hidden) loading.hidden = true; // set once: setting it again costs a style pass per decode
+    if (!drawn) for (const listener of this.decodeListeners.splice(0)) listener();
+    for (const listener of this.readoutListeners.splice(0)) listener();
     if (latest && this.loadingSex === null) {
       this.shownIsCurrent = true;
       this.flushIdle();
@@ -397,12 +420,12 @@ export class App {
         const tape = this.activeTape && this.shown?.tapes[this.activeTape];
         return tape ? { name: this.activeTape!, points: tape.hull.length / 2 } : null;
       },
-      lastDecodeTimings: () => (this.shown ? { inferenceMs: this.shown.inferenceMs, workerMs: this.shown.totalMs } : null),
+      lastDecodeTimings: () => this.drawnTimings,
       pauseRendering: (paused) => this.view.setPaused(paused),
       meanCode: () => this.loadedModel?.info.mean_code.slice() ?? [],
-      timeDecode: (code) => new Promise((resolve) => {
+      timeDecode: (code, until = 'drawn') => new Promise((resolve) => {
         const started = performance.now();
-        this.decodeListeners.push(() => resolve(performance.now() - started));
+        (until === 'drawn' ? this.decodeListeners : this.readoutListeners).push(() => resolve(performance.now() - started));
         this.store.setCode(code);
       }),
       info: () => ({ sex: this.store.state.sex, bytesFetched: this.loadedModel?.bytesFetched ?? 0,

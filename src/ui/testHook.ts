@@ -23,12 +23,14 @@ export interface TailorMeTestHook {
   boneRegionE(): number[];
   /** The model view's last collision step (null: off, or nothing to move on the body shown). */
   lastCollisionStep(): { skinVerticesMoved: number; skinMaxMoveMm: number; wrapOutside: number; ms: number; backend: string } | null;
-  /** Sets a code through the store and resolves with ms until its geometry is in the buffers. */
-  timeDecode(code: number[]): Promise<number>;
+  /** Sets a code through the store and resolves with ms until its layers are in the buffers
+   * ('drawn', the default), or until its readouts are shown as well ('readouts'). */
+  timeDecode(code: number[], until?: 'drawn' | 'readouts'): Promise<number>;
   meanCode(): number[];
   /** The circumference whose tape line is drawn, with its hull point count. */
   tape(): { name: string; points: number } | null;
-  /** Worker-side times of the last decode: ORT run, and run + normals + measurements. */
+  /** Worker-side times of the last layers drawn: both decoder parts (skin here, wrap in its
+   * worker, at once), and that plus the normals, until the layers were posted. */
   lastDecodeTimings(): { inferenceMs: number; workerMs: number } | null;
   /** Pauses drawing (geometry buffers are still updated) so decodes are timed apart from it. */
   pauseRendering(paused: boolean): void;

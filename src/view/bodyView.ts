@@ -96,7 +96,8 @@ export class BodyView {
     this.framed = false;
   }
 
-  setSkinAndWrap(skin: Float32Array, skinNormals: Float32Array, wrap: Float32Array, wrapNormals: Float32Array): void {
+  /** New layers (wrapNormals null: the wrap's normals come later, by setWrapNormals). */
+  setSkinAndWrap(skin: Float32Array, skinNormals: Float32Array, wrap: Float32Array, wrapNormals: Float32Array | null): void {
     updateGeometry(this.skin.geometry, skin, skinNormals);
     updateGeometry(this.wrap.geometry, wrap, wrapNormals);
     this.skin.visible = true;
@@ -105,6 +106,11 @@ export class BodyView {
     this.wrap.visible = this.wrapWanted;
     if (!this.framed) this.frame(skin);
     this.requestRender();
+  }
+
+  setWrapNormals(normals: Float32Array): void {
+    updateGeometry(this.wrap.geometry, null, normals);
+    if (this.wrap.visible) this.requestRender();
   }
 
   setBones(vertices: Float32Array, normals: Float32Array): void {

@@ -14,16 +14,20 @@ export function dynamicGeometry(vertexCount: number, faces: Uint32Array): THREE.
   return geometry;
 }
 
-/** Copies one decode into the attributes. The bounding sphere is computed for the first body only:
+/** Copies one decode into the attributes (normals null: they stay, and come later). The bounding sphere is computed for the first body only:
  * these meshes are never frustum-culled and their draw order is fixed by renderOrder, so a sphere
  * per decode (two passes over 13k vertices on the critical path) would buy nothing. */
-export function updateGeometry(geometry: THREE.BufferGeometry, positions: Float32Array, normals: Float32Array): void {
+export function updateGeometry(geometry: THREE.BufferGeometry, positions: Float32Array | null, normals: Float32Array | null): void {
   const position = geometry.getAttribute('position') as THREE.BufferAttribute;
   const normal = geometry.getAttribute('normal') as THREE.BufferAttribute;
-  (position.array as Float32Array).set(positions);
-  (normal.array as Float32Array).set(normals);
-  position.needsUpdate = true;
-  normal.needsUpdate = true;
+  if (positions) {
+    (position.array as Float32Array).set(positions);
+    position.needsUpdate = true;
+  }
+  if (normals) {
+    (normal.array as Float32Array).set(normals);
+    normal.needsUpdate = true;
+  }
   if (geometry.boundingSphere === null) geometry.computeBoundingSphere();
 }
 

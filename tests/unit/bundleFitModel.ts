@@ -5,6 +5,7 @@ import * as ort from 'onnxruntime-web/wasm';
 import type { ModelInfo, Sex } from '../../src/model/bundleTypes';
 import { OrtFitModel, startStepCount } from '../../src/fit/fitModel';
 import { LatentUnits } from '../../src/fit/latentUnits';
+import { decoderPartFeed } from '../../src/model/decoderParts';
 import { bundlePath } from './bundleFiles';
 
 export const FIT_GRAPHS = ['model.json', 'fit.onnx', 'skin_encoder.onnx', 'decoder.onnx'];
@@ -18,7 +19,8 @@ export async function bundleFitModel(sex: Sex): Promise<{ model: OrtFitModel; in
   const steps = startStepCount(info, `${sex}/model.json`);
   const startStep = steps > 0 ? { session: await session(info.files.start_step ?? 'start_step.onnx'), steps } : undefined;
   const model = new OrtFitModel(ort.Tensor, {
-    encoder: await session('skin_encoder.onnx'), fit: await session('fit.onnx'), decoder: await session('decoder.onnx'), startStep,
+    encoder: await session('skin_encoder.onnx'), fit: await session('fit.onnx'), decoder: await session('decoder.onnx'),
+    decoderPart: decoderPartFeed(info.decoder, 'both', `${sex}/model.json`), startStep,
   }, info.vertex_count, info.mean_code.length, LatentUnits.fromLatents(info.latents));
   return { model, info };
 }

@@ -1,6 +1,6 @@
 import { afterEach, beforeEach, describe, expect, it } from 'vitest';
 import { BodyModelClient } from '../../src/model/bodyModelClient';
-import type { DecodedBody, WorkerRequest, WorkerResponse } from '../../src/model/protocol';
+import type { DecodedLayers, WorkerRequest, WorkerResponse } from '../../src/model/protocol';
 
 /** A stand-in for the model worker that records what the client sends. */
 class FakeWorker {
@@ -20,7 +20,15 @@ class FakeWorker {
   terminate(): void {}
 }
 
-const decoded = (requestId: number): WorkerResponse => ({ type: 'decoded', body: { requestId } as DecodedBody });
+/** The worker's two answers to a decode: the layers to draw, then their readings. */
+const layers = (requestId: number): WorkerResponse => ({ type: 'decoded', layers: { requestId, wrapNormals: null } as unknown as DecodedLayers });
+const measured = (requestId: number): WorkerResponse => ({ type: 'measured', body: {
+  requestId, wrapNormals: new Float32Array(3), readings: { measurements: {}, heightM: 1.7, volumeM3: 0.07, tapes: {} } } });
+const answer = (worker: FakeWorker, requestId: number): void => {
+  worker.reply(layers(requestId));
+  worker.reply(measured(requestId));
+};
+const events = { ready: () => {}, bones: () => {}, error: () => {}, layers: () => {}, wrapShown: () => false };
 
 describe('model client coalescing', () => {
   const original = globalThis.Worker;
@@ -33,8 +41,7 @@ describe('model client coalescing', () => {
 
   it('keeps one decode in flight, sends only the latest waiting code, then asks for the bones', () => {
     const shown: [number, boolean][] = [];
-    const client = new BodyModelClient({
-      ready: () => {}, bones: () => {}, error: () => {}, wantsBones: () => true, resolvesCollisions: () => true,
+    const client = new BodyModelClient({ ...events, wantsBones: () => true, resolvesCollisions: () => true,
       decoded: (body, latest) => shown.push([body.requestId, latest]),
     }, '/models/');
     const worker = FakeWorker.last;
@@ -43,11 +50,12 @@ describe('model client coalescing', () => {
     client.decode([3]);
     const decodes = () => worker.sent.filter((m) => m.type === 'decode') as Extract<WorkerRequest, { type: 'decode' }>[];
     expect(decodes().map((m) => Array.from(m.code))).toEqual([[1]]);
-    worker.reply(decoded(1));
-    expect(decodes().map((m) => Array.from(m.code))).toEqual([[1], [3]]);
-    expect(shown).toEqual([[1, false]]);
-    worker.reply(decoded(1)); // stale: ignored
-    worker.reply(decoded(2));
+    worker.reply(layers(1));
+    expect(decodes().map((m) => Array.from(m.code))).toEqual([[1], [3]]); // sent on the first answer
+    worker.reply(measured(1));
+    expect(shown).toEqual([[1, false]]); // decode 2 is in flight
+    answer(worker, 1); // stale: ignored
+    answer(worker, 2);
     expect(shown).toEqual([[1, false], [2, true]]);
     expect(worker.sent[worker.sent.length - 1]).toEqual({ type: 'bones', requestId: 2, resolveCollisions: true });
     expect(client.idle).toBe(true);
@@ -55,16 +63,34 @@ describe('model client coalescing', () => {
 
   it('does not ask for the bones while the shown body does not want them (a fitted scan)', () => {
     let wanted = false;
-    const client = new BodyModelClient({
-      ready: () => {}, bones: () => {}, error: () => {}, decoded: () => {}, wantsBones: () => wanted, resolvesCollisions: () => false,
+    const client = new BodyModelClient({ ...events, decoded: () => {}, wantsBones: () => wanted, resolvesCollisions: () => false,
     }, '/models/');
     const worker = FakeWorker.last;
     client.decode([1]);
-    worker.reply(decoded(1));
+    answer(worker, 1);
     expect(worker.sent.map((m) => m.type)).toEqual(['decode']);
     wanted = true;
     client.decode([2]);
-    worker.reply(decoded(2));
+    answer(worker, 2);
     expect(worker.sent.map((m) => m.type)).toEqual(['decode', 'decode', 'bones']);
+  });
+
+  it('draws the layers first, then gives the whole body with the late wrap normals; tells the worker whether the wrap is shown', () => {
+    const seen: string[] = [];
+    let wrapShown = false;
+    const client = new BodyModelClient({ ...events, wantsBones: () => false, resolvesCollisions: () => false,
+      wrapShown: () => wrapShown,
+      layers: (drawn) => seen.push(`layers ${drawn.requestId}`),
+      decoded: (body) => seen.push(`body ${body.requestId} ${body.wrapNormals.length} ${body.heightM}`),
+    }, '/models/');
+    const worker = FakeWorker.last;
+    client.decode([1]);
+    worker.reply(measured(1)); // readings before their layers: ignored
+    expect(seen).toEqual([]);
+    answer(worker, 1);
+    expect(seen).toEqual(['layers 1', 'body 1 3 1.7']);
+    wrapShown = true;
+    client.decode([2]);
+    expect(worker.sent.map((m) => m.type === 'decode' && m.wrapShown)).toEqual([false, true]);
   });
 });

@@ -9,6 +9,7 @@ import * as ort from 'onnxruntime-web/wasm';
 import { beforeAll, describe, expect, it } from 'vitest';
 import { decodeInt32, decodeUint8 } from '../../src/geometry/base64';
 import type { HeadStitchJson, ModelInfo, TopologyJson } from '../../src/model/bundleTypes';
+import { decoderPartFeed } from '../../src/model/decoderParts';
 import { codeSampler, sampleCode, seededUniform } from '../../src/model/latentSpace';
 import { pointsOutside, solidContainment } from '../../src/postprocess/containment';
 import { parseHeadStitch } from '../../src/postprocess/headStitch';
@@ -29,7 +30,9 @@ async function openFemaleDecoder() {
   const topology: TopologyJson = JSON.parse(readFileSync(bundlePath('female/topology.json'), 'utf8'));
   const session = await ort.InferenceSession.create(readFileSync(bundlePath('female/decoder.onnx')), { executionProviders: ['wasm'], logSeverityLevel: 3 });
   const decode = async (code: number[]): Promise<Float32Array> => {
-    const results = await session.run({ [session.inputNames[0]]: new ort.Tensor('float32', Float32Array.from(code), [1, code.length]) });
+    const part = decoderPartFeed(info.decoder, 'both', 'female/model.json');
+    const results = await session.run({ [info.decoder.input]: new ort.Tensor('float32', Float32Array.from(code), [1, code.length]),
+      [part.input]: new ort.Tensor('int64', part.value, []) });
     return (results[session.outputNames[0]].data as Float32Array).slice();
   };
   return { info, topology, session, decode };

@@ -17,7 +17,7 @@ import torch
 
 from training import bundle
 from training.dataset import DataConfig, TrainingData
-from training.export import bundle_files, graphs
+from training.export import bundle_files, decoder_graph, graphs
 from training.export.head_stitch import head_stitch_json, head_stitch_system
 from training.export.rbf import build_rbf_system
 from training.export.skin_encoder import SkinEncoderConfig, skin_encoder_for
@@ -112,16 +112,20 @@ def export(sex: str, checkpoint: Path, out: Path, rbf_centers: int = 300) -> dic
     decoder = graphs.BrowserDecoder(model, data.template_skin, data.template_wrap, e_mask).eval()
     codes, skins = training_codes(model, data)
     mean_code = torch.from_numpy(codes.mean(0, keepdims=True).astype(np.float32))
-    graphs.export_onnx(decoder, (mean_code,), folder / "decoder.onnx", ["z"], ["vertices"])
-    saved = graphs.narrow_index_constants(folder / "decoder.onnx")
+    saved = decoder_graph.export_decoder_graph(decoder, mean_code, folder / "decoder.onnx")
     rng = np.random.default_rng(0)
     probe = (codes[rng.choice(len(codes), 4)] + 0.5 * rng.standard_normal((4, 103)) * codes.std(0)).astype(np.float32)
     decoder_error = 0.0
+    e_rows = e_mask.astype(bool)
     with torch.no_grad():
         for z in probe:
             ref = decoder(torch.from_numpy(z[None])).numpy()
-            got = graphs.onnx_outputs(folder / "decoder.onnx", {"z": z[None]})[0]
-            decoder_error = max(decoder_error, float(np.abs(got - ref).max()))
+            both = decoder_graph.decode_part(folder / "decoder.onnx", z[None], "both")
+            skin = decoder_graph.decode_part(folder / "decoder.onnx", z[None], "skin")
+            wrap = decoder_graph.decode_part(folder / "decoder.onnx", z[None], "wrap")
+            wrap[:, e_rows] += skin[:, e_rows]  # what the page does with the two parts
+            for got in (both, np.concatenate([skin, wrap], 1)):
+                decoder_error = max(decoder_error, float(np.abs(got - ref).max()))
     if decoder_error > DECODER_TOLERANCE_M:
         raise RuntimeError(f"decoder.onnx differs from torch by {decoder_error} m")
 
@@ -198,7 +202,13 @@ def export(sex: str, checkpoint: Path, out: Path, rbf_centers: int = 300) -> dic
                   "head_stitch": "head_stitch.json", "measurements": "measurements.json", "test_vectors": "measurement-test-vectors.json"},
         "decoder": {"input": "z", "input_shape": [1, 103], "output": "vertices",
                     "output_shape": [1, 2 * v, 3],
-                    "layout": "rows 0..V-1 skin, V..2V-1 full wrap (skin triangulation), meters"},
+                    "layout": "rows 0..V-1 skin, V..2V-1 full wrap (skin triangulation), meters",
+                    "part_input": "part", "parts": decoder_graph.PARTS,
+                    # The code entries the wrap part reads: an edit that leaves them as they were
+                    # leaves the wrap as it was (the page then skips part 2).
+                    "wrap_reads": "skeleton group" if model.config.wrap_from_skeleton_only else "all",
+                    "parts_layout": "part (int64 scalar) 0: both layers as above; 1: the V skin rows; 2: the V wrap rows, "
+                                    "whose region-E rows hold only their offset from the skin (add the skin's E rows)"},
         "fit": {"inputs": {"z": [1, 103], "target_skin": [1, v, 3], "weights": [1, v]},
                 "outputs": {"loss": [1], "gradient": [1, 103]},
                 "loss": "weighted mean L1 skin distance in meters: sum_v w_v sum_c |x_vc - t_vc| / (3 sum_v w_v)"},

@@ -208,7 +208,7 @@ class TailorMeAutoencoder(nn.Module):
         if self.config.measurement_blendshapes:
             b, nl, s = self.config.skeleton_latents, len(LENGTHS), self.config.soft_latents
             measurements = torch.cat([z103[:, b:b + nl], z103[:, b + nl + s:]], 1)
-            x = x + torch.einsum("bi,ivc->bvc", measurements, self._full_resolution(self.skin, self.skin_blendshapes))
+            x = x + _blend(measurements, self._full_resolution(self.skin, self.skin_blendshapes))
         return x
 
     def decode_wrap(self, z103: torch.Tensor) -> torch.Tensor:
@@ -218,7 +218,7 @@ class TailorMeAutoencoder(nn.Module):
         x = self.wrap.decode(wrap_h) * self.x_std[self.split:] + self.x_mean[self.split:]
         if self.config.measurement_blendshapes:
             lengths = z103[:, self.config.skeleton_latents:self.skeleton_code]
-            x = x + torch.einsum("bi,ivc->bvc", lengths, self._full_resolution(self.wrap, self.wrap_blendshapes))
+            x = x + _blend(lengths, self._full_resolution(self.wrap, self.wrap_blendshapes))
         return x
 
     def _full_resolution(self, component: "_Component", shapes: torch.Tensor) -> torch.Tensor:
@@ -232,6 +232,13 @@ class TailorMeAutoencoder(nn.Module):
         """(X_hat (B, N, 3) m, z103 (B, 103)) for X (B, N, 3) m and measurements (B, 7) normalized."""
         z = self.assemble(self.encode(x), measurements_normalized)
         return self.decode(z), z
+
+
+def _blend(weights: torch.Tensor, shapes: torch.Tensor) -> torch.Tensor:
+    """(B, K) weights of (K, V, 3) blendshapes -> (B, V, 3): einsum "bi,ivc->bvc" written as
+    one matmul, which exports as a MatMul (onnxruntime's Einsum is slower)."""
+    k, v, c = shapes.shape
+    return torch.matmul(weights, shapes.reshape(k, v * c)).reshape(weights.shape[0], v, c)
 
 
 def parameter_count(model: nn.Module) -> int:

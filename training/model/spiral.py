@@ -72,15 +72,26 @@ class SpiralConv(nn.Module):
         o = self.out_channels
         w = self.layer.weight.reshape(o, length, self.in_channels).permute(2, 1, 0)
         y = torch.matmul(x, w.reshape(self.in_channels, length * o))  # (B, V, L * C_out)
-        if self.slot_major:  # rows (k, v): the sum adds L contiguous (V, C_out) blocks
+        if self.slot_major:  # rows (k, v): the L contiguous (V, C_out) blocks are summed
             y = y.reshape(batch, v * length, o).index_select(1, self.slot_major_flat)
-            return y.reshape(batch, length, v, o).sum(dim=1) + self.layer.bias
+            return sum_blocks(y.reshape(batch, length, v * o)).reshape(batch, v, o) + self.layer.bias
         y = y.reshape(batch, v * length, o).index_select(1, self.slot_flat)
         return y.reshape(batch, v, length, o).sum(dim=2) + self.layer.bias
 
     def extra_repr(self) -> str:
         order = "linear-first" if self.linear_first else "gather-first"
         return f"{self.in_channels}, {self.out_channels}, vertices={self.vertex_count}, {order}"
+
+
+def sum_blocks(blocks: torch.Tensor) -> torch.Tensor:
+    """(B, K, N) -> (B, N): the sum of K contiguous blocks, as a product with a row of ones.
+
+    The same sum as ``blocks.sum(1)`` (to float rounding). In onnxruntime-web a MatMul of
+    (1, K) by (K, N) runs faster than ReduceSum over that axis, or than K - 1 Adds of the
+    blocks split apart (decoder in onnxruntime-web under Node, one thread, alternated runs:
+    8.5 -> 7.7 ms p50 with the upsampling's sums done the same way)."""
+    ones = blocks.new_ones(1, blocks.shape[1])
+    return torch.matmul(ones, blocks).squeeze(1)
 
 
 def downsample(x: torch.Tensor, keep: torch.Tensor) -> torch.Tensor:
@@ -96,15 +107,11 @@ def upsample(x: torch.Tensor, idx: torch.Tensor, weight: torch.Tensor, slot_majo
     if slot_major:
         gathered = x.index_select(1, idx.T.reshape(-1)).reshape(x.shape[0], k, fine, x.shape[2])
         # The weights expanded over the channels (an Expand of a constant, which onnxruntime
-        # folds once at load time, so the download stays small) and the three contiguous
-        # blocks added one by one: onnxruntime's Mul broadcasting over the innermost axis and
-        # its ReduceSum over a middle axis both ran about 3x slower than this.
+        # folds once at load time, so the download stays small), then the three contiguous
+        # blocks summed (sum_blocks): onnxruntime's Mul broadcasting over the innermost axis
+        # and its ReduceSum over a middle axis both ran about 3x slower.
         scaled = gathered * weight.T.unsqueeze(-1).expand(k, fine, x.shape[2])
-        parts = scaled.unbind(1)
-        total = parts[0]
-        for part in parts[1:]:
-            total = total + part
-        return total
+        return sum_blocks(scaled.reshape(x.shape[0], k, fine * x.shape[2])).reshape(x.shape[0], fine, x.shape[2])
     gathered = x.index_select(1, idx.reshape(-1)).reshape(x.shape[0], fine, k, x.shape[2])
     return (gathered * weight.unsqueeze(-1)).sum(dim=2)
 

@@ -11,7 +11,7 @@ import torch
 
 from training.evaluation.fitting import FitConfig, fit_codes
 from training.evaluation.pca_baseline import fit_pca_regression
-from training.export import graphs
+from training.export import decoder_graph, graphs
 from training.export.bundle_files import code_correlation_json, mirror_pairs, rbf_json
 from training.export.rbf import build_rbf_system, farthest_points
 from training.export.skin_encoder import (SkinEncoderConfig, fit_skin_encoder, level_vertices, refine_skin_encoder,
@@ -76,6 +76,31 @@ def test_slot_major_layout_is_the_same_function(setup):
         gradients.append(gradient)
     torch.testing.assert_close(outputs[1], outputs[0], atol=1e-6, rtol=1e-5)
     torch.testing.assert_close(gradients[1], gradients[0], atol=1e-5, rtol=1e-4)
+
+
+def test_decoder_graph_parts(setup, sphere_layers, tmp_path):
+    """decoder.onnx's parts: 0 is the browser decoder; 1 its skin rows; 2 its wrap rows once
+    the skin's E rows are added, to the bit, as the page assembles them."""
+    _, _, _, e_mask = sphere_layers
+    decoder = _browser_decoder(setup, sphere_layers, blendshape_level=1)
+    use_slot_major_layout(decoder.model)
+    z = torch.randn(1, TINY.latent_size)
+    path = tmp_path / "decoder.onnx"
+    assert decoder_graph.export_decoder_graph(decoder, z, path) > 0
+    z2 = torch.randn(1, TINY.latent_size).numpy()
+    both, skin, wrap = (decoder_graph.decode_part(path, z2, part) for part in ("both", "skin", "wrap"))
+    v = decoder.vertex_count
+    with torch.no_grad():
+        np.testing.assert_allclose(both, decoder(torch.from_numpy(z2)).numpy(), atol=1e-5)
+    assert skin.shape == wrap.shape == (1, v, 3)
+    np.testing.assert_array_equal(skin, both[:, :v])
+    np.testing.assert_array_equal(wrap[:, ~e_mask], both[:, v:][:, ~e_mask])
+    wrap[:, e_mask] += skin[:, e_mask]
+    np.testing.assert_array_equal(wrap, both[:, v:])
+    graph = onnx.load(str(path)).graph
+    assert [n.op_type for n in graph.node].count("If") == 3
+    contents = {t.raw_data for t in graph.initializer if len(t.raw_data) > 64}
+    assert len(contents) == sum(len(t.raw_data) > 64 for t in graph.initializer)  # one copy of x_mean, x_std
 
 
 @pytest.mark.parametrize("blendshape_level", [0, 1, 2], ids=["plain", "blendshapes-level-1", "blendshapes-level-2"])

@@ -1,0 +1,92 @@
+/** The model worker's side of the wrap decoder: decoder.onnx's wrap part in a worker of its own
+ * (wrapDecoder.worker.ts), so that it runs while the model worker decodes the skin, on the
+ * other core. Its answer is kept: an edit that leaves the code entries the wrap reads as they
+ * were (a soft-tissue edit) gets the same rows back without a run. */
+import type { DecoderPartFeed } from './decoderParts';
+import { sameAt } from './decoderParts';
+
+export type WrapDecoderRequest =
+  | { type: 'load'; model: ArrayBuffer; input: string; output: string; inputShape: number[]; part: DecoderPartFeed }
+  | { type: 'decode'; jobId: number; code: Float32Array };
+
+export type WrapDecoderResponse =
+  | { type: 'ready' }
+  | { type: 'decoded'; jobId: number; rows: Float32Array; runMs: number }
+  | { type: 'error'; jobId: number | null; message: string };
+
+/** The wrap part's rows (region E holding offsets only) and how long its run took (0: kept). */
+export interface WrapRows {
+  rows: Float32Array;
+  runMs: number;
+}
+
+export class WrapDecoder {
+  private readonly worker: Worker;
+  private readonly ready: Promise<void>;
+  private jobs = 0;
+  private readonly waiting = new Map<number, { resolve: (rows: WrapRows) => void; reject: (error: Error) => void }>();
+  private kept: { code: Float32Array; rows: Promise<WrapRows> } | null = null;
+
+  /** Starts the worker and its session (decoder.onnx's bytes are copied, the caller keeps its own). */
+  constructor(model: ArrayBuffer, input: string, output: string, inputShape: number[], part: DecoderPartFeed,
+    private readonly wrapEntries: Uint32Array) {
+    this.worker = new Worker(new URL('./wrapDecoder.worker.ts', import.meta.url), { type: 'module', name: 'tailorme-wrap-decoder' });
+    let started: { resolve: () => void; reject: (error: Error) => void };
+    this.ready = new Promise((resolve, reject) => (started = { resolve, reject }));
+    this.worker.onmessage = (event: MessageEvent<WrapDecoderResponse>) => {
+      const message = event.data;
+      if (message.type === 'ready') started.resolve();
+      else if (message.type === 'decoded') this.settle(message.jobId, (job) => job.resolve({ rows: message.rows, runMs: message.runMs }));
+      else if (message.jobId === null) started.reject(new Error(`the wrap decoder could not start: ${message.message}`));
+      else this.settle(message.jobId, (job) => job.reject(new Error(`the wrap decoder failed: ${message.message}`)));
+    };
+    this.worker.onerror = (event) => {
+      event.preventDefault();
+      const error = new Error(`the wrap decoder stopped: ${event.message || 'worker error'}`);
+      started.reject(error);
+      for (const job of this.waiting.values()) job.reject(error);
+      this.waiting.clear();
+      this.kept = null;
+    };
+    const copy = model.slice(0);
+    this.post({ type: 'load', model: copy, input, output, inputShape, part }, [copy]);
+  }
+
+  /** Resolves when the worker's session is ready (rejects if it could not start). */
+  whenReady(): Promise<void> {
+    return this.ready;
+  }
+
+  /** The wrap part of `code`: the kept rows when the entries it reads are unchanged. The rows
+   * are shared with later calls: copy them before changing or transferring them. */
+  decode(code: Float32Array): Promise<WrapRows> {
+    if (this.kept && sameAt(this.kept.code, code, this.wrapEntries)) {
+      return this.kept.rows.then((kept) => ({ rows: kept.rows, runMs: 0 }));
+    }
+    const jobId = ++this.jobs;
+    const rows = new Promise<WrapRows>((resolve, reject) => this.waiting.set(jobId, { resolve, reject }));
+    const kept = { code: code.slice(), rows };
+    this.kept = kept;
+    rows.catch(() => { if (this.kept === kept) this.kept = null; });
+    this.post({ type: 'decode', jobId, code: code.slice() });
+    return rows;
+  }
+
+  terminate(): void {
+    this.worker.terminate();
+    const error = new Error('the wrap decoder was closed');
+    for (const job of this.waiting.values()) job.reject(error);
+    this.waiting.clear();
+    this.kept = null;
+  }
+
+  private settle(jobId: number, action: (job: { resolve: (rows: WrapRows) => void; reject: (error: Error) => void }) => void): void {
+    const job = this.waiting.get(jobId);
+    this.waiting.delete(jobId);
+    if (job) action(job);
+  }
+
+  private post(message: WrapDecoderRequest, transfer: Transferable[] = []): void {
+    this.worker.postMessage(message, transfer);
+  }
+}
