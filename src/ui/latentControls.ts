@@ -19,6 +19,9 @@ interface LatentRow {
   row: HTMLElement;
   range: HTMLInputElement;
   typed: HTMLInputElement;
+  /** The code value the row shows (NaN: not shown yet), so an update skips unchanged rows
+   * without touching the DOM. */
+  shownCode: number;
 }
 
 export interface LatentControlsEvents {
@@ -133,20 +136,26 @@ export class LatentControls {
       row.addEventListener('focusout', () => setTimeout(hide));
       row.addEventListener('pointerleave', hide);
     }
-    this.rows.push({ latent, row, range, typed });
+    this.rows.push({ latent, row, range, typed, shownCode: NaN });
     return row;
   }
 
-  /** Shows the state's values (skips the field the user is typing in). */
+  /** Shows the state's values (skips the field the user is typing in). Only the rows whose
+   * code changed are written: a decode redraws a few sliders, not all 103 rows. */
   update(state: BodyState): void {
-    for (const { latent, range, typed } of this.rows) {
+    const focused = document.activeElement;
+    for (const row of this.rows) {
+      const { latent, range, typed } = row;
       const code = state.code[latent.index];
+      if (code === row.shownCode) continue;
       const value = latent.kind === 'measurement' && latent.measurement
         ? codeToCentimeters(latent, code)
         : toSigma(latent, code);
       const text = latent.kind === 'measurement' ? formatCm(value) : value.toFixed(2);
-      if (document.activeElement !== range) range.value = text;
-      if (document.activeElement !== typed) typed.value = text;
+      if (focused !== range) range.value = text;
+      if (focused !== typed) typed.value = text;
+      // A field being typed in is written once it is left (the next update sees it unshown).
+      row.shownCode = focused === range || focused === typed ? NaN : code;
     }
   }
 }

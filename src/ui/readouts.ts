@@ -20,6 +20,17 @@ export function computeReadouts(body: { heightM: number; volumeM3: number; measu
     bmi: massKg / (body.heightM * body.heightM), densityKgPerM3 };
 }
 
+/** Sets an element's text by changing its text node in place (no node inserted, so no style
+ * pass for a new node), and only when it changed. */
+function setText(element: HTMLElement, text: string): void {
+  const node = element.firstChild;
+  if (node instanceof Text) {
+    if (node.data !== text) node.data = text;
+  } else {
+    element.textContent = text;
+  }
+}
+
 export function renderReadouts(list: HTMLElement, readouts: BodyReadouts): void {
   const rows: [string, string, string][] = [
     ['height', 'Height', `${formatCm(readouts.heightCm)} cm`],
@@ -29,12 +40,22 @@ export function renderReadouts(list: HTMLElement, readouts: BodyReadouts): void 
     ['mass', `Mass (at ${readouts.densityKgPerM3} kg/m³)`, `${readouts.massKg.toFixed(1)} kg`],
     ['bmi', 'BMI', `${readouts.bmi.toFixed(1)} kg/m²`],
   ];
-  list.replaceChildren(...rows.flatMap(([key, label, value]) => {
-    const dt = document.createElement('dt');
-    dt.textContent = label;
-    const dd = document.createElement('dd');
-    dd.textContent = value;
-    dd.dataset.readout = key;
-    return [dt, dd];
-  }));
+  // The rows are built once and then only their changed texts are set: every decode updates
+  // the readouts, and rebuilding the list each time cost style, layout and paint of the panel.
+  const keys = rows.map(([key]) => key).join(' ');
+  if (list.dataset.rows !== keys) {
+    list.replaceChildren(...rows.flatMap(([key]) => {
+      const dt = document.createElement('dt');
+      const dd = document.createElement('dd');
+      dd.dataset.readout = key;
+      return [dt, dd];
+    }));
+    list.dataset.rows = keys;
+  }
+  rows.forEach(([, label, value], i) => {
+    const dt = list.children[2 * i] as HTMLElement;
+    const dd = list.children[2 * i + 1] as HTMLElement;
+    setText(dt, label);
+    setText(dd, value);
+  });
 }
