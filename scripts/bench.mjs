@@ -130,17 +130,20 @@ async function main() {
     results.ort_threads_note = info.threadsNote;
     results.cross_origin_isolated = await page.evaluate(() => self.crossOriginIsolated);
 
-    // A slider drag: one latent (arm length) swept back and forth, each step a store edit.
-    const sweep = (rendering) => page.evaluate(async ({ count, rendering }) => {
+    // A slider drag: one latent (arm length) swept back and forth, each step a store edit; it
+    // moves a soft-tissue latent as well, so both decoder parts run. `until`: 'drawn' (the layers
+    // in the buffers, the issue's figure) or 'readouts' (the readouts shown too); `softOnly`:
+    // the soft-tissue latent alone, an edit whose wrap the worker keeps.
+    const sweep = (rendering, until = 'drawn', softOnly = false) => page.evaluate(async ({ count, rendering, until, softOnly }) => {
       const hook = window.__tailorme;
       hook.pauseRendering(!rendering);
       const mean = hook.meanCode();
       const out = { total: [], inference: [], worker: [] };
       for (let i = 0; i < count + 10; i++) {
         const code = mean.slice();
-        code[49] = mean[49] + Math.sin(i / 7) * 1.5;
+        if (!softOnly) code[49] = mean[49] + Math.sin(i / 7) * 1.5;
         code[60] = mean[60] + Math.cos(i / 5);
-        const ms = await hook.timeDecode(code);
+        const ms = await hook.timeDecode(code, until);
         const timings = hook.lastDecodeTimings();
         if (i >= 10) {
           out.total.push(ms);
@@ -151,16 +154,21 @@ async function main() {
       await hook.whenIdle();
       hook.pauseRendering(false);
       return out;
-    }, { count: timedDecodes, rendering });
+    }, { count: timedDecodes, rendering, until, softOnly });
     const quiet = await sweep(false);
     results.decode_ms_p50 = +percentile(quiet.total, 50).toFixed(1);
     results.decode_ms_p95 = +percentile(quiet.total, 95).toFixed(1);
     results.decode_ort_run_ms_p50 = +percentile(quiet.inference, 50).toFixed(1);
     results.decode_worker_ms_p50 = +percentile(quiet.worker, 50).toFixed(1);
-    // Where the rest goes, per decode: worker work after session.run (normals, measurements,
-    // tapes), and the two message hops plus the main thread's share (store edit, buffers, readouts).
+    // Where the rest goes, per decode: the model worker's work after both decoder parts are in
+    // (the wrap's E rows, normals), and the two message hops plus the main thread's share (store
+    // edit, buffers). The readings follow in a second message (decode_readouts_ms_p50).
     results.decode_post_ms_p50 = +percentile(quiet.worker.map((w, i) => w - quiet.inference[i]), 50).toFixed(1);
     results.decode_hops_main_ms_p50 = +percentile(quiet.total.map((t, i) => t - quiet.worker[i]), 50).toFixed(1);
+    const withReadouts = await sweep(false, 'readouts');
+    results.decode_readouts_ms_p50 = +percentile(withReadouts.total, 50).toFixed(1);
+    const softOnly = await sweep(false, 'drawn', true);
+    results.decode_soft_only_ms_p50 = +percentile(softOnly.total, 50).toFixed(1);
     const drawn = await sweep(true);
     results.decode_ms_p50_with_software_rendering = +percentile(drawn.total, 50).toFixed(1);
 
@@ -241,6 +249,8 @@ async function main() {
     decode_worker_ms_p50: ['', null],
     decode_post_ms_p50: ['', null],
     decode_hops_main_ms_p50: ['', null],
+    decode_readouts_ms_p50: ['', null],
+    decode_soft_only_ms_p50: ['', null],
     decode_ms_p50_with_software_rendering: ['', null],
     decode_torch_ms: ['', null],
     heap_growth_pct: ['≤ 10', (v) => v <= 10],

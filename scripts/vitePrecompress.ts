@@ -44,7 +44,11 @@ export function precompressed(outDir: string, headers: Record<string, string>): 
         response.setHeader('Content-Type', TYPES[extname(file)] ?? 'application/octet-stream');
         response.setHeader('Content-Encoding', 'gzip');
         response.setHeader('Vary', 'Accept-Encoding');
-        response.setHeader('Cache-Control', 'no-cache');
+        // Files under assets/ carry a content hash in their name, so they never change: a second
+        // fetch of one (the wrap decoder's worker loads ORT's wasm after the model worker) is
+        // served from the browser's cache. Everything else is checked again.
+        const hashed = path.startsWith('/assets/');
+        response.setHeader('Cache-Control', hashed ? 'public, max-age=31536000, immutable' : 'no-cache');
         response.setHeader('Content-Length', String(statSync(`${file}.gz`).size));
         createReadStream(`${file}.gz`).pipe(response);
       });

@@ -18,10 +18,11 @@ import { rbfCoefficients, warpPoints } from '../geometry/rbf';
 
 interface LoadedState {
   assets: BodyAssets;
-  /** The skin part of decoder.onnx, run here; the wrap part runs in `wrapDecoder`. */
+  /** decoder.onnx, run here: both layers until the wrap decoder's worker is ready (and if it
+   * cannot start), then the skin part while that worker runs the wrap part. */
   session: DecoderSession;
-  skinPart: DecoderPartFeed;
-  wrapDecoder: WrapDecoder;
+  parts: { both: DecoderPartFeed; skin: DecoderPartFeed };
+  wrapDecoder: WrapDecoder | null;
   topology: LayerTopology;
   /** The last decoded layers (kept for the bone warp and the collision step). */
   lastLayers: { skin: Float32Array; wrap: Float32Array } | null;
@@ -44,6 +45,8 @@ let pumping: Promise<void> | null = null;
 /** The collision step starts only after the body has been left alone this long: it runs in
  * one piece (tens of milliseconds, more on the first call), so it waits out a drag's pauses. */
 const COLLISION_QUIET_MS = 150;
+/** The readings of a decode wait this long for a newer decode, which then replaces them. */
+const READINGS_QUIET_MS = 2;
 /** Ends the current wait (the quiet time, or the collision worker's answer) when a decode arrives. */
 let interruptWait: (() => void) | null = null;
 
@@ -129,7 +132,7 @@ async function load(request: Extract<WorkerRequest, { type: 'load' }>): Promise<
   interruptWait?.();
   if (pumping) await pumping;
   if (previous) {
-    previous.wrapDecoder.terminate();
+    previous.wrapDecoder?.terminate();
     await previous.session.release();
   }
   const ort = ortRuntime(request.threads ?? null, self.crossOriginIsolated, navigator.hardwareConcurrency || 1);
@@ -139,29 +142,30 @@ async function load(request: Extract<WorkerRequest, { type: 'load' }>): Promise<
   const assets = await loadBodyAssets(verified, request.sex);
   const { info } = assets;
   const file = `${request.sex}/model.json`;
-  const skinPart = decoderPartFeed(info.decoder, 'skin', file);
+  const parts = { both: decoderPartFeed(info.decoder, 'both', file), skin: decoderPartFeed(info.decoder, 'skin', file) };
+  const wrapPart = decoderPartFeed(info.decoder, 'wrap', file);
   const { input, output, input_shape: inputShape } = info.decoder;
-  // The wrap decoder's worker starts its session while this one starts the skin's.
-  const wrapDecoder = new WrapDecoder(assets.decoderBytes, input, output, inputShape,
-    decoderPartFeed(info.decoder, 'wrap', file), wrapCodeEntries(info));
-  let session: DecoderSession;
-  try {
-    [session] = await Promise.all([DecoderSession.create(assets.decoderBytes, input, output, inputShape, ort.threads),
-      wrapDecoder.whenReady()]);
-  } catch (error) {
-    wrapDecoder.terminate();
-    throw error;
-  }
+  const session = await DecoderSession.create(assets.decoderBytes, input, output, inputShape, ort.threads);
   const warmup = Float32Array.from(info.mean_code);
-  for (let i = 0; i < 2; i++) {
-    warmup[0] = info.mean_code[0] + i; // two different skeleton codes: the wrap part runs too
-    await Promise.all([session.decode(warmup, skinPart), wrapDecoder.decode(warmup)]);
-  }
+  for (let i = 0; i < 2; i++) await session.decode(warmup, parts.both);
   const vertexCount = info.vertex_count;
-  loaded = {
-    assets, session, skinPart, wrapDecoder, lastLayers: null, lastTimings: { inferenceMs: 0, totalMs: 0 },
+  const state: LoadedState = {
+    assets, session, parts, wrapDecoder: null, lastLayers: null, lastTimings: { inferenceMs: 0, totalMs: 0 },
     collisionTopologySent: false, boneResidual: null, topology: { vertexCount, faces: assets.faces },
   };
+  loaded = state;
+  // The wrap decoder's worker starts now (ORT's wasm is in the browser's cache by then) and
+  // takes over the wrap part once its session is ready; until then, and if it cannot start,
+  // this worker decodes both layers.
+  const wrapDecoder = new WrapDecoder(assets.decoderBytes, input, output, inputShape, wrapPart, wrapCodeEntries(info),
+    Float32Array.from(info.mean_code));
+  wrapDecoder.whenReady().then(() => {
+    if (loaded === state) state.wrapDecoder = wrapDecoder;
+    else wrapDecoder.terminate();
+  }, (error: unknown) => {
+    wrapDecoder.terminate();
+    console.warn(`decoding both layers in one worker: ${error instanceof Error ? error.message : String(error)}`);
+  });
   const model: LoadedModel = {
     sex: request.sex, info, faces: assets.faces, boneFaces: assets.boneFaces,
     skeletonWrapVertices: assets.skeletonWrapVertices, sampler: assets.sampler, editDirections: assets.editDirections,
@@ -175,12 +179,21 @@ async function load(request: Extract<WorkerRequest, { type: 'load' }>): Promise<
 /** Both parts at once: the wrap in its worker (or kept, when the edit left the entries it reads
  * alone), the skin here; then the skin's region-E rows are added to the wrap. What the view
  * draws is posted first; the readings (and the wrap's normals, when the wrap is hidden)
- * follow in a second message, so the body on screen never waits for them. */
+ * follow in a second message, so the body on screen never waits for them, and are skipped
+ * when a newer decode is already waiting. */
 async function decode(state: LoadedState, requestId: number, code: Float32Array, wrapShown: boolean): Promise<void> {
   const started = performance.now();
-  const wrapRows = state.wrapDecoder.decode(code);
-  const skin = await state.session.decode(code, state.skinPart);
-  const wrap = addSkinInRegionE((await wrapRows).rows.slice(), skin, state.assets.regionE);
+  let skin: Float32Array;
+  let wrap: Float32Array;
+  if (state.wrapDecoder) {
+    const wrapRows = state.wrapDecoder.decode(code);
+    skin = await state.session.decode(code, state.parts.skin);
+    wrap = addSkinInRegionE((await wrapRows).rows.slice(), skin, state.assets.regionE);
+  } else {
+    const both = await state.session.decode(code, state.parts.both);
+    const n = 3 * state.topology.vertexCount;
+    [skin, wrap] = [both.slice(0, n), both.slice(n, 2 * n)];
+  }
   const inferenceMs = performance.now() - started;
   const { faces } = state.topology;
   const skinNormals = vertexNormals(skin, faces);
@@ -190,6 +203,10 @@ async function decode(state: LoadedState, requestId: number, code: Float32Array,
   state.lastTimings = { inferenceMs, totalMs: performance.now() - started };
   const drawn: Transferable[] = [skin.buffer, wrap.buffer, skinNormals.buffer, ...(wrapNormals ? [wrapNormals.buffer] : [])];
   post({ type: 'decoded', layers: { requestId, skin, wrap, skinNormals, wrapNormals, ...state.lastTimings } }, drawn);
+  // A newer code arriving meanwhile (a drag faster than the decodes) would make these readings
+  // stale before they are shown: they wait a moment and give way to it (the latest wins here
+  // too, and the body a drag stops at gets them).
+  if (!(await quietFor(READINGS_QUIET_MS)) || pendingDecode || loaded !== state) return;
   const readings = bodyReadings(kept.skin, kept.wrap, state.topology, state.assets.measurements);
   const lateNormals = wrapNormals ? null : vertexNormals(kept.wrap, faces);
   const transfer: Transferable[] = [...(lateNormals ? [lateNormals.buffer] : []), ...Object.values(readings.tapes).map((t) => t.hull.buffer)];

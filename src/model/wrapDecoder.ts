@@ -6,7 +6,8 @@ import type { DecoderPartFeed } from './decoderParts';
 import { sameAt } from './decoderParts';
 
 export type WrapDecoderRequest =
-  | { type: 'load'; model: ArrayBuffer; input: string; output: string; inputShape: number[]; part: DecoderPartFeed }
+  /** `warmup`: a code the worker decodes twice before it answers ready (ORT's first runs are slow). */
+  | { type: 'load'; model: ArrayBuffer; input: string; output: string; inputShape: number[]; part: DecoderPartFeed; warmup: Float32Array }
   | { type: 'decode'; jobId: number; code: Float32Array };
 
 export type WrapDecoderResponse =
@@ -27,9 +28,10 @@ export class WrapDecoder {
   private readonly waiting = new Map<number, { resolve: (rows: WrapRows) => void; reject: (error: Error) => void }>();
   private kept: { code: Float32Array; rows: Promise<WrapRows> } | null = null;
 
-  /** Starts the worker and its session (decoder.onnx's bytes are copied, the caller keeps its own). */
+  /** Starts the worker and its session (decoder.onnx's bytes are copied, the caller keeps its own).
+   * Nothing is decoded before `whenReady` resolves. */
   constructor(model: ArrayBuffer, input: string, output: string, inputShape: number[], part: DecoderPartFeed,
-    private readonly wrapEntries: Uint32Array) {
+    private readonly wrapEntries: Uint32Array, warmup: Float32Array) {
     this.worker = new Worker(new URL('./wrapDecoder.worker.ts', import.meta.url), { type: 'module', name: 'tailorme-wrap-decoder' });
     let started: { resolve: () => void; reject: (error: Error) => void };
     this.ready = new Promise((resolve, reject) => (started = { resolve, reject }));
@@ -49,7 +51,7 @@ export class WrapDecoder {
       this.kept = null;
     };
     const copy = model.slice(0);
-    this.post({ type: 'load', model: copy, input, output, inputShape, part }, [copy]);
+    this.post({ type: 'load', model: copy, input, output, inputShape, part, warmup }, [copy]);
   }
 
   /** Resolves when the worker's session is ready (rejects if it could not start). */

@@ -16,7 +16,10 @@ scope.onmessage = (event: MessageEvent<WrapDecoderRequest>) => {
   const request = event.data;
   if (request.type === 'load') {
     session = DecoderSession.create(request.model, request.input, request.output, request.inputShape, 1)
-      .then((created) => ({ session: created, part: request.part }));
+      .then(async (created) => {
+        for (let i = 0; i < 2; i++) await created.decode(request.warmup, request.part);
+        return { session: created, part: request.part };
+      });
     session.then(() => post({ type: 'ready' }), (error) => post({ type: 'error', jobId: null, message: messageOf(error) }));
     return;
   }

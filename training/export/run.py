@@ -257,9 +257,10 @@ def save_weights(checkpoint: Path, path: Path) -> Path:
 
 def bench_decoder(sex: str, weights: Path, runs: int = 50, threads: int = 2) -> dict:
     """decode_torch_ms: p50 of the browser decoder (z -> skin and full wrap) in torch eager,
-    one code at a time, as ``npm run bench`` compares it with the browser. Both sum layouts
-    are timed (interleaved) and the faster one is the baseline, so the browser's slot-major
-    graph is never compared against a torch run slowed by a layout torch does not like."""
+    one code at a time, as ``npm run bench`` compares it with the browser. Every sum layout
+    (vertex-major; slot-major summed by ``sum``; slot-major summed by MatMuls with ones, as
+    exported) is timed, interleaved, and the fastest is the baseline, so the browser's graph
+    is never compared against a torch run slowed by a layout torch does not like."""
     import platform
 
     torch.set_num_threads(threads)
@@ -270,12 +271,13 @@ def bench_decoder(sex: str, weights: Path, runs: int = 50, threads: int = 2) -> 
     template = ckpt["template_skin"].numpy()
     decoder = graphs.BrowserDecoder(model, template, template, e_mask).eval()  # offsets don't cost
     z = torch.zeros(1, model.config.latent_size)
-    times = {"vertex_major": [], "slot_major": []}
+    layouts = {"vertex_major": (False, False), "slot_major": (True, False), "slot_major_matmul_sums": (True, True)}
+    times: dict[str, list[float]] = {layout: [] for layout in layouts}
     with torch.no_grad():
         for i in range(runs + 5):
             z.normal_()
-            for layout, slot_major in (("vertex_major", False), ("slot_major", True)):
-                use_slot_major_layout(model, slot_major)
+            for layout, (slot_major, by_matmul) in layouts.items():
+                use_slot_major_layout(model, slot_major, by_matmul)
                 start = time.perf_counter()
                 decoder(z)
                 if i >= 5:

@@ -62,6 +62,7 @@ class SpiralConv(nn.Module):
                              persistent=False)
         self.linear_first = out_channels < in_channels
         self.slot_major = False  # see use_slot_major_layout
+        self.sum_by_matmul = True
 
     def forward(self, x: torch.Tensor) -> torch.Tensor:
         batch = x.shape[0]
@@ -74,7 +75,7 @@ class SpiralConv(nn.Module):
         y = torch.matmul(x, w.reshape(self.in_channels, length * o))  # (B, V, L * C_out)
         if self.slot_major:  # rows (k, v): the L contiguous (V, C_out) blocks are summed
             y = y.reshape(batch, v * length, o).index_select(1, self.slot_major_flat)
-            return sum_blocks(y.reshape(batch, length, v * o)).reshape(batch, v, o) + self.layer.bias
+            return sum_blocks(y.reshape(batch, length, v * o), self.sum_by_matmul).reshape(batch, v, o) + self.layer.bias
         y = y.reshape(batch, v * length, o).index_select(1, self.slot_flat)
         return y.reshape(batch, v, length, o).sum(dim=2) + self.layer.bias
 
@@ -83,13 +84,16 @@ class SpiralConv(nn.Module):
         return f"{self.in_channels}, {self.out_channels}, vertices={self.vertex_count}, {order}"
 
 
-def sum_blocks(blocks: torch.Tensor) -> torch.Tensor:
-    """(B, K, N) -> (B, N): the sum of K contiguous blocks, as a product with a row of ones.
+def sum_blocks(blocks: torch.Tensor, by_matmul: bool = True) -> torch.Tensor:
+    """(B, K, N) -> (B, N): the sum of K contiguous blocks, by default as a product with a row
+    of ones, else by ``sum`` (the same sum, to float rounding).
 
-    The same sum as ``blocks.sum(1)`` (to float rounding). In onnxruntime-web a MatMul of
-    (1, K) by (K, N) runs faster than ReduceSum over that axis, or than K - 1 Adds of the
-    blocks split apart (decoder in onnxruntime-web under Node, one thread, alternated runs:
-    8.5 -> 7.7 ms p50 with the upsampling's sums done the same way)."""
+    In onnxruntime-web a MatMul of (1, K) by (K, N) runs faster than ReduceSum over that axis,
+    or than K - 1 Adds of the blocks split apart (decoder in onnxruntime-web under Node, one
+    thread, alternated runs: 8.5 -> 7.7 ms p50 with the upsampling's sums done the same way);
+    torch eager may prefer ``sum``, so its benchmark times both (export.run.bench_decoder)."""
+    if not by_matmul:
+        return blocks.sum(1)
     ones = blocks.new_ones(1, blocks.shape[1])
     return torch.matmul(ones, blocks).squeeze(1)
 
@@ -99,7 +103,8 @@ def downsample(x: torch.Tensor, keep: torch.Tensor) -> torch.Tensor:
     return x.index_select(1, keep)
 
 
-def upsample(x: torch.Tensor, idx: torch.Tensor, weight: torch.Tensor, slot_major: bool = False) -> torch.Tensor:
+def upsample(x: torch.Tensor, idx: torch.Tensor, weight: torch.Tensor, slot_major: bool = False,
+             sum_by_matmul: bool = True) -> torch.Tensor:
     """(B, V_coarse, C) -> (B, V_fine, C): sum_k weight[:, k] * x[:, idx[:, k]], idx/weight (V_fine, 3).
 
     slot_major: the same sum over a (B, 3, V_fine, C) gather (see use_slot_major_layout)."""
@@ -111,7 +116,7 @@ def upsample(x: torch.Tensor, idx: torch.Tensor, weight: torch.Tensor, slot_majo
         # blocks summed (sum_blocks): onnxruntime's Mul broadcasting over the innermost axis
         # and its ReduceSum over a middle axis both ran about 3x slower.
         scaled = gathered * weight.T.unsqueeze(-1).expand(k, fine, x.shape[2])
-        return sum_blocks(scaled.reshape(x.shape[0], k, fine * x.shape[2])).reshape(x.shape[0], fine, x.shape[2])
+        return sum_blocks(scaled.reshape(x.shape[0], k, fine * x.shape[2]), sum_by_matmul).reshape(x.shape[0], fine, x.shape[2])
     gathered = x.index_select(1, idx.reshape(-1)).reshape(x.shape[0], fine, k, x.shape[2])
     return (gathered * weight.unsqueeze(-1)).sum(dim=2)
 
@@ -130,20 +135,23 @@ class Pool(nn.Module):
         self.register_buffer("weight", torch.as_tensor(np.asarray(weight), dtype=torch.float32),
                              persistent=False)
         self.slot_major = False
+        self.sum_by_matmul = True
 
     def down(self, x: torch.Tensor) -> torch.Tensor:
         return downsample(x, self.keep)
 
     def up(self, x: torch.Tensor) -> torch.Tensor:
-        return upsample(x, self.idx, self.weight.to(x.dtype), self.slot_major)
+        return upsample(x, self.idx, self.weight.to(x.dtype), self.slot_major, self.sum_by_matmul)
 
 
-def use_slot_major_layout(module: nn.Module, enabled: bool = True) -> nn.Module:
+def use_slot_major_layout(module: nn.Module, enabled: bool = True, sum_by_matmul: bool = True) -> nn.Module:
     """Switches every SpiralConv and Pool in `module` to slot-major sums: the gathered rows are
     laid out (slot, vertex) and summed over the leading axis, which adds whole contiguous
-    blocks. Same function, different rounding order; onnxruntime's Gather + ReduceSum on the
-    browser decoder runs faster this way than over the innermost axis."""
+    blocks (as a MatMul with ones, or by ``sum``: see sum_blocks). Same function, different
+    rounding order; onnxruntime's Gather + sum on the browser decoder runs faster this way
+    than over the innermost axis."""
     for layer in module.modules():
         if isinstance(layer, (SpiralConv, Pool)):
             layer.slot_major = enabled
+            layer.sum_by_matmul = sum_by_matmul
     return module

@@ -68,14 +68,15 @@ def test_slot_major_layout_is_the_same_function(setup):
     z = torch.randn(3, TINY.latent_size, requires_grad=True)
     target = torch.randn(3, model.split + (model.decode(z).shape[1] - model.split), 3)
     outputs, gradients = [], []
-    for slot_major in (False, True):
-        use_slot_major_layout(model, slot_major)
+    for slot_major, by_matmul in ((False, False), (True, False), (True, True)):
+        use_slot_major_layout(model, slot_major, by_matmul)
         x = model.decode(z)
         (gradient,) = torch.autograd.grad((x - target).abs().sum(), z)
         outputs.append(x.detach())
         gradients.append(gradient)
-    torch.testing.assert_close(outputs[1], outputs[0], atol=1e-6, rtol=1e-5)
-    torch.testing.assert_close(gradients[1], gradients[0], atol=1e-5, rtol=1e-4)
+    for layout in (1, 2):
+        torch.testing.assert_close(outputs[layout], outputs[0], atol=1e-6, rtol=1e-5)
+        torch.testing.assert_close(gradients[layout], gradients[0], atol=1e-5, rtol=1e-4)
 
 
 def test_decoder_graph_parts(setup, sphere_layers, tmp_path):
