@@ -138,7 +138,7 @@ async function main() {
       const hook = window.__tailorme;
       hook.pauseRendering(!rendering);
       const mean = hook.meanCode();
-      const out = { total: [], inference: [], worker: [] };
+      const out = { total: [], inference: [], worker: [], wrapInWorker: 0 };
       for (let i = 0; i < count + 10; i++) {
         const code = mean.slice();
         if (!softOnly) code[49] = mean[49] + Math.sin(i / 7) * 1.5;
@@ -149,6 +149,7 @@ async function main() {
           out.total.push(ms);
           out.inference.push(timings.inferenceMs);
           out.worker.push(timings.workerMs);
+          if (timings.wrapInWorker) out.wrapInWorker++;
         }
       }
       await hook.whenIdle();
@@ -159,6 +160,7 @@ async function main() {
     results.decode_ms_p50 = +percentile(quiet.total, 50).toFixed(1);
     results.decode_ms_p95 = +percentile(quiet.total, 95).toFixed(1);
     results.decode_ort_run_ms_p50 = +percentile(quiet.inference, 50).toFixed(1);
+    results.decode_wrap_in_worker = `${quiet.wrapInWorker} of ${quiet.total.length} timed decodes`;
     results.decode_worker_ms_p50 = +percentile(quiet.worker, 50).toFixed(1);
     // Where the rest goes, per decode: the model worker's work after both decoder parts are in
     // (the wrap's E rows, normals), and the two message hops plus the main thread's share (store

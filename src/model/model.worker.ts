@@ -185,6 +185,7 @@ async function decode(state: LoadedState, requestId: number, code: Float32Array,
   const started = performance.now();
   let skin: Float32Array;
   let wrap: Float32Array;
+  const wrapInWorker = state.wrapDecoder !== null;
   if (state.wrapDecoder) {
     const wrapRows = state.wrapDecoder.decode(code);
     skin = await state.session.decode(code, state.parts.skin);
@@ -202,7 +203,8 @@ async function decode(state: LoadedState, requestId: number, code: Float32Array,
   state.lastLayers = kept;
   state.lastTimings = { inferenceMs, totalMs: performance.now() - started };
   const drawn: Transferable[] = [skin.buffer, wrap.buffer, skinNormals.buffer, ...(wrapNormals ? [wrapNormals.buffer] : [])];
-  post({ type: 'decoded', layers: { requestId, skin, wrap, skinNormals, wrapNormals, ...state.lastTimings } }, drawn);
+  post({ type: 'decoded', layers: { requestId, skin, wrap, skinNormals, wrapNormals, ...state.lastTimings,
+    wrapInWorker } }, drawn);
   // A newer code arriving meanwhile (a drag faster than the decodes) would make these readings
   // stale before they are shown: they wait a moment and give way to it (the latest wins here
   // too, and the body a drag stops at gets them).

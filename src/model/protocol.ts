@@ -51,6 +51,8 @@ export interface DecodedLayers {
   wrapNormals: Float32Array | null;
   inferenceMs: number;
   totalMs: number;
+  /** Whether the wrap part ran in the wrap decoder's worker (else both layers ran here). */
+  wrapInWorker: boolean;
 }
 
 /** The second answer: the readings of that body, and the wrap's normals if they were left out. */

@@ -48,7 +48,7 @@ export class App {
   private decodeListeners: (() => void)[] = [];
   private readoutListeners: (() => void)[] = [];
   /** The timings of the last layers drawn. */
-  private drawnTimings: { inferenceMs: number; workerMs: number } | null = null;
+  private drawnTimings: { inferenceMs: number; workerMs: number; wrapInWorker: boolean } | null = null;
   private drawnSkin: Float32Array | null = null;
   private shownIsCurrent = false;
   private bonesAreCurrent = false;
@@ -179,7 +179,7 @@ export class App {
   private showLayers(layers: DecodedLayers): void {
     this.drawnSkin = layers.skin;
     this.view.setSkinAndWrap(layers.skin, layers.skinNormals, layers.wrap, layers.wrapNormals);
-    this.drawnTimings = { inferenceMs: layers.inferenceMs, workerMs: layers.totalMs };
+    this.drawnTimings = { inferenceMs: layers.inferenceMs, workerMs: layers.totalMs, wrapInWorker: layers.wrapInWorker };
     for (const listener of this.decodeListeners.splice(0)) listener();
   }
 

@@ -31,7 +31,7 @@ export interface TailorMeTestHook {
   tape(): { name: string; points: number } | null;
   /** Worker-side times of the last layers drawn: both decoder parts (skin here, wrap in its
    * worker, at once), and that plus the normals, until the layers were posted. */
-  lastDecodeTimings(): { inferenceMs: number; workerMs: number } | null;
+  lastDecodeTimings(): { inferenceMs: number; workerMs: number; wrapInWorker: boolean } | null;
   /** Pauses drawing (geometry buffers are still updated) so decodes are timed apart from it. */
   pauseRendering(paused: boolean): void;
   info(): { sex: string; bytesFetched: number; threads: number; threadsNote: string; firstBodyMs: number | null; decodes: number; framesRendered: number };

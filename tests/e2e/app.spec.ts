@@ -292,3 +292,40 @@ test('once a soft-tissue edit settles, the skin is pushed out over the skeleton 
   // The skeleton is what the step keeps.
   expect(maxAbsDifference(wrap, await page.evaluate(() => window.__tailorme!.skeletonWrapVertices()))).toBe(0);
 });
+
+test('the wrap decoder\'s worker takes over the wrap part, and a code decodes to the same body before and after', async ({ page }) => {
+  await openApp(page);
+  const result = await page.evaluate(async () => {
+    const hook = window.__tailorme!;
+    const mean = hook.meanCode();
+    const body = mean.slice();
+    body[0] += 0.5; // a code other than the one shown (the store ignores an edit to the same state)
+    await hook.timeDecode(body, 'readouts');
+    const first = { split: hook.lastDecodeTimings()!.wrapInWorker, skin: hook.skinVertices(), wrap: hook.wrapVertices() };
+    // Decode other bodies until the wrap worker is in use (it starts after the first session).
+    let split = first.split;
+    for (let i = 1; i <= 100 && !split; i++) {
+      const code = mean.slice();
+      code[0] -= 0.01 * i;
+      await hook.timeDecode(code, 'readouts');
+      split = hook.lastDecodeTimings()!.wrapInWorker;
+      if (!split) await new Promise((resolve) => setTimeout(resolve, 50));
+    }
+    const other = mean.slice();
+    other[0] += 1;
+    await hook.timeDecode(other, 'readouts');
+    await hook.timeDecode(body, 'readouts');
+    const again = { split: hook.lastDecodeTimings()!.wrapInWorker, skin: hook.skinVertices(), wrap: hook.wrapVertices() };
+    let maxDifference = 0;
+    for (const layer of ['skin', 'wrap'] as const) {
+      for (let i = 0; i < first[layer].length; i++) maxDifference = Math.max(maxDifference, Math.abs(first[layer][i] - again[layer][i]));
+    }
+    return { firstSplit: first.split, againSplit: again.split, maxDifference, rows: first.wrap.length / 3 };
+  });
+  // (vitest checks the parts against the whole graph to the bit: tests/unit/decoder-parts.test.ts)
+  console.log(`first decode by parts: ${result.firstSplit}; later: ${result.againSplit}; largest difference ${result.maxDifference} m`);
+  expect(result.againSplit).toBe(true);
+  expect(result.rows).toBe(13348);
+  // The first body may be decoded whole (the wrap worker not ready yet) or by parts: the same either way.
+  expect(result.maxDifference).toBeLessThanOrEqual(1e-6);
+});
