@@ -156,6 +156,22 @@ async function main() {
       hook.pauseRendering(false);
       return out;
     }, { count: timedDecodes, rendering, until, softOnly });
+    // The wrap decoder's worker starts once the first body and its bones are done; until it is
+    // ready the model worker decodes both layers. The sweeps time the page once it is (decodes
+    // every 50 ms until the wrap part runs there; how long that took is recorded).
+    results.decode_parts_ready_after_ms = await page.evaluate(async () => {
+      const hook = window.__tailorme;
+      const started = performance.now();
+      const code = hook.meanCode();
+      for (let i = 1; performance.now() - started < 20_000; i++) {
+        code[0] = hook.meanCode()[0] + 0.001 * i;
+        await hook.timeDecode(code.slice());
+        if (hook.lastDecodeTimings().wrapInWorker) return Math.round(performance.now() - started);
+        await new Promise((resolve) => setTimeout(resolve, 50));
+      }
+      return null;
+    });
+    if (results.decode_parts_ready_after_ms === null) results.notes.push('decode: the wrap decoder\'s worker was not ready after 20 s; both layers decoded in one worker');
     const quiet = await sweep(false);
     results.decode_ms_p50 = +percentile(quiet.total, 50).toFixed(1);
     results.decode_ms_p95 = +percentile(quiet.total, 95).toFixed(1);
@@ -252,6 +268,7 @@ async function main() {
     decode_post_ms_p50: ['', null],
     decode_hops_main_ms_p50: ['', null],
     decode_readouts_ms_p50: ['', null],
+    decode_parts_ready_after_ms: ['', null],
     decode_soft_only_ms_p50: ['', null],
     decode_ms_p50_with_software_rendering: ['', null],
     decode_torch_ms: ['', null],

@@ -23,6 +23,8 @@ interface LoadedState {
   session: DecoderSession;
   parts: { both: DecoderPartFeed; skin: DecoderPartFeed };
   wrapDecoder: WrapDecoder | null;
+  /** Starts the wrap decoder's worker (called once, when this worker first goes idle). */
+  startWrapDecoder: (() => void) | null;
   topology: LayerTopology;
   /** The last decoded layers (kept for the bone warp and the collision step). */
   lastLayers: { skin: Float32Array; wrap: Float32Array } | null;
@@ -150,22 +152,25 @@ async function load(request: Extract<WorkerRequest, { type: 'load' }>): Promise<
   for (let i = 0; i < 2; i++) await session.decode(warmup, parts.both);
   const vertexCount = info.vertex_count;
   const state: LoadedState = {
-    assets, session, parts, wrapDecoder: null, lastLayers: null, lastTimings: { inferenceMs: 0, totalMs: 0 },
+    assets, session, parts, wrapDecoder: null, startWrapDecoder: null, lastLayers: null, lastTimings: { inferenceMs: 0, totalMs: 0 },
     collisionTopologySent: false, boneResidual: null, topology: { vertexCount, faces: assets.faces },
   };
+  // The wrap decoder's worker starts once this worker first goes idle (the first body decoded
+  // and its bones warped: its wasm compile then competes with nothing the page waits for, and
+  // ORT's wasm is in the browser's cache), and takes over the wrap part once its session is
+  // ready; until then, and if it cannot start, this worker decodes both layers.
+  state.startWrapDecoder = () => {
+    const wrapDecoder = new WrapDecoder(assets.decoderBytes, input, output, inputShape, wrapPart, wrapCodeEntries(info),
+      Float32Array.from(info.mean_code));
+    wrapDecoder.whenReady().then(() => {
+      if (loaded === state) state.wrapDecoder = wrapDecoder;
+      else wrapDecoder.terminate();
+    }, (error: unknown) => {
+      wrapDecoder.terminate();
+      console.warn(`decoding both layers in one worker: ${error instanceof Error ? error.message : String(error)}`);
+    });
+  };
   loaded = state;
-  // The wrap decoder's worker starts now (ORT's wasm is in the browser's cache by then) and
-  // takes over the wrap part once its session is ready; until then, and if it cannot start,
-  // this worker decodes both layers.
-  const wrapDecoder = new WrapDecoder(assets.decoderBytes, input, output, inputShape, wrapPart, wrapCodeEntries(info),
-    Float32Array.from(info.mean_code));
-  wrapDecoder.whenReady().then(() => {
-    if (loaded === state) state.wrapDecoder = wrapDecoder;
-    else wrapDecoder.terminate();
-  }, (error: unknown) => {
-    wrapDecoder.terminate();
-    console.warn(`decoding both layers in one worker: ${error instanceof Error ? error.message : String(error)}`);
-  });
   const model: LoadedModel = {
     sex: request.sex, info, faces: assets.faces, boneFaces: assets.boneFaces,
     skeletonWrapVertices: assets.skeletonWrapVertices, sampler: assets.sampler, editDirections: assets.editDirections,
@@ -303,6 +308,11 @@ async function runQueue(): Promise<void> {
         if (!(await warpBones(state, requestId, withCollisions))) post({ type: 'bonesSkipped', requestId });
       }
       await yieldToMessages();
+    }
+    const idle = loaded;
+    if (idle?.startWrapDecoder) {
+      idle.startWrapDecoder();
+      idle.startWrapDecoder = null;
     }
   } catch (error) {
     reportError(error);
