@@ -180,7 +180,15 @@ export class App {
     this.drawnSkin = layers.skin;
     this.view.setSkinAndWrap(layers.skin, layers.skinNormals, layers.wrap, layers.wrapNormals);
     this.drawnTimings = { inferenceMs: layers.inferenceMs, workerMs: layers.totalMs, wrapInWorker: layers.wrapInWorker };
+    // The first body is on screen with the frame after its layers (its readouts follow).
+    if (this.firstBodyMs === null) this.view.afterNextRender(() => (this.firstBodyMs ??= performance.now()));
+    this.hideLoading();
     for (const listener of this.decodeListeners.splice(0)) listener();
+  }
+
+  private hideLoading(): void {
+    const loading = byId('loading');
+    if (!loading.hidden) loading.hidden = true; // set once: setting it again costs a style pass per decode
   }
 
   /** A whole body: a decode once its readings arrived, or a fitted person of the scan flow. */
@@ -195,8 +203,7 @@ export class App {
     this.updateReadouts();
     this.showTape();
     if (this.firstBodyMs === null) this.view.afterNextRender(() => (this.firstBodyMs ??= performance.now()));
-    const loading = byId('loading');
-    if (!loading.hidden) loading.hidden = true; // set once: setting it again costs a style pass per decode
+    this.hideLoading();
     if (!drawn) for (const listener of this.decodeListeners.splice(0)) listener();
     for (const listener of this.readoutListeners.splice(0)) listener();
     if (latest && this.loadingSex === null) {
