@@ -182,24 +182,35 @@ async function load(request: Extract<WorkerRequest, { type: 'load' }>): Promise<
 }
 
 /** Both parts at once: the wrap in its worker (or kept, when the edit left the entries it reads
- * alone), the skin here; then the skin's region-E rows are added to the wrap. What the view
- * draws is posted first; the readings (and the wrap's normals, when the wrap is hidden)
- * follow in a second message, so the body on screen never waits for them, and are skipped
- * when a newer decode is already waiting. */
+ * alone), the skin here; then the skin's region-E rows are added to the wrap. (Both layers
+ * here while that worker is not ready, or after it failed.) What the view draws is posted
+ * first; the readings (and the wrap's normals, when the wrap is hidden) follow in a second
+ * message, so the body on screen never waits for them, and give way to a newer decode that
+ * arrives within READINGS_QUIET_MS. */
 async function decode(state: LoadedState, requestId: number, code: Float32Array, wrapShown: boolean): Promise<void> {
   const started = performance.now();
-  let skin: Float32Array;
-  let wrap: Float32Array;
-  const wrapInWorker = state.wrapDecoder !== null;
-  if (state.wrapDecoder) {
-    const wrapRows = state.wrapDecoder.decode(code);
-    skin = await state.session.decode(code, state.parts.skin);
-    wrap = addSkinInRegionE((await wrapRows).rows.slice(), skin, state.assets.regionE);
-  } else {
+  let layers: { skin: Float32Array; wrap: Float32Array } | null = null;
+  const wrapDecoder = state.wrapDecoder;
+  if (wrapDecoder) {
+    const wrapRows = wrapDecoder.decode(code);
+    wrapRows.catch(() => undefined); // handled below, after the skin
+    const skinRows = await state.session.decode(code, state.parts.skin);
+    try {
+      layers = { skin: skinRows, wrap: addSkinInRegionE((await wrapRows).rows.slice(), skinRows, state.assets.regionE) };
+    } catch (error) {
+      // A wrap worker that fails is let go: this worker decodes both layers from now on.
+      console.warn(`decoding both layers in one worker: ${error instanceof Error ? error.message : String(error)}`);
+      wrapDecoder.terminate();
+      if (state.wrapDecoder === wrapDecoder) state.wrapDecoder = null;
+    }
+  }
+  const wrapInWorker = layers !== null;
+  if (!layers) {
     const both = await state.session.decode(code, state.parts.both);
     const n = 3 * state.topology.vertexCount;
-    [skin, wrap] = [both.slice(0, n), both.slice(n, 2 * n)];
+    layers = { skin: both.slice(0, n), wrap: both.slice(n, 2 * n) };
   }
+  const { skin, wrap } = layers;
   const inferenceMs = performance.now() - started;
   const { faces } = state.topology;
   const skinNormals = vertexNormals(skin, faces);
