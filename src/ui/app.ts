@@ -430,7 +430,13 @@ export class App {
       lastDecodeTimings: () => this.drawnTimings,
       pauseRendering: (paused) => this.view.setPaused(paused),
       meanCode: () => this.loadedModel?.info.mean_code.slice() ?? [],
-      timeDecode: (code, until = 'drawn') => new Promise((resolve) => {
+      timeDecode: (code, until = 'drawn') => new Promise((resolve, reject) => {
+        const shown = this.store.state.code;
+        if (code.length === shown.length && code.every((value, i) => value === shown[i])) {
+          // The store ignores an edit to the state it holds: no decode would come.
+          reject(new Error('timeDecode: that code is the current state already'));
+          return;
+        }
         const started = performance.now();
         (until === 'drawn' ? this.decodeListeners : this.readoutListeners).push(() => resolve(performance.now() - started));
         this.store.setCode(code);

@@ -24,7 +24,8 @@ export interface TailorMeTestHook {
   /** The model view's last collision step (null: off, or nothing to move on the body shown). */
   lastCollisionStep(): { skinVerticesMoved: number; skinMaxMoveMm: number; wrapOutside: number; ms: number; backend: string } | null;
   /** Sets a code through the store and resolves with ms until its layers are in the buffers
-   * ('drawn', the default), or until its readouts are shown as well ('readouts'). */
+   * ('drawn', the default), or until its readouts are shown as well ('readouts'). Rejects a
+   * code equal to the current state (the store ignores it, so nothing would be decoded). */
   timeDecode(code: number[], until?: 'drawn' | 'readouts'): Promise<number>;
   meanCode(): number[];
   /** The circumference whose tape line is drawn, with its hull point count. */
