@@ -21,10 +21,11 @@ interface LoadedState {
   /** decoder.onnx, run here: both layers until the wrap decoder's worker is ready (and if it
    * cannot start), then the skin part while that worker runs the wrap part. */
   session: DecoderSession;
-  parts: { both: DecoderPartFeed; skin: DecoderPartFeed };
+  /** The part feeds: both layers and the skin run here, the wrap in the wrap decoder's worker. */
+  parts: Record<'both' | 'skin' | 'wrap', DecoderPartFeed>;
   wrapDecoder: WrapDecoder | null;
-  /** Starts the wrap decoder's worker (called once, when this worker first goes idle). */
-  startWrapDecoder: (() => void) | null;
+  /** Whether the wrap decoder's worker was started (once, when this worker first goes idle). */
+  wrapDecoderStarted: boolean;
   topology: LayerTopology;
   /** The last decoded layers (kept for the bone warp and the collision step). */
   lastLayers: { skin: Float32Array; wrap: Float32Array } | null;
@@ -144,31 +145,16 @@ async function load(request: Extract<WorkerRequest, { type: 'load' }>): Promise<
   const assets = await loadBodyAssets(verified, request.sex);
   const { info } = assets;
   const file = `${request.sex}/model.json`;
-  const parts = { both: decoderPartFeed(info.decoder, 'both', file), skin: decoderPartFeed(info.decoder, 'skin', file) };
-  const wrapPart = decoderPartFeed(info.decoder, 'wrap', file);
+  const parts = { both: decoderPartFeed(info.decoder, 'both', file), skin: decoderPartFeed(info.decoder, 'skin', file),
+    wrap: decoderPartFeed(info.decoder, 'wrap', file) };
   const { input, output, input_shape: inputShape } = info.decoder;
   const session = await DecoderSession.create(assets.decoderBytes, input, output, inputShape, ort.threads);
   const warmup = Float32Array.from(info.mean_code);
   for (let i = 0; i < 2; i++) await session.decode(warmup, parts.both);
   const vertexCount = info.vertex_count;
   const state: LoadedState = {
-    assets, session, parts, wrapDecoder: null, startWrapDecoder: null, lastLayers: null, lastTimings: { inferenceMs: 0, totalMs: 0 },
+    assets, session, parts, wrapDecoder: null, wrapDecoderStarted: false, lastLayers: null, lastTimings: { inferenceMs: 0, totalMs: 0 },
     collisionTopologySent: false, boneResidual: null, topology: { vertexCount, faces: assets.faces },
-  };
-  // The wrap decoder's worker starts once this worker first goes idle (the first body decoded
-  // and its bones warped: its wasm compile then competes with nothing the page waits for, and
-  // ORT's wasm is in the browser's cache), and takes over the wrap part once its session is
-  // ready; until then, and if it cannot start, this worker decodes both layers.
-  state.startWrapDecoder = () => {
-    const wrapDecoder = new WrapDecoder(assets.decoderBytes, input, output, inputShape, wrapPart, wrapCodeEntries(info),
-      Float32Array.from(info.mean_code));
-    wrapDecoder.whenReady().then(() => {
-      if (loaded === state) state.wrapDecoder = wrapDecoder;
-      else wrapDecoder.terminate();
-    }, (error: unknown) => {
-      wrapDecoder.terminate();
-      console.warn(`decoding both layers in one worker: ${error instanceof Error ? error.message : String(error)}`);
-    });
   };
   loaded = state;
   const model: LoadedModel = {
@@ -196,7 +182,7 @@ async function decode(state: LoadedState, requestId: number, code: Float32Array,
     wrapRows.catch(() => undefined); // handled below, after the skin
     const skinRows = await state.session.decode(code, state.parts.skin);
     try {
-      layers = { skin: skinRows, wrap: addSkinInRegionE((await wrapRows).rows.slice(), skinRows, state.assets.regionE) };
+      layers = { skin: skinRows, wrap: addSkinInRegionE((await wrapRows).slice(), skinRows, state.assets.regionE) };
     } catch (error) {
       // A wrap worker that fails is let go: this worker decodes both layers from now on.
       console.warn(`decoding both layers in one worker: ${error instanceof Error ? error.message : String(error)}`);
@@ -299,6 +285,25 @@ async function settleCollisions(state: LoadedState, requestId: number, skin: Flo
     wrapOutside: response.wrapOutside, collisionMs: ms, backend: response.backend };
 }
 
+/** Starts the wrap decoder's worker, which takes over the wrap part once its session is ready.
+ * It starts once this worker first goes idle (the first body decoded and its bones warped):
+ * its wasm compile then competes with nothing the page waits for, and ORT's wasm is in the
+ * browser's cache. Until it is ready, and if it cannot start, this worker decodes both layers. */
+function startWrapDecoder(state: LoadedState): void {
+  state.wrapDecoderStarted = true;
+  const { info } = state.assets;
+  const { input, output, input_shape: inputShape } = info.decoder;
+  const wrapDecoder = new WrapDecoder(state.assets.decoderBytes, input, output, inputShape, state.parts.wrap,
+    wrapCodeEntries(info), Float32Array.from(info.mean_code));
+  wrapDecoder.whenReady().then(() => {
+    if (loaded === state) state.wrapDecoder = wrapDecoder;
+    else wrapDecoder.terminate();
+  }, (error: unknown) => {
+    wrapDecoder.terminate();
+    console.warn(`decoding both layers in one worker: ${error instanceof Error ? error.message : String(error)}`);
+  });
+}
+
 /** Runs queued work one job at a time: the latest decode first, then the bones. */
 function pump(): Promise<void> {
   pumping ??= runQueue().finally(() => (pumping = null));
@@ -320,11 +325,7 @@ async function runQueue(): Promise<void> {
       }
       await yieldToMessages();
     }
-    const idle = loaded;
-    if (idle?.startWrapDecoder) {
-      idle.startWrapDecoder();
-      idle.startWrapDecoder = null;
-    }
+    if (loaded && !loaded.wrapDecoderStarted) startWrapDecoder(loaded);
   } catch (error) {
     reportError(error);
   }

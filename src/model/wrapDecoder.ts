@@ -12,21 +12,15 @@ export type WrapDecoderRequest =
 
 export type WrapDecoderResponse =
   | { type: 'ready' }
-  | { type: 'decoded'; jobId: number; rows: Float32Array; runMs: number }
+  | { type: 'decoded'; jobId: number; rows: Float32Array }
   | { type: 'error'; jobId: number | null; message: string };
-
-/** The wrap part's rows (region E holding offsets only) and how long its run took (0: kept). */
-export interface WrapRows {
-  rows: Float32Array;
-  runMs: number;
-}
 
 export class WrapDecoder {
   private readonly worker: Worker;
   private readonly ready: Promise<void>;
   private jobs = 0;
-  private readonly waiting = new Map<number, { resolve: (rows: WrapRows) => void; reject: (error: Error) => void }>();
-  private kept: { code: Float32Array; rows: Promise<WrapRows> } | null = null;
+  private readonly waiting = new Map<number, { resolve: (rows: Float32Array) => void; reject: (error: Error) => void }>();
+  private kept: { code: Float32Array; rows: Promise<Float32Array> } | null = null;
 
   /** Starts the worker and its session (decoder.onnx's bytes are copied, the caller keeps its own).
    * Nothing is decoded before `whenReady` resolves. */
@@ -38,7 +32,7 @@ export class WrapDecoder {
     this.worker.onmessage = (event: MessageEvent<WrapDecoderResponse>) => {
       const message = event.data;
       if (message.type === 'ready') started.resolve();
-      else if (message.type === 'decoded') this.settle(message.jobId, (job) => job.resolve({ rows: message.rows, runMs: message.runMs }));
+      else if (message.type === 'decoded') this.settle(message.jobId, (job) => job.resolve(message.rows));
       else if (message.jobId === null) started.reject(new Error(`the wrap decoder could not start: ${message.message}`));
       else this.settle(message.jobId, (job) => job.reject(new Error(`the wrap decoder failed: ${message.message}`)));
     };
@@ -59,14 +53,13 @@ export class WrapDecoder {
     return this.ready;
   }
 
-  /** The wrap part of `code`: the kept rows when the entries it reads are unchanged. The rows
-   * are shared with later calls: copy them before changing or transferring them. */
-  decode(code: Float32Array): Promise<WrapRows> {
-    if (this.kept && sameAt(this.kept.code, code, this.wrapEntries)) {
-      return this.kept.rows.then((kept) => ({ rows: kept.rows, runMs: 0 }));
-    }
+  /** The wrap part's rows of `code` (region E holding offsets only): the kept rows when the
+   * entries it reads are unchanged. The rows are shared with later calls: copy them before
+   * changing or transferring them. */
+  decode(code: Float32Array): Promise<Float32Array> {
+    if (this.kept && sameAt(this.kept.code, code, this.wrapEntries)) return this.kept.rows;
     const jobId = ++this.jobs;
-    const rows = new Promise<WrapRows>((resolve, reject) => this.waiting.set(jobId, { resolve, reject }));
+    const rows = new Promise<Float32Array>((resolve, reject) => this.waiting.set(jobId, { resolve, reject }));
     const kept = { code: code.slice(), rows };
     this.kept = kept;
     rows.catch(() => { if (this.kept === kept) this.kept = null; });
@@ -82,7 +75,7 @@ export class WrapDecoder {
     this.kept = null;
   }
 
-  private settle(jobId: number, action: (job: { resolve: (rows: WrapRows) => void; reject: (error: Error) => void }) => void): void {
+  private settle(jobId: number, action: (job: { resolve: (rows: Float32Array) => void; reject: (error: Error) => void }) => void): void {
     const job = this.waiting.get(jobId);
     this.waiting.delete(jobId);
     if (job) action(job);

@@ -31,8 +31,7 @@ scope.onmessage = (event: MessageEvent<WrapDecoderRequest>) => {
   const ready = session;
   queue = queue.then(async () => {
     const { session: loaded, part } = await ready;
-    const started = performance.now();
     const rows = await loaded.decode(code, part);
-    post({ type: 'decoded', jobId, rows, runMs: performance.now() - started }, [rows.buffer]);
+    post({ type: 'decoded', jobId, rows }, [rows.buffer]);
   }).catch((error) => post({ type: 'error', jobId, message: messageOf(error) }));
 };

@@ -1,50 +1,28 @@
-import { afterEach, beforeEach, describe, expect, it } from 'vitest';
+import { describe, expect, it } from 'vitest';
 import { BodyModelClient } from '../../src/model/bodyModelClient';
 import type { DecodedLayers, WorkerRequest, WorkerResponse } from '../../src/model/protocol';
-
-/** A stand-in for the model worker that records what the client sends. */
-class FakeWorker {
-  static last: FakeWorker;
-  sent: WorkerRequest[] = [];
-  onmessage: ((event: MessageEvent<WorkerResponse>) => void) | null = null;
-  onerror: ((event: ErrorEvent) => void) | null = null;
-  constructor() {
-    FakeWorker.last = this;
-  }
-  postMessage(message: WorkerRequest): void {
-    this.sent.push(message);
-  }
-  reply(message: WorkerResponse): void {
-    this.onmessage?.({ data: message } as MessageEvent<WorkerResponse>);
-  }
-  terminate(): void {}
-}
+import { useFakeWorker, type FakeWorker } from './fakeWorker';
 
 /** The worker's two answers to a decode: the layers to draw, then their readings. */
 const layers = (requestId: number): WorkerResponse => ({ type: 'decoded', layers: { requestId, wrapNormals: null } as unknown as DecodedLayers });
 const measured = (requestId: number): WorkerResponse => ({ type: 'measured', body: {
   requestId, wrapNormals: new Float32Array(3), readings: { measurements: {}, heightM: 1.7, volumeM3: 0.07, tapes: {} } } });
-const answer = (worker: FakeWorker, requestId: number): void => {
+type ModelWorker = FakeWorker<WorkerRequest, WorkerResponse>;
+const answer = (worker: ModelWorker, requestId: number): void => {
   worker.reply(layers(requestId));
   worker.reply(measured(requestId));
 };
 const events = { ready: () => {}, bones: () => {}, error: () => {}, layers: () => {}, wrapShown: () => false };
 
 describe('model client coalescing', () => {
-  const original = globalThis.Worker;
-  beforeEach(() => {
-    (globalThis as { Worker: unknown }).Worker = FakeWorker;
-  });
-  afterEach(() => {
-    (globalThis as { Worker: unknown }).Worker = original;
-  });
+  const lastWorker = useFakeWorker<WorkerRequest, WorkerResponse>();
 
   it('keeps one decode in flight, sends only the latest waiting code, then asks for the bones', () => {
     const shown: [number, boolean][] = [];
     const client = new BodyModelClient({ ...events, wantsBones: () => true, resolvesCollisions: () => true,
       decoded: (body, latest) => shown.push([body.requestId, latest]),
     }, '/models/');
-    const worker = FakeWorker.last;
+    const worker = lastWorker();
     client.decode([1]);
     client.decode([2]);
     client.decode([3]);
@@ -65,7 +43,7 @@ describe('model client coalescing', () => {
     let wanted = false;
     const client = new BodyModelClient({ ...events, decoded: () => {}, wantsBones: () => wanted, resolvesCollisions: () => false,
     }, '/models/');
-    const worker = FakeWorker.last;
+    const worker = lastWorker();
     client.decode([1]);
     answer(worker, 1);
     expect(worker.sent.map((m) => m.type)).toEqual(['decode']);
@@ -83,7 +61,7 @@ describe('model client coalescing', () => {
       layers: (drawn) => seen.push(`layers ${drawn.requestId}`),
       decoded: (body) => seen.push(`body ${body.requestId} ${body.wrapNormals.length} ${body.heightM}`),
     }, '/models/');
-    const worker = FakeWorker.last;
+    const worker = lastWorker();
     client.decode([1]);
     worker.reply(measured(1)); // readings before their layers: ignored
     expect(seen).toEqual([]);

@@ -1,39 +1,17 @@
 /** The model worker's handle on the wrap decoder's worker: one post per wrap decode, the kept
  * rows for an edit that leaves the entries the wrap reads alone, and a failure that rejects
  * and is not kept. */
-import { afterEach, beforeEach, describe, expect, it } from 'vitest';
+import { describe, expect, it } from 'vitest';
 import { WrapDecoder, type WrapDecoderRequest, type WrapDecoderResponse } from '../../src/model/wrapDecoder';
-
-class FakeWorker {
-  static last: FakeWorker;
-  sent: WrapDecoderRequest[] = [];
-  onmessage: ((event: MessageEvent<WrapDecoderResponse>) => void) | null = null;
-  onerror: ((event: ErrorEvent) => void) | null = null;
-  constructor() {
-    FakeWorker.last = this;
-  }
-  postMessage(message: WrapDecoderRequest): void {
-    this.sent.push(message);
-  }
-  reply(message: WrapDecoderResponse): void {
-    this.onmessage?.({ data: message } as MessageEvent<WrapDecoderResponse>);
-  }
-  terminate(): void {}
-}
+import { useFakeWorker } from './fakeWorker';
 
 describe('wrap decoder client', () => {
-  const original = globalThis.Worker;
-  beforeEach(() => {
-    (globalThis as { Worker: unknown }).Worker = FakeWorker;
-  });
-  afterEach(() => {
-    (globalThis as { Worker: unknown }).Worker = original;
-  });
+  const lastWorker = useFakeWorker<WrapDecoderRequest, WrapDecoderResponse>();
 
   const start = () => {
     const part = { input: 'part', value: BigInt64Array.of(2n) };
     const decoder = new WrapDecoder(new ArrayBuffer(8), 'z', 'vertices', [1, 3], part, Uint32Array.from([0]), new Float32Array(3));
-    const worker = FakeWorker.last;
+    const worker = lastWorker();
     worker.reply({ type: 'ready' });
     const decodes = () => worker.sent.filter((m): m is Extract<WrapDecoderRequest, { type: 'decode' }> => m.type === 'decode');
     return { decoder, worker, decodes };
@@ -44,10 +22,10 @@ describe('wrap decoder client', () => {
     await decoder.whenReady();
     const first = decoder.decode(Float32Array.from([1, 2, 3]));
     expect(decodes()).toHaveLength(1);
-    worker.reply({ type: 'decoded', jobId: decodes()[0].jobId, rows: Float32Array.from([7, 7, 7]), runMs: 1.5 });
-    expect(await first).toEqual({ rows: Float32Array.from([7, 7, 7]), runMs: 1.5 });
+    worker.reply({ type: 'decoded', jobId: decodes()[0].jobId, rows: Float32Array.from([7, 7, 7]) });
+    expect(await first).toEqual(Float32Array.from([7, 7, 7]));
     const kept = await decoder.decode(Float32Array.from([1, 9, 9])); // entry 0, the one the wrap reads, unchanged
-    expect(kept).toEqual({ rows: Float32Array.from([7, 7, 7]), runMs: 0 });
+    expect(kept).toBe(await first); // the same rows, no new run
     expect(decodes()).toHaveLength(1);
     void decoder.decode(Float32Array.from([5, 2, 3]));
     expect(decodes()).toHaveLength(2);
@@ -65,7 +43,7 @@ describe('wrap decoder client', () => {
   it('rejects whenReady when the session cannot start', async () => {
     const part = { input: 'part', value: BigInt64Array.of(2n) };
     const decoder = new WrapDecoder(new ArrayBuffer(8), 'z', 'vertices', [1, 3], part, Uint32Array.from([0]), new Float32Array(3));
-    FakeWorker.last.reply({ type: 'error', jobId: null, message: 'no wasm' });
+    lastWorker().reply({ type: 'error', jobId: null, message: 'no wasm' });
     await expect(decoder.whenReady()).rejects.toThrow(/could not start: no wasm/);
   });
 });

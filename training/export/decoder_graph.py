@@ -120,7 +120,7 @@ def _empty_rows(name: str) -> onnx.GraphProto:
 def export_decoder_graph(decoder: graphs.BrowserDecoder, z: torch.Tensor, path: Path) -> int:
     """Writes decoder.onnx (see the module docstring) for `decoder` traced at code `z` (1, 103);
     returns the bytes that narrower index constants saved."""
-    rows = helper.make_tensor_value_info
+    value_info = helper.make_tensor_value_info
     with tempfile.TemporaryDirectory() as tmp:
         skin_graph, skin_saved = _exported_graph(SkinRows(decoder.model), z, "skin", "skin_rows", Path(tmp))
         wrap_graph, wrap_saved = _exported_graph(WrapRows(decoder), z, "wrap", "wrap_rows", Path(tmp))
@@ -129,9 +129,9 @@ def export_decoder_graph(decoder: graphs.BrowserDecoder, z: torch.Tensor, path: 
         [helper.make_node("Mul", ["skin", "e_rows"], ["skin_at_e"]),
          helper.make_node("Add", ["wrap", "skin_at_e"], ["full_wrap"]),
          helper.make_node("Concat", ["skin", "full_wrap"], ["both_rows"], axis=1)],
-        "both", [], [rows("both_rows", TensorProto.FLOAT, [1, None, 3])])
+        "both", [], [value_info("both_rows", TensorProto.FLOAT, [1, None, 3])])
     either = helper.make_graph([helper.make_node("Concat", ["skin", "wrap"], ["part_rows"], axis=1)],
-                               "one_part", [], [rows("part_rows", TensorProto.FLOAT, [1, None, 3])])
+                               "one_part", [], [value_info("part_rows", TensorProto.FLOAT, [1, None, 3])])
     scalar = lambda name, value: numpy_helper.from_array(np.array(value, np.int64), name)
     nodes = [
         helper.make_node("Equal", ["part", "part_wrap"], ["wrap_only"]),
@@ -145,8 +145,8 @@ def export_decoder_graph(decoder: graphs.BrowserDecoder, z: torch.Tensor, path: 
     ]
     graph = helper.make_graph(
         nodes, "tailorme_decoder",
-        [rows("z", TensorProto.FLOAT, list(z.shape)), rows("part", TensorProto.INT64, [])],
-        [rows("vertices", TensorProto.FLOAT, [1, None, 3])],
+        [value_info("z", TensorProto.FLOAT, list(z.shape)), value_info("part", TensorProto.INT64, [])],
+        [value_info("vertices", TensorProto.FLOAT, [1, None, 3])],
         [scalar("part_both", PARTS["both"]), scalar("part_skin", PARTS["skin"]), scalar("part_wrap", PARTS["wrap"]),
          numpy_helper.from_array(e_row_mask(decoder), "e_rows"), *shared])
     model = helper.make_model(graph, opset_imports=[helper.make_opsetid("", graphs.OPSET)],
