@@ -87,6 +87,8 @@ def main(argv: list[str] | None = None) -> int:
                        help="L_C moves each measurement input by δ ~ U(±this), meters (TrainConfig; default 0.03)")
     train.add_argument("--blendshape-level", type=int, default=None,
                        help="hierarchy level the blendshapes' direction fields live on (model.network.ModelConfig; default 1)")
+    train.add_argument("--local-arm-length", action="store_true",
+                       help="the arm-length input acts only through its blendshape, on the arm (model.network.ModelConfig)")
     for parser_ in (train, build):
         parser_.add_argument("--barlow-correlation", choices=("standardized", "raw"), default=None,
                              help="C of Eq. 4: standardized latents (default) or raw, as the paper prints it")
@@ -110,7 +112,7 @@ def main(argv: list[str] | None = None) -> int:
             measurement_decorrelation=args.measurement_decorrelation,
             measurement_blendshapes=args.measurement_blendshapes, blendshape_lr_scale=args.blendshape_lr_scale,
             consistency_mixed_fraction=args.consistency_mixed_fraction, blendshape_level=args.blendshape_level,
-            consistency_change_m=args.consistency_change_m,
+            consistency_change_m=args.consistency_change_m, local_arm_length=args.local_arm_length,
             pair_table_bytes=None if args.pair_table_gb is None else int(args.pair_table_gb * 1024**3))
     elif args.command == "evaluate":
         from training.evaluation.report import evaluate

@@ -47,6 +47,9 @@ class BuildConfig:
     # at its edge. Test-split measurement error 5.63 / 5.94 -> 4.85 / 4.73 mm against ±3 cm,
     # validation reconstruction unchanged (docs/notes/model.md, 20 December).
     shape_consistency_change_m: float = 0.045
+    # The second stage takes the arm-length input out of the spiral decoders and lets it act
+    # through its blendshape on the arm alone (model.network.ModelConfig.local_arm_length).
+    local_arm_length: bool = True
     threads_per_run: int = 1
     runs: Path = Path("runs")
     reports: Path = Path("training/reports")
@@ -98,6 +101,7 @@ def shape_command(config: BuildConfig, sex: str, resume: bool = False) -> list[s
                    "--measurement-blendshapes", "--blendshape-lr-scale", str(config.blendshape_lr_scale),
                    "--blendshape-level", str(config.blendshape_level),
                    "--consistency-change-m", str(config.shape_consistency_change_m),
+                   *(["--local-arm-length"] if config.local_arm_length else []),
                    *([] if config.shape_lr_decay_from_step is None
                      else ["--lr-decay-from-step", str(config.shape_lr_decay_from_step)]),
                    "--barlow-correlation", config.barlow_correlation, *(["--resume"] if resume else []))

@@ -112,7 +112,14 @@ def hierarchy_for(template_skin: np.ndarray, config: ModelConfig, cache_dir: Pat
 
 
 def build_model(config: ModelConfig, hierarchy: Hierarchy, data: DataSource) -> TailorMeAutoencoder:
-    return TailorMeAutoencoder(config, hierarchy, data.x_mean, data.x_std, data.m_mean, data.m_std)
+    """A fresh model; with ``local_arm_length`` each row's arm weight comes from anny's skinning
+    weights (a synthetic data set without anny's topology gives its own, ``data.arm_weight()``)."""
+    arm_weight = None
+    if config.local_arm_length:
+        from training.model.edit_directions import row_arm_weight
+
+        arm_weight = data.arm_weight() if hasattr(data, "arm_weight") else row_arm_weight(data.wrap_vertices)
+    return TailorMeAutoencoder(config, hierarchy, data.x_mean, data.x_std, data.m_mean, data.m_std, arm_weight)
 
 
 def load_model(path: str | os.PathLike, cache_dir: Path | None = None,
@@ -235,14 +242,16 @@ def train(data: DataSource, hierarchy: Hierarchy, out: Path, model_config: Model
     if init is not None:
         start_from = torch.load(init, map_location=device, weights_only=True)
         initial = model_config_from(start_from["model_config"])
-        # A fine-tune may add the (zero) measurement blendshapes to a model trained without.
+        # A fine-tune may add the (zero) measurement blendshapes to a model trained without,
+        # and with them take the arm-length input out of the spiral decoders.
         adds_blendshapes = (model_config.measurement_blendshapes and not initial.measurement_blendshapes
                             and dataclasses.replace(initial, measurement_blendshapes=True,
-                                                    blendshape_level=model_config.blendshape_level) == model_config)
+                                                    blendshape_level=model_config.blendshape_level,
+                                                    local_arm_length=model_config.local_arm_length) == model_config)
         if initial != model_config and not adds_blendshapes:
             raise ValueError(f"{init} was trained with {start_from['model_config']}, not {model_config}")
         missing, unexpected = model.load_state_dict(start_from["model"], strict=not adds_blendshapes)
-        if unexpected or set(missing) - {"skin_blendshapes", "wrap_blendshapes"}:
+        if unexpected or set(missing) - {"skin_blendshapes", "wrap_blendshapes", "arm_weight"}:
             raise ValueError(f"{init}: unexpected {unexpected}, missing {missing}")
         extra = {**(extra or {}), "init": {"path": str(init), "step": int(start_from["step"]),
                                            "sha256": hashlib.sha256(Path(init).read_bytes()).hexdigest(),
@@ -407,7 +416,7 @@ def run(sex: str, out: Path, quick: bool = False, resume: bool = False, device: 
         measurement_decorrelation: float | None = None, measurement_blendshapes: bool = False,
         blendshape_lr_scale: float | None = None,
         consistency_mixed_fraction: float | None = None, blendshape_level: int | None = None,
-        consistency_change_m: float | None = None) -> TailorMeAutoencoder:
+        consistency_change_m: float | None = None, local_arm_length: bool = False) -> TailorMeAutoencoder:
     """The ``train`` command: builds or loads the data of one sex, then ``train``.
 
     init: start from this checkpoint's weights (a fine-tuning run; see ``train``), on the same
@@ -439,7 +448,7 @@ def run(sex: str, out: Path, quick: bool = False, resume: bool = False, device: 
                  "consistency_mixed_fraction": consistency_mixed_fraction, "consistency_change_m": consistency_change_m}
     train_config = dataclasses.replace(train_config, **{k: v for k, v in overrides.items() if v is not None})
     data_config = DataConfig(sex=sex, **data_values)
-    model_config = ModelConfig(measurement_blendshapes=measurement_blendshapes,
+    model_config = ModelConfig(measurement_blendshapes=measurement_blendshapes, local_arm_length=local_arm_length,
                                **({} if blendshape_level is None else {"blendshape_level": blendshape_level}))
     loss_overrides = {"barlow_correlation": barlow_correlation, "measurement_decorrelation": measurement_decorrelation}
     loss_config = LossConfig(**{k: v for k, v in loss_overrides.items() if v is not None})

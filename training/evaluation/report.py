@@ -276,8 +276,11 @@ def evaluate(sex: str, checkpoint: Path, out: Path, seed: int = 0, smoke: bool =
         "locality_mean_displacement_mm": locality,
         "locality_mean_displacement_by_layer_mm": by_layer,
         "locality_leg_to_arm_ratio": ratio,
-        "locality_definition": "ours: the arm-length input alone; ours_edit_direction: the code moved "
-                               "along the arm-length edit direction (model/edit_directions.py), as the app's slider does",
+        "locality_definition": "ours: the arm-length input alone" + (
+            " (model_config.local_arm_length: it acts only through its blendshape, weighted by the arm's "
+            "skinning weights, so the legs stay by construction)" if model.config.local_arm_length else "")
+            + "; ours_edit_direction: the code moved along the arm-length edit direction "
+              "(model/edit_directions.py), as the app's slider does",
         "measurement_error_mm": fidelity["input"],
         "measurement_error_edit_direction_mm": fidelity["edit_direction"],
         "measurement_reconstruction_error_mm": {k: float(own[:, i].mean()) for i, k in enumerate(NAMES)},

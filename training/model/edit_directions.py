@@ -74,6 +74,18 @@ def region_membership(bone_indices: np.ndarray, bone_weights: np.ndarray, bone_l
     return np.clip((bone_weights * in_region[bone_indices]).sum(1), 0.0, 1.0)
 
 
+def row_arm_weight(wrap_vertices: np.ndarray) -> np.ndarray:
+    """(V + W,) per row of X (skin, then the wrap outside E at ``wrap_vertices``): the skinning
+    weight on the arm's bones, the share of an arm-length edit each row takes
+    (model.network.ModelConfig.local_arm_length)."""
+    from training import body_model
+
+    topology = body_model.topology()
+    arm = region_membership(topology.vertex_bone_indices, topology.vertex_bone_weights,
+                            topology.bone_labels, ARM_BONES)
+    return np.concatenate([arm, arm[wrap_vertices]])
+
+
 def outside_weights(name: str, membership: dict[str, np.ndarray], template_skin: np.ndarray,
                     landmark_height_m: float | None, band_m: float) -> np.ndarray:
     """(V,) in [0, 1]: how much a vertex lies outside the measurement's region (1: keep it).

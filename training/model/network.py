@@ -80,6 +80,13 @@ class ModelConfig:
     # at level 0 pick up the sign noise of the L1 gradient.
     measurement_blendshapes: bool = False
     blendshape_level: int = 1
+    # The arm-length input acts only through its blendshapes, each vertex's share weighted by
+    # its skinning weight on the arm's bones (``arm_weight``); the spiral decoders do not read
+    # it (beyond the paper). So an arm edit moves the arm and the shoulder's blend into it and
+    # nothing else, by construction: in the data the arm length comes with the body's overall
+    # size, and a decoder that reads it learns to move the legs and the trunk's tissue with
+    # it (docs/notes/model.md, "Locality"). Needs ``measurement_blendshapes``.
+    local_arm_length: bool = False
 
     @property
     def levels(self) -> int:
@@ -146,8 +153,13 @@ class TailorMeAutoencoder(nn.Module):
     """encode (B, N, 3) m -> (B, 96); decode (B, 103) -> (B, N, 3) m; N = Vs + Vw."""
 
     def __init__(self, config: ModelConfig, hierarchy: Hierarchy, x_mean: np.ndarray,
-                 x_std: np.ndarray, m_mean: np.ndarray, m_std: np.ndarray):
+                 x_std: np.ndarray, m_mean: np.ndarray, m_std: np.ndarray,
+                 arm_weight: np.ndarray | None = None):
+        """arm_weight: (N,) in [0, 1] per row of X, the share of an arm-length edit each row
+        takes (``local_arm_length``); None when the weights come with a checkpoint's state."""
         super().__init__()
+        if config.local_arm_length and not config.measurement_blendshapes:
+            raise ValueError("local_arm_length needs measurement_blendshapes")
         self.config = config
         self.skin = _Component(hierarchy.skin, config.channels)
         self.wrap = _Component(hierarchy.wrap, config.channels)
@@ -172,6 +184,15 @@ class TailorMeAutoencoder(nn.Module):
             if tuple(tensor.shape) != shape:
                 raise ValueError(f"{name} has shape {tuple(tensor.shape)}, expected {shape}")
             self.register_buffer(name, tensor)
+        if config.local_arm_length:
+            arm = as_f32(np.ones(vertices) if arm_weight is None else arm_weight)
+            if tuple(arm.shape) != (vertices,):
+                raise ValueError(f"arm_weight has shape {tuple(arm.shape)}, expected ({vertices},)")
+            self.register_buffer("arm_weight", arm)
+            arm_entry = config.skeleton_latents + LENGTHS.index("arm_length")
+            reads = torch.ones(config.latent_size)
+            reads[arm_entry] = 0.0
+            self.register_buffer("spiral_reads", reads, persistent=False)  # the decoders' view of z103
 
     @property
     def vertex_count(self) -> int:
@@ -204,22 +225,38 @@ class TailorMeAutoencoder(nn.Module):
 
     def decode_skin(self, z103: torch.Tensor) -> torch.Tensor:
         """z103 (B, 103) -> the skin rows of X (B, Vs, 3) m, without computing the wrap."""
-        x = self.skin.decode(self.skin_from_latent(z103)) * self.x_std[:self.split] + self.x_mean[:self.split]
+        h = self.skin_from_latent(self._spiral_input(z103))
+        x = self.skin.decode(h) * self.x_std[:self.split] + self.x_mean[:self.split]
         if self.config.measurement_blendshapes:
             b, nl, s = self.config.skeleton_latents, len(LENGTHS), self.config.soft_latents
             measurements = torch.cat([z103[:, b:b + nl], z103[:, b + nl + s:]], 1)
-            x = x + _blend(measurements, self._full_resolution(self.skin, self.skin_blendshapes))
+            shapes = self._local_arm(self._full_resolution(self.skin, self.skin_blendshapes), slice(0, self.split))
+            x = x + _blend(measurements, shapes)
         return x
 
     def decode_wrap(self, z103: torch.Tensor) -> torch.Tensor:
         """z103 (B, 103) -> the wrap rows of X (B, Vw, 3) m (from the skeleton code only, by default)."""
-        wrap_h = self.wrap_from_latent(z103[:, :self.skeleton_code] if
-                                       self.config.wrap_from_skeleton_only else z103)
+        z = self._spiral_input(z103)
+        wrap_h = self.wrap_from_latent(z[:, :self.skeleton_code] if self.config.wrap_from_skeleton_only else z)
         x = self.wrap.decode(wrap_h) * self.x_std[self.split:] + self.x_mean[self.split:]
         if self.config.measurement_blendshapes:
             lengths = z103[:, self.config.skeleton_latents:self.skeleton_code]
-            x = x + _blend(lengths, self._full_resolution(self.wrap, self.wrap_blendshapes))
+            shapes = self._local_arm(self._full_resolution(self.wrap, self.wrap_blendshapes), slice(self.split, None))
+            x = x + _blend(lengths, shapes)
         return x
+
+    def _spiral_input(self, z103: torch.Tensor) -> torch.Tensor:
+        """What the spiral decoders read of z103: all of it, or all but the arm-length entry."""
+        return z103 * self.spiral_reads if self.config.local_arm_length else z103
+
+    def _local_arm(self, shapes: torch.Tensor, rows: slice) -> torch.Tensor:
+        """(K, V, 3) full-resolution blendshapes (lengths first) with the arm length's field
+        weighted by ``arm_weight`` on these rows of X."""
+        if not self.config.local_arm_length:
+            return shapes
+        arm = LENGTHS.index("arm_length")
+        weighted = shapes[arm] * self.arm_weight[rows, None]
+        return torch.cat([shapes[:arm], weighted.unsqueeze(0), shapes[arm + 1:]], 0)
 
     def _full_resolution(self, component: "_Component", shapes: torch.Tensor) -> torch.Tensor:
         """(K, V_level, 3) blendshapes -> (K, V_0, 3) through the component's upsampling."""

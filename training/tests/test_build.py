@@ -24,6 +24,8 @@ def test_the_second_stage_fine_tunes_the_first_stages_best_checkpoint_with_blend
     assert _value(second, "--consistency-weight") == _value(first, "--consistency-weight")
     assert _value(second, "--blendshape-level") == "2" and _value(second, "--lr-decay-from-step") == "0"
     assert _value(second, "--consistency-change-m") == "0.045" and "--consistency-change-m" not in first
+    assert "--local-arm-length" in second and "--local-arm-length" not in first
+    assert "--local-arm-length" not in shape_command(dataclasses.replace(config, local_arm_length=False), "female")
     constant = shape_command(dataclasses.replace(config, shape_lr_decay_from_step=None), "female")
     assert "--lr-decay-from-step" not in constant
     assert shape_command(config, "male", resume=True)[-1] == "--resume"

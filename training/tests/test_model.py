@@ -45,6 +45,11 @@ class SphereData:
         b = self.bulges[m]
         return np.concatenate([self.scales[k], [b, b * b, b * self.scales[k, 0], np.sqrt(b)]])
 
+    def arm_weight(self) -> np.ndarray:
+        """(V + W,) a stand-in for the arm's skinning weights: 1 at x > 0.3, 0 at x < 0, a ramp between."""
+        rows = np.concatenate([self.skin, self.skin[self.outside]])
+        return np.clip(rows[:, 0] / 0.3, 0.0, 1.0)
+
     def batch(self, split: str, quadruplets: int, rng: np.random.Generator):
         rows = []
         for _ in range(quadruplets):
@@ -273,6 +278,35 @@ def test_measurement_blendshapes_start_at_zero_and_keep_the_wrap_on_the_skeleton
     with pytest.raises(ValueError):  # the other way round is not a fine-tune of the same model
         train(setup[1], setup[0], tmp_path / "c", TINY, dataclasses.replace(short, steps=0),
               init=tmp_path / "b" / "last.pt", progress=False)
+
+
+def test_a_local_arm_length_moves_only_the_rows_it_weighs(setup, tmp_path):
+    """With local_arm_length, the fine-tune that adds the blendshapes still starts from the
+    first stage's function except for the arm-length input, which the spiral decoders no
+    longer read; that input then moves each row by its arm weight only: rows of weight 0 stay
+    where they are to the bit, in both layers."""
+    short = dataclasses.replace(QUICK, steps=3, checkpoint_every=100, epoch_steps=100)
+    train(setup[1], setup[0], tmp_path / "a", TINY, short, progress=False)
+    local = dataclasses.replace(TINY, measurement_blendshapes=True, local_arm_length=True)
+    tuned = train(setup[1], setup[0], tmp_path / "b", local, dataclasses.replace(short, steps=0),
+                  init=tmp_path / "a" / "last.pt", progress=False)
+    weight = setup[1].arm_weight()
+    torch.testing.assert_close(tuned.arm_weight, torch.as_tensor(weight, dtype=torch.float32))
+    x, m = _tensors(setup[1])
+    arm = TINY.skeleton_latents + LENGTHS.index("arm_length")
+    with torch.no_grad():
+        tuned.skin_blendshapes.normal_()
+        tuned.wrap_blendshapes.normal_()
+        z = tuned(x, m)[1]
+        moved = z.clone()
+        moved[:, arm] += 1.0
+        motion = (tuned.decode(moved) - tuned.decode(z)).norm(dim=-1)
+    assert motion[:, weight == 0].max() == 0
+    assert motion[:, weight == 1].min() > 0
+    reloaded, _ = load_model(tmp_path / "b" / "last.pt", hierarchy=setup[0])
+    torch.testing.assert_close(reloaded.arm_weight, tuned.arm_weight)
+    with pytest.raises(ValueError):  # the arm input would act nowhere
+        build_model(dataclasses.replace(TINY, local_arm_length=True), *setup)
 
 
 def _free_port() -> int:
