@@ -171,6 +171,13 @@ class TrainingData:
         """X (V + W, 3) m: the soft tissue of `tissue` on the skeleton of `skeleton`."""
         return self.sampler("train", np.random.default_rng(0)).sample(skeleton, tissue)
 
+    def arm_weight(self) -> np.ndarray:
+        """(V + W,) per row of X: the skinning weight on anny's arm bones
+        (model.network.ModelConfig.local_arm_length)."""
+        from training.model.edit_directions import row_arm_weight
+
+        return row_arm_weight(self.wrap_vertices)
+
     def measure(self, x: np.ndarray) -> np.ndarray:
         """(7,) m, order measurements.NAMES, of one sample X (V + W, 3) m."""
         wrap = self.template_wrap.copy()  # only the rows outside E are read

@@ -99,6 +99,11 @@ class DataSource(Protocol):
     def batch(self, split: str, quadruplets: int, rng: np.random.Generator
               ) -> tuple[np.ndarray, np.ndarray]: ...
 
+    def arm_weight(self) -> np.ndarray:
+        """(N,) per row of X, the share of an arm-length edit (read only with
+        ``ModelConfig.local_arm_length``)."""
+        ...
+
 
 def hierarchy_for(template_skin: np.ndarray, config: ModelConfig, cache_dir: Path) -> Hierarchy:
     """The anny-topology hierarchy decimated on this template skin (V, 3) m, cached by its hash."""
@@ -112,13 +117,7 @@ def hierarchy_for(template_skin: np.ndarray, config: ModelConfig, cache_dir: Pat
 
 
 def build_model(config: ModelConfig, hierarchy: Hierarchy, data: DataSource) -> TailorMeAutoencoder:
-    """A fresh model; with ``local_arm_length`` each row's arm weight comes from anny's skinning
-    weights (a synthetic data set without anny's topology gives its own, ``data.arm_weight()``)."""
-    arm_weight = None
-    if config.local_arm_length:
-        from training.model.edit_directions import row_arm_weight
-
-        arm_weight = data.arm_weight() if hasattr(data, "arm_weight") else row_arm_weight(data.wrap_vertices)
+    arm_weight = data.arm_weight() if config.local_arm_length else None
     return TailorMeAutoencoder(config, hierarchy, data.x_mean, data.x_std, data.m_mean, data.m_std, arm_weight)
 
 

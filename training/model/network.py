@@ -156,7 +156,9 @@ class TailorMeAutoencoder(nn.Module):
                  x_std: np.ndarray, m_mean: np.ndarray, m_std: np.ndarray,
                  arm_weight: np.ndarray | None = None):
         """arm_weight: (N,) in [0, 1] per row of X, the share of an arm-length edit each row
-        takes (``local_arm_length``); None when the weights come with a checkpoint's state."""
+        takes (``local_arm_length``); None when the weights come with a checkpoint's state
+        (until it is loaded they are NaN, so a model that never got them cannot pass for one
+        that did)."""
         super().__init__()
         if config.local_arm_length and not config.measurement_blendshapes:
             raise ValueError("local_arm_length needs measurement_blendshapes")
@@ -185,7 +187,7 @@ class TailorMeAutoencoder(nn.Module):
                 raise ValueError(f"{name} has shape {tuple(tensor.shape)}, expected {shape}")
             self.register_buffer(name, tensor)
         if config.local_arm_length:
-            arm = as_f32(np.ones(vertices) if arm_weight is None else arm_weight)
+            arm = as_f32(np.full(vertices, np.nan) if arm_weight is None else arm_weight)
             if tuple(arm.shape) != (vertices,):
                 raise ValueError(f"arm_weight has shape {tuple(arm.shape)}, expected ({vertices},)")
             self.register_buffer("arm_weight", arm)
