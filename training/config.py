@@ -61,3 +61,7 @@ class TransferConfig:
     e_blend_distance_m: float = 0.08
     # Stacked prisms between each wrap face and its skin face (tets.py); the paper uses 1.
     tissue_layers: int = 2
+    # Interior levels move off the straight fibers until every tet keeps this fraction of its
+    # upright prism volume (tets.untangle_interior); at most this many sweeps.
+    min_tet_volume_fraction: float = 0.02
+    untangle_iterations: int = 3000

@@ -82,20 +82,28 @@ def _layer_checks(data: LayeredData, system: TransferSystem) -> dict:
     e_mask = data.topology.e_vertex_mask
     faces = data.topology.faces
     thickness, inverted, intersections, bones_out = [], [], 0, 0
+    straight_inverted, moved_vertices, largest_move = [], [], 0.0
     turned_over = inverted_in_turned = unsplittable = 0
     mean_points = system.points(data.skins.mean(0), data.wraps.mean(0))
     mean_inverted = checks.inverted_tets(mean_points, system.tets)
     for i in range(len(data.skins)):
         distance = checks.signed_distance(data.wraps[i][~e_mask], data.skins[i], faces)
         thickness.append(-distance.max())
-        volumes = tet_mesh.tet_signed_volumes(system.points(data.skins[i], data.wraps[i]), system.tets)
+        points = system.points(data.skins[i], data.wraps[i])
+        volumes = tet_mesh.tet_signed_volumes(points, system.tets)
         inverted.append(int((volumes <= 0).sum()))
+        # The same tets on the straight fibers, before the interior levels are untangled.
+        straight = tet_mesh.stack_layers(data.skins[i], data.wraps[i], system.tissue_layers)
+        straight_volumes = tet_mesh.tet_signed_volumes(straight, system.tets)
+        straight_inverted.append(int((straight_volumes <= 0).sum()))
+        move = np.linalg.norm(points - straight, axis=1)
+        moved_vertices.append(int((move > 0).sum()))
+        largest_move = max(largest_move, float(move.max()))
         turned = _turned_over_faces(data.skins[i], data.wraps[i], faces, system.prism_faces)
         turned_over += len(turned)
-        inverted_in_turned += int(np.isin(system.tet_face[volumes <= 0], turned).sum())
+        inverted_in_turned += int(np.isin(system.tet_face[straight_volumes <= 0], turned).sum())
         unsplittable += int((tet_mesh.best_split_smallest_volumes(
-            faces[turned], data.topology.vertex_count, system.points(data.skins[i], data.wraps[i]),
-            system.tissue_layers) <= 0).sum())
+            faces[turned], data.topology.vertex_count, straight, system.tissue_layers) <= 0).sum())
         pairs = checks.self_intersecting_face_pairs(data.wraps[i], faces)
         outside = ~e_mask[faces[pairs]].all(-1).all(-1) if len(pairs) else np.zeros(0, bool)
         intersections += int(outside.sum())
@@ -107,6 +115,13 @@ def _layer_checks(data: LayeredData, system: TransferSystem) -> dict:
         "inverted_tets": int(sum(inverted)), "inverted_tets_mean_mesh": int(mean_inverted),
         "inverted_tets_per_subject_max": int(max(inverted)),
         "inverted_tets_fraction": float(sum(inverted) / (len(inverted) * len(system.tets))),
+        # What untangle_interior had to do: the tets straight fibers would invert, and how
+        # many interior vertices it moved (largest count of one subject) and how far.
+        "inverted_tets_straight_fibers": int(sum(straight_inverted)),
+        "interior_vertices_moved_per_subject_max": int(max(moved_vertices)),
+        "interior_vertices_moved_fraction": float(np.mean(moved_vertices) / (
+            system.tissue_layers - 1) / data.topology.vertex_count),
+        "interior_max_move_mm": largest_move * 1e3,
         "prisms_turned_over": turned_over,
         "inverted_tets_in_turned_over_prisms": inverted_in_turned,
         "turned_over_prisms_no_split_keeps_positive": unsplittable,

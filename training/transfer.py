@@ -10,6 +10,11 @@ of the deformation mean -> i, which already contains the skeleton of i: for j = 
 twice and does not give back subject i. We use F = R_j R_iᵀ E_i E_μ⁻¹: remove the frame of i's
 wrap triangle, apply the frame of j's. For j = i it is exactly E_i E_μ⁻¹, whose least-squares
 solution with i's own wrap and E fixed is subject i itself (checked: identity_transfer_max_mm).
+
+Each subject's interior levels (the tet mesh's vertices between wrap and skin) are not data:
+they sit on the straight fibers, moved off them only where a tet would invert
+(``tets.untangle_interior``), so that every M_i is a deformation without a fold. They are free
+in the solve, so they leave the identity check exact.
 """
 from __future__ import annotations
 
@@ -44,13 +49,18 @@ class TransferSystem:
         # Prisms over every face with a vertex outside E; E's skin is fixed, so the seam into
         # E is constrained rather than left free.
         self.prism_faces = np.flatnonzero(~e_vertex_mask[faces].all(1))
-        mean_points = self.points(mean_skin, mean_wrap)
         # The prism split is chosen on the mean layers, where the index rule would invert tets.
-        self.tets = tet_mesh.prism_tets(faces[self.prism_faces], vertex_count, mean_points,
-                                        layers=self.tissue_layers)
+        self.tets = tet_mesh.prism_tets(
+            faces[self.prism_faces], vertex_count,
+            tet_mesh.stack_layers(mean_skin, mean_wrap, self.tissue_layers), layers=self.tissue_layers)
         self.tet_face = np.repeat(self.prism_faces, 3 * self.tissue_layers)
         self.faces = faces
         self.vertex_count = vertex_count
+        self.min_volume_fraction = config.min_tet_volume_fraction
+        self.untangle_iterations = config.untangle_iterations
+        self._interior = np.zeros((self.tissue_layers + 1) * vertex_count, bool)
+        self._interior[vertex_count:self.tissue_layers * vertex_count] = True
+        mean_points = self.points(mean_skin, mean_wrap)
         self.mean_edge_inverse = np.linalg.inv(operators.edge_matrices(mean_points, self.tets))
         gradient, volumes = operators.gradient_matrix(mean_points, self.tets)
         weighted = (gradient.T @ sp.diags(np.repeat(volumes, 3))).tocsr()  # Gᵀ D
@@ -74,8 +84,20 @@ class TransferSystem:
         self.blend_weight = s * s * (3 - 2 * s)
 
     def points(self, skins: np.ndarray, wraps: np.ndarray) -> np.ndarray:
-        """Tet-mesh vertices (..., (L + 1)V, 3) of bodies given by skin and wrap (..., V, 3)."""
-        return tet_mesh.stack_layers(skins, wraps, self.tissue_layers)
+        """Tet-mesh vertices (..., (L + 1)V, 3) of bodies given by skin and wrap (..., V, 3):
+        the interior levels on the straight fibers, moved where a tet would be thinner than
+        `min_tet_volume_fraction` of its upright volume (``tet_mesh.untangle_interior``)."""
+        straight = tet_mesh.stack_layers(skins, wraps, self.tissue_layers)
+        flat = straight.reshape(-1, *straight.shape[-2:])
+        untangled = np.stack([self._untangle(body) for body in flat])
+        return untangled.reshape(straight.shape)
+
+    def _untangle(self, points: np.ndarray) -> np.ndarray:
+        nominal = tet_mesh.nominal_tet_volumes(points, self.faces[self.tet_face], self.vertex_count,
+                                               self.tissue_layers)
+        return tet_mesh.untangle_interior(points, self.tets, self._interior,
+                                          self.min_volume_fraction * nominal,
+                                          self.untangle_iterations)
 
     def layers(self, skins: np.ndarray, wraps: np.ndarray) -> Layers:
         """Precomputes M_i, R_i and R_iᵀ M_i for a batch of subjects."""
@@ -97,7 +119,8 @@ class TransferSystem:
         """Least-squares positions for per-tet deformation gradients (T, 3, 3); E and the wrap
         are taken from subject j."""
         stacked = np.swapaxes(gradients, -1, -2).reshape(-1, 3)  # rows of G X are Fᵀ
-        known = self.points(skin_j, wrap_j)[self.constrained]
+        # Only E's skin and the wrap are known: the interior levels need no untangling here.
+        known = tet_mesh.stack_layers(skin_j, wrap_j, self.tissue_layers)[self.constrained]
         rhs = self._divergence_free @ stacked - self._laplacian_fc @ known
         result = skin_j.copy()
         result[self.free[self.skin_free]] = self._solve(rhs)[self.skin_free]

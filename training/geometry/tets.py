@@ -19,6 +19,11 @@ The plain rule directs every edge from lower to higher vertex index. With rest p
 re-directed (one edge at a time, greedily) where that raises the smallest tet volume of the
 prisms beside it: where the skin slides tangentially over the wrap, one of the six splits of a
 prism keeps all three tets positive while the index rule inverts one.
+
+Where the skin also twists over the wrap (anny's blendshapes slide the male upper arm's skin
+around the humerus), no split of a straight prism stays positive, however many levels it has.
+The interior levels are free of the data, so ``untangle_interior`` moves them there, and only
+there, until every tet has a small positive volume.
 """
 from __future__ import annotations
 
@@ -155,3 +160,66 @@ def stack_layers(skin: np.ndarray, wrap: np.ndarray, layers: int = 1) -> np.ndar
     level k at skin + (k / L)(wrap - skin)."""
     levels = [skin + (k / layers) * (wrap - skin) for k in range(1, layers)]
     return np.concatenate([skin, *levels, wrap], axis=-2)
+
+
+def nominal_tet_volumes(points: np.ndarray, tet_faces: np.ndarray, vertex_count: int,
+                        layers: int) -> np.ndarray:
+    """The volume (T,) each tet would have in an upright prism: the face's mean fiber length
+    times the mean of its skin and wrap triangle areas, shared by the prism's 3L tets."""
+    skin, wrap = points[:vertex_count], points[layers * vertex_count:]
+    area = lambda x: 0.5 * np.linalg.norm(np.cross(x[tet_faces[:, 1]] - x[tet_faces[:, 0]],
+                                                   x[tet_faces[:, 2]] - x[tet_faces[:, 0]]), axis=1)
+    height = np.linalg.norm(skin[tet_faces] - wrap[tet_faces], axis=-1).mean(1)
+    return height * 0.5 * (area(skin) + area(wrap)) / (3 * layers)
+
+
+def untangle_interior(points: np.ndarray, tets: np.ndarray, movable: np.ndarray,
+                      min_volumes: np.ndarray, iterations: int = 3000,
+                      relaxation: float = 0.7, rings: int = 2) -> np.ndarray:
+    """Points (P, 3) with the `movable` vertices moved until every tet's signed volume is at
+    least its `min_volumes` entry; a mesh that already satisfies that comes back unchanged.
+
+    A tet's volume is linear in each of its corners, so each tet below its bound asks its
+    movable corners for the smallest joint move that lifts it exactly onto the bound (a
+    projection onto a half-space); every vertex takes the mean of what its tets ask, times
+    `relaxation`, and the sweep repeats. Only the movable vertices of tets below the bound and
+    their movable neighbours through a tet, `rings` deep, take part, so the work is local.
+    Returns the best it reached after `iterations` sweeps: the caller counts what is left
+    (``tet_signed_volumes``).
+    """
+    volumes = tet_signed_volumes(points, tets)
+    low = volumes < min_volumes
+    if not low.any():
+        return points
+    corners_low = np.unique(tets[low])
+    seeds = corners_low[movable[corners_low]]
+    region = seeds
+    for _ in range(rings):  # the seeds and their neighbours through a tet, `rings` deep
+        ring = np.unique(tets[np.isin(tets, region).any(1)])
+        region = ring[movable[ring]]
+    active = tets[np.isin(tets, region).any(1)]  # every tet a moved vertex touches
+    local_min = min_volumes[np.isin(tets, region).any(1)]
+    vertices = np.unique(active)
+    local_tets = np.searchsorted(vertices, active)
+    free = np.isin(active, region)[:, :, None]
+    x_local = points[vertices].copy()
+    for _ in range(iterations):
+        x = x_local[local_tets]
+        a, b, c, d = x[:, 0], x[:, 1], x[:, 2], x[:, 3]
+        volume = np.einsum("ti,ti->t", a - d, np.cross(b - d, c - d)) / 6.0
+        below = np.flatnonzero(volume < local_min)
+        if not len(below):
+            break
+        a, b, c, d = a[below], b[below], c[below], d[below]
+        grads = np.stack([np.cross(b - d, c - d), np.cross(c - d, a - d), np.cross(a - d, b - d)], 1) / 6.0
+        grads = np.concatenate([grads, -grads.sum(1, keepdims=True)], 1) * free[below]
+        norm2 = (grads ** 2).sum((1, 2))
+        lift = (local_min[below] - volume[below]) / np.where(norm2 > 0, norm2, np.inf)
+        moves = np.zeros_like(x_local)
+        counts = np.zeros(len(x_local))
+        np.add.at(moves, local_tets[below].ravel(), (lift[:, None, None] * grads).reshape(-1, 3))
+        np.add.at(counts, local_tets[below].ravel(), 1)
+        x_local += relaxation * moves / np.maximum(counts, 1)[:, None]
+    result = points.copy()
+    result[vertices] = x_local
+    return result

@@ -131,3 +131,35 @@ def test_best_split_finds_a_positive_split_of_a_sheared_prism_and_none_of_a_flip
         best = lambda skin: tets.best_split_smallest_volumes(faces, 3, tets.stack_layers(skin, wrap, layers), layers)
         assert best(sheared)[0] > 0
         assert best(flipped)[0] <= 0
+
+
+def _twisted_prism(degrees: float, height: float = 0.02):
+    """One wrap triangle (edges 1 cm) and its skin triangle turned by `degrees` about the
+    vertical through the centroid and lifted by `height`, cut into two stacked prisms."""
+    faces = np.array([[0, 1, 2]])
+    wrap = np.array([[0.0, 0.0, 0.0], [0.01, 0.0, 0.0], [0.0, 0.01, 0.0]])
+    centre = wrap.mean(0)
+    angle = np.radians(degrees)
+    turn = np.array([[np.cos(angle), -np.sin(angle), 0], [np.sin(angle), np.cos(angle), 0], [0, 0, 1]])
+    skin = (wrap - centre) @ turn.T + centre + [0.0, 0.0, height]
+    tet = tets.prism_tets(faces, 3, layers=2)
+    points = tets.stack_layers(skin, wrap, 2)
+    interior = np.zeros(9, bool)
+    interior[3:6] = True
+    bounds = 0.02 * tets.nominal_tet_volumes(points, faces[np.zeros(len(tet), int)], 3, 2)
+    return points, tet, interior, bounds
+
+
+def test_untangle_interior_lifts_every_tet_of_a_twisted_prism_and_moves_only_the_interior():
+    points, tet, interior, bounds = _twisted_prism(-120)
+    assert (tets.tet_signed_volumes(points, tet) <= 0).any()  # straight fibers invert here
+    untangled = tets.untangle_interior(points, tet, interior, bounds)
+    # Lifted onto the bound, up to the rounding of two ways of taking a determinant.
+    assert (tets.tet_signed_volumes(untangled, tet) >= bounds * (1 - 1e-9)).all()
+    np.testing.assert_array_equal(untangled[~interior], points[~interior])
+
+
+def test_untangle_interior_leaves_a_sound_mesh_as_it_is():
+    points, tet, interior, bounds = _twisted_prism(-30)
+    assert (tets.tet_signed_volumes(points, tet) >= bounds).all()
+    np.testing.assert_array_equal(tets.untangle_interior(points, tet, interior, bounds), points)

@@ -64,9 +64,27 @@ def test_wrap_is_free_of_self_intersections_and_keeps_the_tissue(data):
         assert checks.signed_distance(wrap[~e_mask], skin, faces).max() < -0.002
 
 
-def test_template_tissue_mesh_is_mostly_positive(data):
+def test_untangling_removes_inversions_and_moves_only_the_interior(data):
+    """Issue 2: straight fibers fold where anny's skin slides over the wrap; there the
+    interior levels are untangled, and the skin and wrap, which are the data, stay as they
+    are. On these 6 male bodies 229 straight-fiber inversions become 25 (two heavy subjects
+    keep 14 and 11, where no placement of the interior lifts every tet). The N = 40 report's
+    data keeps none; the N = 100 training data keeps none female and 312 of 3,968 male."""
     faces, e_mask = data.topology.faces, data.topology.e_vertex_mask
     system = TransferSystem(data.skins.mean(0), data.wraps.mean(0), faces, e_mask)
-    volumes = tets.tet_signed_volumes(system.points(data.template.skin, data.template.wrap),
-                                      system.tets)
-    assert np.mean(volumes > 0) > 0.999
+    vertex_count = data.topology.vertex_count
+    inverted = lambda points: int((tets.tet_signed_volumes(points, system.tets) <= 0).sum())
+    straight_total = untangled_total = 0
+    for body, (skin, wrap) in enumerate(((data.template.skin, data.template.wrap),
+                                         *zip(data.skins, data.wraps))):
+        points = system.points(skin, wrap)
+        straight = inverted(tets.stack_layers(skin, wrap, system.tissue_layers))
+        untangled = inverted(points)
+        assert untangled <= straight
+        if body == 0:
+            assert untangled == 0  # the template
+        straight_total += straight
+        untangled_total += untangled
+        np.testing.assert_array_equal(points[:vertex_count], skin)
+        np.testing.assert_array_equal(points[-vertex_count:], wrap)
+    assert straight_total > 0 and untangled_total <= straight_total / 5
