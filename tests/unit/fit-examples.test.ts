@@ -33,7 +33,8 @@ describe.skipIf(usable.length === 0)('example scans', () => {
     console.log(`${example.file}: ${scan.unit}, height ${(scan.heightM * 100).toFixed(1)} cm, aligned RMS ${(scan.alignedRmsM * 1000).toFixed(1)} mm;`,
       `fit ${fit.steps} steps (${fit.stopReason}), skin MAE ${fit.encoderMaeMm.toFixed(2)} (encoder) → ${fit.startMaeMm.toFixed(2)} (start) → ${fit.maeMm.toFixed(2)} mm, ${fit.ms.toFixed(0)} ms`);
     expect(fit.maeMm).toBeLessThanOrEqual(fit.startMaeMm);
-    if (Number.isFinite(fit.encoderMaeMm)) expect(fit.startMaeMm).toBeLessThan(fit.encoderMaeMm);
+    // The start is the best of the encoder's code and the start steps' (FitModel.start).
+    if (Number.isFinite(fit.encoderMaeMm)) expect(fit.startMaeMm).toBeLessThanOrEqual(fit.encoderMaeMm * (1 + 1e-6));
     expect(fit.maeMm).toBeLessThan(15);
   }, 180_000);
 });
