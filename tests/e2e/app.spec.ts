@@ -286,7 +286,9 @@ test('once a soft-tissue edit settles, the skin is pushed out over the skeleton 
   expect(step).not.toBeNull();
   expect(step!.backend).toBe('wasm');
   expect(step!.wrapOutside).toBe(0);
-  expect(decodedOutside).toBeGreaterThan(500);
+  // The body must pierce for the step to show: 260 wrap vertices out with the rebuilt female
+  // model of 21 December (over 500 with the one before).
+  expect(decodedOutside).toBeGreaterThan(100);
   expect(settledOutside).toBeLessThan(decodedOutside / 20);
   expect(moved).toBeGreaterThan(0.002);
   // The skeleton is what the step keeps.
