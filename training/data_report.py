@@ -119,8 +119,8 @@ def _layer_checks(data: LayeredData, system: TransferSystem) -> dict:
         # many interior vertices it moved (largest count of one subject) and how far.
         "inverted_tets_straight_fibers": int(sum(straight_inverted)),
         "interior_vertices_moved_per_subject_max": int(max(moved_vertices)),
-        "interior_vertices_moved_fraction": float(np.mean(moved_vertices) / (
-            system.tissue_layers - 1) / data.topology.vertex_count),
+        "interior_vertices_moved_fraction": float(np.mean(moved_vertices) / max(
+            1, system.tissue_layers - 1) / data.topology.vertex_count),
         "interior_max_move_mm": largest_move * 1e3,
         "prisms_turned_over": turned_over,
         "inverted_tets_in_turned_over_prisms": inverted_in_turned,

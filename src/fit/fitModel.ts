@@ -79,25 +79,24 @@ export class OrtFitModel implements FitModel {
     const shape = [1, this.vertexCount, 3];
     let code = (await this.run(encoder, { [encoder.inputNames[0]]: new this.TensorType('float32', skin, shape) }))[encoder.outputNames[0]];
     const step = this.sessions.startStep;
-    let encoderLoss = NaN;
+    if (!step || step.steps === 0) return { code, encoderLoss: NaN };
     // The start steps are learned and may overshoot on a scan unlike the training skins: the
     // start is the code of least skin L1 among the encoder's and each step's, never worse
     // than the encoder alone.
+    let encoderLoss = NaN;
     let best = { code, loss: Infinity };
-    const steps = step?.steps ?? 0;
-    for (let i = 0; i <= steps && steps > 0; i++) {
+    for (let i = 0; ; i++) {
       const decoded = await this.decode(code);
       const loss = skinL1(decoded, skin);
       if (i === 0) encoderLoss = loss;
       if (loss < best.loss) best = { code, loss };
-      if (i === steps) break;
-      code = (await this.run(step!.session, {
+      if (i === step.steps) return { code: best.code, encoderLoss };
+      code = (await this.run(step.session, {
         skin: new this.TensorType('float32', skin, shape),
         vertices: new this.TensorType('float32', decoded, [1, 2 * this.vertexCount, 3]),
         z: new this.TensorType('float32', code, [1, this.codeSize]),
       })).z_next;
     }
-    return { code: steps > 0 ? best.code : code, encoderLoss };
   }
 
   async lossAndGradient(code: Float32Array, target: Float32Array, weights: Float32Array): Promise<{ loss: number; gradient: Float32Array }> {

@@ -197,8 +197,9 @@ def untangle_interior(points: np.ndarray, tets: np.ndarray, movable: np.ndarray,
     for _ in range(rings):  # the seeds and their neighbours through a tet, `rings` deep
         ring = np.unique(tets[np.isin(tets, region).any(1)])
         region = ring[movable[ring]]
-    active = tets[np.isin(tets, region).any(1)]  # every tet a moved vertex touches
-    local_min = min_volumes[np.isin(tets, region).any(1)]
+    touched = np.isin(tets, region).any(1)  # every tet a moved vertex touches
+    active = tets[touched]
+    local_min = min_volumes[touched]
     vertices = np.unique(active)
     local_tets = np.searchsorted(vertices, active)
     free = np.isin(active, region)[:, :, None]
