@@ -109,12 +109,21 @@ def bundle_start_step(model, codes: np.ndarray, config: StartStepConfig = StartS
 
 def refine_start(step: StartStep, decode_skin: Callable[[torch.Tensor], torch.Tensor], skins: torch.Tensor,
                  z: torch.Tensor, steps: int, chunk: int = 49) -> torch.Tensor:
-    """``steps`` start steps from codes z (B, D) toward skins (B, V, 3) m, in chunks."""
+    """``steps`` start steps from codes z (B, D) toward skins (B, V, 3) m, in chunks; per row, the
+    code of least skin L1 among z and each step's, as the browser's FitModel.start keeps it (a
+    learned step may overshoot on a skin unlike the training ones, and the start must never be
+    worse than the encoder's code)."""
     out = []
     with torch.no_grad():
         for i in range(0, len(z), chunk):
             zi, si = z[i:i + chunk], skins[i:i + chunk]
-            for _ in range(steps):
-                zi = step(si, decode_skin(zi), zi)
-            out.append(zi)
+            best, best_loss = zi, torch.full((len(zi),), float("inf"))
+            for done in range(steps + 1):
+                decoded = decode_skin(zi)
+                loss = (decoded[:, :si.shape[1]] - si).abs().mean((1, 2))
+                better = loss < best_loss
+                best, best_loss = torch.where(better[:, None], zi, best), torch.where(better, loss, best_loss)
+                if done < steps:
+                    zi = step(si, decoded, zi)
+            out.append(best)
     return torch.cat(out) if out else z

@@ -55,6 +55,19 @@ def test_steps_bring_a_curved_decoder_closer_and_the_ridge_holds_them_back():
     assert float(moved.abs().max()) < 0.1 * float(truth.abs().max())
 
 
+def test_the_start_keeps_each_rows_best_code_when_a_step_overshoots():
+    decode = _linear_decoder(3)
+    truth = torch.tensor([[0.8, -0.5, 0.3, 1.0, -0.9], [0.2, 0.1, -0.4, 0.6, 0.5]])
+    skin = decode(truth)
+    # A step that halves the way to the truth, then overshoots far past it.
+    moves = iter([0.5, 4.0, 4.0])
+    overshooting = lambda target, decoded, z: z + next(moves) * (truth - z)
+    z = refine_start(overshooting, decode, skin, torch.zeros(2, CODE), 3)
+    np.testing.assert_allclose(z.numpy(), 0.5 * truth.numpy(), atol=1e-6)
+    away = lambda target, decoded, z: z + 3.0
+    np.testing.assert_array_equal(refine_start(away, decode, skin, truth.clone(), 2).numpy(), truth.numpy())
+
+
 def test_start_step_onnx_matches_torch(tmp_path):
     decode = _linear_decoder(2)
     moved = np.array([False, True, True, False, True])
