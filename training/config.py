@@ -44,6 +44,12 @@ class WrapConfig:
     # Soft tissues sampled (own seed) to find how far inward the skin can move per vertex.
     envelope_tissues: int = 160
     envelope_seed: int = 12345
+    # Tissues of the same draw (its first `envelope_tissues` are the template's) worn by each
+    # subject's skeleton to find its own innermost skin, which its carried wrap is pushed
+    # under (layered_data.skeleton_layer). Larger than the template's: one anny batch of
+    # these costs ~1 s a skeleton, while the template's bones are built around its envelope
+    # (a wider one, 1,600 tissues, fails the skeleton build).
+    skeleton_envelope_tissues: int = 320
     # The sample misses the most extreme tissues: the inward reach is widened by this factor.
     envelope_safety: float = 1.25
     # Length (m) over which the skin normals are diffused for the innermost skin: its inward

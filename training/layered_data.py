@@ -3,17 +3,19 @@
 Assembly only; each step lives in its own module:
   population (skeletal and soft-tissue parameters) -> anny rest bodies (skins, rig) ->
   template reference body -> high-resolution skeleton and wrap on the template ->
-  per subject, the template carried to the subject's reference body (skeleton only).
+  per subject, the template carried to the subject's reference body (skeleton only), and
+  the wrap pushed in under that skeleton's own innermost skin (skeleton only too).
 """
 from __future__ import annotations
 
 import dataclasses
 
 import numpy as np
+import scipy.sparse as sp
 from scipy.spatial import cKDTree
 
 from training import body_model, population as population_module
-from training.anatomy import carry, skeleton as skeleton_module, wrap as wrap_module
+from training.anatomy import carry, envelope, skeleton as skeleton_module, wrap as wrap_module
 from training.config import PopulationConfig, WrapConfig
 from training.geometry import operators
 
@@ -29,6 +31,10 @@ class Template:
     skeleton: skeleton_module.Skeleton
     skin_weights: np.ndarray  # (V, bones) dense skinning weights
     bone_vertex_weights: np.ndarray  # (P, bones): weights of the nearest wrap vertex
+    bone_nearest_wrap: np.ndarray  # (P,) the wrap vertex nearest each bone vertex
+    # The soft tissues each skeleton's innermost skin is measured over (own seed): (T, 6), (T, 254).
+    envelope_phenotypes: np.ndarray
+    envelope_local_changes: np.ndarray
 
 
 @dataclasses.dataclass
@@ -37,6 +43,9 @@ class SkeletonLayer:
 
     wraps: np.ndarray  # (B, V, 3)
     affines: np.ndarray  # (B, bones, 3, 4)
+    # (B, V, 3) how far each wrap vertex was pushed in under its skeleton's innermost skin
+    # after the carry; the bones move with their nearest wrap vertex.
+    inward_shifts: np.ndarray
     reference_skins: np.ndarray  # (B, V, 3) the skeletons with the reference tissue
     ground_offsets: np.ndarray  # (B, 3) added to anny's frame: the reference body's soles at z = 0
 
@@ -48,51 +57,60 @@ class LayeredData:
     template: Template
     skins: np.ndarray  # (N, V, 3) each subject's own skin
     layer: SkeletonLayer  # each subject's skeleton layer
+    wrap_config: WrapConfig = WrapConfig()
 
     @property
     def wraps(self) -> np.ndarray:
         return self.layer.wraps
 
     def subject_bones(self, subject: int) -> np.ndarray:
-        """High-resolution bone vertices (P, 3) of one subject."""
-        return carry.blend_affines(self.template.skeleton.vertices,
-                                   self.template.bone_vertex_weights, self.layer.affines[subject])
+        """High-resolution bone vertices (P, 3) of one subject: the template's carried by the
+        subject's bone maps, moved with their nearest wrap vertex where the wrap was pushed
+        in, and pressed under the wrap where it is still within the margin of them."""
+        template, layer = self.template, self.layer
+        carried = (carry.blend_affines(template.skeleton.vertices, template.bone_vertex_weights,
+                                       layer.affines[subject])
+                   + layer.inward_shifts[subject][template.bone_nearest_wrap])
+        return wrap_module.press_bones_under(carried, layer.wraps[subject], self.topology.faces,
+                                             self.wrap_config.bone_margin_m)
+
+
+def envelope_tissues(config: PopulationConfig, wrap_config: WrapConfig, count: int) -> tuple[np.ndarray, np.ndarray]:
+    """The soft tissues innermost skins are measured over: the first `count` of a draw from
+    the population's distribution with its own seed (not the subjects' tissues)."""
+    return population_module.sample_soft_tissues(config, count, wrap_config.envelope_seed)
+
+
+def innermost_skin_of_skeleton(skin: np.ndarray, phenotypes: np.ndarray, local_changes: np.ndarray,
+                               tissues: tuple[np.ndarray, np.ndarray], wrap_config: WrapConfig,
+                               laplacian: sp.csr_matrix, offset: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """The innermost skin (and its inward directions) of one skeleton, given by the full
+    parameters (1, 6), (1, 254) of its body `skin` (V, 3), over the envelope's tissues
+    (see anatomy/envelope.py). offset: (3,) added to anny's frame, as to `skin`."""
+    soft_p, soft_c = tissues
+    bodies = population_module.with_soft_tissue(np.repeat(phenotypes, len(soft_p), axis=0),
+                                                np.repeat(local_changes, len(soft_p), axis=0), soft_p, soft_c)
+    variants = body_model.rest_bodies(*bodies).skin_vertices
+    if offset is not None:
+        variants = variants + offset
+    return envelope.innermost_skin(skin, body_model.topology().faces, variants, wrap_config.envelope_safety,
+                                   wrap_config.envelope_normal_smoothing_m, laplacian)
 
 
 def inner_skin(config: PopulationConfig, wrap_config: WrapConfig, skin: np.ndarray,
                phenotypes: np.ndarray) -> np.ndarray:
-    """The innermost skin of the template skeleton over the soft-tissue distribution.
-
-    Soft tissues differ in where they are thin (a lean body with strong pectorals is not
-    inside an average one), so no single body bounds them all. Per vertex, the skin is moved
-    inward along its normal by the most that any of `envelope_tissues` tissues drawn from the
-    population's distribution (own seed) moves it relative to the reference tissue, widened
-    by `envelope_safety` for the tissues the sample misses. Bones and wrap are built under
-    this skin, so the tissue of every subject keeps its thickness.
-
-    The reach is measured along the skin's own normals but applied along normals diffused
-    over `envelope_normal_smoothing_m`: the reach jumps from vertex to vertex (it is a
-    maximum), and moved centimetres along the raw normals the skin folds through itself
-    (male upper arm, female breasts), which every surface built under it then inherits.
+    """The innermost skin of the template skeleton over the soft-tissue distribution, which
+    the template's bones and wrap are built under.
 
     (A strict bound, the sum over the linear local-change blend shapes of their most inward
     pull, was tried: it shrinks the chest so far that the wrap's prisms turn into slivers.)
     """
     topology = body_model.topology()
-    soft_p, soft_c = population_module.sample_soft_tissues(config, wrap_config.envelope_tissues,
-                                                           wrap_config.envelope_seed)
-    bodies = population_module.with_soft_tissue(np.repeat(phenotypes, len(soft_p), axis=0),
-                                                np.zeros((len(soft_p), 254)), soft_p, soft_c)
-    variants = body_model.rest_bodies(*bodies).skin_vertices
-    normals = operators.vertex_normals(skin, topology.faces)
-    inward = wrap_config.envelope_safety * np.maximum(
-        0.0, -np.einsum("bvi,vi->bv", variants - skin, normals)).max(0)
     laplacian = operators.uniform_laplacian(topology.faces, len(skin))
-    for _ in range(3):  # widen a little, never below the measured value
-        inward = np.maximum(inward, inward - 0.5 * (laplacian @ inward))
-    directions = operators.diffused_vertex_normals(skin, topology.faces,
-                                                   wrap_config.envelope_normal_smoothing_m)
-    return skin - inward[:, None] * directions
+    innermost, _ = innermost_skin_of_skeleton(skin, phenotypes, np.zeros((1, 254)),
+                                              envelope_tissues(config, wrap_config, wrap_config.envelope_tissues),
+                                              wrap_config, laplacian)
+    return innermost
 
 
 def build_template(config: PopulationConfig, wrap_config: WrapConfig = WrapConfig()) -> Template:
@@ -109,12 +127,18 @@ def build_template(config: PopulationConfig, wrap_config: WrapConfig = WrapConfi
     weights = topology.dense_skinning_weights()
     _, nearest = cKDTree(wrap).query(skeleton.vertices)
     return Template(skin, wrap, body.bone_heads[0], body.bone_poses[0], skeleton, weights,
-                    weights[nearest])
+                    weights[nearest], nearest,
+                    *envelope_tissues(config, wrap_config, wrap_config.skeleton_envelope_tissues))
 
 
-def skeleton_layer(template: Template, phenotypes: np.ndarray, local_changes: np.ndarray) -> SkeletonLayer:
+def skeleton_layer(template: Template, phenotypes: np.ndarray, local_changes: np.ndarray,
+                   wrap_config: WrapConfig = WrapConfig()) -> SkeletonLayer:
     """Skeleton layers of bodies given by their full parameters: the soft-tissue entries are
     replaced by the reference tissue first, so the result depends on the skeleton alone.
+
+    The carried wrap is then pushed in, with the bones, where it lies less than the minimum
+    tissue under the skeleton's own innermost skin (the template's envelope tissues worn by
+    this skeleton); the bones move with it (LayeredData.subject_bones).
 
     Every body is also stood on the ground: anny places a body by its rig, and the soles of
     our population lie anywhere between z = -0.91 and -0.75 m, 16 cm of placement that a model
@@ -130,14 +154,30 @@ def skeleton_layer(template: Template, phenotypes: np.ndarray, local_changes: np
                                template.bone_poses, poses)
         for skin, poses in zip(reference.skin_vertices, reference.bone_poses)])
     affines[..., 3] += offsets[:, None, :]  # the skinning weights sum to 1: a pure translation
-    wraps = np.stack([carry.blend_affines(template.wrap, template.skin_weights, a) for a in affines])
-    return SkeletonLayer(wraps, affines, reference.skin_vertices + offsets[:, None, :], offsets)
+    reference_skins = reference.skin_vertices + offsets[:, None, :]
+    reference_p, reference_c = population_module.with_reference_tissue(phenotypes, local_changes)
+    tissues = (template.envelope_phenotypes, template.envelope_local_changes)
+    topology = body_model.topology()
+    laplacian = operators.uniform_laplacian(topology.faces, topology.vertex_count)
+    wraps, shifts = [], []
+    for body, (a, reference_skin) in enumerate(zip(affines, reference_skins)):
+        carried = carry.blend_affines(template.wrap, template.skin_weights, a)
+        innermost, directions = innermost_skin_of_skeleton(
+            reference_skin, reference_p[body:body + 1], reference_c[body:body + 1], tissues, wrap_config,
+            laplacian, offsets[body])
+        push = wrap_module.push_under_innermost_skin(carried, innermost, directions, topology.faces, laplacian,
+                                                     topology.e_vertex_mask, wrap_config.min_tissue_m,
+                                                     wrap_config.focal_fraction)
+        shift = -push[:, None] * directions
+        wraps.append(carried + shift)
+        shifts.append(shift)
+    return SkeletonLayer(np.stack(wraps), affines, np.stack(shifts), reference_skins, offsets)
 
 
 def build_layered_data(config: PopulationConfig, wrap_config: WrapConfig = WrapConfig()) -> LayeredData:
     population = population_module.sample_population(config)
     template = build_template(config, wrap_config)
     phenotypes, local_changes = population.subjects()
-    layer = skeleton_layer(template, phenotypes, local_changes)
+    layer = skeleton_layer(template, phenotypes, local_changes, wrap_config)
     skins = body_model.rest_bodies(phenotypes, local_changes).skin_vertices + layer.ground_offsets[:, None, :]
-    return LayeredData(population, body_model.topology(), template, skins, layer)
+    return LayeredData(population, body_model.topology(), template, skins, layer, wrap_config)

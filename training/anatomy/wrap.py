@@ -14,6 +14,9 @@ the abdomen like a sheet between ribcage and pelvis. The depth is then smoothed 
   - at least the minimum tissue under the skin,
   - in region E (head, hands, feet: not part of the skeleton layer) a thin shell only.
 Last, the wrap positions are relaxed (Taubin), which removes sliver triangles (see _relax).
+
+Carried to a subject's skeleton (layered_data.skeleton_layer), the wrap is pushed in under that
+skeleton's own innermost skin where the carry left it too close (`push_under_innermost_skin`).
 """
 from __future__ import annotations
 
@@ -46,10 +49,61 @@ def build_wrap(skin: np.ndarray, faces: np.ndarray, bone_vertices: np.ndarray,
     depth = np.maximum(depth, np.minimum(config.min_tissue_m, limit))
     wrap = skin - depth[:, None] * normals
     wrap = _relax(wrap, skin, normals, laplacian, bone_vertices, config, ~e_vertex_mask)
-    return _enclose_bones(wrap, skin, normals, faces, bone_vertices, config, ~e_vertex_mask)
+    return enclose_bones(wrap, skin, normals, faces, bone_vertices, config, ~e_vertex_mask)
 
 
-def _enclose_bones(wrap: np.ndarray, skin: np.ndarray, normals: np.ndarray, faces: np.ndarray,
+def push_under_innermost_skin(wrap: np.ndarray, innermost: np.ndarray, directions: np.ndarray,
+                              faces: np.ndarray, laplacian: sp.csr_matrix, e_vertex_mask: np.ndarray,
+                              min_tissue_m: float, focal_fraction: float) -> np.ndarray:
+    """Per vertex (V,), how far to move the wrap along -directions so that it lies at least
+    `min_tissue_m` under the innermost skin (outside E; in E nothing moves).
+
+    The per-bone affine carry keeps the wrap where the template's reference body had it
+    relative to the skin, but anny's soft tissues do not move a body's skin by the same amount
+    on every skeleton: on some skeletons a lean tissue reaches deeper than on the template
+    (at N = 100 male, up to 1 mm through the carried wrap at the upper back). The deficit is
+    widened over a few rings and smoothed, so the wrap moves as a sheet, not vertex by vertex.
+    The depth is the lesser of the one along the vertex's direction and the distance to the
+    nearest point of the innermost skin: where two parts of the body nearly touch (the upper
+    arm against the chest of a lean body) the wrap of one comes close to the skin of the other.
+    """
+    depth = np.minimum(np.einsum("vi,vi->v", innermost - wrap, directions),
+                       -checks.signed_distance(wrap, innermost, faces))
+    deficit = np.where(e_vertex_mask, 0.0, np.maximum(0.0, min_tissue_m - depth))
+    push = deficit.copy()
+    for _ in range(10):  # widen: a maximum filter over the mesh rings
+        push = np.maximum(push, push - 0.5 * (laplacian @ push))
+    for _ in range(10):  # smooth, never below the deficit
+        push = np.maximum(deficit, push - 0.5 * (laplacian @ push))
+    push[e_vertex_mask] = 0.0
+    # Never deeper than neighbouring directions allow without crossing (as in build_wrap).
+    return np.minimum(push, focal_fraction * _focal_distance(wrap, directions, faces))
+
+
+def press_bones_under(bone_vertices: np.ndarray, wrap: np.ndarray, faces: np.ndarray,
+                      margin_m: float) -> np.ndarray:
+    """Bone vertices (P, 3) that the wrap would leave within `margin_m` of it (or outside)
+    moved in along the wrap's normal to that depth.
+
+    Used on a subject's carried bones after its wrap was pushed in: where a lean tissue on
+    this skeleton brings the skin close to a bone (the humerus heads under the shoulder), the
+    bone surface is flattened by the push rather than the wrap lifted back over it (lifting it
+    in bumps turned prisms over: 25 -> 85 inverted tets on 6 male bodies)."""
+    a, b, c = (wrap[faces[:, k]] for k in range(3))
+    face_normals = np.cross(b - a, c - a)
+    face_normals /= np.maximum(np.linalg.norm(face_normals, axis=1, keepdims=True), 1e-15)
+    moved = bone_vertices.copy()
+    for _ in range(3):  # a vertex pressed off one sheet of the wrap may come near another
+        signs, closest, face = checks.closest_points(moved, wrap, faces)
+        depth = signs * np.linalg.norm(moved - closest, axis=1)
+        pressed = (depth > -margin_m) & (face >= 0)
+        if not pressed.any():
+            break
+        moved[pressed] = closest[pressed] - margin_m * face_normals[face[pressed]]
+    return moved
+
+
+def enclose_bones(wrap: np.ndarray, skin: np.ndarray, normals: np.ndarray, faces: np.ndarray,
                    bone_vertices: np.ndarray, config: WrapConfig, movable: np.ndarray) -> np.ndarray:
     """Where a bone still pokes out of the wrap (thin bones between the rays: first rib,
     clavicle), the wrap is lifted toward the skin until it is enclosed. The lift is a smooth
