@@ -167,7 +167,8 @@ def skeleton_layer(template: Template, phenotypes: np.ndarray, local_changes: np
             laplacian, offsets[body])
         push = wrap_module.push_under_innermost_skin(carried, innermost, directions, topology.faces, laplacian,
                                                      topology.e_vertex_mask, wrap_config.min_tissue_m,
-                                                     wrap_config.focal_fraction)
+                                                     wrap_config.focal_fraction,
+                                                     wrap_config.opposite_wall_fraction)
         shift = -push[:, None] * directions
         wraps.append(carried + shift)
         shifts.append(shift)

@@ -54,7 +54,8 @@ def build_wrap(skin: np.ndarray, faces: np.ndarray, bone_vertices: np.ndarray,
 
 def push_under_innermost_skin(wrap: np.ndarray, innermost: np.ndarray, directions: np.ndarray,
                               faces: np.ndarray, laplacian: sp.csr_matrix, e_vertex_mask: np.ndarray,
-                              min_tissue_m: float, focal_fraction: float) -> np.ndarray:
+                              min_tissue_m: float, focal_fraction: float,
+                              opposite_wall_fraction: float) -> np.ndarray:
     """Per vertex (V,), how far to move the wrap along -directions so that it lies at least
     `min_tissue_m` under the innermost skin (outside E; in E nothing moves).
 
@@ -76,8 +77,12 @@ def push_under_innermost_skin(wrap: np.ndarray, innermost: np.ndarray, direction
     for _ in range(10):  # smooth, never below the deficit
         push = np.maximum(deficit, push - 0.5 * (laplacian @ push))
     push[e_vertex_mask] = 0.0
-    # Never deeper than neighbouring directions allow without crossing (as in build_wrap).
-    return np.minimum(push, focal_fraction * _focal_distance(wrap, directions, faces))
+    # Never deeper than neighbouring directions allow without crossing (as in build_wrap), nor
+    # than a fraction of the way to the wrap's opposite wall (the other side of a limb's tube,
+    # which the push moves in too: without it the male N = 40 upper arms crossed, 58 pairs).
+    opposite = checks.ray_hit_distance(wrap - 1e-4 * directions, -directions, wrap, faces, 1.0)
+    return np.minimum(np.minimum(push, focal_fraction * _focal_distance(wrap, directions, faces)),
+                      opposite_wall_fraction * opposite)
 
 
 def press_bones_under(bone_vertices: np.ndarray, wrap: np.ndarray, faces: np.ndarray,

@@ -27,7 +27,7 @@ def test_push_moves_the_wrap_only_where_it_lacks_the_minimum_tissue(sphere_layer
     innermost = skin.copy()
     deep = skin[:, 0] > 0.9  # here a thin body reaches to 1 cm over the wrap
     innermost[deep] = 0.99 * skin[deep]
-    push = wrap.push_under_innermost_skin(carried, innermost, directions, faces, laplacian, e_mask, 0.015, 0.5)
+    push = wrap.push_under_innermost_skin(carried, innermost, directions, faces, laplacian, e_mask, 0.015, 0.5, 0.15)
     depth = np.einsum("vi,vi->v", innermost - (carried - push[:, None] * directions), directions)
     assert (depth[~e_mask] >= 0.015 - 1e-9).all()
     assert np.allclose(push[deep], 0.005, atol=0.002)
