@@ -75,12 +75,6 @@ class LayeredData:
                                              self.wrap_config.bone_margin_m)
 
 
-def envelope_tissues(config: PopulationConfig, wrap_config: WrapConfig, count: int) -> tuple[np.ndarray, np.ndarray]:
-    """The soft tissues innermost skins are measured over: the first `count` of a draw from
-    the population's distribution with its own seed (not the subjects' tissues)."""
-    return population_module.sample_soft_tissues(config, count, wrap_config.envelope_seed)
-
-
 def innermost_skin_of_skeleton(skin: np.ndarray, phenotypes: np.ndarray, local_changes: np.ndarray,
                                tissues: tuple[np.ndarray, np.ndarray], wrap_config: WrapConfig,
                                laplacian: sp.csr_matrix, offset: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
@@ -97,19 +91,16 @@ def innermost_skin_of_skeleton(skin: np.ndarray, phenotypes: np.ndarray, local_c
                                    wrap_config.envelope_normal_smoothing_m, laplacian)
 
 
-def inner_skin(config: PopulationConfig, wrap_config: WrapConfig, skin: np.ndarray,
-               phenotypes: np.ndarray) -> np.ndarray:
-    """The innermost skin of the template skeleton over the soft-tissue distribution, which
-    the template's bones and wrap are built under.
+def inner_skin(skin: np.ndarray, phenotypes: np.ndarray, tissues: tuple[np.ndarray, np.ndarray],
+               wrap_config: WrapConfig) -> np.ndarray:
+    """The innermost skin of the template skeleton over the envelope's tissues, which the
+    template's bones and wrap are built under.
 
     (A strict bound, the sum over the linear local-change blend shapes of their most inward
     pull, was tried: it shrinks the chest so far that the wrap's prisms turn into slivers.)
     """
-    topology = body_model.topology()
-    laplacian = operators.uniform_laplacian(topology.faces, len(skin))
-    innermost, _ = innermost_skin_of_skeleton(skin, phenotypes, np.zeros((1, 254)),
-                                              envelope_tissues(config, wrap_config, wrap_config.envelope_tissues),
-                                              wrap_config, laplacian)
+    laplacian = operators.uniform_laplacian(body_model.topology().faces, len(skin))
+    innermost, _ = innermost_skin_of_skeleton(skin, phenotypes, np.zeros((1, 254)), tissues, wrap_config, laplacian)
     return innermost
 
 
@@ -118,7 +109,14 @@ def build_template(config: PopulationConfig, wrap_config: WrapConfig = WrapConfi
     phenotypes, local_changes = population_module.template_parameters(config)
     body = body_model.rest_bodies(phenotypes, local_changes)
     skin = body.skin_vertices[0]
-    innermost = inner_skin(config, wrap_config, skin, phenotypes)
+    # One seeded draw of envelope tissues: its first `envelope_tissues` for the template, all of
+    # them for each subject's skeleton (skeleton_layer).
+    if wrap_config.skeleton_envelope_tissues < wrap_config.envelope_tissues:
+        raise ValueError("skeleton_envelope_tissues must hold the template's envelope_tissues")
+    tissue_p, tissue_c = population_module.sample_soft_tissues(
+        config, wrap_config.skeleton_envelope_tissues, wrap_config.envelope_seed)
+    count = wrap_config.envelope_tissues
+    innermost = inner_skin(skin, phenotypes, (tissue_p[:count], tissue_c[:count]), wrap_config)
     skeleton = skeleton_module.build_skeleton(innermost, topology.faces, body.bone_heads[0],
                                               topology.bone_labels, topology.bone_parents,
                                               config.sex)
@@ -127,8 +125,7 @@ def build_template(config: PopulationConfig, wrap_config: WrapConfig = WrapConfi
     weights = topology.dense_skinning_weights()
     _, nearest = cKDTree(wrap).query(skeleton.vertices)
     return Template(skin, wrap, body.bone_heads[0], body.bone_poses[0], skeleton, weights,
-                    weights[nearest], nearest,
-                    *envelope_tissues(config, wrap_config, wrap_config.skeleton_envelope_tissues))
+                    weights[nearest], nearest, tissue_p, tissue_c)
 
 
 def skeleton_layer(template: Template, phenotypes: np.ndarray, local_changes: np.ndarray,
@@ -146,7 +143,8 @@ def skeleton_layer(template: Template, phenotypes: np.ndarray, local_changes: np
     moved the whole body 18 mm down). The offset lifts the reference body's lowest point to
     z = 0, so it too depends on the skeleton alone; the subject's own skin gets the same offset
     (``build_layered_data``), which keeps anny's skin-to-skeleton relation."""
-    reference = body_model.rest_bodies(*population_module.with_reference_tissue(phenotypes, local_changes))
+    reference_p, reference_c = population_module.with_reference_tissue(phenotypes, local_changes)
+    reference = body_model.rest_bodies(reference_p, reference_c)
     offsets = np.zeros((len(reference.skin_vertices), 3))
     offsets[:, 2] = -reference.skin_vertices[:, :, 2].min(1)
     affines = np.stack([
@@ -155,7 +153,6 @@ def skeleton_layer(template: Template, phenotypes: np.ndarray, local_changes: np
         for skin, poses in zip(reference.skin_vertices, reference.bone_poses)])
     affines[..., 3] += offsets[:, None, :]  # the skinning weights sum to 1: a pure translation
     reference_skins = reference.skin_vertices + offsets[:, None, :]
-    reference_p, reference_c = population_module.with_reference_tissue(phenotypes, local_changes)
     tissues = (template.envelope_phenotypes, template.envelope_local_changes)
     topology = body_model.topology()
     laplacian = operators.uniform_laplacian(topology.faces, topology.vertex_count)

@@ -49,7 +49,7 @@ def build_wrap(skin: np.ndarray, faces: np.ndarray, bone_vertices: np.ndarray,
     depth = np.maximum(depth, np.minimum(config.min_tissue_m, limit))
     wrap = skin - depth[:, None] * normals
     wrap = _relax(wrap, skin, normals, laplacian, bone_vertices, config, ~e_vertex_mask)
-    return enclose_bones(wrap, skin, normals, faces, bone_vertices, config, ~e_vertex_mask)
+    return _enclose_bones(wrap, skin, normals, faces, bone_vertices, config, ~e_vertex_mask)
 
 
 def push_under_innermost_skin(wrap: np.ndarray, innermost: np.ndarray, directions: np.ndarray,
@@ -94,9 +94,7 @@ def press_bones_under(bone_vertices: np.ndarray, wrap: np.ndarray, faces: np.nda
     this skeleton brings the skin close to a bone (the humerus heads under the shoulder), the
     bone surface is flattened by the push rather than the wrap lifted back over it (lifting it
     in bumps turned prisms over: 25 -> 85 inverted tets on 6 male bodies)."""
-    a, b, c = (wrap[faces[:, k]] for k in range(3))
-    face_normals = np.cross(b - a, c - a)
-    face_normals /= np.maximum(np.linalg.norm(face_normals, axis=1, keepdims=True), 1e-15)
+    face_normals = operators.triangle_frames(wrap, faces)[..., 2]
     moved = bone_vertices.copy()
     for _ in range(3):  # a vertex pressed off one sheet of the wrap may come near another
         signs, closest, face = checks.closest_points(moved, wrap, faces)
@@ -108,7 +106,7 @@ def press_bones_under(bone_vertices: np.ndarray, wrap: np.ndarray, faces: np.nda
     return moved
 
 
-def enclose_bones(wrap: np.ndarray, skin: np.ndarray, normals: np.ndarray, faces: np.ndarray,
+def _enclose_bones(wrap: np.ndarray, skin: np.ndarray, normals: np.ndarray, faces: np.ndarray,
                    bone_vertices: np.ndarray, config: WrapConfig, movable: np.ndarray) -> np.ndarray:
     """Where a bone still pokes out of the wrap (thin bones between the rays: first rib,
     clavicle), the wrap is lifted toward the skin until it is enclosed. The lift is a smooth

@@ -20,17 +20,6 @@ def _warp():
     wp.init()
 
     @wp.kernel
-    def signed_distance_kernel(mesh: wp.uint64, points: wp.array(dtype=wp.vec3),
-                               max_distance: float, out: wp.array(dtype=float)):
-        tid = wp.tid()
-        query = wp.mesh_query_point_sign_winding_number(mesh, points[tid], max_distance)
-        if query.result:
-            closest = wp.mesh_eval_position(mesh, query.face, query.u, query.v)
-            out[tid] = query.sign * wp.length(points[tid] - closest)
-        else:
-            out[tid] = max_distance
-
-    @wp.kernel
     def closest_point_kernel(mesh: wp.uint64, points: wp.array(dtype=wp.vec3), max_distance: float,
                              signs: wp.array(dtype=float), faces: wp.array(dtype=int),
                              closest: wp.array(dtype=wp.vec3)):
@@ -55,26 +44,21 @@ def _warp():
         else:
             out[tid] = max_distance
 
-    return wp, signed_distance_kernel, ray_kernel, closest_point_kernel
+    return wp, closest_point_kernel, ray_kernel
 
 
 def signed_distance(points: np.ndarray, vertices: np.ndarray, faces: np.ndarray,
                     max_distance: float = 10.0) -> np.ndarray:
     """Signed distance (P,) of points to a closed mesh, meters: negative inside, positive out."""
-    wp, kernel, _, _ = _warp()
-    mesh = wp.Mesh(points=wp.array(vertices.astype(np.float32), dtype=wp.vec3),
-                   indices=wp.array(faces.astype(np.int32).ravel(), dtype=int))
-    query = wp.array(points.astype(np.float32), dtype=wp.vec3)
-    out = wp.zeros(len(points), dtype=float)
-    wp.launch(kernel, dim=len(points), inputs=[mesh.id, query, max_distance, out])
-    return out.numpy().astype(np.float64)
+    signs, closest, face = closest_points(points, vertices, faces, max_distance)
+    return np.where(face >= 0, signs * np.linalg.norm(points - closest, axis=1), max_distance)
 
 
 def closest_points(points: np.ndarray, vertices: np.ndarray, faces: np.ndarray,
                    max_distance: float = 10.0) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Per point (P,) of a closed mesh: the sign (-1 inside, +1 outside), the closest point
     (P, 3) and its face (P,); face -1 (and the point itself) beyond max_distance."""
-    wp, _, _, kernel = _warp()
+    wp, kernel, _ = _warp()
     mesh = wp.Mesh(points=wp.array(vertices.astype(np.float32), dtype=wp.vec3),
                    indices=wp.array(faces.astype(np.int32).ravel(), dtype=int))
     signs, face = wp.zeros(len(points), dtype=float), wp.zeros(len(points), dtype=int)
@@ -87,7 +71,7 @@ def closest_points(points: np.ndarray, vertices: np.ndarray, faces: np.ndarray,
 def ray_hit_distance(origins: np.ndarray, directions: np.ndarray, vertices: np.ndarray,
                      faces: np.ndarray, max_distance: float = 10.0) -> np.ndarray:
     """Distance (P,) along unit directions to the first hit of a mesh; max_distance if none."""
-    wp, _, kernel, _ = _warp()
+    wp, _, kernel = _warp()
     mesh = wp.Mesh(points=wp.array(vertices.astype(np.float32), dtype=wp.vec3),
                    indices=wp.array(faces.astype(np.int32).ravel(), dtype=int))
     out = wp.zeros(len(origins), dtype=float)
