@@ -50,9 +50,11 @@ class WrapConfig:
     # these costs ~1 s a skeleton, while the template's bones are built around its envelope
     # (a wider one, 1,600 tissues, fails the skeleton build).
     skeleton_envelope_tissues: int = 320
-    # That push goes at most this fraction of the way to the wrap's opposite wall (0.25 left 4
-    # self-intersecting face pairs on the male N = 40, 0.15 none; docs/notes/data.md).
-    opposite_wall_fraction: float = 0.15
+    # That push goes at most this fraction of the way to the wrap's opposite wall, a limit
+    # eroded and smoothed over the mesh (cut vertex by vertex, 0.25 left 4 self-intersecting
+    # face pairs on the male N = 40 and 0.15 none but 58 inverted tets; smoothed, 0.1 and 0.2
+    # leave none of either on both sexes, 0.15 16 pairs on one female; docs/notes/data.md).
+    opposite_wall_fraction: float = 0.2
     # The sample misses the most extreme tissues: the inward reach is widened by this factor.
     envelope_safety: float = 1.25
     # Length (m) over which the skin normals are diffused for the innermost skin: its inward

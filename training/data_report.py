@@ -33,7 +33,8 @@ def run_data_report(config: PopulationConfig, out: pathlib.Path, bundle: pathlib
     faces, e_mask = topology.faces, topology.e_vertex_mask
     log(f"  layered data built ({time.perf_counter() - started:.1f} s)")
 
-    system = TransferSystem(data.skins.mean(0), data.wraps.mean(0), faces, e_mask, TransferConfig())
+    system = TransferSystem(data.skins.mean(0), data.wraps.mean(0), faces, e_mask, TransferConfig(),
+                            split_wrap=data.carried_wraps.mean(0))
     layers = system.layers(data.skins, data.wraps)
     surface = SurfaceTransfer(data.skins.mean(0), faces, e_mask)
 

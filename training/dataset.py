@@ -119,7 +119,8 @@ class TrainingData:
         faces, e_mask = self.topology.faces, self.topology.e_vertex_mask
         self.wrap_vertices = np.flatnonzero(~e_mask)
         self.vertex_count = len(self.template_skin)
-        self.system = TransferSystem(self.skins.mean(0), self.wraps.mean(0), faces, e_mask, TransferConfig())
+        self.system = TransferSystem(self.skins.mean(0), self.wraps.mean(0), faces, e_mask, TransferConfig(),
+                                     split_wrap=arrays["split_wrap"])
         self.layers = self.system.layers(self.skins, self.wraps)
         self.splits = split_subjects(config.subjects, config.seed)
         self._tables: dict[str, tuple[np.ndarray, np.ndarray]] = {}
@@ -148,6 +149,7 @@ class TrainingData:
         t = layered.template
         definitions = define_measurements(t.skin, t.wrap, t.bone_heads, layered.topology)
         arrays = {"skins": layered.skins.astype(np.float64), "wraps": layered.wraps.astype(np.float64),
+                  "split_wrap": layered.carried_wraps.mean(0),
                   "template_skin": t.skin, "template_wrap": t.wrap,
                   "definitions": np.array(json.dumps(definitions))}
         _save_npz(self.path, arrays)

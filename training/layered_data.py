@@ -63,6 +63,13 @@ class LayeredData:
     def wraps(self) -> np.ndarray:
         return self.layer.wraps
 
+    @property
+    def carried_wraps(self) -> np.ndarray:
+        """(N, V, 3) the wraps as the per-bone carry left them, before the push under each
+        skeleton's innermost skin: their mean is what the prism split is chosen on
+        (TransferSystem's split_wrap)."""
+        return self.layer.wraps - self.layer.inward_shifts
+
     def subject_bones(self, subject: int) -> np.ndarray:
         """High-resolution bone vertices (P, 3) of one subject: the template's carried by the
         subject's bone maps, moved with their nearest wrap vertex where the wrap was pushed

@@ -43,7 +43,14 @@ class TransferSystem:
     """Factorized Eq. (2) for one data set: built from the mean layers and the topology."""
 
     def __init__(self, mean_skin: np.ndarray, mean_wrap: np.ndarray, faces: np.ndarray,
-                 e_vertex_mask: np.ndarray, config: TransferConfig = TransferConfig()):
+                 e_vertex_mask: np.ndarray, config: TransferConfig = TransferConfig(),
+                 split_wrap: np.ndarray | None = None):
+        """split_wrap (V, 3): the wrap, over mean_skin, that the prism split is chosen on
+        (default mean_wrap). The greedy split is sensitive to small changes of the mean: on the
+        male N = 40, choosing it over the mean of the carried wraps (before the push under each
+        skeleton's innermost skin, LayeredData.carried_wraps) leaves 0 inverted tets, over the
+        mean of the pushed wraps 30 (three subjects' mid-backs, where their skin folds over the
+        wrap); docs/notes/data.md."""
         vertex_count = len(mean_skin)
         self.tissue_layers = config.tissue_layers
         # Prisms over every face with a vertex outside E; E's skin is fixed, so the seam into
@@ -52,7 +59,8 @@ class TransferSystem:
         # The prism split is chosen on the mean layers, where the index rule would invert tets.
         self.tets = tet_mesh.prism_tets(
             faces[self.prism_faces], vertex_count,
-            tet_mesh.stack_layers(mean_skin, mean_wrap, self.tissue_layers), layers=self.tissue_layers)
+            tet_mesh.stack_layers(mean_skin, mean_wrap if split_wrap is None else split_wrap,
+                                  self.tissue_layers), layers=self.tissue_layers)
         self.tet_face = np.repeat(self.prism_faces, 3 * self.tissue_layers)
         self.faces = faces
         self.vertex_count = vertex_count

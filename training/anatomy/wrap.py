@@ -77,12 +77,21 @@ def push_under_innermost_skin(wrap: np.ndarray, innermost: np.ndarray, direction
     for _ in range(10):  # smooth, never below the deficit
         push = np.maximum(deficit, push - 0.5 * (laplacian @ push))
     push[e_vertex_mask] = 0.0
-    # Never deeper than neighbouring directions allow without crossing (as in build_wrap), nor
-    # than a fraction of the way to the wrap's opposite wall (the other side of a limb's tube,
-    # which the push moves in too: without it the male N = 40 upper arms crossed, 58 pairs).
+    # Never deeper than neighbouring directions allow without crossing (as in build_wrap).
+    push = np.minimum(push, focal_fraction * _focal_distance(wrap, directions, faces))
+    # Nor than a fraction of the way to the wrap's opposite wall (the other side of a limb's
+    # tube, which the push moves in too: without it the male N = 40 upper arms crossed, 58
+    # pairs). That distance jumps from vertex to vertex, and a push cut by it vertex by vertex
+    # creases the wrap (58 inverted tets on one male upper arm): the limit is eroded over a few
+    # rings and smoothed under itself first, so the cut push stays a sheet.
     opposite = checks.ray_hit_distance(wrap - 1e-4 * directions, -directions, wrap, faces, 1.0)
-    return np.minimum(np.minimum(push, focal_fraction * _focal_distance(wrap, directions, faces)),
-                      opposite_wall_fraction * opposite)
+    limit = opposite_wall_fraction * opposite
+    for _ in range(5):  # erode: a minimum filter over the mesh rings
+        limit = np.minimum(limit, limit - 0.5 * (laplacian @ limit))
+    eroded = limit
+    for _ in range(10):
+        limit = np.minimum(eroded, limit - 0.5 * (laplacian @ limit))
+    return np.minimum(push, limit)
 
 
 def press_bones_under(bone_vertices: np.ndarray, wrap: np.ndarray, faces: np.ndarray,

@@ -67,11 +67,12 @@ def test_wrap_is_free_of_self_intersections_and_keeps_the_tissue(data):
 def test_untangling_removes_inversions_and_moves_only_the_interior(data):
     """Issue 2: straight fibers fold where anny's skin slides over the wrap; there the
     interior levels are untangled, and the skin and wrap, which are the data, stay as they
-    are. On these 6 male bodies (and the template) 372 straight-fiber inversions become 29 (two
-    heavy subjects keep 19 and 10, where no placement of the interior lifts every tet). The
-    male N = 100 training data keeps 87 of 5,634 (docs/notes/data.md)."""
+    are. The split is chosen on the mean of the carried wraps (TransferSystem's split_wrap,
+    as the data report and the dataset do). Counts for these 6 male bodies, N = 40 and the
+    male N = 100 training data are in docs/notes/data.md."""
     faces, e_mask = data.topology.faces, data.topology.e_vertex_mask
-    system = TransferSystem(data.skins.mean(0), data.wraps.mean(0), faces, e_mask)
+    system = TransferSystem(data.skins.mean(0), data.wraps.mean(0), faces, e_mask,
+                            split_wrap=data.carried_wraps.mean(0))
     vertex_count = data.topology.vertex_count
     inverted = lambda points: int((tets.tet_signed_volumes(points, system.tets) <= 0).sum())
     straight_total = untangled_total = 0
