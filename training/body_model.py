@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import dataclasses
 import functools
+from collections.abc import Iterator
 
 import numpy as np
 import torch
@@ -100,13 +101,34 @@ def rest_bodies(phenotypes: np.ndarray, local_changes: np.ndarray, batch: int = 
     model = anny_model()
     skins, heads, poses = [], [], []
     with torch.no_grad():
-        for start in range(0, len(phenotypes), batch):
-            p = torch.as_tensor(phenotypes[start:start + batch], dtype=torch.float64)
-            c = torch.as_tensor(local_changes[start:start + batch], dtype=torch.float64)
-            coefficients = model._get_phenotype_blendshape_coefficients(
-                p, c, torch.zeros((len(p), 0), dtype=torch.float64))
+        for coefficients in _coefficient_batches(phenotypes, local_changes, batch):
             rest = model.get_rest_model(coefficients)
             skins.append(rest["rest_vertices"].numpy())
             heads.append(rest["rest_bone_heads"].numpy())
             poses.append(rest["rest_bone_poses"].numpy())
     return RestBodies(np.concatenate(skins), np.concatenate(heads), np.concatenate(poses))
+
+
+def rest_skin_batches(phenotypes: np.ndarray, local_changes: np.ndarray, batch: int = 32) -> Iterator[np.ndarray]:
+    """Rest-pose skins (b, V, 3) of bodies, `batch` at a time and without the rig: what the BMI
+    strata and the envelopes draw by the thousand. The rig's bone frames cost a fifth more and
+    one array of them all a tenth; the vertices are the same, bit for bit, as rest_bodies'."""
+    model = anny_model()
+    with torch.no_grad():
+        for coefficients in _coefficient_batches(phenotypes, local_changes, batch):
+            yield model.get_rest_vertices(coefficients).numpy()
+
+
+def rest_skins(phenotypes: np.ndarray, local_changes: np.ndarray, batch: int = 32) -> np.ndarray:
+    """Rest-pose skins (B, V, 3) of bodies, without the rig (rest_skin_batches)."""
+    return np.concatenate(list(rest_skin_batches(phenotypes, local_changes, batch)))
+
+
+def _coefficient_batches(phenotypes: np.ndarray, local_changes: np.ndarray, batch: int) -> Iterator[torch.Tensor]:
+    """anny's blendshape coefficients of the bodies, `batch` at a time (anny's blendshape sum is
+    one matrix product per batch; every caller batches alike, so their vertices agree bit for bit)."""
+    model = anny_model()
+    for start in range(0, len(phenotypes), batch):
+        p = torch.as_tensor(phenotypes[start:start + batch], dtype=torch.float64)
+        c = torch.as_tensor(local_changes[start:start + batch], dtype=torch.float64)
+        yield model._get_phenotype_blendshape_coefficients(p, c, torch.zeros((len(p), 0), dtype=torch.float64))

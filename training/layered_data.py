@@ -91,9 +91,9 @@ def innermost_skin_of_skeleton(skin: np.ndarray, phenotypes: np.ndarray, local_c
     soft_p, soft_c = tissues
     bodies = population_module.with_soft_tissue(np.repeat(phenotypes, len(soft_p), axis=0),
                                                 np.repeat(local_changes, len(soft_p), axis=0), soft_p, soft_c)
-    variants = body_model.rest_bodies(*bodies).skin_vertices
+    variants = body_model.rest_skin_batches(*bodies)
     if offset is not None:
-        variants = variants + offset
+        variants = (batch + offset for batch in variants)
     return envelope.innermost_skin(skin, body_model.topology().faces, variants, wrap_config.envelope_safety,
                                    wrap_config.envelope_normal_smoothing_m, laplacian)
 

@@ -141,7 +141,7 @@ def _stature_curve(sex: str, age: float) -> tuple[np.ndarray, np.ndarray]:
     grid = np.linspace(0.0, 1.0, 21)
     phenotypes = np.tile(neutral_phenotypes(sex, age), (len(grid), 1))
     phenotypes[:, phenotype_index("height")] = grid
-    skins = body_model.rest_bodies(phenotypes, np.zeros((len(grid), 254))).skin_vertices
+    skins = body_model.rest_skins(phenotypes, np.zeros((len(grid), 254)))
     return grid, skins[..., 2].max(1) - skins[..., 2].min(1)
 
 
@@ -162,16 +162,23 @@ def template_parameters(config: PopulationConfig) -> tuple[np.ndarray, np.ndarra
     return with_reference_tissue(phenotypes[None], np.zeros((1, 254)))
 
 
-def body_mass_index(skins: np.ndarray) -> np.ndarray:
-    """BMI from stature and the volume of the closed skin (density 980 kg/m^3, as anny)."""
+def body_mass_index(skins: np.ndarray, chunk: int = 8) -> np.ndarray:
+    """BMI from stature and the volume of the closed skin (density 980 kg/m^3, as anny).
+
+    `chunk` bodies at a time: the face gathers of a whole batch of 256 bodies are 160 MB an
+    array, and in chunks that fit the cache the same sums run twice as fast (same bits: each
+    body's sum is reduced alike)."""
     import torch
 
     faces = torch.as_tensor(body_model.topology().faces)
+    volumes = []
+    for start in range(0, len(skins), chunk):
+        x = torch.as_tensor(skins[start:start + chunk])
+        a, b, c = (x[:, faces[:, i]] for i in range(3))
+        volumes.append((a * torch.linalg.cross(b, c)).sum((1, 2)) / 6.0)
     x = torch.as_tensor(skins)
     stature = x[..., 2].amax(1) - x[..., 2].amin(1)
-    a, b, c = (x[:, faces[:, i]] for i in range(3))
-    volume = (a * torch.linalg.cross(b, c)).sum((1, 2)) / 6.0
-    return (980.0 * volume / stature**2).numpy()
+    return (980.0 * torch.cat(volumes) / stature**2).numpy()
 
 
 def sample_population(config: PopulationConfig) -> Population:
@@ -211,7 +218,7 @@ def _correct_stature(skeletal_phenotypes: np.ndarray, skeletal_local: np.ndarray
     soft[[phenotype_index("gender"), phenotype_index("age"), column,
           phenotype_index("proportions")]] = 0.0
     for _ in range(2):
-        skins = body_model.rest_bodies(skeletal_phenotypes + soft, skeletal_local).skin_vertices
+        skins = body_model.rest_skins(skeletal_phenotypes + soft, skeletal_local)
         actual = skins[..., 2].max(1) - skins[..., 2].min(1)
         h = skeletal_phenotypes[:, column]
         skeletal_phenotypes[:, column] = np.clip(
@@ -247,7 +254,7 @@ def _sample_soft_tissue(rng: np.random.Generator, n: int, neutral: np.ndarray,
             else:
                 share = rng.uniform(0.0, 1.0, batch)
             local[:, _local_indices(name)] = (lo + (hi - lo) * share)[:, None]
-        bmi = body_mass_index(body_model.rest_bodies(template + phenotypes, local).skin_vertices)
+        bmi = body_mass_index(body_model.rest_skins(template + phenotypes, local))
         bins = np.searchsorted(edges, bmi) - 1
         for candidate, b in enumerate(bins):
             if 0 <= b < n and np.isnan(chosen_p[b, 0]):

@@ -14,26 +14,29 @@ breasts), which every surface built under it then inherits.
 """
 from __future__ import annotations
 
+from collections.abc import Iterable
+
 import numpy as np
 import scipy.sparse as sp
 
 from training.geometry import operators
 
 
-def inward_reach(skin: np.ndarray, faces: np.ndarray, variants: np.ndarray, safety: float,
+def inward_reach(skin: np.ndarray, faces: np.ndarray, variant_batches: Iterable[np.ndarray], safety: float,
                  laplacian: sp.csr_matrix) -> np.ndarray:
-    """Per vertex (V,), how far inward along the normal any variant (B, V, 3) of the skin
-    goes, times `safety`, widened a little over the mesh and never below the measured value."""
+    """Per vertex (V,), how far inward along the normal any variant of the skin goes, times
+    `safety`, widened a little over the mesh and never below the measured value. The variants
+    come in batches (b, V, 3), so that a few hundred bodies never sit in memory at once."""
     normals = operators.vertex_normals(skin, faces)
-    inward = safety * np.maximum(0.0, -np.einsum("bvi,vi->bv", variants - skin, normals)).max(0)
-    for _ in range(3):
-        inward = np.maximum(inward, inward - 0.5 * (laplacian @ inward))
-    return inward
+    deepest = np.zeros(len(skin))
+    for variants in variant_batches:
+        deepest = np.maximum(deepest, -np.einsum("bvi,vi->bv", variants - skin, normals).min(0))
+    return operators.ring_filter(safety * deepest, laplacian, 3, "max")
 
 
-def innermost_skin(skin: np.ndarray, faces: np.ndarray, variants: np.ndarray, safety: float,
+def innermost_skin(skin: np.ndarray, faces: np.ndarray, variant_batches: Iterable[np.ndarray], safety: float,
                    normal_smoothing_m: float, laplacian: sp.csr_matrix) -> tuple[np.ndarray, np.ndarray]:
     """The innermost skin (V, 3) and the directions (V, 3) it was moved along (inward: minus)."""
-    reach = inward_reach(skin, faces, variants, safety, laplacian)
+    reach = inward_reach(skin, faces, variant_batches, safety, laplacian)
     directions = operators.diffused_vertex_normals(skin, faces, normal_smoothing_m)
     return skin - reach[:, None] * directions, directions

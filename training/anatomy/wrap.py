@@ -71,11 +71,8 @@ def push_under_innermost_skin(wrap: np.ndarray, innermost: np.ndarray, direction
     depth = np.minimum(np.einsum("vi,vi->v", innermost - wrap, directions),
                        -checks.signed_distance(wrap, innermost, faces))
     deficit = np.where(e_vertex_mask, 0.0, np.maximum(0.0, min_tissue_m - depth))
-    push = deficit.copy()
-    for _ in range(10):  # widen: a maximum filter over the mesh rings
-        push = np.maximum(push, push - 0.5 * (laplacian @ push))
-    for _ in range(10):  # smooth, never below the deficit
-        push = np.maximum(deficit, push - 0.5 * (laplacian @ push))
+    push = operators.ring_filter(deficit, laplacian, 10, "max")  # widened over ten rings
+    push = operators.ring_filter(push, laplacian, 10, "max", bound=deficit)  # smoothed, never below it
     push[e_vertex_mask] = 0.0
     # Never deeper than neighbouring directions allow without crossing (as in build_wrap).
     push = np.minimum(push, focal_fraction * _focal_distance(wrap, directions, faces))
@@ -85,12 +82,8 @@ def push_under_innermost_skin(wrap: np.ndarray, innermost: np.ndarray, direction
     # creases the wrap (58 inverted tets on one male upper arm): the limit is eroded over a few
     # rings and smoothed under itself first, so the cut push stays a sheet.
     opposite = checks.ray_hit_distance(wrap - 1e-4 * directions, -directions, wrap, faces, 1.0)
-    limit = opposite_wall_fraction * opposite
-    for _ in range(5):  # erode: a minimum filter over the mesh rings
-        limit = np.minimum(limit, limit - 0.5 * (laplacian @ limit))
-    eroded = limit
-    for _ in range(10):
-        limit = np.minimum(eroded, limit - 0.5 * (laplacian @ limit))
+    eroded = operators.ring_filter(opposite_wall_fraction * opposite, laplacian, 5, "min")
+    limit = operators.ring_filter(eroded, laplacian, 10, "min", bound=eroded)  # smoothed under itself
     return np.minimum(push, limit)
 
 

@@ -67,6 +67,19 @@ def uniform_laplacian(faces: np.ndarray, vertex_count: int) -> sp.csr_matrix:
     return (sp.identity(vertex_count) - sp.diags(1.0 / np.maximum(degree, 1)) @ adjacency).tocsr()
 
 
+def ring_filter(values: np.ndarray, laplacian: sp.csr_matrix, rounds: int, keep: str,
+                bound: np.ndarray | None = None) -> np.ndarray:
+    """`rounds` smoothing steps x <- x - Lx / 2 of a per-vertex field (V,) under a uniform
+    Laplacian, each clamped by `keep` ("max" or "min") against `bound`, or against x itself
+    when bound is None. Against itself this is a maximum (or minimum) filter that spreads a
+    field a ring per step (widening a deficit, eroding a limit); against a fixed bound it
+    smooths the field while keeping it above (or below) the bound."""
+    clamp = {"max": np.maximum, "min": np.minimum}[keep]
+    for _ in range(rounds):
+        values = clamp(values if bound is None else bound, values - 0.5 * (laplacian @ values))
+    return values
+
+
 def vertex_normals(points: np.ndarray, faces: np.ndarray) -> np.ndarray:
     """Area-weighted unit vertex normals (V, 3) of a triangle mesh."""
     a, b, c = (points[faces[:, i]] for i in range(3))

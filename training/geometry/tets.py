@@ -204,23 +204,35 @@ def untangle_interior(points: np.ndarray, tets: np.ndarray, movable: np.ndarray,
     local_tets = np.searchsorted(vertices, active)
     free = np.isin(active, region)[:, :, None]
     x_local = points[vertices].copy()
+    count = len(x_local)
     for _ in range(iterations):
         x = x_local[local_tets]
         a, b, c, d = x[:, 0], x[:, 1], x[:, 2], x[:, 3]
-        volume = np.einsum("ti,ti->t", a - d, np.cross(b - d, c - d)) / 6.0
+        volume = np.einsum("ti,ti->t", a - d, _cross(b - d, c - d)) / 6.0
         below = np.flatnonzero(volume < local_min)
         if not len(below):
             break
         a, b, c, d = a[below], b[below], c[below], d[below]
-        grads = np.stack([np.cross(b - d, c - d), np.cross(c - d, a - d), np.cross(a - d, b - d)], 1) / 6.0
+        grads = np.stack([_cross(b - d, c - d), _cross(c - d, a - d), _cross(a - d, b - d)], 1) / 6.0
         grads = np.concatenate([grads, -grads.sum(1, keepdims=True)], 1) * free[below]
         norm2 = (grads ** 2).sum((1, 2))
         lift = (local_min[below] - volume[below]) / np.where(norm2 > 0, norm2, np.inf)
-        moves = np.zeros_like(x_local)
-        counts = np.zeros(len(x_local))
-        np.add.at(moves, local_tets[below].ravel(), (lift[:, None, None] * grads).reshape(-1, 3))
-        np.add.at(counts, local_tets[below].ravel(), 1)
+        corners = local_tets[below].ravel()
+        asked = (lift[:, None, None] * grads).reshape(-1, 3)
+        # Sums in corner order, as np.add.at would add them, at a tenth of its cost.
+        moves = np.stack([np.bincount(corners, asked[:, k], count) for k in range(3)], 1)
+        counts = np.bincount(corners, minlength=count).astype(float)
         x_local += relaxation * moves / np.maximum(counts, 1)[:, None]
     result = points.copy()
     result[vertices] = x_local
     return result
+
+
+def _cross(u: np.ndarray, v: np.ndarray) -> np.ndarray:
+    """u × v of (n, 3) rows: np.cross's own products and differences without its per-call
+    axis handling, which the untangling sweeps pay thousands of times."""
+    w = np.empty_like(u)
+    w[:, 0] = u[:, 1] * v[:, 2] - u[:, 2] * v[:, 1]
+    w[:, 1] = u[:, 2] * v[:, 0] - u[:, 0] * v[:, 2]
+    w[:, 2] = u[:, 0] * v[:, 1] - u[:, 1] * v[:, 0]
+    return w

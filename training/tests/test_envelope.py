@@ -11,8 +11,9 @@ def test_innermost_skin_reaches_as_deep_as_the_deepest_variant(sphere_layers):
     skin, _, faces, _ = sphere_layers
     laplacian = operators.uniform_laplacian(faces, len(skin))
     dent = np.exp(-np.sum((skin - [1.0, 0.0, 0.0]) ** 2, 1) / 0.05)  # one body is thin at +x
-    variants = np.stack([1.02 * skin, skin * (1.0 - 0.1 * dent)[:, None]])
-    innermost, directions = envelope.innermost_skin(skin, faces, variants, 1.25, 0.05, laplacian)
+    variants = np.stack([1.02 * skin, skin * (1.0 - 0.1 * dent)[:, None], 1.01 * skin])
+    # In two batches, the first of two bodies: the deepest of each batch, then of all.
+    innermost, directions = envelope.innermost_skin(skin, faces, [variants[:2], variants[2:]], 1.25, 0.05, laplacian)
     reach = np.einsum("vi,vi->v", skin - innermost, directions)
     at_x = np.argmax(skin[:, 0])
     assert reach[at_x] >= 1.25 * 0.1 * dent[at_x] - 1e-9  # measured, times the safety
