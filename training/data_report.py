@@ -10,6 +10,7 @@ import json
 import pathlib
 import platform
 import time
+from concurrent.futures import ThreadPoolExecutor
 
 import numpy as np
 
@@ -35,7 +36,8 @@ def run_data_report(config: PopulationConfig, out: pathlib.Path, bundle: pathlib
 
     system = TransferSystem(data.skins.mean(0), data.wraps.mean(0), faces, e_mask, TransferConfig(),
                             split_wrap=data.carried_wraps.mean(0))
-    layers = system.layers(data.skins, data.wraps)
+    points = system.points(data.skins, data.wraps)  # (N, P, 3): the layers' and the checks' tet meshes
+    layers = system.layers(data.skins, data.wraps, points)
     surface = SurfaceTransfer(data.skins.mean(0), faces, e_mask)
 
     report: dict = {
@@ -50,7 +52,7 @@ def run_data_report(config: PopulationConfig, out: pathlib.Path, bundle: pathlib
         "config": {"population": dataclasses.asdict(config), "wrap": dataclasses.asdict(WrapConfig()),
                    "transfer": dataclasses.asdict(TransferConfig())},
     }
-    report.update(_layer_checks(data, system))
+    report.update(_layer_checks(data, system, points))
     log(f"  layer checks done ({time.perf_counter() - started:.1f} s)")
     report["skeleton_separation_max_mm"] = _skeleton_separation(data)
     report["identity_transfer_max_mm"] = float(max(
@@ -78,8 +80,9 @@ def run_data_report(config: PopulationConfig, out: pathlib.Path, bundle: pathlib
     return report
 
 
-def _layer_checks(data: LayeredData, system: TransferSystem) -> dict:
-    """Tissue thickness, tet inversion and wrap self-intersection over every subject."""
+def _layer_checks(data: LayeredData, system: TransferSystem, subject_points: np.ndarray) -> dict:
+    """Tissue thickness, tet inversion and wrap self-intersection over every subject, whose tet
+    meshes (N, P, 3) are `subject_points`."""
     e_mask = data.topology.e_vertex_mask
     faces = data.topology.faces
     thickness, inverted, intersections, bones_out = [], [], 0, 0
@@ -90,7 +93,7 @@ def _layer_checks(data: LayeredData, system: TransferSystem) -> dict:
     for i in range(len(data.skins)):
         distance = checks.signed_distance(data.wraps[i][~e_mask], data.skins[i], faces)
         thickness.append(-distance.max())
-        points = system.points(data.skins[i], data.wraps[i])
+        points = subject_points[i]
         volumes = tet_mesh.tet_signed_volumes(points, system.tets)
         inverted.append(int((volumes <= 0).sum()))
         # The same tets on the straight fibers, before the interior levels are untangled.
@@ -167,21 +170,28 @@ def _pair_figures(data: LayeredData, system: TransferSystem, layers, surface: Su
     protruding = {m: 0 for m in METHODS}
     vertex_errors = {m: np.zeros(data.topology.vertex_count) for m in METHODS}
     seconds = 0.0
-    for pair, (j, i) in enumerate(zip(skeleton_index, tissue_index)):
-        tick = time.perf_counter()
-        results = {"volumetric": system.transfer(layers, j, i)}
-        seconds += time.perf_counter() - tick
-        results["surface"] = surface.transfer(data.skins[i], data.wraps[i], data.skins[j], data.wraps[j])
-        results["offset"] = offset_transfer(data.skins[i], data.wraps[i], data.wraps[j])
-        for method, skin in results.items():
-            distance = np.linalg.norm(skin - truth[pair], axis=1)
-            vertex_errors[method] += distance / (n * n)
-            errors[method].append(distance.mean())
-            errors_outside[method].append(distance[~e_mask].mean())
-            if checks.signed_distance(data.wraps[j][~e_mask], skin, faces).max() > 0:
-                protruding[method] += 1
-        if pair % 200 == 0:
-            log(f"  pairs {pair}/{n * n} ({time.perf_counter() - started:.1f} s)")
+    # The protrusion checks (a BVH query of every wrap vertex, most of the loop's time) run on
+    # both cores: warp's CPU kernels release the GIL. Each pair's checks finish before the next
+    # pair's transfer is timed, so the timing sees an idle machine.
+    with ThreadPoolExecutor(max_workers=2) as pool:
+        for pair, (j, i) in enumerate(zip(skeleton_index, tissue_index)):
+            tick = time.perf_counter()
+            results = {"volumetric": system.transfer(layers, j, i)}
+            seconds += time.perf_counter() - tick
+            results["surface"] = surface.transfer(data.skins[i], data.wraps[i], data.skins[j], data.wraps[j])
+            results["offset"] = offset_transfer(data.skins[i], data.wraps[i], data.wraps[j])
+            pierced = {method: pool.submit(checks.signed_distance, data.wraps[j][~e_mask], skin, faces)
+                       for method, skin in results.items()}
+            for method, skin in results.items():
+                distance = np.linalg.norm(skin - truth[pair], axis=1)
+                vertex_errors[method] += distance / (n * n)
+                errors[method].append(distance.mean())
+                errors_outside[method].append(distance[~e_mask].mean())
+            for method, signed in pierced.items():
+                if signed.result().max() > 0:
+                    protruding[method] += 1
+            if pair % 200 == 0:
+                log(f"  pairs {pair}/{n * n} ({time.perf_counter() - started:.1f} s)")
     summary = lambda values: {m: round(float(np.mean(v)) * 1e3, 3) for m, v in values.items()}
     return {
         "pairs": n * n,

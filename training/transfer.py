@@ -56,7 +56,7 @@ class TransferSystem:
         # Prisms over every face with a vertex outside E; E's skin is fixed, so the seam into
         # E is constrained rather than left free.
         self.prism_faces = np.flatnonzero(~e_vertex_mask[faces].all(1))
-        # The prism split is chosen on the mean layers, where the index rule would invert tets.
+        # The prism split is chosen on mean_skin over split_wrap, where the index rule would invert tets.
         self.tets = tet_mesh.prism_tets(
             faces[self.prism_faces], vertex_count,
             tet_mesh.stack_layers(mean_skin, mean_wrap if split_wrap is None else split_wrap,
@@ -107,9 +107,11 @@ class TransferSystem:
                                           self.min_volume_fraction * nominal,
                                           self.untangle_iterations)
 
-    def layers(self, skins: np.ndarray, wraps: np.ndarray) -> Layers:
-        """Precomputes M_i, R_i and R_iᵀ M_i for a batch of subjects."""
-        points = self.points(skins, wraps)
+    def layers(self, skins: np.ndarray, wraps: np.ndarray, points: np.ndarray | None = None) -> Layers:
+        """Precomputes M_i, R_i and R_iᵀ M_i for a batch of subjects; `points`: their tet-mesh
+        vertices if the caller has them already (``points``, seconds a subject)."""
+        if points is None:
+            points = self.points(skins, wraps)
         mean_to_subject = operators.edge_matrices(points, self.tets) @ self.mean_edge_inverse
         frames = operators.triangle_frames(wraps, self.faces[self.tet_face])
         return Layers(skins, wraps, mean_to_subject,

@@ -126,7 +126,11 @@ def _grid_candidate_pairs(low: np.ndarray, high: np.ndarray, cell: float) -> np.
     if not pairs:
         return np.zeros((0, 2), dtype=np.int64)
     pairs = np.sort(np.concatenate(pairs), axis=1)
-    return np.unique(pairs, axis=0)
+    # Unique rows through one integer key per pair: np.unique(axis=0) sorts rows as records,
+    # ten times slower, for the same sorted pairs.
+    faces = len(low)
+    keys = np.unique(pairs[:, 0] * faces + pairs[:, 1])
+    return np.stack([keys // faces, keys % faces], 1)
 
 
 def _segments_cross_triangles(p: np.ndarray, q: np.ndarray, tri: np.ndarray) -> np.ndarray:
