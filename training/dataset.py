@@ -27,11 +27,11 @@ from pathlib import Path
 import numpy as np
 
 from training.config import PopulationConfig, TransferConfig, WrapConfig
-from training.measurements import NAMES, define_measurements, measure
+from training.measurements import NAMES, define_measurements, indexed_definitions, measure
 from training.sampler import CartesianSampler, split_subjects
 from training.transfer import TransferSystem
 
-FORMAT_VERSION = 1
+FORMAT_VERSION = 2  # 2: the template's high-resolution bones are cached too
 # Modules whose code decides the cached arrays (besides anatomy/ and geometry/).
 SOURCES = ("body_model", "config", "population", "layered_data", "measurements", "transfer",
            "sampler", "dataset")
@@ -115,7 +115,10 @@ class TrainingData:
         arrays = self._load_or_build()
         self.skins, self.wraps = arrays["skins"], arrays["wraps"]
         self.template_skin, self.template_wrap = arrays["template_skin"], arrays["template_wrap"]
+        # The template's high-resolution skeleton (P, 3), (Q, 3): the bundle's skeleton.json.
+        self.template_bones, self.template_bone_faces = arrays["template_bones"], arrays["template_bone_faces"]
         self.definitions = json.loads(str(arrays["definitions"]))
+        self._indexed_definitions = indexed_definitions(self.definitions)  # for measure(), thousands of calls
         faces, e_mask = self.topology.faces, self.topology.e_vertex_mask
         self.wrap_vertices = np.flatnonzero(~e_mask)
         self.vertex_count = len(self.template_skin)
@@ -151,6 +154,7 @@ class TrainingData:
         arrays = {"skins": layered.skins.astype(np.float64), "wraps": layered.wraps.astype(np.float64),
                   "split_wrap": layered.carried_wraps.mean(0),
                   "template_skin": t.skin, "template_wrap": t.wrap,
+                  "template_bones": t.skeleton.vertices, "template_bone_faces": t.skeleton.faces,
                   "definitions": np.array(json.dumps(definitions))}
         _save_npz(self.path, arrays)
         return arrays
@@ -184,7 +188,7 @@ class TrainingData:
         """(7,) m, order measurements.NAMES, of one sample X (V + W, 3) m."""
         wrap = self.template_wrap.copy()  # only the rows outside E are read
         wrap[self.wrap_vertices] = x[self.vertex_count:]
-        values = measure(x[:self.vertex_count], wrap, self.definitions)
+        values = measure(x[:self.vertex_count], wrap, self._indexed_definitions)
         return np.array([values[name] for name in NAMES])
 
     def batch(self, split: str, quadruplets: int, rng: np.random.Generator

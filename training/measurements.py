@@ -118,8 +118,19 @@ def _circumference_definitions(skin: np.ndarray, topology: Topology, dominant_la
             for name, vertex in zip(CIRCUMFERENCES, (chest, waist, abdomen, hip))}
 
 
+def indexed_definitions(definitions: dict) -> dict:
+    """The definitions with their vertex lists as index arrays, for measuring many bodies:
+    ``measure`` reads either, and converting the trunk's triangle list on every call was a
+    fifth of its time."""
+    return {**definitions,
+            "lengths": {name: {**d, "chains": [[np.asarray(ring) for ring in chain] for chain in d["chains"]]}
+                        for name, d in definitions["lengths"].items()},
+            "triangle_sets": {name: np.asarray(t) for name, t in definitions["triangle_sets"].items()}}
+
+
 def measure(skin: np.ndarray, wrap: np.ndarray, definitions: dict) -> dict[str, float]:
-    """All seven measurements of one body, meters. skin and wrap are full (V, 3) arrays."""
+    """All seven measurements of one body, meters. skin and wrap are full (V, 3) arrays;
+    definitions as written, or ``indexed_definitions`` of them."""
     values = {}
     for name, definition in definitions["lengths"].items():
         layer = wrap if definition["layer"] == "wrap" else skin
@@ -151,10 +162,11 @@ def convex_hull_perimeter(points: np.ndarray) -> float:
     if len(points) < 2:
         return 0.0
     order = np.lexsort((points[:, 1], points[:, 0]))
-    p = points[order]
+    # Python floats: the same IEEE doubles as numpy's scalars, at a tenth of their cost a turn.
+    p = [tuple(q) for q in points[order].tolist()]
 
-    def half(sequence: np.ndarray) -> list[np.ndarray]:
-        hull: list[np.ndarray] = []
+    def half(sequence: list[tuple[float, float]]) -> list[tuple[float, float]]:
+        hull: list[tuple[float, float]] = []
         for q in sequence:
             while len(hull) >= 2 and _cross(hull[-2], hull[-1], q) <= 0:
                 hull.pop()
@@ -166,8 +178,8 @@ def convex_hull_perimeter(points: np.ndarray) -> float:
     return float(np.linalg.norm(hull - np.roll(hull, -1, axis=0), axis=1).sum())
 
 
-def _cross(o: np.ndarray, a: np.ndarray, b: np.ndarray) -> float:
-    return float((a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0]))
+def _cross(o: tuple[float, float], a: tuple[float, float], b: tuple[float, float]) -> float:
+    return (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0])
 
 
 def _section_hull_perimeter(points: np.ndarray, faces: np.ndarray, height: float) -> float:

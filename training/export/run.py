@@ -92,16 +92,11 @@ def export(sex: str, checkpoint: Path, out: Path, rbf_centers: int = 300) -> dic
     data_config = DataConfig(**ckpt["data_config"])
     if data_config.sex != sex:
         raise ValueError(f"{checkpoint} is a {data_config.sex} model, not {sex}")
-    data = TrainingData(data_config)
+    data = TrainingData(data_config)  # with the template's bones (built with the data, cached)
     from training import body_model
-    from training.config import PopulationConfig
-    from training.layered_data import build_template
 
     topology = body_model.topology()
     e_mask = topology.e_vertex_mask
-    template = build_template(PopulationConfig(sex=sex, subjects=data_config.subjects, seed=data_config.seed))
-    if np.abs(template.wrap - data.template_wrap).max() > 1e-9:
-        raise RuntimeError("the rebuilt template wrap differs from the training data's")
     folder = out / sex
     folder.mkdir(parents=True, exist_ok=True)
 
@@ -180,11 +175,11 @@ def export(sex: str, checkpoint: Path, out: Path, rbf_centers: int = 300) -> dic
     rbf = build_rbf_system(wrap32, rbf_centers, candidates=np.flatnonzero(~e_mask))
     with torch.no_grad():
         mean_wrap = decoder(mean_code).numpy()[0, v:].astype(np.float64)
-    bones = template.skeleton.vertices
+    bones = data.template_bones
     head_stitch = head_stitch_system(topology.faces, e_mask, data.template_skin)
     files = {
         "topology.json": bundle_files.topology_json(topology.faces, e_mask, data.template_skin),
-        "skeleton.json": bundle_files.skeleton_json(bones, template.skeleton.faces),
+        "skeleton.json": bundle_files.skeleton_json(bones, data.template_bone_faces),
         "rbf.json": bundle_files.rbf_json(rbf, wrap32, mean_wrap, bones),
         "head_stitch.json": head_stitch_json(head_stitch),
     }

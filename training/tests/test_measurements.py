@@ -4,7 +4,7 @@ from __future__ import annotations
 import numpy as np
 import trimesh
 
-from training.measurements import convex_hull_perimeter, horizontal_section, measure
+from training.measurements import convex_hull_perimeter, horizontal_section, indexed_definitions, measure
 
 
 def test_convex_hull_perimeter_of_a_square_with_inner_points():
@@ -43,3 +43,19 @@ def test_measure_uses_landmark_height_and_ring_chains():
     values = measure(points, points, definitions)
     assert abs(values["axis"] - 1.0) < 1e-9
     assert abs(values["girth"] - 2 * np.pi * 0.1) < 1e-3
+
+
+def test_indexed_definitions_measure_the_same_to_the_bit():
+    cylinder = trimesh.creation.cylinder(radius=0.1, height=1.0, sections=128)
+    points, faces = np.asarray(cylinder.vertices), np.asarray(cylinder.faces)
+    points = points + np.random.default_rng(0).normal(0.0, 1e-3, points.shape)
+    top, bottom = np.flatnonzero(points[:, 2] > 0.49), np.flatnonzero(points[:, 2] < -0.49)
+    definitions = {
+        "lengths": {"axis": {"layer": "wrap", "chains": [[bottom.tolist(), top.tolist()]]}},
+        "circumferences": {"girth": {"layer": "skin", "landmarks": [int(top[0])], "triangles": "all"}},
+        "triangle_sets": {"all": faces.tolist()},
+    }
+    indexed = indexed_definitions(definitions)
+    assert isinstance(indexed["triangle_sets"]["all"], np.ndarray)
+    assert isinstance(definitions["triangle_sets"]["all"], list)  # the written definitions stay as they are
+    assert measure(points, points, indexed) == measure(points, points, definitions)
