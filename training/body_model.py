@@ -114,9 +114,10 @@ def rest_skin_batches(phenotypes: np.ndarray, local_changes: np.ndarray, batch: 
     strata and the envelopes draw by the thousand. The rig's bone frames cost a fifth more and
     one array of them all a tenth; the vertices are the same, bit for bit, as rest_bodies'."""
     model = anny_model()
-    with torch.no_grad():
-        for coefficients in _coefficient_batches(phenotypes, local_changes, batch):
-            yield model.get_rest_vertices(coefficients).numpy()
+    for coefficients in _coefficient_batches(phenotypes, local_changes, batch):
+        with torch.no_grad():  # never held across a yield: it would switch autograd off for the caller
+            vertices = model.get_rest_vertices(coefficients).numpy()
+        yield vertices
 
 
 def rest_skins(phenotypes: np.ndarray, local_changes: np.ndarray, batch: int = 32) -> np.ndarray:
@@ -131,4 +132,6 @@ def _coefficient_batches(phenotypes: np.ndarray, local_changes: np.ndarray, batc
     for start in range(0, len(phenotypes), batch):
         p = torch.as_tensor(phenotypes[start:start + batch], dtype=torch.float64)
         c = torch.as_tensor(local_changes[start:start + batch], dtype=torch.float64)
-        yield model._get_phenotype_blendshape_coefficients(p, c, torch.zeros((len(p), 0), dtype=torch.float64))
+        with torch.no_grad():
+            coefficients = model._get_phenotype_blendshape_coefficients(p, c, torch.zeros((len(p), 0), dtype=torch.float64))
+        yield coefficients

@@ -3,6 +3,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+import torch
 
 from training import body_model
 from training.config import PopulationConfig
@@ -51,3 +52,12 @@ def test_reference_tissue_removes_every_soft_parameter(female):
     skeleton_only = with_reference_tissue(*female.combine(np.arange(8), np.zeros(8, int)))
     np.testing.assert_array_equal(reference[0], skeleton_only[0])
     np.testing.assert_array_equal(reference[1], skeleton_only[1])
+
+
+def test_rest_skins_are_rest_bodies_skins_to_the_bit_and_leave_autograd_on(female):
+    phenotypes, local_changes = female.subjects()
+    batches = body_model.rest_skin_batches(phenotypes, local_changes, batch=3)
+    first = next(batches)
+    assert torch.is_grad_enabled()  # a suspended batch generator does not hold no_grad
+    skins = np.concatenate([first, *batches])
+    np.testing.assert_array_equal(skins, body_model.rest_bodies(phenotypes, local_changes, batch=3).skin_vertices)
