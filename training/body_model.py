@@ -111,8 +111,8 @@ def rest_bodies(phenotypes: np.ndarray, local_changes: np.ndarray, batch: int = 
 
 def rest_skin_batches(phenotypes: np.ndarray, local_changes: np.ndarray, batch: int = 32) -> Iterator[np.ndarray]:
     """Rest-pose skins (b, V, 3) of bodies, `batch` at a time and without the rig: what the BMI
-    strata and the envelopes draw by the thousand. The rig's bone frames cost a fifth more and
-    one array of them all a tenth; the vertices are the same, bit for bit, as rest_bodies'."""
+    strata and the envelopes draw by the thousand (the rig's bone frames would cost a fifth
+    more, and one array of all the bodies a tenth). The vertices are rest_bodies', bit for bit."""
     model = anny_model()
     for coefficients in _coefficient_batches(phenotypes, local_changes, batch):
         with torch.no_grad():  # never held across a yield: it would switch autograd off for the caller

@@ -163,7 +163,7 @@ def _pair_figures(data: LayeredData, system: TransferSystem, layers, surface: Su
     n = len(population)
     e_mask, faces = data.topology.e_vertex_mask, data.topology.faces
     skeleton_index, tissue_index = np.divmod(np.arange(n * n), n)
-    truth = body_model.rest_bodies(*population.combine(skeleton_index, tissue_index)).skin_vertices \
+    truth = body_model.rest_skins(*population.combine(skeleton_index, tissue_index)) \
         + data.layer.ground_offsets[skeleton_index][:, None, :]  # stood on the ground as skeleton j
     errors = {m: [] for m in METHODS}
     errors_outside = {m: [] for m in METHODS}

@@ -184,5 +184,5 @@ def build_layered_data(config: PopulationConfig, wrap_config: WrapConfig = WrapC
     template = build_template(config, wrap_config)
     phenotypes, local_changes = population.subjects()
     layer = skeleton_layer(template, phenotypes, local_changes, wrap_config)
-    skins = body_model.rest_bodies(phenotypes, local_changes).skin_vertices + layer.ground_offsets[:, None, :]
+    skins = body_model.rest_skins(phenotypes, local_changes) + layer.ground_offsets[:, None, :]
     return LayeredData(population, body_model.topology(), template, skins, layer, wrap_config)

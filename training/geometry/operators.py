@@ -5,6 +5,8 @@ GᵀDG is the tet Laplacian of Eq. (2). The surface versions do the same on tria
 """
 from __future__ import annotations
 
+from typing import Literal
+
 import numpy as np
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
@@ -67,7 +69,7 @@ def uniform_laplacian(faces: np.ndarray, vertex_count: int) -> sp.csr_matrix:
     return (sp.identity(vertex_count) - sp.diags(1.0 / np.maximum(degree, 1)) @ adjacency).tocsr()
 
 
-def ring_filter(values: np.ndarray, laplacian: sp.csr_matrix, rounds: int, keep: str,
+def ring_filter(values: np.ndarray, laplacian: sp.csr_matrix, rounds: int, keep: Literal["max", "min"],
                 bound: np.ndarray | None = None) -> np.ndarray:
     """`rounds` smoothing steps x <- x - Lx / 2 of a per-vertex field (V,) under a uniform
     Laplacian, each clamped by `keep` ("max" or "min") against `bound`, or against x itself
