@@ -23,10 +23,12 @@ SEXES = ("female", "male")
 @dataclasses.dataclass(frozen=True)
 class BuildConfig:
     subjects: int = 100  # per sex: 59 training skeletons x 59 tissues = 3,481 pairs (8:1:1 of pairs)
-    steps: int = 2000
+    # 1,600 steps (2,000 until 21 December): the build took 142.5 min against the 120 it may
+    # take, and the first stage's steps are most of it (2.3-2.7 s each on one core).
+    steps: int = 1600
     consistency_weight: float = 0.5  # train.TrainConfig: the measurement-consistency phase
     consistency_from_step: int = 600
-    lr_decay_from_step: int = 1200  # train.TrainConfig: lr falls linearly to 10 % by the last step
+    lr_decay_from_step: int = 1000  # train.TrainConfig: lr falls linearly to 10 % by the last step
     barlow_correlation: str = "standardized"  # model.loss.LossConfig ("raw": Eq. 4 as printed)
     # Second stage: the full-resolution linear path from the measurement inputs
     # (model.network.ModelConfig.measurement_blendshapes) added at zero to the first stage's

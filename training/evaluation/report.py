@@ -38,7 +38,6 @@ ARM_LENGTH_CHANGE_M = -0.038  # the paper's Fig. 11: the arm 38 mm shorter
 MEASUREMENT_CHANGE_M = 0.03
 DECOUPLING_SIGMAS = 2.0
 DECOUPLING_CODES = 200
-FIT_ABLATION_LR = 0.02  # an lr ablation beside the paper's 0.075 (see fit_ablation_smaller_lr)
 BARLOW_QUADRUPLETS = 512
 REGION_BONES = {"arm": ARM_BONES, "leg": LEG_BONES, "torso": ("root", "pelvis", "spine", "clavicle", "shoulder")}
 
@@ -155,8 +154,6 @@ def evaluate(sex: str, checkpoint: Path, out: Path, seed: int = 0, smoke: bool =
 
     fit_config = FitConfig(max_steps=3) if smoke else FitConfig()
     fit = fit_figures(fit_config)
-    # Not the paper's setting: how much a smaller step would give on the same model and start.
-    fit_small_step = fit_figures(dataclasses.replace(fit_config, lr=FIT_ABLATION_LR))
     x_guess = _decode(model, z0.numpy())
     guess_skin = mean_absolute_error_mm(x_guess[:, :v], x[:, :v])
     guess_ridge_skin = mean_absolute_error_mm(_decode(model, z0_ridge.numpy())[:, :v], x[:, :v])
@@ -269,7 +266,6 @@ def evaluate(sex: str, checkpoint: Path, out: Path, seed: int = 0, smoke: bool =
         "fit_start_step": dataclasses.asdict(start_config),
         "skin_encoder": encoder_summary,
         "fit_code_units": "Adam on u = (z - mean) / sigma of the training codes (evaluation/fitting.py)",
-        "fit_ablation_smaller_lr": fit_small_step,
         **barlow, **decoupling,
         "decoupling_definition": "all 52 soft-group code entries moved by +-2 sigma (random signs) on "
                                  f"{DECOUPLING_CODES} codes of test samples; wrap = wrap rows outside E",

@@ -39,7 +39,8 @@ class SkinEncoderConfig:
     components: int = 64  # PCA components of the level's skin
     ridge: float = 1e-3  # ridge weight, relative to the mean PCA variance
     # Refinement through the frozen decoder (0 steps: the ridge fit alone).
-    refine_steps: int = 1500
+    # 750 (1,500 until 21 December: 13 min a sex, the build's largest part after training).
+    refine_steps: int = 750
     refine_batch: int = 32
     # Refine against both layers (the decoded skin and skeleton wrap against the training
     # sample's). Against the skin alone the fits came out as good (female 3.07 vs 3.08 mm) but
