@@ -7,7 +7,7 @@ weighs the two terms. With 16 quadruplets the cross-correlation of 48 latents ha
 off-diagonal floor of about 1/16 per entry squared even for independent latents
 (λ Σ C_ij² ≈ 0.033 · 2256 / 16 ≈ 4.6 per matrix), so in normalized units (≈ 0.1 when trained)
 the Barlow term would outweigh the reconstruction a hundredfold; in millimetres the two are
-of one order, which is how we read the paper's β ≈ 0.47.
+of one order, which is how we read the paper's β of 0.42–0.52.
 
 L_M (beyond the paper, weight γ): the squared cross-correlations, over the whole batch, of the
 injected lengths with the learned skeleton latents and of the injected circumferences with the
