@@ -9,7 +9,7 @@ graph is one gather and two small matrix products.
 
 The ridge fit learns the autoencoder's *encoder* codes, and those are not the codes that fit a
 new skin best: on the female test split they decode to 4.2 mm (Eq. 10; a one-off check) where
-the report's lr-0.02 fit reaches 2.3 mm. So the ridge weights are then refined through the frozen decoder on the L1
+an lr-0.02 fit reached 2.3 mm (the reports up to 21 December). So the ridge weights are then refined through the frozen decoder on the L1
 distance of the decoded sample to the training sample, skin and skeleton wrap
 (``refine_skin_encoder``; amortized fitting). The graph stays the same; only its weights and
 bias change. The refinement costs minutes, so ``skin_encoder_for`` caches it, keyed by the
