@@ -28,7 +28,7 @@ import torch.distributed as dist
 
 from training.model.hierarchy import Hierarchy, load_or_build_hierarchy
 from training.model.loss import LossConfig, quadruplet_loss
-from training.model.network import ModelConfig, TailorMeAutoencoder, parameter_count
+from training.model.network import ModelConfig, TailorMeAutoencoder, parameter_count, use_sparse_products
 
 VALIDATION_SEED = 10_007  # fixed validation quadruplets, the same in every run
 
@@ -237,7 +237,7 @@ def train(data: DataSource, hierarchy: Hierarchy, out: Path, model_config: Model
             torch.cuda.set_device(device)
     out = Path(out)
     torch.manual_seed(train_config.seed)  # same initial weights on every rank
-    model = build_model(model_config, hierarchy, data).to(device)
+    model = use_sparse_products(build_model(model_config, hierarchy, data).to(device))
     if init is not None:
         start_from = torch.load(init, map_location=device, weights_only=True)
         initial = model_config_from(start_from["model_config"])

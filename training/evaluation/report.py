@@ -31,7 +31,7 @@ from training.export.start_step import StartStepConfig, bundle_start_step, refin
 from training.export.run import training_codes, training_layers
 from training.measurements import NAMES
 from training.model.edit_directions import ARM_BONES, LEG_BONES, measurement_entries, model_edit_directions
-from training.model.network import latent_layout
+from training.model.network import latent_layout, use_sparse_products
 from training.train import load_model
 
 ARM_LENGTH_CHANGE_M = -0.038  # the paper's Fig. 11: the arm 38 mm shorter
@@ -102,6 +102,7 @@ def evaluate(sex: str, checkpoint: Path, out: Path, seed: int = 0, smoke: bool =
     (its figures mean nothing and it writes ``model-report-<sex>-smoke.json``)."""
     t0 = time.perf_counter()
     model, ckpt = load_model(checkpoint)
+    use_sparse_products(model)  # torch eager only; the report exports nothing
     data = TrainingData(DataConfig(**ckpt["data_config"]))
     if data.config.sex != sex:
         raise ValueError(f"{checkpoint} is a {data.config.sex} model, not {sex}")

@@ -47,6 +47,7 @@ from torch import nn
 
 from training.measurements import CIRCUMFERENCES, LENGTHS
 from training.model.hierarchy import ComponentHierarchy, Hierarchy
+from training.model.sparse_maps import SparseMap, upsample_and_convolve, upsampled_spiral_matrix, upsampling_matrix
 from training.model.spiral import Pool, SpiralConv
 
 COMPONENTS = ("skin", "wrap")
@@ -126,24 +127,46 @@ class _Component(nn.Module):
             raise ValueError(f"hierarchy has {comp.levels} levels, config {len(channels)}")
         widths = (3,) + tuple(channels)
         self.pools = nn.ModuleList(Pool(k, i, w) for k, i, w in zip(comp.keep, comp.up_idx, comp.up_weight))
-        self.enc = nn.ModuleList(SpiralConv(widths[l], widths[l + 1], comp.spirals[l])
+        # Each encoder conv is evaluated only at the vertices its level's down-sampling keeps.
+        self.enc = nn.ModuleList(SpiralConv(widths[l], widths[l + 1], comp.spirals[l], comp.keep[l])
                                  for l in range(len(channels)))
         self.dec = nn.ModuleList(SpiralConv(widths[l + 1], widths[l], comp.spirals[l])
                                  for l in range(len(channels)))
         self.coarse_vertices = comp.vertex_counts[-1]
         self.coarse_channels = channels[-1]
+        self.fused_decoder: list[SparseMap] | None = None  # see use_sparse_products
+
+    def use_sparse_products(self, enabled: bool = True) -> None:
+        """Up-sampling and each decoder level's up-sampling + conv as sparse matrices
+        (sparse_maps.py): faster in torch eager, not exportable to ONNX."""
+        if not enabled:
+            self.fused_decoder = None
+            for pool in self.pools:
+                pool.sparse_up = None
+            return
+        self.fused_decoder = []
+        for pool, conv in zip(self.pools, self.dec):
+            idx, weight = pool.idx.cpu().numpy(), pool.weight.cpu().numpy()
+            coarse = pool.keep.numel()
+            pool.sparse_up = SparseMap(upsampling_matrix(idx, weight, coarse))
+            self.fused_decoder.append(SparseMap(upsampled_spiral_matrix(conv.spiral.cpu().numpy(), idx, weight, coarse)))
 
     def encode(self, x: torch.Tensor) -> torch.Tensor:
         """(B, V0, 3) normalized -> (B, V_L * C_L) flattened coarsest features."""
-        for conv, pool in zip(self.enc, self.pools):
-            x = pool.down(nn.functional.elu(conv(x)))
+        for conv in self.enc:  # conv then down-sampling, in one gather
+            x = nn.functional.elu(conv(x))
         return x.flatten(1)
 
     def decode(self, h: torch.Tensor) -> torch.Tensor:
         """(B, V_L * C_L) -> (B, V0, 3) normalized."""
         x = h.reshape(h.shape[0], self.coarse_vertices, self.coarse_channels)
         for level in reversed(range(len(self.dec))):
-            x = self.dec[level](self.pools[level].up(x))
+            conv = self.dec[level]
+            if self.fused_decoder is not None and x.dtype == torch.float32:
+                x = upsample_and_convolve(x, conv.layer.weight, conv.layer.bias, conv.spiral_length,
+                                          self.fused_decoder[level])
+            else:
+                x = conv(self.pools[level].up(x))
             if level:
                 x = nn.functional.elu(x)
         return x
@@ -271,6 +294,14 @@ class TailorMeAutoencoder(nn.Module):
         """(X_hat (B, N, 3) m, z103 (B, 103)) for X (B, N, 3) m and measurements (B, 7) normalized."""
         z = self.assemble(self.encode(x), measurements_normalized)
         return self.decode(z), z
+
+
+def use_sparse_products(model: TailorMeAutoencoder, enabled: bool = True) -> TailorMeAutoencoder:
+    """Switches the model's decoders to the sparse-matrix products of sparse_maps.py (same
+    function, ~2x faster training step here); off again before an ONNX export."""
+    for component in (model.skin, model.wrap):
+        component.use_sparse_products(enabled)
+    return model
 
 
 def _blend(weights: torch.Tensor, shapes: torch.Tensor) -> torch.Tensor:

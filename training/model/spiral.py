@@ -33,6 +33,8 @@ import numpy as np
 import torch
 from torch import nn
 
+from training.model.sparse_maps import upsample_sparse
+
 
 def _as_index(array: np.ndarray | torch.Tensor) -> torch.Tensor:
     return torch.as_tensor(np.asarray(array), dtype=torch.int64).contiguous()
@@ -43,12 +45,20 @@ class SpiralConv(nn.Module):
 
     spiral: (V, L) int64 vertex ids (L = 9 in SpiralNet++). Weight layout is that of
     ``nn.Linear(L * C_in, C_out)`` with input index ``k * C_in + c`` (spiral slot k).
+    output_vertices: evaluate the convolution only at these vertices, (B, V, C_in) ->
+    (B, len(output_vertices), C_out), in their order: an encoder conv followed by the
+    down-sampling gather needs its output only at the kept vertices, a quarter of them.
     """
 
-    def __init__(self, in_channels: int, out_channels: int, spiral: np.ndarray | torch.Tensor):
+    def __init__(self, in_channels: int, out_channels: int, spiral: np.ndarray | torch.Tensor,
+                 output_vertices: np.ndarray | torch.Tensor | None = None):
         super().__init__()
         spiral = _as_index(spiral)
         self.in_channels, self.out_channels = in_channels, out_channels
+        self.input_count = spiral.shape[0]
+        self.register_buffer("spiral", spiral, persistent=False)  # (V, L), all input vertices
+        if output_vertices is not None:
+            spiral = spiral.index_select(0, _as_index(output_vertices))
         self.vertex_count, self.spiral_length = spiral.shape
         self.register_buffer("spiral_flat", spiral.reshape(-1), persistent=False)
         # Linear-first index: row (v, k) of the (V * L) rows of x @ W_k laid out as (V, L).
@@ -72,11 +82,12 @@ class SpiralConv(nn.Module):
             return self.layer(gathered.reshape(batch, v, length * self.in_channels))
         o = self.out_channels
         w = self.layer.weight.reshape(o, length, self.in_channels).permute(2, 1, 0)
-        y = torch.matmul(x, w.reshape(self.in_channels, length * o))  # (B, V, L * C_out)
+        y = torch.matmul(x, w.reshape(self.in_channels, length * o))  # (B, V_in, L * C_out)
+        rows = self.input_count * length
         if self.slot_major:  # rows (k, v): the L contiguous (V, C_out) blocks are summed
-            y = y.reshape(batch, v * length, o).index_select(1, self.slot_major_flat)
+            y = y.reshape(batch, rows, o).index_select(1, self.slot_major_flat)
             return sum_blocks(y.reshape(batch, length, v * o), self.sum_by_matmul).reshape(batch, v, o) + self.layer.bias
-        y = y.reshape(batch, v * length, o).index_select(1, self.slot_flat)
+        y = y.reshape(batch, rows, o).index_select(1, self.slot_flat)
         return y.reshape(batch, v, length, o).sum(dim=2) + self.layer.bias
 
     def extra_repr(self) -> str:
@@ -136,11 +147,14 @@ class Pool(nn.Module):
                              persistent=False)
         self.slot_major = False
         self.sum_by_matmul = True
+        self.sparse_up = None  # a sparse_maps.SparseMap, set by network.use_sparse_products
 
     def down(self, x: torch.Tensor) -> torch.Tensor:
         return downsample(x, self.keep)
 
     def up(self, x: torch.Tensor) -> torch.Tensor:
+        if self.sparse_up is not None and x.dtype == torch.float32:
+            return upsample_sparse(x, self.sparse_up)
         return upsample(x, self.idx, self.weight.to(x.dtype), self.slot_major, self.sum_by_matmul)
 
 

@@ -204,3 +204,54 @@ def test_onnx_export_matches_torch(built, tmp_path):
     got = ort.InferenceSession(str(path), providers=["CPUExecutionProvider"]).run(None, {"x": x.numpy()})[0]
     with torch.no_grad():
         np.testing.assert_allclose(got, model(x).numpy(), atol=1e-5, rtol=1e-5)
+
+
+def test_a_conv_at_the_kept_vertices_is_the_full_conv_then_down_sampling(built):
+    comp = built[0].skin
+    torch.manual_seed(0)
+    full = spiral.SpiralConv(8, 16, comp.spirals[1])
+    kept = spiral.SpiralConv(8, 16, comp.spirals[1], comp.keep[1])
+    kept.load_state_dict(full.state_dict())
+    x = torch.randn(2, comp.vertex_counts[1], 8)
+    keep = torch.from_numpy(comp.keep[1])
+    torch.testing.assert_close(kept(x), spiral.downsample(full(x), keep), atol=1e-6, rtol=1e-6)
+    narrowing = spiral.SpiralConv(8, 3, comp.spirals[1], comp.keep[1])  # linear-first order
+    assert narrowing.linear_first and narrowing(x).shape == (2, len(keep), 3)
+
+
+@pytest.mark.parametrize("level", [0, 2])
+def test_sparse_up_sampling_and_fused_decoder_level_match_the_gathers(built, level):
+    """sparse_maps computes what spiral.py's gathers compute, forward and backward."""
+    from training.model import sparse_maps
+
+    comp = built[0].skin
+    idx, weight, coarse = comp.up_idx[level], comp.up_weight[level], comp.vertex_counts[level + 1]
+    pool = spiral.Pool(comp.keep[level], idx, weight)
+    torch.manual_seed(1)
+    conv = spiral.SpiralConv(8, 3, comp.spirals[level])
+    up = sparse_maps.SparseMap(sparse_maps.upsampling_matrix(idx, weight, coarse))
+    fused = sparse_maps.SparseMap(sparse_maps.upsampled_spiral_matrix(comp.spirals[level], idx, weight, coarse))
+    x = torch.randn(2, coarse, 8, requires_grad=True)
+    for gathers, sparse in ((pool.up, lambda t: sparse_maps.upsample_sparse(t, up)),
+                            (lambda t: conv(pool.up(t)), lambda t: sparse_maps.upsample_and_convolve(
+                                t, conv.layer.weight, conv.layer.bias, conv.spiral_length, fused))):
+        want, got = gathers(x), sparse(x)
+        torch.testing.assert_close(got, want, atol=1e-5, rtol=1e-5)
+        probe = torch.randn_like(want)
+        (grad_want,) = torch.autograd.grad((want * probe).sum(), x)
+        (grad_got,) = torch.autograd.grad((got * probe).sum(), x)
+        torch.testing.assert_close(grad_got, grad_want, atol=1e-4, rtol=1e-4)
+
+
+def test_a_sparse_map_leaves_its_scipy_matrix_intact():
+    """Converting to torch sums duplicates in place on a copy, not on the caller's matrix."""
+    from training.model import sparse_maps
+
+    idx = np.array([[0, 0, 1], [1, 2, 2]])
+    weight = np.array([[0.5, 0.25, 0.25], [0.2, 0.4, 0.4]], np.float32)
+    matrix = sparse_maps.upsampling_matrix(idx, weight, 3)
+    before = matrix.toarray()
+    sparse_map = sparse_maps.SparseMap(matrix)
+    np.testing.assert_array_equal(matrix.toarray(), before)
+    np.testing.assert_allclose(sparse_map.matrix.to_dense().numpy(), before)
+    np.testing.assert_allclose(sparse_map.transposed.to_dense().numpy(), before.T)

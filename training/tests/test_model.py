@@ -12,7 +12,7 @@ from training.measurements import CIRCUMFERENCES, LENGTHS
 from training.model import loss as loss_module
 from training.model.hierarchy import Hierarchy, build_hierarchy
 from training.model.network import (LATENT_LAYOUT, ModelConfig, TailorMeAutoencoder, latent_names,
-                                    parameter_count)
+                                    parameter_count, use_sparse_products)
 from training.tests.conftest import deformed
 from training.train import TrainConfig, build_model, inherited_subjects, load_model, train
 
@@ -202,6 +202,31 @@ def test_gradient_flows_everywhere(setup):
         assert p.grad is not None and torch.isfinite(p.grad).all(), name
         assert p.grad.abs().sum() > 0, name
     assert parameter_count(model) == sum(p.numel() for p in model.parameters())
+
+
+def test_sparse_products_change_neither_the_loss_nor_its_gradients(setup):
+    """use_sparse_products is a speed switch: same loss and gradients, and it switches back."""
+    def loss_and_gradients(model):
+        x, m = _tensors(setup[1])
+        x_hat, z = model(x, m)
+        total, _ = loss_module.quadruplet_loss(x_hat, x, model.x_std, z, TINY)
+        model.zero_grad()
+        total.backward()
+        return total.detach(), {n: p.grad.clone() for n, p in model.named_parameters()}
+
+    model = _model(setup)
+    with torch.no_grad():
+        for p in model.parameters():  # the blendshapes start at zero; give every path a value
+            p.add_(0.01 * torch.randn_like(p))
+    want, want_grads = loss_and_gradients(model)
+    use_sparse_products(model)
+    assert model.skin.fused_decoder is not None and model.skin.pools[0].sparse_up is not None
+    got, got_grads = loss_and_gradients(model)
+    torch.testing.assert_close(got, want, atol=1e-5, rtol=1e-5)
+    for name, grad in want_grads.items():
+        torch.testing.assert_close(got_grads[name], grad, atol=1e-5, rtol=1e-4, msg=name)
+    use_sparse_products(model, False)
+    assert model.skin.fused_decoder is None and model.wrap.pools[0].sparse_up is None
 
 
 def _fixed_loss(model, data) -> float:
