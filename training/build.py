@@ -23,19 +23,21 @@ SEXES = ("female", "male")
 @dataclasses.dataclass(frozen=True)
 class BuildConfig:
     subjects: int = 100  # per sex: 59 training skeletons x 59 tissues = 3,481 pairs (8:1:1 of pairs)
-    # 1,600 steps (2,000 until 21 December): the build took 142.5 min against the 120 it may
-    # take, and the first stage's steps are most of it (2.3-2.7 s each on one core).
-    steps: int = 1600
+    # 3,000 steps (2,000 until 21 December, then 1,600 to fit 120 min at 2.3-2.7 s a step on
+    # one core): since the decoder's up-sampling and spiral sums run as sparse products
+    # (model/sparse_maps.py) and each encoder conv only at its kept vertices, a step of the
+    # build's runs takes ~0.35 s (3.1 steps/s with both sexes training side by side, was 0.52).
+    steps: int = 3000
     consistency_weight: float = 0.5  # train.TrainConfig: the measurement-consistency phase
     consistency_from_step: int = 600
-    lr_decay_from_step: int = 1000  # train.TrainConfig: lr falls linearly to 10 % by the last step
+    lr_decay_from_step: int = 2000  # train.TrainConfig: lr falls linearly to 10 % by the last step
     barlow_correlation: str = "standardized"  # model.loss.LossConfig ("raw": Eq. 4 as printed)
     # Second stage: the full-resolution linear path from the measurement inputs
     # (model.network.ModelConfig.measurement_blendshapes) added at zero to the first stage's
     # best checkpoint and fine-tuned with the consistency term on (runs/<sex>-shaped/); its
     # best checkpoint is the one evaluated and exported. False: the first stage's.
     measurement_blendshapes: bool = True
-    shape_steps: int = 300
+    shape_steps: int = 500  # 300 until 21 December (its tapes' error still fell at 300)
     shape_lr: float = 5e-5  # a fresh Adam
     # The blendshapes' fields on hierarchy level 2 (~830 skin vertices), at 12 x lr, and lr
     # falling linearly from the first step to 10 % by the last. On 150 validation codes the
