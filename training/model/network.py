@@ -36,6 +36,12 @@ dense layers (~90 % of the parameters).
 The finest level dominates (13 k vertices x 64 samples): its encoder conv gathers only the
 3 input coordinates (gather-first) and needs no input gradient; its decoder conv maps
 channels[0] -> 3 linear-first; so channels[0] sets most of the cost.
+
+Since 21 December (the table above is from before): each encoder conv is evaluated only at
+the vertices its level's down-sampling keeps (same function, a quarter of the rows), and in
+torch eager the decoder's up-sampling + conv run as sparse products (``use_sparse_products``,
+sparse_maps.py). One Adam step of the default, 1 thread, batch 64, with the consistency term:
+1.75 s -> 1.39 s (kept vertices) -> 0.31 s (and sparse products), same idle machine.
 """
 from __future__ import annotations
 
@@ -302,6 +308,10 @@ def use_sparse_products(model: TailorMeAutoencoder, enabled: bool = True) -> Tai
     for component in (model.skin, model.wrap):
         component.use_sparse_products(enabled)
     return model
+
+
+def uses_sparse_products(model: TailorMeAutoencoder) -> bool:
+    return model.skin.fused_decoder is not None
 
 
 def _blend(weights: torch.Tensor, shapes: torch.Tensor) -> torch.Tensor:

@@ -26,6 +26,10 @@ over 7.7 M rows of 32 floats) is the slowest part (1.2 s vs 0.4 s on the vertex 
 flat index was dropped. What does pay is ordering the work by channels: with C_out < C_in the
 layer applies the 9 weight blocks first (x @ W_k, small) and gathers the C_out-wide result
 (4x faster for 32 -> 3). ``SpiralConv`` picks the cheaper order automatically.
+
+These gathers are what the ONNX graphs run. Training and evaluation switch the decoder to
+sparse-matrix products of the same maps (sparse_maps.py, ``network.use_sparse_products``),
+several times faster in torch eager.
 """
 from __future__ import annotations
 

@@ -16,7 +16,7 @@ from training.export.bundle_files import code_correlation_json, mirror_pairs, rb
 from training.export.rbf import build_rbf_system, farthest_points
 from training.export.skin_encoder import (SkinEncoderConfig, fit_skin_encoder, level_vertices, refine_skin_encoder,
                                           skin_encoder_for)
-from training.model.network import ModelConfig
+from training.model.network import ModelConfig, use_sparse_products, uses_sparse_products
 from training.model.spiral import use_slot_major_layout
 from training.train import build_model
 from training.tests.test_model import TINY, _model, one_thread, setup  # noqa: F401  (fixtures)
@@ -224,6 +224,11 @@ def test_skin_encoder_for_caches_by_model_and_data(setup, sphere_layers, tmp_pat
         skin_encoder_for(model, skins, codes, config, cache_dir=tmp_path)
     first, summary = skin_encoder_for(model, skins, codes, config, layers, cache_dir=tmp_path)
     assert len(list(tmp_path.iterdir())) == 1 and summary["config"]["refine_steps"] == 2
+    assert not uses_sparse_products(model)  # the refinement's sparse products are switched back off
+    use_sparse_products(model)
+    skin_encoder_for(model, skins, codes, config, layers * 1.02, cache_dir=None)
+    assert uses_sparse_products(model)  # ... and left on where the caller had them (evaluate)
+    use_sparse_products(model, False)
     again, summary_again = skin_encoder_for(model, skins, codes, config, layers, cache_dir=tmp_path)
     assert torch.equal(first.weights, again.weights) and summary_again == summary
     skin_encoder_for(model, skins, codes, config, layers * 1.01, cache_dir=tmp_path)  # other data, other entry

@@ -12,7 +12,7 @@ from training.measurements import CIRCUMFERENCES, LENGTHS
 from training.model import loss as loss_module
 from training.model.hierarchy import Hierarchy, build_hierarchy
 from training.model.network import (LATENT_LAYOUT, ModelConfig, TailorMeAutoencoder, latent_names,
-                                    parameter_count, use_sparse_products)
+                                    parameter_count, use_sparse_products, uses_sparse_products)
 from training.tests.conftest import deformed
 from training.train import TrainConfig, build_model, inherited_subjects, load_model, train
 
@@ -220,7 +220,7 @@ def test_sparse_products_change_neither_the_loss_nor_its_gradients(setup):
             p.add_(0.01 * torch.randn_like(p))
     want, want_grads = loss_and_gradients(model)
     use_sparse_products(model)
-    assert model.skin.fused_decoder is not None and model.skin.pools[0].sparse_up is not None
+    assert uses_sparse_products(model) and model.skin.pools[0].sparse_up is not None
     got, got_grads = loss_and_gradients(model)
     torch.testing.assert_close(got, want, atol=1e-5, rtol=1e-5)
     for name, grad in want_grads.items():
