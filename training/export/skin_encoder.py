@@ -30,7 +30,7 @@ import numpy as np
 import torch
 from torch import nn
 
-from training.model.network import use_sparse_products, uses_sparse_products
+from training.model.network import sparse_products
 
 CACHE_DIR = Path(os.environ.get("TAILORME_CACHE", Path.home() / ".cache" / "tailorme")) / "skin-encoder"
 
@@ -170,12 +170,8 @@ def skin_encoder_for(model, skins: np.ndarray, codes: np.ndarray, config: SkinEn
     if config.refine_steps:
         vertex_count = skins.shape[1]
         decode = model.decode if with_wrap else lambda z: model.decode(z)[:, :vertex_count]
-        was_sparse = uses_sparse_products(model)
-        use_sparse_products(model)  # faster in torch eager; export switches back before the graphs
-        try:
+        with sparse_products(model):  # faster in torch eager; off again before export's graphs
             encoder, losses = refine_skin_encoder(encoder, decode, skins, config, layers if with_wrap else None)
-        finally:
-            use_sparse_products(model, was_sparse)
         tail = max(1, min(100, len(losses)))
         summary.update({"refine_first_loss_mm": losses[0] * 1e3,
                         "refine_last_loss_mm": float(np.mean(losses[-tail:])) * 1e3})

@@ -36,7 +36,7 @@ import torch
 from torch import nn
 
 from training.export.skin_encoder import level_vertices
-from training.model.network import ModelConfig, latent_layout
+from training.model.network import ModelConfig, latent_layout, sparse_products
 
 
 @dataclasses.dataclass(frozen=True)
@@ -103,8 +103,9 @@ def bundle_start_step(model, codes: np.ndarray, config: StartStepConfig = StartS
     and export both build it here, so the report measures the graph the browser runs."""
     skin_rows = model.split
     keep = level_vertices([p.keep.numpy() for p in model.skin.pools], config.level)
-    return gauss_newton_start_step(lambda z: model.decode(z)[:, :skin_rows], codes.mean(0), codes.std(0), keep,
-                                   learned_soft_latents(model.config), config)
+    with sparse_products(model, False):  # the Jacobian is torch.func.jacfwd's
+        return gauss_newton_start_step(lambda z: model.decode(z)[:, :skin_rows], codes.mean(0), codes.std(0),
+                                       keep, learned_soft_latents(model.config), config)
 
 
 def refine_start(step: StartStep, decode_skin: Callable[[torch.Tensor], torch.Tensor], skins: torch.Tensor,

@@ -45,7 +45,9 @@ sparse_maps.py). One Adam step of the default, 1 thread, batch 64, with the cons
 """
 from __future__ import annotations
 
+import contextlib
 import dataclasses
+from typing import Iterator
 
 import numpy as np
 import torch
@@ -312,6 +314,18 @@ def use_sparse_products(model: TailorMeAutoencoder, enabled: bool = True) -> Tai
 
 def uses_sparse_products(model: TailorMeAutoencoder) -> bool:
     return model.skin.fused_decoder is not None
+
+
+@contextlib.contextmanager
+def sparse_products(model: TailorMeAutoencoder, enabled: bool = True) -> Iterator[TailorMeAutoencoder]:
+    """``use_sparse_products(model, enabled)`` for a block, then the model's setting before it.
+    Off where torch.func transforms the decoder (their vmap and jvp need gathers)."""
+    before = uses_sparse_products(model)
+    use_sparse_products(model, enabled)
+    try:
+        yield model
+    finally:
+        use_sparse_products(model, before)
 
 
 def _blend(weights: torch.Tensor, shapes: torch.Tensor) -> torch.Tensor:

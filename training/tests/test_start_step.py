@@ -7,7 +7,7 @@ import torch
 from training.export import graphs
 from training.export.start_step import (StartStepConfig, bundle_start_step, gauss_newton_start_step, learned_soft_latents,
                                         refine_start)
-from training.model.network import ModelConfig, latent_layout
+from training.model.network import ModelConfig, latent_layout, use_sparse_products, uses_sparse_products
 from training.tests.test_model import _model, one_thread, setup  # noqa: F401  (fixtures)
 
 VERTICES, CODE = 60, 5
@@ -120,3 +120,15 @@ def test_bundle_start_step_of_a_trained_model_moves_its_soft_latents(setup):
         moved = step(decoded[:, :model.split] + 0.001, decoded, z)
     changed = (moved - z).abs().amax(0) > 0
     assert torch.equal(changed, torch.from_numpy(learned_soft_latents(model.config)))
+
+
+def test_bundle_start_step_works_on_a_model_with_sparse_products_and_leaves_them_on(setup):
+    """evaluate runs its model with sparse products; the start step's jacfwd needs the gathers."""
+    model = _model(setup)
+    codes = np.random.default_rng(4).standard_normal((30, model.config.latent_size))
+    want = bundle_start_step(model, codes, StartStepConfig(level=1))
+    use_sparse_products(model)
+    got = bundle_start_step(model, codes, StartStepConfig(level=1))
+    assert uses_sparse_products(model)
+    np.testing.assert_array_equal(got.gain, want.gain)
+
