@@ -25,8 +25,9 @@ class BuildConfig:
     subjects: int = 100  # per sex: 59 training skeletons x 59 tissues = 3,481 pairs (8:1:1 of pairs)
     # 3,000 steps (2,000 until 21 December, then 1,600 to fit 120 min at 2.3-2.7 s a step on
     # one core): since the decoder's up-sampling and spiral sums run as sparse products
-    # (model/sparse_maps.py) and each encoder conv only at its kept vertices, a step of the
-    # build's runs takes ~0.35 s (3.1 steps/s with both sexes training side by side, was 0.52).
+    # (model/sparse_maps.py) and each encoder conv only at its kept vertices, the build's runs
+    # (both sexes side by side) made 3.9 steps/s over the first 400 steps and 2.0 over all
+    # 3,000 with the consistency phase (0.52 and 0.39 before).
     steps: int = 3000
     consistency_weight: float = 0.5  # train.TrainConfig: the measurement-consistency phase
     consistency_from_step: int = 600
