@@ -117,8 +117,18 @@ def final_run(config: BuildConfig, sex: str) -> Path:
     return config.runs / (f"{sex}-shaped" if config.measurement_blendshapes else sex)
 
 
+def cache_entries(cache_dir: Path) -> dict[str, int]:
+    """Files in each cache a build reads (layered data, hierarchy, skin encoder): a build that
+    found them all empty made everything itself, the one whose wall time answers for a fresh machine."""
+    return {name: sum(1 for p in (cache_dir / name).rglob("*") if p.is_file()) if (cache_dir / name).is_dir() else 0
+            for name in ("data", "hierarchy", "skin-encoder")}
+
+
 def build(config: BuildConfig = BuildConfig(), resume: bool = False, train: bool = True) -> dict:
     """train=False: only evaluation and export of the trained runs (e.g. after a resumed training)."""
+    from training.dataset import CACHE_DIR
+
+    caches_at_start = cache_entries(CACHE_DIR)
     t0 = time.perf_counter()
     env = {**os.environ, "PYTHONPATH": str(Path(__file__).resolve().parent.parent)}
     config.runs.mkdir(parents=True, exist_ok=True)
@@ -142,6 +152,8 @@ def build(config: BuildConfig = BuildConfig(), resume: bool = False, train: bool
               "train_wall_minutes_this_run": round(train_seconds / 60, 1) if train else 0.0,
               "train_wall_minutes_per_sex": {sex: _minutes(final_run(config, sex) / "best.pt") for sex in SEXES},
               "evaluate_export_wall_minutes": round((time.perf_counter() - t0 - train_seconds) / 60, 1),
+              "wall_minutes": round((time.perf_counter() - t0) / 60, 1),
+              "cache_dir": str(CACHE_DIR), "cache_entries_at_start": caches_at_start,
               "reports": {sex: json.loads((config.reports / f"model-report-{sex}.json").read_text())["ae_mae_mm"]
                           for sex in SEXES}}
     (config.reports / "build.json").write_text(json.dumps(result, indent=1) + "\n")

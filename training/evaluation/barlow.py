@@ -12,6 +12,12 @@ rms ≥ sqrt((d / r - 1) / (d - 1)) whenever d > r. The same holds for the soft 
 The test split holds 21 subjects per sex, so 48 latents cannot get below 0.173 there: the
 issue's ≤ 0.1 is out of reach of any encoder on this split (it needs n ≥ 34), while on the
 59 training subjects the floor is 0.
+
+The floor is what a code fitted to the split itself could show. A code that is decorrelated
+over the whole population, as a trained encoder at best is, shows the sample correlation of
+independent variables over n subjects instead, E[r²] = 1/(n - 1) per entry:
+``offdiagonal_rms_independent`` draws such codes through the same quadruplets and statistic,
+0.23 at the test split's 21 subjects and still 0.11 at 100.
 """
 from __future__ import annotations
 
@@ -30,6 +36,22 @@ def offdiagonal_rms_floor(latents: int, subjects: int) -> float:
     if latents <= rank:
         return 0.0
     return math.sqrt((latents / rank - 1.0) / (latents - 1.0))
+
+
+def offdiagonal_rms_independent(latents: int, subjects: int, quadruplets: int, seed: int = 0,
+                                draws: int = 8) -> float:
+    """Mean off-diagonal rms of C for exactly invariant codes whose latents are independent
+    standard normals over the population, measured as the report measures a model's codes:
+    a (subjects x subjects) grid, `quadruplets` random quadruplets, standardized C (Eq. 4)."""
+    rng = np.random.default_rng(seed)
+    layout = {"skeleton": slice(0, latents), "soft": slice(latents, 2 * latents)}
+    values = []
+    for _ in range(draws):
+        skeleton, soft = rng.standard_normal((2, subjects, latents))
+        grid = np.concatenate([np.repeat(skeleton[:, None], subjects, 1),
+                               np.repeat(soft[None], subjects, 0)], -1)
+        values.append(barlow_statistics(random_quadruplets(grid, quadruplets, rng), layout, True)["offdiag_rms"])
+    return float(np.mean(values))
 
 
 def random_quadruplets(code_grid: np.ndarray, count: int, rng: np.random.Generator) -> np.ndarray:

@@ -23,7 +23,8 @@ import torch
 from training import body_model
 from training.dataset import DataConfig, TrainingData
 from training.evaluation import figures
-from training.evaluation.barlow import barlow_statistics, offdiagonal_rms_floor, random_quadruplets
+from training.evaluation.barlow import (barlow_statistics, offdiagonal_rms_floor, offdiagonal_rms_independent,
+                                       random_quadruplets)
 from training.evaluation.fitting import FitConfig, fit_codes
 from training.evaluation.pca_baseline import fit_pca_regression
 from training.export.skin_encoder import SkinEncoderConfig, fit_skin_encoder, level_vertices, skin_encoder_for
@@ -39,6 +40,8 @@ MEASUREMENT_CHANGE_M = 0.03
 DECOUPLING_SIGMAS = 2.0
 DECOUPLING_CODES = 200
 BARLOW_QUADRUPLETS = 512
+# Subject counts at which the report gives the independent-latent reference of the off-diagonal.
+BARLOW_REFERENCE_SUBJECTS = (21, 34, 59, 100, 200, 400)
 REGION_BONES = {"arm": ARM_BONES, "leg": LEG_BONES, "torso": ("root", "pelvis", "spine", "clavicle", "shoulder")}
 
 
@@ -180,10 +183,19 @@ def evaluate(sex: str, checkpoint: Path, out: Path, seed: int = 0, smoke: bool =
               f"barlow_{other}": {k: v for k, v in barlow_statistics(quad, layout, other == "standardized").items()
                                   if k != "diag_mean_per_matrix"},
               "barlow_offdiag_rms_floor": offdiagonal_rms_floor(latents, n),
+              "barlow_offdiag_rms_independent": offdiagonal_rms_independent(latents, n, BARLOW_QUADRUPLETS, seed),
+              "barlow_offdiag_rms_independent_by_subjects": {
+                  str(subjects): offdiagonal_rms_independent(latents, subjects, BARLOW_QUADRUPLETS, seed)
+                  for subjects in BARLOW_REFERENCE_SUBJECTS},
               "barlow_train_split": {"diag_mean": on_train["diag_mean"], "offdiag_rms": on_train["offdiag_rms"],
-                                     "offdiag_rms_floor": offdiagonal_rms_floor(latents, train_grid.shape[0])},
+                                     "offdiag_rms_floor": offdiagonal_rms_floor(latents, train_grid.shape[0]),
+                                     "offdiag_rms_independent": offdiagonal_rms_independent(
+                                         latents, train_grid.shape[0], BARLOW_QUADRUPLETS, seed)},
               "barlow_floor_definition": "the least off-diagonal rms of an exactly invariant part over the "
-                                         "split's distinct subjects (evaluation/barlow.py)"}
+                                         "split's distinct subjects (evaluation/barlow.py)",
+              "barlow_independent_definition": "the mean off-diagonal rms of exactly invariant codes with "
+                                               "independent standard-normal latents over that many subjects, "
+                                               "through the same quadruplet draw and C (evaluation/barlow.py)"}
 
     # Decoupling: every soft-tissue entry moved by ±2σ (random signs), skeleton entries kept.
     sigma = train_codes.std(0)

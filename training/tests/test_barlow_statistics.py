@@ -3,7 +3,8 @@ import numpy as np
 import pytest
 import torch
 
-from training.evaluation.barlow import barlow_statistics, offdiagonal_rms_floor, random_quadruplets
+from training.evaluation.barlow import (barlow_statistics, offdiagonal_rms_floor, offdiagonal_rms_independent,
+                                         random_quadruplets)
 from training.model.loss import cross_correlation
 
 
@@ -44,3 +45,14 @@ def test_statistics_of_an_invariant_whitened_code_grid():
     stats = barlow_statistics(quads, {"skeleton": slice(0, d), "soft": slice(d, 2 * d)}, standardized=True)
     assert stats["diag_mean"] == pytest.approx(1.0)
     assert stats["offdiag_rms"] < 0.1
+
+
+def test_independent_latents_sit_above_the_floor_and_fall_with_the_subjects():
+    """Population-independent latents over n subjects: about sqrt(1/(n-1)) per entry, never
+    below the floor of a code fitted to those subjects, and lower with more subjects."""
+    few = offdiagonal_rms_independent(48, 21, 512, seed=1, draws=2)
+    many = offdiagonal_rms_independent(48, 100, 512, seed=1, draws=2)
+    assert offdiagonal_rms_floor(48, 21) < few
+    assert few == pytest.approx(np.sqrt(1 / 20), rel=0.1)
+    assert many < few
+    assert many > 0.1  # 100 test subjects are still not enough for the issue's 0.1

@@ -6,6 +6,7 @@ import dataclasses
 import json
 from pathlib import Path
 
+from training import build
 from training.build import BuildConfig, final_run, shape_command, train_command
 from training.evaluation.report import training_stages
 
@@ -40,3 +41,11 @@ def test_a_fine_tunes_training_counts_its_starting_checkpoint():
              "init": {"step": 1900, "history": history(600, 1200, 60, 3000)}}  # resumed once
     assert training_stages(tuned) == [{"steps": 1900, "wall_minutes": 70.0}, {"steps": 300, "wall_minutes": 2.0}]
     assert training_stages({"step": 5, "history": history(30)}) == [{"steps": 5, "wall_minutes": 0.5}]
+
+
+def test_cache_entries_counts_the_files_of_each_cache(tmp_path):
+    (tmp_path / "data").mkdir()
+    (tmp_path / "data" / "layered-x.npz").write_bytes(b"")
+    (tmp_path / "hierarchy" / "abc").mkdir(parents=True)
+    (tmp_path / "hierarchy" / "abc" / "hierarchy-1.npz").write_bytes(b"")
+    assert build.cache_entries(tmp_path) == {"data": 1, "hierarchy": 1, "skin-encoder": 0}
