@@ -1,38 +1,120 @@
 /** Fitting the model to a registered, aligned scan (Sections 6.1 and 6.5): the skin encoder
  * and the start steps give the start code (FitModel.start), Adam over fit.onnx's gradient
  * refines it with the paper's settings (fitLoop), and the fitted
- * code's decoding g(z̃) is kept as the reference of every later delta edit (Eq. 11). */
+ * code's decoding g(z̃) is kept as the reference of every later delta edit (Eq. 11).
+ *
+ * The scan arrives aligned to the mean skin (importScan), which puts a person only near the
+ * frame the model decodes in: the mean body's posture and proportions are not the person's,
+ * and the model's error rises steeply off its frame (on the example scans, about 0.15 mm of
+ * skin error per millimeter of horizontal offset). So the fit re-places the scan: after each
+ * fit the scan is moved rigidly onto the fitted skin (alignToSkin: Kabsch rotation, centroid
+ * across, soles at the fitted soles' height) and fitted again, as long as that lowers the skin
+ * error. Every step depends on the scan's shape only, never on where it was given, so the same
+ * scan moved or turned fits to the same body. The example scans come in the model's own frame:
+ * re-placed, they fit at 2.66, 2.19 and 2.05 mm, against 2.74, 2.18 and 2.12 mm fitted where
+ * they come and 3.76, 2.70 and 2.10 mm fitted where the mean-skin alignment puts them. */
 import { fitCode, PAPER_FIT, type FitControl, type FitSettings, type StopReason } from './fitLoop';
 import type { FitModel } from './fitModel';
+import { LATENT_LIMIT_SIGMAS } from '../model/latentSpace';
+import { alignToSkin, composeRigid, IDENTITY_RIGID, type RigidTransform } from '../scan/rigidAlignment';
+
+/** Code in sigma units clamped to ±LATENT_LIMIT_SIGMAS, a hair inside so that the float32
+ * code lands inside the range after its conversion back. */
+function boundUnits(units: Float32Array): { units: Float32Array; clamped: boolean } {
+  const limit = LATENT_LIMIT_SIGMAS * (1 - 1e-6);
+  let clamped = false;
+  const out = units.map((u) => {
+    const v = Math.min(limit, Math.max(-limit, u));
+    if (v !== u) clamped = true;
+    return v;
+  });
+  return { units: out, clamped };
+}
+
+export interface PlacementSettings {
+  /** Re-alignments onto the fitted skin after the first fit, each followed by a fit; a round
+   * that does not lower the skin error ends them and is dropped. */
+  rounds: number;
+}
+
+/** On the example scans the first round takes the skin error most of the way (by 0.04 to
+ * 0.9 mm), the second by up to 0.15 mm more and the third by up to 0.02 mm; each costs about
+ * one more fit. */
+export const DEFAULT_PLACEMENT: PlacementSettings = { rounds: 3 };
 
 export interface ScanFit {
   startCode: Float32Array;
   code: Float32Array;
   /** g(z̃): skin rows then wrap rows (2 × 3N), meters. */
   decoded: Float32Array;
+  /** The scan as fitted (3N, meters): the given scan moved by `placement`, in the frame the
+   * model decodes in. Delta edits and distances to the scan use this one. */
+  scanSkin: Float32Array;
+  /** The rigid move from the given scan to `scanSkin`. */
+  placement: RigidTransform;
+  /** Re-alignments kept (0: the scan was fitted where it was given). */
+  placementRounds: number;
   /** Skin MAE, Eq. (10), in millimeters: of the encoder's code (NaN when the bundle has no start
-   * steps), of the start code, and of the fit. */
+   * steps) and of the start code, on the scan as given, and of the fit on `scanSkin`. */
   encoderMaeMm: number;
   startMaeMm: number;
   maeMm: number;
+  /** Adam steps of all fits together. */
   steps: number;
   stopReason: StopReason;
   ms: number;
 }
 
 export async function fitScan(model: FitModel, scanSkin: Float32Array, control: FitControl = {},
-  settings: FitSettings = PAPER_FIT, weights = new Float32Array(model.vertexCount).fill(1)): Promise<ScanFit> {
+  settings: FitSettings = PAPER_FIT, weights = new Float32Array(model.vertexCount).fill(1),
+  placement: PlacementSettings = DEFAULT_PLACEMENT): Promise<ScanFit> {
   const started = performance.now();
-  const start = await model.start(scanSkin);
-  const startCode = start.code;
   const units = model.units;
-  const objective = units.objectiveInUnits((code) => model.lossAndGradient(code, scanSkin, weights));
-  const result = await fitCode(units.toUnits(startCode), objective, settings, control);
-  const code = units.toCode(result.code);
-  const decoded = await model.decode(code);
+  const n = 3 * model.vertexCount;
+  const fits = placement.rounds + 1;
+  let stepsBefore = 0;
+  // One progress bar over all fits: each may take up to settings.maxSteps steps.
+  const roundControl: FitControl = {
+    isCancelled: control.isCancelled,
+    onProgress: control.onProgress && ((p) => control.onProgress!({ ...p, step: stepsBefore + p.step, maxSteps: fits * settings.maxSteps })),
+  };
+  const fitAt = async (target: Float32Array, initial: Float32Array) => {
+    const objective = units.objectiveInUnits((code) => model.lossAndGradient(code, target, weights));
+    let result = await fitCode(units.toUnits(initial), objective, settings, roundControl);
+    // The fitted code stays inside the range every state is held to (a link, a file, a
+    // slider): a scan beyond it is fitted at the range's edge, and its skin error says so.
+    const bounded = boundUnits(result.code);
+    const code = units.toCode(bounded.units);
+    if (bounded.clamped) result = { ...result, loss: (await model.lossAndGradient(code, target, weights)).loss };
+    return { result, code, decoded: await model.decode(code) };
+  };
+
+  const start = await model.start(scanSkin);
+  const first = await fitAt(scanSkin, start.code);
+  let best = { ...first, target: scanSkin, transform: IDENTITY_RIGID as RigidTransform };
+  let steps = first.result.steps;
+  let kept = 0;
+  for (let round = 1; round <= placement.rounds; round++) {
+    if (best.result.stopReason === 'cancelled' || control.isCancelled?.()) break;
+    stepsBefore = steps;
+    const { aligned, transform } = alignToSkin(best.target, best.decoded.subarray(0, n));
+    // Fit again from the previous code or from the encoder's code for the moved scan,
+    // whichever is closer to it (the encoder's follows the scan as it moves).
+    const restart = await model.start(aligned);
+    const [previousLoss, restartLoss] = [
+      (await model.lossAndGradient(best.code, aligned, weights)).loss,
+      (await model.lossAndGradient(restart.code, aligned, weights)).loss,
+    ];
+    const next = await fitAt(aligned, restartLoss < previousLoss ? restart.code : best.code);
+    steps += next.result.steps;
+    if (!(next.result.loss < best.result.loss)) break;
+    best = { ...next, target: aligned, transform: composeRigid(transform, best.transform) };
+    kept = round;
+  }
   return {
-    startCode, code, decoded, encoderMaeMm: 1000 * start.encoderLoss,
-    startMaeMm: 1000 * (result.losses[0] ?? NaN), maeMm: 1000 * result.loss,
-    steps: result.steps, stopReason: result.stopReason, ms: performance.now() - started,
+    startCode: start.code, code: best.code, decoded: best.decoded, scanSkin: best.target,
+    placement: best.transform, placementRounds: kept, encoderMaeMm: 1000 * start.encoderLoss,
+    startMaeMm: 1000 * (first.result.losses[0] ?? NaN), maeMm: 1000 * best.result.loss,
+    steps, stopReason: best.result.stopReason, ms: performance.now() - started,
   };
 }

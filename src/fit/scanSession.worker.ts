@@ -25,7 +25,8 @@ import { applyDelta, displacementMm, meanDistanceMm } from './deltaEdit';
 import { OrtFitModel, startStepCount } from './fitModel';
 import { LatentUnits } from './latentUnits';
 import { fitScan } from './scanFit';
-import type { AuditedBody, PersonBody, PersonShown, PushOutRace, ScanSessionRequest, ScanSessionResponse } from './scanSessionProtocol';
+import { rotationDegrees } from '../scan/rigidAlignment';
+import type { AuditedBody, FitPlacement, PersonBody, PersonShown, PushOutRace, ScanSessionRequest, ScanSessionResponse } from './scanSessionProtocol';
 
 interface Loaded {
   assets: BodyAssets;
@@ -238,11 +239,14 @@ function racePushOut(repeats: number): PushOutRace {
     initialViolations: wasm.result.stats.initialViolations };
 }
 
-async function runFit(state: Loaded, requestId: number, scanSkin: Float32Array, steps: PostprocessSteps): Promise<void> {
-  const fit = await fitScan(state.model, scanSkin, {
+async function runFit(state: Loaded, requestId: number, givenSkin: Float32Array, steps: PostprocessSteps): Promise<void> {
+  const fit = await fitScan(state.model, givenSkin, {
     onProgress: (p) => post({ type: 'progress', requestId, step: p.step, maxSteps: p.maxSteps, lossMm: 1000 * p.loss }),
     isCancelled: () => cancelled.has(requestId),
   });
+  // The scan as fitted: moved by the fit onto the fitted skin, in the frame the model decodes
+  // in, which every delta edit and distance below needs.
+  const scanSkin = fit.scanSkin;
   const n = 3 * state.layer.vertexCount;
   // The wrap inferred from the skin, pushed 2.5 mm under the scan (the scan is ground truth).
   const wrap0 = fit.decoded.slice(n, 2 * n);
@@ -257,8 +261,11 @@ async function runFit(state: Loaded, requestId: number, scanSkin: Float32Array, 
   fitted = { scanSkin, reference: fit.decoded, wrap };
   const person = editedPerson(state, fitted, fit.decoded, steps, 'skin', 'edited', requestId);
   const fittedSkinToScanMm = meanDistanceMm(fit.decoded.subarray(0, n), scanSkin);
+  const t = fit.placement.translation;
+  const placement: FitPlacement = { rounds: fit.placementRounds, turnedDegrees: rotationDegrees(fit.placement.rotation),
+    translationMm: [1000 * t[0], 1000 * t[1], 1000 * t[2]], rotation: Array.from(fit.placement.rotation) };
   post({ type: 'fitted', requestId, person, fit: { code: fit.code, encoderMaeMm: fit.encoderMaeMm, startMaeMm: fit.startMaeMm, maeMm: fit.maeMm, fittedSkinToScanMm, steps: fit.steps,
-    stopReason: fit.stopReason, fitMs: fit.ms } }, transferables(person));
+    stopReason: fit.stopReason, fitMs: fit.ms, placement } }, transferables(person));
 }
 
 function reportError(error: unknown, requestId?: number): void {

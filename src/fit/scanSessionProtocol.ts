@@ -69,11 +69,26 @@ export interface FitSummary {
   encoderMaeMm: number;
   startMaeMm: number;
   maeMm: number;
-  /** Mean per-vertex Euclidean distance of the fitted model skin g(z̃) to the aligned scan, mm. */
+  /** Mean per-vertex Euclidean distance of the fitted model skin g(z̃) to the scan as fitted, mm. */
   fittedSkinToScanMm: number;
+  /** Adam steps of all the fit's rounds together. */
   steps: number;
   stopReason: StopReason;
   fitMs: number;
+  /** How the fit moved the scan it was given (aligned to the mean skin) onto the fitted skin. */
+  placement: FitPlacement;
+}
+
+/** The rigid move the fit applied to the scan (src/fit/scanFit.ts): p ↦ R p + t. */
+export interface FitPlacement {
+  /** Re-alignments onto the fitted skin that were kept (0: fitted where it was given). */
+  rounds: number;
+  /** Rotation angle of R, degrees. */
+  turnedDegrees: number;
+  /** t, millimeters. */
+  translationMm: [number, number, number];
+  /** R, row-major 3×3. */
+  rotation: number[];
 }
 
 export type ScanSessionResponse =

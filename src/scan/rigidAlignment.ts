@@ -1,8 +1,9 @@
-/** Rigid alignment (rotation + translation, no scale) of a scan onto the model's mean skin,
+/** Rigid alignment (rotation + translation, no scale) of a scan onto a skin of the model,
  * minimizing the sum of squared distances between corresponding vertices (Kabsch). The
  * optimal rotation is found with Horn's closed form (largest eigenvector of a symmetric 4×4
  * matrix, by Jacobi sweeps), which gives the same rotation as Kabsch's SVD and never a
- * reflection. */
+ * reflection. `alignToSkin` sets the height by the soles instead of the centroid, which is how
+ * the model places its bodies (see there). */
 
 export interface RigidTransform {
   /** Row-major 3×3 rotation. */
@@ -20,46 +21,47 @@ function centroid(points: Float32Array): Float64Array {
   return c;
 }
 
-/** Eigenvector of the largest eigenvalue of a symmetric 4×4 matrix (row-major, modified). */
-function dominantEigenvector(a: Float64Array): Float64Array {
-  const v = new Float64Array(16);
-  for (let i = 0; i < 4; i++) v[5 * i] = 1;
+/** Eigenvector of the largest eigenvalue of a symmetric size×size matrix (row-major; `a` is
+ * overwritten), by cyclic Jacobi sweeps. */
+export function dominantEigenvector(a: Float64Array, size = 4): Float64Array {
+  const v = new Float64Array(size * size);
+  for (let i = 0; i < size; i++) v[(size + 1) * i] = 1;
   for (let sweep = 0; sweep < 50; sweep++) {
     let off = 0;
-    for (let p = 0; p < 4; p++) for (let q = p + 1; q < 4; q++) off += a[4 * p + q] ** 2;
+    for (let p = 0; p < size; p++) for (let q = p + 1; q < size; q++) off += a[size * p + q] ** 2;
     if (off < 1e-30) break;
-    for (let p = 0; p < 4; p++) {
-      for (let q = p + 1; q < 4; q++) {
-        const apq = a[4 * p + q];
+    for (let p = 0; p < size; p++) {
+      for (let q = p + 1; q < size; q++) {
+        const apq = a[size * p + q];
         if (Math.abs(apq) < 1e-300) continue;
-        const theta = (a[4 * q + q] - a[4 * p + p]) / (2 * apq);
+        const theta = (a[size * q + q] - a[size * p + p]) / (2 * apq);
         const t = Math.sign(theta || 1) / (Math.abs(theta) + Math.sqrt(theta * theta + 1));
         const c = 1 / Math.sqrt(t * t + 1);
         const s = t * c;
-        for (let k = 0; k < 4; k++) {
-          const akp = a[4 * k + p];
-          const akq = a[4 * k + q];
-          a[4 * k + p] = c * akp - s * akq;
-          a[4 * k + q] = s * akp + c * akq;
+        for (let k = 0; k < size; k++) {
+          const akp = a[size * k + p];
+          const akq = a[size * k + q];
+          a[size * k + p] = c * akp - s * akq;
+          a[size * k + q] = s * akp + c * akq;
         }
-        for (let k = 0; k < 4; k++) {
-          const apk = a[4 * p + k];
-          const aqk = a[4 * q + k];
-          a[4 * p + k] = c * apk - s * aqk;
-          a[4 * q + k] = s * apk + c * aqk;
+        for (let k = 0; k < size; k++) {
+          const apk = a[size * p + k];
+          const aqk = a[size * q + k];
+          a[size * p + k] = c * apk - s * aqk;
+          a[size * q + k] = s * apk + c * aqk;
         }
-        for (let k = 0; k < 4; k++) {
-          const vkp = v[4 * k + p];
-          const vkq = v[4 * k + q];
-          v[4 * k + p] = c * vkp - s * vkq;
-          v[4 * k + q] = s * vkp + c * vkq;
+        for (let k = 0; k < size; k++) {
+          const vkp = v[size * k + p];
+          const vkq = v[size * k + q];
+          v[size * k + p] = c * vkp - s * vkq;
+          v[size * k + q] = s * vkp + c * vkq;
         }
       }
     }
   }
   let best = 0;
-  for (let i = 1; i < 4; i++) if (a[5 * i] > a[5 * best]) best = i;
-  return Float64Array.from([v[best], v[4 + best], v[8 + best], v[12 + best]]);
+  for (let i = 1; i < size; i++) if (a[(size + 1) * i] > a[(size + 1) * best]) best = i;
+  return Float64Array.from({ length: size }, (_, k) => v[size * k + best]);
 }
 
 /** The rotation and translation taking `source` onto `target` (same vertex order). */
@@ -81,7 +83,7 @@ export function kabschTransform(source: Float32Array, target: Float32Array): Rig
     szx - sxz, sxy + syx, -sxx + syy - szz, syz + szy,
     sxy - syx, szx + sxz, syz + szy, -sxx - syy + szz,
   ]);
-  const [w, x, y, z] = dominantEigenvector(n);
+  const [w, x, y, z] = dominantEigenvector(n, 4);
   const rotation = Float64Array.from([
     w * w + x * x - y * y - z * z, 2 * (x * y - w * z), 2 * (x * z + w * y),
     2 * (x * y + w * z), w * w - x * x + y * y - z * z, 2 * (y * z - w * x),
@@ -109,5 +111,76 @@ export function applyRigid(points: Float32Array, transform: RigidTransform): Flo
 /** `source` moved rigidly onto `target`. */
 export function alignRigid(source: Float32Array, target: Float32Array): { aligned: Float32Array; transform: RigidTransform } {
   const transform = kabschTransform(source, target);
+  return { aligned: applyRigid(source, transform), transform };
+}
+
+/** Rotation angle of a row-major 3×3 rotation, in degrees. */
+export function rotationDegrees(rotation: ArrayLike<number>): number {
+  const cos = Math.min(1, Math.max(-1, (rotation[0] + rotation[4] + rotation[8] - 1) / 2));
+  return (Math.acos(cos) * 180) / Math.PI;
+}
+
+export const IDENTITY_RIGID: Readonly<RigidTransform> = {
+  rotation: Float64Array.from([1, 0, 0, 0, 1, 0, 0, 0, 1]), translation: new Float64Array(3),
+};
+
+/** `second` after `first`: p ↦ second(first(p)). */
+export function composeRigid(second: RigidTransform, first: RigidTransform): RigidTransform {
+  const a = second.rotation, b = first.rotation;
+  const rotation = new Float64Array(9);
+  const translation = Float64Array.from(second.translation);
+  for (let i = 0; i < 3; i++) {
+    for (let j = 0; j < 3; j++) rotation[3 * i + j] = a[3 * i] * b[j] + a[3 * i + 1] * b[3 + j] + a[3 * i + 2] * b[6 + j];
+    translation[i] += a[3 * i] * first.translation[0] + a[3 * i + 1] * first.translation[1] + a[3 * i + 2] * first.translation[2];
+  }
+  return { rotation, translation };
+}
+
+/** RMS distance (m) between corresponding vertices. */
+export function rmsDistance(a: Float32Array, b: Float32Array): number {
+  let sum = 0;
+  for (let i = 0; i < a.length; i++) sum += (a[i] - b[i]) ** 2;
+  return Math.sqrt(sum / (a.length / 3));
+}
+
+/** The points with x negated (a mirror image; vertex labels unchanged). */
+export function reflectX(points: Float32Array): Float32Array {
+  const out = points.slice();
+  for (let i = 0; i < out.length; i += 3) out[i] = -out[i];
+  return out;
+}
+
+/** The band above a skin's lowest point whose vertices are its soles (m). */
+export const SOLE_BAND_M = 0.01;
+
+/** Mean height of the reference's soles and the same mean over `points`, with weights falling
+ * from 1 at the reference's lowest point to 0 at SOLE_BAND_M above it. The weights are
+ * continuous in the reference, so a reference that moves by a rounding error moves the anchor by
+ * as little (no vertex jumps in or out of a hard band). */
+function soleHeights(reference: Float32Array, points: Float32Array): { reference: number; points: number } {
+  let lowest = Infinity;
+  for (let i = 2; i < reference.length; i += 3) lowest = Math.min(lowest, reference[i]);
+  let weight = 0, ref = 0, pts = 0;
+  for (let i = 2; i < reference.length; i += 3) {
+    const w = 1 - (reference[i] - lowest) / SOLE_BAND_M;
+    if (w <= 0) continue;
+    weight += w;
+    ref += w * reference[i];
+    pts += w * points[i];
+  }
+  return { reference: ref / weight, points: pts / weight };
+}
+
+/** `source` moved rigidly onto the skin `reference` (z up): the Kabsch rotation, the centroid
+ * across (x, y), and the height that puts the source's soles at the reference's. The model
+ * stands every body on the ground (its soles near z = 0, whatever its height), so a taller or
+ * heavier person's centroid lies above the mean body's: matching centroids along z would sink
+ * the scan by centimeters, a placement the model cannot decode, where matching the soles keeps
+ * it within a millimeter of the model's frame. */
+export function alignToSkin(source: Float32Array, reference: Float32Array): { aligned: Float32Array; transform: RigidTransform } {
+  const transform = kabschTransform(source, reference);
+  const turned = applyRigid(source, { rotation: transform.rotation, translation: new Float64Array(3) });
+  const soles = soleHeights(reference, turned);
+  transform.translation[2] = soles.reference - soles.points;
   return { aligned: applyRigid(source, transform), transform };
 }

@@ -6,11 +6,11 @@ import type { ScanRequest, ScanResponse } from './scanProtocol';
 const scope = self as unknown as DedicatedWorkerGlobalScope;
 
 scope.onmessage = (event: MessageEvent<ScanRequest>) => {
-  const { requestId, name, bytes, meanSkin } = event.data;
+  const { requestId, name, bytes, meanSkin, faces } = event.data;
   const started = performance.now();
   let response: ScanResponse;
   try {
-    const scan = importScan(name, new Uint8Array(bytes), meanSkin);
+    const scan = importScan(name, new Uint8Array(bytes), meanSkin, faces);
     response = { type: 'imported', requestId, scan, parseMs: performance.now() - started };
     scope.postMessage(response, [scan.skin.buffer]);
     return;

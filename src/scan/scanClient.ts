@@ -24,13 +24,14 @@ export class ScanClient {
     };
   }
 
-  /** Parses, validates, converts and aligns `bytes` off the UI thread. */
-  import(name: string, bytes: ArrayBuffer, meanSkin: Float32Array): Promise<ScanImportResult> {
+  /** Parses, validates, converts and aligns `bytes` off the UI thread; `meanSkin` and the
+   * template's `faces` are the scan session's (`ready.meanSkin`, `ready.faces`). */
+  import(name: string, bytes: ArrayBuffer, meanSkin: Float32Array, faces: Uint32Array): Promise<ScanImportResult> {
     const requestId = this.nextId++;
-    const request: ScanRequest = { requestId, name, bytes, meanSkin: meanSkin.slice() };
+    const request: ScanRequest = { requestId, name, bytes, meanSkin: meanSkin.slice(), faces: faces.slice() };
     return new Promise((resolve, reject) => {
       this.pending.set(requestId, { resolve, reject });
-      this.worker.postMessage(request, [bytes, request.meanSkin.buffer]);
+      this.worker.postMessage(request, [bytes, request.meanSkin.buffer, request.faces.buffer]);
     });
   }
 

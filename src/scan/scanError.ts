@@ -4,10 +4,13 @@ export type ScanErrorReason =
   | 'too-large'
   | 'empty'
   | 'binary-garbage'
+  | 'text-encoding'
   | 'unknown-format'
   | 'malformed'
   | 'truncated'
   | 'vertex-count'
+  | 'vertex-order'
+  | 'face-index'
   | 'non-finite'
   | 'implausible-size';
 

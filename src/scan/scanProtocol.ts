@@ -1,5 +1,5 @@
-/** Messages between the UI thread and the scan worker. The file's bytes and the mean skin are
- * transferred in; the aligned scan is transferred back. */
+/** Messages between the UI thread and the scan worker. The file's bytes, the mean skin and the
+ * template's faces are transferred in; the aligned scan is transferred back. */
 import type { ScanErrorReason } from './scanError';
 import type { ImportedScan } from './importScan';
 
@@ -8,6 +8,8 @@ export interface ScanRequest {
   name: string;
   bytes: ArrayBuffer;
   meanSkin: Float32Array;
+  /** The template's triangles (the scan session's `ready.faces`). */
+  faces: Uint32Array;
 }
 
 export type ScanResponse =

@@ -1,5 +1,9 @@
-/** Guesses the unit of a scan from its height (the z extent; z is up) and converts to meters.
- * Adult heights are 1.2–2.3 m, so the three plausible units do not overlap. */
+/** Guesses the unit of a scan from its height and converts to meters. The height is the
+ * extent along the scan's longest principal axis, not along z: a scan may come lying down,
+ * upside down or turned, and a standing person in the A-pose is longer head to foot than across
+ * (on the mean bodies 1.70 m against 1.07 m). Adult heights are 1.2–2.3 m, so the three
+ * plausible units do not overlap. */
+import { dominantEigenvector } from './rigidAlignment';
 import { ScanError } from './scanError';
 
 export type LengthUnit = 'm' | 'cm' | 'mm';
@@ -30,14 +34,38 @@ export function zExtent(positions: Float32Array): number {
   return hi - lo;
 }
 
+/** The extent of the points along their longest principal axis (the covariance's dominant
+ * eigenvector), in their own units: the same whichever way the points are turned. */
+export function principalExtent(positions: Float32Array): number {
+  const n = positions.length / 3;
+  const c = [0, 0, 0];
+  for (let i = 0; i < positions.length; i += 3) for (let a = 0; a < 3; a++) c[a] += positions[i + a] / n;
+  const cov = new Float64Array(9);
+  for (let i = 0; i < positions.length; i += 3) {
+    for (let a = 0; a < 3; a++) {
+      const da = positions[i + a] - c[a];
+      for (let b = 0; b < 3; b++) cov[3 * a + b] += da * (positions[i + b] - c[b]);
+    }
+  }
+  const axis = dominantEigenvector(cov, 3);
+  let lo = Infinity;
+  let hi = -Infinity;
+  for (let i = 0; i < positions.length; i += 3) {
+    const d = axis[0] * positions[i] + axis[1] * positions[i + 1] + axis[2] * positions[i + 2];
+    if (d < lo) lo = d;
+    if (d > hi) hi = d;
+  }
+  return hi - lo;
+}
+
 export function guessUnits(positions: Float32Array): UnitGuess {
-  const extent = zExtent(positions);
+  const extent = principalExtent(positions);
   for (const { unit, toMeters } of UNITS) {
     const heightM = extent * toMeters;
     if (heightM >= MIN_HEIGHT_M && heightM <= MAX_HEIGHT_M) return { unit, toMeters, heightM };
   }
   throw new ScanError('implausible-size',
-    `the scan is ${extent.toPrecision(4)} units tall (z up), which is no person's height in meters, centimeters or millimeters`);
+    `the scan is ${extent.toPrecision(4)} units tall (along its longest axis), which is no person's height in meters, centimeters or millimeters`);
 }
 
 export function scalePositions(positions: Float32Array, factor: number): Float32Array {

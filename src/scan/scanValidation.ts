@@ -11,8 +11,10 @@ export function validateScanPositions(positions: Float32Array, expectedVertexCou
       'register the scan to the template first (same vertices, same order)');
   }
   for (let i = 0; i < positions.length; i++) {
-    if (!Number.isFinite(positions[i])) {
-      throw new ScanError('non-finite', `vertex ${Math.floor(i / 3) + 1} has a non-finite coordinate (${positions[i]})`);
-    }
+    const value = positions[i];
+    if (Number.isFinite(value)) continue;
+    const what = Number.isNaN(value) ? 'NaN (not a number)' : `infinite (${value > 0 ? '+' : '-'}Infinity)`;
+    throw new ScanError('non-finite', `vertex ${(Math.floor(i / 3) + 1).toLocaleString('en-US')} has a non-finite coordinate: ` +
+      `${'xyz'[i % 3]} is ${what}`);
   }
 }

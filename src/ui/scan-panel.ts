@@ -13,6 +13,7 @@ import { ScanSessionClient } from '../fit/scanSessionClient';
 import type { FitSummary, PersonBody, PersonShown } from '../fit/scanSessionProtocol';
 import { ALL_STEPS, type FixedLayer, type PostprocessSteps } from '../postprocess/postprocessLayers';
 import { sampleCode, seededUniform, type CodeSampler } from '../model/latentSpace';
+import { describeFitQuality } from './fitQuality';
 import { heatmapColors, legendMaxMm, rampCss } from './heatmap';
 import type { ScanFitReport, ScanTestHook } from './testHook';
 import { ScanCompareView } from './scan-compare-view';
@@ -48,6 +49,14 @@ function element<K extends keyof HTMLElementTagNameMap>(tag: K, props: Partial<H
   return node;
 }
 
+/** A fit whose model was switched while it ran. */
+class StaleFit extends Error {
+  constructor(name: string, sex: Sex, now: Sex) {
+    super(`The fit of ${name} was stopped and dropped: the model was switched from ${sex} to ${now} while it ran. ` +
+      `Fit the scan again with the ${now} model if that is the scan's.`);
+  }
+}
+
 export class ScanPanel {
   private readonly root = element('section', { className: 'scan-panel' });
   private readonly status = element('p', { className: 'scan-status', role: 'status' });
@@ -55,6 +64,7 @@ export class ScanPanel {
   private readonly progress = element('progress', { max: 100, value: 0, hidden: true });
   private readonly cancel = element('button', { type: 'button', textContent: 'Cancel', hidden: true });
   private readonly result = element('p', { className: 'scan-result', hidden: true });
+  private readonly quality = element('p', { className: 'scan-quality', role: 'status', hidden: true });
   private readonly displayGroup = element('fieldset', { className: 'scan-display', hidden: true });
   private readonly legend = element('div', { className: 'scan-legend', hidden: true });
   private readonly compareBox = element('div', { className: 'scan-compare', hidden: true, ariaLabel: 'Scan comparison view' });
@@ -74,6 +84,11 @@ export class ScanPanel {
   private lastPerson: PersonBody | null = null;
   private lastDecoded: DecodedBody | null = null;
   private busy = false;
+  /** The file being read or fitted (named when another is dropped meanwhile). */
+  private busyName = '';
+  /** Counts model switches: a fit started under an older count belongs to another model and
+   * is dropped, never drawn. */
+  private modelEpoch = 0;
   /** Timings of the last file read → fitted person (for the test hook). */
   private lastFitReport: ScanFitReport | null = null;
 
@@ -89,6 +104,14 @@ export class ScanPanel {
 
   mount(container: HTMLElement): void {
     container.append(this.root);
+  }
+
+  /** The host is about to switch the model (sex): a running fit is cancelled and its result
+   * dropped, and scan mode ends (the fitted code belongs to the other model). */
+  modelChanging(): void {
+    this.modelEpoch++;
+    if (this.busy) this.session?.cancelFit();
+    if (this.fittedCode) this.endScanMode('Scan mode ended: the model was switched; fit the scan again with this model.', false);
   }
 
   /** Called with every decoded body; returns true when the panel shows the person instead. */
@@ -148,7 +171,7 @@ export class ScanPanel {
       element('div', { className: 'scan-examples' }, this.examplesSelect, this.exampleButton),
       this.status, this.errorLine,
       element('div', { className: 'scan-progress' }, this.progress, this.cancel),
-      this.result, this.displayGroup, this.compareBox, this.legend, stepsGroup, this.leave);
+      this.result, this.quality, this.displayGroup, this.compareBox, this.legend, stepsGroup, this.leave);
   }
 
   private async loadExamples(): Promise<void> {
@@ -182,8 +205,9 @@ export class ScanPanel {
     this.errorLine.hidden = false;
   }
 
-  private setBusy(busy: boolean): void {
+  private setBusy(busy: boolean, name = ''): void {
     this.busy = busy;
+    this.busyName = name;
     this.exampleButton.disabled = busy || this.examples.length === 0;
     this.fileInput.disabled = busy;
     this.progress.hidden = !busy;
@@ -192,24 +216,38 @@ export class ScanPanel {
 
   /** Read → parse (worker) → fit (worker) → show. Any refusal leaves the body as it was. */
   private async loadFile(name: string, read: () => Promise<ArrayBuffer>): Promise<void> {
-    if (this.busy) return;
+    if (this.busy) {
+      this.showError(`${name} was not read: ${this.busyName} is being fitted. Wait for it or cancel it, then choose the file again.`);
+      return;
+    }
     this.errorLine.hidden = true;
-    this.setBusy(true);
+    this.setBusy(true, name);
     this.progress.removeAttribute('value');
     const sex = this.host.sex();
+    const epoch = this.modelEpoch;
+    const stillCurrent = (): void => {
+      if (epoch !== this.modelEpoch) throw new StaleFit(name, sex, this.host.sex());
+    };
     try {
       this.status.textContent = `Reading ${name}…`;
       this.session ??= new ScanSessionClient(this.host.modelsUrl);
       this.scanClient ??= new ScanClient();
       const [bytes, ready] = await Promise.all([read(), this.session.load(sex)]);
+      stillCurrent();
       this.faces = ready.faces;
       const loadedAt = performance.now();
-      const { scan } = await this.scanClient.import(name, bytes, ready.meanSkin);
+      const { scan } = await this.scanClient.import(name, bytes, ready.meanSkin, ready.faces);
       const importMs = performance.now() - loadedAt;
+      stillCurrent();
       this.status.textContent = `${name}: ${describeUnits(scan)}. Fitting…`;
-      const fit = await this.fit(scan, sex);
+      const fit = await this.fit(scan, sex, stillCurrent);
       this.lastFitReport = { file: name, importMs, fit, toPersonMs: performance.now() - loadedAt };
     } catch (error) {
+      if (error instanceof StaleFit) {
+        this.showError(error.message);
+        this.status.textContent = '';
+        return;
+      }
       this.showError(error instanceof ScanError ? `Cannot use ${name}: ${error.message}`
         : `Cannot fit ${name}: ${error instanceof Error ? error.message : String(error)}`);
       this.status.textContent = this.active ? 'Still showing the previous scan.' : '';
@@ -218,7 +256,7 @@ export class ScanPanel {
     }
   }
 
-  private async fit(scan: ImportedScan, sex: Sex): Promise<FitSummary> {
+  private async fit(scan: ImportedScan, sex: Sex, stillCurrent: () => void): Promise<FitSummary> {
     const session = this.session!;
     this.progress.value = 0;
     const { fit, person } = await session.fit(scan.skin, this.steps, (step, maxSteps, lossMm) => {
@@ -226,11 +264,14 @@ export class ScanPanel {
       this.progress.value = step;
       this.status.textContent = `${scan.name}: ${describeUnits(scan)}. Fitting… step ${step}, skin error ${lossMm.toFixed(2)} mm`;
     });
+    // A fit that ended after a model switch is of the other model's code: dropped, not drawn.
+    stillCurrent();
     this.fittedCode = fit.code;
     this.fitSex = sex;
     this.lastPerson = person;
-    this.status.textContent = `${scan.name}: ${describeUnits(scan)}.`;
+    this.status.textContent = [`${scan.name}: ${describeUnits(scan)}.`, ...scan.notes].join(' ');
     this.showResult(fit);
+    this.showQuality(fit, sex, scan);
     this.displayGroup.hidden = false;
     this.leave.hidden = false;
     this.host.show(person, true);
@@ -276,6 +317,14 @@ export class ScanPanel {
     this.result.dataset.maeMm = fit.maeMm.toFixed(3);
   }
 
+  /** The fit's quality and range in words, beside the figures. */
+  private showQuality(fit: FitSummary, sex: Sex, scan: ImportedScan): void {
+    const words = describeFitQuality({ maeMm: fit.maeMm, code: fit.code, latents: this.host.latents(), sex, heightM: scan.heightM });
+    this.quality.textContent = words.text;
+    this.quality.dataset.level = words.level;
+    this.quality.hidden = false;
+  }
+
   /** Soft-tissue-only edits keep the inferred skeleton fixed; anything else keeps the scan's skin. */
   private fixedLayer(): FixedLayer {
     const code = this.host.code();
@@ -296,8 +345,9 @@ export class ScanPanel {
     decoded.set(body.skin, 0);
     decoded.set(body.wrap, n);
     const show: PersonShown = this.display === 'scan' ? 'scan' : 'edited';
+    const epoch = this.modelEpoch;
     const person = await this.session.person(decoded, this.steps, this.fixedLayer(), show);
-    if (!person || !this.active) return;
+    if (!person || !this.active || epoch !== this.modelEpoch) return;
     this.lastPerson = person;
     this.host.show(person, latest);
     this.updateExtras(person);
@@ -352,6 +402,12 @@ export class ScanPanel {
   }
 
   private leaveScanMode(): void {
+    this.endScanMode('Scan mode ended; the model body is shown.', true);
+  }
+
+  /** Back to model bodies; `release` asks the host to show the current code's own body (not
+   * when the host is about to load another model anyway). */
+  private endScanMode(status: string, release: boolean): void {
     this.fittedCode = null;
     this.fitSex = null;
     this.lastPerson = null;
@@ -360,10 +416,11 @@ export class ScanPanel {
     this.legend.hidden = true;
     this.compareBox.hidden = true;
     this.result.hidden = true;
+    this.quality.hidden = true;
     this.leave.hidden = true;
-    this.status.textContent = 'Scan mode ended; the model body is shown.';
+    this.status.textContent = status;
     this.host.showOverlay?.(null);
     this.host.showSkinColors?.(null);
-    this.host.release();
+    if (release) this.host.release();
   }
 }
