@@ -39,6 +39,9 @@ export class BodyModelClient {
   private bonesRequested = false;
   /** The layers of the last decode, until its readings arrive. */
   private drawn: DecodedLayers | null = null;
+  /** The request of the last layers handed on: bones of any other body (an older decode, the
+   * previous model) are dropped, so layers of two bodies never meet on screen. */
+  private lastLayersId: number | null = null;
 
   constructor(private readonly events: ModelClientEvents, private readonly modelsUrl: string) {
     this.worker = new Worker(new URL('./model.worker.ts', import.meta.url), { type: 'module', name: 'tailorme-model' });
@@ -50,6 +53,7 @@ export class BodyModelClient {
     this.inFlight = null;
     this.waiting = null;
     this.drawn = null;
+    this.lastLayersId = null;
     this.send({ type: 'load', sex, modelsUrl: this.modelsUrl, threads: requestedOrtThreads() });
   }
 
@@ -92,6 +96,7 @@ export class BodyModelClient {
         if (layers.requestId !== this.inFlight) return;
         this.inFlight = null;
         this.drawn = layers;
+        this.lastLayersId = layers.requestId;
         this.events.layers(layers);
         if (this.waiting) {
           const next = this.waiting;
@@ -114,7 +119,7 @@ export class BodyModelClient {
         break;
       }
       case 'bones':
-        if (this.inFlight === null && this.waiting === null) this.events.bones(message.bones);
+        if (this.inFlight === null && this.waiting === null && message.bones.requestId === this.lastLayersId) this.events.bones(message.bones);
         break;
       case 'bonesSkipped':
         break;

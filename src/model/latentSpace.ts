@@ -11,6 +11,18 @@ export const toSigma = (latent: LatentInfo, code: number): Sigmas =>
 export const fromSigma = (latent: LatentInfo, value: Sigmas): number =>
   latent.mean + value * (latent.sigma || 1);
 
+/** How far from its mean, in sigmas of the training codes, a latent may be set: the sliders
+ * span ±4 σ and a typed value, a link or a file may go to ±6 σ. The decoder has seen nothing
+ * beyond; there bodies stop looking human and the collision step loses its footing. */
+export const SLIDER_SIGMAS = 4;
+export const LATENT_LIMIT_SIGMAS = 6;
+
+/** The code values a latent may take (see LATENT_LIMIT_SIGMAS). */
+export function latentRange(latent: LatentInfo): { low: number; high: number } {
+  const limit = LATENT_LIMIT_SIGMAS * (latent.sigma || 1);
+  return { low: latent.mean - limit, high: latent.mean + limit };
+}
+
 /** The measurement a measurement latent encodes, in centimeters. */
 export function codeToCentimeters(latent: LatentInfo, code: number): Centimeters {
   const m = latent.measurement;

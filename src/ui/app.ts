@@ -2,7 +2,7 @@
  * worker; the view shows it; controls, readouts, URL and files observe and edit the store. */
 import { AssetError, fetchManifest, VerifiedAssets } from '../model/assets';
 import { BodyModelClient } from '../model/bodyModelClient';
-import { SEXES, type ModelInfo, type Sex } from '../model/bundleTypes';
+import { SEXES, type LatentInfo, type ModelInfo, type Sex } from '../model/bundleTypes';
 import { sampleCode, seededUniform, type LatentGroup } from '../model/latentSpace';
 import type { DecodedBody, DecodedLayers, LoadedModel, SettledBody } from '../model/protocol';
 import { BodyView, type ViewDirection } from '../view/bodyView';
@@ -11,11 +11,12 @@ import { DEFAULT_DENSITY_KG_PER_M3, type BodyState } from './bodyState';
 import { exportLayers, type ExportFormat, type ExportLayer } from './exportActions';
 import { LatentControls } from './latentControls';
 import { computeReadouts, renderReadouts, type BodyReadouts } from './readouts';
-import { codeFromStateFile, parseStateFile, toStateFile } from './stateFile';
+import { candidateFromStateFile, parseStateFile, toStateFile } from './stateFile';
+import { checkBodyState, checkDensity, DENSITY_RANGE_KG_PER_M3 } from './stateValidation';
 import { setupTabs } from './tabs';
 import { installTestHook } from './testHook';
 import { ScanPanel } from './scan-panel';
-import { decodeStateHash, encodeStateHash, sexInHash } from './urlState';
+import { encodeStateHash, readStateHash, sexInHash } from './urlState';
 import { downloadFile } from '../io/download';
 
 const byId = <T extends HTMLElement>(id: string): T => {
@@ -57,6 +58,7 @@ export class App {
   /** The error shown, if any: test-hook waits fail with it instead of hanging. */
   private failure: string | null = null;
   private failureListeners: ((error: Error) => void)[] = [];
+  private failureIsAsset = false;
 
   constructor(private readonly modelsUrl: string) {
     const sex = sexInHash(location.hash) ?? 'female';
@@ -75,7 +77,7 @@ export class App {
       bones: (bones) => {
         if (this.scanPanel.active) return;
         if (bones.settled) this.showSettled(bones.settled);
-        this.showCollisionStatus(bones.settled);
+        this.showCollisionStatus(bones.settled, true, bones.collisionFailure);
         this.shownBones = bones.vertices;
         this.boneRegionE = bones.inRegionE;
         this.view.setBones(bones.vertices, bones.normals);
@@ -92,7 +94,8 @@ export class App {
       },
     });
     this.scanPanel = new ScanPanel({ modelsUrl, sex: () => this.store.state.sex, code: () => this.store.state.code,
-      latents: () => this.latents(), sampler: () => this.loadedModel?.sampler ?? null, setCode: (code) => this.store.setCode(code), release: () => this.client.decode(this.store.state.code),
+      latents: () => this.latents(), sampler: () => this.loadedModel?.sampler ?? null,
+      setCode: (code) => this.setCheckedCode(code, 'The fitted body'), release: () => this.client.decode(this.store.state.code),
       show: (person, latest) => {
         this.onDecoded(person, latest);
         this.shownBones = person.bones;
@@ -135,6 +138,9 @@ export class App {
   private onReady(model: LoadedModel): void {
     if (model.sex !== this.loadingSex) return;
     this.loadingSex = null;
+    // A failure of an earlier step no longer holds once a model loads (a later body is
+    // processed afresh); a broken asset's message stays.
+    this.clearPassingFailure();
     this.loadedModel = model;
     this.infos[model.sex] = model.info;
     this.view.setTopology({ vertexCount: model.info.vertex_count, faces: model.faces,
@@ -143,14 +149,80 @@ export class App {
     this.controls.build(model.info.latents, model.editDirections);
     const state = this.store.state;
     if (state.code.length !== model.info.latents.length) {
-      const fromHash = decodeStateHash(location.hash, model.info.latents.length);
-      this.store.replace(fromHash && fromHash.sex === model.sex ? fromHash
-        : { sex: model.sex, code: model.info.mean_code.slice(), densityKgPerM3: model.info.density_kg_per_m3 ?? DEFAULT_DENSITY_KG_PER_M3 });
+      this.store.replace(this.initialState(model.info));
     } else {
       this.controls.update(state);
       this.client.decode(state.code);
     }
     byId<HTMLInputElement>(`sex-${model.sex}`).checked = true;
+  }
+
+  /** The body of the page's link, checked; the mean body when there is none or it is refused. */
+  private initialState(info: ModelInfo): BodyState {
+    const defaultDensity = info.density_kg_per_m3 ?? DEFAULT_DENSITY_KG_PER_M3;
+    const mean: BodyState = { sex: info.sex, code: info.mean_code.slice(), densityKgPerM3: defaultDensity };
+    const reading = readStateHash(location.hash);
+    if (reading.kind === 'empty') return mean;
+    const instead = `the mean ${info.sex} body is shown instead`;
+    if (reading.kind === 'broken') {
+      this.showNotice([`The link could not be read (${reading.problem}): ${instead}.`]);
+      return mean;
+    }
+    const checked = checkBodyState(reading.candidate, info.latents, 'The link', defaultDensity);
+    if (!checked.state) {
+      this.showNotice([...checked.notes.map((note, i) => (i === 0 ? `${note}; ${instead}` : note))]);
+      return { ...mean, densityKgPerM3: checkDensity(reading.candidate.densityKgPerM3, defaultDensity, 'The link').densityKgPerM3 };
+    }
+    this.showNotice(checked.notes);
+    return checked.state;
+  }
+
+  /** A link followed while the page is open (hash edited, back / forward). */
+  private followLink(): void {
+    const reading = readStateHash(location.hash);
+    if (reading.kind === 'empty') return;
+    const unchanged = 'the body shown is unchanged';
+    if (reading.kind === 'broken') {
+      this.showNotice([`The link could not be read (${reading.problem}): ${unchanged}.`]);
+      return;
+    }
+    this.applyOutsideState(reading.candidate.sex, (latents) => checkBodyState(reading.candidate, latents, 'The link',
+      this.store.state.densityKgPerM3), []);
+  }
+
+  /** A state from a link or a file: checked against its model's latents, then one undo step. */
+  private applyOutsideState(sex: Sex, check: (latents: readonly LatentInfo[]) => ReturnType<typeof checkBodyState>, notes: string[]): void {
+    const info = this.infos[sex];
+    if (!info) {
+      this.showNotice([`The ${sex} model is not loaded yet: the body shown is unchanged.`]);
+      return;
+    }
+    const checked = check(info.latents);
+    if (!checked.state) {
+      this.showNotice([...checked.notes.map((note, i) => (i === 0 ? `${note}; the body shown is unchanged` : note)), ...notes]);
+      return;
+    }
+    if (checked.state.sex !== this.store.state.sex) this.scanPanel.modelChanging();
+    this.store.setState(checked.state);
+    this.showNotice([...checked.notes, ...notes]);
+  }
+
+  /** A code from inside the app (a fit, a random sample) through the same check as a link. */
+  private setCheckedCode(code: readonly number[], what: string): void {
+    const checked = checkBodyState({ sex: this.store.state.sex, code, densityKgPerM3: this.store.state.densityKgPerM3 }, this.latents(), what);
+    if (!checked.state) {
+      this.showNotice(checked.notes);
+      return;
+    }
+    if (checked.notes.length > 0) this.showNotice(checked.notes);
+    this.store.setCode(checked.state.code);
+  }
+
+  /** Says what was refused or clamped (sentences end with a full stop); nothing: hides it. */
+  private showNotice(notes: readonly string[]): void {
+    const notice = byId('notice');
+    notice.hidden = notes.length === 0;
+    byId('notice-text').textContent = notes.map((note) => (/[.!?]$/.test(note) ? note : `${note}.`)).join(' ');
   }
 
   private onStateChange(state: BodyState, previous: BodyState): void {
@@ -207,6 +279,7 @@ export class App {
     if (!drawn) for (const listener of this.decodeListeners.splice(0)) listener();
     for (const listener of this.readoutListeners.splice(0)) listener();
     if (latest && this.loadingSex === null) {
+      this.clearPassingFailure();
       this.shownIsCurrent = true;
       this.flushIdle();
     }
@@ -222,11 +295,12 @@ export class App {
   }
 
   /** What the collision step did to the body shown, beside its switch. */
-  private showCollisionStatus(settled: SettledBody | null, modelView = true): void {
+  private showCollisionStatus(settled: SettledBody | null, modelView = true, failure: string | null = null): void {
     const on = modelView && byId<HTMLInputElement>('resolve-collisions').checked;
     byId('collision-status').textContent = !on ? ''
-      : settled ? `skin moved at ${settled.skinVerticesMoved.toLocaleString('en')} vertices, by up to ${settled.skinMaxMoveMm.toFixed(0)} mm`
-        : 'skin clear of the skeleton';
+      : failure ? `collision step failed for this body (${failure}); the decoded skin is shown`
+        : settled ? `skin moved at ${settled.skinVerticesMoved.toLocaleString('en')} vertices, by up to ${settled.skinMaxMoveMm.toFixed(0)} mm`
+          : 'skin clear of the skeleton';
   }
 
   /** Idle: the body of the current state is shown, with its bones (and so after its
@@ -263,8 +337,17 @@ export class App {
     banner.hidden = false;
     banner.textContent = file ? `Cannot use the model: ${message}` : message;
     this.failure = banner.textContent;
+    this.failureIsAsset = file !== undefined;
     for (const reject of this.failureListeners.splice(0)) reject(new Error(this.failure));
-    byId('loading').textContent = 'The body model could not be loaded.';
+    if (!this.loadedModel || this.loadingSex !== null) byId('loading').textContent = 'The body model could not be loaded.';
+  }
+
+  /** A later body decoded and shown: an error of an earlier step no longer holds (a missing or
+   * corrupt asset does, until a model loads). */
+  private clearPassingFailure(): void {
+    if (this.failure === null || this.failureIsAsset) return;
+    this.failure = null;
+    byId('error').hidden = true;
   }
 
   private flush(waiters: (() => void)[]): void {
@@ -287,6 +370,7 @@ export class App {
           this.showError(`the ${sex} model description is not loaded yet`);
           return;
         }
+        this.scanPanel.modelChanging();
         this.store.setSex(sex, info.mean_code);
       });
     });
@@ -311,13 +395,17 @@ export class App {
       const spread = Number(byId<HTMLSelectElement>('random-spread').value);
       const group = byId<HTMLSelectElement>('random-group').value as LatentGroup;
       const seed = crypto.getRandomValues(new Uint32Array(1))[0];
-      this.store.setCode(sampleCode(this.latents(), this.store.state.code, spread, group, seededUniform(seed), this.loadedModel?.sampler ?? null));
+      this.setCheckedCode(sampleCode(this.latents(), this.store.state.code, spread, group, seededUniform(seed), this.loadedModel?.sampler ?? null), 'The random body');
     });
     const density = byId<HTMLInputElement>('density');
     density.addEventListener('change', () => {
       const value = Number(density.value);
-      if (Number.isFinite(value) && value >= 500 && value <= 2000) this.store.setDensity(value);
-      else density.value = String(this.store.state.densityKgPerM3);
+      const { low, high } = DENSITY_RANGE_KG_PER_M3;
+      if (density.value !== '' && Number.isFinite(value) && value >= low && value <= high) this.store.setDensity(value);
+      else {
+        this.showNotice([`A density of ${density.value || 'nothing'} kg/m³ was not used: human bodies lie between ${low} and ${high} kg/m³`]);
+        density.value = String(this.store.state.densityKgPerM3);
+      }
     });
 
     document.querySelectorAll<HTMLButtonElement>('[data-view]').forEach((button) =>
@@ -353,13 +441,8 @@ export class App {
       if (file) void file.text().then((text) => this.loadState(text));
       input.value = '';
     });
-    window.addEventListener('hashchange', () => {
-      const latents = this.latents();
-      const state = decodeStateHash(location.hash, latents.length);
-      if (!state) return;
-      if (state.sex !== this.store.state.sex) this.store.setSex(state.sex, state.code);
-      else this.store.setCode(state.code);
-    });
+    window.addEventListener('hashchange', () => this.followLink());
+    byId('notice-close').addEventListener('click', () => this.showNotice([]));
   }
 
   /** Exports what is shown; bones are taken once they were warped into the body shown. */
@@ -378,18 +461,16 @@ export class App {
     downloadFile(`tailorme-${this.store.state.sex}-state.json`, JSON.stringify(file, null, 1), 'application/json');
   }
 
+  /** A state file: refused with what is wrong (the body shown is kept), or checked and shown. */
   private loadState(text: string): void {
     try {
       const file = parseStateFile(text);
       const info = this.infos[file.sex];
       if (!info) throw new Error(`the ${file.sex} model is not available`);
-      const code = codeFromStateFile(file, info.latents);
-      if (file.sex !== this.store.state.sex) this.store.setSex(file.sex, code);
-      else this.store.setCode(code);
-      if (typeof file.density_kg_per_m3 === 'number') this.store.setDensity(file.density_kg_per_m3);
-      byId('error').hidden = true;
+      const { candidate, notes } = candidateFromStateFile(file, info.latents);
+      this.applyOutsideState(file.sex, (latents) => checkBodyState(candidate, latents, 'The state file', this.store.state.densityKgPerM3), notes);
     } catch (error) {
-      this.showError(`Cannot load the state file: ${error instanceof Error ? error.message : String(error)}`);
+      this.showNotice([`The state file was not used (${error instanceof Error ? error.message : String(error)}): the body shown is unchanged`]);
     }
   }
 

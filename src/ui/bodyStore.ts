@@ -58,6 +58,11 @@ export class BodyStore {
     this.apply({ ...this.current, sex, code: code.slice() });
   }
 
+  /** A whole state at once (a link followed, a state file loaded): one undo step. */
+  setState(state: BodyState): void {
+    this.apply({ sex: state.sex, code: state.code.slice(), densityKgPerM3: state.densityKgPerM3 });
+  }
+
   setDensity(densityKgPerM3: number, mergeKey?: string): void {
     this.apply({ ...this.current, densityKgPerM3 }, mergeKey);
   }

@@ -4,15 +4,11 @@
  * slider moves the code along the model's edit direction for it (latentSpace.EditDirections),
  * so that the body changes by what the slider says, where it says. */
 import type { LatentInfo } from '../model/bundleTypes';
-import { centimetersToCode, codeToCentimeters, fromSigma, toSigma, type EditDirections } from '../model/latentSpace';
+import { centimetersToCode, codeToCentimeters, fromSigma, latentRange, SLIDER_SIGMAS, toSigma, type EditDirections } from '../model/latentSpace';
 import { centimeters, sigmas } from '../geometry/units';
 import type { BodyStore } from './bodyStore';
 import type { BodyState } from './bodyState';
 import { formatCm, measurementLabel } from './labels';
-
-/** Slider range, and the furthest a typed value may go, in sigmas of the training codes. */
-const SLIDER_SIGMAS = 4;
-const TYPED_SIGMAS = 6;
 
 interface LatentRow {
   latent: LatentInfo;
@@ -108,8 +104,8 @@ export class LatentControls {
 
     const codeOf = (value: number): number => {
       const code = isMeasurement ? centimetersToCode(latent, centimeters(value)) : fromSigma(latent, sigmas(value));
-      const limit = TYPED_SIGMAS * latent.sigma;
-      return Math.min(latent.mean + limit, Math.max(latent.mean - limit, code));
+      const { low, high } = latentRange(latent);
+      return Math.min(high, Math.max(low, code));
     };
     const set = (code: number, mergeKey?: string): void => {
       if (isMeasurement) this.store.setMeasurement(latent.index, code, this.directions?.get(latent.index) ?? null, mergeKey);

@@ -2,6 +2,7 @@
  * model with the same latent names; unknown names are ignored, missing ones take the mean. */
 import type { LatentInfo, Sex } from '../model/bundleTypes';
 import type { BodyState } from './bodyState';
+import type { StateCandidate } from './stateValidation';
 
 export interface StateFile {
   format: 'tailorme-state';
@@ -45,4 +46,26 @@ export function codeFromStateFile(file: StateFile, latents: readonly LatentInfo[
     const value = file.latents[latent.name];
     return typeof value === 'number' && Number.isFinite(value) ? value : latent.mean;
   });
+}
+
+/** The state a file describes for a model's latents, unchecked (stateValidation.checkBodyState
+ * checks it): a value that is not a number becomes NaN, so the check refuses the file rather
+ * than quietly putting the mean in its place. Missing names take the latent mean, said in
+ * the notes; a file naming none of the model's latents is refused. */
+export function candidateFromStateFile(file: StateFile, latents: readonly LatentInfo[]): { candidate: StateCandidate; notes: string[] } {
+  const notes: string[] = [];
+  const missing = latents.filter((latent) => !(latent.name in file.latents));
+  if (missing.length === latents.length) throw new Error('state file: none of its latents is one of this model\'s');
+  if (missing.length > 0) {
+    notes.push(`The state file has no value for ${missing.length === 1 ? `latent ${missing[0].name}` : `${missing.length} latents`}: ` +
+      `${missing.length === 1 ? 'it takes' : 'they take'} the model's mean`);
+  }
+  const code = latents.map((latent) => {
+    if (!(latent.name in file.latents)) return latent.mean;
+    const value = file.latents[latent.name];
+    return typeof value === 'number' ? value : NaN;
+  });
+  const density = file.density_kg_per_m3 as unknown;
+  const densityKgPerM3 = density === undefined ? null : typeof density === 'number' ? density : NaN;
+  return { candidate: { sex: file.sex, code, densityKgPerM3 }, notes };
 }

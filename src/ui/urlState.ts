@@ -4,6 +4,7 @@
  * encode. */
 import type { Sex } from '../model/bundleTypes';
 import { DEFAULT_DENSITY_KG_PER_M3, type BodyState } from './bodyState';
+import type { StateCandidate } from './stateValidation';
 
 function toBase64Url(bytes: Uint8Array): string {
   let binary = '';
@@ -28,26 +29,46 @@ export function encodeStateHash(state: BodyState): string {
   return `#${params.toString()}`;
 }
 
-/** The state a hash describes, or null if it describes none (missing or malformed). */
-export function decodeStateHash(hash: string, codeLength: number): BodyState | null {
+/** What a hash holds: no body state, a state that cannot be read (with the reason), or a
+ * state whose values are not yet checked against a model (stateValidation.checkBodyState). */
+export type HashReading =
+  | { kind: 'empty' }
+  | { kind: 'broken'; problem: string }
+  | { kind: 'state'; candidate: StateCandidate };
+
+export function readStateHash(hash: string): HashReading {
   const params = new URLSearchParams(hash.replace(/^#/, ''));
   const sex = params.get('sex');
   const z = params.get('z');
-  if ((sex !== 'female' && sex !== 'male') || !z) return null;
+  if (sex === null && z === null) return { kind: 'empty' };
+  if (sex !== 'female' && sex !== 'male') return { kind: 'broken', problem: `the link names no model (sex=${sex ?? 'missing'})` };
+  if (!z) return { kind: 'broken', problem: 'the link holds no body code (z)' };
   let bytes: Uint8Array;
   try {
     bytes = fromBase64Url(z);
   } catch {
-    return null;
+    return { kind: 'broken', problem: 'the link\'s body code is not base64url' };
   }
-  if (bytes.byteLength !== codeLength * 4) return null;
-  const code = Array.from(new Float32Array(bytes.buffer, 0, codeLength));
-  if (!code.every(Number.isFinite)) return null;
-  const density = Number(params.get('density') ?? DEFAULT_DENSITY_KG_PER_M3);
+  if (bytes.byteLength % 4 !== 0) {
+    return { kind: 'broken', problem: `the link's body code is ${bytes.byteLength} bytes, not whole float32 values` };
+  }
+  const code = Array.from(new Float32Array(bytes.buffer, 0, bytes.byteLength / 4));
+  const densityText = params.get('density');
+  const densityKgPerM3 = densityText === null ? null : densityText.trim() === '' ? NaN : Number(densityText);
+  return { kind: 'state', candidate: { sex, code, densityKgPerM3 } };
+}
+
+/** The state a hash describes, or null if it describes none (missing or malformed), with
+ * values as they are: for a link to show, use readStateHash and checkBodyState. */
+export function decodeStateHash(hash: string, codeLength: number): BodyState | null {
+  const reading = readStateHash(hash);
+  if (reading.kind !== 'state') return null;
+  const { sex, code, densityKgPerM3 } = reading.candidate;
+  if (code.length !== codeLength || !code.every(Number.isFinite)) return null;
   return {
-    sex: sex as Sex,
+    sex,
     code,
-    densityKgPerM3: Number.isFinite(density) && density > 0 ? density : DEFAULT_DENSITY_KG_PER_M3,
+    densityKgPerM3: densityKgPerM3 !== null && Number.isFinite(densityKgPerM3) && densityKgPerM3 > 0 ? densityKgPerM3 : DEFAULT_DENSITY_KG_PER_M3,
   };
 }
 

@@ -1,6 +1,6 @@
 import { describe, expect, it } from 'vitest';
 import { BodyModelClient } from '../../src/model/bodyModelClient';
-import type { DecodedLayers, WorkerRequest, WorkerResponse } from '../../src/model/protocol';
+import type { DecodedLayers, WarpedBones, WorkerRequest, WorkerResponse } from '../../src/model/protocol';
 import { useFakeWorker, type FakeWorker } from './fakeWorker';
 
 /** The worker's two answers to a decode: the layers to draw, then their readings. */
@@ -37,6 +37,25 @@ describe('model client coalescing', () => {
     expect(shown).toEqual([[1, false], [2, true]]);
     expect(worker.sent[worker.sent.length - 1]).toEqual({ type: 'bones', requestId: 2, resolveCollisions: true });
     expect(client.idle).toBe(true);
+  });
+
+  it('drops bones of another body: an older decode, or the model loaded before a switch', () => {
+    const bones: number[] = [];
+    const client = new BodyModelClient({ ...events, decoded: () => {}, wantsBones: () => true, resolvesCollisions: () => true,
+      bones: (b) => bones.push(b.requestId) }, '/models/');
+    const worker = lastWorker();
+    const bonesOf = (requestId: number): WorkerResponse => ({ type: 'bones', bones: { requestId } as unknown as WarpedBones });
+    client.decode([1]);
+    answer(worker, 1);
+    worker.reply(bonesOf(1));
+    expect(bones).toEqual([1]);
+    client.load('male'); // the female body's late bones must not reach the male body
+    worker.reply(bonesOf(1));
+    client.decode([2]);
+    answer(worker, 2);
+    worker.reply(bonesOf(1));
+    worker.reply(bonesOf(2));
+    expect(bones).toEqual([1, 2]);
   });
 
   it('does not ask for the bones while the shown body does not want them (a fitted scan)', () => {
