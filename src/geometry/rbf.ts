@@ -5,6 +5,7 @@
  * evaluated at every bone vertex:
  *   x' = x + sum_k w_k |x - c_k|^3 + a_0 + a_1 x + a_2 y + a_3 z. */
 import { decodeFloat32, decodeFloat64, decodeInt32 } from './base64';
+import { validateRbfWarpInput } from '../postprocess/collisionInput';
 import { WasmRbfWarp } from '../wasm/rbfWarpWasm';
 import { pushOutWasmUrl } from '../wasm/wasmAsset';
 
@@ -95,9 +96,12 @@ export function warpPoints(system: RbfSystem, coefficients: Float64Array, points
   return kernel ? kernel.warp(system, coefficients, points, out) : warpPointsReference(system, coefficients, points, out);
 }
 
-/** The warp in TypeScript: the oracle of the WebAssembly kernel, and its fallback. */
+/** The warp in TypeScript: the oracle of the WebAssembly kernel, and its fallback. Throws a
+ * CollisionInputError (src/postprocess/collisionInput.ts) for arrays it cannot run on, as the
+ * kernel does. */
 export function warpPointsReference(system: RbfSystem, coefficients: Float64Array, points: Float32Array,
   out: Float32Array = new Float32Array(points.length)): Float32Array {
+  validateRbfWarpInput(system, coefficients, points, out);
   const k = system.centerCount;
   const n = k + 4;
   const centers = system.templateCenters;

@@ -9,19 +9,30 @@ import type { CollisionRequest, CollisionResponse } from './protocol';
 
 const scope = self as unknown as DedicatedWorkerGlobalScope;
 let topology: CollisionTopology | null = null;
+/** Why the last topology could not be built: each job then fails with it. */
+let topologyError: string | null = null;
 let engine: Promise<CollisionEngine> | null = null;
 
 const post = (message: CollisionResponse, transfer: Transferable[] = []): void => scope.postMessage(message, transfer);
 
+// Every failure is answered as `failed` for its job (a bad input: the checks' words; a trap in
+// the WebAssembly module: the engine has already replaced its instance), so this worker stays
+// usable for the next body and the model worker's wait always ends.
 scope.onmessage = async (event: MessageEvent<CollisionRequest>) => {
   const request = event.data;
   if (request.type === 'topology') {
-    topology = buildCollisionTopology(request.faces, request.vertexCount, request.regionE);
+    topology = null;
+    try {
+      topology = buildCollisionTopology(request.faces, request.vertexCount, request.regionE);
+      topologyError = null;
+    } catch (error) {
+      topologyError = `the body's triangulation could not be read: ${error instanceof Error ? error.message : String(error)}`;
+    }
     return;
   }
   const { jobId, skin, wrap } = request;
   try {
-    if (!topology) throw new Error('no body topology yet');
+    if (!topology) throw new Error(topologyError ?? 'no body topology yet');
     engine ??= loadCollisionEngine();
     const { steps, backend } = await engine;
     const resolved = resolveCollisions(skin, wrap, topology, 'wrap', steps);

@@ -72,26 +72,43 @@ function quietFor(ms: number): Promise<boolean> {
 let collisionWorker: Worker | null = null;
 let collisionJobs = 0;
 const collisionWaiters = new Map<number, (response: CollisionResponse | null) => void>();
+/** Per job sent and not answered yet (its wait may have ended), the timer that gives up on it. */
+const collisionTimers = new Map<number, ReturnType<typeof setTimeout>>();
+/** A job unanswered this long is taken to be stuck: a step takes 50–200 ms (a little more the
+ * first time), but a body whose closest-point searches sweep the whole grid can take minutes,
+ * and every later job would queue behind it. */
+const COLLISION_TIMEOUT_MS = 20_000;
+
+/** Stops the collision worker: its waiting jobs fail with `message`, and the next step starts a
+ * fresh worker (sent the triangulation again), so no wait is left hanging. */
+function dropCollisionWorker(message: string): void {
+  collisionWorker?.terminate();
+  collisionWorker = null;
+  for (const [jobId, resolve] of collisionWaiters) resolve({ type: 'failed', jobId, message });
+  collisionWaiters.clear();
+  for (const timer of collisionTimers.values()) clearTimeout(timer);
+  collisionTimers.clear();
+  if (loaded) loaded.collisionTopologySent = false;
+}
 
 function collisionStep(state: LoadedState, skin: Float32Array, wrap: Float32Array): Promise<CollisionResponse | null> {
   if (!collisionWorker) {
     collisionWorker = new Worker(new URL('./collision.worker.ts', import.meta.url), { type: 'module', name: 'tailorme-collisions' });
     collisionWorker.onmessage = (event: MessageEvent<CollisionResponse>) => {
-      collisionWaiters.get(event.data.jobId)?.(event.data);
-      collisionWaiters.delete(event.data.jobId);
+      const { jobId } = event.data;
+      clearTimeout(collisionTimers.get(jobId));
+      collisionTimers.delete(jobId);
+      collisionWaiters.get(jobId)?.(event.data);
+      collisionWaiters.delete(jobId);
     };
-    // A worker that cannot load or crashes fails its jobs (the decoded body stays shown) and is
-    // started again at the next step, so no wait is left hanging.
+    // A worker that cannot load or crashes fails its jobs (the decoded body stays shown).
     collisionWorker.onerror = (event) => {
       event.preventDefault();
-      collisionWorker?.terminate();
-      collisionWorker = null;
-      for (const [jobId, resolve] of collisionWaiters) resolve({ type: 'failed', jobId, message: event.message || 'the collision worker stopped' });
-      collisionWaiters.clear();
-      if (loaded) loaded.collisionTopologySent = false;
+      dropCollisionWorker(`the collision worker stopped${event.message ? ` (${event.message})` : ''}; the next body is processed afresh`);
     };
   }
-  const send = (message: CollisionRequest, transfer: Transferable[] = []) => collisionWorker!.postMessage(message, transfer);
+  const worker = collisionWorker;
+  const send = (message: CollisionRequest, transfer: Transferable[] = []) => worker.postMessage(message, transfer);
   if (!state.collisionTopologySent) {
     send({ type: 'topology', faces: state.assets.faces, vertexCount: state.topology.vertexCount, regionE: state.assets.regionE });
     state.collisionTopologySent = true;
@@ -99,6 +116,10 @@ function collisionStep(state: LoadedState, skin: Float32Array, wrap: Float32Arra
   const jobId = ++collisionJobs;
   const job = { skin: skin.slice(), wrap: wrap.slice() };
   send({ type: 'resolve', jobId, ...job }, [job.skin.buffer, job.wrap.buffer]);
+  collisionTimers.set(jobId, setTimeout(() => {
+    collisionTimers.delete(jobId);
+    if (collisionWorker === worker) dropCollisionWorker('the collision step took too long for this body; the next body is processed afresh');
+  }, COLLISION_TIMEOUT_MS));
   return new Promise((resolve) => {
     collisionWaiters.set(jobId, resolve);
     // A decode request (or another model) ends the wait; the worker's late answer is dropped.
@@ -245,7 +266,8 @@ async function warpBones(state: LoadedState, requestId: number, withCollisions: 
   const warpMs = performance.now() - started;
   if (withCollisions && !(await quietFor(COLLISION_QUIET_MS))) return false;
   if (pendingDecode || loaded !== state) return false;
-  const settled = withCollisions ? await settleCollisions(state, requestId, skin, wrap) : null;
+  const { settled, collisionFailure } = withCollisions ? await settleCollisions(state, requestId, skin, wrap)
+    : { settled: null, collisionFailure: null };
   if (pendingDecode || loaded !== state) return false;
   const normals = vertexNormals(out, state.assets.boneFaces);
   const inRegionE = state.boneResidual?.inRegionE.slice() ?? new Uint8Array(bones.length / 3);
@@ -254,23 +276,23 @@ async function warpBones(state: LoadedState, requestId: number, withCollisions: 
     transfer.push(settled.skin.buffer, settled.wrap.buffer, settled.skinNormals.buffer, settled.wrapNormals.buffer,
       ...Object.values(settled.tapes).map((t) => t.hull.buffer));
   }
-  post({ type: 'bones', bones: { requestId, vertices: out, normals, inRegionE, settled, warpMs } }, transfer);
+  post({ type: 'bones', bones: { requestId, vertices: out, normals, inRegionE, settled, collisionFailure, warpMs } }, transfer);
   return true;
 }
 
 /** The collision step on the decoded body with the skeleton kept (the paper's rule for a
  * soft-tissue edit; in the model view the skeleton code alone defines the skeleton, so it is
  * kept for every edit, and the bones, which follow it, still move with the skeleton only): the
- * skin pushed out over the wrap, then measured again. Null when nothing moved. */
-async function settleCollisions(state: LoadedState, requestId: number, skin: Float32Array, wrap: Float32Array): Promise<SettledBody | null> {
+ * skin pushed out over the wrap, then measured again. `settled` is null when nothing moved or
+ * the step failed; `collisionFailure` then says why it failed. */
+async function settleCollisions(state: LoadedState, requestId: number, skin: Float32Array, wrap: Float32Array):
+  Promise<{ settled: SettledBody | null; collisionFailure: string | null }> {
   const started = performance.now();
   const response = await collisionStep(state, skin, wrap);
-  if (!response || pendingDecode || loaded !== state) return null;
-  if (response.type === 'failed') {
-    // A failed post-processing step leaves the decoded body as it is; it is not a model error.
-    console.warn(`the collision step failed, the decoded skin is shown: ${response.message}`);
-    return null;
-  }
+  if (!response || pendingDecode || loaded !== state) return { settled: null, collisionFailure: null };
+  // A failed post-processing step leaves the decoded body as it is; it is not a model error,
+  // and the page says it in its status line.
+  if (response.type === 'failed') return { settled: null, collisionFailure: response.message };
   const resolvedSkin = response.skin;
   let moved = 0, maxMove = 0;
   for (let v = 0; v < state.topology.vertexCount; v++) {
@@ -278,11 +300,11 @@ async function settleCollisions(state: LoadedState, requestId: number, skin: Flo
     if (d > 0.0005) moved++;
     maxMove = Math.max(maxMove, d);
   }
-  if (maxMove === 0) return null;
+  if (maxMove === 0) return { settled: null, collisionFailure: null };
   const body = layersGeometry(resolvedSkin, wrap.slice(), state.topology, state.assets.measurements);
   const ms = performance.now() - started;
-  return { requestId, ...body, ...state.lastTimings, skinVerticesMoved: moved, skinMaxMoveMm: 1000 * maxMove,
-    wrapOutside: response.wrapOutside, collisionMs: ms, backend: response.backend };
+  return { settled: { requestId, ...body, ...state.lastTimings, skinVerticesMoved: moved, skinMaxMoveMm: 1000 * maxMove,
+    wrapOutside: response.wrapOutside, collisionMs: ms, backend: response.backend }, collisionFailure: null };
 }
 
 /** Starts the wrap decoder's worker, which takes over the wrap part once its session is ready.

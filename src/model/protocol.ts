@@ -91,6 +91,9 @@ export interface WarpedBones {
   inRegionE: Uint8Array;
   /** The body the bones belong to, when the collision step changed the decoded one. */
   settled: SettledBody | null;
+  /** Why the collision step failed for this body (the decoded body is shown as it is); null
+   * when it ran or was not asked for. */
+  collisionFailure: string | null;
   warpMs: number;
 }
 

@@ -29,6 +29,7 @@
  * (`anchored`); `finalViolations` counts those still closer than the margin, `outside` those on
  * the wrong side. */
 import { measureClearance, newClearance } from './clearance';
+import { validatePushOutInput } from './collisionInput';
 import { solidContainment } from './containment';
 import { buildSurfaceGrid, type SurfacePoint } from './surfaceQuery';
 import type { VertexAdjacency } from './meshTopology';
@@ -98,7 +99,10 @@ export interface PushOutResult {
   stats: PushOutStats;
 }
 
+/** Throws a CollisionInputError (collisionInput.ts) for an input it cannot run on, as the
+ * WebAssembly build does. */
 export function pushOutReference(input: PushOutInput, settings: PushOutSettings = PUSH_OUT_DEFAULTS): PushOutResult {
+  validatePushOutInput(input, settings);
   const { free, fixed, faces, adjacency, side } = input;
   const n = free.length / 3;
   const active = input.active ?? new Uint8Array(n).fill(1);

@@ -10,6 +10,7 @@
  * outside rather than only too close). The wrap never moves. The TypeScript reference of the WebAssembly build (src/wasm/pushout.ts,
  * `clearSkinOverWrap`), which the worker runs. */
 import { measureClearance, newClearance } from './clearance';
+import { checkMovedSkin, validateWrapClearanceInput } from './collisionInput';
 import { solidContainment } from './containment';
 import type { VertexAdjacency } from './meshTopology';
 import type { PushOutSettings } from './pushOut';
@@ -79,10 +80,13 @@ export interface WrapClearanceResult {
 }
 
 /** Moves `skin` (a copy is returned) so that no active vertex of `wrap` is outside it or
- * within the margin; `faces` is the closed skin's triangulation. */
+ * within the margin; `faces` is the closed skin's triangulation. Throws a CollisionInputError
+ * (collisionInput.ts) for an input it cannot run on, and for a skin moved beyond what its grids
+ * handle, at the same round as the WebAssembly build. */
 export function clearSkinOverWrap(skin: Float32Array, wrap: Float32Array, faces: Uint32Array, active: Uint8Array,
   adjacency: VertexAdjacency,
   settings: Pick<PushOutSettings, 'marginM' | 'toleranceM' | 'cellSizeM' | 'containmentCellM'>): WrapClearanceResult {
+  validateWrapClearanceInput(skin, wrap, faces, active, adjacency, settings);
   const n = skin.length / 3;
   const out = skin.slice();
   const need = new Float64Array(n);
@@ -92,6 +96,7 @@ export function clearSkinOverWrap(skin: Float32Array, wrap: Float32Array, faces:
   const clearance = newClearance();
   const stats: WrapClearanceStats = { initialViolations: 0, finalViolations: 0, outside: 0, rounds: 0 };
   for (let round = 0; ; round++) {
+    if (round > 0) checkMovedSkin(out, faces, settings, round);
     const solid = solidContainment(out, faces, settings.containmentCellM);
     const grid = buildSurfaceGrid(out, faces, settings.cellSizeM, settings.marginM);
     need.fill(0);

@@ -15,6 +15,13 @@ const PROJECTION_PASSES: i32 = 8;
 const ANCHOR_STEPS: i32 = 4;
 const NEIGHBOR_PASSES: i32 = 4;
 const MAX_CELLS: i32 = 1 << 21;
+// The limits of src/postprocess/collisionInput.ts (MAX_GRID_CELLS, MAX_GRID_ENTRIES,
+// MAX_AXIS_CELLS), which the JS side checks before every call: a grid sized past them here is a
+// bug or a raw call that skipped the checks, and aborts (the JS side then discards this instance)
+// rather than write past a buffer.
+const MAX_GRID_CELLS: f64 = <f64>(1 << 22);
+const MAX_GRID_ENTRIES: i64 = 1 << 22;
+const MAX_AXIS_CELLS: f64 = <f64>(1 << 21);
 
 let n: i32 = 0;
 let faceCount: i32 = 0;
@@ -173,12 +180,15 @@ function buildGrid(size0: f64, margin: f64): void {
     dimX = max<i32>(1, <i32>Math.ceil((hx + margin - originX) / size));
     dimY = max<i32>(1, <i32>Math.ceil((hy + margin - originY) / size));
     dimZ = max<i32>(1, <i32>Math.ceil((hz + margin - originZ) / size));
-    if (<i64>dimX * <i64>dimY * <i64>dimZ <= <i64>MAX_CELLS) break;
+    // In floating point, as surfaceQuery.ts counts: exact below 2^53, and no 64-bit wrap for
+    // the huge first tries that a tiny cell size gives.
+    if (<f64>dimX * <f64>dimY * <f64>dimZ <= <f64>MAX_CELLS) break;
     size *= 1.5;
   }
   cellSize = size;
   const cells = dimX * dimY * dimZ;
   for (let c = 0; c <= cells; c++) unchecked(cellStart[c] = 0);
+  let entries: i64 = 0;
   for (let t = 0; t < faceCount; t++) {
     const a = 3 * <i32>unchecked(faces[3 * t]), b = 3 * <i32>unchecked(faces[3 * t + 1]), c = 3 * <i32>unchecked(faces[3 * t + 2]);
     for (let k = 0; k < 3; k++) {
@@ -189,6 +199,12 @@ function buildGrid(size0: f64, margin: f64): void {
       unchecked(range[6 * t + k] = cellRange(lo, origin, size, dim));
       unchecked(range[6 * t + 3 + k] = cellRange(hi, origin, size, dim));
     }
+    entries += <i64>(unchecked(range[6 * t + 3]) - unchecked(range[6 * t]) + 1) * <i64>(unchecked(range[6 * t + 4]) - unchecked(range[6 * t + 1]) + 1)
+      * <i64>(unchecked(range[6 * t + 5]) - unchecked(range[6 * t + 2]) + 1);
+  }
+  // The counts below are 32-bit: checked before they could wrap.
+  if (entries > MAX_GRID_ENTRIES) abort('collision grid too large');
+  for (let t = 0; t < faceCount; t++) {
     for (let z = unchecked(range[6 * t + 2]); z <= unchecked(range[6 * t + 5]); z++)
       for (let y = unchecked(range[6 * t + 1]); y <= unchecked(range[6 * t + 4]); y++)
         for (let xx = unchecked(range[6 * t]); xx <= unchecked(range[6 * t + 3]); xx++) unchecked(cellStart[(z * dimY + y) * dimX + xx + 1]++);
@@ -381,12 +397,16 @@ function buildAxisGrid(axis: i32): void {
     loU = Math.min(loU, <f64>unchecked(fixed[i + u])); hiU = Math.max(hiU, <f64>unchecked(fixed[i + u]));
     loV = Math.min(loV, <f64>unchecked(fixed[i + v])); hiV = Math.max(hiV, <f64>unchecked(fixed[i + v]));
   }
-  const dimU = max<i32>(1, <i32>Math.ceil((hiU - loU) / solidCell) + 1);
-  const dimV = max<i32>(1, <i32>Math.ceil((hiV - loV) / solidCell) + 1);
+  // Sized in floating point first: the 32-bit cell count must not wrap.
+  const spanU = Math.max(1, Math.ceil((hiU - loU) / solidCell) + 1);
+  const spanV = Math.max(1, Math.ceil((hiV - loV) / solidCell) + 1);
+  if (!(spanU * spanV <= MAX_GRID_CELLS)) abort('inside-test grid too large');
+  const dimU = <i32>spanU, dimV = <i32>spanV;
   const cells = dimU * dimV;
   if (unchecked(axisStart[axis]).length < cells + 1) unchecked(axisStart[axis] = new Int32Array(cells + 1));
   const start = unchecked(axisStart[axis]);
   for (let c = 0; c <= cells; c++) unchecked(start[c] = 0);
+  let entries: i64 = 0;
   for (let t = 0; t < solidCount; t++) {
     let minU = Infinity, maxU = -Infinity, minV = Infinity, maxV = -Infinity;
     for (let k = 0; k < 3; k++) {
@@ -399,6 +419,12 @@ function buildAxisGrid(axis: i32): void {
     unchecked(solidRange[r + 1] = min<i32>(dimU - 1, <i32>Math.floor((maxU - loU) / solidCell)));
     unchecked(solidRange[r + 2] = <i32>Math.floor((minV - loV) / solidCell));
     unchecked(solidRange[r + 3] = min<i32>(dimV - 1, <i32>Math.floor((maxV - loV) / solidCell)));
+    entries += <i64>max<i32>(0, unchecked(solidRange[r + 1]) - unchecked(solidRange[r]) + 1)
+      * <i64>max<i32>(0, unchecked(solidRange[r + 3]) - unchecked(solidRange[r + 2]) + 1);
+  }
+  if (entries > MAX_GRID_ENTRIES) abort('inside-test grid too large');
+  for (let t = 0; t < solidCount; t++) {
+    const r = 4 * t;
     for (let b = unchecked(solidRange[r + 2]); b <= unchecked(solidRange[r + 3]); b++)
       for (let a = unchecked(solidRange[r]); a <= unchecked(solidRange[r + 1]); a++) unchecked(start[b * dimU + a + 1]++);
   }
@@ -781,19 +807,93 @@ function spreadMoves(rings: i32): void {
   }
 }
 
+/** `checkMovedSkin` of src/postprocess/collisionInput.ts (finite coordinates, and its
+ * `gridProblem`: the grids sized as buildGrid and buildAxisGrid size them, to the cell) on the
+ * layer at fixedPtr: true when its grids fit the limits. The JS side runs those checks before a
+ * call; the wrap clearance runs this one on the skin it moved, where the oracle runs its own. */
+function gridBudgetOk(cellSize0: f64, margin: f64): bool {
+  for (let i = 0; i < 3 * n; i++) {
+    const value = <f64>unchecked(fixed[i]);
+    if (value - value != 0) return false;
+  }
+  let lx = Infinity, ly = Infinity, lz = Infinity, hx = -Infinity, hy = -Infinity, hz = -Infinity;
+  for (let i = 0; i < 3 * n; i += 3) {
+    const px = <f64>unchecked(fixed[i]), py = <f64>unchecked(fixed[i + 1]), pz = <f64>unchecked(fixed[i + 2]);
+    if (px < lx) lx = px; if (px > hx) hx = px;
+    if (py < ly) ly = py; if (py > hy) hy = py;
+    if (pz < lz) lz = pz; if (pz > hz) hz = pz;
+  }
+  const ox = lx - margin, oy = ly - margin, oz = lz - margin;
+  let sx = Math.max(1, Math.ceil((hx + margin - ox) / cellSize0));
+  let sy = Math.max(1, Math.ceil((hy + margin - oy) / cellSize0));
+  let sz = Math.max(1, Math.ceil((hz + margin - oz) / cellSize0));
+  if (sx > MAX_AXIS_CELLS || sy > MAX_AXIS_CELLS || sz > MAX_AXIS_CELLS) return false;
+  let size = cellSize0;
+  while (true) {
+    sx = Math.max(1, Math.ceil((hx + margin - ox) / size));
+    sy = Math.max(1, Math.ceil((hy + margin - oy) / size));
+    sz = Math.max(1, Math.ceil((hz + margin - oz) / size));
+    if (sx * sy * sz <= <f64>MAX_CELLS) break;
+    size *= 1.5;
+  }
+  const gx = <i32>sx, gy = <i32>sy, gz = <i32>sz;
+  let entries: f64 = 0;
+  for (let t = 0; t < faceCount; t++) {
+    const a = 3 * <i32>unchecked(faces[3 * t]), b = 3 * <i32>unchecked(faces[3 * t + 1]), c = 3 * <i32>unchecked(faces[3 * t + 2]);
+    let cells: f64 = 1;
+    for (let k = 0; k < 3; k++) {
+      const p = <f64>unchecked(fixed[a + k]), q = <f64>unchecked(fixed[b + k]), r = <f64>unchecked(fixed[c + k]);
+      const lo = min<f64>(min<f64>(p, q), r), hi = max<f64>(max<f64>(p, q), r);
+      const origin = k == 0 ? ox : k == 1 ? oy : oz;
+      const dim = k == 0 ? gx : k == 1 ? gy : gz;
+      cells *= <f64>(cellRange(hi, origin, size, dim) - cellRange(lo, origin, size, dim) + 1);
+    }
+    entries += cells;
+  }
+  if (entries > <f64>MAX_GRID_ENTRIES) return false;
+  for (let axis = 0; axis < 3; axis++) {
+    const u = (axis + 1) % 3, v = (axis + 2) % 3;
+    let loU = Infinity, loV = Infinity, hiU = -Infinity, hiV = -Infinity;
+    for (let i = 0; i < 3 * n; i += 3) {
+      loU = Math.min(loU, <f64>unchecked(fixed[i + u])); hiU = Math.max(hiU, <f64>unchecked(fixed[i + u]));
+      loV = Math.min(loV, <f64>unchecked(fixed[i + v])); hiV = Math.max(hiV, <f64>unchecked(fixed[i + v]));
+    }
+    const dimU = Math.max(1, Math.ceil((hiU - loU) / solidCell) + 1);
+    const dimV = Math.max(1, Math.ceil((hiV - loV) / solidCell) + 1);
+    if (dimU * dimV > MAX_GRID_CELLS) return false;
+    let solidEntries: f64 = 0;
+    for (let t = 0; t < solidCount; t++) {
+      let minU = Infinity, maxU = -Infinity, minV = Infinity, maxV = -Infinity;
+      for (let k = 0; k < 3; k++) {
+        const p = 3 * <i32>unchecked(solidFaces[3 * t + k]);
+        minU = Math.min(minU, <f64>unchecked(fixed[p + u])); maxU = Math.max(maxU, <f64>unchecked(fixed[p + u]));
+        minV = Math.min(minV, <f64>unchecked(fixed[p + v])); maxV = Math.max(maxV, <f64>unchecked(fixed[p + v]));
+      }
+      const spanU = Math.min(dimU - 1, Math.floor((maxU - loU) / solidCell)) - Math.floor((minU - loU) / solidCell) + 1;
+      const spanV = Math.min(dimV - 1, Math.floor((maxV - loV) / solidCell)) - Math.floor((minV - loV) / solidCell) + 1;
+      solidEntries += Math.max(0, spanU) * Math.max(0, spanV);
+    }
+    if (solidEntries > <f64>MAX_GRID_ENTRIES) return false;
+  }
+  return true;
+}
+
 /** The wrap side of a soft-tissue edit, the build of src/postprocess/wrapClearance.ts (its
  * oracle): the skin, written at fixedPtr over the closed triangulation at facesPtr (and the
  * same at solidFacesPtr), moves until no active wrap vertex (at freePtr) lies outside it or
  * within the margin; the wrap stays. The skin's grids are rebuilt each round, since it moves.
- * Result in `output`; rounds() and the violation counts as for the push-out. */
+ * Result in `output`; rounds() and the violation counts as for the push-out. Returns 0, or the
+ * round at which the moved skin outgrew its grids' limits (`gridBudgetOk`; the oracle throws
+ * there), with `output` left unwritten. */
 export function clearSkinOverWrap(margin: f64, tolerance: f64, cellSize0: f64, triangleCount: i32, containmentCell: f64,
-  marginRounds: i32, outsideRounds: i32, spreadRings: i32): void {
+  marginRounds: i32, outsideRounds: i32, spreadRings: i32): i32 {
   faceCount = triangleCount;
   solidCount = triangleCount;
   solidCell = containmentCell;
   statRounds = 0; statInitial = 0; statFinal = 0; statProjected = 0; statAnchored = 0; statOutside = 0; statMaxCollision = 0;
   // diag holds how far each skin vertex must move, scratch its move.
   for (let round = 0; ; round++) {
+    if (round > 0 && !gridBudgetOk(cellSize0, margin)) return round;
     computeNormals();
     buildGrid(cellSize0, margin);
     buildAxisGrid(0); buildAxisGrid(1); buildAxisGrid(2);
@@ -843,4 +943,5 @@ export function clearSkinOverWrap(margin: f64, tolerance: f64, cellSize0: f64, t
     }
   }
   for (let i = 0; i < 3 * n; i++) unchecked(output[i] = fixed[i]);
+  return 0;
 }
