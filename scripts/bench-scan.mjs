@@ -1,4 +1,4 @@
-/** The scan figures of `npm run bench` (issue 5), measured in the same page as the viewer's,
+/** The scan figures of `npm run bench`, measured in the same page as the viewer's,
  * through the app's test hook window.__tailorme.scan (src/ui/testHook.ts), i.e. the panel's
  * own flow and its workers:
  *   fit_ms            file bytes in hand → converged fit: parse, validate, units and alignment
@@ -24,7 +24,7 @@
  * Edits per example: waist −5 cm and −3 cm (soft tissue only: the wrap is kept), arm +3 cm and
  * +2 cm (skeleton: the skin is kept), and two random bodies at 2σ (skin kept). Beside the
  * figures, scan.soft_edits: wrap vertices outside the skin after 10 soft-tissue-only samples at
- * 2σ per example (the inferred skeleton kept), the case the README lists as open. */
+ * 2σ per example (the inferred skeleton kept), a case left open (docs/notes/record.md). */
 import { readFileSync } from 'node:fs';
 
 const median = (values) => {

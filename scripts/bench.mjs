@@ -132,7 +132,7 @@ async function main() {
 
     // A slider drag: one latent (arm length) swept back and forth, each step a store edit; it
     // moves a soft-tissue latent as well, so both decoder parts run. `until`: 'drawn' (the layers
-    // in the buffers, the issue's figure) or 'readouts' (the readouts shown too); `softOnly`:
+    // in the buffers, the decode figure) or 'readouts' (the readouts shown too); `softOnly`:
     // the soft-tissue latent alone, an edit whose wrap the worker keeps.
     const sweep = (rendering, until = 'drawn', softOnly = false) => page.evaluate(async ({ count, rendering, until, softOnly }) => {
       const hook = window.__tailorme;

@@ -23,11 +23,10 @@ SEXES = ("female", "male")
 @dataclasses.dataclass(frozen=True)
 class BuildConfig:
     subjects: int = 100  # per sex: 59 training skeletons x 59 tissues = 3,481 pairs (8:1:1 of pairs)
-    # 3,000 steps (2,000 until 21 December, then 1,600 to fit 120 min at 2.3-2.7 s a step on
-    # one core): since the decoder's up-sampling and spiral sums run as sparse products
-    # (model/sparse_maps.py) and each encoder conv only at its kept vertices, the build's runs
-    # (both sexes side by side) made 3.9 steps/s over the first 400 steps and 2.0 over all
-    # 3,000 with the consistency phase (0.52 and 0.39 before).
+    # 3,000 steps fit the 120-minute build because the decoder's up-sampling and spiral sums
+    # run as sparse products (model/sparse_maps.py) and each encoder conv only at its kept
+    # vertices: with both sexes side by side the build made 3.9 steps/s over the first 400
+    # steps and 2.0 over all 3,000 with the consistency phase (0.52 and 0.39 with gathers).
     steps: int = 3000
     consistency_weight: float = 0.5  # train.TrainConfig: the measurement-consistency phase
     consistency_from_step: int = 600
@@ -38,19 +37,19 @@ class BuildConfig:
     # best checkpoint and fine-tuned with the consistency term on (runs/<sex>-shaped/); its
     # best checkpoint is the one evaluated and exported. False: the first stage's.
     measurement_blendshapes: bool = True
-    shape_steps: int = 500  # 300 until 21 December (its tapes' error still fell at 300)
+    shape_steps: int = 500  # the tapes' error still fell at 300 steps
     shape_lr: float = 5e-5  # a fresh Adam
     # The blendshapes' fields on hierarchy level 2 (~830 skin vertices), at 12 x lr, and lr
     # falling linearly from the first step to 10 % by the last. On 150 validation codes the
     # tapes' error at ±3 cm fell 5.77 / 7.10 -> 5.10 / 6.07 mm against level 1, 4 x and a
-    # constant lr, at ae 3.80 / 3.67 -> 3.84 / 3.70 mm (docs/notes/model.md, 20 December).
+    # constant lr, at ae 3.80 / 3.67 -> 3.84 / 3.70 mm (docs/notes/model.md).
     blendshape_level: int = 2
     shape_lr_decay_from_step: int | None = 0
     blendshape_lr_scale: float = 12.0
     # L_C's moves of the measurement inputs in the second stage, δ ~ U(±this) m: wider than the
     # ±3 cm that `evaluate` asks for, so that ±3 cm lies inside the trained range rather than
     # at its edge. Test-split measurement error 5.63 / 5.94 -> 4.85 / 4.73 mm against ±3 cm,
-    # validation reconstruction unchanged (docs/notes/model.md, 20 December).
+    # validation reconstruction unchanged (docs/notes/model.md).
     shape_consistency_change_m: float = 0.045
     # The second stage takes the arm-length input out of the spiral decoders and lets it act
     # through its blendshape on the arm alone (model.network.ModelConfig.local_arm_length).

@@ -12,9 +12,9 @@ class PopulationConfig:
     # Morphological age in years, fixed: anny's stature still grows with its age phenotype, and
     # the paper's CAESAR subjects are adults (18-65). 35 years maps to anny age 0.792.
     age_years: float = 35.0
-    # Stature range per sex, meters (the issue asks for about 1.50-1.95 m overall).
+    # Stature range per sex, meters (about 1.50-1.95 m overall).
     stature_range_m: tuple[float, float] | None = None
-    # BMI window in which a soft tissue is accepted on the template skeleton (issue: 17-40).
+    # BMI window in which a soft tissue is accepted on the template skeleton (17-40).
     bmi_range: tuple[float, float] = (17.0, 40.0)
 
     def stature_range(self) -> tuple[float, float]:
@@ -27,7 +27,7 @@ class PopulationConfig:
 class WrapConfig:
     # Gap between the bones and the wrap, meters: the wrap envelops the bones, not touches them.
     bone_margin_m: float = 0.0015
-    # Tissue the wrap keeps under the innermost skin of its skeleton, meters (issue: >= 2 mm).
+    # Tissue the wrap keeps under the innermost skin of its skeleton, meters (at least 2 mm).
     min_tissue_m: float = 0.004
     # Laplacian smoothing steps of the depth field (each clamped to the limits).
     smoothing_iterations: int = 30

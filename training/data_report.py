@@ -1,6 +1,6 @@
 """`python -m training data-report`: builds the layered data of one sex and measures it.
 
-Every figure of the training-data issue is computed here from the data itself; nothing is
+Every figure of the training-data report is computed here from the data itself; nothing is
 tuned toward a threshold. Writes DIR/data-report-<sex>.json and PNG figures.
 """
 from __future__ import annotations

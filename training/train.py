@@ -56,7 +56,7 @@ class TrainConfig:
     # This fraction of those codes are not the batch's own but mixes z_a + α (z_b - z_a),
     # α ~ U(0, 1), of two batch codes (detached): codes between the training bodies, where
     # unseen bodies' codes lie. The training codes' own L_C fell to 3.3 mm while the
-    # validation's stayed at 5.8 (stage 2 of 17 December): the decoder honoured the inputs at
+    # validation's stayed at 5.8 (a second stage without mixes): the decoder honoured the inputs at
     # the 59 x 59 training codes only. Mixes ask the same of the space between them.
     consistency_mixed_fraction: float = 0.0
     # Learning-rate decay (not in the paper, which keeps lr constant): from this step on, lr

@@ -21,7 +21,7 @@ export interface OrtRuntime {
  * otherwise one thread, whatever was asked (with a note saying so). Asked for with
  * `?threads=N` in the page's address; by default ORT's own rule, half the cores (at most 4),
  * which gives one thread on the 2-core bench machine, where two were measured slower for this
- * graph: its ~100 small kernels each pay a pthread wake-up (README, "Decode speed"). */
+ * graph: its ~100 small kernels each pay a pthread wake-up (docs/notes/record.md, "Decode speed"). */
 export function ortRuntime(requested: number | null, isolated: boolean, cores: number): OrtRuntime {
   const available = Math.max(1, cores);
   const wanted = Math.max(1, Math.min(requested ?? Math.ceil(available / 2), available, 4));

@@ -8,7 +8,7 @@
  * head (a uniform move of the neck moves the scan's head rigidly along).
  * The matrix depends on the triangulation only, so the export factorizes it once
  * (training/export/head_stitch.py, the bundle's head_stitch.json) and each edit is
- * back-substitution, as the issue asks. */
+ * back-substitution. */
 import type { HeadStitchJson } from '../model/bundleTypes';
 import { decodeFloat32, decodeFloat64, decodeInt32, decodeUint16 } from '../geometry/base64';
 import type { VertexAdjacency } from './meshTopology';

@@ -29,8 +29,8 @@ export const CLEARANCE_ROUNDS = 6;
 /** Rounds allowed while a wrap vertex is still outside the skin (not only within the margin):
  * on 20 soft-tissue-only 2σ samples from the mean female code six rounds left 27 outside in 11
  * bodies, up to twelve 11 in 5 (a one-off). With the fold rule below, twelve rounds left 1
- * outside in 1 of 52 soft-tissue-only bodies (16 at 1σ, 10 at 2σ, each sex) of the 17 December
- * bundle, and 1 in 1 of 52 of the level-2 bundle; without it 85 in 5 and 52 in 8 (a one-off replay
+ * outside in 1 of 52 soft-tissue-only bodies (16 at 1σ, 10 at 2σ, each sex) of a bundle with
+ * level-1 blendshapes, and 1 in 1 of 52 of the level-2 bundle; without it 85 in 5 and 52 in 8 (a one-off replay
  * of the bodies the app decoded). */
 export const CLEARANCE_ROUNDS_OUTSIDE = 12;
 /** Rings of skin neighbours that follow a moved vertex; ring r moves by the smoothstep taper

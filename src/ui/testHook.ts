@@ -36,7 +36,7 @@ export interface TailorMeTestHook {
   /** Pauses drawing (geometry buffers are still updated) so decodes are timed apart from it. */
   pauseRendering(paused: boolean): void;
   info(): { sex: string; bytesFetched: number; threads: number; threadsNote: string; firstBodyMs: number | null; decodes: number; framesRendered: number };
-  /** The Fit-a-scan panel (issue 5), for the benchmark and end-to-end tests. */
+  /** The Fit-a-scan panel, for the benchmark and end-to-end tests. */
   scan: ScanTestHook;
 }
 

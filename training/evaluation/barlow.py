@@ -10,7 +10,7 @@ r = n - 1 dimensions, so R (d x d, unit diagonal, positive semi-definite) has ra
 and ||R||_F² = Σ λ² ≥ (Σ λ)² / r = d² / r. Its off-diagonal entries then have
 rms ≥ sqrt((d / r - 1) / (d - 1)) whenever d > r. The same holds for the soft part and tissues.
 The test split holds 21 subjects per sex, so 48 latents cannot get below 0.173 there: the
-issue's ≤ 0.1 is out of reach of any encoder on this split (it needs n ≥ 34), while on the
+target of ≤ 0.1 is out of reach of any encoder on this split (it needs n ≥ 34), while on the
 59 training subjects the floor is 0.
 
 The floor is what a code fitted to the split itself could show. A code that is decorrelated

@@ -1,4 +1,4 @@
-"""The JSON files of the bundle besides the ONNX graphs (the asset contract in README.md).
+"""The JSON files of the bundle besides the ONNX graphs (the asset contract in docs/notes/record.md).
 
 Arrays travel as little-endian base64 (``*_f32_base64``, ``*_f64_base64``, ``*_i32_base64``,
 ``*_u8_base64``) so that one ``fetch`` + ``atob`` gives a typed array without parsing numbers.

@@ -9,7 +9,7 @@ graph is one gather and two small matrix products.
 
 The ridge fit learns the autoencoder's *encoder* codes, and those are not the codes that fit a
 new skin best: on the female test split they decode to 4.2 mm (Eq. 10; a one-off check) where
-an lr-0.02 fit reached 2.3 mm (the reports up to 21 December). So the ridge weights are then refined through the frozen decoder on the L1
+an lr-0.02 fit reached 2.3 mm (docs/notes/model.md). So the ridge weights are then refined through the frozen decoder on the L1
 distance of the decoded sample to the training sample, skin and skeleton wrap
 (``refine_skin_encoder``; amortized fitting). The graph stays the same; only its weights and
 bias change. The refinement costs minutes, so ``skin_encoder_for`` caches it, keyed by the
@@ -41,8 +41,8 @@ class SkinEncoderConfig:
     components: int = 64  # PCA components of the level's skin
     ridge: float = 1e-3  # ridge weight, relative to the mean PCA variance
     # Refinement through the frozen decoder (0 steps: the ridge fit alone).
-    # 1,500 (750 in the build of 21 December, when it took 13 min a sex; the decoder's sparse
-    # products make it several times faster now).
+    # 1,500: with the decoder's sparse products a step is several times cheaper than with
+    # gathers (750 took 13 min a sex with them).
     refine_steps: int = 1500
     refine_batch: int = 32
     # Refine against both layers (the decoded skin and skeleton wrap against the training

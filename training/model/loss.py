@@ -21,10 +21,10 @@ C (Eq. 4): by default (``barlow_correlation="standardized"``) the cross-correlat
 batch-standardized latents, each column minus its batch mean and divided by its batch std,
 as the original Barlow Twins does; C_ij = (1/BS) Σ_b a_bi b_bj of those. The paper prints C of
 the latents themselves and says it does not batch-normalize them (``"raw"``; ``python -m
-training build --barlow-correlation raw``). A build with it on 15 December (same data, steps and
+training build --barlow-correlation raw``). A build with it (same data, steps and
 seeds) came out worse on every figure that moved, female / male: autoencoder 4.33 / 4.50 vs
 4.08 / 4.10 mm, fit 3.32 / 3.57 vs 3.08 / 3.05 mm, measurement error 11.8 / 15.4 vs 8.8 / 10.0 mm
-(README, "Barlow Twins C"). So the default deviates, on purpose.
+(docs/notes/record.md, "Barlow Twins C"). So the default deviates, on purpose.
 """
 from __future__ import annotations
 
@@ -43,8 +43,8 @@ STD_EPS = 1e-5  # keeps a constant latent column finite (its C entries are then 
 
 @dataclasses.dataclass(frozen=True)
 class LossConfig:
-    # Paper: 0.52 female, 0.42 male. 0.47 until 21 December left the test split's Barlow
-    # diagonal at 0.896 / 0.905 (female / male) against the issue's 0.9; hence the range's top.
+    # Paper: 0.52 female, 0.42 male. 0.47 left the test split's Barlow diagonal at 0.896 /
+    # 0.905 (female / male) against the 0.9 aimed for; hence the range's top.
     beta: float = 0.52
     lam: float = 0.033  # paper: 0.023 female, 0.043 male (off-diagonal weight λ)
     reconstruction: str = "mm"  # "mm" or "normalized" (see the module docstring)

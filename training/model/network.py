@@ -37,7 +37,7 @@ The finest level dominates (13 k vertices x 64 samples): its encoder conv gather
 3 input coordinates (gather-first) and needs no input gradient; its decoder conv maps
 channels[0] -> 3 linear-first; so channels[0] sets most of the cost.
 
-Since 21 December (the table above is from before): each encoder conv is evaluated only at
+Beyond the table above (measured with full convs and gathers): each encoder conv is evaluated only at
 the vertices its level's down-sampling keeps (same function, a quarter of the rows), and in
 torch eager the decoder's up-sampling + conv run as sparse products (``use_sparse_products``,
 sparse_maps.py). One Adam step of the default, 1 thread, batch 64, with the consistency term:

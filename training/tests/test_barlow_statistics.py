@@ -55,4 +55,4 @@ def test_independent_latents_sit_above_the_floor_and_fall_with_the_subjects():
     assert offdiagonal_rms_floor(48, 21) < few
     assert few == pytest.approx(np.sqrt(1 / 20), rel=0.1)
     assert many < few
-    assert many > 0.1  # 100 test subjects are still not enough for the 0.1
+    assert many > 0.1  # 100 test subjects are still not enough for an off-diagonal of 0.1
