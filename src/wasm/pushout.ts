@@ -166,7 +166,13 @@ function cellRange(value: f64, origin: f64, size: f64, dim: i32): i32 {
   return min<i32>(dim - 1, max<i32>(0, <i32>Math.floor((value - origin) / size)));
 }
 
-function buildGrid(size0: f64, margin: f64): void {
+/** The closest-point grid over the fixed layer: its origin, cell counts and cell size (the
+ * grid globals, the cell grown by 1.5× until the cells fit MAX_CELLS) and each triangle's cell
+ * range (range). Returns the triangle-in-cell entries it would hold, or -1 when an axis alone
+ * exceeds MAX_AXIS_CELLS at the first size. Counted in floating point, as surfaceQuery.ts
+ * counts: exact below 2^53, no 64-bit wrap for the huge first tries a tiny cell size gives.
+ * Shared by the build and by the budget check between wrap-clearance rounds. */
+function measureGrid(size0: f64, margin: f64): f64 {
   let lx = Infinity, ly = Infinity, lz = Infinity, hx = -Infinity, hy = -Infinity, hz = -Infinity;
   for (let i = 0; i < 3 * n; i += 3) {
     const px = <f64>unchecked(fixed[i]), py = <f64>unchecked(fixed[i + 1]), pz = <f64>unchecked(fixed[i + 2]);
@@ -176,19 +182,19 @@ function buildGrid(size0: f64, margin: f64): void {
   }
   originX = lx - margin; originY = ly - margin; originZ = lz - margin;
   let size = size0;
-  while (true) {
-    dimX = max<i32>(1, <i32>Math.ceil((hx + margin - originX) / size));
-    dimY = max<i32>(1, <i32>Math.ceil((hy + margin - originY) / size));
-    dimZ = max<i32>(1, <i32>Math.ceil((hz + margin - originZ) / size));
-    // In floating point, as surfaceQuery.ts counts: exact below 2^53, and no 64-bit wrap for
-    // the huge first tries that a tiny cell size gives.
-    if (<f64>dimX * <f64>dimY * <f64>dimZ <= <f64>MAX_CELLS) break;
+  let sx = Math.max(1, Math.ceil((hx + margin - originX) / size));
+  let sy = Math.max(1, Math.ceil((hy + margin - originY) / size));
+  let sz = Math.max(1, Math.ceil((hz + margin - originZ) / size));
+  if (!(sx <= MAX_AXIS_CELLS && sy <= MAX_AXIS_CELLS && sz <= MAX_AXIS_CELLS)) return -1;
+  while (sx * sy * sz > <f64>MAX_CELLS) {
     size *= 1.5;
+    sx = Math.max(1, Math.ceil((hx + margin - originX) / size));
+    sy = Math.max(1, Math.ceil((hy + margin - originY) / size));
+    sz = Math.max(1, Math.ceil((hz + margin - originZ) / size));
   }
+  dimX = <i32>sx; dimY = <i32>sy; dimZ = <i32>sz;
   cellSize = size;
-  const cells = dimX * dimY * dimZ;
-  for (let c = 0; c <= cells; c++) unchecked(cellStart[c] = 0);
-  let entries: i64 = 0;
+  let entries: f64 = 0;
   for (let t = 0; t < faceCount; t++) {
     const a = 3 * <i32>unchecked(faces[3 * t]), b = 3 * <i32>unchecked(faces[3 * t + 1]), c = 3 * <i32>unchecked(faces[3 * t + 2]);
     for (let k = 0; k < 3; k++) {
@@ -199,11 +205,18 @@ function buildGrid(size0: f64, margin: f64): void {
       unchecked(range[6 * t + k] = cellRange(lo, origin, size, dim));
       unchecked(range[6 * t + 3 + k] = cellRange(hi, origin, size, dim));
     }
-    entries += <i64>(unchecked(range[6 * t + 3]) - unchecked(range[6 * t]) + 1) * <i64>(unchecked(range[6 * t + 4]) - unchecked(range[6 * t + 1]) + 1)
-      * <i64>(unchecked(range[6 * t + 5]) - unchecked(range[6 * t + 2]) + 1);
+    entries += <f64>(unchecked(range[6 * t + 3]) - unchecked(range[6 * t]) + 1) * <f64>(unchecked(range[6 * t + 4]) - unchecked(range[6 * t + 1]) + 1)
+      * <f64>(unchecked(range[6 * t + 5]) - unchecked(range[6 * t + 2]) + 1);
   }
+  return entries;
+}
+
+function buildGrid(size0: f64, margin: f64): void {
   // The counts below are 32-bit: checked before they could wrap.
-  if (entries > MAX_GRID_ENTRIES) abort('collision grid too large');
+  const entries = measureGrid(size0, margin);
+  if (entries < 0 || entries > <f64>MAX_GRID_ENTRIES) abort('collision grid too large');
+  const cells = dimX * dimY * dimZ;
+  for (let c = 0; c <= cells; c++) unchecked(cellStart[c] = 0);
   for (let t = 0; t < faceCount; t++) {
     for (let z = unchecked(range[6 * t + 2]); z <= unchecked(range[6 * t + 5]); z++)
       for (let y = unchecked(range[6 * t + 1]); y <= unchecked(range[6 * t + 4]); y++)
@@ -390,23 +403,25 @@ const axisOriginU = new Float64Array(3), axisOriginV = new Float64Array(3);
 const axisDimU = new Int32Array(3), axisDimV = new Int32Array(3);
 let solidCell: f64 = 0.005;
 
-function buildAxisGrid(axis: i32): void {
+/** The inside-test grid of `axis` over the fixed layer: its origin and cell counts (the
+ * axisGrid* globals) and each solid triangle's cell range (solidRange). Returns the
+ * triangle-in-cell entries it would hold, or -1 when its cells alone exceed MAX_GRID_CELLS;
+ * counts are taken in f64 first, so a 32-bit count cannot wrap before it is checked. Shared by
+ * the build and by the budget check between wrap-clearance rounds, so both size it alike. */
+let axisGridLoU: f64 = 0, axisGridLoV: f64 = 0, axisGridDimU: i32 = 1, axisGridDimV: i32 = 1;
+function measureAxisGrid(axis: i32): f64 {
   const u = (axis + 1) % 3, v = (axis + 2) % 3;
   let loU = Infinity, loV = Infinity, hiU = -Infinity, hiV = -Infinity;
   for (let i = 0; i < 3 * n; i += 3) {
     loU = Math.min(loU, <f64>unchecked(fixed[i + u])); hiU = Math.max(hiU, <f64>unchecked(fixed[i + u]));
     loV = Math.min(loV, <f64>unchecked(fixed[i + v])); hiV = Math.max(hiV, <f64>unchecked(fixed[i + v]));
   }
-  // Sized in floating point first: the 32-bit cell count must not wrap.
   const spanU = Math.max(1, Math.ceil((hiU - loU) / solidCell) + 1);
   const spanV = Math.max(1, Math.ceil((hiV - loV) / solidCell) + 1);
-  if (!(spanU * spanV <= MAX_GRID_CELLS)) abort('inside-test grid too large');
+  if (!(spanU * spanV <= MAX_GRID_CELLS)) return -1;
   const dimU = <i32>spanU, dimV = <i32>spanV;
-  const cells = dimU * dimV;
-  if (unchecked(axisStart[axis]).length < cells + 1) unchecked(axisStart[axis] = new Int32Array(cells + 1));
-  const start = unchecked(axisStart[axis]);
-  for (let c = 0; c <= cells; c++) unchecked(start[c] = 0);
-  let entries: i64 = 0;
+  axisGridLoU = loU; axisGridLoV = loV; axisGridDimU = dimU; axisGridDimV = dimV;
+  let entries: f64 = 0;
   for (let t = 0; t < solidCount; t++) {
     let minU = Infinity, maxU = -Infinity, minV = Infinity, maxV = -Infinity;
     for (let k = 0; k < 3; k++) {
@@ -419,10 +434,20 @@ function buildAxisGrid(axis: i32): void {
     unchecked(solidRange[r + 1] = min<i32>(dimU - 1, <i32>Math.floor((maxU - loU) / solidCell)));
     unchecked(solidRange[r + 2] = <i32>Math.floor((minV - loV) / solidCell));
     unchecked(solidRange[r + 3] = min<i32>(dimV - 1, <i32>Math.floor((maxV - loV) / solidCell)));
-    entries += <i64>max<i32>(0, unchecked(solidRange[r + 1]) - unchecked(solidRange[r]) + 1)
-      * <i64>max<i32>(0, unchecked(solidRange[r + 3]) - unchecked(solidRange[r + 2]) + 1);
+    entries += <f64>max<i32>(0, unchecked(solidRange[r + 1]) - unchecked(solidRange[r]) + 1)
+      * <f64>max<i32>(0, unchecked(solidRange[r + 3]) - unchecked(solidRange[r + 2]) + 1);
   }
-  if (entries > MAX_GRID_ENTRIES) abort('inside-test grid too large');
+  return entries;
+}
+
+function buildAxisGrid(axis: i32): void {
+  const entries = measureAxisGrid(axis);
+  if (entries < 0 || entries > <f64>MAX_GRID_ENTRIES) abort('inside-test grid too large');
+  const loU = axisGridLoU, loV = axisGridLoV, dimU = axisGridDimU, dimV = axisGridDimV;
+  const cells = dimU * dimV;
+  if (unchecked(axisStart[axis]).length < cells + 1) unchecked(axisStart[axis] = new Int32Array(cells + 1));
+  const start = unchecked(axisStart[axis]);
+  for (let c = 0; c <= cells; c++) unchecked(start[c] = 0);
   for (let t = 0; t < solidCount; t++) {
     const r = 4 * t;
     for (let b = unchecked(solidRange[r + 2]); b <= unchecked(solidRange[r + 3]); b++)
@@ -816,64 +841,11 @@ function gridBudgetOk(cellSize0: f64, margin: f64): bool {
     const value = <f64>unchecked(fixed[i]);
     if (value - value != 0) return false;
   }
-  let lx = Infinity, ly = Infinity, lz = Infinity, hx = -Infinity, hy = -Infinity, hz = -Infinity;
-  for (let i = 0; i < 3 * n; i += 3) {
-    const px = <f64>unchecked(fixed[i]), py = <f64>unchecked(fixed[i + 1]), pz = <f64>unchecked(fixed[i + 2]);
-    if (px < lx) lx = px; if (px > hx) hx = px;
-    if (py < ly) ly = py; if (py > hy) hy = py;
-    if (pz < lz) lz = pz; if (pz > hz) hz = pz;
-  }
-  const ox = lx - margin, oy = ly - margin, oz = lz - margin;
-  let sx = Math.max(1, Math.ceil((hx + margin - ox) / cellSize0));
-  let sy = Math.max(1, Math.ceil((hy + margin - oy) / cellSize0));
-  let sz = Math.max(1, Math.ceil((hz + margin - oz) / cellSize0));
-  if (sx > MAX_AXIS_CELLS || sy > MAX_AXIS_CELLS || sz > MAX_AXIS_CELLS) return false;
-  let size = cellSize0;
-  while (true) {
-    sx = Math.max(1, Math.ceil((hx + margin - ox) / size));
-    sy = Math.max(1, Math.ceil((hy + margin - oy) / size));
-    sz = Math.max(1, Math.ceil((hz + margin - oz) / size));
-    if (sx * sy * sz <= <f64>MAX_CELLS) break;
-    size *= 1.5;
-  }
-  const gx = <i32>sx, gy = <i32>sy, gz = <i32>sz;
-  let entries: f64 = 0;
-  for (let t = 0; t < faceCount; t++) {
-    const a = 3 * <i32>unchecked(faces[3 * t]), b = 3 * <i32>unchecked(faces[3 * t + 1]), c = 3 * <i32>unchecked(faces[3 * t + 2]);
-    let cells: f64 = 1;
-    for (let k = 0; k < 3; k++) {
-      const p = <f64>unchecked(fixed[a + k]), q = <f64>unchecked(fixed[b + k]), r = <f64>unchecked(fixed[c + k]);
-      const lo = min<f64>(min<f64>(p, q), r), hi = max<f64>(max<f64>(p, q), r);
-      const origin = k == 0 ? ox : k == 1 ? oy : oz;
-      const dim = k == 0 ? gx : k == 1 ? gy : gz;
-      cells *= <f64>(cellRange(hi, origin, size, dim) - cellRange(lo, origin, size, dim) + 1);
-    }
-    entries += cells;
-  }
-  if (entries > <f64>MAX_GRID_ENTRIES) return false;
+  const entries = measureGrid(cellSize0, margin);
+  if (entries < 0 || entries > <f64>MAX_GRID_ENTRIES) return false;
   for (let axis = 0; axis < 3; axis++) {
-    const u = (axis + 1) % 3, v = (axis + 2) % 3;
-    let loU = Infinity, loV = Infinity, hiU = -Infinity, hiV = -Infinity;
-    for (let i = 0; i < 3 * n; i += 3) {
-      loU = Math.min(loU, <f64>unchecked(fixed[i + u])); hiU = Math.max(hiU, <f64>unchecked(fixed[i + u]));
-      loV = Math.min(loV, <f64>unchecked(fixed[i + v])); hiV = Math.max(hiV, <f64>unchecked(fixed[i + v]));
-    }
-    const dimU = Math.max(1, Math.ceil((hiU - loU) / solidCell) + 1);
-    const dimV = Math.max(1, Math.ceil((hiV - loV) / solidCell) + 1);
-    if (dimU * dimV > MAX_GRID_CELLS) return false;
-    let solidEntries: f64 = 0;
-    for (let t = 0; t < solidCount; t++) {
-      let minU = Infinity, maxU = -Infinity, minV = Infinity, maxV = -Infinity;
-      for (let k = 0; k < 3; k++) {
-        const p = 3 * <i32>unchecked(solidFaces[3 * t + k]);
-        minU = Math.min(minU, <f64>unchecked(fixed[p + u])); maxU = Math.max(maxU, <f64>unchecked(fixed[p + u]));
-        minV = Math.min(minV, <f64>unchecked(fixed[p + v])); maxV = Math.max(maxV, <f64>unchecked(fixed[p + v]));
-      }
-      const spanU = Math.min(dimU - 1, Math.floor((maxU - loU) / solidCell)) - Math.floor((minU - loU) / solidCell) + 1;
-      const spanV = Math.min(dimV - 1, Math.floor((maxV - loV) / solidCell)) - Math.floor((minV - loV) / solidCell) + 1;
-      solidEntries += Math.max(0, spanU) * Math.max(0, spanV);
-    }
-    if (solidEntries > <f64>MAX_GRID_ENTRIES) return false;
+    const entries = measureAxisGrid(axis);
+    if (entries < 0 || entries > <f64>MAX_GRID_ENTRIES) return false;
   }
   return true;
 }
