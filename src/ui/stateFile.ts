@@ -40,14 +40,6 @@ export function parseStateFile(text: string): StateFile {
   return file as StateFile;
 }
 
-/** The code a file describes for a model's latents (missing names take the latent mean). */
-export function codeFromStateFile(file: StateFile, latents: readonly LatentInfo[]): number[] {
-  return latents.map((latent) => {
-    const value = file.latents[latent.name];
-    return typeof value === 'number' && Number.isFinite(value) ? value : latent.mean;
-  });
-}
-
 /** The state a file describes for a model's latents, unchecked (stateValidation.checkBodyState
  * checks it): a value that is not a number becomes NaN, so the check refuses the file rather
  * than quietly putting the mean in its place. Missing names take the latent mean, said in

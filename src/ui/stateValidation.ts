@@ -89,12 +89,3 @@ export function checkBodyState(candidate: StateCandidate, latents: readonly Late
   }
   return { state: { sex: candidate.sex, code: checked, densityKgPerM3: density.densityKgPerM3 }, notes };
 }
-
-/** Whether a code already lies inside the model's range (a last guard before decoding). */
-export function codeInRange(code: readonly number[], latents: readonly LatentInfo[]): boolean {
-  if (code.length !== latents.length) return false;
-  return latents.every((latent, i) => {
-    const { low, high } = latentRange(latent);
-    return Number.isFinite(code[i]) && code[i] >= low && code[i] <= high;
-  });
-}

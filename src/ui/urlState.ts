@@ -3,7 +3,7 @@
  * float32 keeps the link short (~550 characters) and the round trip exact after the first
  * encode. */
 import type { Sex } from '../model/bundleTypes';
-import { DEFAULT_DENSITY_KG_PER_M3, type BodyState } from './bodyState';
+import type { BodyState } from './bodyState';
 import type { StateCandidate } from './stateValidation';
 
 function toBase64Url(bytes: Uint8Array): string {
@@ -56,20 +56,6 @@ export function readStateHash(hash: string): HashReading {
   const densityText = params.get('density');
   const densityKgPerM3 = densityText === null ? null : densityText.trim() === '' ? NaN : Number(densityText);
   return { kind: 'state', candidate: { sex, code, densityKgPerM3 } };
-}
-
-/** The state a hash describes, or null if it describes none (missing or malformed), with
- * values as they are: for a link to show, use readStateHash and checkBodyState. */
-export function decodeStateHash(hash: string, codeLength: number): BodyState | null {
-  const reading = readStateHash(hash);
-  if (reading.kind !== 'state') return null;
-  const { sex, code, densityKgPerM3 } = reading.candidate;
-  if (code.length !== codeLength || !code.every(Number.isFinite)) return null;
-  return {
-    sex,
-    code,
-    densityKgPerM3: densityKgPerM3 !== null && Number.isFinite(densityKgPerM3) && densityKgPerM3 > 0 ? densityKgPerM3 : DEFAULT_DENSITY_KG_PER_M3,
-  };
 }
 
 /** The sex a hash asks for, before the model (and so the code length) is known. */

@@ -4,7 +4,7 @@
 import { readFileSync } from 'node:fs';
 import type { Page } from '@playwright/test';
 import type { ModelInfo } from '../../src/model/bundleTypes';
-import { codeInRange } from '../../src/ui/stateValidation';
+import { codeInRange } from '../unit/latentChecks';
 import { encodeStateHash } from '../../src/ui/urlState';
 import { expect, idle, maxAbsDifference, openApp, readouts, test } from './guard';
 
@@ -34,6 +34,25 @@ async function expectValidBody(page: Page): Promise<void> {
   const skin = await page.evaluate(() => window.__tailorme!.skinVertices());
   expect(skin.every((v) => Number.isFinite(v) && Math.abs(v) < 3)).toBe(true);
   await expect(page.locator('#collision-status')).not.toContainText('failed');
+}
+
+/** After a switch to the male model: its mean body is shown, valid, and the same layers as a
+ * fresh page of that state (one state of one model, nothing of the other mixed in). */
+async function expectMaleMeanAsFreshLoad(page: Page): Promise<void> {
+  await idle(page);
+  await page.evaluate(() => window.__tailorme!.whenBonesReady());
+  const state = await page.evaluate(() => window.__tailorme!.state());
+  expect(state.sex).toBe('male');
+  expect(state.code).toEqual(male.mean_code);
+  await expectValidBody(page);
+  const shown = await page.evaluate(() => window.__tailorme!.skinVertices());
+  const bones = await page.evaluate(() => window.__tailorme!.boneVertices());
+  await page.goto(`/${encodeStateHash(state)}`);
+  await page.waitForFunction(() => window.__tailorme !== undefined);
+  await idle(page);
+  await page.evaluate(() => window.__tailorme!.whenBonesReady());
+  expect(maxAbsDifference(await page.evaluate(() => window.__tailorme!.skinVertices()), shown)).toBeLessThan(1e-5);
+  expect(maxAbsDifference(await page.evaluate(() => window.__tailorme!.boneVertices()), bones)).toBeLessThan(1e-5);
 }
 
 const notice = (page: Page) => page.locator('#notice');
@@ -115,28 +134,12 @@ test('switching the model while a body decodes and settles shows one model\'s bo
     await new Promise((resolve) => setTimeout(resolve, 30));
   }, codes);
   await page.locator('#sex-male').check();
-  await idle(page);
-  await page.evaluate(() => window.__tailorme!.whenBonesReady());
-  const state = await page.evaluate(() => window.__tailorme!.state());
-  expect(state.sex).toBe('male');
-  expect(state.code).toEqual(male.mean_code);
-  await expectValidBody(page);
-  const shown = await page.evaluate(() => window.__tailorme!.skinVertices());
-  const bones = await page.evaluate(() => window.__tailorme!.boneVertices());
-  // A fresh page showing that state: the same layers (one state of one model, nothing mixed in).
-  await page.goto(`/${encodeStateHash(state)}`);
-  await page.waitForFunction(() => window.__tailorme !== undefined);
-  await idle(page);
-  await page.evaluate(() => window.__tailorme!.whenBonesReady());
-  expect(maxAbsDifference(await page.evaluate(() => window.__tailorme!.skinVertices()), shown)).toBeLessThan(1e-5);
-  expect(maxAbsDifference(await page.evaluate(() => window.__tailorme!.boneVertices()), bones)).toBeLessThan(1e-5);
+  await expectMaleMeanAsFreshLoad(page);
 });
 
 test('switching the model while a scan is fitted drops the fit with a message and shows the other model\'s own body', async ({ page }) => {
   test.setTimeout(180_000);
-  await openApp(page);
-  const panel = page.locator('.scan-panel');
-  await panel.scrollIntoViewIfNeeded();
+  const panel = await openScanPanel(page);
   await expect(panel.getByRole('button', { name: 'Try an example' })).toBeEnabled();
   // The fit starts (the example is read, the fit graphs load); a second file meanwhile is
   // said to be waiting, not silently dropped; then the switch, before the fit can end.
@@ -150,17 +153,7 @@ test('switching the model while a scan is fitted drops the fit with a message an
   await page.locator('#sex-male').check();
   await expect(panel.locator('.scan-error')).toContainText('was stopped and dropped: the model was switched from female to male', { timeout: 60_000 });
   await expect(panel.locator('.scan-result')).toBeHidden();
-  await idle(page);
-  await page.evaluate(() => window.__tailorme!.whenBonesReady());
-  const state = await page.evaluate(() => window.__tailorme!.state());
-  expect(state.sex).toBe('male');
-  expect(state.code).toEqual(male.mean_code);
-  await expectValidBody(page);
-  const height = (await readouts(page)).heightCm;
-  await page.goto(`/${encodeStateHash(state)}`);
-  await page.waitForFunction(() => window.__tailorme !== undefined);
-  await idle(page);
-  expect(Math.abs((await readouts(page)).heightCm - height)).toBeLessThan(0.05);
+  await expectMaleMeanAsFreshLoad(page);
 });
 
 /** The example scan's vertex lines, and the rest of the file (faces), for moved copies. */

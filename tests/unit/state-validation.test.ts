@@ -2,13 +2,14 @@
  * the hostile values users sent (50, −1e6, 3.4e38, 1e308, NaN, a code of the wrong length, a
  * density of −5, 0 or 1e308) are refused or clamped, and each is said in a sentence. */
 import { describe, expect, it } from 'vitest';
-import { checkBodyState, codeInRange, DENSITY_RANGE_KG_PER_M3 } from '../../src/ui/stateValidation';
+import { checkBodyState, DENSITY_RANGE_KG_PER_M3 } from '../../src/ui/stateValidation';
 import { encodeStateHash, readStateHash } from '../../src/ui/urlState';
 import { candidateFromStateFile, parseStateFile, toStateFile } from '../../src/ui/stateFile';
 import { describeFitQuality } from '../../src/ui/fitQuality';
 import { latentRange, LATENT_LIMIT_SIGMAS } from '../../src/model/latentSpace';
 import type { LatentInfo } from '../../src/model/bundleTypes';
 import { readBundleJson } from './bundleFiles';
+import { codeInRange } from './latentChecks';
 
 const latents: LatentInfo[] = Array.from({ length: 103 }, (_, i) => ({
   index: i, name: `latent_${i}`, group: i < 51 ? 'skeleton' : 'soft', kind: 'learned',

@@ -1,8 +1,8 @@
 import { describe, expect, it } from 'vitest';
 import { BodyStore } from '../../src/ui/bodyStore';
 import { UndoHistory } from '../../src/ui/history';
-import { decodeStateHash, encodeStateHash } from '../../src/ui/urlState';
-import { codeFromStateFile, parseStateFile, toStateFile } from '../../src/ui/stateFile';
+import { encodeStateHash, readStateHash } from '../../src/ui/urlState';
+import { candidateFromStateFile, parseStateFile, toStateFile } from '../../src/ui/stateFile';
 import type { BodyState } from '../../src/ui/bodyState';
 import type { LatentInfo } from '../../src/model/bundleTypes';
 import { centimetersToCode, codeToCentimeters, sampleCode, seededUniform } from '../../src/model/latentSpace';
@@ -19,17 +19,18 @@ describe('URL state', () => {
   it('round-trips sex, density and code', () => {
     const state: BodyState = { sex: 'male', code: meanCode.map((v, i) => v + Math.sin(i)), densityKgPerM3: 985 };
     const hash = encodeStateHash(state);
-    const decoded = decodeStateHash(hash, 103)!;
+    const reading = readStateHash(hash);
+    if (reading.kind !== 'state') throw new Error('expected a state');
+    const decoded = reading.candidate;
     expect(decoded.sex).toBe('male');
     expect(decoded.densityKgPerM3).toBe(985);
     decoded.code.forEach((v, i) => expect(v).toBeCloseTo(state.code[i], 6));
-    expect(encodeStateHash(decoded)).toBe(hash);
+    expect(encodeStateHash({ ...decoded, densityKgPerM3: 985 })).toBe(hash);
   });
 
   it('rejects hashes that describe no body', () => {
-    expect(decodeStateHash('', 103)).toBeNull();
-    expect(decodeStateHash('#sex=female&z=AAAA', 103)).toBeNull();
-    expect(decodeStateHash('#sex=alien&z=AAAA', 1)).toBeNull();
+    expect(readStateHash('').kind).toBe('empty');
+    expect(readStateHash('#sex=alien&z=AAAA').kind).toBe('broken');
   });
 });
 
@@ -72,7 +73,7 @@ describe('state file', () => {
     const state: BodyState = { ...initial, code: meanCode.map((v) => v + 0.5) };
     const text = JSON.stringify(toStateFile(state, latents));
     const file = parseStateFile(text);
-    expect(codeFromStateFile(file, latents)).toEqual(state.code);
+    expect(candidateFromStateFile(file, latents).candidate.code).toEqual(state.code);
     expect(() => parseStateFile('{"format":"x"}')).toThrow(/format/);
   });
 });

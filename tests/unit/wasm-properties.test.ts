@@ -3,6 +3,7 @@
  * CollisionInputError, or both run and agree; the module never traps on an input the checks let
  * through, and a trap forced through the raw exports never sticks to the next body. */
 import fc from 'fast-check';
+import { seededUniform } from '../../src/model/latentSpace';
 import { beforeAll, describe, expect, it } from 'vitest';
 import { warpPointsReference, type RbfSystem } from '../../src/geometry/rbf';
 import { CollisionInputError, gridProblem, MAX_GRID_ENTRIES } from '../../src/postprocess/collisionInput';
@@ -24,16 +25,7 @@ beforeAll(async () => {
   [pushOut, warp] = await Promise.all([WasmPushOut.fromBytes(bytes), WasmRbfWarp.fromBytes(bytes)]);
 }, 60_000);
 
-function seeded(seed: number): () => number {
-  let state = seed >>> 0;
-  return () => {
-    state = (state + 0x6d2b79f5) >>> 0;
-    let t = state;
-    t = Math.imul(t ^ (t >>> 15), t | 1);
-    t ^= t + Math.imul(t ^ (t >>> 7), t | 61);
-    return ((t ^ (t >>> 14)) >>> 0) / 2 ** 32;
-  };
-}
+const seeded = seededUniform;
 
 type Outcome<T> = { ok: true; value: T } | { ok: false; error: unknown };
 
