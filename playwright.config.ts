@@ -2,6 +2,9 @@
  * SwiftShader, the production build served by `vite preview` on 127.0.0.1. */
 import { defineConfig } from '@playwright/test';
 
+/** Another port (E2E_PORT) lets two checkouts run their suites side by side. */
+const port = Number(process.env.E2E_PORT ?? 4173);
+
 export const chromiumArgs = [
   '--no-sandbox', '--disable-gpu', '--disable-background-networking', '--disable-component-update',
   '--use-angle=swiftshader', '--enable-unsafe-swiftshader',
@@ -16,7 +19,7 @@ export default defineConfig({
   retries: 0,
   reporter: [['list']],
   use: {
-    baseURL: 'http://127.0.0.1:4173/',
+    baseURL: `http://127.0.0.1:${port}/`,
     browserName: 'chromium',
     viewport: { width: 1280, height: 800 },
     acceptDownloads: true,
@@ -24,8 +27,8 @@ export default defineConfig({
     launchOptions: { executablePath: process.env.CHROMIUM_PATH ?? '/usr/bin/chromium', args: chromiumArgs },
   },
   webServer: {
-    command: 'npx vite preview',
-    url: 'http://127.0.0.1:4173/',
+    command: `npx vite preview --port ${port} --strictPort`,
+    url: `http://127.0.0.1:${port}/`,
     reuseExistingServer: false,
     timeout: 60_000,
   },
