@@ -1,0 +1,107 @@
+#!/usr/bin/env node
+/** The README's summary of the measured figures, made from the report files so that the two
+ * never disagree: `npm run figures` rewrites the block between the figures markers in README.md;
+ * `--check` only says whether the block is what the reports give (exit 1 when it is not).
+ * The paper's figures (CAESAR, an RTX 3090) are constants here: they come from its text, not
+ * from a report. */
+import { readFileSync, writeFileSync } from 'node:fs';
+import { join } from 'node:path';
+import { fileURLToPath } from 'node:url';
+
+export const START_MARKER = '<!-- figures:start -->';
+export const END_MARKER = '<!-- figures:end -->';
+const SEXES = ['female', 'male'];
+
+const fixed = (digits) => (value) => value.toFixed(digits);
+const meanStd = (digits) => (value) => `${value.mean.toFixed(digits)} ± ${value.std.toFixed(digits)}`;
+const count = (value) => value.toLocaleString('en-US');
+const megabytes = (value) => (value / 1e6).toFixed(1);
+const exponent = (value) => (value === 0 ? '0' : value.toExponential(0));
+
+/** Rows: label, report, how to read one sex's value, its format, the paper's figure. */
+const ROWS = [
+  ['Training data: subjects in the data report', 'data', (r) => r.subjects, count],
+  ['Thinnest soft tissue over the skeleton wrap (mm)', 'data', (r) => r.min_tissue_thickness_mm, fixed(2)],
+  ['Inverted tetrahedra / wrap self-intersections', 'data', (r) => [r.inverted_tets, r.wrap_self_intersections], (v) => v.join(' / ')],
+  ['Eq. (1) identity transfer, largest error (mm)', 'data', (r) => r.identity_transfer_max_mm, exponent],
+  ['Transfer against ground truth, volumetric (mm)', 'data', (r) => r.gt_transfer_mae_mm.volumetric, fixed(2)],
+  ['Autoencoder reconstruction, skin + wrap (mm, Eq. 10)', 'model', (r) => r.ae_mae_mm, meanStd(2), '5.2 ± 1.5 / 5.4 ± 1.5'],
+  ['Fit to a skin: skin error (mm)', 'model', (r) => r.fit_skin_mae_mm, meanStd(2), '2.8 ± 0.5 / 2.9 ± 0.5'],
+  ['Fit to a skin: skeleton wrap inferred (mm)', 'model', (r) => r.fit_skeleton_mae_mm, meanStd(2), '6.3 ± 1.4 / 6.9 ± 1.7'],
+  ['Barlow C: diagonal mean / off-diagonal rms', 'model', (r) => [r.barlow_diag_mean, r.barlow_offdiag_rms], (v) => v.map((x) => x.toFixed(2)).join(' / ')],
+  ['Wrap motion under a soft-tissue edit (mm)', 'model', (r) => r.decoupling_wrap_motion_mm, fixed(1)],
+  ['Measurement input moved ±3 cm: error of the measured mesh, mean (mm)', 'model', (r) => r.measurement_error_mm.mean, fixed(2)],
+  ['Network parameters', 'model', (r) => r.parameters, count, '≈ 2.1 M'],
+  ['Training wall time (min)', 'model', (r) => r.train_wall_minutes, fixed(1)],
+  ['Browser: cold start to first body (ms)', 'bench', (r) => r.cold_start_ms, count],
+  ['Browser: decode apart from rendering, median / 95th percentile (ms)', 'bench', (r) => [r.decode_ms_p50, r.decode_ms_p95], (v) => v.map((x) => x.toFixed(1)).join(' / ')],
+  ['Browser: fit an example scan (ms)', 'bench', (r) => r.fit_ms, fixed(0), '< 100 (GPU)'],
+  ['Browser: example scans, skin error after the fit (mm)', 'bench', (r) => r.fit_skin_mae_mm, fixed(2)],
+  ['Browser: post-processing of a fitted scan (ms)', 'bench', (r) => r.postprocess_ms, fixed(0), '700'],
+  ['Browser: bodies with wrap outside the skin after post-processing', 'bench',
+    (r) => [r.protrusion_bodies, r.scan.random_samples.count + r.scan.example_bodies.count],
+    (v) => `${v[0]} of ${v[1]}`, '1.30 % of 1,697 fits'],
+  ['Bundle download, compressed (MB)', 'bench', (r) => r.bundle_bytes, megabytes],
+];
+
+const REPORT_FILES = {
+  data: (sex) => `training/reports/data-report-${sex}.json`,
+  model: (sex) => `training/reports/model-report-${sex}.json`,
+  bench: (sex) => `reports/bench-${sex}.json`,
+};
+
+function readJson(root, file) {
+  return JSON.parse(readFileSync(join(root, file), 'utf8'));
+}
+
+/** The block's Markdown (without the markers), from the reports under `root`. */
+export function figuresTable(root) {
+  const reports = {};
+  for (const [kind, file] of Object.entries(REPORT_FILES)) {
+    reports[kind] = Object.fromEntries(SEXES.map((sex) => [sex, readJson(root, file(sex))]));
+  }
+  const build = readJson(root, 'training/reports/build.json');
+  const lines = [
+    '| figure | female | male | paper (CAESAR), f / m | report |',
+    '|---|---|---|---|---|',
+  ];
+  for (const [label, kind, read, format, paper = ''] of ROWS) {
+    const values = SEXES.map((sex) => format(read(reports[kind][sex])));
+    lines.push(`| ${label} | ${values[0]} | ${values[1]} | ${paper} | \`${REPORT_FILES[kind]('<sex>')}\` |`);
+  }
+  const bench = reports.bench.female;
+  lines.push('');
+  lines.push(`Model figures on the ${reports.model.female.test_subjects}-subject test split of each sex; ` +
+    `browser figures in headless Chromium (${bench.machine}, ${bench.ort_threads} ORT thread, software WebGL). ` +
+    `The last \`python -m training build\` took ${build.wall_minutes} min ` +
+    '(`training/reports/build.json`). Made by `npm run figures` from those files.');
+  return lines.join('\n');
+}
+
+/** `readme` with its figures block replaced by `table`; throws when the markers are missing. */
+export function withFiguresTable(readme, table) {
+  const start = readme.indexOf(START_MARKER);
+  const end = readme.indexOf(END_MARKER);
+  if (start < 0 || end < start) throw new Error(`README.md needs ${START_MARKER} … ${END_MARKER}`);
+  return `${readme.slice(0, start + START_MARKER.length)}\n${table}\n${readme.slice(end)}`;
+}
+
+const isMain = process.argv[1] && fileURLToPath(import.meta.url) === process.argv[1];
+if (isMain) {
+  const root = fileURLToPath(new URL('..', import.meta.url));
+  const readmePath = join(root, 'README.md');
+  const readme = readFileSync(readmePath, 'utf8');
+  const updated = withFiguresTable(readme, figuresTable(root));
+  if (process.argv.includes('--check')) {
+    if (updated !== readme) {
+      console.error('README.md: the figures block differs from the reports; run `npm run figures`');
+      process.exit(1);
+    }
+    console.log('README.md: the figures block matches the reports');
+  } else if (updated !== readme) {
+    writeFileSync(readmePath, updated);
+    console.log('README.md: figures block rewritten from the reports');
+  } else {
+    console.log('README.md: figures block already up to date');
+  }
+}
