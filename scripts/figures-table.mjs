@@ -35,7 +35,7 @@ const ROWS = [
   ['Training wall time (min)', 'model', (r) => r.train_wall_minutes, fixed(1)],
   ['Browser: cold start to first body (ms)', 'bench', (r) => r.cold_start_ms, count],
   ['Browser: decode apart from rendering, median / 95th percentile (ms)', 'bench', (r) => [r.decode_ms_p50, r.decode_ms_p95], (v) => v.map((x) => x.toFixed(1)).join(' / ')],
-  ['Browser: fit an example scan (ms)', 'bench', (r) => r.fit_ms, fixed(0), '< 100 (GPU)'],
+  ['Browser: fit an example scan (ms)', 'bench', (r) => r.fit_ms, fixed(0), '< 100 (RTX 3090)'],
   ['Browser: example scans, skin error after the fit (mm)', 'bench', (r) => r.fit_skin_mae_mm, fixed(2)],
   ['Browser: post-processing of a fitted scan (ms)', 'bench', (r) => r.postprocess_ms, fixed(0), '700'],
   ['Browser: bodies with wrap outside the skin after post-processing', 'bench',
