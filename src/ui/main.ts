@@ -1,4 +1,4 @@
 /** Entry point of the page. The bundle is served next to the page (public/models/). */
-import { App } from './app';
+import { startApp } from './app';
 
-new App(new URL('./models/', document.baseURI).href);
+startApp(new URL('./models/', document.baseURI).href);

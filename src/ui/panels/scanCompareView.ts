@@ -4,7 +4,7 @@
  * view module's dynamic geometry helpers and renders only when something changed. */
 import * as THREE from 'three';
 import { OrbitControls } from 'three/examples/jsm/controls/OrbitControls.js';
-import { dynamicGeometry, fitToContainer, updateGeometry } from '../view/layerMesh';
+import { dynamicGeometry, fitToContainer, updateGeometry } from '../../view/layerMesh';
 
 export type CompareMode = 'overlay' | 'heatmap';
 

@@ -3,21 +3,22 @@
  * app is turned into the delta-edited scan (Eq. 11) with the post-processing of Section 5.
  * The panel owns no body state: it sets the fitted code through the host (the app's store)
  * and hands bodies to the host to show. A refused file leaves the current body untouched. */
-import type { LatentInfo, Sex } from '../model/bundleTypes';
-import type { DecodedBody } from '../model/protocol';
-import { ScanClient } from '../scan/scanClient';
-import { ScanError } from '../scan/scanError';
-import { describeUnits, type ImportedScan } from '../scan/importScan';
-import { parseExampleList, type ExampleScan } from '../scan/examples';
-import { ScanSessionClient } from '../fit/scanSessionClient';
-import type { FitSummary, PersonBody, PersonShown } from '../fit/scanSessionProtocol';
-import { ALL_STEPS, type FixedLayer, type PostprocessSteps } from '../postprocess/postprocessLayers';
-import { sampleCode, seededUniform, type CodeSampler } from '../model/latentSpace';
-import { describeFitQuality } from './fitQuality';
-import { heatmapColors, legendMaxMm, rampCss } from './heatmap';
-import type { ScanFitReport, ScanTestHook } from './testHook';
-import { ScanCompareView } from './scan-compare-view';
-import './scan-panel.css';
+import type { LatentInfo, Sex } from '../../model/bundleTypes';
+import type { DecodedBody } from '../../model/protocol';
+import { ScanClient } from '../../scan/scanClient';
+import { ScanError } from '../../scan/scanError';
+import { describeUnits, type ImportedScan } from '../../scan/importScan';
+import { parseExampleList, type ExampleScan } from '../../scan/examples';
+import { ScanSessionClient } from '../../fit/scanSessionClient';
+import type { FitSummary, PersonBody, PersonShown } from '../../fit/scanSessionProtocol';
+import { ALL_STEPS, type FixedLayer, type PostprocessSteps } from '../../postprocess/postprocessLayers';
+import { sampleCode, seededUniform, type CodeSampler } from '../../model/latentSpace';
+import { describeFitQuality } from '../fitQuality';
+import { heatmapColors, legendMaxMm, rampCss } from '../heatmap';
+import type { ScanFitReport, ScanTestHook } from '../testHook';
+import { ScanCompareView } from './scanCompareView';
+import type { AppHub } from '../hub';
+import './scanPanel.css';
 
 export interface ScanPanelHost {
   readonly modelsUrl: string;
@@ -423,4 +424,17 @@ export class ScanPanel {
     this.host.showSkinColors?.(null);
     if (release) this.host.release();
   }
+}
+
+/** Mounts the panel at the end of `container` with the hub as its host: a fitted code goes
+ * through the same check as any code from inside the app, and its persons are the body shown. */
+export function mountScanPanel(hub: AppHub, container: HTMLElement): ScanPanel {
+  const panel = new ScanPanel({ modelsUrl: hub.modelsUrl, sex: () => hub.store.state.sex, code: () => hub.store.state.code,
+    latents: () => hub.latents(), sampler: () => hub.loadedModel?.sampler ?? null,
+    setCode: (code) => hub.setCheckedCode(code, 'The fitted body'), release: () => hub.model.decode(hub.store.state.code),
+    show: (person, latest) => hub.shown.showPerson(person, latest) });
+  panel.mount(container);
+  hub.scan = panel;
+  hub.signals.modelChanging.add(() => panel.modelChanging());
+  return panel;
 }

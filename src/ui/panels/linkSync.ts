@@ -1,0 +1,52 @@
+/** The body state in the page's address: the link read when a model first loads (checked; the
+ * mean body when there is none or it is refused), written shortly after each edit, and followed
+ * when it changes while the page is open (edited by hand, back / forward). */
+import type { ModelInfo } from '../../model/bundleTypes';
+import { DEFAULT_DENSITY_KG_PER_M3, type BodyState } from '../bodyState';
+import type { AppHub } from '../hub';
+import { checkBodyState, checkDensity } from '../stateValidation';
+import { encodeStateHash, readStateHash } from '../urlState';
+
+/** Waits for a drag to pause before the address is rewritten. */
+const WRITE_DELAY_MS = 250;
+
+export function mountLinkSync(hub: AppHub): void {
+  hub.startState = (info) => linkedState(hub, info);
+  let timer = 0;
+  hub.store.subscribe((state) => {
+    if (state.code.length === 0) return;
+    window.clearTimeout(timer);
+    timer = window.setTimeout(() => history.replaceState(null, '', encodeStateHash(state)), WRITE_DELAY_MS);
+  });
+  window.addEventListener('hashchange', () => followLink(hub));
+}
+
+function linkedState(hub: AppHub, info: ModelInfo): BodyState {
+  const defaultDensity = info.density_kg_per_m3 ?? DEFAULT_DENSITY_KG_PER_M3;
+  const mean: BodyState = { sex: info.sex, code: info.mean_code.slice(), densityKgPerM3: defaultDensity };
+  const reading = readStateHash(location.hash);
+  if (reading.kind === 'empty') return mean;
+  const instead = `the mean ${info.sex} body is shown instead`;
+  if (reading.kind === 'broken') {
+    hub.notice([`The link could not be read (${reading.problem}): ${instead}.`]);
+    return mean;
+  }
+  const checked = checkBodyState(reading.candidate, info.latents, 'The link', defaultDensity);
+  if (!checked.state) {
+    hub.notice([...checked.notes.map((note, i) => (i === 0 ? `${note}; ${instead}` : note))]);
+    return { ...mean, densityKgPerM3: checkDensity(reading.candidate.densityKgPerM3, defaultDensity, 'The link').densityKgPerM3 };
+  }
+  hub.notice(checked.notes);
+  return checked.state;
+}
+
+function followLink(hub: AppHub): void {
+  const reading = readStateHash(location.hash);
+  if (reading.kind === 'empty') return;
+  if (reading.kind === 'broken') {
+    hub.notice([`The link could not be read (${reading.problem}): the body shown is unchanged.`]);
+    return;
+  }
+  hub.applyOutsideState(reading.candidate.sex, (latents) => checkBodyState(reading.candidate, latents, 'The link',
+    hub.store.state.densityKgPerM3), []);
+}
