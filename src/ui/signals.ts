@@ -15,14 +15,16 @@ export class Signal<Args extends unknown[] = []> {
     this.listeners.push(listener);
   }
 
-  /** Listens to the next dispatch only (after the lasting listeners). */
+  /** Listens to the next dispatch only (after the lasting listeners); one added during a
+   * dispatch waits for the next. */
   once(listener: (...args: Args) => void): void {
     this.onceListeners.push(listener);
   }
 
   dispatch(...args: Args): void {
+    const once = this.onceListeners.splice(0);
     for (const listener of this.listeners) listener(...args);
-    for (const listener of this.onceListeners.splice(0)) listener(...args);
+    for (const listener of once) listener(...args);
   }
 }
 

@@ -14,13 +14,13 @@ import type { FitSummary, PersonBody, PersonShown } from '../../fit/scanSessionP
 import { ALL_STEPS, type FixedLayer, type PostprocessSteps } from '../../postprocess/postprocessLayers';
 import { sampleCode, seededUniform, type CodeSampler } from '../../model/latentSpace';
 import { describeFitQuality } from '../fitQuality';
-import { heatmapColors, legendMaxMm, rampCss } from '../heatmap';
 import type { ScanFitReport, ScanTestHook } from '../testHook';
-import { ScanCompareView } from './scanCompareView';
 import type { AppHub } from '../hub';
+import { element } from './dom';
+import { ScanFitView, type ComparisonHost, type Display } from './scanFitView';
 import './scanPanel.css';
 
-export interface ScanPanelHost {
+export interface ScanPanelHost extends ComparisonHost {
   readonly modelsUrl: string;
   sex(): Sex;
   code(): readonly number[];
@@ -33,22 +33,11 @@ export interface ScanPanelHost {
   show(person: PersonBody, latest: boolean): void;
   /** Scan mode ended: show the model's own body for the current code again. */
   release(): void;
-  /** Optional view support: the original scan drawn over the body, and skin colours. */
-  showOverlay?(scanSkin: Float32Array | null): void;
-  showSkinColors?(colors: Float32Array | null): void;
 }
 
-type Display = 'edited' | 'scan' | 'overlay' | 'heatmap';
 const STEP_LABELS: Record<keyof PostprocessSteps, string> = {
   symmetrize: 'Symmetrize face', smooth: 'Smooth skin (one step)', stitchHead: 'Keep the scan\'s head', pushOut: 'Resolve collisions',
 };
-
-function element<K extends keyof HTMLElementTagNameMap>(tag: K, props: Partial<HTMLElementTagNameMap[K]> = {},
-  ...children: (Node | string)[]): HTMLElementTagNameMap[K] {
-  const node = Object.assign(document.createElement(tag), props);
-  node.append(...children);
-  return node;
-}
 
 /** A fit whose model was switched while it ran. */
 class StaleFit extends Error {
@@ -64,12 +53,7 @@ export class ScanPanel {
   private readonly errorLine = element('p', { className: 'scan-error', role: 'alert', hidden: true });
   private readonly progress = element('progress', { max: 100, value: 0, hidden: true });
   private readonly cancel = element('button', { type: 'button', textContent: 'Cancel', hidden: true });
-  private readonly result = element('p', { className: 'scan-result', hidden: true });
-  private readonly quality = element('p', { className: 'scan-quality', role: 'status', hidden: true });
-  private readonly displayGroup = element('fieldset', { className: 'scan-display', hidden: true });
-  private readonly legend = element('div', { className: 'scan-legend', hidden: true });
-  private readonly compareBox = element('div', { className: 'scan-compare', hidden: true, ariaLabel: 'Scan comparison view' });
-  private compareView: ScanCompareView | null = null;
+  private readonly fitView: ScanFitView;
   private faces: Uint32Array | null = null;
   private readonly leave = element('button', { type: 'button', textContent: 'Leave scan mode', hidden: true });
   private readonly examplesSelect = element('select', { ariaLabel: 'Example scan' });
@@ -94,6 +78,7 @@ export class ScanPanel {
   private lastFitReport: ScanFitReport | null = null;
 
   constructor(private readonly host: ScanPanelHost) {
+    this.fitView = new ScanFitView(host, (display) => this.setDisplay(display));
     this.build();
     void this.loadExamples();
   }
@@ -150,12 +135,6 @@ export class ScanPanel {
     this.cancel.addEventListener('click', () => this.session?.cancelFit());
     this.leave.addEventListener('click', () => this.leaveScanMode());
 
-    for (const [value, label] of [['edited', 'Edited person'], ['scan', 'Original scan'], ['overlay', 'Overlay'], ['heatmap', 'Displacement heatmap']] as const) {
-      const input = element('input', { type: 'radio', name: 'scan-display', value, checked: value === 'edited' });
-      input.addEventListener('change', () => this.setDisplay(value));
-      this.displayGroup.append(element('label', {}, input, ` ${label}`));
-    }
-    this.displayGroup.prepend(element('legend', { textContent: 'Show' }));
     const stepsGroup = element('fieldset', { className: 'scan-steps' }, element('legend', { textContent: 'Post-processing' }));
     for (const key of Object.keys(STEP_LABELS) as (keyof PostprocessSteps)[]) {
       const input = element('input', { type: 'checkbox', checked: this.steps[key], id: `scan-step-${key}` });
@@ -172,7 +151,7 @@ export class ScanPanel {
       element('div', { className: 'scan-examples' }, this.examplesSelect, this.exampleButton),
       this.status, this.errorLine,
       element('div', { className: 'scan-progress' }, this.progress, this.cancel),
-      this.result, this.quality, this.displayGroup, this.compareBox, this.legend, stepsGroup, this.leave);
+      ...this.fitView.elements, stepsGroup, this.leave);
   }
 
   private async loadExamples(): Promise<void> {
@@ -271,9 +250,7 @@ export class ScanPanel {
     this.fitSex = sex;
     this.lastPerson = person;
     this.status.textContent = [`${scan.name}: ${describeUnits(scan)}.`, ...scan.notes].join(' ');
-    this.showResult(fit);
-    this.showQuality(fit, sex, scan);
-    this.displayGroup.hidden = false;
+    this.fitView.showFit(fit, describeFitQuality({ maeMm: fit.maeMm, code: fit.code, latents: this.host.latents(), sex, heightM: scan.heightM }));
     this.leave.hidden = false;
     this.host.show(person, true);
     this.updateExtras(person);
@@ -309,23 +286,6 @@ export class ScanPanel {
     };
   }
 
-  private showResult(fit: FitSummary): void {
-    const reasons: Record<FitSummary['stopReason'], string> = { converged: 'converged', diverged: 'stopped: loss rose',
-      'max-steps': 'step limit', cancelled: 'cancelled, best so far kept' };
-    this.result.hidden = false;
-    this.result.textContent = `Skin error (mean absolute, Eq. 10): ${fit.maeMm.toFixed(2)} mm ` +
-      `(start ${fit.startMaeMm.toFixed(2)} mm${Number.isFinite(fit.encoderMaeMm) ? `, encoder ${fit.encoderMaeMm.toFixed(2)} mm` : ''}) · ${fit.steps} steps, ${reasons[fit.stopReason]} · ${(fit.fitMs / 1000).toFixed(1)} s`;
-    this.result.dataset.maeMm = fit.maeMm.toFixed(3);
-  }
-
-  /** The fit's quality and range in words, beside the figures. */
-  private showQuality(fit: FitSummary, sex: Sex, scan: ImportedScan): void {
-    const words = describeFitQuality({ maeMm: fit.maeMm, code: fit.code, latents: this.host.latents(), sex, heightM: scan.heightM });
-    this.quality.textContent = words.text;
-    this.quality.dataset.level = words.level;
-    this.quality.hidden = false;
-  }
-
   /** Soft-tissue-only edits keep the inferred skeleton fixed; anything else keeps the scan's skin. */
   private fixedLayer(): FixedLayer {
     const code = this.host.code();
@@ -355,39 +315,7 @@ export class ScanPanel {
   }
 
   private updateExtras(person: PersonBody): void {
-    const heat = this.display === 'heatmap';
-    const max = legendMaxMm(person.displacementMm);
-    const colors = heat ? heatmapColors(person.displacementMm, max) : null;
-    this.showComparison(person, colors);
-    let sum = 0;
-    for (let i = 0; i < person.displacementMm.length; i++) sum += person.displacementMm[i];
-    const mean = sum / person.displacementMm.length;
-    this.legend.hidden = false;
-    this.legend.replaceChildren(
-      element('span', { textContent: `Displacement from the scan: mean ${mean.toFixed(1)} mm` }),
-      ...(heat ? [element('div', { className: 'scan-legend-bar' }), element('div', { className: 'scan-legend-labels' },
-        element('span', { textContent: '0 mm' }), element('span', { textContent: `${max / 2} mm` }), element('span', { textContent: `${max} mm` }))] : []),
-      element('span', { className: 'note', textContent: person.wrapCollisions
-        ? `Collisions: ${person.wrapCollisions.tooClose} wrap vertices within 2.5 mm of the skin, ${person.wrapCollisions.outside} left outside · post-processing ${person.postprocessMs.toFixed(0)} ms`
-        : '' }));
-    const bar = this.legend.querySelector<HTMLElement>('.scan-legend-bar');
-    if (bar) bar.style.background = rampCss();
-  }
-
-  /** Overlay and heatmap: in the main view when the host can draw them, else in the panel's own. */
-  private showComparison(person: PersonBody, colors: Float32Array | null): void {
-    const overlay = this.display === 'overlay' ? person.scanSkin : null;
-    if (this.host.showOverlay && this.host.showSkinColors) {
-      this.host.showSkinColors(colors);
-      this.host.showOverlay(overlay);
-      return;
-    }
-    const comparing = this.display === 'overlay' || this.display === 'heatmap';
-    this.compareBox.hidden = !comparing;
-    if (!comparing || !this.faces) return;
-    this.compareView ??= new ScanCompareView(this.compareBox);
-    this.compareView.setTopology(this.faces, person.skin.length / 3);
-    this.compareView.show(this.display === 'heatmap' ? 'heatmap' : 'overlay', person.skin, person.skinNormals, person.scanSkin, colors);
+    this.fitView.showPerson(person, this.display, this.faces);
   }
 
   private setDisplay(display: Display): void {
@@ -413,15 +341,9 @@ export class ScanPanel {
     this.fitSex = null;
     this.lastPerson = null;
     this.lastDecoded = null;
-    this.displayGroup.hidden = true;
-    this.legend.hidden = true;
-    this.compareBox.hidden = true;
-    this.result.hidden = true;
-    this.quality.hidden = true;
+    this.fitView.hide();
     this.leave.hidden = true;
     this.status.textContent = status;
-    this.host.showOverlay?.(null);
-    this.host.showSkinColors?.(null);
     if (release) this.host.release();
   }
 }
