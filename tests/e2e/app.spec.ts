@@ -286,8 +286,8 @@ test('once a soft-tissue edit settles, the skin is pushed out over the skeleton 
   expect(step).not.toBeNull();
   expect(step!.backend).toBe('wasm');
   expect(step!.wrapOutside).toBe(0);
-  // The body must pierce for the step to show: 260 wrap vertices out with the rebuilt female
-  // model of 21 December (over 500 with the one before).
+  // The body must pierce for the step to show: 260 wrap vertices are out with the committed
+  // female model.
   expect(decodedOutside).toBeGreaterThan(100);
   expect(settledOutside).toBeLessThan(decodedOutside / 20);
   expect(moved).toBeGreaterThan(0.002);

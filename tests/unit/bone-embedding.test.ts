@@ -118,8 +118,8 @@ describe.each(sexes.filter(ready))('bones of %s bodies', (sex) => {
       console.log(`${sex} soft-tissue sample ${seed} at 1σ: bone vertices outside the skin, at its own wrap ${outsideOwn}, held at its skeleton's mean-tissue wrap ${outsideHeld}`);
       // Held, the skull, hand and foot bones stand out by thousands (5,000–11,700 here); what is
       // left at the own wrap is mostly where the decoded wrap pierces the skin (not post-processed).
-      // The model rebuilt on 21 December (fifth session) leaves 4,081 / 4,703 of 12,797 / 13,339
-      // (female 501 / 502), a ratio of 0.32 / 0.35; the one before stayed under a third.
+      // The committed male model leaves 4,081 / 4,703 of 12,797 / 13,339 (female 501 / 502), a
+      // ratio of 0.32 / 0.35: half is a margin that still catches a wrap held in the wrong place.
       expect(outsideHeld).toBeGreaterThan(2000);
       expect(outsideOwn).toBeLessThan(outsideHeld / 2);
     }
