@@ -1,9 +1,12 @@
-/** The UI thread's handle on the scan-session worker. A fit is one promise with progress
- * callbacks and a cancel; person requests (one per edit) are coalesced like decodes: one in
- * flight, only the newest waits, and superseded requests resolve with null. */
+/** The UI thread's handle on the scan session, which runs in the model worker (one runtime per
+ * model): opened by `BodyModelClient.scanSession()` on a port of its own. A fit is one promise
+ * with progress callbacks and a cancel. While a fitted scan is shown, every decode of the model
+ * becomes the person in the worker (`editDecodes`), so no decoded body comes back to be sent
+ * again; re-deriving the person without a new decode (display or steps changed) is a request
+ * coalesced like decodes: one in flight, only the newest waits, superseded ones resolve null. */
 import type { Sex } from '../model/bundleTypes';
-import type { FixedLayer, PostprocessSteps } from '../postprocess/postprocessLayers';
-import type { AuditedBody, FitSummary, PersonBody, PersonShown, PushOutRace, ScanSessionRequest, ScanSessionResponse } from './scanSessionProtocol';
+import type { PostprocessSteps } from '../postprocess/postprocessLayers';
+import type { FitSummary, PersonAsk, PersonBody, ScanSessionRequest, ScanSessionResponse } from './scanSessionProtocol';
 
 export interface SessionReady {
   sex: Sex;
@@ -13,16 +16,20 @@ export interface SessionReady {
   pushOutBackend: 'wasm' | 'typescript';
 }
 
-interface PersonAsk {
-  decoded: Float32Array;
-  steps: PostprocessSteps;
-  fixedLayer: FixedLayer;
-  show: PersonShown;
+/** Turns the model's decodes into the person shown (set while a fitted scan is shown). */
+export interface DecodeEditor {
+  /** How the decoding of `code` becomes the person; null: it stays a body of the model. */
+  ask(code: Float32Array): PersonAsk | null;
+  /** The person of a decode; `latest`: no newer code is in flight or waiting. */
+  shown(person: PersonBody, latest: boolean): void;
+}
+
+interface PersonWaiter {
+  ask: PersonAsk;
   resolve: (person: PersonBody | null) => void;
 }
 
 export class ScanSessionClient {
-  private readonly worker = new Worker(new URL('./scanSession.worker.ts', import.meta.url), { type: 'module', name: 'tailorme-scan-session' });
   private nextId = 1;
   private ready: Promise<SessionReady> | null = null;
   private readySex: Sex | null = null;
@@ -30,20 +37,19 @@ export class ScanSessionClient {
   private fitWaiter: { requestId: number; onProgress: (step: number, maxSteps: number, lossMm: number) => void;
     resolve: (r: { fit: FitSummary; person: PersonBody }) => void; reject: (e: Error) => void } | null = null;
   private personInFlight: { requestId: number; resolve: (p: PersonBody | null) => void } | null = null;
-  private personWaiting: PersonAsk | null = null;
-  private auditWaiters = new Map<number, { resolve: (r: { bodies: AuditedBody[]; race: PushOutRace | null }) => void; reject: (e: Error) => void }>();
+  private personWaiting: PersonWaiter | null = null;
+  private editor: DecodeEditor | null = null;
 
-  constructor(private readonly modelsUrl: string) {
-    this.worker.onmessage = (event: MessageEvent<ScanSessionResponse>) => this.receive(event.data);
-    this.worker.onerror = (event) => this.failAll(new Error(`the scan worker failed: ${event.message}`));
+  constructor(private readonly port: MessagePort) {
+    port.onmessage = (event: MessageEvent<ScanSessionResponse>) => this.receive(event.data);
   }
 
-  /** Loads the fit graphs of `sex` (once per sex); resolves with the mean skin for alignment. */
+  /** Sets up the fit for the model of `sex` (once per sex); resolves with the mean skin for alignment. */
   load(sex: Sex): Promise<SessionReady> {
     if (this.ready && this.readySex === sex) return this.ready;
     this.readySex = sex;
     this.ready = new Promise((resolve, reject) => (this.readyWaiter = { resolve, reject }));
-    this.send({ type: 'load', sex, modelsUrl: this.modelsUrl });
+    this.send({ type: 'load', sex });
     return this.ready;
   }
 
@@ -61,39 +67,44 @@ export class ScanSessionClient {
     if (this.fitWaiter) this.send({ type: 'cancel', requestId: this.fitWaiter.requestId });
   }
 
-  person(decoded: Float32Array, steps: PostprocessSteps, fixedLayer: FixedLayer, show: PersonShown): Promise<PersonBody | null> {
+  /** The person of the model worker's last decoding, derived again with `ask`. */
+  person(ask: PersonAsk): Promise<PersonBody | null> {
     return new Promise((resolve) => {
-      const ask: PersonAsk = { decoded, steps, fixedLayer, show, resolve };
+      const waiter: PersonWaiter = { ask, resolve };
       if (this.personInFlight) {
         this.personWaiting?.resolve(null);
-        this.personWaiting = ask;
-      } else this.dispatchPerson(ask);
+        this.personWaiting = waiter;
+      } else this.dispatchPerson(waiter);
     });
   }
 
-  /** Test hook (bench): protrusions after post-processing of model bodies (or of the last
-   * person when `codes` is null), and the push-out timed in both builds. */
-  audit(codes: Float32Array | null, fixedLayer: FixedLayer, racePushOut = 0): Promise<{ bodies: AuditedBody[]; race: PushOutRace | null }> {
-    const requestId = this.nextId++;
-    return new Promise((resolve, reject) => {
-      this.auditWaiters.set(requestId, { resolve, reject });
-      this.send({ type: 'audit', requestId, codes, fixedLayer, racePushOut });
-    });
+  /** Decodes from now on become the person of `editor` (null: bodies of the model again). */
+  editDecodes(editor: DecodeEditor | null): void {
+    this.editor = editor;
+  }
+
+  /** For the model client: how the decoding of `code` is to be answered. */
+  askFor(code: Float32Array): PersonAsk | null {
+    return this.editor?.ask(code) ?? null;
+  }
+
+  /** For the model client: the person a decode became. */
+  deliver(person: PersonBody, latest: boolean): void {
+    this.editor?.shown(person, latest);
   }
 
   dispose(): void {
-    this.worker.terminate();
+    this.port.close();
   }
 
-  private dispatchPerson(ask: PersonAsk): void {
+  private dispatchPerson(waiter: PersonWaiter): void {
     const requestId = this.nextId++;
-    this.personInFlight = { requestId, resolve: ask.resolve };
-    this.send({ type: 'person', requestId, decoded: ask.decoded, steps: ask.steps, fixedLayer: ask.fixedLayer, show: ask.show },
-      [ask.decoded.buffer]);
+    this.personInFlight = { requestId, resolve: waiter.resolve };
+    this.send({ type: 'person', requestId, ...waiter.ask });
   }
 
   private send(request: ScanSessionRequest, transfer: Transferable[] = []): void {
-    this.worker.postMessage(request, transfer);
+    this.port.postMessage(request, transfer);
   }
 
   private personDone(person: PersonBody | null): void {
@@ -128,10 +139,6 @@ export class ScanSessionClient {
         break;
       case 'person':
         if (this.personInFlight?.requestId === message.requestId) this.personDone(message.person);
-        break;
-      case 'audit':
-        this.auditWaiters.get(message.requestId)?.resolve({ bodies: message.bodies, race: message.race });
-        this.auditWaiters.delete(message.requestId);
         break;
       case 'error': {
         const error = new Error(message.message);

@@ -12,7 +12,7 @@
  * offset, so the skull, hand and foot bones follow the skin (holding them at the mean soft
  * tissue's wrap instead left thousands of them outside the skin of soft-tissue samples, whose
  * heads and hands the decoder moves by centimetres). */
-import { warpPoints, type RbfSystem } from './rbf';
+import { REFERENCE_POINT_WARP, warpPoints, type PointWarpKernel, type RbfSystem } from './rbf';
 
 export const RESIDUAL_NEIGHBOURS = 8;
 
@@ -100,20 +100,22 @@ export function wrapResidualWeights(templateWrap: Float32Array, bones: Float32Ar
 }
 
 /** Bones (flat 3P, template pose) carried into `wrap` (flat 3V): the warp with `coefficients`
- * (rbfCoefficients of this wrap), then `addWrapResidual`. Writes and returns `out`. */
+ * (rbfCoefficients of this wrap), then `addWrapResidual`, both evaluated by `kernel`. Writes
+ * and returns `out`. */
 export function embedBones(system: RbfSystem, coefficients: Float64Array, wrap: Float32Array, bones: Float32Array,
-  residual: WrapResidualWeights | null, out: Float32Array = new Float32Array(bones.length)): Float32Array {
-  warpPoints(system, coefficients, bones, out);
-  return addWrapResidual(system, coefficients, wrap, residual, out);
+  residual: WrapResidualWeights | null, out: Float32Array = new Float32Array(bones.length),
+  kernel: PointWarpKernel = REFERENCE_POINT_WARP): Float32Array {
+  warpPoints(system, coefficients, bones, out, kernel);
+  return addWrapResidual(system, coefficients, wrap, residual, out, kernel);
 }
 
 /** Moves bones already warped into `wrap` (`warped`, flat 3P, in place) by the interpolated
  * residual of the warp at the wrap's own vertices; a no-op without weights or without the
  * template wrap in the bundle. */
 export function addWrapResidual(system: RbfSystem, coefficients: Float64Array, wrap: Float32Array,
-  residual: WrapResidualWeights | null, warped: Float32Array): Float32Array {
+  residual: WrapResidualWeights | null, warped: Float32Array, kernel: PointWarpKernel = REFERENCE_POINT_WARP): Float32Array {
   if (!residual || !system.templateWrap) return warped;
-  const missed = warpPoints(system, coefficients, system.templateWrap);
+  const missed = warpPoints(system, coefficients, system.templateWrap, undefined, kernel);
   for (let i = 0; i < missed.length; i++) missed[i] = wrap[i] - missed[i];
   const { neighbours: k, ids, weights } = residual;
   for (let b = 0; b < warped.length / 3; b++) {

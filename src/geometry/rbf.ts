@@ -6,8 +6,6 @@
  *   x' = x + sum_k w_k |x - c_k|^3 + a_0 + a_1 x + a_2 y + a_3 z. */
 import { decodeFloat32, decodeFloat64, decodeInt32 } from './base64';
 import { validateRbfWarpInput } from '../postprocess/collisionInput';
-import { WasmRbfWarp } from '../wasm/rbfWarpWasm';
-import { pushOutWasmUrl } from '../wasm/wasmAsset';
 
 export interface RbfSystem {
   centerCount: number;
@@ -67,33 +65,21 @@ export function rbfCoefficients(system: RbfSystem, wrap: Float32Array): Float64A
   return coefficients;
 }
 
-/** A faster evaluator of the same warp (the WebAssembly build, src/wasm/rbfWarp.ts). */
+/** An evaluator of the warp: the TypeScript reference below, or the WebAssembly build
+ * (src/wasm/rbfWarpWasm.ts), which gives the same bits; src/wasm/kernelBackend.ts chooses. */
 export interface PointWarpKernel {
   warp(system: RbfSystem, coefficients: Float64Array, points: Float32Array, out: Float32Array): Float32Array;
 }
 
-let kernel: PointWarpKernel | null = null;
+export const REFERENCE_POINT_WARP: PointWarpKernel = {
+  warp: (system, coefficients, points, out) => warpPointsReference(system, coefficients, points, out),
+};
 
-/** Makes `warpPoints` use `next` (null: the TypeScript loop again). */
-export function usePointWarpKernel(next: PointWarpKernel | null): void {
-  kernel = next;
-}
-
-/** Resolves true once the built WebAssembly warp is in use. It loads by itself where a built
- * module is served (the workers of the app), so every caller of `warpPoints` gains without
- * asking; in node, or before the module is built, the TypeScript loop stays. */
-export const pointWarpReady: Promise<boolean> = typeof location !== 'undefined' && typeof fetch === 'function' && pushOutWasmUrl
-  ? WasmRbfWarp.fromUrl(pushOutWasmUrl).then((built) => {
-    kernel ??= built;
-    return true;
-  }, () => false)
-  : Promise.resolve(false);
-
-/** Applies the warp to template points (flat 3P), writing the warped points into `out`: the
- * WebAssembly kernel when loaded (same bits), else the TypeScript reference. */
+/** Applies the warp to template points (flat 3P), writing the warped points into `out`, with
+ * `kernel` (by default the TypeScript reference). */
 export function warpPoints(system: RbfSystem, coefficients: Float64Array, points: Float32Array,
-  out: Float32Array = new Float32Array(points.length)): Float32Array {
-  return kernel ? kernel.warp(system, coefficients, points, out) : warpPointsReference(system, coefficients, points, out);
+  out: Float32Array = new Float32Array(points.length), kernel: PointWarpKernel = REFERENCE_POINT_WARP): Float32Array {
+  return kernel.warp(system, coefficients, points, out);
 }
 
 /** The warp in TypeScript: the oracle of the WebAssembly kernel, and its fallback. Throws a

@@ -1,7 +1,10 @@
 /** The UI thread's handle on the model worker. Decodes are coalesced: at most one request is
  * in flight, and while it runs only the newest code waits (a slider drag never queues up a
  * backlog, and the latest value always wins). When decoding goes idle, the bones are warped
- * (when the shown body wants them), after the collision step when it is switched on. */
+ * (when the shown body wants them), after the collision step when it is switched on. The scan
+ * session runs in the same worker (`scanSession`): while it edits decodes, a decode is answered
+ * with the person instead of the layers. */
+import { ScanSessionClient } from '../fit/scanSessionClient';
 import type { Sex } from './bundleTypes';
 import type { DecodedBody, DecodedLayers, LoadedModel, WarpedBones, WorkerRequest, WorkerResponse } from './protocol';
 
@@ -42,6 +45,7 @@ export class BodyModelClient {
   /** The request of the last layers handed on: bones of any other body (an older decode, the
    * previous model) are dropped, so layers of two bodies never meet on screen. */
   private lastLayersId: number | null = null;
+  private scan: ScanSessionClient | null = null;
 
   constructor(private readonly events: ModelClientEvents, private readonly modelsUrl: string) {
     this.worker = new Worker(new URL('./model.worker.ts', import.meta.url), { type: 'module', name: 'tailorme-model' });
@@ -71,7 +75,18 @@ export class BodyModelClient {
     return this.inFlight === null && this.waiting === null;
   }
 
+  /** The scan session of this worker (opened at the first call). */
+  scanSession(): ScanSessionClient {
+    if (!this.scan) {
+      const channel = new MessageChannel();
+      this.send({ type: 'scanSession', port: channel.port2 }, [channel.port2]);
+      this.scan = new ScanSessionClient(channel.port1);
+    }
+    return this.scan;
+  }
+
   dispose(): void {
+    this.scan?.dispose();
     this.worker.terminate();
   }
 
@@ -79,7 +94,17 @@ export class BodyModelClient {
     const requestId = this.nextRequestId++;
     this.inFlight = requestId;
     this.bonesRequested = false;
-    this.send({ type: 'decode', requestId, code, wrapShown: this.events.wrapShown() }, [code.buffer]);
+    const person = this.scan?.askFor(code) ?? null;
+    this.send({ type: 'decode', requestId, code, wrapShown: this.events.wrapShown(), person }, [code.buffer]);
+  }
+
+  /** The decode in flight is answered: the newest waiting code goes next. Returns whether one did. */
+  private sendWaiting(): boolean {
+    if (!this.waiting) return false;
+    const next = this.waiting;
+    this.waiting = null;
+    this.dispatch(next);
+    return true;
   }
 
   private send(request: WorkerRequest, transfer: Transferable[] = []): void {
@@ -98,11 +123,8 @@ export class BodyModelClient {
         this.drawn = layers;
         this.lastLayersId = layers.requestId;
         this.events.layers(layers);
-        if (this.waiting) {
-          const next = this.waiting;
-          this.waiting = null;
-          this.dispatch(next);
-        } else if (!this.bonesRequested && this.events.wantsBones()) {
+        if (this.sendWaiting()) break;
+        if (!this.bonesRequested && this.events.wantsBones()) {
           this.bonesRequested = true;
           this.send({ type: 'bones', requestId: layers.requestId, resolveCollisions: this.events.resolvesCollisions() });
         }
@@ -123,6 +145,15 @@ export class BodyModelClient {
         break;
       case 'bonesSkipped':
         break;
+      case 'person': {
+        if (message.requestId !== this.inFlight) return;
+        this.inFlight = null;
+        this.lastLayersId = message.requestId;
+        this.sendWaiting();
+        if (message.person) this.scan?.deliver(message.person, this.idle);
+        else if (message.failure) console.warn(`the person could not be derived: ${message.failure}`);
+        break;
+      }
       case 'error':
         this.inFlight = null;
         this.events.error(message.message, message.file);

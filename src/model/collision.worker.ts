@@ -4,19 +4,18 @@
  * meanwhile decodes at once and the model worker drops the stale result. */
 import { resolveCollisions, type CollisionTopology } from '../postprocess/postprocessLayers';
 import { buildCollisionTopology } from '../postprocess/postprocessTopology';
-import { loadCollisionEngine, type CollisionEngine } from '../wasm/collisionEngine';
+import { kernelBackend } from '../wasm/kernelBackend';
 import type { CollisionRequest, CollisionResponse } from './protocol';
 
 const scope = self as unknown as DedicatedWorkerGlobalScope;
 let topology: CollisionTopology | null = null;
 /** Why the last topology could not be built: each job then fails with it. */
 let topologyError: string | null = null;
-let engine: Promise<CollisionEngine> | null = null;
 
 const post = (message: CollisionResponse, transfer: Transferable[] = []): void => scope.postMessage(message, transfer);
 
 // Every failure is answered as `failed` for its job (a bad input: the checks' words; a trap in
-// the WebAssembly module: the engine has already replaced its instance), so this worker stays
+// the WebAssembly module: its JS side has already replaced the instance), so this worker stays
 // usable for the next body and the model worker's wait always ends.
 scope.onmessage = async (event: MessageEvent<CollisionRequest>) => {
   const request = event.data;
@@ -33,9 +32,8 @@ scope.onmessage = async (event: MessageEvent<CollisionRequest>) => {
   const { jobId, skin, wrap } = request;
   try {
     if (!topology) throw new Error(topologyError ?? 'no body topology yet');
-    engine ??= loadCollisionEngine();
-    const { steps, backend } = await engine;
-    const resolved = resolveCollisions(skin, wrap, topology, 'wrap', steps);
+    const { collisions, name: backend } = await kernelBackend();
+    const resolved = resolveCollisions(skin, wrap, topology, 'wrap', collisions);
     const resolvedSkin = Float32Array.from(resolved.skin);
     post({ type: 'resolved', jobId, skin: resolvedSkin, wrapOutside: resolved.clearance?.outside ?? 0, backend }, [resolvedSkin.buffer]);
   } catch (error) {

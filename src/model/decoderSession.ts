@@ -55,7 +55,8 @@ export function preloadRuntime(threads: number): void {
 }
 
 export class DecoderSession {
-  private constructor(private readonly ort: typeof Ort, private readonly session: Ort.InferenceSession,
+  /** `ort` and `inference` are lent to the scan session, whose fit runs in the same worker. */
+  private constructor(readonly ort: typeof Ort, readonly inference: Ort.InferenceSession,
     private readonly input: string, private readonly output: string, private readonly inputShape: number[]) {}
 
   static async create(model: ArrayBuffer, input: string, output: string, inputShape: number[],
@@ -76,7 +77,7 @@ export class DecoderSession {
       [this.input]: new this.ort.Tensor('float32', code, this.inputShape),
       [part.input]: new this.ort.Tensor('int64', part.value, []),
     };
-    const results = await this.session.run(feeds);
+    const results = await this.inference.run(feeds);
     const output = results[this.output];
     const data = output.data as Float32Array;
     output.dispose();
@@ -84,6 +85,6 @@ export class DecoderSession {
   }
 
   async release(): Promise<void> {
-    await this.session.release();
+    await this.inference.release();
   }
 }

@@ -4,20 +4,30 @@
  * the two parts of decoder.onnx run at once on two cores; once an
  * edit settles, the collision step (in collision.worker.ts) pushes the skin out over the wrap
  * (switchable in the page). Decodes run one at a time; the bone warp runs in slices, and both
- * it and the wait for the collision step give way to any new decode. */
+ * it and the wait for the collision step give way to any new decode.
+ * The scan session (src/fit/scanSession.ts) runs here too, on the same runtime, decoder and
+ * assets: its requests come on a port of their own and run in this worker's queue; while a
+ * fitted scan is shown, a decode is turned into the edited person here and answered as such. */
 import { AssetError, fetchManifest, VerifiedAssets } from './assets';
 import { loadBodyAssets, type BodyAssets } from './bodyAssets';
 import { DecoderSession, ortRuntime, preloadRuntime } from './decoderSession';
-import type { CollisionRequest, CollisionResponse, LoadedModel, SettledBody, WorkerRequest, WorkerResponse } from './protocol';
+import type { CollisionRequest, CollisionResponse, LoadedModel, PersonAsk, SettledBody, WorkerRequest, WorkerResponse } from './protocol';
 import { vertexNormals } from '../geometry/normals';
 import { bodyReadings, layersGeometry, type LayerTopology } from '../geometry/layeredBody';
 import { addSkinInRegionE, decoderPartFeed, wrapCodeEntries, type DecoderPartFeed } from './decoderParts';
 import { WrapDecoder } from './wrapDecoder';
 import { addWrapResidual, bonesFollowingRegion, wrapResidualWeights, type WrapResidualWeights } from '../geometry/boneEmbedding';
 import { rbfCoefficients, warpPoints } from '../geometry/rbf';
+import { kernelBackend, type KernelBackend } from '../wasm/kernelBackend';
+import { personTransferables, ScanSession } from '../fit/scanSession';
+import type { ScanSessionRequest, ScanSessionResponse } from '../fit/scanSessionProtocol';
 
 interface LoadedState {
+  sex: LoadedModel['sex'];
+  verified: VerifiedAssets;
   assets: BodyAssets;
+  /** The kernels (TypeScript or WebAssembly) of the bone warp and the scan's post-processing. */
+  kernels: KernelBackend;
   /** decoder.onnx, run here: both layers until the wrap decoder's worker is ready (and if it
    * cannot start), then the skin part while that worker runs the wrap part. */
   session: DecoderSession;
@@ -36,14 +46,23 @@ interface LoadedState {
   /** The bones' nearest template-wrap vertices, and which bones they tie to region E (head,
    * hands, feet), found at the first bone warp. */
   boneResidual: { weights: WrapResidualWeights; inRegionE: Uint8Array } | null;
+  /** The scan session of this model, set up at its first request; `scanReady` once it is. */
+  scan: Promise<ScanSession> | null;
+  scanReady: ScanSession | null;
 }
 
 const scope = self as unknown as DedicatedWorkerGlobalScope;
 let loaded: LoadedState | null = null;
 let loading: Promise<void> | null = null;
-let pendingDecode: { requestId: number; code: Float32Array; wrapShown: boolean } | null = null;
+let pendingDecode: { requestId: number; code: Float32Array; wrapShown: boolean; person: PersonAsk | null } | null = null;
 let pendingBones: { requestId: number; resolveCollisions: boolean } | null = null;
 let pumping: Promise<void> | null = null;
+/** The scan session's requests, run in the queue after the latest decode (each answers its
+ * own errors on the scan port). */
+const scanJobs: ((state: LoadedState) => Promise<void>)[] = [];
+let scanPort: MessagePort | null = null;
+/** Fits asked to stop (read between the fit's steps). */
+let cancelledFits = new Set<number>();
 
 /** The collision step starts only after the body has been left alone this long: it runs in
  * one piece (tens of milliseconds, more on the first call), so it waits out a drag's pauses. */
@@ -157,10 +176,12 @@ async function load(request: Extract<WorkerRequest, { type: 'load' }>): Promise<
   if (pumping) await pumping;
   if (previous) {
     previous.wrapDecoder?.terminate();
+    await previous.scanReady?.release();
     await previous.session.release();
   }
   const ort = ortRuntime(request.threads ?? null, self.crossOriginIsolated, navigator.hardwareConcurrency || 1);
   preloadRuntime(ort.threads); // ORT's chunk loads while the assets are fetched and verified
+  const kernels = kernelBackend(); // and the kernels module
   const manifest = await fetchManifest(request.modelsUrl);
   const verified = new VerifiedAssets(request.modelsUrl, manifest);
   const assets = await loadBodyAssets(verified, request.sex);
@@ -174,6 +195,7 @@ async function load(request: Extract<WorkerRequest, { type: 'load' }>): Promise<
   for (let i = 0; i < 2; i++) await session.decode(warmup, parts.both);
   const vertexCount = info.vertex_count;
   const state: LoadedState = {
+    sex: request.sex, verified, kernels: await kernels, scan: null, scanReady: null,
     assets, session, parts, wrapDecoder: null, wrapDecoderStarted: false, lastLayers: null, lastTimings: { inferenceMs: 0, totalMs: 0 },
     collisionTopologySent: false, boneResidual: null, topology: { vertexCount, faces: assets.faces },
   };
@@ -194,7 +216,7 @@ async function load(request: Extract<WorkerRequest, { type: 'load' }>): Promise<
  * first; the readings (and the wrap's normals, when the wrap is hidden) follow in a second
  * message, so the body on screen never waits for them, and give way to a newer decode that
  * arrives within READINGS_QUIET_MS. */
-async function decode(state: LoadedState, requestId: number, code: Float32Array, wrapShown: boolean): Promise<void> {
+async function decode(state: LoadedState, requestId: number, code: Float32Array, wrapShown: boolean, person: PersonAsk | null): Promise<void> {
   const started = performance.now();
   let layers: { skin: Float32Array; wrap: Float32Array } | null = null;
   const wrapDecoder = state.wrapDecoder;
@@ -219,6 +241,14 @@ async function decode(state: LoadedState, requestId: number, code: Float32Array,
   }
   const { skin, wrap } = layers;
   const inferenceMs = performance.now() - started;
+  const scan = person ? state.scanReady : null;
+  if (person && scan?.hasFit) {
+    // A fitted scan is shown: the decoding becomes the person here, and only the person leaves.
+    state.lastLayers = { skin, wrap };
+    state.lastTimings = { inferenceMs, totalMs: performance.now() - started };
+    answerPerson(state, scan, requestId, person);
+    return;
+  }
   const { faces } = state.topology;
   const skinNormals = vertexNormals(skin, faces);
   const wrapNormals = wrapShown ? vertexNormals(wrap, faces) : null;
@@ -253,16 +283,12 @@ async function warpBones(state: LoadedState, requestId: number, withCollisions: 
   const slice = 3 * 4096;
   for (let at = 0; at < bones.length; at += slice) {
     const end = Math.min(bones.length, at + slice);
-    warpPoints(state.assets.rbf, coefficients, bones.subarray(at, end), out.subarray(at, end));
+    warpPoints(state.assets.rbf, coefficients, bones.subarray(at, end), out.subarray(at, end), state.kernels.pointWarp);
     await yieldToMessages();
     if (pendingDecode || loaded !== state) return false;
   }
-  const templateWrap = state.assets.rbf.templateWrap;
-  if (templateWrap && !state.boneResidual) {
-    const weights = wrapResidualWeights(templateWrap, bones);
-    state.boneResidual = { weights, inRegionE: bonesFollowingRegion(weights, state.assets.regionE) };
-  }
-  if (state.boneResidual) addWrapResidual(state.assets.rbf, coefficients, wrap, state.boneResidual.weights, out);
+  const residual = boneResidualOf(state);
+  if (residual) addWrapResidual(state.assets.rbf, coefficients, wrap, residual.weights, out, state.kernels.pointWarp);
   const warpMs = performance.now() - started;
   if (withCollisions && !(await quietFor(COLLISION_QUIET_MS))) return false;
   if (pendingDecode || loaded !== state) return false;
@@ -307,6 +333,102 @@ async function settleCollisions(state: LoadedState, requestId: number, skin: Flo
     wrapOutside: response.wrapOutside, collisionMs: ms, backend: response.backend }, collisionFailure: null };
 }
 
+/** The bones' nearest template-wrap vertices (found once per model), null in bundles without
+ * the template wrap. */
+function boneResidualOf(state: LoadedState): LoadedState['boneResidual'] {
+  const templateWrap = state.assets.rbf.templateWrap;
+  if (templateWrap && !state.boneResidual) {
+    const weights = wrapResidualWeights(templateWrap, state.assets.boneVertices);
+    state.boneResidual = { weights, inRegionE: bonesFollowingRegion(weights, state.assets.regionE) };
+  }
+  return state.boneResidual;
+}
+
+const postScan = (message: ScanSessionResponse, transfer: Transferable[] = []): void => scanPort?.postMessage(message, transfer);
+const messageOf = (error: unknown): string => (error instanceof Error ? error.message : String(error));
+
+/** The scan session of this model, set up once on its runtime (again after a failed try). */
+function scanSessionOf(state: LoadedState): Promise<ScanSession> {
+  state.scan ??= ScanSession.create({ sex: state.sex, ort: state.session.ort, decoder: state.session.inference, verified: state.verified,
+    assets: state.assets, kernels: state.kernels, boneResidual: boneResidualOf(state)?.weights ?? null });
+  const pending = state.scan;
+  pending.then((scan) => {
+    if (state.scan === pending) state.scanReady = scan;
+  }, () => {
+    if (state.scan === pending) state.scan = null;
+  });
+  return pending;
+}
+
+/** The last decoding as the fitted scan's person, posted as the answer to decode `requestId`. */
+function answerPerson(state: LoadedState, scan: ScanSession, requestId: number, ask: PersonAsk): void {
+  const { skin, wrap } = state.lastLayers!;
+  const rows = new Float32Array(skin.length + wrap.length);
+  rows.set(skin, 0);
+  rows.set(wrap, skin.length);
+  try {
+    const person = scan.person(rows, ask.steps, ask.fixedLayer, ask.show, requestId);
+    post({ type: 'person', requestId, person, failure: null }, personTransferables(person));
+  } catch (error) {
+    post({ type: 'person', requestId, person: null, failure: messageOf(error) });
+  }
+}
+
+/** A scan request, run in the queue once the models asked for so far are loaded. */
+function scheduleScan(job: (state: LoadedState) => Promise<void>, requestId?: number): void {
+  const guarded = (state: LoadedState): Promise<void> => job(state).catch((error: unknown) => postScan({ type: 'error', requestId, message: messageOf(error) }));
+  void (loading ?? Promise.resolve()).then(() => {
+    scanJobs.push(guarded);
+    if (loaded) void pump();
+  });
+}
+
+function openScanSession(port: MessagePort): void {
+  scanPort?.close();
+  scanPort = port;
+  port.onmessage = (event: MessageEvent<ScanSessionRequest>) => {
+    const request = event.data;
+    switch (request.type) {
+      case 'load':
+        scheduleScan(async (state) => {
+          if (state.sex !== request.sex) throw new Error(`the ${state.sex} model is loaded, not the ${request.sex} one`);
+          const scan = await scanSessionOf(state);
+          const meanSkin = scan.meanSkin.slice();
+          const faces = state.assets.faces.slice();
+          postScan({ type: 'ready', sex: state.sex, meanSkin, faces, vertexCount: state.topology.vertexCount, pushOutBackend: state.kernels.name },
+            [meanSkin.buffer, faces.buffer]);
+        });
+        break;
+      case 'cancel':
+        cancelledFits.add(request.requestId);
+        break;
+      case 'fit':
+        cancelledFits = new Set();
+        scheduleScan(async (state) => {
+          const scan = await scanSessionOf(state);
+          const { fit, person } = await scan.fit(request.requestId, request.scanSkin, request.steps, {
+            onProgress: (step, maxSteps, lossMm) => postScan({ type: 'progress', requestId: request.requestId, step, maxSteps, lossMm }),
+            isCancelled: () => cancelledFits.has(request.requestId),
+          });
+          postScan({ type: 'fitted', requestId: request.requestId, fit, person }, personTransferables(person));
+        }, request.requestId);
+        break;
+      case 'person':
+        scheduleScan(async (state) => {
+          const scan = state.scanReady;
+          if (!scan?.hasFit || !state.lastLayers) throw new Error('no fitted scan to edit');
+          const { skin, wrap } = state.lastLayers;
+          const rows = new Float32Array(skin.length + wrap.length);
+          rows.set(skin, 0);
+          rows.set(wrap, skin.length);
+          const person = scan.person(rows, request.steps, request.fixedLayer, request.show, request.requestId);
+          postScan({ type: 'person', requestId: request.requestId, person }, personTransferables(person));
+        }, request.requestId);
+        break;
+    }
+  };
+}
+
 /** Starts the wrap decoder's worker, which takes over the wrap part once its session is ready.
  * It starts once this worker first goes idle (the first body decoded and its bones warped):
  * its wasm compile then competes with nothing the page waits for, and ORT's wasm is in the
@@ -334,12 +456,14 @@ function pump(): Promise<void> {
 
 async function runQueue(): Promise<void> {
   try {
-    while (loaded && (pendingDecode || pendingBones !== null)) {
+    while (loaded && (pendingDecode || scanJobs.length > 0 || pendingBones !== null)) {
       const state = loaded;
       if (pendingDecode) {
-        const { requestId, code, wrapShown } = pendingDecode;
+        const { requestId, code, wrapShown, person } = pendingDecode;
         pendingDecode = null;
-        await decode(state, requestId, code, wrapShown);
+        await decode(state, requestId, code, wrapShown, person);
+      } else if (scanJobs.length > 0) {
+        await scanJobs.shift()!(state);
       } else if (pendingBones !== null) {
         const { requestId, resolveCollisions: withCollisions } = pendingBones;
         pendingBones = null;
@@ -362,11 +486,13 @@ if (!isOrtThread) scope.onmessage = (event: MessageEvent<WorkerRequest>) => {
   if (request.type === 'load') {
     loading = (loading ?? Promise.resolve()).then(() => load(request)).catch(reportError).then(() => pump());
   } else if (request.type === 'decode') {
-    pendingDecode = { requestId: request.requestId, code: request.code, wrapShown: request.wrapShown };
+    pendingDecode = { requestId: request.requestId, code: request.code, wrapShown: request.wrapShown, person: request.person };
     interruptWait?.();
     if (loaded) void pump();
   } else if (request.type === 'bones') {
     pendingBones = { requestId: request.requestId, resolveCollisions: request.resolveCollisions };
     if (loaded) void pump();
+  } else if (request.type === 'scanSession') {
+    openScanSession(request.port);
   }
 };

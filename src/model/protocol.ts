@@ -1,7 +1,11 @@
-/** Messages between the UI thread and the model worker (which owns the ORT sessions).
- * Vertex arrays travel as transferred buffers; nothing here touches the DOM. */
+/** Messages between the UI thread and the model worker (which owns the ORT sessions, the
+ * model's and the scan fit's). Vertex arrays travel as transferred buffers; nothing here
+ * touches the DOM. The scan session's own requests (fit, cancel, re-derive the person) travel
+ * on a port of their own (src/fit/scanSessionProtocol.ts). */
 import type { ModelInfo, Sex } from './bundleTypes';
 import type { BodyReadings, LayeredBodyGeometry } from '../geometry/layeredBody';
+import type { FixedLayer, PostprocessSteps } from '../postprocess/postprocessLayers';
+import type { PushOutStats } from '../postprocess/pushOut';
 import type { CodeSampler, EditDirections } from './latentSpace';
 
 export type WorkerRequest =
@@ -9,10 +13,26 @@ export type WorkerRequest =
   | { type: 'load'; sex: Sex; modelsUrl: string; threads: number | null }
   /** `wrapShown`: the wrap is drawn, so its normals belong in the first answer (else they come
    * with the readings). */
-  | { type: 'decode'; requestId: number; code: Float32Array; wrapShown: boolean }
+  | { type: 'decode'; requestId: number; code: Float32Array; wrapShown: boolean;
+    /** While a fitted scan is shown: the decoding becomes the person edited to it, answered as
+     * `person` (the layers never leave the worker); null for a body of the model. */
+    person: PersonAsk | null }
   /** Embed the high-res bones in the last decoded wrap (abandoned if a decode arrives); with
    * `resolveCollisions`, first push the skin out over that wrap (the skeleton is kept). */
-  | { type: 'bones'; requestId: number; resolveCollisions: boolean };
+  | { type: 'bones'; requestId: number; resolveCollisions: boolean }
+  /** Opens the scan session: its requests and answers travel on `port`. */
+  | { type: 'scanSession'; port: MessagePort };
+
+/** 'edited': the delta-edited person; 'scan': the original scan with the inferred wrap. */
+export type PersonShown = 'edited' | 'scan';
+
+/** How a decoding becomes the person shown: the post-processing steps, the layer kept, and
+ * what is shown. */
+export interface PersonAsk {
+  steps: PostprocessSteps;
+  fixedLayer: FixedLayer;
+  show: PersonShown;
+}
 
 export type TapeData = LayeredBodyGeometry['tapes'][string];
 
@@ -82,6 +102,27 @@ export interface SettledBody extends DecodedBody {
   backend: 'wasm' | 'typescript';
 }
 
+/** A fitted scan's person at one code (Eq. 11), post-processed, with its bones. */
+export interface PersonBody extends DecodedBody {
+  bones: Float32Array;
+  boneNormals: Float32Array;
+  /** Per-vertex distance of the shown skin from the original scan, mm (Fig. 11's heatmap). */
+  displacementMm: Float32Array;
+  /** The original scan's skin, for the overlay. */
+  scanSkin: Float32Array;
+  pushOut: PushOutStats | null;
+  /** Wrap vertices (outside E) within the 2.5 mm margin of the skin before the collision
+   * steps, and those left outside the skin after them: from the push-out when the skin was
+   * kept, from the wrap-side test of a soft-tissue edit (after the skin's push-out) when the wrap
+   * was kept. */
+  wrapCollisions: { tooClose: number; outside: number } | null;
+  /** All of Section 5 for this edit in the worker: delta edit, symmetrization, smoothing, head
+   * stitching, push-out and the bones' RBF re-embedding (ms). */
+  postprocessMs: number;
+  /** The same by step (delta, symmetrize, smooth, stitchHead, pushOut, boneWarp). */
+  postprocessStepsMs: Record<string, number>;
+}
+
 export interface WarpedBones {
   requestId: number;
   vertices: Float32Array;
@@ -103,6 +144,8 @@ export type WorkerResponse =
   | { type: 'measured'; body: MeasuredLayers }
   | { type: 'bones'; bones: WarpedBones }
   | { type: 'bonesSkipped'; requestId: number }
+  /** The answer to a decode that asked for the person: the person, or null and why not. */
+  | { type: 'person'; requestId: number; person: PersonBody | null; failure: string | null }
   | { type: 'error'; message: string; file?: string };
 
 /** Model worker → collision worker (collision.worker.ts): the body's triangulation once per

@@ -3,7 +3,7 @@
  * winding numbers (any depth, no normals), the distance from the closest surface point. The
  * closest point is searched only as far as the margin for a point on the required side (nothing
  * closer means clear, which is all the test decides) and without limit for one on the wrong
- * side. The WebAssembly push-out (src/wasm/pushout.ts, `check`) does the same, operation for
+ * side. The WebAssembly push-out (src/wasm/assembly/pushOut.ts, `check`) does the same, operation for
  * operation. */
 import { isInside, type SolidContainment } from './containment';
 import { closestSurfacePoint, type SurfaceGrid, type SurfacePoint } from './surfaceQuery';

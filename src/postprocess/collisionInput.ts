@@ -7,7 +7,7 @@
  * a scan whose vertices are out of order has triangles across the whole body).
  *
  * The grid checks size the grids as surfaceQuery.ts (closest points) and containment.ts (the
- * inside test) do, to the cell, and src/wasm/pushout.ts sizes them once more (`gridBudgetOk`)
+ * inside test) do, to the cell, and src/wasm/assembly/pushOut.ts sizes them once more (`gridBudgetOk`)
  * for the skin that the wrap clearance moves between its rounds, where this file's
  * `checkMovedSkin` runs in the oracle: the three must stay in step, and the grid limits below
  * are written there too. */

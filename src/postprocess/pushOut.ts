@@ -1,5 +1,5 @@
 /** Collision push-out between the two layers, Section 5.2 (Eqs. 6–9), TypeScript reference.
- * It is the oracle for the WebAssembly build (src/wasm/pushout.ts) and the fallback when
+ * It is the oracle for the WebAssembly build (src/wasm/assembly/pushOut.ts) and the fallback when
  * that is not built.
  *
  * One layer is ground truth and stays fixed (the skin when fitting a scan; the wrap when

@@ -2,7 +2,7 @@
  * uniform grid over the triangles. The sign comes from the area-weighted vertex normals
  * interpolated at the closest point (a Phong pseudonormal), which is robust on smooth body
  * meshes and needs no edge tables. Written with flat typed arrays and plain loops so that the
- * AssemblyScript port (src/wasm/pushout.ts) is a line-by-line copy. */
+ * AssemblyScript port (src/wasm/assembly/pushOut.ts) is a line-by-line copy. */
 
 export interface SurfaceGrid {
   positions: Float32Array;

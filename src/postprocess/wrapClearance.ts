@@ -7,7 +7,7 @@
  * direction until it would lie `marginM` beneath (a skin vertex for which that direction
  * points inward, against its own normal, moves along its normal: where the skin folds); a
  * few rounds, since a moved skin tilts (six, and up to twelve while a wrap vertex is still
- * outside rather than only too close). The wrap never moves. The TypeScript reference of the WebAssembly build (src/wasm/pushout.ts,
+ * outside rather than only too close). The wrap never moves. The TypeScript reference of the WebAssembly build (src/wasm/assembly/pushOut.ts,
  * `clearSkinOverWrap`), which the worker runs. */
 import { measureClearance, newClearance } from './clearance';
 import { checkMovedSkin, validateWrapClearanceInput } from './collisionInput';

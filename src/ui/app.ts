@@ -93,7 +93,7 @@ export class App {
         this.showTape();
       },
     });
-    this.scanPanel = new ScanPanel({ modelsUrl, sex: () => this.store.state.sex, code: () => this.store.state.code,
+    this.scanPanel = new ScanPanel({ modelsUrl, scanSession: () => this.client.scanSession(), sex: () => this.store.state.sex, code: () => this.store.state.code,
       latents: () => this.latents(), sampler: () => this.loadedModel?.sampler ?? null,
       setCode: (code) => this.setCheckedCode(code, 'The fitted body'), release: () => this.client.decode(this.store.state.code),
       show: (person, latest) => {

@@ -9,8 +9,9 @@ import { ScanClient } from '../scan/scanClient';
 import { ScanError } from '../scan/scanError';
 import { describeUnits, type ImportedScan } from '../scan/importScan';
 import { parseExampleList, type ExampleScan } from '../scan/examples';
-import { ScanSessionClient } from '../fit/scanSessionClient';
-import type { FitSummary, PersonBody, PersonShown } from '../fit/scanSessionProtocol';
+import type { ScanSessionClient } from '../fit/scanSessionClient';
+import { ScanAuditClient } from '../fit/scanAuditClient';
+import type { FitSummary, PersonAsk, PersonBody } from '../fit/scanSessionProtocol';
 import { ALL_STEPS, type FixedLayer, type PostprocessSteps } from '../postprocess/postprocessLayers';
 import { sampleCode, seededUniform, type CodeSampler } from '../model/latentSpace';
 import { describeFitQuality } from './fitQuality';
@@ -21,6 +22,8 @@ import './scan-panel.css';
 
 export interface ScanPanelHost {
   readonly modelsUrl: string;
+  /** The scan session, in the model's own worker. */
+  scanSession(): ScanSessionClient;
   sex(): Sex;
   code(): readonly number[];
   latents(): readonly LatentInfo[];
@@ -82,7 +85,10 @@ export class ScanPanel {
   private fittedCode: Float32Array | null = null;
   private fitSex: Sex | null = null;
   private lastPerson: PersonBody | null = null;
-  private lastDecoded: DecodedBody | null = null;
+  /** Whether a decode since the fit became the person (the worker then holds its decoding). */
+  private personDecoded = false;
+  /** The bench's audit worker, started by the test hook's first audit. */
+  private auditor: ScanAuditClient | null = null;
   private busy = false;
   /** The file being read or fitted (named when another is dropped meanwhile). */
   private busyName = '';
@@ -115,10 +121,10 @@ export class ScanPanel {
   }
 
   /** Called with every decoded body; returns true when the panel shows the person instead. */
-  interceptDecoded(body: DecodedBody, latest: boolean): boolean {
+  interceptDecoded(_body: DecodedBody, latest: boolean): boolean {
     if (!this.active) return false;
-    this.lastDecoded = body;
-    void this.requestPerson(body, latest);
+    this.personDecoded = true;
+    void this.requestPerson(latest);
     return true;
   }
 
@@ -230,7 +236,13 @@ export class ScanPanel {
     };
     try {
       this.status.textContent = `Reading ${name}…`;
-      this.session ??= new ScanSessionClient(this.host.modelsUrl);
+      if (!this.session) {
+        this.session = this.host.scanSession();
+        this.session.editDecodes({ ask: (code) => this.personAsk(code), shown: (person, latest) => {
+          this.personDecoded = true;
+          this.showPerson(person, latest);
+        } });
+      }
       this.scanClient ??= new ScanClient();
       const [bytes, ready] = await Promise.all([read(), this.session.load(sex)]);
       stillCurrent();
@@ -268,6 +280,7 @@ export class ScanPanel {
     stillCurrent();
     this.fittedCode = fit.code;
     this.fitSex = sex;
+    this.personDecoded = false;
     this.lastPerson = person;
     this.status.textContent = [`${scan.name}: ${describeUnits(scan)}.`, ...scan.notes].join(' ');
     this.showResult(fit);
@@ -302,8 +315,16 @@ export class ScanPanel {
       },
       audit: async (codes, fixedLayer, racePushOut = 0) => {
         if (!this.session) throw new Error('no scan session yet (fit an example first)');
-        await this.session.load(this.host.sex());
-        return this.session.audit(codes ? Float32Array.from(codes.flat()) : null, fixedLayer, racePushOut);
+        this.auditor ??= new ScanAuditClient(this.host.modelsUrl);
+        const sex = this.host.sex();
+        const person = this.lastPerson;
+        const bodies = codes ? await this.auditor.codes(sex, Float32Array.from(codes.flat()), fixedLayer)
+          : person ? await this.auditor.person(sex, person.skin, person.wrap) : [];
+        if (racePushOut <= 0) return { bodies, race: null };
+        if (!person || !this.fittedCode) throw new Error('no push-out to time (edit the person first)');
+        const code = Float32Array.from(this.host.code());
+        const edit = { scanSkin: person.scanSkin, fittedCode: this.fittedCode, code, steps: this.steps, fixedLayer: this.fixedLayer(code) };
+        return { bodies, race: await this.auditor.race(sex, edit, racePushOut) };
       },
     };
   }
@@ -326,8 +347,7 @@ export class ScanPanel {
   }
 
   /** Soft-tissue-only edits keep the inferred skeleton fixed; anything else keeps the scan's skin. */
-  private fixedLayer(): FixedLayer {
-    const code = this.host.code();
+  private fixedLayer(code: ArrayLike<number> = this.host.code()): FixedLayer {
     const latents = this.host.latents();
     let skeletonChanged = false, softChanged = false;
     latents.forEach((latent, i) => {
@@ -338,16 +358,23 @@ export class ScanPanel {
     return softChanged && !skeletonChanged ? 'wrap' : 'skin';
   }
 
-  private async requestPerson(body: DecodedBody, latest: boolean): Promise<void> {
-    if (!this.session) return;
-    const n = body.skin.length;
-    const decoded = new Float32Array(2 * n);
-    decoded.set(body.skin, 0);
-    decoded.set(body.wrap, n);
-    const show: PersonShown = this.display === 'scan' ? 'scan' : 'edited';
+  /** How the decoding of `code` becomes the person shown (null outside scan mode). */
+  private personAsk(code: ArrayLike<number>): PersonAsk | null {
+    if (!this.active) return null;
+    return { steps: this.steps, fixedLayer: this.fixedLayer(code), show: this.display === 'scan' ? 'scan' : 'edited' };
+  }
+
+  /** The person of the model worker's last decoding, derived again (display or steps changed). */
+  private async requestPerson(latest: boolean): Promise<void> {
+    const ask = this.personAsk(this.host.code());
+    if (!this.session || !ask) return;
     const epoch = this.modelEpoch;
-    const person = await this.session.person(decoded, this.steps, this.fixedLayer(), show);
-    if (!person || !this.active || epoch !== this.modelEpoch) return;
+    const person = await this.session.person(ask);
+    if (person && epoch === this.modelEpoch) this.showPerson(person, latest);
+  }
+
+  private showPerson(person: PersonBody, latest: boolean): void {
+    if (!this.active) return;
     this.lastPerson = person;
     this.host.show(person, latest);
     this.updateExtras(person);
@@ -397,7 +424,7 @@ export class ScanPanel {
   /** Re-derives the person from the last decode (display or post-processing changed). */
   private refresh(): void {
     if (!this.active) return;
-    if (this.lastDecoded) void this.requestPerson(this.lastDecoded, true);
+    if (this.personDecoded) void this.requestPerson(true);
     else if (this.lastPerson) this.updateExtras(this.lastPerson);
   }
 
@@ -411,7 +438,7 @@ export class ScanPanel {
     this.fittedCode = null;
     this.fitSex = null;
     this.lastPerson = null;
-    this.lastDecoded = null;
+    this.personDecoded = false;
     this.displayGroup.hidden = true;
     this.legend.hidden = true;
     this.compareBox.hidden = true;

@@ -1,6 +1,7 @@
 /** A small, read-mostly hook on window for end-to-end tests and the benchmark: reading the
  * vertices shown, the readouts, and timing decodes inside the page (apart from rendering). */
-import type { AuditedBody, FitSummary, PushOutRace } from '../fit/scanSessionProtocol';
+import type { AuditedBody, PushOutRace } from '../fit/scanAuditProtocol';
+import type { FitSummary } from '../fit/scanSessionProtocol';
 import type { LatentGroup } from '../model/latentSpace';
 import type { FixedLayer } from '../postprocess/postprocessLayers';
 import type { BodyState } from './bodyState';
@@ -60,7 +61,7 @@ export interface ScanTestHook {
    * `group` from N(mean, (spread σ)² R) with R the codes' correlation, the others those of
    * `base` (default: the mean code). */
   randomCodes(count: number, spread: number, seed: number, group?: LatentGroup, base?: number[]): number[][];
-  /** Protrusions after post-processing (see ScanSessionClient.audit): of model bodies of
+  /** Protrusions after post-processing (the bench's audit worker, src/fit/scanAudit.worker.ts): of model bodies of
    * `codes`, or of the last person when null; `racePushOut` > 0 also times the push-out. */
   audit(codes: number[][] | null, fixedLayer: FixedLayer, racePushOut?: number): Promise<{ bodies: AuditedBody[]; race: PushOutRace | null }>;
 }

@@ -1,4 +1,4 @@
-/** Loading the one built module (push-out and RBF warp live in `pushout.wasm`), shared by its
+/** Loading the one built module (push-out and RBF warp live in `kernels.wasm`), shared by its
  * JS sides so both fetch and instantiate it the same way, with errors naming what failed.
  * Each JS side keeps the compiled module: an instance whose call trapped or aborted may have
  * left its allocator and buffers broken, so it is replaced by a fresh instance of the module. */

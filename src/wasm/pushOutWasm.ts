@@ -11,7 +11,7 @@ import { CollisionInputError, movedSkinMessage, validatePushOutInput, validateWr
 import type { PushOutInput, PushOutResult, PushOutSettings } from '../postprocess/pushOut';
 import { PUSH_OUT_DEFAULTS } from '../postprocess/pushOut';
 import { CLEARANCE_ROUNDS, CLEARANCE_ROUNDS_OUTSIDE, SPREAD_RINGS, type WrapClearanceResult } from '../postprocess/wrapClearance';
-import { compileWasmModule, fetchWasmBytes, instantiateModule, instantiateModuleAsync, WasmKernelError } from './instantiate';
+import { compileWasmModule, instantiateModule, instantiateModuleAsync, WasmKernelError } from './instantiate';
 
 /** The module's raw exports for the push-out and the wrap clearance. */
 export interface PushOutExports {
@@ -58,12 +58,12 @@ export class WasmPushOut {
   }
 
   static async fromBytes(bytes: BufferSource): Promise<WasmPushOut> {
-    const module = await compileWasmModule(bytes);
-    return new WasmPushOut(module, (await instantiateModuleAsync(module, WHAT)) as unknown as PushOutExports);
+    return WasmPushOut.fromModule(await compileWasmModule(bytes));
   }
 
-  static async fromUrl(url: string): Promise<WasmPushOut> {
-    return WasmPushOut.fromBytes(await fetchWasmBytes(url, WHAT));
+  /** An instance of the compiled kernels module (the RBF warp's JS side may hold another). */
+  static async fromModule(module: WebAssembly.Module): Promise<WasmPushOut> {
+    return new WasmPushOut(module, (await instantiateModuleAsync(module, WHAT)) as unknown as PushOutExports);
   }
 
   /** Runs `work` on the module's raw exports, for tests that drive them directly, under the

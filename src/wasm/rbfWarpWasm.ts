@@ -1,4 +1,4 @@
-/** The JS side of the WebAssembly RBF warp (src/wasm/rbfWarp.ts, in the push-out module):
+/** The JS side of the WebAssembly RBF warp (src/wasm/assembly/rbfWarp.ts, in the kernels module):
  * writes the points and a per-center table of position and weights into wasm memory, runs the
  * f64x2 kernel and copies the warped points out. Same contract and same bits as
  * `warpPointsReference` (src/geometry/rbf.ts), and the same checks first (a CollisionInputError
@@ -7,7 +7,7 @@
  * WasmKernelError says so; the next call gives the oracle's result. */
 import type { PointWarpKernel, RbfSystem } from '../geometry/rbf';
 import { validateRbfWarpInput } from '../postprocess/collisionInput';
-import { compileWasmModule, fetchWasmBytes, instantiateModule, instantiateModuleAsync, WasmKernelError } from './instantiate';
+import { compileWasmModule, instantiateModule, instantiateModuleAsync, WasmKernelError } from './instantiate';
 
 /** The module's raw exports for the warp. */
 export interface RbfWarpExports {
@@ -31,12 +31,12 @@ export class WasmRbfWarp implements PointWarpKernel {
   }
 
   static async fromBytes(bytes: BufferSource): Promise<WasmRbfWarp> {
-    const module = await compileWasmModule(bytes);
-    return new WasmRbfWarp(module, (await instantiateModuleAsync(module, WHAT)) as unknown as RbfWarpExports);
+    return WasmRbfWarp.fromModule(await compileWasmModule(bytes));
   }
 
-  static async fromUrl(url: string): Promise<WasmRbfWarp> {
-    return WasmRbfWarp.fromBytes(await fetchWasmBytes(url, WHAT));
+  /** An instance of the compiled kernels module (the push-out's JS side may hold another). */
+  static async fromModule(module: WebAssembly.Module): Promise<WasmRbfWarp> {
+    return new WasmRbfWarp(module, (await instantiateModuleAsync(module, WHAT)) as unknown as RbfWarpExports);
   }
 
   /** Runs `work` on the module's raw exports; if it throws (a trap, an abort), the instance is

@@ -15,8 +15,7 @@ import { pointsOutside, solidContainment } from '../../src/postprocess/containme
 import { parseHeadStitch } from '../../src/postprocess/headStitch';
 import { ALL_STEPS, postprocessLayers, REFERENCE_COLLISIONS, resolveCollisions } from '../../src/postprocess/postprocessLayers';
 import { buildCollisionTopology, buildPostprocessTopology } from '../../src/postprocess/postprocessTopology';
-import { wasmCollisionSteps } from '../../src/wasm/collisionEngine';
-import { WasmPushOut } from '../../src/wasm/pushOutWasm';
+import { wasmKernels, type KernelBackend } from '../../src/wasm/kernelBackend';
 import { bundlePath, hasBundleFile, readBundleJson } from './bundleFiles';
 import { compileWasm } from './wasmBuild';
 
@@ -57,9 +56,9 @@ describe.skipIf(!files.every((f) => hasBundleFile(`female/${f}`)))('post-process
 });
 
 describe.skipIf(!files.every((f) => hasBundleFile(`female/${f}`)))('soft-tissue edits of female bodies (wrap fixed)', () => {
-  let wasm: WasmPushOut;
+  let wasm: KernelBackend;
   beforeAll(async () => {
-    wasm = await WasmPushOut.fromBytes(compileWasm());
+    wasm = await wasmKernels(await WebAssembly.compile(compileWasm()));
   }, 60_000);
   // Soft-tissue-only codes as the app samples them (the Playwright test's body is 1σ, seed 703).
   it.each([[1, 703], [2, 3], [2, 6]])('%iσ, seed %i: the WebAssembly collision step equals the oracle', async (sigma, seed) => {
@@ -71,7 +70,7 @@ describe.skipIf(!files.every((f) => hasBundleFile(`female/${f}`)))('soft-tissue 
     const decoded = await decode(code);
     const skin = decoded.slice(0, 3 * n), wrap = decoded.slice(3 * n);
     const reference = resolveCollisions(skin, wrap, collision, 'wrap', REFERENCE_COLLISIONS);
-    const built = resolveCollisions(skin, wrap, collision, 'wrap', wasmCollisionSteps(wasm));
+    const built = resolveCollisions(skin, wrap, collision, 'wrap', wasm.collisions);
     console.log(`${sigma}σ seed ${seed}: wrap clearance ${JSON.stringify(reference.clearance)}`);
     expect(reference.clearance!.initialViolations).toBeGreaterThan(100);
     expect(built.clearance).toEqual(reference.clearance);

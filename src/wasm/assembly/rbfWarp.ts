@@ -4,7 +4,7 @@
 // splatted from a small table. The bundle's coefficients reach ~10^3 and cancel, so the sum
 // needs float64 (float32 lanes were off by millimetres); the operations are the reference's,
 // in its order and without fused multiply-adds, so the result is the same to the last bit.
-// Re-exported by pushout.ts: one module, built by `npm run build:wasm`.
+// Re-exported by pushOut.ts: one module, built by `npm run build:wasm`.
 
 let pointCapacity: i32 = 0;
 let centerCapacity: i32 = 0;
