@@ -8,6 +8,8 @@
  *   memory_model_bytes  the page and its workers once the first body and its bones are shown
  *   memory_scan_bytes   the same once the fitted person is shown
  *   memory_scan_extra_bytes  the difference: what the scan flow holds
+ *   setup_ms, fit_worker_ms, to_person_ms  of the first: until the file and the fit session
+ *                       were ready, the fit in the worker, and file in hand → person shown
  * Memory is `performance.measureUserAgentSpecificMemory()` (the page is cross-origin isolated;
  * it counts the page and its dedicated workers), after a forced garbage collection over CDP.
  * Options: --json PATH, --runs N (default 3), --example FILE (default female-a.obj), --no-build. */
@@ -62,16 +64,19 @@ async function run(browser) {
     await page.waitForTimeout(1500);
     const cdp = await context.newCDPSession(page);
     const model = await memory(page, cdp);
-    const fitMs = await page.evaluate(async (file) => {
+    const { fitMs, report } = await page.evaluate(async (file) => {
       const hook = window.__tailorme;
       const started = performance.now();
-      await hook.scan.fitExample(file);
+      const report = await hook.scan.fitExample(file);
       await hook.whenIdle();
-      return performance.now() - started;
+      return { fitMs: performance.now() - started, report };
     }, example);
     await page.waitForTimeout(500);
     const scan = await memory(page, cdp);
-    return { fitMs, model, scan };
+    // Of that: the fit session's set-up and the file read (before the file's bytes were in
+    // hand and the session ready), the import, the fit in the worker, and the rest to the person.
+    return { fitMs, model, scan, setupMs: fitMs - report.toPersonMs, importMs: report.importMs, fitWorkerMs: report.fit.fitMs,
+      toPersonMs: report.toPersonMs };
   } finally {
     await context.close();
   }
@@ -97,7 +102,11 @@ async function main() {
     memory_model_bytes: median(samples.map((s) => s.model)),
     memory_scan_bytes: median(samples.map((s) => s.scan)),
     memory_scan_extra_bytes: median(samples.map((s) => s.scan - s.model)),
-    samples: samples.map((s) => ({ first_scan_fit_ms: Math.round(s.fitMs), memory_model_bytes: s.model, memory_scan_bytes: s.scan })),
+    setup_ms: Math.round(median(samples.map((s) => s.setupMs))),
+    fit_worker_ms: Math.round(median(samples.map((s) => s.fitWorkerMs))),
+    to_person_ms: Math.round(median(samples.map((s) => s.toPersonMs))),
+    samples: samples.map((s) => ({ first_scan_fit_ms: Math.round(s.fitMs), setup_ms: Math.round(s.setupMs), import_ms: Math.round(s.importMs),
+      fit_worker_ms: Math.round(s.fitWorkerMs), to_person_ms: Math.round(s.toPersonMs), memory_model_bytes: s.model, memory_scan_bytes: s.scan })),
     method: 'measureUserAgentSpecificMemory (page + workers) after CDP HeapProfiler.collectGarbage; fit timed in the page',
   };
   console.log(JSON.stringify(results, null, 2));

@@ -46,6 +46,7 @@ check build npm run build
 built=$?
 echo "== web: typecheck"
 check typecheck npx tsc --noEmit
+echo "== web: layers (dependency-cruiser)"; check depcruise npx depcruise src --config .dependency-cruiser.cjs
 echo "== web: vitest"
 npx vitest run --reporter=default --reporter=junit --outputFile.junit="$reports/vitest.xml"
 if [ "$built" -eq 0 ]; then
@@ -55,4 +56,4 @@ fi
 
 echo "== summary"
 node scripts/junit-summary.mjs pytest="$reports/pytest.xml" typecheck="$reports/typecheck.xml" \
-  vitest="$reports/vitest.xml" build="$reports/build.xml" playwright="$reports/playwright.xml"
+  vitest="$reports/vitest.xml" build="$reports/build.xml" playwright="$reports/playwright.xml" depcruise="$reports/depcruise.xml"

@@ -10,7 +10,7 @@ import type { BodyAssets } from '../model/bodyAssets';
 import type { HeadStitchJson, Sex, TopologyJson } from '../model/bundleTypes';
 import { decoderPartFeed } from '../model/decoderParts';
 import type { PersonBody, PersonShown } from '../model/protocol';
-import { decodeInt32, decodeUint8 } from '../geometry/base64';
+import { decodeInt32, decodeUint8 } from '../io/base64';
 import { embedBones, type WrapResidualWeights } from '../geometry/boneEmbedding';
 import { layeredBodyGeometry, type LayerTopology } from '../geometry/layeredBody';
 import { vertexNormals } from '../geometry/normals';

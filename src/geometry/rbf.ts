@@ -4,7 +4,7 @@
  * wrap costs one permutation + forward + back substitution per coordinate, then the warp is
  * evaluated at every bone vertex:
  *   x' = x + sum_k w_k |x - c_k|^3 + a_0 + a_1 x + a_2 y + a_3 z. */
-import { decodeFloat32, decodeFloat64, decodeInt32 } from './base64';
+import { decodeFloat32, decodeFloat64, decodeInt32 } from '../io/base64';
 import { validateRbfWarpInput } from '../postprocess/collisionInput';
 
 export interface RbfSystem {

@@ -1,7 +1,7 @@
 /** Everything one sex's model needs besides the ONNX graph, parsed from the verified bundle
  * into typed arrays: the shared triangulation, the template bones, the RBF system and the
  * measurement definitions. */
-import { decodeFloat32, decodeInt32, decodeUint16, decodeUint8 } from '../geometry/base64';
+import { decodeFloat32, decodeInt32, decodeUint16, decodeUint8 } from '../io/base64';
 import { parseMeasurementDefinitions, type MeasurementDefinitions, type MeasurementDefinitionsJson } from '../geometry/measurements';
 import { parseRbfSystem, type RbfJson, type RbfSystem } from '../geometry/rbf';
 import { AssetError, VerifiedAssets } from './assets';

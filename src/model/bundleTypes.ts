@@ -84,21 +84,5 @@ export interface SkeletonJson {
   faces_u16_base64?: string;
 }
 
-/** public/models/<sex>/head_stitch.json: head stitching's region and the Cholesky factor of
- * its Laplacian (training/export/head_stitch.py). */
-export interface HeadStitchJson {
-  band_hops: number;
-  unknown_count: number;
-  head_count: number;
-  nonzeros: number;
-  /** Skin vertex ids, the head's first. */
-  unknowns_i32_base64: string;
-  order_i32_base64: string;
-  column_starts_i32_base64: string;
-  rows_u16_base64?: string;
-  rows_i32_base64?: string;
-  values_f32_base64?: string;
-  values_f64_base64?: string;
-  /** A right-hand side (float64, unknowns' order) and its solution by float64 elimination. */
-  test?: { rhs_f64_base64: string; solution_f64_base64: string };
-}
+/** public/models/<sex>/head_stitch.json (declared where it is read). */
+export type { HeadStitchJson } from '../postprocess/headStitch';

@@ -2,7 +2,7 @@
  * measurement latent's code is (value_m - mean_m) / std_m (the model's measurement injection);
  * every latent's sigma slider is (code - mean) / sigma over the training codes. */
 import type { LatentInfo, ModelInfo } from './bundleTypes';
-import { decodeFloat32 } from '../geometry/base64';
+import { decodeFloat32 } from '../io/base64';
 import { centimeters, sigmas, type Centimeters, type Sigmas } from '../geometry/units';
 
 export const toSigma = (latent: LatentInfo, code: number): Sigmas =>

@@ -12,7 +12,7 @@
  * `checkMovedSkin` runs in the oracle: the three must stay in step, and the grid limits below
  * are written there too. */
 import type { VertexAdjacency } from './meshTopology';
-import type { PushOutInput, PushOutSettings } from './pushOut';
+import type { PushOutInput, PushOutSettings } from './pushOutContract';
 
 /** An input a post-processing kernel refuses; the message says what is wrong, for the user. */
 export class CollisionInputError extends Error {

@@ -9,8 +9,7 @@
  * The matrix depends on the triangulation only, so the export factorizes it once
  * (training/export/head_stitch.py, the bundle's head_stitch.json) and each edit is
  * back-substitution. */
-import type { HeadStitchJson } from '../model/bundleTypes';
-import { decodeFloat32, decodeFloat64, decodeInt32, decodeUint16 } from '../geometry/base64';
+import { decodeFloat32, decodeFloat64, decodeInt32, decodeUint16 } from '../io/base64';
 import type { VertexAdjacency } from './meshTopology';
 import { choleskyFactorProblem, solveCholesky3, type CholeskyFactor } from './sparseCholesky';
 
@@ -23,6 +22,25 @@ export interface HeadStitchRegion {
   slot: Int32Array;
   /** Cholesky factor of the Laplacian over the unknowns (null when there are none). */
   factor: CholeskyFactor | null;
+}
+
+/** public/models/<sex>/head_stitch.json: head stitching's region and the Cholesky factor of
+ * its Laplacian (training/export/head_stitch.py). */
+export interface HeadStitchJson {
+  band_hops: number;
+  unknown_count: number;
+  head_count: number;
+  nonzeros: number;
+  /** Skin vertex ids, the head's first. */
+  unknowns_i32_base64: string;
+  order_i32_base64: string;
+  column_starts_i32_base64: string;
+  rows_u16_base64?: string;
+  rows_i32_base64?: string;
+  values_f32_base64?: string;
+  values_f64_base64?: string;
+  /** A right-hand side (float64, unknowns' order) and its solution by float64 elimination. */
+  test?: { rhs_f64_base64: string; solution_f64_base64: string };
 }
 
 /** The region and factor of head_stitch.json; throws an Error saying what is wrong. */

@@ -1,7 +1,7 @@
 import { readFileSync } from 'node:fs';
 import { expect, idle, maxAbsDifference, openApp, readouts, test } from './guard';
 import { readGlbPositions } from '../../src/io/glb';
-import { decodeInt32 } from '../../src/geometry/base64';
+import { decodeInt32 } from '../../src/io/base64';
 import type { ModelInfo, TopologyJson } from '../../src/model/bundleTypes';
 import { codeSampler, sampleCode, seededUniform } from '../../src/model/latentSpace';
 import { pointsOutside, solidContainment } from '../../src/postprocess/containment';

@@ -4,7 +4,7 @@
  * left thousands of finger, toe and skull vertices outside. */
 import { readFileSync } from 'node:fs';
 import { describe, expect, it } from 'vitest';
-import { decodeFloat32, decodeInt32 } from '../../src/geometry/base64';
+import { decodeFloat32, decodeInt32 } from '../../src/io/base64';
 import { addWrapResidual, bonesFollowingRegion, embedBones, wrapResidualWeights } from '../../src/geometry/boneEmbedding';
 import { parseRbfSystem, rbfCoefficients, warpPoints, type RbfJson } from '../../src/geometry/rbf';
 import type { SkeletonJson, TopologyJson } from '../../src/model/bundleTypes';

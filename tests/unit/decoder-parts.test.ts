@@ -7,7 +7,7 @@ import { describe, expect, it } from 'vitest';
 import type { ModelInfo } from '../../src/model/bundleTypes';
 import { addSkinInRegionE, decoderPartFeed, sameAt, wrapCodeEntries, type DecoderPart } from '../../src/model/decoderParts';
 import { AssetError } from '../../src/model/assets';
-import { decodeInt32 } from '../../src/geometry/base64';
+import { decodeInt32 } from '../../src/io/base64';
 import type { TopologyJson } from '../../src/model/bundleTypes';
 import { bundlePath, hasBundleFile, readBundleJson, sexes } from './bundleFiles';
 

@@ -2,7 +2,7 @@
  * Adam over fit.onnx, and the post-processing of the fitted layers. Skipped without a bundle. */
 import { readFileSync } from 'node:fs';
 import { beforeAll, describe, expect, it } from 'vitest';
-import { decodeInt32, decodeUint8 } from '../../src/geometry/base64';
+import { decodeInt32, decodeUint8 } from '../../src/io/base64';
 import type { HeadStitchJson, ModelInfo, TopologyJson } from '../../src/model/bundleTypes';
 import type { OrtFitModel } from '../../src/fit/fitModel';
 import { fitScan } from '../../src/fit/scanFit';

@@ -2,7 +2,7 @@
  * their sex. Skipped when the examples or the bundle are missing. */
 import { existsSync, readFileSync } from 'node:fs';
 import { beforeAll, describe, expect, it } from 'vitest';
-import { decodeInt32 } from '../../src/geometry/base64';
+import { decodeInt32 } from '../../src/io/base64';
 import type { Sex, TopologyJson } from '../../src/model/bundleTypes';
 import type { OrtFitModel } from '../../src/fit/fitModel';
 import { fitScan } from '../../src/fit/scanFit';

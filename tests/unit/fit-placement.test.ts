@@ -4,7 +4,7 @@
  * bundle in node; skipped without it. */
 import { existsSync, readFileSync } from 'node:fs';
 import { beforeAll, describe, expect, it } from 'vitest';
-import { decodeInt32 } from '../../src/geometry/base64';
+import { decodeInt32 } from '../../src/io/base64';
 import type { TopologyJson } from '../../src/model/bundleTypes';
 import type { OrtFitModel } from '../../src/fit/fitModel';
 import { fitScan, type ScanFit } from '../../src/fit/scanFit';

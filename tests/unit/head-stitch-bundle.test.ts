@@ -3,7 +3,7 @@
  * region is the head plus its band, a stitched edit keeps the scan's head, and a corrupt file
  * is refused with a message. Skipped without the bundle. */
 import { describe, expect, it } from 'vitest';
-import { decodeFloat64, decodeInt32, decodeUint8, encodeBase64 } from '../../src/geometry/base64';
+import { decodeFloat64, decodeInt32, decodeUint8, encodeBase64 } from '../../src/io/base64';
 import type { HeadStitchJson, TopologyJson } from '../../src/model/bundleTypes';
 import { parseHeadStitch, stitchHead } from '../../src/postprocess/headStitch';
 import { vertexAdjacency } from '../../src/postprocess/meshTopology';

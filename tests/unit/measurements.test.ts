@@ -1,5 +1,5 @@
 import { describe, expect, it } from 'vitest';
-import { decodeFloat32 } from '../../src/geometry/base64';
+import { decodeFloat32 } from '../../src/io/base64';
 import {
   measureBody, parseMeasurementDefinitions, horizontalSection, chainLength,
   type MeasurementDefinitionsJson,

@@ -7,7 +7,7 @@
 import { readFileSync } from 'node:fs';
 import * as ort from 'onnxruntime-web/wasm';
 import { beforeAll, describe, expect, it } from 'vitest';
-import { decodeInt32, decodeUint8 } from '../../src/geometry/base64';
+import { decodeInt32, decodeUint8 } from '../../src/io/base64';
 import type { HeadStitchJson, ModelInfo, TopologyJson } from '../../src/model/bundleTypes';
 import { decoderPartFeed } from '../../src/model/decoderParts';
 import { codeSampler, sampleCode, seededUniform } from '../../src/model/latentSpace';

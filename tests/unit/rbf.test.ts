@@ -1,5 +1,5 @@
 import { beforeAll, describe, expect, it } from 'vitest';
-import { decodeFloat32 } from '../../src/geometry/base64';
+import { decodeFloat32 } from '../../src/io/base64';
 import { luSolveInPlace, parseRbfSystem, rbfCoefficients, warpPoints, warpPointsReference, type RbfJson, type RbfSystem } from '../../src/geometry/rbf';
 import { WasmRbfWarp } from '../../src/wasm/rbfWarpWasm';
 import { compileWasm } from './wasmBuild';
