@@ -3,7 +3,7 @@
  * own flow and its workers:
  *   fit_ms            file bytes in hand → converged fit: parse, validate, units and alignment
  *                     in the scan worker (page clock) + skin encoder, start steps, Adam over fit.onnx and the
- *                     final decode in the fit worker (worker clock); per example the median of
+ *                     final decode in the model worker (worker clock); per example the median of
  *                     --scan-repeats fits after one warm-up fit, then the median over examples
  *   fit_steps         Adam steps of that fit (objective evaluations)
  *   fit_skin_mae_mm   (mean over the examples) the paper's mean absolute error, Eq. (10): mean |dx|, |dy|, |dz| of the
@@ -12,7 +12,7 @@
  *                     the noise alone is ≈ 0.8 mm there); fit_skin_euclidean_mm beside it is the
  *                     mean per-vertex Euclidean distance (noise alone ≈ 1.6 mm). Not the shown
  *                     person, which is the scan itself at z̃ (Eq. 11)
- *   postprocess_ms    one edit after a fit, in the fit worker: delta edit, face symmetrization,
+ *   postprocess_ms    one edit after a fit, in the model worker: delta edit, face symmetrization,
  *                     smoothing, head stitching, push-out, RBF bone re-embedding (Section 5);
  *                     median over the edits below on every example
  *   protrusions_after_postprocess  skeleton-wrap vertices (outside region E) outside the skin
@@ -20,7 +20,8 @@
  *                     --scan-samples random bodies at 2σ of the bench's sex (skin kept, Eq. 6)
  *                     and the fitted examples (the fitted person and each edit)
  *   wasm_vs_ts_speedup  the push-out's TypeScript oracle ÷ its WebAssembly build on the same
- *                     input (the last edit's), median of 5 runs each, median over examples
+ *                     input (the last edit's, made again in the bench's audit worker,
+ *                     src/fit/scanAudit.worker.ts), median of 5 runs each, median over examples
  * Edits per example: waist −5 cm and −3 cm (soft tissue only: the wrap is kept), arm +3 cm and
  * +2 cm (skeleton: the skin is kept), and two random bodies at 2σ (skin kept). Beside the
  * figures, scan.soft_edits: wrap vertices outside the skin after 10 soft-tissue-only samples at
@@ -156,7 +157,7 @@ export async function benchScan(page, { sex, notes, samples = 200, repeats = 3, 
       push_out_race: run.race,
     });
   }
-  // Random model bodies of the bench's sex, post-processed in the fit worker, in chunks.
+  // Random model bodies of the bench's sex, post-processed in the bench's audit worker, in chunks.
   await switchSex(page, sex);
   const random = await page.evaluate(async ({ count, seed }) => {
     const hook = window.__tailorme;
@@ -195,7 +196,7 @@ export async function benchScan(page, { sex, notes, samples = 200, repeats = 3, 
         deepest_outside_mm: Math.max(0, ...perExample.map((e) => e.soft_edit_deepest_outside_mm)) },
     },
   };
-  notes.push(`scan: fit_ms = import (scan worker) + encoder, start steps, Adam and final decode (fit worker), median over ${perExample.length} examples of the median of ${repeats} fits each`);
+  notes.push(`scan: fit_ms = import (scan worker) + encoder, start steps, Adam and final decode (model worker), median over ${perExample.length} examples of the median of ${repeats} fits each`);
   notes.push('scan: fit_skin_mae_mm = Eq. (10), mean |dx|,|dy|,|dz| of the fitted model skin g(z̃) to the imported example scan (held-out subject + 1 mm noise per coordinate, ≈ 0.8 mm from noise alone); fit_skin_euclidean_mm = mean per-vertex distance (≈ 1.6 mm from noise)');
   notes.push(`scan: protrusions = skeleton-wrap vertices outside the skin, ${random.length} random bodies at 2σ (${results.scan.random_samples.protrusions} in ${results.scan.random_samples.bodies_with_protrusions}) + ${exampleBodies.length} fitted-example bodies (${results.scan.example_bodies.protrusions} in ${results.scan.example_bodies.bodies_with_protrusions})`);
   const soft = results.scan.soft_edits;

@@ -1,6 +1,6 @@
 import { describe, expect, it } from 'vitest';
 import { BodyModelClient } from '../../src/model/bodyModelClient';
-import type { DecodedLayers, WarpedBones, WorkerRequest, WorkerResponse } from '../../src/model/protocol';
+import type { DecodedLayers, PersonAsk, PersonBody, WarpedBones, WorkerRequest, WorkerResponse } from '../../src/model/protocol';
 import { useFakeWorker, type FakeWorker } from './fakeWorker';
 
 /** The worker's two answers to a decode: the layers to draw, then their readings. */
@@ -89,5 +89,51 @@ describe('model client coalescing', () => {
     wrapShown = true;
     client.decode([2]);
     expect(worker.sent.map((m) => m.type === 'decode' && m.wrapShown)).toEqual([false, true]);
+  });
+});
+
+describe('model client with the scan session in its worker', () => {
+  const lastWorker = useFakeWorker<WorkerRequest, WorkerResponse>();
+  const personOf = (requestId: number): WorkerResponse => ({ type: 'person', requestId, failure: null,
+    person: { requestId } as unknown as PersonBody });
+
+  it('opens the session on a port of its own, once', () => {
+    const client = new BodyModelClient({ ...events, decoded: () => {}, wantsBones: () => false, resolvesCollisions: () => false }, '/models/');
+    const session = client.scanSession();
+    expect(client.scanSession()).toBe(session);
+    const opened = lastWorker().sent.filter((m) => m.type === 'scanSession');
+    expect(opened).toHaveLength(1);
+    expect(opened[0].type === 'scanSession' && opened[0].port).toBeInstanceOf(MessagePort);
+    client.dispose();
+  });
+
+  it('while decodes are edited, a decode asks for the person and its answer goes to the editor, coalesced like layers', () => {
+    const decoded: number[] = [];
+    const client = new BodyModelClient({ ...events, decoded: (body) => decoded.push(body.requestId), wantsBones: () => false,
+      resolvesCollisions: () => false }, '/models/');
+    const worker = lastWorker();
+    const session = client.scanSession();
+    const shown: [number, boolean][] = [];
+    const ask: PersonAsk = { steps: { symmetrize: true, smooth: true, stitchHead: true, pushOut: true }, fixedLayer: 'skin', show: 'edited' };
+    const asked: number[][] = [];
+    session.editDecodes({ ask: (code) => (asked.push(Array.from(code)), ask), shown: (person, latest) => shown.push([person.requestId, latest]) });
+    const decodes = () => worker.sent.filter((m) => m.type === 'decode') as Extract<WorkerRequest, { type: 'decode' }>[];
+    client.decode([1]);
+    client.decode([2]);
+    client.decode([3]);
+    expect(decodes().map((m) => m.person)).toEqual([ask]);
+    worker.reply(personOf(1));
+    expect(shown).toEqual([[1, false]]); // decode 3 was sent at once
+    expect(decodes().map((m) => Array.from(m.code))).toEqual([[1], [3]]);
+    worker.reply(personOf(1)); // stale: ignored
+    worker.reply(personOf(2));
+    expect(shown).toEqual([[1, false], [2, true]]);
+    expect(asked).toEqual([[1], [3]]);
+    expect(decoded).toEqual([]); // no decoded body reaches the page while the person is shown
+    expect(client.idle).toBe(true);
+    session.editDecodes(null);
+    client.decode([4]);
+    expect(decodes()[2].person).toBeNull();
+    client.dispose();
   });
 });
