@@ -7,12 +7,12 @@
  * a scan whose vertices are out of order has triangles across the whole body).
  *
  * The grid checks size the grids as surfaceQuery.ts (closest points) and containment.ts (the
- * inside test) do, to the cell, and src/wasm/pushout.ts sizes them once more (`gridBudgetOk`)
+ * inside test) do, to the cell, and src/wasm/assembly/pushOut.ts sizes them once more (`gridBudgetOk`)
  * for the skin that the wrap clearance moves between its rounds, where this file's
  * `checkMovedSkin` runs in the oracle: the three must stay in step, and the grid limits below
  * are written there too. */
 import type { VertexAdjacency } from './meshTopology';
-import type { PushOutInput, PushOutSettings } from './pushOut';
+import type { PushOutInput, PushOutSettings } from './pushOutContract';
 
 /** An input a post-processing kernel refuses; the message says what is wrong, for the user. */
 export class CollisionInputError extends Error {
