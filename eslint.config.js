@@ -6,7 +6,7 @@ import globals from 'globals';
 import tseslint from 'typescript-eslint';
 
 export default tseslint.config(
-  { ignores: ['dist/**', 'node_modules/**', 'src/wasm/build/**', 'test-results/**', 'src/wasm/pushout.ts', 'src/wasm/rbfWarp.ts'] },
+  { ignores: ['dist/**', 'node_modules/**', 'src/wasm/build/**', 'test-results/**', 'src/wasm/assembly/**'] },
   js.configs.recommended,
   ...tseslint.configs.recommended,
   {

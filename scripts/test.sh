@@ -2,7 +2,8 @@
 # The one test command: builds what it needs, then runs every test suite and sums them up.
 #   Python: the training package's pytest suite, in the environment of scripts/python-env.sh
 #           (arguments to this script go to pytest).
-#   Web:    typecheck, vitest (geometry, state, exporters), production build, Playwright
+#   Web:    production build, typecheck, layer rules (dependency-cruiser), eslint, vitest,
+#           Playwright
 #           end-to-end tests in Debian's Chromium (installed with apt when missing).
 # Every suite runs even if an earlier one failed; the last line is "N passed, N failed" and the
 # exit status is non-zero if anything failed.
@@ -46,7 +47,10 @@ check build npm run build
 built=$?
 echo "== web: typecheck"
 check typecheck npx tsc --noEmit
-echo "== web: layers (dependency-cruiser)"; check depcruise npx depcruise src --config .dependency-cruiser.cjs
+echo "== web: layers (dependency-cruiser)"
+check depcruise npx depcruise src --config .dependency-cruiser.cjs
+echo "== web: lint (eslint)"
+check eslint npx eslint src tests scripts '*.config.*'
 echo "== web: vitest"
 npx vitest run --reporter=default --reporter=junit --outputFile.junit="$reports/vitest.xml"
 if [ "$built" -eq 0 ]; then
@@ -56,4 +60,5 @@ fi
 
 echo "== summary"
 node scripts/junit-summary.mjs pytest="$reports/pytest.xml" typecheck="$reports/typecheck.xml" \
-  vitest="$reports/vitest.xml" build="$reports/build.xml" playwright="$reports/playwright.xml" depcruise="$reports/depcruise.xml"
+  vitest="$reports/vitest.xml" build="$reports/build.xml" playwright="$reports/playwright.xml" \
+  depcruise="$reports/depcruise.xml" eslint="$reports/eslint.xml"

@@ -4,7 +4,7 @@
 import { decodeFloat32, decodeInt32, decodeUint16, decodeUint8 } from '../io/base64';
 import { parseMeasurementDefinitions, type MeasurementDefinitions, type MeasurementDefinitionsJson } from '../geometry/measurements';
 import { parseRbfSystem, type RbfJson, type RbfSystem } from '../geometry/rbf';
-import { AssetError, VerifiedAssets } from './assets';
+import { AssetError, type VerifiedAssets } from './assets';
 import { codeSampler, editDirections, type CodeSampler, type EditDirections } from './latentSpace';
 import type { ModelInfo, Sex, SkeletonJson, TopologyJson } from './bundleTypes';
 

@@ -129,7 +129,7 @@ export function closestOnTriangle(px: number, py: number, pz: number, triangles:
   const acx = triangles[o + 6], acy = triangles[o + 7], acz = triangles[o + 8];
   const d1 = abx * apx + aby * apy + abz * apz;
   const d2 = acx * apx + acy * apy + acz * apz;
-  let u = 1, v = 0, w = 0, inside = 0;
+  let u: number, v: number, w: number, inside = 0;
   if (d1 <= 0 && d2 <= 0) {
     u = 1; v = 0; w = 0;
   } else {
