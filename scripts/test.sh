@@ -3,8 +3,7 @@
 #   Python: the training package's pytest suite, in the environment of scripts/python-env.sh
 #           (arguments to this script go to pytest).
 #   Web:    production build, typecheck, layer rules (dependency-cruiser), eslint, vitest,
-#           Playwright
-#           end-to-end tests in Debian's Chromium (installed with apt when missing).
+#           Playwright end-to-end tests in Debian's Chromium (installed with apt when missing).
 # Every suite runs even if an earlier one failed; the last line is "N passed, N failed" and the
 # exit status is non-zero if anything failed.
 set -uo pipefail
