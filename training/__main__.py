@@ -12,7 +12,7 @@ def _checkpoint(given: pathlib.Path | None, sex: str) -> pathlib.Path:
     training/weights/<sex>.pt (so a fresh clone can evaluate and export)."""
     import dataclasses
 
-    from training.build import BuildConfig, final_run
+    from training.pipeline.build import BuildConfig, final_run
 
     if given is not None:
         return given
@@ -29,8 +29,6 @@ def main(argv: list[str] | None = None) -> int:
     report.add_argument("--subjects", type=int, default=40)
     report.add_argument("--seed", type=int, default=0)
     report.add_argument("--out", type=pathlib.Path, default=pathlib.Path("training/reports"))
-    report.add_argument("--bundle", type=pathlib.Path, default=pathlib.Path("public/models"),
-                        help="where the measurement definitions and test vectors go")
     train = commands.add_parser("train", help="train the autoencoder of one sex (torchrun: DDP)")
     train.add_argument("--sex", choices=("female", "male"), required=True)
     train.add_argument("--quick", action="store_true", help="tiny CI run (8 subjects, few steps)")
@@ -95,13 +93,13 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
 
     if args.command == "data-report":
-        from training.config import PopulationConfig
-        from training.data_report import run_data_report
+        from training.data.config import PopulationConfig
+        from training.data.report import run_data_report
 
         run_data_report(PopulationConfig(sex=args.sex, subjects=args.subjects, seed=args.seed),
-                        args.out, args.bundle)
+                        args.out)
     elif args.command == "train":
-        from training.train import run
+        from training.model.train import run
 
         run(args.sex, args.out or pathlib.Path("runs") / args.sex, quick=args.quick,
             resume=args.resume, device=args.device, steps=args.steps, subjects=args.subjects,
@@ -127,7 +125,7 @@ def main(argv: list[str] | None = None) -> int:
     elif args.command == "build":
         import dataclasses
 
-        from training.build import BuildConfig, build
+        from training.pipeline.build import BuildConfig, build
 
         overrides = {k: v for k, v in (("steps", args.steps), ("barlow_correlation", args.barlow_correlation),
                                        ("measurement_blendshapes", False if args.no_measurement_blendshapes else None))

@@ -297,7 +297,7 @@ class SkinQuery:
         best_n = np.zeros(cf.shape + (3,))
         fnrm = self.fn[cf]
         # face interior
-        a, b, c = tri[..., 0, :], tri[..., 1, :], tri[..., 2, :]
+        a = tri[..., 0, :]
         proj = qq - np.sum((qq - a) * fnrm, -1, keepdims=True) * fnrm
         inside = np.ones(cf.shape, bool)
         for i0, i1 in ((0, 1), (1, 2), (2, 0)):

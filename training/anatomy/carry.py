@@ -26,7 +26,6 @@ def fit_bone_affines(template_skin: np.ndarray, subject_skin: np.ndarray,
     template_skin, subject_skin: (V, 3); dense_weights: (V, bones);
     template_heads: (bones, 3); *_poses: (bones, 4, 4) rest frames of the rig.
     """
-    bones = dense_weights.shape[1]
     rigid = subject_poses @ np.linalg.inv(template_poses)  # (bones, 4, 4)
     prior_points = template_heads[:, None, :] + PRIOR_OFFSETS[None]  # (bones, 7, 3)
     prior_targets = np.einsum("bij,bkj->bki", rigid[:, :3, :3], prior_points) + rigid[:, None, :3, 3]

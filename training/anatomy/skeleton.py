@@ -747,7 +747,7 @@ def _assemble(P: _Parts, q, rig: _Rig) -> Skeleton:
     from scipy.spatial import cKDTree
     items = P.items
     perms = {}
-    for i, (name, v, f, bone, side) in enumerate(items):  # mirror pairing of midline vertices
+    for i, (name, v, _faces, _bone, side) in enumerate(items):  # mirror pairing of midline vertices
         if side == "M":
             d, j = cKDTree(v).query(v * [-1, 1, 1])
             assert d.max() < 2e-4, f"{name} is not built symmetric"

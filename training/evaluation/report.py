@@ -20,20 +20,20 @@ from pathlib import Path
 import numpy as np
 import torch
 
-from training import body_model
-from training.dataset import DataConfig, TrainingData
+from training.data import body_model
+from training.data.dataset import DataConfig, TrainingData
 from training.evaluation import figures
 from training.evaluation.barlow import (barlow_statistics, offdiagonal_rms_floor, offdiagonal_rms_independent,
                                        random_quadruplets)
 from training.evaluation.fitting import FitConfig, fit_codes
 from training.evaluation.pca_baseline import fit_pca_regression
-from training.export.skin_encoder import SkinEncoderConfig, fit_skin_encoder, level_vertices, skin_encoder_for
-from training.export.start_step import StartStepConfig, bundle_start_step, refine_start
+from training.model.skin_encoder import SkinEncoderConfig, fit_skin_encoder, level_vertices, skin_encoder_for
+from training.model.start_step import StartStepConfig, bundle_start_step, refine_start
 from training.export.run import training_codes, training_layers
-from training.measurements import NAMES
+from training.data.measurements import NAMES
 from training.model.edit_directions import ARM_BONES, LEG_BONES, measurement_entries, model_edit_directions
 from training.model.network import latent_layout, use_sparse_products
-from training.train import load_model
+from training.model.train import load_model
 
 ARM_LENGTH_CHANGE_M = -0.038  # the paper's Fig. 11: the arm 38 mm shorter
 MEASUREMENT_CHANGE_M = 0.03

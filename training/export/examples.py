@@ -11,7 +11,7 @@ from pathlib import Path
 
 import numpy as np
 
-from training.dataset import DataConfig, TrainingData
+from training.data.dataset import DataConfig, TrainingData
 
 NOISE_M = 1e-3
 EXAMPLES = (("female-a.obj", "female", "m", 0), ("male-b.ply", "male", "m", 1),

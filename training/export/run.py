@@ -1,7 +1,8 @@
 """``python -m training export --sex S --checkpoint runs/S/best.pt --out public/models``.
 
 Writes public/models/<sex>/: decoder.onnx, fit.onnx, skin_encoder.onnx, start_step.onnx, model.json,
-topology.json, skeleton.json, rbf.json, head_stitch.json (plus the measurement files the data report wrote),
+topology.json, skeleton.json, rbf.json, head_stitch.json, and the data report's measurement definitions and test
+vectors (measurements.json, measurement-test-vectors.json);
 checks every graph against torch with onnxruntime, and refreshes manifest.json.
 """
 from __future__ import annotations
@@ -15,18 +16,19 @@ from pathlib import Path
 import numpy as np
 import torch
 
-from training import bundle
-from training.dataset import DataConfig, TrainingData
+from training.export import bundle
+from training.data.dataset import DataConfig, TrainingData
+from training.data.report import measurement_outputs
 from training.export import bundle_files, decoder_graph, graphs
 from training.export.head_stitch import head_stitch_json, head_stitch_system
 from training.export.rbf import build_rbf_system
-from training.export.skin_encoder import SkinEncoderConfig, skin_encoder_for
-from training.export.start_step import StartStepConfig, bundle_start_step
-from training.measurements import NAMES, LENGTHS
+from training.model.skin_encoder import SkinEncoderConfig, skin_encoder_for
+from training.model.start_step import StartStepConfig, bundle_start_step
+from training.data.measurements import NAMES, LENGTHS
 from training.model.edit_directions import EditDirectionConfig, model_edit_directions
 from training.model.network import latent_layout, latent_names
 from training.model.spiral import use_slot_major_layout
-from training.train import load_model
+from training.model.train import load_model
 
 DECODER_TOLERANCE_M = 1e-4
 GRADIENT_TOLERANCE = 1e-4  # relative to the largest gradient entry
@@ -85,7 +87,10 @@ def latent_entries(model, codes: np.ndarray) -> list[dict]:
     return entries
 
 
-def export(sex: str, checkpoint: Path, out: Path, rbf_centers: int = 300) -> dict:
+def export(sex: str, checkpoint: Path, out: Path, measurements: Path = Path("training/reports"),
+           rbf_centers: int = 300) -> dict:
+    """Writes the bundle of one sex to out/<sex>/ (measurements: the data report's folder, whose
+    measurement definitions and test vectors are copied in as they are) and refreshes the manifest."""
     t0 = time.perf_counter()
     torch.set_num_threads(max(1, torch.get_num_threads()))
     model, ckpt = load_model(checkpoint)
@@ -93,7 +98,7 @@ def export(sex: str, checkpoint: Path, out: Path, rbf_centers: int = 300) -> dic
     if data_config.sex != sex:
         raise ValueError(f"{checkpoint} is a {data_config.sex} model, not {sex}")
     data = TrainingData(data_config)  # with the template's bones (built with the data, cached)
-    from training import body_model
+    from training.data import body_model
 
     topology = body_model.topology()
     e_mask = topology.e_vertex_mask
@@ -232,6 +237,8 @@ def export(sex: str, checkpoint: Path, out: Path, rbf_centers: int = 300) -> dic
         "checks": checks,
     }
     (folder / "model.json").write_text(json.dumps(model_json, indent=1) + "\n")
+    for name, source in measurement_outputs(measurements, sex).items():
+        (folder / name).write_bytes(source.read_bytes())
     manifest = bundle.update_manifest(out)
     sizes = {k: f["bytes"] for k, f in manifest["files"].items() if k.startswith(f"{sex}/")}
     summary = {"sex": sex, "files": sizes, "bytes": sum(sizes.values()), **checks,
@@ -260,7 +267,7 @@ def bench_decoder(sex: str, weights: Path, runs: int = 50, threads: int = 2) -> 
 
     torch.set_num_threads(threads)
     model, ckpt = load_model(weights)
-    from training import body_model
+    from training.data import body_model
 
     e_mask = body_model.topology().e_vertex_mask
     template = ckpt["template_skin"].numpy()

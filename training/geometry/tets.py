@@ -81,8 +81,8 @@ def _tets(faces: np.ndarray, orders: np.ndarray, vertex_count: int, layers: int)
     v0, v1, v2 = np.take_along_axis(faces, orders, 1).T
     levels = []
     for level in range(layers):
-        top = lambda v: v + level * vertex_count  # toward the skin
-        bottom = lambda v: v + (level + 1) * vertex_count  # toward the wrap
+        top = lambda v, level=level: v + level * vertex_count  # toward the skin
+        bottom = lambda v, level=level: v + (level + 1) * vertex_count  # toward the wrap
         levels.append(np.stack([
             np.stack([bottom(v0), bottom(v1), bottom(v2), top(v0)], 1),
             np.stack([bottom(v1), bottom(v2), top(v0), top(v1)], 1),

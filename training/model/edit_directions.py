@@ -34,12 +34,9 @@ from typing import Callable
 import numpy as np
 
 from training.geometry.operators import unique_edges
-from training.measurements import CIRCUMFERENCES, LENGTHS, NAMES
+from training.data.body_model import ARM_BONES, LEG_BONES, TORSO_BONES, region_membership
+from training.data.measurements import CIRCUMFERENCES, LENGTHS, NAMES
 
-# Bones (anny's label prefixes) of each measurement's region: where the edit may change shape.
-ARM_BONES = ("upperarm", "lowerarm", "wrist", "finger", "metacarpal")
-LEG_BONES = ("upperleg", "lowerleg", "foot", "toe")
-TORSO_BONES = ("root", "pelvis", "spine", "neck", "clavicle", "shoulder")
 MEASUREMENT_REGION_BONES = {"torso_length": TORSO_BONES, "arm_length": ARM_BONES, "leg_length": LEG_BONES}
 ANCHORED = ("arm_length",)  # edits whose outside should not even move
 
@@ -65,25 +62,6 @@ def free_latents(layout: dict[str, slice], size: int, name: str) -> np.ndarray:
     free = np.zeros(size, bool)
     free[layout["skeleton"] if name in LENGTHS else layout["soft"]] = True
     return free
-
-
-def region_membership(bone_indices: np.ndarray, bone_weights: np.ndarray, bone_labels: list[str],
-                      prefixes: tuple[str, ...]) -> np.ndarray:
-    """(V,) in [0, 1]: the skinning weight each vertex gives to the bones of a region."""
-    in_region = np.array([label.startswith(prefixes) for label in bone_labels])
-    return np.clip((bone_weights * in_region[bone_indices]).sum(1), 0.0, 1.0)
-
-
-def row_arm_weight(wrap_vertices: np.ndarray) -> np.ndarray:
-    """(V + W,) per row of X (skin, then the wrap outside E at ``wrap_vertices``): the skinning
-    weight on the arm's bones, the share of an arm-length edit each row takes
-    (model.network.ModelConfig.local_arm_length)."""
-    from training import body_model
-
-    topology = body_model.topology()
-    arm = region_membership(topology.vertex_bone_indices, topology.vertex_bone_weights,
-                            topology.bone_labels, ARM_BONES)
-    return np.concatenate([arm, arm[wrap_vertices]])
 
 
 def outside_weights(name: str, membership: dict[str, np.ndarray], template_skin: np.ndarray,
@@ -195,7 +173,7 @@ def edit_directions(decode: Callable[[np.ndarray], np.ndarray], measure: Callabl
 
 def measurement_outside_weights(data, band_m: float) -> dict[str, np.ndarray]:
     """Per measurement name, (V,) outside_weights on a data set's template (dataset.TrainingData)."""
-    from training import body_model
+    from training.data import body_model
 
     topology = body_model.topology()
     membership = {name: region_membership(topology.vertex_bone_indices, topology.vertex_bone_weights,
@@ -215,7 +193,7 @@ def model_edit_directions(model, data, codes: np.ndarray, config: EditDirectionC
     """edit_directions of a trained model (network.TailorMeAutoencoder) on its training data."""
     import torch
 
-    from training import body_model
+    from training.data import body_model
     from training.model.network import latent_layout
 
     topology = body_model.topology()

@@ -25,7 +25,7 @@ from __future__ import annotations
 import numpy as np
 import torch
 
-from training.measurements import NAMES
+from training.data.measurements import NAMES
 from training.model.edit_directions import ANCHORED, measurement_entries, measurement_outside_weights, row_edges
 
 
@@ -51,7 +51,7 @@ class LocalityPenalty:
     def for_data(cls, data, layout: dict[str, slice], samples: int, change_m: float, band_m: float,
                  edge_weight: float) -> "LocalityPenalty":
         """On a data set's template and anny's topology (dataset.TrainingData)."""
-        from training import body_model
+        from training.data import body_model
 
         topology = body_model.topology()
         edges, row_vertex = row_edges(topology.faces, data.vertex_count, data.wrap_vertices)

@@ -32,7 +32,7 @@ import dataclasses
 
 import torch
 
-from training.measurements import LENGTHS
+from training.data.measurements import LENGTHS
 from training.model.network import ModelConfig
 
 # Quadruplet rows (sampler.CartesianSampler.quadruplet): 0 = km, 1 = kn, 2 = lm, 3 = ln.

@@ -14,7 +14,7 @@ import torch
 from scipy.spatial import ConvexHull, QhullError
 
 from training.geometry.operators import unique_edges
-from training.measurements import CIRCUMFERENCES, LENGTHS
+from training.data.measurements import CIRCUMFERENCES, LENGTHS
 
 
 class DifferentiableMeasurements:

@@ -53,7 +53,7 @@ import numpy as np
 import torch
 from torch import nn
 
-from training.measurements import CIRCUMFERENCES, LENGTHS
+from training.data.measurements import CIRCUMFERENCES, LENGTHS
 from training.model.hierarchy import ComponentHierarchy, Hierarchy
 from training.model.sparse_maps import SparseMap, upsample_and_convolve, upsampled_spiral_matrix, upsampling_matrix
 from training.model.spiral import Pool, SpiralConv

@@ -6,8 +6,8 @@ import dataclasses
 import json
 from pathlib import Path
 
-from training import build
-from training.build import BuildConfig, final_run, shape_command, train_command
+from training.pipeline import build
+from training.pipeline.build import BuildConfig, final_run, shape_command, train_command
 from training.evaluation.report import training_stages
 
 

@@ -7,8 +7,7 @@ import pathlib
 import numpy as np
 import pytest
 
-from training.bundle import decode_f32
-from training.measurements import NAMES, measure
+from training.data.measurements import NAMES, decode_f32, measure
 
 BUNDLE = pathlib.Path(__file__).resolve().parents[2] / "public" / "models"
 
@@ -51,7 +50,7 @@ def test_differentiable_measurements_match_the_test_vectors(sex):
     numbers as measure() on the shared vectors, and a gradient that moves them."""
     import torch
 
-    from training import body_model
+    from training.data import body_model
     from training.model.measure_torch import DifferentiableMeasurements
 
     definitions = json.loads((BUNDLE / sex / "measurements.json").read_text())

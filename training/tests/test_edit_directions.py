@@ -2,7 +2,7 @@
 import numpy as np
 
 from training.model.edit_directions import (edit_directions, outside_weights, row_edges, solve_direction)
-from training.measurements import NAMES
+from training.data.measurements import NAMES
 
 
 def test_solve_direction_meets_its_constraint_and_is_the_constrained_minimum():

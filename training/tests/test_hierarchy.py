@@ -13,7 +13,7 @@ TEMPLATE_PHENOTYPE = np.array([[1.0, 0.792, 0.5, 0.5, 0.5, 0.5]])
 
 @pytest.fixture(scope="module")
 def anny_template():
-    from training import body_model
+    from training.data import body_model
 
     topo = body_model.topology()
     skin = body_model.rest_bodies(TEMPLATE_PHENOTYPE, np.zeros((1, 254))).skin_vertices[0]

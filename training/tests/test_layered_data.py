@@ -4,10 +4,10 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from training.config import PopulationConfig
+from training.data.config import PopulationConfig
 from training.geometry import checks, tets
-from training.layered_data import build_layered_data, skeleton_layer
-from training.transfer import TransferSystem
+from training.data.layered_data import build_layered_data, skeleton_layer
+from training.data.transfer import TransferSystem
 
 
 @pytest.fixture(scope="module")

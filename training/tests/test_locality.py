@@ -3,7 +3,7 @@ import numpy as np
 import pytest
 import torch
 
-from training.measurements import NAMES
+from training.data.measurements import NAMES
 from training.model.locality import LocalityPenalty
 
 ROWS = 6  # a chain of rows 0-1-2-3-4-5; rows 0-2 lie outside every measurement's region

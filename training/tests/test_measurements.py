@@ -4,7 +4,7 @@ from __future__ import annotations
 import numpy as np
 import trimesh
 
-from training.measurements import convex_hull_perimeter, horizontal_section, indexed_definitions, measure
+from training.data.measurements import convex_hull_perimeter, horizontal_section, indexed_definitions, measure
 
 
 def test_convex_hull_perimeter_of_a_square_with_inner_points():

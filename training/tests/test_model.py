@@ -8,13 +8,13 @@ import numpy as np
 import pytest
 import torch
 
-from training.measurements import CIRCUMFERENCES, LENGTHS
+from training.data.measurements import CIRCUMFERENCES, LENGTHS
 from training.model import loss as loss_module
 from training.model.hierarchy import Hierarchy, build_hierarchy
 from training.model.network import (LATENT_LAYOUT, ModelConfig, TailorMeAutoencoder, latent_names,
                                     parameter_count, use_sparse_products, uses_sparse_products)
 from training.tests.conftest import deformed
-from training.train import TrainConfig, build_model, inherited_subjects, load_model, train
+from training.model.train import TrainConfig, build_model, inherited_subjects, load_model, train
 
 TINY = ModelConfig(channels=(4, 8, 16), skeleton_latents=6, soft_latents=5)
 SUBJECTS = 6
@@ -371,8 +371,8 @@ def test_ddp_ranks_stay_identical(setup, tmp_path):
 
 def test_pair_table_draws_like_the_sampler(sphere_layers):
     """TrainingData.batch from the pair table equals drawing each sample on the fly."""
-    from training.dataset import DataConfig, TrainingData
-    from training.transfer import TransferSystem
+    from training.data.dataset import DataConfig, TrainingData
+    from training.data.transfer import TransferSystem
 
     skin, wrap, faces, e_mask = sphere_layers
     skins = np.stack([deformed(skin, (1 + 0.1 * i, 1, 1 - 0.05 * i), 0.1 * i) for i in range(6)])
@@ -394,7 +394,7 @@ def test_pair_table_draws_like_the_sampler(sphere_layers):
 
 
 def test_learning_rate_is_constant_then_falls_linearly_to_its_final_fraction():
-    from training.train import learning_rate
+    from training.model.train import learning_rate
 
     constant = TrainConfig(steps=100, lr=1e-3)
     assert {learning_rate(constant, s) for s in range(100)} == {1e-3}
@@ -409,7 +409,7 @@ def test_a_fine_tune_decimates_on_its_checkpoints_template(tmp_path):
     give another hierarchy: a fine-tune (and its checkpoints) keep the weights' template."""
     from types import SimpleNamespace
 
-    from training.train import hierarchy_template
+    from training.model.train import hierarchy_template
 
     template = np.random.default_rng(0).normal(size=(10, 3))
     torch.save({"template_skin": torch.from_numpy(template)}, tmp_path / "weights.pt")
@@ -421,7 +421,7 @@ def test_a_fine_tune_decimates_on_its_checkpoints_template(tmp_path):
 
 
 def test_mixed_codes_lie_between_two_batch_codes_and_carry_no_gradient():
-    from training.train import mixed_codes
+    from training.model.train import mixed_codes
 
     z = torch.randn(2, 103, requires_grad=True)  # two rows: every mix lies on their segment
     mixed = mixed_codes(z, 50, np.random.default_rng(1))

@@ -5,9 +5,9 @@ import numpy as np
 import pytest
 import torch
 
-from training import body_model
-from training.config import PopulationConfig
-from training.population import (SKELETAL_LOCAL_CHANGES, SOFT_LOCAL_CHANGES, body_mass_index,
+from training.data import body_model
+from training.data.config import PopulationConfig
+from training.data.population import (SKELETAL_LOCAL_CHANGES, SOFT_LOCAL_CHANGES, body_mass_index,
                                   sample_population, with_reference_tissue)
 
 

@@ -4,9 +4,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from training.sampler import CartesianSampler, split_sizes, split_subjects
+from training.data.sampler import CartesianSampler, split_sizes, split_subjects
 from training.tests.conftest import deformed
-from training.transfer import TransferSystem
+from training.data.transfer import TransferSystem
 
 
 @pytest.mark.parametrize("n", [6, 10, 40, 100])

@@ -6,7 +6,7 @@ import functools
 import numpy as np
 import pytest
 
-from training import body_model
+from training.data import body_model
 from training.anatomy import bone_shapes as bs
 from training.anatomy.skeleton import Skeleton, build_skeleton
 

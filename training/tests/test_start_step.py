@@ -5,7 +5,7 @@ import numpy as np
 import torch
 
 from training.export import graphs
-from training.export.start_step import (StartStepConfig, bundle_start_step, gauss_newton_start_step, learned_soft_latents,
+from training.model.start_step import (StartStepConfig, bundle_start_step, gauss_newton_start_step, learned_soft_latents,
                                         refine_start)
 from training.model.network import ModelConfig, latent_layout, use_sparse_products, uses_sparse_products
 from training.tests.test_model import _model, one_thread, setup  # noqa: F401  (fixtures)

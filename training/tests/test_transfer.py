@@ -6,7 +6,7 @@ import scipy.sparse as sp
 
 from training.geometry import tets
 from training.tests.conftest import deformed
-from training.transfer import SurfaceTransfer, TransferSystem, offset_transfer
+from training.data.transfer import SurfaceTransfer, TransferSystem, offset_transfer
 
 
 def _subjects(sphere_layers):

@@ -12,7 +12,7 @@ import dataclasses
 
 import numpy as np
 
-from training.transfer import Layers, TransferSystem
+from training.data.transfer import Layers, TransferSystem
 
 PAIR_RATIO = (8.0, 1.0, 1.0)
 

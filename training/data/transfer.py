@@ -24,7 +24,7 @@ import numpy as np
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
-from training.config import TransferConfig
+from training.data.config import TransferConfig
 from training.geometry import operators, tets as tet_mesh
 
 

@@ -26,13 +26,14 @@ from pathlib import Path
 
 import numpy as np
 
-from training.config import PopulationConfig, TransferConfig, WrapConfig
-from training.measurements import NAMES, define_measurements, indexed_definitions, measure
-from training.sampler import CartesianSampler, split_subjects
-from training.transfer import TransferSystem
+from training.anatomy.wrap import WrapConfig
+from training.data.config import PopulationConfig, TransferConfig
+from training.data.measurements import NAMES, define_measurements, indexed_definitions, measure
+from training.data.sampler import CartesianSampler, split_subjects
+from training.data.transfer import TransferSystem
 
 FORMAT_VERSION = 2  # 2: the template's high-resolution bones are cached too
-# Modules whose code decides the cached arrays (besides anatomy/ and geometry/).
+# Modules of this folder whose code decides the cached arrays (besides anatomy/ and geometry/).
 SOURCES = ("body_model", "config", "population", "layered_data", "measurements", "transfer",
            "sampler", "dataset")
 CACHE_DIR = Path(os.environ.get("TAILORME_CACHE", Path.home() / ".cache" / "tailorme"))
@@ -72,9 +73,10 @@ class DataConfig:
 
 def _source_digest() -> str:
     """sha256 of the data pipeline's code, so that a changed pipeline never reads a stale cache."""
-    root = Path(__file__).parent
-    files = [root / f"{name}.py" for name in SOURCES] + sorted((root / "anatomy").glob("*.py")) \
-        + sorted((root / "geometry").glob("*.py"))
+    data = Path(__file__).parent
+    package = data.parent
+    files = [data / f"{name}.py" for name in SOURCES] + sorted((package / "anatomy").glob("*.py")) \
+        + sorted((package / "geometry").glob("*.py"))
     h = hashlib.sha256()
     for path in files:
         if path.exists():
@@ -107,7 +109,7 @@ class TrainingData:
     """
 
     def __init__(self, config: DataConfig, cache_dir: str | os.PathLike | None = None):
-        from training import body_model
+        from training.data import body_model
 
         self.config = config
         self.cache_dir = Path(cache_dir) if cache_dir is not None else CACHE_DIR
@@ -146,7 +148,7 @@ class TrainingData:
         if self.path.exists():
             with np.load(self.path) as data:
                 return dict(data)
-        from training.layered_data import build_layered_data
+        from training.data.layered_data import build_layered_data
 
         layered = build_layered_data(self.config.population())
         t = layered.template
@@ -180,9 +182,12 @@ class TrainingData:
     def arm_weight(self) -> np.ndarray:
         """(V + W,) per row of X: the skinning weight on anny's arm bones
         (model.network.ModelConfig.local_arm_length)."""
-        from training.model.edit_directions import row_arm_weight
+        from training.data import body_model
 
-        return row_arm_weight(self.wrap_vertices)
+        topology = body_model.topology()
+        arm = body_model.region_membership(topology.vertex_bone_indices, topology.vertex_bone_weights,
+                                           topology.bone_labels, body_model.ARM_BONES)
+        return np.concatenate([arm, arm[self.wrap_vertices]])
 
     def measure(self, x: np.ndarray) -> np.ndarray:
         """(7,) m, order measurements.NAMES, of one sample X (V + W, 3) m."""

@@ -1,7 +1,9 @@
 """`python -m training data-report`: builds the layered data of one sex and measures it.
 
 Every figure of the training-data report is computed here from the data itself; nothing is
-tuned toward a threshold. Writes DIR/data-report-<sex>.json and PNG figures.
+tuned toward a threshold. Writes DIR/data-report-<sex>.json, PNG figures and the measurement definitions with their test
+vectors (DIR/measurements-<sex>.json, DIR/measurement-test-vectors-<sex>.json), which export
+puts in the bundle.
 """
 from __future__ import annotations
 
@@ -14,18 +16,25 @@ from concurrent.futures import ThreadPoolExecutor
 
 import numpy as np
 
-from training import body_model, figures, population as population_module
-from training.config import PopulationConfig, TransferConfig, WrapConfig
+from training.anatomy.wrap import WrapConfig
+from training.data import body_model, figures, population as population_module
+from training.data.config import PopulationConfig, TransferConfig
+from training.data.layered_data import LayeredData, build_layered_data, skeleton_layer
+from training.data.sampler import split_subjects
+from training.data.transfer import SurfaceTransfer, TransferSystem, offset_transfer
 from training.geometry import checks, tets as tet_mesh
-from training.layered_data import LayeredData, build_layered_data, skeleton_layer
-from training.sampler import split_subjects
-from training.transfer import SurfaceTransfer, TransferSystem, offset_transfer
 
 METHODS = ("volumetric", "surface", "offset")
 
 
-def run_data_report(config: PopulationConfig, out: pathlib.Path, bundle: pathlib.Path | None = None,
-                    log=print) -> dict:
+def measurement_outputs(out: pathlib.Path, sex: str) -> dict[str, pathlib.Path]:
+    """The data report's measurement files in `out`, by the bundle file each becomes (export
+    copies them into the bundle as they are)."""
+    return {"measurements.json": out / f"measurements-{sex}.json",
+            "measurement-test-vectors.json": out / f"measurement-test-vectors-{sex}.json"}
+
+
+def run_data_report(config: PopulationConfig, out: pathlib.Path, log=print) -> dict:
     started = time.perf_counter()
     out.mkdir(parents=True, exist_ok=True)
     log(f"data-report: {config.sex}, {config.subjects} subjects, seed {config.seed}")
@@ -61,7 +70,7 @@ def run_data_report(config: PopulationConfig, out: pathlib.Path, bundle: pathlib
     report.update(pair_figures)
     report.update(_population_figures(data))
     report["joint_motion_with_tissue_mm"] = _joint_motion(data)
-    report["measurements_cm"] = _measurements(data, bundle, log)
+    report["measurements_cm"] = _measurements(data, out, log)
     splits = split_subjects(config.subjects, config.seed)
     report["splits"] = {name: {"subjects": len(ids), "cartesian_pairs": len(ids) ** 2}
                         for name, ids in splits.items()}
@@ -224,24 +233,22 @@ def _joint_motion(data: LayeredData) -> dict:
     return {labels[b]: round(float(motion[:, b].max() * 1e3), 1) for b in worst}
 
 
-def _measurements(data: LayeredData, bundle: pathlib.Path | None, log) -> dict:
+def _measurements(data: LayeredData, out: pathlib.Path, log) -> dict:
     """Defines the seven measurements on the template, writes definitions and test vectors
-    to the bundle, and summarizes them over the subjects (cm)."""
-    from training import bundle as bundle_module
-    from training.measurements import define_measurements, measure, measurement_files
+    (``measurement_outputs``), and summarizes them over the subjects (cm)."""
+    from training.data.measurements import define_measurements, measure, measurement_files
 
     t = data.template
     definitions = define_measurements(t.skin, t.wrap, t.bone_heads, data.topology)
     values = [measure(skin, wrap, definitions) for skin, wrap in zip(data.skins, data.wraps)]
-    if bundle is not None:
-        heaviest = int(np.argmax(population_module.body_mass_index(data.skins)))
-        cases = {"template": (t.skin, t.wrap), "subject-0": (data.skins[0], data.wraps[0]),
-                 f"subject-{heaviest}": (data.skins[heaviest], data.wraps[heaviest])}
-        definition_file, vectors = measurement_files(definitions, cases)
-        sex = data.population.sex
-        bundle_module.write_json(bundle, sex, "measurements.json", definition_file)
-        path = bundle_module.write_json(bundle, sex, "measurement-test-vectors.json", vectors)
-        log(f"  wrote measurement definitions and test vectors to {path.parent}")
+    heaviest = int(np.argmax(population_module.body_mass_index(data.skins)))
+    cases = {"template": (t.skin, t.wrap), "subject-0": (data.skins[0], data.wraps[0]),
+             f"subject-{heaviest}": (data.skins[heaviest], data.wraps[heaviest])}
+    definition_file, vectors = measurement_files(definitions, cases)
+    paths = measurement_outputs(out, data.population.sex)
+    for name, payload in (("measurements.json", definition_file), ("measurement-test-vectors.json", vectors)):
+        paths[name].write_text(json.dumps(payload, separators=(",", ":")) + "\n")
+    log(f"  wrote measurement definitions and test vectors to {out}")
     return {name: {"min": round(min(v[name] for v in values) * 100, 1),
                    "max": round(max(v[name] for v in values) * 100, 1)} for name in values[0]}
 

@@ -35,7 +35,7 @@ import numpy as np
 import torch
 from torch import nn
 
-from training.export.skin_encoder import level_vertices
+from training.model.skin_encoder import level_vertices
 from training.model.network import ModelConfig, latent_layout, sparse_products
 
 

@@ -117,7 +117,7 @@ def method_error_maps(data, vertex_errors: dict[str, np.ndarray], path: pathlib.
 
 
 def _bmi(data) -> np.ndarray:
-    from training.population import body_mass_index
+    from training.data.population import body_mass_index
 
     return body_mass_index(data.skins)
 
@@ -125,7 +125,7 @@ def _bmi(data) -> np.ndarray:
 def joint_motion(data, path: pathlib.Path, count: int = 6) -> None:
     """anny's own rig joints of one skeleton under several soft tissues (the ground truth's
     plausibility): joints that should stay put move with weight."""
-    from training import body_model
+    from training.data import body_model
 
     bmi = _bmi(data)
     tissues = np.argsort(bmi)[np.linspace(0, len(bmi) - 1, count).astype(int)]

@@ -5,12 +5,9 @@ the files on disk every time something is written, so it can never disagree with
 """
 from __future__ import annotations
 
-import base64
 import hashlib
 import json
 import pathlib
-
-import numpy as np
 
 MANIFEST = "manifest.json"
 BUNDLE_VERSION = 1
@@ -37,12 +34,3 @@ def update_manifest(root: pathlib.Path) -> dict:
     manifest = {"version": BUNDLE_VERSION, "files": files}
     (root / MANIFEST).write_text(json.dumps(manifest, indent=2) + "\n")
     return manifest
-
-
-def encode_f32(array: np.ndarray) -> str:
-    """Little-endian float32 bytes as base64 (how vertex arrays travel in JSON)."""
-    return base64.b64encode(np.ascontiguousarray(array, dtype="<f4").tobytes()).decode("ascii")
-
-
-def decode_f32(text: str, shape: tuple[int, ...]) -> np.ndarray:
-    return np.frombuffer(base64.b64decode(text), dtype="<f4").reshape(shape)

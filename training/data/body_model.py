@@ -18,6 +18,11 @@ SEX_TO_GENDER = {"male": 0.0, "female": 1.0}
 # Segmentation labels whose faces form region E (eye and mouth cavities belong to the head).
 E_SEGMENTS = ("head", "hand.L", "hand.R", "foot.L", "foot.R", "eye_cavity.L", "eye_cavity.R",
               "mouth_cavity", "eye_back.L", "eye_back.R", "eye_front.L", "eye_front.R", "tongue")
+# Bones (anny's label prefixes) of the body's regions: where a measurement's edit may change
+# shape (model/edit_directions.py) and which rows an arm-length input moves.
+ARM_BONES = ("upperarm", "lowerarm", "wrist", "finger", "metacarpal")
+LEG_BONES = ("upperleg", "lowerleg", "foot", "toe")
+TORSO_BONES = ("root", "pelvis", "spine", "neck", "clavicle", "shoulder")
 
 
 @dataclasses.dataclass(frozen=True)
@@ -135,3 +140,10 @@ def _coefficient_batches(phenotypes: np.ndarray, local_changes: np.ndarray, batc
         with torch.no_grad():
             coefficients = model._get_phenotype_blendshape_coefficients(p, c, torch.zeros((len(p), 0), dtype=torch.float64))
         yield coefficients
+
+
+def region_membership(bone_indices: np.ndarray, bone_weights: np.ndarray, bone_labels: list[str],
+                      prefixes: tuple[str, ...]) -> np.ndarray:
+    """(V,) in [0, 1]: the skinning weight each vertex gives to the bones of a region."""
+    in_region = np.array([label.startswith(prefixes) for label in bone_labels])
+    return np.clip((bone_weights * in_region[bone_indices]).sum(1), 0.0, 1.0)

@@ -13,8 +13,8 @@ import functools
 
 import numpy as np
 
-from training import body_model
-from training.config import PopulationConfig
+from training.data import body_model
+from training.data.config import PopulationConfig
 
 # (name, low, high): uniform ranges of the skeletal local changes (anny range is [-1, 1]).
 SKELETAL_LOCAL_CHANGES = (

@@ -107,7 +107,7 @@ class DataSource(Protocol):
 
 def hierarchy_for(template_skin: np.ndarray, config: ModelConfig, cache_dir: Path) -> Hierarchy:
     """The anny-topology hierarchy decimated on this template skin (V, 3) m, cached by its hash."""
-    from training import body_model
+    from training.data import body_model
 
     topology = body_model.topology()
     digest = hashlib.sha256(np.ascontiguousarray(template_skin, np.float64).tobytes()).hexdigest()[:16]
@@ -124,7 +124,7 @@ def build_model(config: ModelConfig, hierarchy: Hierarchy, data: DataSource) -> 
 def load_model(path: str | os.PathLike, cache_dir: Path | None = None,
                hierarchy: Hierarchy | None = None) -> tuple[TailorMeAutoencoder, dict]:
     """The model of a checkpoint (eval mode) and the checkpoint dict."""
-    from training.dataset import CACHE_DIR
+    from training.data.dataset import CACHE_DIR
 
     ckpt = torch.load(path, map_location="cpu", weights_only=True)
     config = model_config_from(ckpt["model_config"])
@@ -424,7 +424,7 @@ def run(sex: str, out: Path, quick: bool = False, resume: bool = False, device: 
     threads: torch CPU threads per rank (default: the cores divided among the ranks). On a
     machine whose other core is busy, 1 thread is ~2x faster than 2 (see network.py).
     """
-    from training.dataset import CACHE_DIR, DataConfig, TrainingData
+    from training.data.dataset import CACHE_DIR, DataConfig, TrainingData
 
     rank, world = _world()
     threads = threads or (1 if quick else None)

@@ -14,9 +14,10 @@ import numpy as np
 import scipy.sparse as sp
 from scipy.spatial import cKDTree
 
-from training import body_model, population as population_module
 from training.anatomy import carry, envelope, skeleton as skeleton_module, wrap as wrap_module
-from training.config import PopulationConfig, WrapConfig
+from training.anatomy.wrap import WrapConfig
+from training.data import body_model, population as population_module
+from training.data.config import PopulationConfig
 from training.geometry import operators
 
 

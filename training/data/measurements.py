@@ -9,14 +9,17 @@ landmark vertices cuts the allowed triangles (the trunk and thighs, never the ar
 E; stored as vertex triples); the result is the perimeter of the 2D convex hull of the cut
 points.
 
-`define_measurements` derives the definitions once from a template body; they are written to
-the bundle as JSON and evaluated identically in TypeScript (shared test vectors).
+`define_measurements` derives the definitions once from a template body; the data report
+writes them with test vectors as JSON (`measurement_files`), export puts both in the bundle,
+and TypeScript evaluates them identically (the shared test vectors).
 """
 from __future__ import annotations
 
+import base64
+
 import numpy as np
 
-from training.body_model import Topology
+from training.data.body_model import Topology
 
 LENGTHS = ("torso_length", "arm_length", "leg_length")
 CIRCUMFERENCES = ("chest_circumference", "waist_circumference", "abdomen_circumference",
@@ -56,7 +59,7 @@ def define_measurements(skin: np.ndarray, wrap: np.ndarray, bone_heads: np.ndarr
 
     chains = {}
     for side in ("L", "R"):
-        s = lambda name: f"{name}.{side}"
+        s = lambda name, side=side: f"{name}.{side}"
         chains.setdefault("arm_length", []).append([
             ring(s("upperarm01"), s("lowerarm01"), (s("upperarm01"), s("shoulder01"))),
             ring(s("lowerarm01"), s("wrist"), (s("upperarm02"), s("lowerarm01"))),
@@ -194,8 +197,6 @@ def measurement_files(definitions: dict, cases: dict[str, tuple[np.ndarray, np.n
     values are measured on the float32-rounded vertices, so any implementation that reads
     the same bytes must reproduce them to round-off.
     """
-    from training.bundle import encode_f32
-
     vectors = {"units": "meters", "cases": []}
     for name, (skin, wrap) in cases.items():
         skin32, wrap32 = skin.astype(np.float32), wrap.astype(np.float32)
@@ -204,3 +205,12 @@ def measurement_files(definitions: dict, cases: dict[str, tuple[np.ndarray, np.n
                                  "skin_f32_base64": encode_f32(skin32),
                                  "wrap_f32_base64": encode_f32(wrap32), "expected": expected})
     return {"names": list(NAMES), **definitions}, vectors
+
+
+def encode_f32(array: np.ndarray) -> str:
+    """Little-endian float32 bytes as base64 (how the test vectors' vertices travel in JSON)."""
+    return base64.b64encode(np.ascontiguousarray(array, dtype="<f4").tobytes()).decode("ascii")
+
+
+def decode_f32(text: str, shape: tuple[int, ...]) -> np.ndarray:
+    return np.frombuffer(base64.b64decode(text), dtype="<f4").reshape(shape)

@@ -125,11 +125,11 @@ def cache_entries(cache_dir: Path) -> dict[str, int]:
 
 def build(config: BuildConfig = BuildConfig(), resume: bool = False, train: bool = True) -> dict:
     """train=False: only evaluation and export of the trained runs (e.g. after a resumed training)."""
-    from training.dataset import CACHE_DIR
+    from training.data.dataset import CACHE_DIR
 
     caches_at_start = cache_entries(CACHE_DIR)
     t0 = time.perf_counter()
-    env = {**os.environ, "PYTHONPATH": str(Path(__file__).resolve().parent.parent)}
+    env = {**os.environ, "PYTHONPATH": str(Path(__file__).resolve().parents[2])}
     config.runs.mkdir(parents=True, exist_ok=True)
     if train:
         _run_parallel({f"train-{sex}": train_command(config, sex, resume) for sex in SEXES}, config.runs, env)
