@@ -34,7 +34,16 @@ def measurement_outputs(out: pathlib.Path, sex: str) -> dict[str, pathlib.Path]:
             "measurement-test-vectors.json": out / f"measurement-test-vectors-{sex}.json"}
 
 
-def run_data_report(config: PopulationConfig, out: pathlib.Path, log=print) -> dict:
+@dataclasses.dataclass(frozen=True)
+class DataReportConfig:
+    """The ``data-report`` command: the population to build and where the report goes."""
+
+    population: PopulationConfig = PopulationConfig()
+    out: pathlib.Path = pathlib.Path("training/reports")
+
+
+def run_data_report(command: DataReportConfig, log=print) -> dict:
+    config, out = command.population, command.out
     started = time.perf_counter()
     out.mkdir(parents=True, exist_ok=True)
     log(f"data-report: {config.sex}, {config.subjects} subjects, seed {config.seed}")

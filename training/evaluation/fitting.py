@@ -20,7 +20,7 @@ import dataclasses
 
 import torch
 
-from training.export.graphs import skin_l1
+from training.model.loss import skin_l1
 
 
 @dataclasses.dataclass(frozen=True)

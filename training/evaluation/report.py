@@ -21,18 +21,18 @@ import numpy as np
 import torch
 
 from training.data import body_model
+from training.data.body_model import ARM_BONES, LEG_BONES
 from training.data.dataset import DataConfig, TrainingData
+from training.data.measurements import NAMES
 from training.evaluation import figures
-from training.evaluation.barlow import (barlow_statistics, offdiagonal_rms_floor, offdiagonal_rms_independent,
-                                       random_quadruplets)
+from training.evaluation.barlow import barlow_statistics, offdiagonal_rms_floor, offdiagonal_rms_independent, random_quadruplets
 from training.evaluation.fitting import FitConfig, fit_codes
 from training.evaluation.pca_baseline import fit_pca_regression
+from training.model.codes import training_codes, training_layers
+from training.model.edit_directions import measurement_entries, model_edit_directions
+from training.model.network import latent_layout, use_sparse_products
 from training.model.skin_encoder import SkinEncoderConfig, fit_skin_encoder, level_vertices, skin_encoder_for
 from training.model.start_step import StartStepConfig, bundle_start_step, refine_start
-from training.export.run import training_codes, training_layers
-from training.data.measurements import NAMES
-from training.model.edit_directions import ARM_BONES, LEG_BONES, measurement_entries, model_edit_directions
-from training.model.network import latent_layout, use_sparse_products
 from training.model.train import load_model
 
 ARM_LENGTH_CHANGE_M = -0.038  # the paper's Fig. 11: the arm 38 mm shorter
@@ -100,9 +100,21 @@ def _encode(model, x: np.ndarray, m: np.ndarray, chunk: int = 50) -> np.ndarray:
                                for i in range(0, len(x), chunk)]).astype(np.float64)
 
 
-def evaluate(sex: str, checkpoint: Path, out: Path, seed: int = 0, smoke: bool = False) -> dict:
-    """The model report of one sex. smoke: a few samples and fit steps, to check the code path
+@dataclasses.dataclass(frozen=True)
+class EvaluateConfig:
+    """The ``evaluate`` command. smoke: a few samples and fit steps, to check the code path
     (its figures mean nothing and it writes ``model-report-<sex>-smoke.json``)."""
+
+    sex: str = "female"
+    checkpoint: Path = Path("training/weights/female.pt")
+    out: Path = Path("training/reports")
+    seed: int = 0
+    smoke: bool = False
+
+
+def evaluate(config: EvaluateConfig) -> dict:
+    """The model report of one sex."""
+    sex, checkpoint, out, seed, smoke = config.sex, config.checkpoint, config.out, config.seed, config.smoke
     t0 = time.perf_counter()
     model, ckpt = load_model(checkpoint)
     use_sparse_products(model)  # torch eager only; the report exports nothing

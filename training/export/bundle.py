@@ -1,7 +1,8 @@
 """The asset bundle in public/models/: files per sex and a manifest with sha256 and size.
 
-The manifest is the browser's only description of what training produced; it is rebuilt from
-the files on disk every time something is written, so it can never disagree with them.
+Only export (``run.export``) writes here. The manifest is the browser's only description of
+what training produced; it is rebuilt from the files on disk after every export, so it can
+never disagree with them.
 """
 from __future__ import annotations
 
@@ -11,15 +12,6 @@ import pathlib
 
 MANIFEST = "manifest.json"
 BUNDLE_VERSION = 1
-
-
-def write_json(root: pathlib.Path, sex: str, name: str, payload: dict) -> pathlib.Path:
-    """Writes root/<sex>/<name> and refreshes the manifest."""
-    path = root / sex / name
-    path.parent.mkdir(parents=True, exist_ok=True)
-    path.write_text(json.dumps(payload, separators=(",", ":")) + "\n")
-    update_manifest(root)
-    return path
 
 
 def update_manifest(root: pathlib.Path) -> dict:

@@ -22,6 +22,7 @@ import onnxscript.rewriter.onnx_fusions
 import torch
 from torch import nn
 
+from training.model.loss import skin_l1
 from training.model.network import TailorMeAutoencoder
 
 OPSET = 18
@@ -51,12 +52,6 @@ class BrowserDecoder(nn.Module):
         wrap_e = skin.index_select(1, self.e_ids) + self.e_offset
         wrap = torch.cat([wrap_outside, wrap_e], 1).index_select(1, self.wrap_order)
         return torch.cat([skin, wrap], 1)
-
-
-def skin_l1(skin: torch.Tensor, target: torch.Tensor, weights: torch.Tensor) -> torch.Tensor:
-    """Weighted mean L1 (m) per sample: skin, target (B, V, 3), weights (B, V) -> (B,)."""
-    per_vertex = (skin - target).abs().sum(-1)
-    return (per_vertex * weights).sum(-1) / (3 * weights.sum(-1).clamp_min(1e-12))
 
 
 class SkinFitLoss(nn.Module):

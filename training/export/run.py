@@ -16,43 +16,23 @@ from pathlib import Path
 import numpy as np
 import torch
 
-from training.export import bundle
 from training.data.dataset import DataConfig, TrainingData
+from training.data.measurements import LENGTHS, NAMES
 from training.data.report import measurement_outputs
-from training.export import bundle_files, decoder_graph, graphs
+from training.export import bundle, bundle_files, decoder_graph, graphs
 from training.export.head_stitch import head_stitch_json, head_stitch_system
 from training.export.rbf import build_rbf_system
-from training.model.skin_encoder import SkinEncoderConfig, skin_encoder_for
-from training.model.start_step import StartStepConfig, bundle_start_step
-from training.data.measurements import NAMES, LENGTHS
+from training.model.codes import training_codes, training_layers
 from training.model.edit_directions import EditDirectionConfig, model_edit_directions
 from training.model.network import latent_layout, latent_names
+from training.model.skin_encoder import SkinEncoderConfig, skin_encoder_for
 from training.model.spiral import use_slot_major_layout
+from training.model.start_step import StartStepConfig, bundle_start_step
 from training.model.train import load_model
 
 DECODER_TOLERANCE_M = 1e-4
 GRADIENT_TOLERANCE = 1e-4  # relative to the largest gradient entry
 DENSITY_KG_PER_M3 = 1010  # default of the browser's mass estimate (lean/fat tissue mix)
-
-
-def training_layers(data: TrainingData) -> np.ndarray:
-    """X (S, V + W, 3) m of every training pair, in the order of ``training_codes``."""
-    xs, _ = data.pair_table("train")
-    return xs.reshape(-1, *xs.shape[2:])
-
-
-def training_codes(model, data: TrainingData, chunk: int = 32) -> tuple[np.ndarray, np.ndarray]:
-    """(codes (S, 103), skins (S, V, 3)) of every training pair [skeleton, tissue]."""
-    xs, ms = data.pair_table("train")
-    x = xs.reshape(-1, *xs.shape[2:])
-    m = ms.reshape(-1, ms.shape[-1])
-    codes = []
-    with torch.no_grad():
-        for start in range(0, len(x), chunk):
-            xb = torch.from_numpy(x[start:start + chunk])
-            mb = torch.from_numpy(m[start:start + chunk])
-            codes.append(model.assemble(model.encode(xb), mb).numpy())
-    return np.concatenate(codes).astype(np.float64), x[:, :data.vertex_count]
 
 
 def _float32_digits(values):
@@ -87,10 +67,23 @@ def latent_entries(model, codes: np.ndarray) -> list[dict]:
     return entries
 
 
-def export(sex: str, checkpoint: Path, out: Path, measurements: Path = Path("training/reports"),
-           rbf_centers: int = 300) -> dict:
-    """Writes the bundle of one sex to out/<sex>/ (measurements: the data report's folder, whose
-    measurement definitions and test vectors are copied in as they are) and refreshes the manifest."""
+@dataclasses.dataclass(frozen=True)
+class ExportConfig:
+    """The ``export`` command. measurements: the data report's folder, whose measurement
+    definitions and test vectors are copied into the bundle as they are. weights: also write
+    the checkpoint without its optimizer state there (``save_weights``)."""
+
+    sex: str = "female"
+    checkpoint: Path = Path("training/weights/female.pt")
+    out: Path = Path("public/models")
+    measurements: Path = Path("training/reports")
+    weights: Path | None = None
+    rbf_centers: int = 300
+
+
+def export(config: ExportConfig) -> dict:
+    """Writes the bundle of one sex to out/<sex>/ and refreshes the manifest."""
+    sex, checkpoint, out, rbf_centers = config.sex, config.checkpoint, config.out, config.rbf_centers
     t0 = time.perf_counter()
     torch.set_num_threads(max(1, torch.get_num_threads()))
     model, ckpt = load_model(checkpoint)
@@ -214,6 +207,8 @@ def export(sex: str, checkpoint: Path, out: Path, measurements: Path = Path("tra
                 "loss": "weighted mean L1 skin distance in meters: sum_v w_v sum_c |x_vc - t_vc| / (3 sum_v w_v)"},
         "skin_encoder": {"input": "skin", "input_shape": [1, v, 3], "output": "z", "output_shape": [1, 103],
                          "config": dataclasses.asdict(encoder_config), "training": encoder_summary},
+        # The "about" text below is bundle content: it names the module's earlier path (now
+        # training/model/start_step.py), kept so that model.json stays byte for byte the same.
         "start_step": {"inputs": {"skin": [1, v, 3], "vertices": [1, 2 * v, 3], "z": [1, 103]},
                        "outputs": {"z_next": [1, 103]}, "steps": start_config.steps,
                        "about": "after skin_encoder: repeat steps times z = start_step(skin, decoder(z), z), "
@@ -237,13 +232,15 @@ def export(sex: str, checkpoint: Path, out: Path, measurements: Path = Path("tra
         "checks": checks,
     }
     (folder / "model.json").write_text(json.dumps(model_json, indent=1) + "\n")
-    for name, source in measurement_outputs(measurements, sex).items():
+    for name, source in measurement_outputs(config.measurements, sex).items():
         (folder / name).write_bytes(source.read_bytes())
     manifest = bundle.update_manifest(out)
     sizes = {k: f["bytes"] for k, f in manifest["files"].items() if k.startswith(f"{sex}/")}
     summary = {"sex": sex, "files": sizes, "bytes": sum(sizes.values()), **checks,
                "seconds": round(time.perf_counter() - t0, 1)}
     print(json.dumps(summary, indent=1), file=sys.stderr)
+    if config.weights is not None:
+        save_weights(checkpoint, config.weights)
     return summary
 
 
@@ -257,12 +254,24 @@ def save_weights(checkpoint: Path, path: Path) -> Path:
     return path
 
 
-def bench_decoder(sex: str, weights: Path, runs: int = 50, threads: int = 2) -> dict:
+@dataclasses.dataclass(frozen=True)
+class BenchConfig:
+    """The ``bench-decoder`` command (weights default: training/weights/<sex>.pt)."""
+
+    sex: str = "female"
+    weights: Path | None = None
+    threads: int = 2
+    runs: int = 50
+
+
+def bench_decoder(config: BenchConfig) -> dict:
     """decode_torch_ms: p50 of the browser decoder (z -> skin and full wrap) in torch eager,
     one code at a time, as ``npm run bench`` compares it with the browser. Every sum layout
     (vertex-major; slot-major summed by ``sum``; slot-major summed by MatMuls with ones, as
     exported) is timed, interleaved, and the fastest is the baseline, so the browser's graph
     is never compared against a torch run slowed by a layout torch does not like."""
+    sex, runs, threads = config.sex, config.runs, config.threads
+    weights = config.weights or Path("training/weights") / f"{sex}.pt"
     import platform
 
     torch.set_num_threads(threads)

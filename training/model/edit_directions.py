@@ -33,9 +33,9 @@ from typing import Callable
 
 import numpy as np
 
-from training.geometry.operators import unique_edges
 from training.data.body_model import ARM_BONES, LEG_BONES, TORSO_BONES, region_membership
 from training.data.measurements import CIRCUMFERENCES, LENGTHS, NAMES
+from training.geometry.operators import unique_edges
 
 MEASUREMENT_REGION_BONES = {"torso_length": TORSO_BONES, "arm_length": ARM_BONES, "leg_length": LEG_BONES}
 ANCHORED = ("arm_length",)  # edits whose outside should not even move

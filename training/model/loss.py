@@ -136,3 +136,10 @@ def quadruplet_loss(x_hat: torch.Tensor, x: torch.Tensor, x_std: torch.Tensor, z
              "on_diagonal": float(on_total), "off_diagonal": float(off_total),
              "measurement_decorrelation": float(decorrelation.detach())}
     return total, parts
+
+
+def skin_l1(skin: torch.Tensor, target: torch.Tensor, weights: torch.Tensor) -> torch.Tensor:
+    """The scan fit's objective (the browser's fit.onnx, evaluation's fits): weighted mean L1 (m)
+    per sample: skin, target (B, V, 3), weights (B, V) -> (B,)."""
+    per_vertex = (skin - target).abs().sum(-1)
+    return (per_vertex * weights).sum(-1) / (3 * weights.sum(-1).clamp_min(1e-12))

@@ -13,8 +13,8 @@ import numpy as np
 import torch
 from scipy.spatial import ConvexHull, QhullError
 
-from training.geometry.operators import unique_edges
 from training.data.measurements import CIRCUMFERENCES, LENGTHS
+from training.geometry.operators import unique_edges
 
 
 class DifferentiableMeasurements:

@@ -35,8 +35,8 @@ import numpy as np
 import torch
 from torch import nn
 
-from training.model.skin_encoder import level_vertices
 from training.model.network import ModelConfig, latent_layout, sparse_products
+from training.model.skin_encoder import level_vertices
 
 
 @dataclasses.dataclass(frozen=True)

@@ -1,6 +1,7 @@
 """Training loop of the TailorMe autoencoder (Section 4.2): Adam on L = L_R + β L_Q (Eq. 5).
 
-``python -m training train --sex female [--quick] [--resume] [--out DIR] [--device cuda]``.
+``python -m training train --sex female [--quick] [--resume] [--out DIR] [--device cuda]``
+(``TrainRunConfig``; the options map onto it in training/cli.py).
 Data-parallel under ``torchrun --nproc_per_node R -m training train ...`` (DDP, gloo): each
 rank draws its own quadruplets (seed + rank, and the step: a resumed run draws the same
 batches), gradients are averaged, only rank 0 validates and writes. Files in ``out``:
@@ -26,6 +27,7 @@ import numpy as np
 import torch
 import torch.distributed as dist
 
+from training.data.dataset import CACHE_DIR, DataConfig, TrainingData
 from training.model.hierarchy import Hierarchy, load_or_build_hierarchy
 from training.model.loss import LossConfig, quadruplet_loss
 from training.model.network import ModelConfig, TailorMeAutoencoder, parameter_count, use_sparse_products
@@ -48,7 +50,7 @@ class TrainConfig:
     # and L_C = mean |m(decoded) - (m + δ)| in mm is added with ``consistency_weight``: the
     # decoder must honour the measurement inputs, which reconstruction alone never asks.
     # The build's second stage moves them wider than the ±3 cm the report measures
-    # (build.BuildConfig.shape_consistency_change_m), so that ±3 cm is inside the range.
+    # (pipeline.build.BuildConfig.shape_consistency_change_m), so that ±3 cm is inside the range.
     consistency_weight: float = 0.0
     consistency_from_step: int = 0
     consistency_samples: int = 16
@@ -124,8 +126,6 @@ def build_model(config: ModelConfig, hierarchy: Hierarchy, data: DataSource) -> 
 def load_model(path: str | os.PathLike, cache_dir: Path | None = None,
                hierarchy: Hierarchy | None = None) -> tuple[TailorMeAutoencoder, dict]:
     """The model of a checkpoint (eval mode) and the checkpoint dict."""
-    from training.data.dataset import CACHE_DIR
-
     ckpt = torch.load(path, map_location="cpu", weights_only=True)
     config = model_config_from(ckpt["model_config"])
     if hierarchy is None:
@@ -376,16 +376,45 @@ def train(data: DataSource, hierarchy: Hierarchy, out: Path, model_config: Model
     return model
 
 
-def quick_configs() -> tuple[dict, TrainConfig]:
+@dataclasses.dataclass(frozen=True)
+class TrainRunConfig:
+    """The ``train`` command: the data, model, optimization and loss of one run, and its place.
+
+    threads: torch CPU threads per rank (default: the cores divided among the ranks). On a
+    machine whose other core is busy, 1 thread is ~2x faster than 2 (see network.py).
+    init: start from this checkpoint's weights (a fine-tuning run; see ``train``).
+    """
+
+    data: DataConfig = DataConfig()
+    model: ModelConfig = ModelConfig()
+    train: TrainConfig = TrainConfig()
+    loss: LossConfig = LossConfig()
+    out: Path | None = None  # default: runs/<sex>
+    resume: bool = False  # continue from out/last.pt
+    device: str = "cpu"
+    threads: int | None = None
+    init: Path | None = None
+
+    @property
+    def sex(self) -> str:
+        return self.data.sex
+
+    @property
+    def run_dir(self) -> Path:
+        return self.out or Path("runs") / self.sex
+
+
+def quick_run(config: TrainRunConfig = TrainRunConfig()) -> TrainRunConfig:
     """CI run: 8 subjects, 64 normalization samples, 16 steps of 4 quadruplets, 1 thread.
 
     Measured on the shared 2-core machine: 2:58 min without a data cache while another job
     held one core (data 119 s, 24 steps at 2 threads 55 s; hence 16 steps at 1 thread now);
     with the data cached, 12.6 s on the same busy machine.
     """
-    return ({"subjects": 8, "normalization_samples": 64},
-            TrainConfig(steps=16, quadruplets=4, checkpoint_every=8, epoch_steps=8,
-                        validation_quadruplets=4))
+    return dataclasses.replace(
+        config, data=dataclasses.replace(config.data, subjects=8, normalization_samples=64),
+        train=TrainConfig(steps=16, quadruplets=4, checkpoint_every=8, epoch_steps=8, validation_quadruplets=4),
+        threads=1)
 
 
 def hierarchy_template(data, init: Path | None) -> np.ndarray:
@@ -406,51 +435,12 @@ def inherited_subjects(checkpoint: Path) -> int:
     return int(torch.load(checkpoint, map_location="cpu", weights_only=True)["data_config"]["subjects"])
 
 
-def run(sex: str, out: Path, quick: bool = False, resume: bool = False, device: str = "cpu",
-        steps: int | None = None, subjects: int | None = None, threads: int | None = None,
-        consistency_weight: float | None = None, consistency_from_step: int | None = None,
-        lr_decay_from_step: int | None = None, barlow_correlation: str | None = None,
-        lr: float | None = None, locality_weight: float | None = None, locality_from_step: int | None = None,
-        init: Path | None = None, pair_table_bytes: int | None = None,
-        measurement_decorrelation: float | None = None, measurement_blendshapes: bool = False,
-        blendshape_lr_scale: float | None = None,
-        consistency_mixed_fraction: float | None = None, blendshape_level: int | None = None,
-        consistency_change_m: float | None = None, local_arm_length: bool = False) -> TailorMeAutoencoder:
-    """The ``train`` command: builds or loads the data of one sex, then ``train``.
-
-    init: start from this checkpoint's weights (a fine-tuning run; see ``train``), on the same
-    number of subjects unless ``subjects`` says otherwise.
-
-    threads: torch CPU threads per rank (default: the cores divided among the ranks). On a
-    machine whose other core is busy, 1 thread is ~2x faster than 2 (see network.py).
-    """
-    from training.data.dataset import CACHE_DIR, DataConfig, TrainingData
-
+def run(config: TrainRunConfig) -> TailorMeAutoencoder:
+    """The ``train`` command: builds or loads the data of one sex, then ``train``."""
     rank, world = _world()
-    threads = threads or (1 if quick else None)
-    if threads or world > 1:
-        torch.set_num_threads(threads or max(1, (os.cpu_count() or 1) // world))
-    data_values, train_config = quick_configs() if quick else ({}, TrainConfig())
-    if init is not None and subjects is None:
-        # A fine-tune continues on its checkpoint's data unless told otherwise (the default
-        # data set is the small one: a fine-tune of the N = 100 weights would quietly move to
-        # N = 40 subjects that the weights never saw).
-        subjects = inherited_subjects(init)
-    if subjects is not None:
-        data_values["subjects"] = subjects
-    if pair_table_bytes is not None:  # memory only: not part of the data's cache key
-        data_values["pair_table_bytes"] = pair_table_bytes
-    overrides = {"steps": steps, "consistency_weight": consistency_weight,
-                 "consistency_from_step": consistency_from_step, "lr_decay_from_step": lr_decay_from_step,
-                 "lr": lr, "locality_weight": locality_weight, "locality_from_step": locality_from_step,
-                 "blendshape_lr_scale": blendshape_lr_scale,
-                 "consistency_mixed_fraction": consistency_mixed_fraction, "consistency_change_m": consistency_change_m}
-    train_config = dataclasses.replace(train_config, **{k: v for k, v in overrides.items() if v is not None})
-    data_config = DataConfig(sex=sex, **data_values)
-    model_config = ModelConfig(measurement_blendshapes=measurement_blendshapes, local_arm_length=local_arm_length,
-                               **({} if blendshape_level is None else {"blendshape_level": blendshape_level}))
-    loss_overrides = {"barlow_correlation": barlow_correlation, "measurement_decorrelation": measurement_decorrelation}
-    loss_config = LossConfig(**{k: v for k, v in loss_overrides.items() if v is not None})
+    if config.threads or world > 1:
+        torch.set_num_threads(config.threads or max(1, (os.cpu_count() or 1) // world))
+    data_config, model_config, init = config.data, config.model, config.init
     t0 = time.perf_counter()
     if rank == 0:  # rank 0 builds the caches, the others then load them
         data = TrainingData(data_config)
@@ -468,10 +458,11 @@ def run(sex: str, out: Path, quick: bool = False, resume: bool = False, device: 
               f"{ {k: len(v) for k, v in data.splits.items()} }", file=sys.stderr)
     extra = {"data_config": dataclasses.asdict(data_config),
              "template_skin": torch.from_numpy(template)}  # the hierarchy load_model rebuilds
-    model = train(data, hierarchy, out, model_config, train_config, loss_config, resume=resume, device=device,
-                  extra=extra, init=init)
+    out = config.run_dir
+    model = train(data, hierarchy, out, model_config, config.train, config.loss, resume=config.resume,
+                  device=config.device, extra=extra, init=init)
     if rank == 0:
-        print(f"\ntrained {parameter_count(model)} parameters to step {train_config.steps} in "
+        print(f"\ntrained {parameter_count(model)} parameters to step {config.train.steps} in "
               f"{time.perf_counter() - t0:.1f} s; checkpoints in {out}", file=sys.stderr)
     if world > 1:
         dist.destroy_process_group()

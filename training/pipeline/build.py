@@ -55,6 +55,10 @@ class BuildConfig:
     # through its blendshape on the arm alone (model.network.ModelConfig.local_arm_length).
     local_arm_length: bool = True
     threads_per_run: int = 1
+    # resume: continue the trainings from runs/<sex>/last.pt; skip_training: only evaluate and
+    # export the trained runs (e.g. after a resumed training).
+    resume: bool = False
+    skip_training: bool = False
     runs: Path = Path("runs")
     reports: Path = Path("training/reports")
     bundle: Path = Path("public/models")
@@ -123,8 +127,9 @@ def cache_entries(cache_dir: Path) -> dict[str, int]:
             for name in ("data", "hierarchy", "skin-encoder")}
 
 
-def build(config: BuildConfig = BuildConfig(), resume: bool = False, train: bool = True) -> dict:
-    """train=False: only evaluation and export of the trained runs (e.g. after a resumed training)."""
+def build(config: BuildConfig = BuildConfig()) -> dict:
+    """Every stage of both sexes; its record goes to reports/build.json."""
+    resume, train = config.resume, not config.skip_training
     from training.data.dataset import CACHE_DIR
 
     caches_at_start = cache_entries(CACHE_DIR)

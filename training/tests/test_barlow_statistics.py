@@ -3,8 +3,7 @@ import numpy as np
 import pytest
 import torch
 
-from training.evaluation.barlow import (barlow_statistics, offdiagonal_rms_floor, offdiagonal_rms_independent,
-                                         random_quadruplets)
+from training.evaluation.barlow import barlow_statistics, offdiagonal_rms_floor, offdiagonal_rms_independent, random_quadruplets
 from training.model.loss import cross_correlation
 
 

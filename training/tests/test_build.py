@@ -6,9 +6,9 @@ import dataclasses
 import json
 from pathlib import Path
 
+from training.evaluation.report import training_stages
 from training.pipeline import build
 from training.pipeline.build import BuildConfig, final_run, shape_command, train_command
-from training.evaluation.report import training_stages
 
 
 def _value(command: list[str], option: str) -> str:

@@ -1,8 +1,8 @@
 """Measurement edit directions (training/model/edit_directions.py) on small linear decoders."""
 import numpy as np
 
-from training.model.edit_directions import (edit_directions, outside_weights, row_edges, solve_direction)
 from training.data.measurements import NAMES
+from training.model.edit_directions import edit_directions, outside_weights, row_edges, solve_direction
 
 
 def test_solve_direction_meets_its_constraint_and_is_the_constrained_minimum():

@@ -14,9 +14,8 @@ from training.evaluation.pca_baseline import fit_pca_regression
 from training.export import decoder_graph, graphs
 from training.export.bundle_files import code_correlation_json, mirror_pairs, rbf_json
 from training.export.rbf import build_rbf_system, farthest_points
-from training.model.skin_encoder import (SkinEncoderConfig, fit_skin_encoder, level_vertices, refine_skin_encoder,
-                                          skin_encoder_for)
-from training.model.network import ModelConfig, use_sparse_products, uses_sparse_products
+from training.model.network import use_sparse_products, uses_sparse_products
+from training.model.skin_encoder import SkinEncoderConfig, fit_skin_encoder, level_vertices, refine_skin_encoder, skin_encoder_for
 from training.model.spiral import use_slot_major_layout
 from training.model.train import build_model
 from training.tests.test_model import TINY, _model, one_thread, setup  # noqa: F401  (fixtures)

@@ -128,7 +128,7 @@ def test_best_split_finds_a_positive_split_of_a_sheared_prism_and_none_of_a_flip
     sheared[1] += [0.4, 0.0, 0.0]
     flipped = wrap[[0, 2, 1]] + [0.0, 0.0, 0.5]  # the skin triangle wound the other way round
     for layers in (1, 2):
-        best = lambda skin: tets.best_split_smallest_volumes(faces, 3, tets.stack_layers(skin, wrap, layers), layers)
+        best = lambda skin, layers=layers: tets.best_split_smallest_volumes(faces, 3, tets.stack_layers(skin, wrap, layers), layers)
         assert best(sheared)[0] > 0
         assert best(flipped)[0] <= 0
 

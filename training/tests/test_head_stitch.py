@@ -7,8 +7,16 @@ import numpy as np
 import pytest
 import trimesh
 
-from training.export.head_stitch import (head_mask, head_stitch_json, head_stitch_system, minimum_degree_order,
-                                         region_unknowns, restricted_laplacian, solve, vertex_neighbours)
+from training.export.head_stitch import (
+    head_mask,
+    head_stitch_json,
+    head_stitch_system,
+    minimum_degree_order,
+    region_unknowns,
+    restricted_laplacian,
+    solve,
+    vertex_neighbours,
+)
 
 
 @pytest.fixture(scope="module")

@@ -1,7 +1,6 @@
 """Mesh hierarchy (decimation, pooling, spirals) and SpiralNet++ layers on the anny topology."""
 from __future__ import annotations
 
-
 import numpy as np
 import pytest
 import torch
@@ -78,7 +77,7 @@ def test_levels_shrink_by_about_four(built, name):
 @pytest.mark.parametrize("name", COMPONENTS)
 def test_coarse_meshes_are_valid(built, name):
     comp = getattr(built[0], name)
-    for level, (faces, n) in enumerate(zip(comp.faces, comp.vertex_counts)):
+    for faces, n in zip(comp.faces, comp.vertex_counts):
         assert faces.dtype == np.int64 and faces.min() >= 0 and faces.max() < n
         assert len(np.unique(faces)) == n  # no unused vertices
         srt = np.sort(faces, axis=1)

@@ -5,9 +5,9 @@ import numpy as np
 import pytest
 
 from training.data.config import PopulationConfig
-from training.geometry import checks, tets
 from training.data.layered_data import build_layered_data, skeleton_layer
 from training.data.transfer import TransferSystem
+from training.geometry import checks, tets
 
 
 @pytest.fixture(scope="module")

@@ -11,10 +11,17 @@ import torch
 from training.data.measurements import CIRCUMFERENCES, LENGTHS
 from training.model import loss as loss_module
 from training.model.hierarchy import Hierarchy, build_hierarchy
-from training.model.network import (LATENT_LAYOUT, ModelConfig, TailorMeAutoencoder, latent_names,
-                                    parameter_count, use_sparse_products, uses_sparse_products)
-from training.tests.conftest import deformed
+from training.model.network import (
+    LATENT_LAYOUT,
+    ModelConfig,
+    TailorMeAutoencoder,
+    latent_names,
+    parameter_count,
+    use_sparse_products,
+    uses_sparse_products,
+)
 from training.model.train import TrainConfig, build_model, inherited_subjects, load_model, train
+from training.tests.conftest import deformed
 
 TINY = ModelConfig(channels=(4, 8, 16), skeleton_latents=6, soft_latents=5)
 SUBJECTS = 6
@@ -182,7 +189,7 @@ def test_z103_and_z96_give_the_same_barlow_loss(setup):
 
 
 def test_measurement_decorrelation_sees_a_copied_measurement():
-    b, s, q = TINY.skeleton_latents, TINY.soft_latents, 16
+    b, q = TINY.skeleton_latents, 16
     z = torch.randn(4 * q, TINY.latent_size)
     x = torch.zeros(4 * q, 2, 3)
     _, independent = loss_module.quadruplet_loss(x, x, torch.ones(2, 3), z, TINY)

@@ -7,8 +7,13 @@ import torch
 
 from training.data import body_model
 from training.data.config import PopulationConfig
-from training.data.population import (SKELETAL_LOCAL_CHANGES, SOFT_LOCAL_CHANGES, body_mass_index,
-                                  sample_population, with_reference_tissue)
+from training.data.population import (
+    SKELETAL_LOCAL_CHANGES,
+    SOFT_LOCAL_CHANGES,
+    body_mass_index,
+    sample_population,
+    with_reference_tissue,
+)
 
 
 @pytest.fixture(scope="module")

@@ -5,8 +5,8 @@ import numpy as np
 import pytest
 
 from training.data.sampler import CartesianSampler, split_sizes, split_subjects
-from training.tests.conftest import deformed
 from training.data.transfer import TransferSystem
+from training.tests.conftest import deformed
 
 
 @pytest.mark.parametrize("n", [6, 10, 40, 100])

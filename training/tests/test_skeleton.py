@@ -6,9 +6,9 @@ import functools
 import numpy as np
 import pytest
 
-from training.data import body_model
 from training.anatomy import bone_shapes as bs
 from training.anatomy.skeleton import Skeleton, build_skeleton
+from training.data import body_model
 
 SEXES = ("female", "male")
 REQUIRED = (["skull", "mandible", "manubrium", "sternum_body", "xiphoid_process", "sacrum", "coccyx",

@@ -1,13 +1,18 @@
-"""The fit's start step (training/export/start_step.py) on small synthetic decoders and a tiny model."""
+"""The fit's start step (training/model/start_step.py) on small synthetic decoders and a tiny model."""
 from __future__ import annotations
 
 import numpy as np
 import torch
 
 from training.export import graphs
-from training.model.start_step import (StartStepConfig, bundle_start_step, gauss_newton_start_step, learned_soft_latents,
-                                        refine_start)
 from training.model.network import ModelConfig, latent_layout, use_sparse_products, uses_sparse_products
+from training.model.start_step import (
+    StartStepConfig,
+    bundle_start_step,
+    gauss_newton_start_step,
+    learned_soft_latents,
+    refine_start,
+)
 from training.tests.test_model import _model, one_thread, setup  # noqa: F401  (fixtures)
 
 VERTICES, CODE = 60, 5

@@ -4,9 +4,9 @@ from __future__ import annotations
 import numpy as np
 import scipy.sparse as sp
 
+from training.data.transfer import SurfaceTransfer, TransferSystem, offset_transfer
 from training.geometry import tets
 from training.tests.conftest import deformed
-from training.data.transfer import SurfaceTransfer, TransferSystem, offset_transfer
 
 
 def _subjects(sphere_layers):
