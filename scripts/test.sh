@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # The one test command: builds what it needs, then runs every test suite and sums them up.
-#   Python: the training package's pytest suite, in the environment of scripts/python-env.sh
-#           (arguments to this script go to pytest).
+#   Python: the training package's pytest suite (arguments to this script go to pytest), ruff
+#           and import-linter, in the environment of scripts/python-env.sh.
 #   Web:    typecheck, vitest (geometry, state, exporters), production build, Playwright
 #           end-to-end tests in Debian's Chromium (installed with apt when missing).
 # Every suite runs even if an earlier one failed; the last line is "N passed, N failed" and the
@@ -28,6 +28,10 @@ check() {
 echo "== python (pytest)"
 if venv=$(bash scripts/python-env.sh); then
   "$venv/bin/python" -m pytest training/tests -q -p no:cacheprovider --junitxml="$reports/pytest.xml" "$@"
+  echo "== python: ruff (pyproject.toml)"
+  check ruff "$venv/bin/ruff" check --no-cache training
+  echo "== python: import-linter (pyproject.toml: stages import only earlier stages)"
+  check import-linter "$venv/bin/lint-imports" --no-cache
 fi
 
 echo "== web: dependencies"
@@ -54,5 +58,5 @@ if [ "$built" -eq 0 ]; then
 fi
 
 echo "== summary"
-node scripts/junit-summary.mjs pytest="$reports/pytest.xml" typecheck="$reports/typecheck.xml" \
+node scripts/junit-summary.mjs pytest="$reports/pytest.xml" ruff="$reports/ruff.xml" import-linter="$reports/import-linter.xml" typecheck="$reports/typecheck.xml" \
   vitest="$reports/vitest.xml" build="$reports/build.xml" playwright="$reports/playwright.xml"
