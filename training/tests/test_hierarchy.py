@@ -1,7 +1,6 @@
 """Mesh hierarchy (decimation, pooling, spirals) and SpiralNet++ layers on the anny topology."""
 from __future__ import annotations
 
-
 import numpy as np
 import pytest
 import torch
@@ -13,7 +12,7 @@ TEMPLATE_PHENOTYPE = np.array([[1.0, 0.792, 0.5, 0.5, 0.5, 0.5]])
 
 @pytest.fixture(scope="module")
 def anny_template():
-    from training import body_model
+    from training.data import body_model
 
     topo = body_model.topology()
     skin = body_model.rest_bodies(TEMPLATE_PHENOTYPE, np.zeros((1, 254))).skin_vertices[0]
@@ -78,7 +77,7 @@ def test_levels_shrink_by_about_four(built, name):
 @pytest.mark.parametrize("name", COMPONENTS)
 def test_coarse_meshes_are_valid(built, name):
     comp = getattr(built[0], name)
-    for level, (faces, n) in enumerate(zip(comp.faces, comp.vertex_counts)):
+    for faces, n in zip(comp.faces, comp.vertex_counts):
         assert faces.dtype == np.int64 and faces.min() >= 0 and faces.max() < n
         assert len(np.unique(faces)) == n  # no unused vertices
         srt = np.sort(faces, axis=1)

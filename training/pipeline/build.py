@@ -55,6 +55,10 @@ class BuildConfig:
     # through its blendshape on the arm alone (model.network.ModelConfig.local_arm_length).
     local_arm_length: bool = True
     threads_per_run: int = 1
+    # resume: continue the trainings from runs/<sex>/last.pt; skip_training: only evaluate and
+    # export the trained runs (e.g. after a resumed training).
+    resume: bool = False
+    skip_training: bool = False
     runs: Path = Path("runs")
     reports: Path = Path("training/reports")
     bundle: Path = Path("public/models")
@@ -123,13 +127,14 @@ def cache_entries(cache_dir: Path) -> dict[str, int]:
             for name in ("data", "hierarchy", "skin-encoder")}
 
 
-def build(config: BuildConfig = BuildConfig(), resume: bool = False, train: bool = True) -> dict:
-    """train=False: only evaluation and export of the trained runs (e.g. after a resumed training)."""
-    from training.dataset import CACHE_DIR
+def build(config: BuildConfig = BuildConfig()) -> dict:
+    """Every stage of both sexes; its record goes to reports/build.json."""
+    resume, train = config.resume, not config.skip_training
+    from training.data.dataset import CACHE_DIR
 
     caches_at_start = cache_entries(CACHE_DIR)
     t0 = time.perf_counter()
-    env = {**os.environ, "PYTHONPATH": str(Path(__file__).resolve().parent.parent)}
+    env = {**os.environ, "PYTHONPATH": str(Path(__file__).resolve().parents[2])}
     config.runs.mkdir(parents=True, exist_ok=True)
     if train:
         _run_parallel({f"train-{sex}": train_command(config, sex, resume) for sex in SEXES}, config.runs, env)
