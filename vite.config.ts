@@ -3,7 +3,7 @@
  * on the page's own origin (the app works offline and never uploads a scan). */
 import { defineConfig } from 'vite';
 import { fileURLToPath } from 'node:url';
-import { precompressed } from './scripts/vitePrecompress';
+import { precompressed } from './scripts/vite-precompress';
 
 const root = fileURLToPath(new URL('./web', import.meta.url));
 const outDir = fileURLToPath(new URL('./dist', import.meta.url));

@@ -13,43 +13,22 @@
  * Memory is `performance.measureUserAgentSpecificMemory()` (the page is cross-origin isolated;
  * it counts the page and its dedicated workers), after a forced garbage collection over CDP.
  * Options: --json PATH, --runs N (default 3), --example FILE (default female-a.obj), --no-build. */
-import { execFileSync, spawn } from 'node:child_process';
 import { writeFileSync } from 'node:fs';
-import { chromium } from '@playwright/test';
+import { benchBase as base, commandOptions, median, memoryBytes, startBench } from './bench-page.mjs';
 
 const args = process.argv.slice(2);
-const option = (name, fallback) => {
-  const i = args.indexOf(`--${name}`);
-  return i >= 0 ? args[i + 1] : fallback;
-};
+const option = commandOptions(args);
 const jsonPath = option('json', null);
 const runs = Number(option('runs', 3));
 const example = option('example', 'female-a.obj');
 const sex = example.startsWith('male') ? 'male' : 'female';
-const port = 4179;
-const base = `http://127.0.0.1:${port}/`;
-const chromiumArgs = ['--no-sandbox', '--disable-gpu', '--disable-background-networking', '--disable-component-update',
-  '--use-angle=swiftshader', '--enable-unsafe-swiftshader', '--enable-blink-features=ForceEagerMeasureMemory',
-  '--enable-precise-memory-info'];
 
-const median = (values) => [...values].sort((a, b) => a - b)[Math.floor(values.length / 2)];
-
-async function waitForServer(url, tries = 100) {
-  for (let i = 0; i < tries; i++) {
-    try {
-      if ((await fetch(url)).ok) return;
-    } catch { /* not up yet */ }
-    await new Promise((r) => setTimeout(r, 200));
-  }
-  throw new Error(`preview server at ${url} did not start`);
-}
-
+/** Both workers' and the page's memory: without cross-origin isolation the figure would leave
+ * the workers out, so it is refused rather than reported. */
 async function memory(page, cdp) {
-  await cdp.send('HeapProfiler.collectGarbage');
-  return page.evaluate(async () => {
-    if (!self.crossOriginIsolated || !performance.measureUserAgentSpecificMemory) throw new Error('the page is not cross-origin isolated');
-    return (await performance.measureUserAgentSpecificMemory()).bytes;
-  });
+  const { bytes, method } = await memoryBytes(page, cdp);
+  if (!method.includes('workers')) throw new Error('the page is not cross-origin isolated');
+  return bytes;
 }
 
 async function run(browser) {
@@ -83,18 +62,12 @@ async function run(browser) {
 }
 
 async function main() {
-  if (!args.includes('--no-build')) execFileSync('npm', ['run', 'build'], { stdio: 'inherit' });
-  const server = spawn('npx', ['vite', 'preview', '--port', String(port), '--strictPort'], { stdio: 'ignore', detached: true });
-  const stop = () => { try { process.kill(-server.pid); } catch { /* gone */ } };
-  process.on('exit', stop);
-  await waitForServer(base);
-  const browser = await chromium.launch({ executablePath: process.env.CHROMIUM_PATH ?? '/usr/bin/chromium', args: chromiumArgs });
+  const { browser, close } = await startBench({ build: !args.includes('--no-build') });
   const samples = [];
   try {
     for (let i = 0; i < runs; i++) samples.push(await run(browser));
   } finally {
-    await browser.close();
-    stop();
+    await close();
   }
   const results = {
     example, runs, date: new Date().toISOString(), machine: `${(await import('node:os')).cpus().length} cores`,

@@ -12,31 +12,17 @@
  * Options: --json PATH, --sex female|male, --decodes N (timed decodes, default 200),
  *          --no-scan, --scan-samples N (random bodies, default 200), --scan-repeats N (fits per example, default 3),
  *          --no-build, --torch-weights PATH, --threads N (ORT threads, via ?threads=N; default: the app's). */
-import { execFileSync, spawn } from 'node:child_process';
+import { execFileSync } from 'node:child_process';
 import { existsSync, readFileSync, writeFileSync } from 'node:fs';
-import { chromium } from '@playwright/test';
 import { benchScan, SCAN_SEEDS, scanTargets } from './bench-scan.mjs';
+import { benchBase as base, commandOptions, median, memoryBytes, percentile, startBench } from './bench-page.mjs';
 
 const args = process.argv.slice(2);
-const option = (name, fallback) => {
-  const i = args.indexOf(`--${name}`);
-  return i >= 0 ? args[i + 1] : fallback;
-};
+const option = commandOptions(args);
 const jsonPath = option('json', null);
 const sex = option('sex', 'female');
 const timedDecodes = Number(option('decodes', 200));
 const threadsQuery = option('threads', null) ? `?threads=${option('threads', null)}` : '';
-const port = 4179;
-const base = `http://127.0.0.1:${port}/`;
-const chromiumArgs = ['--no-sandbox', '--disable-gpu', '--disable-background-networking', '--disable-component-update',
-  '--use-angle=swiftshader', '--enable-unsafe-swiftshader', '--enable-blink-features=ForceEagerMeasureMemory',
-  '--enable-precise-memory-info'];
-
-const percentile = (values, p) => {
-  const sorted = [...values].sort((a, b) => a - b);
-  return sorted[Math.min(sorted.length - 1, Math.floor((p / 100) * sorted.length))];
-};
-const median = (values) => percentile(values, 50);
 
 /** The same decoder in torch: training/weights/<sex>.pt (committed with the bundle), else the
  * latest training checkpoint runs/<sex>/best.pt, else --torch-weights PATH. */
@@ -53,16 +39,6 @@ function torchDecodeMs() {
   } catch (error) {
     return { value: null, note: `torch bench unavailable: ${String(error.message ?? error).split('\n')[0]}` };
   }
-}
-
-async function waitForServer(url, tries = 100) {
-  for (let i = 0; i < tries; i++) {
-    try {
-      if ((await fetch(url)).ok) return;
-    } catch { /* not up yet */ }
-    await new Promise((r) => setTimeout(r, 200));
-  }
-  throw new Error(`preview server at ${url} did not start`);
 }
 
 async function coldStart(browser) {
@@ -85,25 +61,8 @@ async function coldStart(browser) {
   return { context, page, coldMs: info.firstBodyMs, transferred, decoded, info };
 }
 
-async function memoryBytes(page, cdp) {
-  await cdp.send('HeapProfiler.collectGarbage');
-  const measured = await page.evaluate(async () => {
-    if (!self.crossOriginIsolated || !performance.measureUserAgentSpecificMemory) return null;
-    const result = await performance.measureUserAgentSpecificMemory();
-    return result.bytes;
-  });
-  if (measured !== null) return { bytes: measured, method: 'measureUserAgentSpecificMemory (page + workers)' };
-  const usage = await cdp.send('Runtime.getHeapUsage');
-  return { bytes: usage.usedSize, method: 'Runtime.getHeapUsage (page only)' };
-}
-
 async function main() {
-  if (!args.includes('--no-build')) execFileSync('npm', ['run', 'build'], { stdio: 'inherit' });
-  const server = spawn('npx', ['vite', 'preview', '--port', String(port), '--strictPort'], { stdio: 'ignore', detached: true });
-  const stop = () => { try { process.kill(-server.pid); } catch { /* gone */ } };
-  process.on('exit', stop);
-  await waitForServer(base);
-  const browser = await chromium.launch({ executablePath: process.env.CHROMIUM_PATH ?? '/usr/bin/chromium', args: chromiumArgs });
+  const { browser, close } = await startBench({ build: !args.includes('--no-build') });
   const benchStarted = performance.now();
   const packageVersion = (name) => JSON.parse(readFileSync(`node_modules/${name}/package.json`, 'utf8')).version;
   const results = {
@@ -246,12 +205,11 @@ async function main() {
       + `median ${results.model_view_collision_2sigma_soft_ms_p50} ms, wrap vertices left outside `
       + `${results.model_view_collision_2sigma_soft_wrap_outside} in ${results.model_view_collision_2sigma_soft_bodies_with_outside} bodies`);
 
-    // Issue 5: fit the example scans, edit, post-process (scripts/bench-scan.mjs; --no-scan skips).
+    // The example scans fitted, edited and post-processed (scripts/bench-scan.mjs; --no-scan skips).
     if (!args.includes('--no-scan')) Object.assign(results, await benchScan(page, { sex, notes: results.notes,
       samples: Number(option('scan-samples', 200)), repeats: Number(option('scan-repeats', 3)) }));
   } finally {
-    await browser.close();
-    stop();
+    await close();
   }
   const torch = torchDecodeMs();
   results.decode_torch_ms = torch.value;
