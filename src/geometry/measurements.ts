@@ -1,5 +1,5 @@
 /** The seven measurements of the bundle (measurements.json), evaluated exactly as
- * training/measurements.py does, so the shared test vectors hold on both sides:
+ * training/data/measurements.py does, so the shared test vectors hold on both sides:
  * - a length is the sum of distances between ring centroids along a chain of the wrap,
  *   averaged over the chains (left and right);
  * - a circumference is the perimeter of the 2D convex hull of the points where the horizontal

@@ -35,7 +35,7 @@ import torch
 from training.data.measurements import LENGTHS
 from training.model.network import ModelConfig
 
-# Quadruplet rows (sampler.CartesianSampler.quadruplet): 0 = km, 1 = kn, 2 = lm, 3 = ln.
+# Quadruplet rows (data.sampler.CartesianSampler.quadruplet): 0 = km, 1 = kn, 2 = lm, 3 = ln.
 SKELETON_PAIRS = ((0, 1), (2, 3))  # k shared, l shared
 SOFT_PAIRS = ((0, 2), (1, 3))  # m shared, n shared
 STD_EPS = 1e-5  # keeps a constant latent column finite (its C entries are then 0)

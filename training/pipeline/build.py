@@ -28,9 +28,9 @@ class BuildConfig:
     # vertices: with both sexes side by side the build made 3.9 steps/s over the first 400
     # steps and 2.0 over all 3,000 with the consistency phase (0.52 and 0.39 with gathers).
     steps: int = 3000
-    consistency_weight: float = 0.5  # train.TrainConfig: the measurement-consistency phase
+    consistency_weight: float = 0.5  # model.train.TrainConfig: the measurement-consistency phase
     consistency_from_step: int = 600
-    lr_decay_from_step: int = 2000  # train.TrainConfig: lr falls linearly to 10 % by the last step
+    lr_decay_from_step: int = 2000  # model.train.TrainConfig: lr falls linearly to 10 % by the last step
     barlow_correlation: str = "standardized"  # model.loss.LossConfig ("raw": Eq. 4 as printed)
     # Second stage: the full-resolution linear path from the measurement inputs
     # (model.network.ModelConfig.measurement_blendshapes) added at zero to the first stage's
@@ -128,7 +128,7 @@ def cache_entries(cache_dir: Path) -> dict[str, int]:
 
 
 def build(config: BuildConfig = BuildConfig()) -> dict:
-    """Every stage of both sexes; its record goes to reports/build.json."""
+    """Every stage of both sexes; its record goes to training/reports/build.json."""
     resume, train = config.resume, not config.skip_training
     from training.data.dataset import CACHE_DIR
 
