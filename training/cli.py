@@ -262,7 +262,7 @@ COMMANDS = (
     Command("build", "train, evaluate and export both sexes (the committed bundle)", (
         Option("--resume", "resume", type=None, help="continue the trainings from runs/<sex>/last.pt"),
         Option("--steps", "steps", type=int),
-        Option("--skip-training", "skip_training", type=None, help="evaluate and export runs/<sex>/best.pt only"),
+        Option("--skip-training", "skip_training", type=None, help="evaluate and export the last stage's checkpoint only (runs/<sex>-shaped/best.pt, or runs/<sex>/best.pt with --no-measurement-blendshapes)"),
         Option("--no-measurement-blendshapes", "measurement_blendshapes", type=None, switch=False,
                help="skip the second stage (the measurement blendshapes' fine-tune) and export the first"),
         dataclasses.replace(_BARLOW, field="barlow_correlation"),

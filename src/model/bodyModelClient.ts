@@ -17,8 +17,8 @@ export interface ModelClientEvents {
   decoded(body: DecodedBody, latest: boolean): void;
   /** Whether the wrap is drawn (its normals then come with the layers). */
   wrapShown(): boolean;
-  /** Whether the shown body needs the model worker's bone warp: not while a fitted scan is
-   * shown, whose own worker warps the person's bones (the two warps had competed for the cores). */
+  /** Whether the shown body needs the model's own bone warp: not while a fitted scan is shown,
+   * whose scan session warps the person's bones instead (two warps would compete for the cores). */
   wantsBones(): boolean;
   /** Whether the bone phase first runs the collision step (skin pushed over the skeleton). */
   resolvesCollisions(): boolean;

@@ -46,7 +46,7 @@ export interface ScanFitReport {
   file: string;
   /** File bytes in hand → parsed, validated, in meters and aligned (scan worker). */
   importMs: number;
-  /** Skin encoder + start steps + Adam steps + final decode (fit worker). */
+  /** Skin encoder + start steps + Adam steps + final decode (the model worker's scan session). */
   fit: FitSummary;
   /** File bytes in hand → the fitted person shown (includes its post-processing). */
   toPersonMs: number;

@@ -17,7 +17,7 @@ def test_measurement_test_vectors(sex):
     definitions_path = BUNDLE / sex / "measurements.json"
     vectors_path = BUNDLE / sex / "measurement-test-vectors.json"
     if not vectors_path.exists():
-        pytest.fail(f"{vectors_path} is missing: run python -m training data-report --sex {sex}")
+        pytest.fail(f"{vectors_path} is missing: run python -m training data-report --sex {sex}, then export")
     definitions = json.loads(definitions_path.read_text())
     vectors = json.loads(vectors_path.read_text())
     assert definitions["names"] == list(NAMES)
