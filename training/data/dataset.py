@@ -2,7 +2,8 @@
 
 ``TrainingData(DataConfig)`` builds the layered data (``layered_data.build_layered_data``),
 or loads it from ``~/.cache/tailorme/data/layered-<hash>.npz`` (keyed by the population,
-wrap and transfer configs; the normalization has its own file keyed by the whole config;
+wrap and transfer configs, the pipeline's code and the OpenBLAS kernels in use, see
+numerics.py; the normalization has its own file keyed by the whole config;
 ``$TAILORME_CACHE`` moves the cache), factorizes the
 volumetric transfer (Eq. 2), splits the subjects (8:1:1 in Cartesian pairs), derives the
 measurement definitions from the template and the per-coordinate normalization from
@@ -27,6 +28,7 @@ from pathlib import Path
 import numpy as np
 
 from training.anatomy.wrap import WrapConfig
+from training.data import numerics
 from training.data.config import PopulationConfig, TransferConfig
 from training.data.measurements import NAMES, define_measurements, indexed_definitions, measure
 from training.data.sampler import CartesianSampler, split_subjects
@@ -59,8 +61,9 @@ class DataConfig:
         return PopulationConfig(sex=self.sex, subjects=self.subjects, seed=self.seed)
 
     def layered_key(self) -> str:
-        """Hash of what the layered subjects depend on: configs and the pipeline's sources."""
-        return _hash({"v": FORMAT_VERSION, "sources": _source_digest(),
+        """Hash of what the layered subjects depend on: configs, the pipeline's sources and the
+        OpenBLAS kernels (other kernels give other bones, by millimetres: numerics.py)."""
+        return _hash({"v": FORMAT_VERSION, "sources": _source_digest(), "blas": numerics.blas_cores(),
                       "population": dataclasses.asdict(self.population()),
                       "wrap": dataclasses.asdict(WrapConfig()),
                       "transfer": dataclasses.asdict(TransferConfig())})

@@ -16,6 +16,7 @@ from pathlib import Path
 import numpy as np
 import torch
 
+from training.data import numerics
 from training.data.dataset import DataConfig, TrainingData
 from training.data.measurements import LENGTHS, NAMES
 from training.data.report import measurement_outputs
@@ -85,6 +86,9 @@ def export(config: ExportConfig) -> dict:
     """Writes the bundle of one sex to out/<sex>/ and refreshes the manifest."""
     sex, checkpoint, out, rbf_centers = config.sex, config.checkpoint, config.out, config.rbf_centers
     t0 = time.perf_counter()
+    # In the log only: the bundle's bytes depend on the BLAS kernels, so a differing bundle can
+    # be traced to them (docs/model-card.md, reproducibility).
+    print(f"numeric environment: {json.dumps(numerics.environment())}", file=sys.stderr)
     torch.set_num_threads(max(1, torch.get_num_threads()))
     model, ckpt = load_model(checkpoint)
     data_config = DataConfig(**ckpt["data_config"])

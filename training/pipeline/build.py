@@ -130,8 +130,11 @@ def cache_entries(cache_dir: Path) -> dict[str, int]:
 def build(config: BuildConfig = BuildConfig()) -> dict:
     """Every stage of both sexes; its record goes to training/reports/build.json."""
     resume, train = config.resume, not config.skip_training
+    from training.data import numerics
     from training.data.dataset import CACHE_DIR
 
+    # In the log only (each export prints its own too): the BLAS kernels decide the bundle's last bits.
+    print(f"numeric environment: {json.dumps(numerics.environment())}", file=sys.stderr)
     caches_at_start = cache_entries(CACHE_DIR)
     t0 = time.perf_counter()
     env = {**os.environ, "PYTHONPATH": str(Path(__file__).resolve().parents[2])}
