@@ -2,6 +2,7 @@
  * `vite preview` on its own port, headless Debian Chromium with software WebGL and precise
  * memory figures, and the statistics they report. */
 import { execFileSync, spawn } from 'node:child_process';
+import { readFileSync } from 'node:fs';
 import { chromium } from '@playwright/test';
 
 /** The bench's own port, apart from the dev server's and Playwright's. */
@@ -60,4 +61,11 @@ export async function memoryBytes(page, cdp) {
   if (measured !== null) return { bytes: measured, method: 'measureUserAgentSpecificMemory (page + workers)' };
   const usage = await cdp.send('Runtime.getHeapUsage');
   return { bytes: usage.usedSize, method: 'Runtime.getHeapUsage (page only)' };
+}
+
+/** What a figure was measured with: Node, the browser and the runtime packages. */
+export function benchVersions(browser) {
+  const packageVersion = (name) => JSON.parse(readFileSync(`node_modules/${name}/package.json`, 'utf8')).version;
+  return { node: process.version, chromium: browser.version(), 'onnxruntime-web': packageVersion('onnxruntime-web'),
+    three: packageVersion('three'), '@playwright/test': packageVersion('@playwright/test') };
 }

@@ -13,8 +13,9 @@
  * Memory is `performance.measureUserAgentSpecificMemory()` (the page is cross-origin isolated;
  * it counts the page and its dedicated workers), after a forced garbage collection over CDP.
  * Options: --json PATH, --runs N (default 3), --example FILE (default female-a.obj), --no-build. */
+import { execFileSync } from 'node:child_process';
 import { writeFileSync } from 'node:fs';
-import { benchBase as base, commandOptions, median, memoryBytes, startBench } from './bench-page.mjs';
+import { benchBase as base, benchVersions, commandOptions, median, memoryBytes, startBench } from './bench-page.mjs';
 
 const args = process.argv.slice(2);
 const option = commandOptions(args);
@@ -62,7 +63,9 @@ async function run(browser) {
 }
 
 async function main() {
+  const started = performance.now();
   const { browser, close } = await startBench({ build: !args.includes('--no-build') });
+  const versions = benchVersions(browser);
   const samples = [];
   try {
     for (let i = 0; i < runs; i++) samples.push(await run(browser));
@@ -70,7 +73,8 @@ async function main() {
     await close();
   }
   const results = {
-    example, runs, date: new Date().toISOString(), machine: `${(await import('node:os')).cpus().length} cores`,
+    example, runs, date: new Date().toISOString(), machine: `${(await import('node:os')).cpus().length} cores`, versions,
+    commit: execFileSync('git', ['rev-parse', '--short', 'HEAD'], { encoding: 'utf8' }).trim(),
     first_scan_fit_ms: Math.round(median(samples.map((s) => s.fitMs))),
     memory_model_bytes: median(samples.map((s) => s.model)),
     memory_scan_bytes: median(samples.map((s) => s.scan)),
@@ -82,6 +86,7 @@ async function main() {
       fit_worker_ms: Math.round(s.fitWorkerMs), to_person_ms: Math.round(s.toPersonMs), memory_model_bytes: s.model, memory_scan_bytes: s.scan })),
     method: 'measureUserAgentSpecificMemory (page + workers) after CDP HeapProfiler.collectGarbage; fit timed in the page',
   };
+  results.wall_seconds = Math.round((performance.now() - started) / 1000);
   console.log(JSON.stringify(results, null, 2));
   if (jsonPath) writeFileSync(jsonPath, JSON.stringify(results, null, 2) + '\n');
 }

@@ -13,9 +13,9 @@
  *          --no-scan, --scan-samples N (random bodies, default 200), --scan-repeats N (fits per example, default 3),
  *          --no-build, --torch-weights PATH, --threads N (ORT threads, via ?threads=N; default: the app's). */
 import { execFileSync } from 'node:child_process';
-import { existsSync, readFileSync, writeFileSync } from 'node:fs';
+import { existsSync, writeFileSync } from 'node:fs';
 import { benchScan, SCAN_SEEDS, scanTargets } from './bench-scan.mjs';
-import { benchBase as base, commandOptions, median, memoryBytes, percentile, startBench } from './bench-page.mjs';
+import { benchBase as base, benchVersions, commandOptions, median, memoryBytes, percentile, startBench } from './bench-page.mjs';
 
 const args = process.argv.slice(2);
 const option = commandOptions(args);
@@ -64,11 +64,9 @@ async function coldStart(browser) {
 async function main() {
   const { browser, close } = await startBench({ build: !args.includes('--no-build') });
   const benchStarted = performance.now();
-  const packageVersion = (name) => JSON.parse(readFileSync(`node_modules/${name}/package.json`, 'utf8')).version;
   const results = {
     sex, machine: `${(await import('node:os')).cpus().length} cores`, date: new Date().toISOString(),
-    versions: { node: process.version, chromium: browser.version(), 'onnxruntime-web': packageVersion('onnxruntime-web'),
-      three: packageVersion('three'), '@playwright/test': packageVersion('@playwright/test') },
+    versions: benchVersions(browser),
     seeds: SCAN_SEEDS, notes: [],
   };
   try {
