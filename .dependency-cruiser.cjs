@@ -4,6 +4,7 @@
  *   ui, view            the page: panels, the store, the three.js view (ui may use view)
  *   model, fit, scan    the workers and their clients: the model's runtime and bundle, the scan
  *                       fit and session, scan files; they may use one another (no cycles)
+ *   study               body-image studies: protocols, trial logs, psychometric analysis
  *   wasm                the WebAssembly builds of the kernels and the one switch between them
  *                       and their TypeScript oracles (kernelBackend.ts), so it sits above them
  *   geometry            the body's geometry: normals, measurements, the RBF bone warp
@@ -20,10 +21,11 @@ const below = {
   model: ['ui', 'view'],
   fit: ['ui', 'view'],
   scan: ['ui', 'view'],
-  wasm: ['ui', 'view', 'model', 'fit', 'scan'],
-  geometry: ['ui', 'view', 'model', 'fit', 'scan', 'wasm'],
-  postprocess: ['ui', 'view', 'model', 'fit', 'scan', 'wasm', 'geometry'],
-  io: ['ui', 'view', 'model', 'fit', 'scan', 'wasm', 'geometry', 'postprocess'],
+  study: ['ui', 'view'],
+  wasm: ['ui', 'view', 'model', 'fit', 'scan', 'study'],
+  geometry: ['ui', 'view', 'model', 'fit', 'scan', 'study', 'wasm'],
+  postprocess: ['ui', 'view', 'model', 'fit', 'scan', 'study', 'wasm', 'geometry'],
+  io: ['ui', 'view', 'model', 'fit', 'scan', 'study', 'wasm', 'geometry', 'postprocess'],
 };
 
 module.exports = {
