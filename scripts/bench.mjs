@@ -9,12 +9,14 @@
  *   model_view_collision_*  the model view's collision step once an edit settles (skin pushed over
  *                     the skeleton), on seeded random bodies at 1σ, and soft tissue only at 2σ
  *                     (informational, no target)
+ *   psychometric_*    the study fit against simulated observers (scripts/bench-study.mjs, node)
  * Options: --json PATH, --sex female|male, --decodes N (timed decodes, default 200),
  *          --no-scan, --scan-samples N (random bodies, default 200), --scan-repeats N (fits per example, default 3),
  *          --no-build, --torch-weights PATH, --threads N (ORT threads, via ?threads=N; default: the app's). */
 import { execFileSync } from 'node:child_process';
 import { existsSync, writeFileSync } from 'node:fs';
 import { benchScan, SCAN_SEEDS, scanTargets } from './bench-scan.mjs';
+import { benchStudy, STUDY_SEED, studyTargets } from './bench-study.mjs';
 import { benchBase as base, benchVersions, commandOptions, median, memoryBytes, percentile, startBench } from './bench-page.mjs';
 
 const args = process.argv.slice(2);
@@ -67,7 +69,7 @@ async function main() {
   const results = {
     sex, machine: `${(await import('node:os')).cpus().length} cores`, date: new Date().toISOString(),
     versions: benchVersions(browser),
-    seeds: SCAN_SEEDS, notes: [],
+    seeds: { ...SCAN_SEEDS, psychometric_observers: STUDY_SEED }, notes: [],
   };
   try {
     const colds = [];
@@ -209,6 +211,7 @@ async function main() {
   } finally {
     await close();
   }
+  Object.assign(results, await benchStudy(results.notes));
   const torch = torchDecodeMs();
   results.decode_torch_ms = torch.value;
   if (torch.note) results.notes.push(torch.note);
@@ -236,6 +239,7 @@ async function main() {
     model_view_collision_wrap_outside: ['', null],
     model_view_collision_2sigma_soft_wrap_outside: ['', null],
     ...scanTargets,
+    ...studyTargets,
   };
   console.log(`\nTailorMe Web bench (${results.sex}, ${results.machine}, headless Chromium, wasm, ${results.ort_threads} thread(s))`);
   console.log('figure'.padEnd(40) + 'value'.padStart(14) + '  target');
