@@ -23,7 +23,7 @@ from training.data import numerics
 from training.data.dataset import DataConfig
 
 ROOT = Path(__file__).resolve().parents[2]
-BUNDLE = ROOT / "public" / "models" / "female"
+BUNDLE = ROOT / "public" / "models"
 KERNELS = "SkylakeX"  # the committed bundle's (an AVX-512 CPU, OPENBLAS_CORETYPE unset)
 
 # Run in a fresh interpreter: OpenBLAS reads OPENBLAS_CORETYPE only when it is loaded.
@@ -55,10 +55,10 @@ def _cpu_flags() -> set[str]:
     return set()
 
 
-def template_bones(kernels: str, out: Path) -> dict:
+def template_bones(sex: str, kernels: str, out: Path) -> dict:
     """The sex's template bones as skeleton.json stores them, built in a subprocess under
     OpenBLAS's `kernels` with one thread, from the committed bundle's own data config."""
-    data_config = json.loads((BUNDLE / "model.json").read_text())["training"]["data_config"]
+    data_config = json.loads((BUNDLE / sex / "model.json").read_text())["training"]["data_config"]
     env = {**os.environ, "OPENBLAS_CORETYPE": kernels, "OMP_NUM_THREADS": "1",
            "PYTHONPATH": os.pathsep.join(filter(None, [str(ROOT), os.environ.get("PYTHONPATH")]))}
     done = subprocess.run([sys.executable, "-c", _TEMPLATE_BONES, json.dumps(data_config), str(out)],
@@ -70,8 +70,8 @@ def template_bones(kernels: str, out: Path) -> dict:
     return result
 
 
-def committed_bones() -> tuple[np.ndarray, np.ndarray]:
-    stored = json.loads((BUNDLE / "skeleton.json").read_text())
+def committed_bones(sex: str) -> tuple[np.ndarray, np.ndarray]:
+    stored = json.loads((BUNDLE / sex / "skeleton.json").read_text())
     vertices = np.frombuffer(base64.b64decode(stored["vertices_f32_base64"]), "<f4").reshape(-1, 3)
     key = "faces_u16_base64" if "faces_u16_base64" in stored else "faces_i32_base64"
     faces = np.frombuffer(base64.b64decode(stored[key]), "<u2" if key.endswith("u16_base64") else "<i4")
@@ -102,11 +102,12 @@ def differences(built: dict, committed: np.ndarray) -> str:
 @pytest.mark.skipif("avx512f" not in _cpu_flags(),
                     reason="the committed bundle was built with OpenBLAS's SkylakeX kernels, which need an "
                            "AVX-512 CPU (no avx512f in /proc/cpuinfo): other kernels give other last bits")
-def test_template_bones_match_the_committed_skeleton_json(tmp_path):
-    built = template_bones(KERNELS, tmp_path / "bones.npz")
+@pytest.mark.parametrize("sex", ["female", "male"])
+def test_template_bones_match_the_committed_skeleton_json(sex, tmp_path):
+    built = template_bones(sex, KERNELS, tmp_path / "bones.npz")
     assert built["blas_cores"] == {"numpy": KERNELS, "scipy": KERNELS}, \
         f"OpenBLAS did not take OPENBLAS_CORETYPE={KERNELS}: {built['blas_cores']}"
-    vertices, faces = committed_bones()
+    vertices, faces = committed_bones(sex)
     assert np.array_equal(built["faces"], faces), "the bone triangulation differs from skeleton.json"
     problem = differences(built, vertices)
     assert not problem, problem
