@@ -1,0 +1,40 @@
+/** The page's words: every visible string comes from a catalog per language (one module per
+ * area of the page under `catalogs/`, merged here), numbers and units through Intl.NumberFormat.
+ * A key missing from a language falls back to English, and a test fails on such gaps. */
+import { STUDY_STRINGS } from './catalogs/study';
+import type { AreaCatalog, Language } from './types';
+
+export { LANGUAGES, type AreaCatalog, type Language } from './types';
+
+const AREAS: Record<string, AreaCatalog> = { study: STUDY_STRINGS };
+
+let current: Language = 'en';
+
+export function language(): Language {
+  return current;
+}
+
+export function setLanguage(next: Language): void {
+  current = next;
+  if (typeof document !== 'undefined') document.documentElement.lang = next;
+}
+
+/** The string of `key` ("area.name") in the current language, with `{name}` placeholders filled. */
+export function t(key: string, params: Record<string, string | number> = {}): string {
+  const dot = key.indexOf('.');
+  const area = AREAS[key.slice(0, dot)];
+  const name = key.slice(dot + 1);
+  const text = area?.[current][name] ?? area?.en[name];
+  if (text === undefined) throw new Error(`no string ${key} in the catalogs`);
+  return text.replace(/\{(\w+)\}/g, (_, p: string) => (p in params ? String(typeof params[p] === 'number' ? formatNumber(params[p] as number) : params[p]) : `{${p}}`));
+}
+
+/** A number in the current language's convention (decimal comma in German). */
+export function formatNumber(value: number, digits = 1): string {
+  return new Intl.NumberFormat(current, { maximumFractionDigits: digits, minimumFractionDigits: 0 }).format(value);
+}
+
+/** Every catalog area, for the completeness test. */
+export function catalogAreas(): Readonly<Record<string, AreaCatalog>> {
+  return AREAS;
+}
