@@ -1,12 +1,13 @@
 /** The page's words: every visible string comes from a catalog per language (one module per
  * area of the page under `catalogs/`, merged here), numbers and units through Intl.NumberFormat.
  * A key missing from a language falls back to English, and a test fails on such gaps. */
+import { KIOSK_STRINGS } from './catalogs/kiosk';
 import { STUDY_STRINGS } from './catalogs/study';
 import type { AreaCatalog, Language } from './types';
 
 export { LANGUAGES, type AreaCatalog, type Language } from './types';
 
-const AREAS: Record<string, AreaCatalog> = { study: STUDY_STRINGS };
+const AREAS: Record<string, AreaCatalog> = { kiosk: KIOSK_STRINGS, study: STUDY_STRINGS };
 
 let current: Language = 'en';
 
