@@ -9,13 +9,15 @@
  *   model_view_collision_*  the model view's collision step once an edit settles (skin pushed over
  *                     the skeleton), on seeded random bodies at 1σ, and soft tissue only at 2σ
  *                     (informational, no target)
+ *   bmi_dial_*        the weight dial on 50 bodies over the BMI range (scripts/bench-dial.mjs)
  *   psychometric_*    the study fit against simulated observers (scripts/bench-study.mjs, node)
  * Options: --json PATH, --sex female|male, --decodes N (timed decodes, default 200),
- *          --no-scan, --scan-samples N (random bodies, default 200), --scan-repeats N (fits per example, default 3),
+ *          --no-dial, --dial-bodies N (default 50), --no-scan, --scan-samples N (random bodies, default 200), --scan-repeats N (fits per example, default 3),
  *          --no-build, --torch-weights PATH, --threads N (ORT threads, via ?threads=N; default: the app's). */
 import { execFileSync } from 'node:child_process';
 import { existsSync, writeFileSync } from 'node:fs';
 import { benchScan, SCAN_SEEDS, scanTargets } from './bench-scan.mjs';
+import { benchDial, DIAL_SEED, dialTargets } from './bench-dial.mjs';
 import { benchStudy, STUDY_SEED, studyTargets } from './bench-study.mjs';
 import { benchBase as base, benchVersions, commandOptions, median, memoryBytes, percentile, startBench } from './bench-page.mjs';
 
@@ -69,7 +71,7 @@ async function main() {
   const results = {
     sex, machine: `${(await import('node:os')).cpus().length} cores`, date: new Date().toISOString(),
     versions: benchVersions(browser),
-    seeds: { ...SCAN_SEEDS, psychometric_observers: STUDY_SEED }, notes: [],
+    seeds: { ...SCAN_SEEDS, psychometric_observers: STUDY_SEED, weight_dial: DIAL_SEED }, notes: [],
   };
   try {
     const colds = [];
@@ -205,6 +207,10 @@ async function main() {
       + `median ${results.model_view_collision_2sigma_soft_ms_p50} ms, wrap vertices left outside `
       + `${results.model_view_collision_2sigma_soft_wrap_outside} in ${results.model_view_collision_2sigma_soft_bodies_with_outside} bodies`);
 
+    // The weight dial on bodies spread over the model's BMI range (scripts/bench-dial.mjs; --no-dial skips).
+    if (!args.includes('--no-dial')) Object.assign(results, await benchDial(page, { notes: results.notes,
+      bodies: Number(option('dial-bodies', 50)) }));
+
     // The example scans fitted, edited and post-processed (scripts/bench-scan.mjs; --no-scan skips).
     if (!args.includes('--no-scan')) Object.assign(results, await benchScan(page, { sex, notes: results.notes,
       samples: Number(option('scan-samples', 200)), repeats: Number(option('scan-repeats', 3)) }));
@@ -239,6 +245,7 @@ async function main() {
     model_view_collision_wrap_outside: ['', null],
     model_view_collision_2sigma_soft_wrap_outside: ['', null],
     ...scanTargets,
+    ...dialTargets,
     ...studyTargets,
   };
   console.log(`\nTailorMe Web bench (${results.sex}, ${results.machine}, headless Chromium, wasm, ${results.ort_threads} thread(s))`);
@@ -246,7 +253,7 @@ async function main() {
   for (const [name, [target, ok]] of Object.entries(targets)) {
     const value = results[name];
     const mark = ok && value !== null && value !== undefined ? (ok(value) ? 'met' : 'NOT met') : '';
-    console.log(name.padEnd(40) + String(value ?? '—').padStart(14) + `  ${target} ${mark}`.trimEnd());
+    console.log(name.padEnd(40) + (value !== null && typeof value === 'object' ? JSON.stringify(value) : String(value ?? '—')).padStart(14) + `  ${target} ${mark}`.trimEnd());
   }
   for (const note of results.notes) console.log(`note: ${note}`);
   if (jsonPath) {

@@ -47,6 +47,8 @@ export interface FittedScan {
   reference: Float32Array;
   /** The wrap inferred for the scan, pushed under the scan's skin: the base of wrap edits. */
   wrap: Float32Array;
+  /** scanSkin − the skin rows of reference, made at its first use. */
+  skinDetail?: Float32Array;
 }
 
 /** The post-processing topology of a model (adjacency, regions, head stitch; once per model). */
@@ -143,6 +145,15 @@ export class ScanSession {
 
   get hasFit(): boolean {
     return this.fitted !== null;
+  }
+
+  /** X − g(z̃) of the skin (Eq. 11): what a decoding gains to become the person (null without
+   * a fit). One array per fit, so its identity tells two fits apart. */
+  get skinDetail(): Float32Array | null {
+    const scan = this.fitted;
+    if (!scan) return null;
+    scan.skinDetail ??= scan.scanSkin.map((value, i) => value - scan.reference[i]);
+    return scan.skinDetail;
   }
 
   /** Fits `givenSkin` (aligned to the mean skin) and keeps the fitted scan; answers with the

@@ -6,7 +6,7 @@
  * with the person instead of the layers. */
 import { ScanSessionClient } from '../fit/scanSessionClient';
 import type { Sex } from './bundleTypes';
-import type { DecodedBody, DecodedLayers, LoadedModel, WarpedBones, WorkerRequest, WorkerResponse } from './protocol';
+import type { DecodedBody, DecodedLayers, LoadedModel, WarpedBones, WeightAnswer, WorkerRequest, WorkerResponse } from './protocol';
 
 export interface ModelClientEvents {
   ready(model: LoadedModel): void;
@@ -46,6 +46,9 @@ export class BodyModelClient {
    * previous model) are dropped, so layers of two bodies never meet on screen. */
   private lastLayersId: number | null = null;
   private scan: ScanSessionClient | null = null;
+  /** The weight request in flight, and the newest one waiting (older waiting callers get its answer). */
+  private weightInFlight: { requestId: number; waiters: ((answer: WeightAnswer) => void)[] } | null = null;
+  private weightWaiting: { baseCode: Float32Array; percent: number; forPerson: boolean; waiters: ((answer: WeightAnswer) => void)[] } | null = null;
 
   constructor(private readonly events: ModelClientEvents, private readonly modelsUrl: string) {
     this.worker = new Worker(new URL('./model.worker.ts', import.meta.url), { type: 'module', name: 'tailorme-model' });
@@ -54,6 +57,7 @@ export class BodyModelClient {
   }
 
   load(sex: Sex): void {
+    this.failWeights('another model is loading');
     this.inFlight = null;
     this.waiting = null;
     this.drawn = null;
@@ -75,6 +79,26 @@ export class BodyModelClient {
     return this.inFlight === null && this.waiting === null;
   }
 
+  /** The code of `baseCode`'s body changed by `percent` % of its BMI with the soft tissue alone
+   * (src/model/weightPath.ts), on the fitted person when `forPerson`. At most one is in flight;
+   * while it runs only the newest waits, and every caller it replaced gets its answer. */
+  weight(baseCode: readonly number[], percent: number, forPerson: boolean): Promise<WeightAnswer> {
+    return new Promise((resolve) => {
+      const waiters = [...(this.weightWaiting?.waiters ?? []), resolve];
+      this.weightWaiting = { baseCode: Float32Array.from(baseCode), percent, forPerson, waiters };
+      if (!this.weightInFlight) this.sendWeight();
+    });
+  }
+
+  private sendWeight(): void {
+    const next = this.weightWaiting;
+    if (!next) return;
+    this.weightWaiting = null;
+    const requestId = this.nextRequestId++;
+    this.weightInFlight = { requestId, waiters: next.waiters };
+    this.send({ type: 'weight', requestId, baseCode: next.baseCode, percent: next.percent, forPerson: next.forPerson }, [next.baseCode.buffer]);
+  }
+
   /** The scan session of this worker (opened at the first call). */
   scanSession(): ScanSessionClient {
     if (!this.scan) {
@@ -83,6 +107,13 @@ export class BodyModelClient {
       this.scan = new ScanSessionClient(channel.port1);
     }
     return this.scan;
+  }
+
+  private failWeights(failure: string): void {
+    const waiters = [...(this.weightInFlight?.waiters ?? []), ...(this.weightWaiting?.waiters ?? [])];
+    this.weightInFlight = null;
+    this.weightWaiting = null;
+    for (const resolve of waiters) resolve({ requestId: -1, ok: false, failure });
   }
 
   dispose(): void {
@@ -154,8 +185,20 @@ export class BodyModelClient {
         else if (message.failure) console.warn(`the person could not be derived: ${message.failure}`);
         break;
       }
+      case 'weight': {
+        const held = this.weightInFlight;
+        if (!held || held.requestId !== message.answer.requestId) return;
+        this.weightInFlight = null;
+        if (this.weightWaiting) {
+          // A newer value was asked meanwhile: its answer goes to these callers too.
+          this.weightWaiting.waiters.unshift(...held.waiters);
+          this.sendWeight();
+        } else for (const resolve of held.waiters) resolve(message.answer);
+        break;
+      }
       case 'error':
         this.inFlight = null;
+        this.failWeights(message.message);
         this.events.error(message.message, message.file);
         break;
     }

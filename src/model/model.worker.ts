@@ -21,6 +21,7 @@ import { rbfCoefficients, warpPoints } from '../geometry/rbf';
 import { kernelBackend, type KernelBackend } from '../wasm/kernelBackend';
 import { personTransferables, ScanSession } from '../fit/scanSession';
 import type { ScanSessionRequest, ScanSessionResponse } from '../fit/scanSessionProtocol';
+import { WeightJobs } from './weightJob';
 
 interface LoadedState {
   sex: LoadedModel['sex'];
@@ -49,6 +50,8 @@ interface LoadedState {
   /** The scan session of this model, set up at its first request; `scanReady` once it is. */
   scan: Promise<ScanSession> | null;
   scanReady: ScanSession | null;
+  /** The weight dial's paths on this model. */
+  weight: WeightJobs;
 }
 
 const scope = self as unknown as DedicatedWorkerGlobalScope;
@@ -56,6 +59,8 @@ let loaded: LoadedState | null = null;
 let loading: Promise<void> | null = null;
 let pendingDecode: { requestId: number; code: Float32Array; wrapShown: boolean; person: PersonAsk | null } | null = null;
 let pendingBones: { requestId: number; resolveCollisions: boolean } | null = null;
+/** The newest weight dial value asked (an older one waiting is answered by it). */
+let pendingWeight: Extract<WorkerRequest, { type: 'weight' }> | null = null;
 let pumping: Promise<void> | null = null;
 /** The scan session's requests, run in the queue after the latest decode (each answers its
  * own errors on the scan port). */
@@ -172,6 +177,7 @@ async function load(request: Extract<WorkerRequest, { type: 'load' }>): Promise<
   loaded = null;
   pendingDecode = null;
   pendingBones = null;
+  pendingWeight = null;
   interruptWait?.();
   if (pumping) await pumping;
   if (previous) {
@@ -198,6 +204,7 @@ async function load(request: Extract<WorkerRequest, { type: 'load' }>): Promise<
     sex: request.sex, verified, kernels: await kernels, scan: null, scanReady: null,
     assets, session, parts, wrapDecoder: null, wrapDecoderStarted: false, lastLayers: null, lastTimings: { inferenceMs: 0, totalMs: 0 },
     collisionTopologySent: false, boneResidual: null, topology: { vertexCount, faces: assets.faces },
+    weight: new WeightJobs({ info, faces: assets.faces, decodeSkin: (code) => session.decode(code, parts.skin) }),
   };
   loaded = state;
   const model: LoadedModel = {
@@ -285,16 +292,16 @@ async function warpBones(state: LoadedState, requestId: number, withCollisions: 
     const end = Math.min(bones.length, at + slice);
     warpPoints(state.assets.rbf, coefficients, bones.subarray(at, end), out.subarray(at, end), state.kernels.pointWarp);
     await yieldToMessages();
-    if (pendingDecode || loaded !== state) return false;
+    if (pendingDecode || pendingWeight || loaded !== state) return false;
   }
   const residual = boneResidualOf(state);
   if (residual) addWrapResidual(state.assets.rbf, coefficients, wrap, residual.weights, out, state.kernels.pointWarp);
   const warpMs = performance.now() - started;
   if (withCollisions && !(await quietFor(COLLISION_QUIET_MS))) return false;
-  if (pendingDecode || loaded !== state) return false;
+  if (pendingDecode || pendingWeight || loaded !== state) return false;
   const { settled, collisionFailure } = withCollisions ? await settleCollisions(state, requestId, skin, wrap)
     : { settled: null, collisionFailure: null };
-  if (pendingDecode || loaded !== state) return false;
+  if (pendingDecode || pendingWeight || loaded !== state) return false;
   const normals = vertexNormals(out, state.assets.boneFaces);
   const inRegionE = state.boneResidual?.inRegionE.slice() ?? new Uint8Array(bones.length / 3);
   const transfer: Transferable[] = [out.buffer, normals.buffer, inRegionE.buffer];
@@ -315,7 +322,7 @@ async function settleCollisions(state: LoadedState, requestId: number, skin: Flo
   Promise<{ settled: SettledBody | null; collisionFailure: string | null }> {
   const started = performance.now();
   const response = await collisionStep(state, skin, wrap);
-  if (!response || pendingDecode || loaded !== state) return { settled: null, collisionFailure: null };
+  if (!response || pendingDecode || pendingWeight || loaded !== state) return { settled: null, collisionFailure: null };
   // A failed post-processing step leaves the decoded body as it is; it is not a model error,
   // and the page says it in its status line.
   if (response.type === 'failed') return { settled: null, collisionFailure: response.message };
@@ -456,12 +463,18 @@ function pump(): Promise<void> {
 
 async function runQueue(): Promise<void> {
   try {
-    while (loaded && (pendingDecode || scanJobs.length > 0 || pendingBones !== null)) {
+    while (loaded && (pendingDecode || pendingWeight || scanJobs.length > 0 || pendingBones !== null)) {
       const state = loaded;
       if (pendingDecode) {
         const { requestId, code, wrapShown, person } = pendingDecode;
         pendingDecode = null;
         await decode(state, requestId, code, wrapShown, person);
+      } else if (pendingWeight) {
+        const { requestId, baseCode, percent, forPerson } = pendingWeight;
+        pendingWeight = null;
+        const detail = forPerson ? state.scanReady?.skinDetail ?? null : null;
+        const answer = await state.weight.answer(requestId, baseCode, percent, detail);
+        if (loaded === state) post({ type: 'weight', answer }, answer.ok ? [answer.solution.code.buffer] : []);
       } else if (scanJobs.length > 0) {
         await scanJobs.shift()!(state);
       } else if (pendingBones !== null) {
@@ -491,6 +504,10 @@ if (!isOrtThread) scope.onmessage = (event: MessageEvent<WorkerRequest>) => {
     if (loaded) void pump();
   } else if (request.type === 'bones') {
     pendingBones = { requestId: request.requestId, resolveCollisions: request.resolveCollisions };
+    if (loaded) void pump();
+  } else if (request.type === 'weight') {
+    pendingWeight = request;
+    interruptWait?.();
     if (loaded) void pump();
   } else if (request.type === 'scanSession') {
     openScanSession(request.port);

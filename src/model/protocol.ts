@@ -7,6 +7,7 @@ import type { BodyReadings, LayeredBodyGeometry } from '../geometry/layeredBody'
 import type { FixedLayer, PostprocessSteps } from '../postprocess/postprocessLayers';
 import type { PushOutStats } from '../postprocess/pushOut';
 import type { CodeSampler, EditDirections } from './latentSpace';
+import type { WeightSolution } from './weightPath';
 
 export type WorkerRequest =
   /** `threads`: ORT threads asked for (null: the default); one when not cross-origin isolated. */
@@ -20,6 +21,9 @@ export type WorkerRequest =
   /** Embed the high-res bones in the last decoded wrap (abandoned if a decode arrives); with
    * `resolveCollisions`, first push the skin out over that wrap (the skeleton is kept). */
   | { type: 'bones'; requestId: number; resolveCollisions: boolean }
+  /** The weight dial: `baseCode`'s body changed by `percent` % of its BMI, soft tissue only
+   * (weightPath.ts), measured on the fitted person when `forPerson` and a fit is held. */
+  | { type: 'weight'; requestId: number; baseCode: Float32Array; percent: number; forPerson: boolean }
   /** Opens the scan session: its requests and answers travel on `port`. */
   | { type: 'scanSession'; port: MessagePort };
 
@@ -146,7 +150,13 @@ export type WorkerResponse =
   | { type: 'bonesSkipped'; requestId: number }
   /** The answer to a decode that asked for the person: the person, or null and why not. */
   | { type: 'person'; requestId: number; person: PersonBody | null; failure: string | null }
+  | { type: 'weight'; answer: WeightAnswer }
   | { type: 'error'; message: string; file?: string };
+
+/** The weight dial's answer: the code found, or why there is none. */
+export type WeightAnswer =
+  | { requestId: number; ok: true; solution: WeightSolution; reach: { min: number; max: number }; ms: number; buildMs: number }
+  | { requestId: number; ok: false; failure: string };
 
 /** Model worker → collision worker (collision.worker.ts): the body's triangulation once per
  * model, then one job per settled edit. */

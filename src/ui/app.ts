@@ -16,6 +16,7 @@ import { mountReadouts } from './panels/readoutsPanel';
 import { mountScanPanel } from './panels/scanPanel';
 import { mountStateFiles } from './panels/stateFiles';
 import { mountViewToolbar } from './panels/viewToolbar';
+import { mountWeightDial } from './panels/weightPanel';
 import { installShortcuts } from './shortcuts';
 import { sexInHash } from './urlState';
 
@@ -35,6 +36,7 @@ export function startApp(modelsUrl: string): AppHub {
   const scan = mountScanPanel(hub, controls);
   mountModelSwitch(hub, region('.sex-switch'));
   mountHistory(hub, region('.topbar .history'));
+  mountWeightDial(hub, region('section.random'));
   mountRandomBody(hub, region('section.random'));
   mountReadouts(hub, region('section.readouts'));
   mountViewToolbar(hub, region('.view-toolbar'));

@@ -48,9 +48,10 @@ export class BodyStore {
     this.apply({ ...this.current, code: editAlong(this.current.code, index, value, direction) }, mergeKey);
   }
 
-  /** A whole code at once (reset, random sample, loaded file): one undo step. */
-  setCode(code: readonly number[]): void {
-    this.apply({ ...this.current, code: code.slice() });
+  /** A whole code at once (reset, random sample, loaded file): one undo step; codes sharing
+   * `mergeKey` (the weight dial's drag) form one. */
+  setCode(code: readonly number[], mergeKey?: string): void {
+    this.apply({ ...this.current, code: code.slice() }, mergeKey);
   }
 
   /** Another model: its code space differs, so the code comes with it. */

@@ -11,6 +11,7 @@ import { BodyStore } from './bodyStore';
 import { ShownBody } from './shownBody';
 import { createSignals } from './signals';
 import { checkBodyState, type CheckedState } from './stateValidation';
+import { WeightDial } from './weightDial';
 
 /** The scan flow as the hub sees it: while a fit is shown, the model's decodes become its person. */
 export interface ScanMode {
@@ -35,6 +36,8 @@ export class AppHub {
   readonly viewOptions: ViewOptions = { wrapShown: false, resolveCollisions: true };
   /** Set by the scan panel once mounted. */
   scan: ScanMode | null = null;
+  /** The body's weight in % of its BMI, soft tissue only. */
+  readonly weight: WeightDial = new WeightDial(this);
   /** The first state of a model just loaded (the link panel reads the page's link); the
    * default is the model's mean body. */
   startState: (info: ModelInfo) => BodyState = (info) =>

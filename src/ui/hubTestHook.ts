@@ -53,6 +53,21 @@ export function installHubTestHook(hub: AppHub, scan: ScanTestHook): void {
       (until === 'drawn' ? signals.layersDrawn : signals.bodyShown).once(() => resolve(performance.now() - started));
       hub.store.setCode(code);
     }),
+    weight: async (percent, rebase = false) => {
+      if (rebase) hub.weight.rebase();
+      const started = performance.now();
+      const before = hub.store.state.code;
+      let drawnAt: number | null = null;
+      const drawn = new Promise<void>((resolve) => signals.layersDrawn.once(() => {
+        drawnAt = performance.now();
+        resolve();
+      }));
+      const outcome = await hub.weight.set(percent);
+      const changed = outcome.code.length !== before.length || outcome.code.some((value, i) => value !== before[i]);
+      if (!changed) return { outcome, drawnMs: 0 };
+      await drawn;
+      return { outcome, drawnMs: drawnAt! - started };
+    },
     info: () => ({ sex: hub.store.state.sex, bytesFetched: hub.loadedModel?.bytesFetched ?? 0,
       threads: hub.loadedModel?.threads ?? 0, threadsNote: hub.loadedModel?.threadsNote ?? '', firstBodyMs: shown.firstBodyMs,
       decodes: shown.decodes, framesRendered: hub.view.framesRendered }),

@@ -6,6 +6,7 @@ import type { LatentGroup } from '../model/latentSpace';
 import type { FixedLayer } from '../postprocess/postprocessLayers';
 import type { BodyState } from './bodyState';
 import type { BodyReadouts } from './readouts';
+import type { WeightDialOutcome } from './weightDial';
 
 export interface TailorMeTestHook {
   /** Resolves when a body decoded from the current state is shown. */
@@ -29,6 +30,10 @@ export interface TailorMeTestHook {
    * code equal to the current state (the store ignores it, so nothing would be decoded). */
   timeDecode(code: number[], until?: 'drawn' | 'readouts'): Promise<number>;
   meanCode(): number[];
+  /** The weight dial (src/ui/weightDial.ts) set to `percent`; resolves with its outcome and the
+   * ms from the call until the new body's layers are in the buffers (0 when the code did not
+   * change, as at 0 %). `rebase` first makes the current body the dial's 0 %. */
+  weight(percent: number, rebase?: boolean): Promise<{ outcome: WeightDialOutcome; drawnMs: number }>;
   /** The circumference whose tape line is drawn, with its hull point count. */
   tape(): { name: string; points: number } | null;
   /** Worker-side times of the last layers drawn: both decoder parts (skin here, wrap in its

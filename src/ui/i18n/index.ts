@@ -3,13 +3,15 @@
  * A key missing from a language falls back to English, and a test fails on such gaps. */
 import { KIOSK_STRINGS } from './catalogs/kiosk';
 import { STUDY_STRINGS } from './catalogs/study';
+import { WEIGHT_STRINGS } from './catalogs/weight';
 import type { AreaCatalog, Language } from './types';
 
 export { LANGUAGES, type AreaCatalog, type Language } from './types';
 
-const AREAS: Record<string, AreaCatalog> = { kiosk: KIOSK_STRINGS, study: STUDY_STRINGS };
+const AREAS: Record<string, AreaCatalog> = { kiosk: KIOSK_STRINGS, study: STUDY_STRINGS, weight: WEIGHT_STRINGS };
 
 let current: Language = 'en';
+const languageListeners = new Set<(next: Language) => void>();
 
 export function language(): Language {
   return current;
@@ -18,6 +20,13 @@ export function language(): Language {
 export function setLanguage(next: Language): void {
   current = next;
   if (typeof document !== 'undefined') document.documentElement.lang = next;
+  for (const listener of languageListeners) listener(next);
+}
+
+/** Hears each language change (a panel writes its words again). */
+export function onLanguageChange(listener: (next: Language) => void): () => void {
+  languageListeners.add(listener);
+  return () => languageListeners.delete(listener);
 }
 
 /** The string of `key` ("area.name") in the current language, with `{name}` placeholders filled. */
