@@ -107,6 +107,11 @@ export interface StudySession extends SessionInfo {
   /** Null while the session is running or when it was broken off. */
   endedAtMs: number | null;
   trials: TrialRecord[];
+  /** The participant's own BMI in kg/m², when the clinician entered it: perceived bodies are
+   * read against it (a body perception index means little without the BMI it was taken at). */
+  participantBmi?: number;
+  /** The screen's life-size calibration in CSS px per cm, when one was made. */
+  displayPxPerCm?: number;
 }
 
 /** A number as a CSV or trajectory cell. A non-finite value is a fault upstream; it is refused
@@ -222,6 +227,8 @@ export function sessionJson(session: StudySession): string {
     bundleSha256: session.bundleSha256,
     startedAt: stamp(session.startedAtMs, 'session startedAtMs'),
     endedAt: stamp(session.endedAtMs, 'session endedAtMs'),
+    ...(session.participantBmi === undefined ? {} : { participantBmi: finite(session.participantBmi, 'participantBmi') }),
+    ...(session.displayPxPerCm === undefined ? {} : { displayPxPerCm: finite(session.displayPxPerCm, 'displayPxPerCm') }),
     trials,
   }, null, 2);
 }

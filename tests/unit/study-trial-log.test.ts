@@ -177,6 +177,15 @@ describe('sessionJson', () => {
     expect(data.trials[2]).toMatchObject({ display: 'pair', choice: null, alteredSide: 'left', responseTimeMs: null, outcome: 'timed-out' });
   });
 
+  it('holds the participant\'s BMI and the screen calibration when the session has them, and nothing otherwise', () => {
+    const data = JSON.parse(sessionJson({ ...session(), participantBmi: 21.5, displayPxPerCm: 38.25 })) as Record<string, unknown>;
+    expect(data.participantBmi).toBe(21.5);
+    expect(data.displayPxPerCm).toBe(38.25);
+    const plain = JSON.parse(sessionJson(session())) as Record<string, unknown>;
+    expect('participantBmi' in plain || 'displayPxPerCm' in plain).toBe(false);
+    expect(() => sessionJson({ ...session(), participantBmi: Number.NaN })).toThrow(/participantBmi must be a finite number/);
+  });
+
   it('refuses a value that JSON would silently turn into null', () => {
     const broken = { ...session(), trials: [{ ...adjustmentTrial, finalPct: Number.POSITIVE_INFINITY }] };
     expect(() => sessionJson(broken)).toThrow(/block 0 trial 2: finalPct must be a finite number/);
