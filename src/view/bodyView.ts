@@ -5,6 +5,7 @@ import * as THREE from 'three';
 import { OrbitControls } from 'three/examples/jsm/controls/OrbitControls.js';
 import { boneMaterial, skinDepthMaterial, skinMaterial, tapeMaterial, wrapMaterial } from './materials';
 import { dynamicGeometry, fitToContainer, updateGeometry } from './layerMesh';
+import { lifeSizePlan, type LifeSizePlan } from './lifeSize';
 
 export type ViewDirection = 'front' | 'side' | 'back';
 
@@ -190,6 +191,16 @@ export class BodyView {
     this.center.z += (high - low) * 0.06; // the body sits a little low: the toolbar is on top
     this.framed = true;
     this.view('front');
+  }
+
+  /** Faces the body from the distance at which it shows at true size on a screen of `pxPerCm`
+   * CSS px per cm, or at the largest scale that fits; the plan says which. */
+  showLifeSize(pxPerCm: number, statureM: number): LifeSizePlan {
+    const plan = lifeSizePlan({ pxPerCm, viewportHeightPx: this.container.clientHeight, fovDeg: this.camera.fov, bodyHeightM: statureM });
+    this.distance = plan.distanceM;
+    this.controls.maxDistance = Math.max(this.controls.maxDistance, plan.distanceM);
+    this.view('front');
+    return plan;
   }
 
   /** Stops drawing (benchmarks time decodes apart from software rendering); resumes with a frame. */
