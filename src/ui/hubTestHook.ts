@@ -1,6 +1,7 @@
 /** window.__tailorme (ui/testHook.ts) read off the hub: waits fail with the error shown
  * rather than hang, and decodes are timed from the store edit to the signal that ends them. */
 import type { AppHub } from './hub';
+import { resultsTestHook } from './study/resultsTestHook';
 import { installTestHook, type ScanTestHook } from './testHook';
 
 export function installHubTestHook(hub: AppHub, scan: ScanTestHook): void {
@@ -57,5 +58,6 @@ export function installHubTestHook(hub: AppHub, scan: ScanTestHook): void {
       threads: hub.loadedModel?.threads ?? 0, threadsNote: hub.loadedModel?.threadsNote ?? '', firstBodyMs: shown.firstBodyMs,
       decodes: shown.decodes, framesRendered: hub.view.framesRendered }),
     scan,
+    results: resultsTestHook(hub),
   });
 }

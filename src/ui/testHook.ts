@@ -6,6 +6,7 @@ import type { LatentGroup } from '../model/latentSpace';
 import type { FixedLayer } from '../postprocess/postprocessLayers';
 import type { BodyState } from './bodyState';
 import type { BodyReadouts } from './readouts';
+import type { ResultsTestHook } from './study/resultsTestHook';
 
 export interface TailorMeTestHook {
   /** Resolves when a body decoded from the current state is shown. */
@@ -39,6 +40,8 @@ export interface TailorMeTestHook {
   info(): { sex: string; bytesFetched: number; threads: number; threadsNote: string; firstBodyMs: number | null; decodes: number; framesRendered: number };
   /** The Fit-a-scan panel, for the benchmark and end-to-end tests. */
   scan: ScanTestHook;
+  /** The study results view and the life-size calibration. */
+  results: ResultsTestHook;
 }
 
 /** What one example fit took, from the panel's own flow ("Try an example"). */

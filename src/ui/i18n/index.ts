@@ -2,12 +2,13 @@
  * area of the page under `catalogs/`, merged here), numbers and units through Intl.NumberFormat.
  * A key missing from a language falls back to English, and a test fails on such gaps. */
 import { KIOSK_STRINGS } from './catalogs/kiosk';
+import { RESULTS_STRINGS } from './catalogs/results';
 import { STUDY_STRINGS } from './catalogs/study';
 import type { AreaCatalog, Language } from './types';
 
 export { LANGUAGES, type AreaCatalog, type Language } from './types';
 
-const AREAS: Record<string, AreaCatalog> = { kiosk: KIOSK_STRINGS, study: STUDY_STRINGS };
+const AREAS: Record<string, AreaCatalog> = { kiosk: KIOSK_STRINGS, results: RESULTS_STRINGS, study: STUDY_STRINGS };
 
 let current: Language = 'en';
 
