@@ -20,11 +20,15 @@ type Row = [quantity: string, value: string, key: string];
 
 function table(caption: string, rows: readonly Row[]): HTMLTableElement {
   const node = element('table', 'results-table');
-  node.append(element('caption', undefined, caption));
+  Object.assign(node.style, { borderCollapse: 'collapse', margin: '0.4rem 0' });
+  const captionNode = element('caption', undefined, caption);
+  Object.assign(captionNode.style, { textAlign: 'left', fontWeight: '600' });
+  node.append(captionNode);
   const head = node.createTHead().insertRow();
   for (const title of [t('results.quantity'), t('results.value')]) {
     const cell = element('th', undefined, title);
     cell.scope = 'col';
+    cell.style.textAlign = 'left';
     head.append(cell);
   }
   const body = node.createTBody();
@@ -33,7 +37,9 @@ function table(caption: string, rows: readonly Row[]): HTMLTableElement {
     row.dataset.row = key;
     const header = element('th', undefined, quantity);
     header.scope = 'row';
-    row.append(header, element('td', undefined, value));
+    const cell = element('td', undefined, value);
+    for (const part of [header, cell]) Object.assign(part.style, { textAlign: 'left', padding: '0.2rem 1rem 0.2rem 0', borderTop: '1px solid #d9dde3' });
+    row.append(header, cell);
   }
   return node;
 }

@@ -48,7 +48,8 @@ export function plotFrame(options: FrameOptions): PlotFrame {
   const top = MARGIN.top;
   const bottom = PLOT_HEIGHT - MARGIN.bottom;
   const svg = svgElement('svg', {
-    viewBox: `0 0 ${PLOT_WIDTH} ${PLOT_HEIGHT}`, role: 'img', 'aria-label': options.label,
+    viewBox: `0 0 ${PLOT_WIDTH} ${PLOT_HEIGHT}`, width: PLOT_WIDTH, height: PLOT_HEIGHT, style: 'max-width: 100%; height: auto',
+    role: 'img', 'aria-label': options.label,
     class: 'results-plot', 'font-size': 12, 'font-family': 'system-ui, sans-serif',
   });
   // The marks inside are described by the label; screen readers skip them.
