@@ -18,6 +18,9 @@ function element<K extends keyof HTMLElementTagNameMap>(tag: K, className?: stri
 
 type Row = [quantity: string, value: string, key: string];
 
+/** Ids stay unique when the view is shown more than once on a page. */
+let mounted = 0;
+
 function table(caption: string, rows: readonly Row[]): HTMLTableElement {
   const node = element('table', 'results-table');
   Object.assign(node.style, { borderCollapse: 'collapse', margin: '0.4rem 0' });
@@ -86,11 +89,10 @@ function forcedChoiceRows(condition: ForcedChoiceCondition): Row[] {
   ];
 }
 
-function conditionSection(condition: ConditionSummary, summary: SessionSummary, index: number): HTMLElement {
+function conditionSection(condition: ConditionSummary, summary: SessionSummary, headingId: string): HTMLElement {
   const name = conditionName(condition.key);
   const section = element('section', 'results-condition');
   section.dataset.kind = condition.kind;
-  const headingId = `results-condition-${index}`;
   const heading = element('h3', undefined, name);
   heading.id = headingId;
   section.setAttribute('aria-labelledby', headingId);
@@ -116,10 +118,11 @@ function conditionSection(condition: ConditionSummary, summary: SessionSummary, 
 
 /** Shows the session's results in `root` (replacing what it held) and returns the view. */
 export function mountStudyResults(root: HTMLElement, session: StudySession, summary: SessionSummary): HTMLElement {
+  const id = `study-results-${++mounted}`;
   const view = element('section', 'study-results');
-  view.setAttribute('aria-labelledby', 'study-results-title');
+  view.setAttribute('aria-labelledby', `${id}-title`);
   const title = element('h2', undefined, t('results.title'));
-  title.id = 'study-results-title';
+  title.id = `${id}-title`;
   view.append(title);
 
   const facts = element('dl', 'results-facts');
@@ -136,7 +139,7 @@ export function mountStudyResults(root: HTMLElement, session: StudySession, summ
   view.append(facts);
 
   if (session.trials.length === 0) view.append(element('p', 'results-empty', t('results.noTrials')));
-  summary.conditions.forEach((condition, i) => view.append(conditionSection(condition, summary, i)));
+  summary.conditions.forEach((condition, i) => view.append(conditionSection(condition, summary, `${id}-condition-${i}`)));
   root.replaceChildren(view);
   return view;
 }
