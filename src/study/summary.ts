@@ -92,6 +92,8 @@ export interface SessionSummary {
 export interface SummaryOptions {
   /** The participant's BMI in kg/m²; overrides the session's own field. */
   participantBmi?: number;
+  /** The screen's calibration in CSS px per cm; overrides the session's own field. */
+  displayPxPerCm?: number;
   /** The session's protocol: names each block's instruction or question. Its id must match. */
   protocol?: Protocol;
   /** Passed to fitPsychometric (shape, lapse bound, bootstrap resamples and seed). */
@@ -128,6 +130,12 @@ function checkedBmi(bmi: number | undefined): number | null {
     throw new RangeError(`the participant's BMI ${bmi} kg/m² is not a BMI: it must lie between ${min} and ${max} kg/m²`);
   }
   return bmi;
+}
+
+function checkedPxPerCm(pxPerCm: number | undefined): number | null {
+  if (pxPerCm === undefined) return null;
+  if (!(Number.isFinite(pxPerCm) && pxPerCm > 0)) throw new RangeError(`the screen calibration ${pxPerCm} px/cm must be a positive number`);
+  return pxPerCm;
 }
 
 function instructionOf(trial: TrialRecord, protocol: Protocol | undefined): string | null {
@@ -232,7 +240,7 @@ export function summarizeSession(session: StudySession, options: SummaryOptions 
     sessionId: session.sessionId,
     participantCode: session.participantCode,
     participantBmi: bmi,
-    displayPxPerCm: session.displayPxPerCm ?? null,
+    displayPxPerCm: checkedPxPerCm(options.displayPxPerCm ?? session.displayPxPerCm),
     conditions,
   };
 }

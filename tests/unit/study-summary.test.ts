@@ -191,6 +191,13 @@ describe('summarizeSession: refusals', () => {
     expect(() => summarizeSession(session([]), { participantBmi: Number.NaN })).toThrow(/not a BMI/);
   });
 
+  it('carries the screen calibration from the session or the options, and names a bad one', () => {
+    expect(summarizeSession(session([])).displayPxPerCm).toBeNull();
+    expect(summarizeSession(session([], { displayPxPerCm: 38.5 })).displayPxPerCm).toBe(38.5);
+    expect(summarizeSession(session([], { displayPxPerCm: 38.5 }), { displayPxPerCm: 41 }).displayPxPerCm).toBe(41);
+    expect(() => summarizeSession(session([]), { displayPxPerCm: -2 })).toThrow(/screen calibration -2 px\/cm must be a positive number/);
+  });
+
   it('names a protocol that is not the session\'s, or a block it lacks', () => {
     const protocol: Protocol = { schema: 'tailorme-protocol/1', id: 'other-proto', title: 'x', blocks: [] };
     expect(() => summarizeSession(session([]), { protocol })).toThrow(/"other-proto" is not the one this session ran \("proto"\)/);

@@ -124,6 +124,8 @@ export function openCalibrationDialog(options: CalibrationOptions = {}): Promise
     });
   }
 
+  // The page's shortcuts (undo, redo) must not edit the body behind a modal dialog.
+  dialog.addEventListener('keydown', (event) => event.stopPropagation());
   outline.addEventListener('keydown', (event) => {
     const step = keyStepPx(event.key, event.shiftKey);
     if (step === null) return;

@@ -7,7 +7,7 @@ import { extentOf, padded } from './plotScale';
 import { plotFrame, svgElement } from './svg';
 
 /** Colour-blind-safe (Okabe–Ito), repeated past eight trials. */
-const PALETTE = ['#0072b2', '#e69f00', '#009e73', '#cc79a7', '#56b4e9', '#d55e00', '#f0e442', '#000000'];
+const trialColours = ['#0072b2', '#e69f00', '#009e73', '#cc79a7', '#56b4e9', '#d55e00', '#f0e442', '#000000'];
 
 function durationS(trial: AdjustmentTrial): number {
   return trial.trajectory.length === 0 ? 0 : trial.trajectory[trial.trajectory.length - 1].tMs / 1000;
@@ -46,7 +46,7 @@ export function trajectoryPlot(trials: readonly AdjustmentTrial[]): SVGSVGElemen
     svgElement('text', { x: frame.right - 4, y: y(0) - 5, 'text-anchor': 'end', fill: '#555' }, t('results.plot.trueBody')),
   );
   drawn.forEach((trial, i) => {
-    const colour = PALETTE[i % PALETTE.length];
+    const colour = trialColours[i % trialColours.length];
     const points = trial.trajectory.map((p) => [x(p.tMs / 1000), y(p.valuePct)] as const);
     const line = svgElement('path', { d: stepPath(points), fill: 'none', stroke: colour, 'stroke-width': 1.8, class: 'trajectory' });
     line.append(svgElement('title', {}, t('results.plot.trajectoryTitle', {
