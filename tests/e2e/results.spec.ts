@@ -1,6 +1,7 @@
 /** The study results view and the life-size calibration in the real page: the calibration by
  * keyboard gives the px/cm of the rectangle it shows, the body takes the scale that fits, and a
  * session handed to the test hook shows its PSE/JND tables and a plot per condition. */
+import type { Page } from '@playwright/test';
 import { expect, openApp, test } from './guard';
 import type { StudySession, TrialRecord } from '../../src/study/trialLog';
 
@@ -127,6 +128,43 @@ test('the calibration dialog by keyboard gives the px/cm of the rectangle it sho
   expect(await page.evaluate(() => (window as Calibrating).calibration)).toBeCloseTo(NOMINAL_PX_PER_CM + 50 / CARD_CM, 9);
 });
 
+/** The height in CSS px of what the view draws: the rows of a screenshot of #viewport that
+ * differ from its background, measured in the page on a 2D canvas. */
+async function drawnBodyHeightPx(page: Page): Promise<number> {
+  await page.evaluate(() => new Promise((resolve) => requestAnimationFrame(() => requestAnimationFrame(resolve))));
+  // The toolbar floats over the view; only the drawing is measured.
+  const png = await page.locator('#viewport').screenshot({ style: '.view-toolbar, #loading, #notice { visibility: hidden !important; }' });
+  return page.evaluate(async (dataUrl) => {
+    const image = new Image();
+    image.src = dataUrl;
+    await image.decode();
+    const canvas = document.createElement('canvas');
+    canvas.width = image.width;
+    canvas.height = image.height;
+    const context = canvas.getContext('2d')!;
+    context.drawImage(image, 0, 0);
+    const { data, width, height } = context.getImageData(0, 0, image.width, image.height);
+    // The view's edges carry the layout's borders: the background is read, and the body looked
+    // for, inside them.
+    const edge = 4;
+    const corner = 4 * (edge * width + edge);
+    const background = [data[corner], data[corner + 1], data[corner + 2]];
+    let top = -1;
+    let bottom = -1;
+    for (let y = edge; y < height - edge; y++) {
+      for (let x = edge; x < width - edge; x++) {
+        const i = 4 * (y * width + x);
+        if (Math.abs(data[i] - background[0]) + Math.abs(data[i + 1] - background[1]) + Math.abs(data[i + 2] - background[2]) > 24) {
+          if (top < 0) top = y;
+          bottom = y;
+          break;
+        }
+      }
+    }
+    return top < 0 ? 0 : (bottom - top + 1) / window.devicePixelRatio;
+  }, `data:image/png;base64,${png.toString('base64')}`);
+}
+
 test('the body is shown at life size where it fits, and says the scale it had to use where not', async ({ page }) => {
   await openApp(page);
   const heightCm = (await page.evaluate(() => window.__tailorme!.readouts()))!.heightCm;
@@ -142,6 +180,13 @@ test('the body is shown at life size where it fits, and says the scale it had to
   expect(wall.bodyHeightPx).toBeCloseTo(heightCm * 2, 6);
   expect(wall.message).toBe('Shown at life size (2 px/cm).');
   expect(wall.distanceM).toBeGreaterThan(desk.distanceM);
+  // On screen the body is 2 px per cm tall, give or take the toes, which stand nearer the camera
+  // than the plane it is scaled on.
+  const wallPx = await drawnBodyHeightPx(page);
+  expect(Math.abs(wallPx / (heightCm * 2) - 1)).toBeLessThan(0.02);
+  await page.evaluate((pxPerCm) => window.__tailorme!.results.showLifeSize(pxPerCm), NOMINAL_PX_PER_CM);
+  const deskPx = await drawnBodyHeightPx(page);
+  expect(Math.abs(deskPx / desk.bodyHeightPx - 1)).toBeLessThan(0.02);
 });
 
 test('the results view shows the PSE/JND table and an SVG per forced-choice condition, and the trajectories', async ({ page }) => {
