@@ -235,7 +235,7 @@ test('the results view shows the PSE/JND table and an SVG per forced-choice cond
   const failed = forcedChoice.nth(2);
   await expect(failed.locator('[data-row=fit] td')).toHaveText('not fitted: every answer was the same, so the PSE lies outside the tested range');
   await expect(failed.locator('[data-row=pse]')).toHaveCount(0);
-  await expect(failed.locator('svg')).toHaveAttribute('aria-label', /no function fitted: every answer was the same/);
+  await expect(failed.locator('svg')).toHaveAttribute('aria-label', /^No function fitted \(12 trials, stimulus levels: 2\): every answer was the same/);
   await expect(failed.locator('path.psychometric-curve')).toHaveCount(0);
 
   // Adjustment: final 4, −2 and 10 % BMI: mean +4, SD 6; BPI 104 %; BMI 22 × 1.04 = 22.88 kg/m².
