@@ -229,6 +229,7 @@ test('the results view shows the PSE/JND table and an SVG per forced-choice cond
   const pair = forcedChoice.nth(1);
   await expect(pair.getByRole('heading')).toHaveText('Forced choice · own body · front view · two bodies side by side');
   await expect(pair.locator('svg text', { hasText: 'Midpoint of the two bodies (% BMI)' })).toHaveCount(1);
+  await expect(pair.locator('svg text', { hasText: 'Chose the thinner body (%)' })).toHaveCount(1);
   await expect(pair.locator('[data-row=pse] td')).toContainText('% BMI');
 
   // All answers alike: the reason in words, and a plot of the answers alone.
@@ -247,5 +248,6 @@ test('the results view shows the PSE/JND table and an SVG per forced-choice cond
   await expect(adjusted.locator('path.trajectory')).toHaveCount(3);
   await expect(adjusted.locator('svg[role="img"]')).toHaveAttribute('aria-label', '3 dial trajectories over up to 12 s; final values from −2 to +10 % BMI.');
   await own.screenshot({ path: 'test-results/screenshots/study-results-forced-choice.png' });
+  await pair.screenshot({ path: 'test-results/screenshots/study-results-pair.png' });
   await adjusted.screenshot({ path: 'test-results/screenshots/study-results-adjustment.png' });
 });

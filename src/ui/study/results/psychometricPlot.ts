@@ -32,12 +32,13 @@ export function psychometricLabel(condition: ForcedChoiceCondition): string {
 
 export function psychometricPlot(condition: ForcedChoiceCondition): SVGSVGElement {
   const { fit, levels } = condition;
+  const pair = condition.stimulusAxis === 'midpoint';
   const marks = [...levels.map((l) => l.stimulusPct), ...(fit.ok ? [fit.pse, ...(fit.ci?.pse ?? [])] : [])];
   const xDomain = padded(extentOf(marks) ?? [-10, 10], 0.08, 5);
   const frame = plotFrame({
     xDomain, yDomain: [0, 1],
-    xTitle: t(condition.stimulusAxis === 'midpoint' ? 'results.plot.midpointAxis' : 'results.plot.shownAxis'),
-    yTitle: t('results.plot.heavierAxis'),
+    xTitle: t(pair ? 'results.plot.midpointAxis' : 'results.plot.shownAxis'),
+    yTitle: t(pair ? 'results.plot.thinnerChosenAxis' : 'results.plot.heavierAxis'),
     yTickLabel: (v) => formatNumber(v * 100, 0),
     label: psychometricLabel(condition),
   });
@@ -75,7 +76,7 @@ export function psychometricPlot(condition: ForcedChoiceCondition): SVGSVGElemen
       cx: x(level.stimulusPct), cy: y(level.heavier / level.n), r: radius.toFixed(2),
       fill: DOT_COLOUR, 'fill-opacity': 0.55, stroke: DOT_COLOUR, class: 'response-level',
     });
-    dot.append(svgElement('title', {}, t('results.plot.levelTitle', { level: signed(level.stimulusPct), heavier: level.heavier, n: level.n })));
+    dot.append(svgElement('title', {}, t(pair ? 'results.plot.pairLevelTitle' : 'results.plot.levelTitle', { level: signed(level.stimulusPct), heavier: level.heavier, n: level.n })));
     marksGroup.append(dot);
   }
   return svg;
