@@ -9,7 +9,8 @@
  *   bmi_dial_ms_p50             dial value asked → the new body's layers in the buffers (ms)
  *   bmi_dial_frame_ms_p50       the same, until the next frame is drawn (software WebGL here)
  *   bmi_dial_prepare_ms_p50     a body's path set up on the dial's first turn (ms) */
-import { percentile } from './bench-page.mjs';
+import { fileURLToPath } from 'node:url';
+import { benchBase, commandOptions, percentile, startBench } from './bench-page.mjs';
 
 export const DIAL_SEED = 20261224;
 const CANDIDATES = 400;
@@ -95,3 +96,23 @@ export async function benchDial(page, { notes, bodies = BODIES }) {
     bmi_dial_base_bmi: { min: +Math.min(...bmis).toFixed(1), max: +Math.max(...bmis).toFixed(1) },
   };
 }
+
+/** `node scripts/bench-dial.mjs [--sex S] [--bodies N] [--no-build]`: the dial's figures alone. */
+async function main() {
+  const option = commandOptions();
+  const sex = option('sex', 'female');
+  const { browser, close } = await startBench({ build: !process.argv.includes('--no-build') });
+  try {
+    const page = await browser.newPage();
+    await page.goto(`${benchBase}#sex=${sex}`);
+    await page.waitForFunction(() => window.__tailorme !== undefined, null, { timeout: 120_000 });
+    await page.evaluate(() => window.__tailorme.whenBonesReady());
+    const notes = [];
+    const figures = await benchDial(page, { notes, bodies: Number(option('bodies', BODIES)) });
+    console.log(JSON.stringify({ sex, ...figures, notes }, null, 2));
+  } finally {
+    await close();
+  }
+}
+
+if (process.argv[1] && fileURLToPath(import.meta.url) === process.argv[1]) await main();

@@ -180,6 +180,14 @@ export class ScanSession {
       steps: fit.steps, stopReason: fit.stopReason, fitMs: fit.ms, placement } };
   }
 
+  /** The skin of the person edited to `decoded` (skin then wrap rows) and post-processed as
+   * shown, without the bones and measurements (the weight dial measures it). */
+  personSkin(decoded: Float32Array, steps: PostprocessSteps, fixedLayer: FixedLayer): Float32Array {
+    const scan = this.fitted;
+    if (!scan) throw new Error('no fitted scan to edit');
+    return editedLayers(scan, decoded, this.post, steps, fixedLayer, this.runtime.kernels.collisions).result.skin;
+  }
+
   /** The person edited to the code whose decoding is `decoded` (skin then wrap rows), or the
    * original scan with its inferred wrap (`show` 'scan'). */
   person(decoded: Float32Array, steps: PostprocessSteps, fixedLayer: FixedLayer, show: PersonShown, requestId: number): PersonBody {

@@ -6,7 +6,7 @@
  * with the person instead of the layers. */
 import { ScanSessionClient } from '../fit/scanSessionClient';
 import type { Sex } from './bundleTypes';
-import type { DecodedBody, DecodedLayers, LoadedModel, WarpedBones, WeightAnswer, WorkerRequest, WorkerResponse } from './protocol';
+import type { DecodedBody, DecodedLayers, LoadedModel, PersonAsk, WarpedBones, WeightAnswer, WorkerRequest, WorkerResponse } from './protocol';
 
 export interface ModelClientEvents {
   ready(model: LoadedModel): void;
@@ -48,7 +48,7 @@ export class BodyModelClient {
   private scan: ScanSessionClient | null = null;
   /** The weight request in flight, and the newest one waiting (older waiting callers get its answer). */
   private weightInFlight: { requestId: number; waiters: ((answer: WeightAnswer) => void)[] } | null = null;
-  private weightWaiting: { baseCode: Float32Array; percent: number; forPerson: boolean; waiters: ((answer: WeightAnswer) => void)[] } | null = null;
+  private weightWaiting: { baseCode: Float32Array; percent: number; person: PersonAsk | null; waiters: ((answer: WeightAnswer) => void)[] } | null = null;
 
   constructor(private readonly events: ModelClientEvents, private readonly modelsUrl: string) {
     this.worker = new Worker(new URL('./model.worker.ts', import.meta.url), { type: 'module', name: 'tailorme-model' });
@@ -80,12 +80,13 @@ export class BodyModelClient {
   }
 
   /** The code of `baseCode`'s body changed by `percent` % of its BMI with the soft tissue alone
-   * (src/model/weightPath.ts), on the fitted person when `forPerson`. At most one is in flight;
-   * while it runs only the newest waits, and every caller it replaced gets its answer. */
-  weight(baseCode: readonly number[], percent: number, forPerson: boolean): Promise<WeightAnswer> {
+   * (src/model/weightPath.ts), on the fitted person as shown while a fit is shown. At most one is
+   * in flight; while it runs only the newest waits, and every caller it replaced gets its answer. */
+  weight(baseCode: readonly number[], percent: number): Promise<WeightAnswer> {
     return new Promise((resolve) => {
       const waiters = [...(this.weightWaiting?.waiters ?? []), resolve];
-      this.weightWaiting = { baseCode: Float32Array.from(baseCode), percent, forPerson, waiters };
+      const code = Float32Array.from(baseCode);
+      this.weightWaiting = { baseCode: code, percent, person: this.scan?.askFor(code) ?? null, waiters };
       if (!this.weightInFlight) this.sendWeight();
     });
   }
@@ -96,7 +97,7 @@ export class BodyModelClient {
     this.weightWaiting = null;
     const requestId = this.nextRequestId++;
     this.weightInFlight = { requestId, waiters: next.waiters };
-    this.send({ type: 'weight', requestId, baseCode: next.baseCode, percent: next.percent, forPerson: next.forPerson }, [next.baseCode.buffer]);
+    this.send({ type: 'weight', requestId, baseCode: next.baseCode, percent: next.percent, person: next.person }, [next.baseCode.buffer]);
   }
 
   /** The scan session of this worker (opened at the first call). */

@@ -21,7 +21,7 @@ import { rbfCoefficients, warpPoints } from '../geometry/rbf';
 import { kernelBackend, type KernelBackend } from '../wasm/kernelBackend';
 import { personTransferables, ScanSession } from '../fit/scanSession';
 import type { ScanSessionRequest, ScanSessionResponse } from '../fit/scanSessionProtocol';
-import { WeightJobs } from './weightJob';
+import { WeightJobs, type WeightPerson } from './weightJob';
 
 interface LoadedState {
   sex: LoadedModel['sex'];
@@ -381,6 +381,15 @@ function answerPerson(state: LoadedState, scan: ScanSession, requestId: number, 
   }
 }
 
+/** The fitted person the weight dial measures (null: a body of the model): her skin detail for
+ * the path, and her skin as shown (delta edit and post-processing) for the last correction. */
+function weightPersonOf(state: LoadedState, ask: PersonAsk | null): WeightPerson | null {
+  const scan = ask ? state.scanReady : null;
+  const detail = scan?.skinDetail;
+  if (!ask || !scan || !detail) return null;
+  return { detail, shownSkin: async (code) => scan.personSkin(await state.session.decode(code, state.parts.both), ask.steps, ask.fixedLayer) };
+}
+
 /** A scan request, run in the queue once the models asked for so far are loaded. */
 function scheduleScan(job: (state: LoadedState) => Promise<void>, requestId?: number): void {
   const guarded = (state: LoadedState): Promise<void> => job(state).catch((error: unknown) => postScan({ type: 'error', requestId, message: messageOf(error) }));
@@ -470,10 +479,9 @@ async function runQueue(): Promise<void> {
         pendingDecode = null;
         await decode(state, requestId, code, wrapShown, person);
       } else if (pendingWeight) {
-        const { requestId, baseCode, percent, forPerson } = pendingWeight;
+        const { requestId, baseCode, percent, person } = pendingWeight;
         pendingWeight = null;
-        const detail = forPerson ? state.scanReady?.skinDetail ?? null : null;
-        const answer = await state.weight.answer(requestId, baseCode, percent, detail);
+        const answer = await state.weight.answer(requestId, baseCode, percent, weightPersonOf(state, person));
         if (loaded === state) post({ type: 'weight', answer }, answer.ok ? [answer.solution.code.buffer] : []);
       } else if (scanJobs.length > 0) {
         await scanJobs.shift()!(state);

@@ -22,8 +22,8 @@ export type WorkerRequest =
    * `resolveCollisions`, first push the skin out over that wrap (the skeleton is kept). */
   | { type: 'bones'; requestId: number; resolveCollisions: boolean }
   /** The weight dial: `baseCode`'s body changed by `percent` % of its BMI, soft tissue only
-   * (weightPath.ts), measured on the fitted person when `forPerson` and a fit is held. */
-  | { type: 'weight'; requestId: number; baseCode: Float32Array; percent: number; forPerson: boolean }
+   * (weightPath.ts), measured on the fitted person as shown when `person` (and a fit is held). */
+  | { type: 'weight'; requestId: number; baseCode: Float32Array; percent: number; person: PersonAsk | null }
   /** Opens the scan session: its requests and answers travel on `port`. */
   | { type: 'scanSession'; port: MessagePort };
 

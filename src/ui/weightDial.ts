@@ -9,8 +9,6 @@ import type { BodyStore } from './bodyStore';
 export interface WeightDialHost {
   readonly store: BodyStore;
   readonly model: Pick<BodyModelClient, 'weight'>;
-  /** A fitted scan is shown: the dial measures its person. */
-  readonly scanActive: boolean;
 }
 
 export interface WeightDialOutcome {
@@ -74,7 +72,7 @@ export class WeightDial {
     if (!this.followsStore()) this.rebase();
     const base = this.base!;
     this.asked = asked;
-    const answer = await this.hub.model.weight(base.code, asked, this.hub.scanActive);
+    const answer = await this.hub.model.weight(base.code, asked);
     if (!answer.ok) throw new Error(`the weight dial could not find that body: ${answer.failure}`);
     const code = Array.from(answer.solution.code);
     const outcome: WeightDialOutcome = { askedPercent: answer.solution.askedPercent, reachedPercent: answer.solution.reachedPercent, code,

@@ -26,3 +26,22 @@ test('the weight dial by keyboard: +10 % of BMI on the mesh, the skeleton kept, 
   expect((await readouts(page)).bmi).toBeCloseTo(before.bmi, 6);
   await expect(page.locator('#weight-dial-value')).toHaveText('0 % of BMI');
 });
+
+// On a fitted scan the dial measures the person (the scan plus the decoder's change, Eq. 11):
+// her BMI changes by the percentage asked, her skeleton wrap stays.
+test('the weight dial on a fitted scan: −15 % of the person\'s BMI, her skeleton wrap kept', async ({ page }) => {
+  await openApp(page);
+  await page.evaluate(() => window.__tailorme!.scan.fitExample('female-a.obj'));
+  await idle(page);
+  const before = await readouts(page);
+  const wrapBefore = await page.evaluate(() => window.__tailorme!.skeletonWrapVertices());
+  const { outcome } = await page.evaluate(() => window.__tailorme!.weight(-15, true));
+  await idle(page);
+  const after = await readouts(page);
+  const change = 100 * (after.bmi / before.bmi - 1);
+  console.log(`person: BMI ${before.bmi.toFixed(2)} → ${after.bmi.toFixed(2)} kg/m² (${change.toFixed(2)} %, the dial's own ${outcome.reachedPercent.toFixed(2)} %), stature ${(10 * (after.heightCm - before.heightCm)).toFixed(2)} mm`);
+  expect(Math.abs(change + 15)).toBeLessThan(1);
+  expect(Math.abs(after.heightCm - before.heightCm)).toBeLessThan(0.2);
+  const wrapAfter = await page.evaluate(() => window.__tailorme!.skeletonWrapVertices());
+  expect(maxAbsDifference(wrapBefore, wrapAfter)).toBeLessThan(1e-4);
+});
