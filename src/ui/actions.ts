@@ -1,10 +1,11 @@
 /** The user's commands that more than a button can ask for: each action owns its label, its
  * key test (the shortcut, if any) and what it does; ui/shortcuts.ts dispatches keys to them. */
 import type { AppHub } from './hub';
+import { t } from './i18n';
 
 export interface Action {
   readonly name: string;
-  /** What a button or a tooltip says, the shortcut included. */
+  /** What a button or a tooltip says, the shortcut included, in the page's language. */
   readonly label: string;
   /** Whether a keydown asks for this action (absent: no shortcut). */
   keyTest?(event: KeyboardEvent): boolean;
@@ -17,21 +18,27 @@ const withCommandKey = (event: KeyboardEvent, key: string): boolean =>
 
 export const undoAction: Action = {
   name: 'undo',
-  label: 'Undo (Ctrl+Z)',
+  get label() {
+    return t('page.undoTitle');
+  },
   keyTest: (event) => withCommandKey(event, 'z') && !event.shiftKey,
   perform: (hub) => hub.store.undo(),
 };
 
 export const redoAction: Action = {
   name: 'redo',
-  label: 'Redo (Ctrl+Shift+Z)',
+  get label() {
+    return t('page.redoTitle');
+  },
   keyTest: (event) => (withCommandKey(event, 'z') && event.shiftKey) || withCommandKey(event, 'y'),
   perform: (hub) => hub.store.redo(),
 };
 
 export const resetAction: Action = {
   name: 'reset',
-  label: 'Back to the mean body',
+  get label() {
+    return t('page.resetTitle');
+  },
   perform: (hub) => {
     const model = hub.loadedModel;
     if (model) hub.store.setCode(model.info.mean_code);

@@ -7,6 +7,7 @@ import { AppHub } from './hub';
 import { installHubTestHook } from './hubTestHook';
 import { mountExport } from './panels/exportPanel';
 import { mountHistory } from './panels/historyPanel';
+import { mountLanguageSwitch, startLanguage } from './panels/languageSwitch';
 import { mountLinkSync } from './panels/linkSync';
 import { mountErrorBanner, mountLoading, mountNotice } from './panels/messages';
 import { mountModelControls } from './panels/modelControls';
@@ -27,6 +28,7 @@ const region = <T extends HTMLElement = HTMLElement>(selector: string): T => {
 
 /** Starts the app on the page (web/index.html), its bundle at `modelsUrl`. */
 export function startApp(modelsUrl: string): AppHub {
+  startLanguage();
   const view = new BodyView(region('#viewport'));
   const hub = new AppHub(modelsUrl, view, sexInHash(location.hash) ?? 'female');
   const controls = region('aside.panel');
@@ -34,6 +36,7 @@ export function startApp(modelsUrl: string): AppHub {
   mountModelControls(hub, controls);
   const scan = mountScanPanel(hub, controls);
   mountModelSwitch(hub, region('.sex-switch'));
+  mountLanguageSwitch(region('.language-switch'));
   mountHistory(hub, region('.topbar .history'));
   mountRandomBody(hub, region('section.random'));
   mountReadouts(hub, region('section.readouts'));

@@ -3,6 +3,8 @@
  * on (named by the measurements and their range in cm). Pure: no DOM. */
 import type { LatentInfo, Sex } from '../model/bundleTypes';
 import { codeToCentimeters, toSigma } from '../model/latentSpace';
+import { formatFixed, formatNumber, t } from './i18n';
+import { measurementInSentence } from './labels';
 
 /** Skin errors (mm, Eq. 10) for the words: the model's own test bodies fit at about 2–3 mm;
  * beyond 4 mm the fitted body visibly departs from the scan somewhere, beyond 8 mm everywhere. */
@@ -31,20 +33,15 @@ export interface FitQuality {
   text: string;
 }
 
-const other = (sex: Sex): Sex => (sex === 'female' ? 'male' : 'female');
-
 export function describeFitQuality({ maeMm, code, latents, sex, heightM }: FitQualityInput): FitQuality {
   const level: FitQualityLevel = !(maeMm <= POOR_FIT_MM) ? 'poor' : maeMm <= GOOD_FIT_MM ? 'good' : 'fair';
   const sentences: string[] = [];
-  if (level === 'good') sentences.push(`Good fit: the fitted skin lies on average ${maeMm.toFixed(1)} mm from the scan.`);
-  else if (level === 'fair') {
-    sentences.push(`Fair fit: the fitted skin lies on average ${maeMm.toFixed(1)} mm from the scan (good fits are under ${GOOD_FIT_MM} mm); ` +
-      `check the overlay and the heatmap before relying on it. If the scan is of a ${other(sex)} body, fit it with the ${other(sex)} model ` +
-      `(this is the ${sex} model).`);
-  } else {
-    sentences.push(`Poor fit: the fitted skin lies on average ${Number.isFinite(maeMm) ? maeMm.toFixed(0) : '?'} mm from the scan ` +
-      `(good fits are under ${GOOD_FIT_MM} mm). The scan may be of a ${other(sex)} body (this is the ${sex} model), lie outside ` +
-      'the bodies the model was trained on, or not be registered to the template.');
+  const female = sex === 'female';
+  if (level === 'good') sentences.push(t('scan.good', { mm: formatFixed(maeMm, 1) }));
+  else if (level === 'fair') sentences.push(t(female ? 'scan.fairFemale' : 'scan.fairMale', { mm: formatFixed(maeMm, 1), good: GOOD_FIT_MM }));
+  else {
+    sentences.push(t(female ? 'scan.poorFemale' : 'scan.poorMale',
+      { mm: Number.isFinite(maeMm) ? formatFixed(maeMm, 0) : '?', good: GOOD_FIT_MM }));
   }
   const outside: string[] = [];
   const outsideRange: string[] = [];
@@ -57,15 +54,16 @@ export function describeFitQuality({ maeMm, code, latents, sex, heightM }: FitQu
       const high = codeToCentimeters(latent, latent.mean + RANGE_SIGMAS * latent.sigma);
       const value = codeToCentimeters(latent, code[i]);
       outsideRange.push(latent.name);
-      outside.push(`${latent.name.replace(/_/g, ' ')} ${value.toFixed(1)} cm (the model covers ` +
-        `${Math.min(low, high).toFixed(1)}–${Math.max(low, high).toFixed(1)} cm)`);
+      outside.push(t('scan.outsideItem', { name: measurementInSentence(latent.name), value: formatFixed(value, 1),
+        low: formatFixed(Math.min(low, high), 1), high: formatFixed(Math.max(low, high), 1) }));
     } else if (Math.abs(z) > LEARNED_RANGE_SIGMAS) learnedOutside++;
   });
   if (outside.length > 0 || learnedOutside > 0) {
     const parts = [...outside];
-    if (learnedOutside > 0) parts.push(`${learnedOutside} shape latent${learnedOutside === 1 ? '' : 's'} beyond ±${LEARNED_RANGE_SIGMAS} σ`);
-    sentences.push(`Outside the model's range: this ${(heightM * 100).toFixed(0)} cm body needs ${parts.join('; ')}. ` +
-      'Fit and edits are less reliable there.');
+    if (learnedOutside > 0) {
+      parts.push(t(learnedOutside === 1 ? 'scan.learnedOne' : 'scan.learnedMany', { count: learnedOutside, limit: LEARNED_RANGE_SIGMAS }));
+    }
+    sentences.push(t('scan.outside', { height: formatNumber(heightM * 100, 0), parts: parts.join('; ') }));
   }
   return { level: outside.length > 0 && level === 'good' ? 'fair' : level, outsideRange, text: sentences.join(' ') };
 }

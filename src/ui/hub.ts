@@ -9,6 +9,7 @@ import type { BodyView } from '../view/bodyView';
 import { DEFAULT_DENSITY_KG_PER_M3, type BodyState } from './bodyState';
 import { BodyStore } from './bodyStore';
 import { ShownBody } from './shownBody';
+import { t } from './i18n';
 import { createSignals } from './signals';
 import { checkBodyState, type CheckedState } from './stateValidation';
 
@@ -104,7 +105,7 @@ export class AppHub {
 
   /** Shows an error; `file`: a model asset is missing or broken (it holds until a model loads). */
   fail(message: string, file?: string): void {
-    this.failureText = file ? `Cannot use the model: ${message}` : message;
+    this.failureText = file ? t('page.modelUnusable', { message }) : message;
     this.failureIsAsset = file !== undefined;
     this.signals.error.dispatch(this.failureText);
     for (const reject of this.failureListeners.splice(0)) reject(new Error(this.failureText));
@@ -120,7 +121,7 @@ export class AppHub {
     const info = this.infos[sex];
     if (sex === this.store.state.sex) return;
     if (!info) {
-      this.fail(`the ${sex} model description is not loaded yet`);
+      this.fail(t(sex === 'female' ? 'page.femaleModelNotLoaded' : 'page.maleModelNotLoaded'));
       return;
     }
     this.signals.modelChanging.dispatch();
@@ -138,12 +139,12 @@ export class AppHub {
   applyOutsideState(sex: Sex, check: (latents: readonly LatentInfo[]) => CheckedState, notes: readonly string[]): void {
     const info = this.infos[sex];
     if (!info) {
-      this.notice([`The ${sex} model is not loaded yet: the body shown is unchanged.`]);
+      this.notice([t(sex === 'female' ? 'notes.femaleNotLoaded' : 'notes.maleNotLoaded')]);
       return;
     }
     const checked = check(info.latents);
     if (!checked.state) {
-      this.notice([...checked.notes.map((note, i) => (i === 0 ? `${note}; the body shown is unchanged` : note)), ...notes]);
+      this.notice([...checked.notes.map((note, i) => (i === 0 ? t('notes.noteUnchanged', { note }) : note)), ...notes]);
       return;
     }
     if (checked.state.sex !== this.store.state.sex) this.signals.modelChanging.dispatch();

@@ -8,11 +8,16 @@ import { centimetersToCode, codeToCentimeters, fromSigma, latentRange, SLIDER_SI
 import { centimeters, sigmas } from '../geometry/units';
 import type { BodyStore } from './bodyStore';
 import type { BodyState } from './bodyState';
-import { formatCm, measurementLabel } from './labels';
+import { formatCm, latentLabel, measurementLabel } from './labels';
+import { formatFixed, t } from './i18n';
+
+/** A value as an input's value (always dot-decimal, whatever the page's language). */
+const inputCm = (value: number): string => value.toFixed(1);
 
 interface LatentRow {
   latent: LatentInfo;
   row: HTMLElement;
+  label: HTMLLabelElement;
   range: HTMLInputElement;
   typed: HTMLInputElement;
   /** The code value the row shows (NaN: not shown yet), so an update skips unchanged rows
@@ -27,6 +32,8 @@ export interface LatentControlsEvents {
 
 export class LatentControls {
   private rows: LatentRow[] = [];
+  /** The words of each group's heading and "show all" button, rewritten on a language switch. */
+  private groupTexts: (() => void)[] = [];
   private gesture = 0;
   private directions: EditDirections | null = null;
 
@@ -36,6 +43,7 @@ export class LatentControls {
   /** Builds the rows for a model's latents (called on load and on sex switch). */
   build(latents: readonly LatentInfo[], directions: EditDirections | null): void {
     this.rows = [];
+    this.groupTexts = [];
     this.directions = directions;
     for (const group of ['skeleton', 'soft'] as const) {
       const panel = this.panels[group];
@@ -44,7 +52,6 @@ export class LatentControls {
       const named = mine.filter((l) => l.kind === 'measurement');
       const unnamed = mine.filter((l) => l.kind !== 'measurement');
       const heading = document.createElement('h2');
-      heading.textContent = group === 'skeleton' ? 'Skeleton lengths' : 'Circumferences';
       panel.append(heading, ...named.map((l) => this.row(l)));
       const more = document.createElement('div');
       more.hidden = true;
@@ -55,14 +62,41 @@ export class LatentControls {
       toggle.className = 'show-all';
       toggle.setAttribute('aria-expanded', 'false');
       toggle.setAttribute('aria-controls', more.id);
-      toggle.textContent = `Show all ${unnamed.length} latents (σ)`;
+      const texts = (): void => {
+        heading.textContent = t(group === 'skeleton' ? 'body.skeletonLengths' : 'body.circumferences');
+        toggle.textContent = t(more.hidden ? 'body.showAll' : 'body.hideAll', { count: unnamed.length });
+      };
       toggle.addEventListener('click', () => {
         more.hidden = !more.hidden;
         toggle.setAttribute('aria-expanded', String(!more.hidden));
-        toggle.textContent = `${more.hidden ? 'Show all' : 'Hide'} ${unnamed.length} latents (σ)`;
+        texts();
       });
+      this.groupTexts.push(texts);
+      texts();
       panel.append(toggle, more);
     }
+    this.relabel();
+  }
+
+  /** Writes every label, field name and spoken value in the page's language (after a build
+   * and on a language switch). */
+  relabel(): void {
+    for (const text of this.groupTexts) text();
+    for (const row of this.rows) {
+      const { latent, label, typed } = row;
+      const isMeasurement = latent.kind === 'measurement' && latent.measurement !== null;
+      label.textContent = isMeasurement ? measurementLabel(latent.name) : latentLabel(latent.name);
+      typed.setAttribute('aria-label', t(isMeasurement ? 'body.typedCm' : 'body.typedSigma', { label: label.textContent }));
+      this.speakValue(row);
+    }
+  }
+
+  /** The slider's value in words and units, for screen readers ("Waist circumference 82.4 centimetres"). */
+  private speakValue({ latent, range, label }: LatentRow): void {
+    const isMeasurement = latent.kind === 'measurement' && latent.measurement !== null;
+    const value = Number(range.value);
+    range.setAttribute('aria-valuetext', t(isMeasurement ? 'body.valueCm' : 'body.valueSigma',
+      { label: label.textContent ?? '', value: isMeasurement ? formatCm(value) : formatFixed(value, 2) }));
   }
 
   private row(latent: LatentInfo): HTMLElement {
@@ -73,20 +107,18 @@ export class LatentControls {
     row.dataset.latent = latent.name;
     const label = document.createElement('label');
     label.htmlFor = id;
-    label.textContent = isMeasurement ? measurementLabel(latent.name) : latent.name.replace(/_/g, ' ');
     const range = document.createElement('input');
     range.type = 'range';
     range.id = id;
     const typed = document.createElement('input');
     typed.type = 'number';
-    typed.setAttribute('aria-label', `${label.textContent} (${isMeasurement ? 'cm' : 'σ'})`);
     const low = latent.mean - SLIDER_SIGMAS * latent.sigma;
     const high = latent.mean + SLIDER_SIGMAS * latent.sigma;
     if (isMeasurement) {
       const a = codeToCentimeters(latent, low);
       const b = codeToCentimeters(latent, high);
-      range.min = formatCm(Math.min(a, b));
-      range.max = formatCm(Math.max(a, b));
+      range.min = inputCm(Math.min(a, b));
+      range.max = inputCm(Math.max(a, b));
       range.step = '0.1';
       typed.step = '0.1';
     } else {
@@ -132,7 +164,7 @@ export class LatentControls {
       row.addEventListener('focusout', () => setTimeout(hide));
       row.addEventListener('pointerleave', hide);
     }
-    this.rows.push({ latent, row, range, typed, shownCode: NaN });
+    this.rows.push({ latent, row, label, range, typed, shownCode: NaN });
     return row;
   }
 
@@ -147,9 +179,10 @@ export class LatentControls {
       const value = latent.kind === 'measurement' && latent.measurement
         ? codeToCentimeters(latent, code)
         : toSigma(latent, code);
-      const text = latent.kind === 'measurement' ? formatCm(value) : value.toFixed(2);
+      const text = latent.kind === 'measurement' ? inputCm(value) : value.toFixed(2);
       if (focused !== range) range.value = text;
       if (focused !== typed) typed.value = text;
+      this.speakValue(row);
       // A field being typed in is written once it is left (the next update sees it unshown).
       row.shownCode = focused === range || focused === typed ? NaN : code;
     }

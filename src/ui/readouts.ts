@@ -1,5 +1,6 @@
 /** The readouts of the mesh now shown: height, the seven measurements, volume, mass and BMI.
  * Mass uses the state's density, so editing the density needs no new decode. */
+import { formatFixed, t } from './i18n';
 import { formatCm, measurementLabel } from './labels';
 
 export interface BodyReadouts {
@@ -33,12 +34,12 @@ function setText(element: HTMLElement, text: string): void {
 
 export function renderReadouts(list: HTMLElement, readouts: BodyReadouts): void {
   const rows: [string, string, string][] = [
-    ['height', 'Height', `${formatCm(readouts.heightCm)} cm`],
+    ['height', measurementLabel('height'), `${formatCm(readouts.heightCm)} cm`],
     ...Object.entries(readouts.measurementsCm).map(([name, cm]): [string, string, string] =>
       [name, measurementLabel(name), `${formatCm(cm)} cm`]),
-    ['volume', 'Volume', `${readouts.volumeL.toFixed(1)} L`],
-    ['mass', `Mass (at ${readouts.densityKgPerM3} kg/m³)`, `${readouts.massKg.toFixed(1)} kg`],
-    ['bmi', 'BMI', `${readouts.bmi.toFixed(1)} kg/m²`],
+    ['volume', t('body.volume'), `${formatFixed(readouts.volumeL, 1)} L`],
+    ['mass', t('body.massAt', { density: formatFixed(readouts.densityKgPerM3, 0) }), `${formatFixed(readouts.massKg, 1)} kg`],
+    ['bmi', t('body.bmi'), `${formatFixed(readouts.bmi, 1)} kg/m²`],
   ];
   // The rows are built once and then only their changed texts are set: every decode updates
   // the readouts, and rebuilding the list each time cost style, layout and paint of the panel.

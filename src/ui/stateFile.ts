@@ -2,6 +2,7 @@
  * model with the same latent names; unknown names are ignored, missing ones take the mean. */
 import type { LatentInfo, Sex } from '../model/bundleTypes';
 import type { BodyState } from './bodyState';
+import { t } from './i18n';
 import type { StateCandidate } from './stateValidation';
 
 export interface StateFile {
@@ -31,12 +32,12 @@ export function parseStateFile(text: string): StateFile {
   try {
     data = JSON.parse(text);
   } catch {
-    throw new Error('the file is not JSON');
+    throw new Error(t('notes.fileNotJson'));
   }
   const file = data as Partial<StateFile>;
-  if (file?.format !== 'tailorme-state') throw new Error('not a TailorMe state file (format)');
-  if (file.sex !== 'female' && file.sex !== 'male') throw new Error('state file: sex must be female or male');
-  if (typeof file.latents !== 'object' || file.latents === null) throw new Error('state file: no latents');
+  if (file?.format !== 'tailorme-state') throw new Error(t('notes.fileFormat'));
+  if (file.sex !== 'female' && file.sex !== 'male') throw new Error(t('notes.fileSex'));
+  if (typeof file.latents !== 'object' || file.latents === null) throw new Error(t('notes.fileNoLatents'));
   return file as StateFile;
 }
 
@@ -47,10 +48,10 @@ export function parseStateFile(text: string): StateFile {
 export function candidateFromStateFile(file: StateFile, latents: readonly LatentInfo[]): { candidate: StateCandidate; notes: string[] } {
   const notes: string[] = [];
   const missing = latents.filter((latent) => !(latent.name in file.latents));
-  if (missing.length === latents.length) throw new Error('state file: none of its latents is one of this model\'s');
+  if (missing.length === latents.length) throw new Error(t('notes.fileForeignLatents'));
   if (missing.length > 0) {
-    notes.push(`The state file has no value for ${missing.length === 1 ? `latent ${missing[0].name}` : `${missing.length} latents`}: ` +
-      `${missing.length === 1 ? 'it takes' : 'they take'} the model's mean`);
+    notes.push(missing.length === 1 ? t('notes.fileMissingOne', { name: missing[0].name })
+      : t('notes.fileMissingMany', { count: missing.length }));
   }
   const code = latents.map((latent) => {
     if (!(latent.name in file.latents)) return latent.mean;

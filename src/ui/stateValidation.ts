@@ -6,6 +6,7 @@
 import type { LatentInfo, Sex } from '../model/bundleTypes';
 import { LATENT_LIMIT_SIGMAS, latentRange } from '../model/latentSpace';
 import { DEFAULT_DENSITY_KG_PER_M3, type BodyState } from './bodyState';
+import { formatFixed, formatNumber, t } from './i18n';
 
 /** Whole-body density lies between that of fat (900 kg/m³) and of fat-free mass (1100 kg/m³),
  * the two compartments of Siri's densitometry: no body is lighter or heavier per litre. */
@@ -32,13 +33,17 @@ const ROUNDING_SIGMAS = 1e-5;
 const formatValue = (value: number): string => {
   if (Number.isNaN(value)) return 'NaN';
   if (!Number.isFinite(value)) return value > 0 ? 'Infinity' : '−Infinity';
-  return Math.abs(value) >= 1e4 || (Math.abs(value) < 1e-3 && value !== 0) ? value.toExponential(2) : String(Number(value.toFixed(3)));
+  if (Math.abs(value) >= 1e4 || (Math.abs(value) < 1e-3 && value !== 0)) {
+    const [mantissa, exponent] = value.toExponential(2).split('e');
+    return `${formatFixed(Number(mantissa), 2)}e${exponent}`;
+  }
+  return formatNumber(value, 3);
 };
 
 /** The latents beyond the model's range, listed for a sentence (at most three named). */
 function listClamped(clamped: { name: string; from: number; to: number }[]): string {
   const named = clamped.slice(0, 3).map((c) => `${c.name} ${formatValue(c.from)} → ${formatValue(c.to)}`).join(', ');
-  return clamped.length > 3 ? `${named} and ${clamped.length - 3} more` : named;
+  return clamped.length > 3 ? t('notes.clampedList', { named, count: clamped.length - 3 }) : named;
 }
 
 /** Checks a density; returns the density to use and a note when it was not usable as given. */
@@ -46,12 +51,11 @@ export function checkDensity(density: number | null, fallback: number, what: str
   const { low, high } = DENSITY_RANGE_KG_PER_M3;
   if (density === null) return { densityKgPerM3: fallback, note: null };
   if (!Number.isFinite(density)) {
-    return { densityKgPerM3: fallback, note: `${what}: the density ${formatValue(density)} is not a number; ${fallback} kg/m³ is used` };
+    return { densityKgPerM3: fallback, note: t('notes.densityNotNumber', { what, value: formatValue(density), fallback: formatValue(fallback) }) };
   }
   if (density < low || density > high) {
     const clamped = Math.min(high, Math.max(low, density));
-    return { densityKgPerM3: clamped, note: `${what}: a density of ${formatValue(density)} kg/m³ is outside the ` +
-      `${low}–${high} kg/m³ of human bodies; ${clamped} kg/m³ is used` };
+    return { densityKgPerM3: clamped, note: t('notes.densityOutside', { what, value: formatValue(density), low, high, clamped: formatValue(clamped) }) };
   }
   return { densityKgPerM3: density, note: null };
 }
@@ -65,14 +69,15 @@ export function checkBodyState(candidate: StateCandidate, latents: readonly Late
   if (density.note) notes.push(density.note);
   const { code } = candidate;
   if (code.length !== latents.length) {
-    notes.unshift(`${what} holds a code of ${code.length} values, the ${candidate.sex} model has ${latents.length}: it was not used`);
+    notes.unshift(t(candidate.sex === 'female' ? 'notes.codeLengthFemale' : 'notes.codeLengthMale',
+      { what, count: code.length, expected: latents.length }));
     return { state: null, notes };
   }
   const unreadable = latents.filter((_, i) => !Number.isFinite(code[i]));
   if (unreadable.length > 0) {
     const first = unreadable[0];
-    notes.unshift(`${what}: latent ${first.name} is ${formatValue(code[first.index])}` +
-      `${unreadable.length > 1 ? ` (and ${unreadable.length - 1} more are not finite)` : ''}, not a number the model can decode: it was not used`);
+    const more = unreadable.length > 1 ? t('notes.unreadableMore', { count: unreadable.length - 1 }) : '';
+    notes.unshift(t('notes.unreadable', { what, name: first.name, value: formatValue(code[first.index]), more }));
     return { state: null, notes };
   }
   const clamped: { name: string; from: number; to: number }[] = [];
@@ -84,8 +89,8 @@ export function checkBodyState(candidate: StateCandidate, latents: readonly Late
     return value;
   });
   if (clamped.length > 0) {
-    notes.unshift(`${what}: ${clamped.length === 1 ? '1 latent lay' : `${clamped.length} latents lay`} outside the model's range ` +
-      `(±${LATENT_LIMIT_SIGMAS} σ of its training bodies) and ${clamped.length === 1 ? 'was' : 'were'} clamped: ${listClamped(clamped)}`);
+    notes.unshift(t(clamped.length === 1 ? 'notes.clampedOne' : 'notes.clampedMany',
+      { what, count: clamped.length, limit: LATENT_LIMIT_SIGMAS, list: listClamped(clamped) }));
   }
   return { state: { sex: candidate.sex, code: checked, densityKgPerM3: density.densityKgPerM3 }, notes };
 }

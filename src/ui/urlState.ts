@@ -4,6 +4,7 @@
  * encode. */
 import type { Sex } from '../model/bundleTypes';
 import type { BodyState } from './bodyState';
+import { t } from './i18n';
 import type { StateCandidate } from './stateValidation';
 
 function toBase64Url(bytes: Uint8Array): string {
@@ -41,16 +42,16 @@ export function readStateHash(hash: string): HashReading {
   const sex = params.get('sex');
   const z = params.get('z');
   if (sex === null && z === null) return { kind: 'empty' };
-  if (sex !== 'female' && sex !== 'male') return { kind: 'broken', problem: `the link names no model (sex=${sex ?? 'missing'})` };
-  if (!z) return { kind: 'broken', problem: 'the link holds no body code (z)' };
+  if (sex !== 'female' && sex !== 'male') return { kind: 'broken', problem: t('notes.linkNoModel', { sex: sex ?? t('notes.linkMissing') }) };
+  if (!z) return { kind: 'broken', problem: t('notes.linkNoCode') };
   let bytes: Uint8Array;
   try {
     bytes = fromBase64Url(z);
   } catch {
-    return { kind: 'broken', problem: 'the link\'s body code is not base64url' };
+    return { kind: 'broken', problem: t('notes.linkNotBase64') };
   }
   if (bytes.byteLength % 4 !== 0) {
-    return { kind: 'broken', problem: `the link's body code is ${bytes.byteLength} bytes, not whole float32 values` };
+    return { kind: 'broken', problem: t('notes.linkBytes', { bytes: bytes.byteLength }) };
   }
   const code = Array.from(new Float32Array(bytes.buffer, 0, bytes.byteLength / 4));
   const densityText = params.get('density');

@@ -4,6 +4,7 @@
 import type { ModelInfo } from '../../model/bundleTypes';
 import { DEFAULT_DENSITY_KG_PER_M3, type BodyState } from '../bodyState';
 import type { AppHub } from '../hub';
+import { t } from '../i18n';
 import { checkBodyState, checkDensity } from '../stateValidation';
 import { encodeStateHash, readStateHash } from '../urlState';
 
@@ -26,15 +27,16 @@ function linkedState(hub: AppHub, info: ModelInfo): BodyState {
   const mean: BodyState = { sex: info.sex, code: info.mean_code.slice(), densityKgPerM3: defaultDensity };
   const reading = readStateHash(location.hash);
   if (reading.kind === 'empty') return mean;
-  const instead = `the mean ${info.sex} body is shown instead`;
+  const instead = t(info.sex === 'female' ? 'notes.meanFemaleInstead' : 'notes.meanMaleInstead');
   if (reading.kind === 'broken') {
-    hub.notice([`The link could not be read (${reading.problem}): ${instead}.`]);
+    hub.notice([t('notes.linkUnreadable', { problem: reading.problem, instead })]);
     return mean;
   }
-  const checked = checkBodyState(reading.candidate, info.latents, 'The link', defaultDensity);
+  const what = t('notes.whatLink');
+  const checked = checkBodyState(reading.candidate, info.latents, what, defaultDensity);
   if (!checked.state) {
-    hub.notice([...checked.notes.map((note, i) => (i === 0 ? `${note}; ${instead}` : note))]);
-    return { ...mean, densityKgPerM3: checkDensity(reading.candidate.densityKgPerM3, defaultDensity, 'The link').densityKgPerM3 };
+    hub.notice([...checked.notes.map((note, i) => (i === 0 ? t('notes.noteInstead', { note, instead }) : note))]);
+    return { ...mean, densityKgPerM3: checkDensity(reading.candidate.densityKgPerM3, defaultDensity, what).densityKgPerM3 };
   }
   hub.notice(checked.notes);
   return checked.state;
@@ -44,9 +46,9 @@ function followLink(hub: AppHub): void {
   const reading = readStateHash(location.hash);
   if (reading.kind === 'empty') return;
   if (reading.kind === 'broken') {
-    hub.notice([`The link could not be read (${reading.problem}): the body shown is unchanged.`]);
+    hub.notice([t('notes.linkUnreadableUnchanged', { problem: reading.problem })]);
     return;
   }
-  hub.applyOutsideState(reading.candidate.sex, (latents) => checkBodyState(reading.candidate, latents, 'The link',
+  hub.applyOutsideState(reading.candidate.sex, (latents) => checkBodyState(reading.candidate, latents, t('notes.whatLink'),
     hub.store.state.densityKgPerM3), []);
 }

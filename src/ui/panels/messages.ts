@@ -1,6 +1,7 @@
 /** What the page says about itself: the notice line (what was refused or clamped), the error
  * banner, and the loading line over the view. */
 import type { AppHub } from '../hub';
+import { onLanguageChange, t } from '../i18n';
 import { part } from './dom';
 
 /** Notes as sentences (each ends with a full stop); none hides the line. */
@@ -24,9 +25,17 @@ export function mountErrorBanner(hub: AppHub, root: HTMLElement): void {
 }
 
 export function mountLoading(hub: AppHub, root: HTMLElement): void {
+  // The line names the model loading (or the failure), so the page's generic text gives way.
+  delete root.dataset.i18n;
+  let words = 'page.loadingModel';
+  const say = (key: string): void => {
+    words = key;
+    root.textContent = t(key);
+  };
+  onLanguageChange(() => say(words));
   hub.signals.modelLoading.add((sex) => {
     root.hidden = false;
-    root.textContent = `Loading the ${sex} body model…`;
+    say(sex === 'female' ? 'page.loadingFemale' : 'page.loadingMale');
   });
   const hide = (): void => {
     if (!root.hidden) root.hidden = true; // set once: setting it again costs a style pass per decode
@@ -34,6 +43,6 @@ export function mountLoading(hub: AppHub, root: HTMLElement): void {
   hub.signals.layersDrawn.add(hide);
   hub.signals.bodyShown.add(hide);
   hub.signals.error.add(() => {
-    if (hub.modelPending) root.textContent = 'The body model could not be loaded.';
+    if (hub.modelPending) say('page.loadFailed');
   });
 }

@@ -3,6 +3,7 @@
  * code from inside the app. */
 import { sampleCode, seededUniform, type LatentGroup } from '../../model/latentSpace';
 import type { AppHub } from '../hub';
+import { t } from '../i18n';
 import { part } from './dom';
 
 export function mountRandomBody(hub: AppHub, root: HTMLElement): void {
@@ -13,6 +14,6 @@ export function mountRandomBody(hub: AppHub, root: HTMLElement): void {
     const latents = group.value as LatentGroup;
     const seed = crypto.getRandomValues(new Uint32Array(1))[0];
     hub.setCheckedCode(sampleCode(hub.latents(), hub.store.state.code, sigmas, latents, seededUniform(seed),
-      hub.loadedModel?.sampler ?? null), 'The random body');
+      hub.loadedModel?.sampler ?? null), t('notes.whatRandom'));
   });
 }

@@ -1,6 +1,7 @@
 /** "Measured on the mesh": the readouts of the body shown, and the density its mass uses (a
  * density is body state: an undo step, in the link; one outside human bodies is refused). */
 import type { AppHub } from '../hub';
+import { onLanguageChange, t } from '../i18n';
 import { renderReadouts } from '../readouts';
 import { DENSITY_RANGE_KG_PER_M3 } from '../stateValidation';
 import { part } from './dom';
@@ -8,6 +9,9 @@ import { part } from './dom';
 export function mountReadouts(hub: AppHub, root: HTMLElement): void {
   const list = part(root, '#readouts');
   hub.signals.readoutsShown.add((readouts) => renderReadouts(list, readouts));
+  onLanguageChange(() => {
+    if (hub.shown.readouts) renderReadouts(list, hub.shown.readouts);
+  });
 
   const density = part<HTMLInputElement>(root, '#density');
   hub.store.subscribe((state) => {
@@ -18,7 +22,8 @@ export function mountReadouts(hub: AppHub, root: HTMLElement): void {
     const { low, high } = DENSITY_RANGE_KG_PER_M3;
     if (density.value !== '' && Number.isFinite(value) && value >= low && value <= high) hub.store.setDensity(value);
     else {
-      hub.notice([`A density of ${density.value || 'nothing'} kg/m³ was not used: human bodies lie between ${low} and ${high} kg/m³`]);
+      hub.notice([density.value === '' ? t('body.densityEmpty', { low, high })
+        : t('body.densityRefused', { value: density.value, low, high })]);
       density.value = String(hub.store.state.densityKgPerM3);
     }
   });

@@ -4,17 +4,18 @@
 import type { FitSummary, PersonBody } from '../../fit/scanSessionProtocol';
 import type { FitQuality } from '../fitQuality';
 import { heatmapColors, legendMaxMm, rampCss } from '../heatmap';
-import { element } from './dom';
+import { formatCount, formatFixed, formatNumber, onLanguageChange, t } from '../i18n';
+import { element, translated, translatedAttribute } from './dom';
 import { ScanCompareView } from './scanCompareView';
 
 export type Display = 'edited' | 'scan' | 'overlay' | 'heatmap';
 
 const DISPLAYS: readonly (readonly [Display, string])[] = [
-  ['edited', 'Edited person'], ['scan', 'Original scan'], ['overlay', 'Overlay'], ['heatmap', 'Displacement heatmap'],
+  ['edited', 'scan.displayEdited'], ['scan', 'scan.displayScan'], ['overlay', 'scan.displayOverlay'], ['heatmap', 'scan.displayHeatmap'],
 ];
 
-const STOP_REASONS: Record<FitSummary['stopReason'], string> = { converged: 'converged', diverged: 'stopped: loss rose',
-  'max-steps': 'step limit', cancelled: 'cancelled, best so far kept' };
+const STOP_REASONS: Record<FitSummary['stopReason'], string> = { converged: 'scan.stopConverged', diverged: 'scan.stopDiverged',
+  'max-steps': 'scan.stopMaxSteps', cancelled: 'scan.stopCancelled' };
 
 /** Optional view support of the host: the original scan drawn over the body, and skin colours. */
 export interface ComparisonHost {
@@ -27,16 +28,23 @@ export class ScanFitView {
   private readonly quality = element('p', { className: 'scan-quality', role: 'status', hidden: true });
   private readonly displayGroup = element('fieldset', { className: 'scan-display', hidden: true });
   private readonly legend = element('div', { className: 'scan-legend', hidden: true });
-  private readonly compareBox = element('div', { className: 'scan-compare', hidden: true, ariaLabel: 'Scan comparison view' });
+  private readonly compareBox = translatedAttribute(element('div', { className: 'scan-compare', hidden: true }), 'aria-label', 'scan.compareView');
   private compareView: ScanCompareView | null = null;
+  /** What is shown, kept so that a switch of language rewrites it. */
+  private shownFit: { fit: FitSummary; describe: () => FitQuality } | null = null;
+  private shownPerson: { person: PersonBody; display: Display } | null = null;
 
   constructor(private readonly host: ComparisonHost, onDisplay: (display: Display) => void) {
-    for (const [value, label] of DISPLAYS) {
+    for (const [value, key] of DISPLAYS) {
       const input = element('input', { type: 'radio', name: 'scan-display', value, checked: value === 'edited' });
       input.addEventListener('change', () => onDisplay(value));
-      this.displayGroup.append(element('label', {}, input, ` ${label}`));
+      this.displayGroup.append(element('label', {}, input, ' ', translated('span', key)));
     }
-    this.displayGroup.prepend(element('legend', { textContent: 'Show' }));
+    this.displayGroup.prepend(translated('legend', 'scan.show'));
+    onLanguageChange(() => {
+      if (this.shownFit && !this.result.hidden) this.writeFit(this.shownFit.fit, this.shownFit.describe());
+      if (this.shownPerson && !this.legend.hidden) this.writeLegend(this.shownPerson.person, this.shownPerson.display);
+    });
   }
 
   /** The view's elements, in page order. */
@@ -44,16 +52,23 @@ export class ScanFitView {
     return [this.result, this.quality, this.displayGroup, this.compareBox, this.legend];
   }
 
-  /** A fit's figures and its quality in words; the display choice appears with them. */
-  showFit(fit: FitSummary, words: FitQuality): void {
+  /** A fit's figures and its quality in words (`describe` words them in the page's language);
+   * the display choice appears with them. */
+  showFit(fit: FitSummary, describe: () => FitQuality): void {
+    this.shownFit = { fit, describe };
+    this.writeFit(fit, describe());
+    this.displayGroup.hidden = false;
+  }
+
+  private writeFit(fit: FitSummary, words: FitQuality): void {
     this.result.hidden = false;
-    this.result.textContent = `Skin error (mean absolute, Eq. 10): ${fit.maeMm.toFixed(2)} mm ` +
-      `(start ${fit.startMaeMm.toFixed(2)} mm${Number.isFinite(fit.encoderMaeMm) ? `, encoder ${fit.encoderMaeMm.toFixed(2)} mm` : ''}) · ${fit.steps} steps, ${STOP_REASONS[fit.stopReason]} · ${(fit.fitMs / 1000).toFixed(1)} s`;
+    this.result.textContent = t('scan.result', { mae: formatFixed(fit.maeMm, 2), start: formatFixed(fit.startMaeMm, 2),
+      encoder: Number.isFinite(fit.encoderMaeMm) ? t('scan.resultEncoder', { mm: formatFixed(fit.encoderMaeMm, 2) }) : '',
+      steps: formatCount(fit.steps), reason: t(STOP_REASONS[fit.stopReason]), seconds: formatFixed(fit.fitMs / 1000, 1) });
     this.result.dataset.maeMm = fit.maeMm.toFixed(3);
     this.quality.textContent = words.text;
     this.quality.dataset.level = words.level;
     this.quality.hidden = false;
-    this.displayGroup.hidden = false;
   }
 
   /** The legend and comparison of a person shown (`faces`: the model's, for the comparison view). */
@@ -62,16 +77,24 @@ export class ScanFitView {
     const max = legendMaxMm(person.displacementMm);
     const colors = heat ? heatmapColors(person.displacementMm, max) : null;
     this.showComparison(person, display, colors, faces);
+    this.shownPerson = { person, display };
+    this.writeLegend(person, display);
+  }
+
+  private writeLegend(person: PersonBody, display: Display): void {
+    const heat = display === 'heatmap';
+    const max = legendMaxMm(person.displacementMm);
     let sum = 0;
     for (let i = 0; i < person.displacementMm.length; i++) sum += person.displacementMm[i];
     const mean = sum / person.displacementMm.length;
     this.legend.hidden = false;
     this.legend.replaceChildren(
-      element('span', { textContent: `Displacement from the scan: mean ${mean.toFixed(1)} mm` }),
+      element('span', { textContent: t('scan.displacementMean', { mm: formatFixed(mean, 1) }) }),
       ...(heat ? [element('div', { className: 'scan-legend-bar' }), element('div', { className: 'scan-legend-labels' },
-        element('span', { textContent: '0 mm' }), element('span', { textContent: `${max / 2} mm` }), element('span', { textContent: `${max} mm` }))] : []),
+        ...[0, max / 2, max].map((mm) => element('span', { textContent: t('scan.millimetres', { value: formatNumber(mm, 2) }) })))] : []),
       element('span', { className: 'note', textContent: person.wrapCollisions
-        ? `Collisions: ${person.wrapCollisions.tooClose} wrap vertices within 2.5 mm of the skin, ${person.wrapCollisions.outside} left outside · post-processing ${person.postprocessMs.toFixed(0)} ms`
+        ? t('scan.collisions', { tooClose: formatCount(person.wrapCollisions.tooClose), outside: formatCount(person.wrapCollisions.outside),
+          ms: formatNumber(person.postprocessMs, 0) })
         : '' }));
     const bar = this.legend.querySelector<HTMLElement>('.scan-legend-bar');
     if (bar) bar.style.background = rampCss();

@@ -7,7 +7,7 @@ import type { LatentInfo, Sex } from '../../model/bundleTypes';
 import type { DecodedBody } from '../../model/protocol';
 import { ScanClient } from '../../scan/scanClient';
 import { ScanError } from '../../scan/scanError';
-import { describeUnits, type ImportedScan } from '../../scan/importScan';
+import type { ImportedScan } from '../../scan/importScan';
 import { parseExampleList, type ExampleScan } from '../../scan/examples';
 import type { ScanSessionClient } from '../../fit/scanSessionClient';
 import { ScanAuditClient } from '../../fit/scanAuditClient';
@@ -17,7 +17,8 @@ import { sampleCode, seededUniform, type CodeSampler } from '../../model/latentS
 import { describeFitQuality } from '../fitQuality';
 import type { ScanFitReport, ScanTestHook } from '../testHook';
 import type { AppHub } from '../hub';
-import { element } from './dom';
+import { formatCount, formatFixed, onLanguageChange, t } from '../i18n';
+import { element, translated, translatedAttribute } from './dom';
 import { ScanFitView, type ComparisonHost, type Display } from './scanFitView';
 import './scanPanel.css';
 
@@ -39,14 +40,23 @@ export interface ScanPanelHost extends ComparisonHost {
 }
 
 const STEP_LABELS: Record<keyof PostprocessSteps, string> = {
-  symmetrize: 'Symmetrize face', smooth: 'Smooth skin (one step)', stitchHead: 'Keep the scan\'s head', pushOut: 'Resolve collisions',
+  symmetrize: 'scan.stepSymmetrize', smooth: 'scan.stepSmooth', stitchHead: 'scan.stepStitchHead', pushOut: 'scan.stepPushOut',
 };
+
+const UNIT_NAMES: Record<ImportedScan['unit'], string> = { m: 'scan.unitsM', cm: 'scan.unitsCm', mm: 'scan.unitsMm' };
+
+/** How a scan was read (its units, height, mirroring and placing) in the page's language. */
+function describeReading(scan: ImportedScan): string {
+  const placed = scan.turnedDegrees < 0.5 && scan.movedM < 0.005 ? t('scan.inFrame')
+    : t('scan.aligned', { degrees: formatFixed(scan.turnedDegrees, 1), cm: formatFixed(scan.movedM * 100, 1) });
+  return t('scan.readAs', { unit: t(UNIT_NAMES[scan.unit]), height: formatFixed(scan.heightM * 100, 1),
+    mirrored: scan.mirrored ? t('scan.mirroredBack') : '', placed });
+}
 
 /** A fit whose model was switched while it ran. */
 class StaleFit extends Error {
-  constructor(name: string, sex: Sex, now: Sex) {
-    super(`The fit of ${name} was stopped and dropped: the model was switched from ${sex} to ${now} while it ran. ` +
-      `Fit the scan again with the ${now} model if that is the scan's.`);
+  constructor(readonly file: string, sex: Sex) {
+    super(t(sex === 'female' ? 'scan.staleFemaleToMale' : 'scan.staleMaleToFemale', { name: file }));
   }
 }
 
@@ -55,12 +65,15 @@ export class ScanPanel {
   private readonly status = element('p', { className: 'scan-status', role: 'status' });
   private readonly errorLine = element('p', { className: 'scan-error', role: 'alert', hidden: true });
   private readonly progress = element('progress', { max: 100, value: 0, hidden: true });
-  private readonly cancel = element('button', { type: 'button', textContent: 'Cancel', hidden: true });
+  private readonly cancel = translated('button', 'scan.cancel', { type: 'button', hidden: true });
   private readonly fitView: ScanFitView;
   private faces: Uint32Array | null = null;
-  private readonly leave = element('button', { type: 'button', textContent: 'Leave scan mode', hidden: true });
-  private readonly examplesSelect = element('select', { ariaLabel: 'Example scan' });
-  private readonly exampleButton = element('button', { type: 'button', textContent: 'Try an example', disabled: true });
+  private readonly leave = translated('button', 'scan.leave', { type: 'button', hidden: true });
+  private readonly examplesSelect = translatedAttribute(element('select'), 'aria-label', 'scan.exampleScan');
+  private readonly exampleButton = translated('button', 'scan.tryExample', { type: 'button', disabled: true });
+  /** The status and error lines' words, kept so that a switch of language rewrites them. */
+  private statusWords: () => string = () => '';
+  private errorWords: () => string = () => '';
   private readonly fileInput = element('input', { type: 'file', accept: '.obj,.ply,model/obj,application/octet-stream' });
   private scanClient: ScanClient | null = null;
   private session: ScanSessionClient | null = null;
@@ -87,6 +100,11 @@ export class ScanPanel {
     this.fitView = new ScanFitView(host, (display) => this.setDisplay(display));
     this.build();
     void this.loadExamples();
+    onLanguageChange(() => {
+      this.status.textContent = this.statusWords();
+      if (!this.errorLine.hidden) this.errorLine.textContent = this.errorWords();
+      this.writeExamples();
+    });
   }
 
   /** Scan mode: a fit exists for the model now loaded, so decodes become the edited person. */
@@ -103,7 +121,7 @@ export class ScanPanel {
   modelChanging(): void {
     this.modelEpoch++;
     if (this.busy) this.session?.cancelFit();
-    if (this.fittedCode) this.endScanMode('Scan mode ended: the model was switched; fit the scan again with this model.', false);
+    if (this.fittedCode) this.endScanMode(() => t('scan.endedSwitched'), false);
   }
 
   /** Called with every decoded body; returns true when the panel shows the person instead. */
@@ -115,9 +133,14 @@ export class ScanPanel {
   }
 
   private build(): void {
-    const drop = element('div', { className: 'scan-drop', tabIndex: 0, ariaLabel: 'Drop a scan file here' },
-      element('span', { textContent: 'Drop a registered scan (OBJ or PLY, 13,348 vertices) here, or ' }),
-      element('label', { className: 'file-button' }, 'choose a file', this.fileInput));
+    const dropText = element('span');
+    const writeDropText = (): void => {
+      dropText.textContent = t('scan.dropText', { count: formatCount(13_348) });
+    };
+    writeDropText();
+    onLanguageChange(writeDropText);
+    const drop = translatedAttribute(element('div', { className: 'scan-drop', tabIndex: 0 }, dropText,
+      element('label', { className: 'file-button' }, translated('span', 'scan.chooseFile'), this.fileInput)), 'aria-label', 'scan.dropLabel');
     drop.addEventListener('dragover', (event) => {
       event.preventDefault();
       drop.classList.add('over');
@@ -141,18 +164,18 @@ export class ScanPanel {
     this.cancel.addEventListener('click', () => this.session?.cancelFit());
     this.leave.addEventListener('click', () => this.leaveScanMode());
 
-    const stepsGroup = element('fieldset', { className: 'scan-steps' }, element('legend', { textContent: 'Post-processing' }));
+    const stepsGroup = element('fieldset', { className: 'scan-steps' }, translated('legend', 'scan.postprocessing'));
     for (const key of Object.keys(STEP_LABELS) as (keyof PostprocessSteps)[]) {
       const input = element('input', { type: 'checkbox', checked: this.steps[key], id: `scan-step-${key}` });
       input.addEventListener('change', () => {
         this.steps = { ...this.steps, [key]: input.checked };
         this.refresh();
       });
-      stepsGroup.append(element('label', {}, input, ` ${STEP_LABELS[key]}`));
+      stepsGroup.append(element('label', {}, input, ' ', translated('span', STEP_LABELS[key])));
     }
     this.root.append(
-      element('h2', { textContent: 'Fit a scan' }),
-      element('p', { className: 'note', textContent: 'The scan is read, fitted and edited on this device; nothing is uploaded.' }),
+      translated('h2', 'scan.heading'),
+      translated('p', 'scan.privacy', { className: 'note' }),
       drop,
       element('div', { className: 'scan-examples' }, this.examplesSelect, this.exampleButton),
       this.status, this.errorLine,
@@ -168,27 +191,46 @@ export class ScanPanel {
     } catch {
       this.examples = [];
     }
-    this.examplesSelect.replaceChildren(...this.examples.map((e, i) =>
-      element('option', { value: String(i), textContent: `${e.label}${e.sex ? ` (${e.sex}${e.units ? `, ${e.units}` : ''})` : ''}` })));
     this.exampleButton.disabled = this.examples.length === 0;
-    if (this.examples.length === 0) this.examplesSelect.append(element('option', { textContent: 'no examples available' }));
+    this.writeExamples();
+  }
+
+  /** The example list in the page's language (the choice made is kept). */
+  private writeExamples(): void {
+    const chosen = this.examplesSelect.value;
+    const text = ({ label, sex, units }: ExampleScan): string => {
+      if (!sex) return label;
+      const female = sex === 'female';
+      return units ? t(female ? 'scan.exampleFemaleUnits' : 'scan.exampleMaleUnits', { label, units })
+        : t(female ? 'scan.exampleFemale' : 'scan.exampleMale', { label });
+    };
+    this.examplesSelect.replaceChildren(...this.examples.map((e, i) => element('option', { value: String(i), textContent: text(e) })));
+    if (this.examples.length === 0) this.examplesSelect.append(element('option', { textContent: t('scan.noExamples') }));
+    else if (chosen) this.examplesSelect.value = chosen;
   }
 
   private async loadExample(example: ExampleScan): Promise<void> {
     if (example.sex && example.sex !== this.host.sex()) {
-      this.showError(`${example.label} is a ${example.sex} scan: switch to the ${example.sex} model first`);
+      const { label } = example;
+      this.showError(() => t(example.sex === 'female' ? 'scan.exampleWrongFemale' : 'scan.exampleWrongMale', { label }));
       return;
     }
     await this.loadFile(example.file, async () => {
       const response = await fetch(`${this.host.modelsUrl}../examples/${example.file}`, { cache: 'no-cache' });
-      if (!response.ok) throw new ScanError('empty', `example ${example.file} is missing (HTTP ${response.status})`);
+      if (!response.ok) throw new ScanError('empty', t('scan.exampleMissing', { file: example.file, status: String(response.status) }));
       return response.arrayBuffer();
     });
   }
 
-  private showError(message: string): void {
-    this.errorLine.textContent = message;
+  private showError(words: () => string): void {
+    this.errorWords = words;
+    this.errorLine.textContent = words();
     this.errorLine.hidden = false;
+  }
+
+  private setStatus(words: () => string): void {
+    this.statusWords = words;
+    this.status.textContent = words();
   }
 
   private setBusy(busy: boolean, name = ''): void {
@@ -203,7 +245,8 @@ export class ScanPanel {
   /** Read → parse (worker) → fit (worker) → show. Any refusal leaves the body as it was. */
   private async loadFile(name: string, read: () => Promise<ArrayBuffer>): Promise<void> {
     if (this.busy) {
-      this.showError(`${name} was not read: ${this.busyName} is being fitted. Wait for it or cancel it, then choose the file again.`);
+      const busy = this.busyName;
+      this.showError(() => t('scan.busy', { name, busy }));
       return;
     }
     this.errorLine.hidden = true;
@@ -212,10 +255,10 @@ export class ScanPanel {
     const sex = this.host.sex();
     const epoch = this.modelEpoch;
     const stillCurrent = (): void => {
-      if (epoch !== this.modelEpoch) throw new StaleFit(name, sex, this.host.sex());
+      if (epoch !== this.modelEpoch) throw new StaleFit(name, sex);
     };
     try {
-      this.status.textContent = `Reading ${name}…`;
+      this.setStatus(() => t('scan.reading', { name }));
       if (!this.session) {
         this.session = this.host.scanSession();
         this.session.editDecodes({ ask: (code) => this.personAsk(code), shown: (person, latest) => {
@@ -231,18 +274,25 @@ export class ScanPanel {
       const { scan } = await this.scanClient.import(name, bytes, ready.meanSkin, ready.faces);
       const importMs = performance.now() - loadedAt;
       stillCurrent();
-      this.status.textContent = `${name}: ${describeUnits(scan)}. Fitting…`;
+      this.setStatus(() => t('scan.fitting', { name, units: describeReading(scan) }));
       const fit = await this.fit(scan, sex, stillCurrent);
       this.lastFitReport = { file: name, importMs, fit, toPersonMs: performance.now() - loadedAt };
     } catch (error) {
       if (error instanceof StaleFit) {
-        this.showError(error.message);
-        this.status.textContent = '';
+        const { file } = error;
+        this.showError(() => new StaleFit(file, sex).message);
+        this.setStatus(() => '');
         return;
       }
-      this.showError(error instanceof ScanError ? `Cannot use ${name}: ${error.message}`
-        : `Cannot fit ${name}: ${error instanceof Error ? error.message : String(error)}`);
-      this.status.textContent = this.active ? 'Still showing the previous scan.' : '';
+      // A scan's refusal is worded where it is found (the scan worker, in English): the
+      // reason's own words come from the catalog, the details as the worker gave them.
+      const message = error instanceof Error ? error.message : String(error);
+      if (error instanceof ScanError) {
+        const { reason } = error;
+        this.showError(() => t('scan.cannotUse', { name, message, reason: t(`scan.reason.${reason}`) }));
+      } else this.showError(() => t('scan.cannotFit', { name, message }));
+      const active = this.active;
+      this.setStatus(() => (active ? t('scan.stillPrevious') : ''));
     } finally {
       this.setBusy(false);
     }
@@ -254,7 +304,7 @@ export class ScanPanel {
     const { fit, person } = await session.fit(scan.skin, this.steps, (step, maxSteps, lossMm) => {
       this.progress.max = maxSteps;
       this.progress.value = step;
-      this.status.textContent = `${scan.name}: ${describeUnits(scan)}. Fitting… step ${step}, skin error ${lossMm.toFixed(2)} mm`;
+      this.setStatus(() => t('scan.fittingStep', { name: scan.name, units: describeReading(scan), step: formatCount(step), mm: formatFixed(lossMm, 2) }));
     });
     // A fit that ended after a model switch is of the other model's code: dropped, not drawn.
     stillCurrent();
@@ -262,8 +312,10 @@ export class ScanPanel {
     this.fitSex = sex;
     this.personDecoded = false;
     this.lastPerson = person;
-    this.status.textContent = [`${scan.name}: ${describeUnits(scan)}.`, ...scan.notes].join(' ');
-    this.fitView.showFit(fit, describeFitQuality({ maeMm: fit.maeMm, code: fit.code, latents: this.host.latents(), sex, heightM: scan.heightM }));
+    // The scan's notes (mirrored, faces ignored) are worded by the scan worker, in English.
+    this.setStatus(() => [t('scan.fitted', { name: scan.name, units: describeReading(scan) }), ...scan.notes].join(' '));
+    const latents = this.host.latents();
+    this.fitView.showFit(fit, () => describeFitQuality({ maeMm: fit.maeMm, code: fit.code, latents, sex, heightM: scan.heightM }));
     this.leave.hidden = false;
     this.host.show(person, true);
     this.updateExtras(person);
@@ -358,19 +410,19 @@ export class ScanPanel {
   }
 
   private leaveScanMode(): void {
-    this.endScanMode('Scan mode ended; the model body is shown.', true);
+    this.endScanMode(() => t('scan.ended'), true);
   }
 
   /** Back to model bodies; `release` asks the host to show the current code's own body (not
    * when the host is about to load another model anyway). */
-  private endScanMode(status: string, release: boolean): void {
+  private endScanMode(status: () => string, release: boolean): void {
     this.fittedCode = null;
     this.fitSex = null;
     this.lastPerson = null;
     this.personDecoded = false;
     this.fitView.hide();
     this.leave.hidden = true;
-    this.status.textContent = status;
+    this.setStatus(status);
     if (release) this.host.release();
   }
 }
@@ -380,7 +432,7 @@ export class ScanPanel {
 export function mountScanPanel(hub: AppHub, container: HTMLElement): ScanPanel {
   const panel = new ScanPanel({ modelsUrl: hub.modelsUrl, scanSession: () => hub.model.scanSession(), sex: () => hub.store.state.sex, code: () => hub.store.state.code,
     latents: () => hub.latents(), sampler: () => hub.loadedModel?.sampler ?? null,
-    setCode: (code) => hub.setCheckedCode(code, 'The fitted body'), release: () => hub.model.decode(hub.store.state.code),
+    setCode: (code) => hub.setCheckedCode(code, t('notes.whatFit')), release: () => hub.model.decode(hub.store.state.code),
     show: (person, latest) => hub.shown.showPerson(person, latest) });
   panel.mount(container);
   hub.scan = panel;

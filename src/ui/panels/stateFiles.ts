@@ -2,6 +2,7 @@
  * leaves the body shown; one that is read goes through the same check as a link. */
 import { downloadFile } from '../../io/download';
 import type { AppHub } from '../hub';
+import { t } from '../i18n';
 import { candidateFromStateFile, parseStateFile, toStateFile } from '../stateFile';
 import { checkBodyState } from '../stateValidation';
 import { part } from './dom';
@@ -24,11 +25,11 @@ function loadState(hub: AppHub, text: string): void {
   try {
     const file = parseStateFile(text);
     const info = hub.infos[file.sex];
-    if (!info) throw new Error(`the ${file.sex} model is not available`);
+    if (!info) throw new Error(t(file.sex === 'female' ? 'notes.femaleUnavailable' : 'notes.maleUnavailable'));
     const { candidate, notes } = candidateFromStateFile(file, info.latents);
     hub.applyOutsideState(file.sex, (latents) => checkBodyState(candidate, latents, 'The state file',
       hub.store.state.densityKgPerM3), notes);
   } catch (error) {
-    hub.notice([`The state file was not used (${error instanceof Error ? error.message : String(error)}): the body shown is unchanged`]);
+    hub.notice([t('notes.fileRefused', { problem: error instanceof Error ? error.message : String(error) })]);
   }
 }

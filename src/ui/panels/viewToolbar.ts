@@ -3,6 +3,7 @@
  * they take no undo step and are not in the link. */
 import type { ViewDirection } from '../../view/bodyView';
 import type { AppHub } from '../hub';
+import { formatCount, formatFixed, formatNumber, onLanguageChange, t } from '../i18n';
 import type { CollisionStatus } from '../signals';
 import { part } from './dom';
 
@@ -28,8 +29,13 @@ export function mountViewToolbar(hub: AppHub, root: HTMLElement): void {
   });
   hub.viewOptions.resolveCollisions = resolve.checked;
   layers();
+  let last: CollisionStatus | null = null;
   hub.signals.collisionStep.add((step) => {
+    last = step;
     status.textContent = describeCollisionStep(step, resolve.checked);
+  });
+  onLanguageChange(() => {
+    if (last) status.textContent = describeCollisionStep(last, resolve.checked);
   });
 }
 
@@ -38,9 +44,11 @@ function mountOpacity(hub: AppHub, root: HTMLElement): void {
   const value = part(root, '#opacity-value');
   const setOpacity = (to: number): void => {
     opacity.value = String(to);
-    value.textContent = to.toFixed(2);
+    value.textContent = formatFixed(to, 2);
+    opacity.setAttribute('aria-valuetext', t('page.opacityValueText', { value: formatFixed(to, 2) }));
     hub.view.setSkinOpacity(to);
   };
+  onLanguageChange(() => setOpacity(Number(opacity.value)));
   opacity.addEventListener('input', () => setOpacity(Number(opacity.value)));
   root.querySelectorAll<HTMLButtonElement>('[data-opacity]').forEach((button) =>
     button.addEventListener('click', () => setOpacity(Number(button.dataset.opacity))));
@@ -50,7 +58,7 @@ function mountOpacity(hub: AppHub, root: HTMLElement): void {
 /** Beside the switch: nothing when it is off (or a scan's person is shown). */
 function describeCollisionStep({ settled, modelView, failure }: CollisionStatus, switchedOn: boolean): string {
   if (!modelView || !switchedOn) return '';
-  if (failure) return `collision step failed for this body (${failure}); the decoded skin is shown`;
-  if (settled) return `skin moved at ${settled.skinVerticesMoved.toLocaleString('en')} vertices, by up to ${settled.skinMaxMoveMm.toFixed(0)} mm`;
-  return 'skin clear of the skeleton';
+  if (failure) return t('page.collisionFailed', { failure });
+  if (settled) return t('page.collisionMoved', { count: formatCount(settled.skinVerticesMoved), mm: formatNumber(settled.skinMaxMoveMm, 0) });
+  return t('page.collisionClear');
 }
