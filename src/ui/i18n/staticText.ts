@@ -2,7 +2,7 @@
  * that string as its text, `data-i18n-attr="aria-label:area.key;title:area.key2"` sets the
  * attributes, and `data-i18n-value` fills a `{value}` placeholder with a number in the
  * language's convention. Applied at start and after every switch of language. */
-import { t } from './index';
+import { formatNumber, t } from './index';
 
 export function applyStaticText(root: ParentNode = document): void {
   root.querySelectorAll<HTMLElement>('[data-i18n]').forEach((element) => {
@@ -17,7 +17,9 @@ export function applyStaticText(root: ParentNode = document): void {
   });
 }
 
-const params = (element: HTMLElement): Record<string, number> => {
-  const value = element.dataset.i18nValue;
-  return value === undefined ? {} : { value: Number(value) };
-};
+const params = (element: HTMLElement): Record<string, string> => staticTextParams(element.dataset.i18nValue);
+
+/** The placeholders of a `data-i18n-value` (a number, written in the language's convention). */
+export function staticTextParams(value: string | undefined): Record<string, string> {
+  return value === undefined ? {} : { value: formatNumber(Number(value), 3) };
+}

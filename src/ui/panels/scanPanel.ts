@@ -6,7 +6,7 @@
 import type { LatentInfo, Sex } from '../../model/bundleTypes';
 import type { DecodedBody } from '../../model/protocol';
 import { ScanClient } from '../../scan/scanClient';
-import { ScanError } from '../../scan/scanError';
+import { ScanError, type ScanErrorReason } from '../../scan/scanError';
 import type { ImportedScan } from '../../scan/importScan';
 import { parseExampleList, type ExampleScan } from '../../scan/examples';
 import type { ScanSessionClient } from '../../fit/scanSessionClient';
@@ -41,6 +41,14 @@ export interface ScanPanelHost extends ComparisonHost {
 
 const STEP_LABELS: Record<keyof PostprocessSteps, string> = {
   symmetrize: 'scan.stepSymmetrize', smooth: 'scan.stepSmooth', stitchHead: 'scan.stepStitchHead', pushOut: 'scan.stepPushOut',
+};
+
+/** Each reason a scan is refused for, in the catalog's words (the details stay the scan worker's). */
+const REFUSALS: Record<ScanErrorReason, string> = {
+  'too-large': 'scan.reason.too-large', empty: 'scan.reason.empty', 'binary-garbage': 'scan.reason.binary-garbage',
+  'text-encoding': 'scan.reason.text-encoding', 'unknown-format': 'scan.reason.unknown-format', malformed: 'scan.reason.malformed',
+  truncated: 'scan.reason.truncated', 'vertex-count': 'scan.reason.vertex-count', 'vertex-order': 'scan.reason.vertex-order',
+  'face-index': 'scan.reason.face-index', 'non-finite': 'scan.reason.non-finite', 'implausible-size': 'scan.reason.implausible-size',
 };
 
 const UNIT_NAMES: Record<ImportedScan['unit'], string> = { m: 'scan.unitsM', cm: 'scan.unitsCm', mm: 'scan.unitsMm' };
@@ -289,7 +297,7 @@ export class ScanPanel {
       const message = error instanceof Error ? error.message : String(error);
       if (error instanceof ScanError) {
         const { reason } = error;
-        this.showError(() => t('scan.cannotUse', { name, message, reason: t(`scan.reason.${reason}`) }));
+        this.showError(() => t('scan.cannotUse', { name, message, reason: t(REFUSALS[reason]) }));
       } else this.showError(() => t('scan.cannotFit', { name, message }));
       const active = this.active;
       this.setStatus(() => (active ? t('scan.stillPrevious') : ''));
