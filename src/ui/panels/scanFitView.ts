@@ -28,7 +28,7 @@ export class ScanFitView {
   private readonly quality = element('p', { className: 'scan-quality', role: 'status', hidden: true });
   private readonly displayGroup = element('fieldset', { className: 'scan-display', hidden: true });
   private readonly legend = element('div', { className: 'scan-legend', hidden: true });
-  private readonly compareBox = translatedAttribute(element('div', { className: 'scan-compare', hidden: true }), 'aria-label', 'scan.compareView');
+  private readonly compareBox = translatedAttribute(element('div', { className: 'scan-compare', hidden: true, role: 'group' }), 'aria-label', 'scan.compareView');
   private compareView: ScanCompareView | null = null;
   /** What is shown, kept so that a switch of language rewrites it. */
   private shownFit: { fit: FitSummary; describe: () => FitQuality } | null = null;

@@ -147,7 +147,8 @@ export class ScanPanel {
     };
     writeDropText();
     onLanguageChange(writeDropText);
-    const drop = translatedAttribute(element('div', { className: 'scan-drop', tabIndex: 0 }, dropText,
+    // Dropping is for pointers; keyboards reach the same file chooser through its input.
+    const drop = translatedAttribute(element('div', { className: 'scan-drop', role: 'group' }, dropText,
       element('label', { className: 'file-button' }, translated('span', 'scan.chooseFile'), this.fileInput)), 'aria-label', 'scan.dropLabel');
     drop.addEventListener('dragover', (event) => {
       event.preventDefault();
