@@ -105,7 +105,8 @@ export class AppHub {
 
   /** Shows an error; `file`: a model asset is missing or broken (it holds until a model loads). */
   fail(message: string, file?: string): void {
-    this.failureText = file ? t('page.modelUnusable', { message }) : message;
+    // The asset's own message comes from the model worker, in English; the catalog words the rest.
+    this.failureText = file ? t('page.modelUnusable', { file, message }) : message;
     this.failureIsAsset = file !== undefined;
     this.signals.error.dispatch(this.failureText);
     for (const reject of this.failureListeners.splice(0)) reject(new Error(this.failureText));

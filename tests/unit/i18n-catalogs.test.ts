@@ -2,6 +2,9 @@
  * placeholders, nothing empty, and German that is German; t() fills placeholders and numbers
  * follow the language's convention. */
 import { afterEach, describe, expect, it } from 'vitest';
+import { checkDensity } from '../../src/ui/stateValidation';
+import { readStateHash } from '../../src/ui/urlState';
+import { parseStateFile } from '../../src/ui/stateFile';
 import { catalogAreas, formatCount, formatFixed, formatNumber, hasString, LANGUAGES, languageFromSearch, onLanguageChange,
   setLanguage, t } from '../../src/ui/i18n';
 
@@ -77,5 +80,18 @@ describe('t() and the number formats', () => {
     stop();
     setLanguage('de');
     expect(heard).toEqual(['de', 'en']);
+  });
+});
+
+describe('the notices in German', () => {
+  it('word the density, the link and the state file in German, with the decimal comma', () => {
+    setLanguage('de');
+    expect(checkDensity(-5, 1010, t('notes.whatLink')).note)
+      .toBe('Der Link: Eine Dichte von -5 kg/m³ liegt außerhalb der 900–1100 kg/m³ menschlicher Körper; es werden 900 kg/m³ verwendet');
+    expect(checkDensity(1234.5678, 1010, t('notes.whatStateFile')).note).toMatch(/^Die Zustandsdatei: Eine Dichte von 1234,568 kg\/m³/);
+    expect(readStateHash('#sex=female&z=AAA')).toEqual({ kind: 'broken', problem: 'der Körpercode des Links hat 2 Byte, keine ganzen float32-Werte' });
+    expect(() => parseStateFile('{')).toThrow('die Datei ist kein JSON');
+    setLanguage('en');
+    expect(() => parseStateFile('{')).toThrow('the file is not JSON');
   });
 });
