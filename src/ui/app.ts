@@ -17,6 +17,7 @@ import { mountReadouts } from './panels/readoutsPanel';
 import { mountScanPanel } from './panels/scanPanel';
 import { mountStateFiles } from './panels/stateFiles';
 import { mountViewToolbar } from './panels/viewToolbar';
+import { mountWeightDial } from './panels/weightPanel';
 import { installShortcuts } from './shortcuts';
 import { sexInHash } from './urlState';
 
@@ -38,6 +39,7 @@ export function startApp(modelsUrl: string): AppHub {
   mountModelSwitch(hub, region('.sex-switch'));
   mountLanguageSwitch(region('.language-switch'));
   mountHistory(hub, region('.topbar .history'));
+  mountWeightDial(hub, region('section.random'));
   mountRandomBody(hub, region('section.random'));
   mountReadouts(hub, region('section.readouts'));
   mountViewToolbar(hub, region('.view-toolbar'));

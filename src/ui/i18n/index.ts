@@ -5,14 +5,17 @@ import { BODY_STRINGS } from './catalogs/body';
 import { KIOSK_STRINGS } from './catalogs/kiosk';
 import { NOTES_STRINGS } from './catalogs/notes';
 import { PAGE_STRINGS } from './catalogs/page';
+import { RESULTS_STRINGS } from './catalogs/results';
 import { SCAN_STRINGS } from './catalogs/scan';
 import { STUDY_STRINGS } from './catalogs/study';
+import { WEIGHT_STRINGS } from './catalogs/weight';
 import { LANGUAGES, type AreaCatalog, type Language } from './types';
 
 export { LANGUAGES, type AreaCatalog, type Language } from './types';
 
 const AREAS: Record<string, AreaCatalog> = {
-  page: PAGE_STRINGS, body: BODY_STRINGS, notes: NOTES_STRINGS, scan: SCAN_STRINGS, kiosk: KIOSK_STRINGS, study: STUDY_STRINGS,
+  page: PAGE_STRINGS, body: BODY_STRINGS, notes: NOTES_STRINGS, scan: SCAN_STRINGS,
+  kiosk: KIOSK_STRINGS, results: RESULTS_STRINGS, study: STUDY_STRINGS, weight: WEIGHT_STRINGS,
 };
 
 let current: Language = 'en';
