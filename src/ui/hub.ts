@@ -9,10 +9,15 @@ import type { BodyView } from '../view/bodyView';
 import { DEFAULT_DENSITY_KG_PER_M3, type BodyState } from './bodyState';
 import { BodyStore } from './bodyStore';
 import { ShownBody } from './shownBody';
-import { t } from './i18n';
+import { onLanguageChange, t } from './i18n';
 import { createSignals } from './signals';
 import { checkBodyState, type CheckedState } from './stateValidation';
 import { WeightDial } from './weightDial';
+
+/** Notes for the notice line, or a function that words them (worded again on a switch of
+ * language, so a notice still shown follows the page's language). */
+export type NoticeWords = readonly string[] | (() => readonly string[]);
+const worded = (words: NoticeWords): readonly string[] => (typeof words === 'function' ? words() : words);
 
 /** The scan flow as the hub sees it: while a fit is shown, the model's decodes become its person. */
 export interface ScanMode {
@@ -51,6 +56,9 @@ export class AppHub {
   private failureText: string | null = null;
   private failureIsAsset = false;
   private failureListeners: ((error: Error) => void)[] = [];
+  /** The wording of the notice and of the error shown, if they can be worded again. */
+  private noticeWords: (() => readonly string[]) | null = null;
+  private failureWords: (() => string) | null = null;
 
   constructor(readonly modelsUrl: string, readonly view: BodyView, sex: Sex) {
     this.store = new BodyStore({ sex, code: [], densityKgPerM3: DEFAULT_DENSITY_KG_PER_M3 });
@@ -73,6 +81,13 @@ export class AppHub {
       error: (message, file) => this.fail(message, file),
     }, modelsUrl);
     this.store.subscribe((state, previous) => this.onStateChange(state, previous));
+    onLanguageChange(() => {
+      if (this.noticeWords) this.signals.notice.dispatch(this.noticeWords());
+      if (this.failureText !== null && this.failureWords) {
+        this.failureText = this.failureWords();
+        this.signals.error.dispatch(this.failureText);
+      }
+    });
   }
 
   /** Loads the model descriptions and the store's model. */
@@ -102,14 +117,18 @@ export class AppHub {
     return this.loaded?.info.latents ?? [];
   }
 
-  notice(notes: readonly string[]): void {
-    this.signals.notice.dispatch(notes);
+  /** Shows notes on the notice line (none hides it). */
+  notice(notes: NoticeWords): void {
+    this.noticeWords = typeof notes === 'function' ? notes : null;
+    this.signals.notice.dispatch(worded(notes));
   }
 
   /** Shows an error; `file`: a model asset is missing or broken (it holds until a model loads). */
-  fail(message: string, file?: string): void {
+  fail(message: string | (() => string), file?: string): void {
     // The asset's own message comes from the model worker, in English; the catalog words the rest.
-    this.failureText = file ? t('page.modelUnusable', { file, message }) : message;
+    const words = typeof message === 'function' ? message : file ? () => t('page.modelUnusable', { file, message }) : null;
+    this.failureWords = words;
+    this.failureText = words ? words() : String(message);
     this.failureIsAsset = file !== undefined;
     this.signals.error.dispatch(this.failureText);
     for (const reject of this.failureListeners.splice(0)) reject(new Error(this.failureText));
@@ -125,7 +144,7 @@ export class AppHub {
     const info = this.infos[sex];
     if (sex === this.store.state.sex) return;
     if (!info) {
-      this.fail(t(sex === 'female' ? 'page.femaleModelNotLoaded' : 'page.maleModelNotLoaded'));
+      this.fail(() => t(sex === 'female' ? 'page.femaleModelNotLoaded' : 'page.maleModelNotLoaded'));
       return;
     }
     this.signals.modelChanging.dispatch();
@@ -140,31 +159,34 @@ export class AppHub {
   }
 
   /** A state from a link or a file: checked against its model's latents, then one undo step. */
-  applyOutsideState(sex: Sex, check: (latents: readonly LatentInfo[]) => CheckedState, notes: readonly string[]): void {
+  applyOutsideState(sex: Sex, check: (latents: readonly LatentInfo[]) => CheckedState, notes: NoticeWords): void {
     const info = this.infos[sex];
     if (!info) {
-      this.notice([t(sex === 'female' ? 'notes.femaleNotLoaded' : 'notes.maleNotLoaded')]);
+      this.notice(() => [t(sex === 'female' ? 'notes.femaleNotLoaded' : 'notes.maleNotLoaded')]);
       return;
     }
+    // The check is pure: run again, it words its notes in the language of the moment.
     const checked = check(info.latents);
     if (!checked.state) {
-      this.notice([...checked.notes.map((note, i) => (i === 0 ? t('notes.noteUnchanged', { note }) : note)), ...notes]);
+      this.notice(() => [...check(info.latents).notes.map((note, i) => (i === 0 ? t('notes.noteUnchanged', { note }) : note)), ...worded(notes)]);
       return;
     }
     if (checked.state.sex !== this.store.state.sex) this.signals.modelChanging.dispatch();
     this.store.setState(checked.state);
-    this.notice([...checked.notes, ...notes]);
+    this.notice(() => [...check(info.latents).notes, ...worded(notes)]);
   }
 
   /** A code from inside the app (a fit, a random sample) through the same check as a link. */
-  setCheckedCode(code: readonly number[], what: string): void {
+  setCheckedCode(code: readonly number[], what: string | (() => string)): void {
     const { sex, densityKgPerM3 } = this.store.state;
-    const checked = checkBodyState({ sex, code, densityKgPerM3 }, this.latents(), what);
+    const latents = this.latents();
+    const notes = (): string[] => checkBodyState({ sex, code, densityKgPerM3 }, latents, typeof what === 'function' ? what() : what).notes;
+    const checked = checkBodyState({ sex, code, densityKgPerM3 }, latents, typeof what === 'function' ? what() : what);
     if (!checked.state) {
-      this.notice(checked.notes);
+      this.notice(notes);
       return;
     }
-    if (checked.notes.length > 0) this.notice(checked.notes);
+    if (checked.notes.length > 0) this.notice(notes);
     this.store.setCode(checked.state.code);
   }
 

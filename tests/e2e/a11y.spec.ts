@@ -119,7 +119,7 @@ test('sliders speak their value in words and units, in either language', async (
   await expect(page.locator('#opacity')).toHaveAttribute('aria-valuetext', 'Deckkraft der Haut 0,75');
 });
 
-test('the language switch rewrites the page, keeps the body and its link, and lives in the address', async ({ page }) => {
+test('the language switch rewrites the page and the notice shown, keeps the body and its link, and lives in the address', async ({ page }) => {
   await openApp(page);
   await page.locator('#random').click();
   await idle(page);
@@ -151,8 +151,10 @@ test('the language switch rewrites the page, keeps the body and its link, and li
   await page.locator('#density').press('Enter');
   await expect(page.locator('#notice-text')).toHaveText(/^Eine Dichte von 5 kg\/m³ wurde nicht übernommen/);
 
+  // The notice still shown follows the switch back.
   await page.locator('#language').selectOption('en');
   await expect(page.locator('html')).toHaveAttribute('lang', 'en');
+  await expect(page.locator('#notice-text')).toHaveText(/^A density of 5 kg\/m³ was not used: human bodies lie between 900 and 1100 kg\/m³\.$/);
   expect(await page.evaluate(() => location.search)).toBe('');
   await expect(page.locator('#tab-soft')).toHaveText('Soft tissue');
   await expect(page.locator('[data-readout=height]')).toHaveText(/^\d+\.\d cm$/);

@@ -39,9 +39,10 @@ describe('the scanner', () => {
       "ids.push('latent-3');",
       "const STEP_LABELS = { smooth: 'Smooth skin', stitch: 'scan.stepStitchHead', pairs: [['a', 'Edited person']] };",
       "const COLORS = { skin: [0.8, 0.6, 0.5], name: 'skin-color' };",
+      "checkBodyState(candidate, latents, 'The state file');",
     ].join('\n');
     const found = scanTypeScript('snippet.ts', snippet);
-    expect(found.map((f) => f.line)).toEqual([1, 4, 5, 7, 8, 9, 11, 12, 13, 13, 14, 15, 16, 18, 18]);
+    expect(found.map((f) => f.line)).toEqual([1, 4, 5, 7, 8, 9, 11, 12, 13, 13, 14, 15, 16, 18, 18, 20]);
     expect(found[0]).toMatchObject({ text: 'Loading the model', sink: 'textContent' });
     expect(found[2]).toMatchObject({ text: 'Close the message', sink: 'aria-label' });
   });

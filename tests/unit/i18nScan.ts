@@ -34,7 +34,7 @@ const TEXT_ATTRIBUTES = new Set(['aria-label', 'aria-valuetext', 'aria-descripti
   'placeholder', 'alt']);
 /** Calls whose arguments reach the user as they are. */
 const MESSAGE_CALLS = new Set(['notice', 'fail', 'showError', 'setStatus', 'endScanMode', 'alert', 'confirm', 'prompt',
-  'createTextNode', 'append', 'prepend', 'replaceChildren', 'insertAdjacentText']);
+  'createTextNode', 'append', 'prepend', 'replaceChildren', 'insertAdjacentText', 'checkBodyState', 'checkDensity', 'setCheckedCode']);
 
 const nameOf = (node: ts.Node): string | null => {
   if (ts.isIdentifier(node) || ts.isPrivateIdentifier(node)) return node.text;

@@ -5,7 +5,7 @@ import type { ModelInfo } from '../../model/bundleTypes';
 import { DEFAULT_DENSITY_KG_PER_M3, type BodyState } from '../bodyState';
 import type { AppHub } from '../hub';
 import { t } from '../i18n';
-import { checkBodyState, checkDensity } from '../stateValidation';
+import { checkBodyState, checkDensity, type CheckedState } from '../stateValidation';
 import { encodeStateHash, readStateHash } from '../urlState';
 
 /** Waits for a drag to pause before the address is rewritten. */
@@ -27,18 +27,21 @@ function linkedState(hub: AppHub, info: ModelInfo): BodyState {
   const mean: BodyState = { sex: info.sex, code: info.mean_code.slice(), densityKgPerM3: defaultDensity };
   const reading = readStateHash(location.hash);
   if (reading.kind === 'empty') return mean;
-  const instead = t(info.sex === 'female' ? 'notes.meanFemaleInstead' : 'notes.meanMaleInstead');
+  // Each notice is a function: the checks are pure, so a switch of language words them anew.
+  const instead = (): string => t(info.sex === 'female' ? 'notes.meanFemaleInstead' : 'notes.meanMaleInstead');
   if (reading.kind === 'broken') {
-    hub.notice([t('notes.linkUnreadable', { problem: reading.problem, instead })]);
+    const hash = location.hash;
+    hub.notice(() => [t('notes.linkUnreadable', { problem: brokenProblem(hash), instead: instead() })]);
     return mean;
   }
-  const what = t('notes.whatLink');
-  const checked = checkBodyState(reading.candidate, info.latents, what, defaultDensity);
+  const { candidate } = reading;
+  const check = (): CheckedState => checkBodyState(candidate, info.latents, t('notes.whatLink'), defaultDensity);
+  const checked = check();
   if (!checked.state) {
-    hub.notice([...checked.notes.map((note, i) => (i === 0 ? t('notes.noteInstead', { note, instead }) : note))]);
-    return { ...mean, densityKgPerM3: checkDensity(reading.candidate.densityKgPerM3, defaultDensity, what).densityKgPerM3 };
+    hub.notice(() => check().notes.map((note, i) => (i === 0 ? t('notes.noteInstead', { note, instead: instead() }) : note)));
+    return { ...mean, densityKgPerM3: checkDensity(candidate.densityKgPerM3, defaultDensity, t('notes.whatLink')).densityKgPerM3 };
   }
-  hub.notice(checked.notes);
+  hub.notice(() => check().notes);
   return checked.state;
 }
 
@@ -46,9 +49,16 @@ function followLink(hub: AppHub): void {
   const reading = readStateHash(location.hash);
   if (reading.kind === 'empty') return;
   if (reading.kind === 'broken') {
-    hub.notice([t('notes.linkUnreadableUnchanged', { problem: reading.problem })]);
+    const hash = location.hash;
+    hub.notice(() => [t('notes.linkUnreadableUnchanged', { problem: brokenProblem(hash) })]);
     return;
   }
   hub.applyOutsideState(reading.candidate.sex, (latents) => checkBodyState(reading.candidate, latents, t('notes.whatLink'),
     hub.store.state.densityKgPerM3), []);
+}
+
+/** Why a hash cannot be read, worded in the language of the moment. */
+function brokenProblem(hash: string): string {
+  const reading = readStateHash(hash);
+  return reading.kind === 'broken' ? reading.problem : '';
 }

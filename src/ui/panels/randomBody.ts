@@ -14,6 +14,6 @@ export function mountRandomBody(hub: AppHub, root: HTMLElement): void {
     const latents = group.value as LatentGroup;
     const seed = crypto.getRandomValues(new Uint32Array(1))[0];
     hub.setCheckedCode(sampleCode(hub.latents(), hub.store.state.code, sigmas, latents, seededUniform(seed),
-      hub.loadedModel?.sampler ?? null), t('notes.whatRandom'));
+      hub.loadedModel?.sampler ?? null), () => t('notes.whatRandom'));
   });
 }

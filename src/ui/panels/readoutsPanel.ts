@@ -22,8 +22,8 @@ export function mountReadouts(hub: AppHub, root: HTMLElement): void {
     const { low, high } = DENSITY_RANGE_KG_PER_M3;
     if (density.value !== '' && Number.isFinite(value) && value >= low && value <= high) hub.store.setDensity(value);
     else {
-      hub.notice([density.value === '' ? t('body.densityEmpty', { low, high })
-        : t('body.densityRefused', { value: density.value, low, high })]);
+      const typed = density.value;
+      hub.notice(() => [typed === '' ? t('body.densityEmpty', { low, high }) : t('body.densityRefused', { value: typed, low, high })]);
       density.value = String(hub.store.state.densityKgPerM3);
     }
   });

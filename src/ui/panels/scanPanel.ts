@@ -441,7 +441,7 @@ export class ScanPanel {
 export function mountScanPanel(hub: AppHub, container: HTMLElement): ScanPanel {
   const panel = new ScanPanel({ modelsUrl: hub.modelsUrl, scanSession: () => hub.model.scanSession(), sex: () => hub.store.state.sex, code: () => hub.store.state.code,
     latents: () => hub.latents(), sampler: () => hub.loadedModel?.sampler ?? null,
-    setCode: (code) => hub.setCheckedCode(code, t('notes.whatFit')), release: () => hub.model.decode(hub.store.state.code),
+    setCode: (code) => hub.setCheckedCode(code, () => t('notes.whatFit')), release: () => hub.model.decode(hub.store.state.code),
     show: (person, latest) => hub.shown.showPerson(person, latest) });
   panel.mount(container);
   hub.scan = panel;

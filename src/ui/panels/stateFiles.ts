@@ -22,14 +22,29 @@ export function mountStateFiles(hub: AppHub, root: HTMLElement): void {
 }
 
 function loadState(hub: AppHub, text: string): void {
-  try {
+  // Reading the file is pure: done again on a switch of language, it words its notes anew.
+  const read = () => {
     const file = parseStateFile(text);
     const info = hub.infos[file.sex];
     if (!info) throw new Error(t(file.sex === 'female' ? 'notes.femaleUnavailable' : 'notes.maleUnavailable'));
-    const { candidate, notes } = candidateFromStateFile(file, info.latents);
-    hub.applyOutsideState(file.sex, (latents) => checkBodyState(candidate, latents, 'The state file',
-      hub.store.state.densityKgPerM3), notes);
+    return { file, ...candidateFromStateFile(file, info.latents) };
+  };
+  try {
+    const { file, candidate } = read();
+    const density = hub.store.state.densityKgPerM3;
+    hub.applyOutsideState(file.sex, (latents) => checkBodyState(candidate, latents, t('notes.whatStateFile'), density),
+      () => read().notes);
+  } catch {
+    hub.notice(() => [t('notes.fileRefused', { problem: refusal(read) })]);
+  }
+}
+
+/** Why a state file was refused, in the language of the moment. */
+function refusal(read: () => unknown): string {
+  try {
+    read();
+    return '';
   } catch (error) {
-    hub.notice([t('notes.fileRefused', { problem: error instanceof Error ? error.message : String(error) })]);
+    return error instanceof Error ? error.message : String(error);
   }
 }
