@@ -2,6 +2,7 @@
  * leaves the body shown; one that is read goes through the same check as a link. */
 import { downloadFile } from '../../io/download';
 import type { AppHub } from '../hub';
+import { t } from '../i18n';
 import { candidateFromStateFile, parseStateFile, toStateFile } from '../stateFile';
 import { checkBodyState } from '../stateValidation';
 import { part } from './dom';
@@ -21,14 +22,29 @@ export function mountStateFiles(hub: AppHub, root: HTMLElement): void {
 }
 
 function loadState(hub: AppHub, text: string): void {
-  try {
+  // Reading the file is pure: done again on a switch of language, it words its notes anew.
+  const read = () => {
     const file = parseStateFile(text);
     const info = hub.infos[file.sex];
-    if (!info) throw new Error(`the ${file.sex} model is not available`);
-    const { candidate, notes } = candidateFromStateFile(file, info.latents);
-    hub.applyOutsideState(file.sex, (latents) => checkBodyState(candidate, latents, 'The state file',
-      hub.store.state.densityKgPerM3), notes);
+    if (!info) throw new Error(t(file.sex === 'female' ? 'notes.femaleUnavailable' : 'notes.maleUnavailable'));
+    return { file, ...candidateFromStateFile(file, info.latents) };
+  };
+  try {
+    const { file, candidate } = read();
+    const density = hub.store.state.densityKgPerM3;
+    hub.applyOutsideState(file.sex, (latents) => checkBodyState(candidate, latents, t('notes.whatStateFile'), density),
+      () => read().notes);
+  } catch {
+    hub.notice(() => [t('notes.fileRefused', { problem: refusal(read) })]);
+  }
+}
+
+/** Why a state file was refused, in the language of the moment. */
+function refusal(read: () => unknown): string {
+  try {
+    read();
+    return '';
   } catch (error) {
-    hub.notice([`The state file was not used (${error instanceof Error ? error.message : String(error)}): the body shown is unchanged`]);
+    return error instanceof Error ? error.message : String(error);
   }
 }
