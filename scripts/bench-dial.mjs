@@ -26,7 +26,7 @@ export const dialTargets = {
   bmi_dial_prepare_ms_p50: ['', null],
 };
 
-export async function benchDial(page, { notes, bodies = BODIES }) {
+export async function benchDial(page, { notes, bodies = BODIES, candidates = CANDIDATES }) {
   const started = performance.now();
   const measured = await page.evaluate(async ({ seed, candidates, bodies, percents }) => {
     const hook = window.__tailorme;
@@ -72,14 +72,14 @@ export async function benchDial(page, { notes, bodies = BODIES }) {
       out.push({ baseBmi: base.bmi, prepareMs, buildMs: prepared.outcome.buildMs, turns });
     }
     return out;
-  }, { seed: DIAL_SEED, candidates: CANDIDATES, bodies, percents: PERCENTS });
+  }, { seed: DIAL_SEED, candidates, bodies, percents: PERCENTS });
   const turns = measured.flatMap((body) => body.turns.map((turn) => ({ ...turn, baseBmi: body.baseBmi })));
   const errors = turns.map((turn) => Math.abs(turn.measured - turn.percent));
   const beyondReach = turns.filter((turn) => turn.percent < turn.reach.min || turn.percent > turn.reach.max);
   const worst = turns.reduce((a, b) => (Math.abs(b.measured - b.percent) > Math.abs(a.measured - a.percent) ? b : a));
   const bmis = measured.map((body) => body.baseBmi);
   notes.push(`weight dial: ${measured.length} bodies of BMI ${Math.min(...bmis).toFixed(1)}–${Math.max(...bmis).toFixed(1)} kg/m² `
-    + `(seed ${DIAL_SEED}, ${CANDIDATES} candidates at 2σ ranked by BMI), ${PERCENTS.length} dial values each; `
+    + `(seed ${DIAL_SEED}, ${candidates} candidates at 2σ ranked by BMI), ${PERCENTS.length} dial values each; `
     + `${beyondReach.length} of ${turns.length} asked beyond what the model reaches for that body; worst |error| `
     + `${Math.abs(worst.measured - worst.percent).toFixed(2)} points at ${worst.percent} % on a body of BMI ${worst.baseBmi.toFixed(1)} `
     + `(reach ${worst.reach.min.toFixed(1)} … ${worst.reach.max.toFixed(1)} %); mean |error| of the dial's own measure `
@@ -97,7 +97,7 @@ export async function benchDial(page, { notes, bodies = BODIES }) {
   };
 }
 
-/** `node scripts/bench-dial.mjs [--sex S] [--bodies N] [--no-build]`: the dial's figures alone. */
+/** `node scripts/bench-dial.mjs [--sex S] [--bodies N] [--candidates N] [--no-build]`: the dial's figures alone. */
 async function main() {
   const option = commandOptions();
   const sex = option('sex', 'female');
@@ -108,7 +108,7 @@ async function main() {
     await page.waitForFunction(() => window.__tailorme !== undefined, null, { timeout: 120_000 });
     await page.evaluate(() => window.__tailorme.whenBonesReady());
     const notes = [];
-    const figures = await benchDial(page, { notes, bodies: Number(option('bodies', BODIES)) });
+    const figures = await benchDial(page, { notes, bodies: Number(option('bodies', BODIES)), candidates: Number(option('candidates', CANDIDATES)) });
     console.log(JSON.stringify({ sex, ...figures, notes }, null, 2));
   } finally {
     await close();
