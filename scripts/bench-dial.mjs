@@ -66,7 +66,7 @@ export async function benchDial(page, { notes, bodies = BODIES, candidates = CAN
         let wrapMotion = 0;
         for (let i = 0; i < wrap.length; i++) wrapMotion = Math.max(wrapMotion, Math.abs(wrap[i] - baseWrap[i]));
         turns.push({ percent, reached: outcome.reachedPercent, measured: 100 * (shown.bmi / base.bmi - 1),
-          statureMm: 1000 * (shown.heightM - base.heightM), wrapMotionMm: 1000 * wrapMotion, drawnMs, frameMs: frameAt - askedAt,
+          statureMm: 10 * (shown.heightCm - base.heightCm), wrapMotionMm: 1000 * wrapMotion, drawnMs, frameMs: frameAt - askedAt,
           reach: outcome.reach });
       }
       out.push({ baseBmi: base.bmi, prepareMs, buildMs: prepared.outcome.buildMs, turns });

@@ -48,7 +48,7 @@ export class BodyModelClient {
   private scan: ScanSessionClient | null = null;
   /** The weight request in flight, and the newest one waiting (older waiting callers get its answer). */
   private weightInFlight: { requestId: number; waiters: ((answer: WeightAnswer) => void)[] } | null = null;
-  private weightWaiting: { baseCode: Float32Array; percent: number; person: PersonAsk | null; waiters: ((answer: WeightAnswer) => void)[] } | null = null;
+  private weightWaiting: { baseCode: Float32Array; percent: number; person: PersonAsk | null; settle: boolean; waiters: ((answer: WeightAnswer) => void)[] } | null = null;
 
   constructor(private readonly events: ModelClientEvents, private readonly modelsUrl: string) {
     this.worker = new Worker(new URL('./model.worker.ts', import.meta.url), { type: 'module', name: 'tailorme-model' });
@@ -80,13 +80,14 @@ export class BodyModelClient {
   }
 
   /** The code of `baseCode`'s body changed by `percent` % of its BMI with the soft tissue alone
-   * (src/model/weightPath.ts), on the fitted person as shown while a fit is shown. At most one is
+   * (src/model/weightPath.ts), measured as the page shows it (the fitted person while a fit is
+   * shown, the collision step when it is on). At most one is
    * in flight; while it runs only the newest waits, and every caller it replaced gets its answer. */
   weight(baseCode: readonly number[], percent: number): Promise<WeightAnswer> {
     return new Promise((resolve) => {
       const waiters = [...(this.weightWaiting?.waiters ?? []), resolve];
       const code = Float32Array.from(baseCode);
-      this.weightWaiting = { baseCode: code, percent, person: this.scan?.askFor(code) ?? null, waiters };
+      this.weightWaiting = { baseCode: code, percent, person: this.scan?.askFor(code) ?? null, settle: this.events.resolvesCollisions(), waiters };
       if (!this.weightInFlight) this.sendWeight();
     });
   }
@@ -97,7 +98,7 @@ export class BodyModelClient {
     this.weightWaiting = null;
     const requestId = this.nextRequestId++;
     this.weightInFlight = { requestId, waiters: next.waiters };
-    this.send({ type: 'weight', requestId, baseCode: next.baseCode, percent: next.percent, person: next.person }, [next.baseCode.buffer]);
+    this.send({ type: 'weight', requestId, baseCode: next.baseCode, percent: next.percent, person: next.person, settle: next.settle }, [next.baseCode.buffer]);
   }
 
   /** The scan session of this worker (opened at the first call). */

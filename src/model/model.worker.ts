@@ -21,7 +21,7 @@ import { rbfCoefficients, warpPoints } from '../geometry/rbf';
 import { kernelBackend, type KernelBackend } from '../wasm/kernelBackend';
 import { personTransferables, ScanSession } from '../fit/scanSession';
 import type { ScanSessionRequest, ScanSessionResponse } from '../fit/scanSessionProtocol';
-import { WeightJobs, type WeightPerson } from './weightJob';
+import { WeightJobs, type WeightShown } from './weightJob';
 
 interface LoadedState {
   sex: LoadedModel['sex'];
@@ -115,7 +115,9 @@ function dropCollisionWorker(message: string): void {
   if (loaded) loaded.collisionTopologySent = false;
 }
 
-function collisionStep(state: LoadedState, skin: Float32Array, wrap: Float32Array): Promise<CollisionResponse | null> {
+/** One collision step in the collision worker; `interruptible`: a decode arriving ends the wait
+ * (the weight dial's table waits it out, being one job of the queue). */
+function collisionStep(state: LoadedState, skin: Float32Array, wrap: Float32Array, interruptible = true): Promise<CollisionResponse | null> {
   if (!collisionWorker) {
     collisionWorker = new Worker(new URL('./collision.worker.ts', import.meta.url), { type: 'module', name: 'tailorme-collisions' });
     collisionWorker.onmessage = (event: MessageEvent<CollisionResponse>) => {
@@ -146,6 +148,7 @@ function collisionStep(state: LoadedState, skin: Float32Array, wrap: Float32Arra
   }, COLLISION_TIMEOUT_MS));
   return new Promise((resolve) => {
     collisionWaiters.set(jobId, resolve);
+    if (!interruptible) return;
     // A decode request (or another model) ends the wait; the worker's late answer is dropped.
     interruptWait = () => {
       interruptWait = null;
@@ -381,13 +384,23 @@ function answerPerson(state: LoadedState, scan: ScanSession, requestId: number, 
   }
 }
 
-/** The fitted person the weight dial measures (null: a body of the model): her skin detail for
- * the path, and her skin as shown (delta edit and post-processing) for the last correction. */
-function weightPersonOf(state: LoadedState, ask: PersonAsk | null): WeightPerson | null {
+/** How the weight dial's bodies are shown: the fitted person (her skin detail, and her skin
+ * after the delta edit and the post-processing), or a model body, settled by the collision step
+ * when it is on (a step that fails leaves the decoded skin, as the page does). */
+function weightShownOf(state: LoadedState, ask: PersonAsk | null, settle: boolean): WeightShown {
   const scan = ask ? state.scanReady : null;
   const detail = scan?.skinDetail;
-  if (!ask || !scan || !detail) return null;
-  return { detail, shownSkin: async (code) => scan.personSkin(await state.session.decode(code, state.parts.both), ask.steps, ask.fixedLayer) };
+  if (ask && scan && detail) {
+    return { person: { detail, shownSkin: async (code) => scan.personSkin(await state.session.decode(code, state.parts.both), ask.steps, ask.fixedLayer) } };
+  }
+  if (!settle) return { settledSkin: null };
+  const n = 3 * state.topology.vertexCount;
+  return { settledSkin: async (code) => {
+    const both = await state.session.decode(code, state.parts.both);
+    const skin = both.slice(0, n);
+    const response = await collisionStep(state, skin, both.slice(n, 2 * n), false);
+    return response?.type === 'resolved' ? response.skin : skin;
+  } };
 }
 
 /** A scan request, run in the queue once the models asked for so far are loaded. */
@@ -479,9 +492,9 @@ async function runQueue(): Promise<void> {
         pendingDecode = null;
         await decode(state, requestId, code, wrapShown, person);
       } else if (pendingWeight) {
-        const { requestId, baseCode, percent, person } = pendingWeight;
+        const { requestId, baseCode, percent, person, settle } = pendingWeight;
         pendingWeight = null;
-        const answer = await state.weight.answer(requestId, baseCode, percent, weightPersonOf(state, person));
+        const answer = await state.weight.answer(requestId, baseCode, percent, weightShownOf(state, person, settle));
         if (loaded === state) post({ type: 'weight', answer }, answer.ok ? [answer.solution.code.buffer] : []);
       } else if (scanJobs.length > 0) {
         await scanJobs.shift()!(state);

@@ -22,8 +22,9 @@ export type WorkerRequest =
    * `resolveCollisions`, first push the skin out over that wrap (the skeleton is kept). */
   | { type: 'bones'; requestId: number; resolveCollisions: boolean }
   /** The weight dial: `baseCode`'s body changed by `percent` % of its BMI, soft tissue only
-   * (weightPath.ts), measured on the fitted person as shown when `person` (and a fit is held). */
-  | { type: 'weight'; requestId: number; baseCode: Float32Array; percent: number; person: PersonAsk | null }
+   * (weightPath.ts), measured as the page shows it: the fitted person when `person` (and a fit
+   * is held), else the model body after the collision step when `settle`. */
+  | { type: 'weight'; requestId: number; baseCode: Float32Array; percent: number; person: PersonAsk | null; settle: boolean }
   /** Opens the scan session: its requests and answers travel on `port`. */
   | { type: 'scanSession'; port: MessagePort };
 

@@ -16,7 +16,14 @@
  * Search. A table along t (one σ-sized step of d per entry) is built once per base body, out to
  * the first points past ±PATH_REACH_PCT; a dial value is found between its two table points by
  * regula falsi on the BMI measured on the decoded mesh (volume / stature², so the density drops
- * out). BMI is the mesh's own: what the readouts show is what the dial asked. */
+ * out).
+ *
+ * Shown. What the page shows is not the decoded mesh: the collision step pushes the skin out
+ * over the skeleton where a thin body's decoded skin comes within 2.5 mm of it (a fitted
+ * person is post-processed as well), which adds volume exactly where the dial thins. Given
+ * `shownSizeOf`, each table point is measured as shown too, and a dial value is first carried
+ * through the table from shown BMI to decoded BMI (piecewise linear in t), so the body shown
+ * has the BMI asked without a collision step per turn. */
 import type { LatentInfo } from './bundleTypes';
 import { LATENT_LIMIT_SIGMAS } from './latentSpace';
 
@@ -32,8 +39,11 @@ export type SizeOf = (code: Float32Array) => Promise<BodySize>;
 export interface WeightSolution {
   code: Float32Array;
   askedPercent: number;
-  /** The BMI change the code has, measured on its mesh (% of the base body's BMI). */
+  /** The BMI change the code's body has as shown (% of the base body's BMI): measured on the
+   * decoded mesh, carried through the path's table of shown changes. */
   reachedPercent: number;
+  /** The BMI change of the decoded mesh itself (%). */
+  decodedPercent: number;
   /** Stature of the solution minus the base body's (mm). */
   statureChangeMm: number;
   /** Decodes this solution took (the table's are counted once, in `buildEvaluations`). */
@@ -46,8 +56,9 @@ export const PATH_REACH_PCT = 32;
 export const STATURE_TOLERANCE_MM = 0.3;
 /** A solution is accepted within this many BMI percentage points of the value asked. */
 export const BMI_TOLERANCE_PCT = 0.05;
-/** Table entries on each side of the base at most (t in steps of one d). */
-const MAX_TABLE_STEPS = 8;
+/** Table entries on each side of the base at most (t in steps of one d; the latents' ±6 σ
+ * limits usually end it first). */
+const MAX_TABLE_STEPS = 10;
 /** Finite-difference step of each soft latent, in its σ. */
 const JACOBIAN_STEP_SIGMAS = 0.5;
 const MAX_SOLVE_EVALUATIONS = 6;
@@ -133,7 +144,10 @@ interface PathPoint {
   t: number;
   /** The stature correction along e at t. */
   s: number;
+  /** BMI change of the decoded mesh (%). */
   percent: number;
+  /** BMI change of the body as shown (%), when the path knows how it is shown. */
+  shown: number;
 }
 
 /** One base body's path: build once (a Jacobian and a table, about 70 decodes), then `solve`
@@ -155,8 +169,10 @@ export class WeightPath {
   /** Decodes the Jacobian and the table took. */
   buildEvaluations = 0;
 
-  /** The path from `base`; `direction` from populationWeightDirection. */
-  static async build(base: Float32Array, latents: readonly LatentInfo[], direction: Float64Array, sizeOf: SizeOf): Promise<WeightPath> {
+  /** The path from `base`; `direction` from populationWeightDirection; `shownSizeOf` measures a
+   * code's body as the page shows it (null: as decoded). */
+  static async build(base: Float32Array, latents: readonly LatentInfo[], direction: Float64Array, sizeOf: SizeOf,
+    shownSizeOf: SizeOf | null = null): Promise<WeightPath> {
     const n = latents.length;
     if (base.length !== n || direction.length !== n) throw new Error(`the weight path needs codes of ${n} latents`);
     const baseSize = await sizeOf(base);
@@ -198,7 +214,9 @@ export class WeightPath {
       high[i] = latent.mean + limit;
     });
 
-    const path = new WeightPath(base, sizeOf, baseBmi, baseSize.heightM, corrected, statureStep, low, high, [{ t: 0, s: 0, percent: 0 }]);
+    const path = new WeightPath(base, sizeOf, baseBmi, baseSize.heightM, corrected, statureStep, low, high, [{ t: 0, s: 0, percent: 0, shown: 0 }]);
+    const shownBase = shownSizeOf ? await shownSizeOf(base) : null;
+    const shownBmi = shownBase ? shownBase.volumeM3 / shownBase.heightM ** 2 : baseBmi;
     for (const side of [1, -1]) {
       let s = 0;
       for (let step = 1; step <= MAX_TABLE_STEPS; step++) {
@@ -206,9 +224,15 @@ export class WeightPath {
         if (!path.withinLimits(t, s)) break;
         const point = await path.pointAt(t, s);
         evaluations += point.evaluations;
-        path.table.push({ t, s: point.s, percent: point.percent });
+        let shown = point.percent;
+        if (shownSizeOf) {
+          const size = await shownSizeOf(path.codeAt(t, point.s));
+          evaluations++;
+          shown = 100 * (size.volumeM3 / size.heightM ** 2 / shownBmi - 1);
+        }
+        path.table.push({ t, s: point.s, percent: point.percent, shown });
         s = point.s;
-        if (side * point.percent > PATH_REACH_PCT) break;
+        if (side * shown > PATH_REACH_PCT) break;
       }
     }
     path.table.sort((a, b) => a.t - b.t);
@@ -216,22 +240,52 @@ export class WeightPath {
     return path;
   }
 
-  /** The BMI changes the path reaches (% of the base body's BMI). */
+  /** The BMI changes the path reaches as shown (% of the base body's BMI). */
   get reach(): { min: number; max: number } {
-    return { min: this.table[0].percent, max: this.table[this.table.length - 1].percent };
+    const shown = this.table.map((point) => point.shown);
+    return { min: Math.min(...shown), max: Math.max(...shown) };
+  }
+
+  /** The decoded BMI change whose body is shown with `percent` (through the table, piecewise
+   * linear in t; where the shown change is not monotonic the first crossing from the base). */
+  private decodedTarget(percent: number): number {
+    const table = this.table;
+    const zero = table.findIndex((point) => point.t === 0);
+    const step = percent > 0 ? 1 : -1;
+    for (let i = zero; i + step >= 0 && i + step < table.length; i += step) {
+      const a = table[i], b = table[i + step];
+      if ((percent - a.shown) * (percent - b.shown) <= 0 && a.shown !== b.shown) {
+        const fraction = (percent - a.shown) / (b.shown - a.shown);
+        return a.percent + fraction * (b.percent - a.percent);
+      }
+    }
+    // Beyond what is shown at the path's end: the end itself.
+    return table[step > 0 ? table.length - 1 : 0].percent + (percent > 0 ? 1 : -1) * 1e6;
+  }
+
+  /** The shown BMI change of a decoded one (the table read the other way). */
+  private shownOf(decoded: number): number {
+    const table = this.table;
+    if (decoded <= table[0].percent) return table[0].shown;
+    for (let i = 1; i < table.length; i++) {
+      const a = table[i - 1], b = table[i];
+      if (decoded <= b.percent) return a.shown + (decoded - a.percent) / (b.percent - a.percent || 1) * (b.shown - a.shown);
+    }
+    return table[table.length - 1].shown;
   }
 
   /** The code whose body has the base body's BMI changed by `percent` %, its stature kept; at
    * the path's end when the model cannot go that far (then `reachedPercent` says how far it went). */
-  async solve(percent: number): Promise<WeightSolution> {
-    if (!Number.isFinite(percent)) throw new Error('the weight change is not a number');
+  async solve(asked: number): Promise<WeightSolution> {
+    if (!Number.isFinite(asked)) throw new Error('the weight change is not a number');
     const table = this.table;
-    if (percent === 0) return { code: this.base.slice(), askedPercent: 0, reachedPercent: 0, statureChangeMm: 0, evaluations: 0 };
+    if (asked === 0) return { code: this.base.slice(), askedPercent: 0, reachedPercent: 0, decodedPercent: 0, statureChangeMm: 0, evaluations: 0 };
+    const percent = this.decodedTarget(asked);
     const upper = table.findIndex((point) => point.percent >= percent);
     if (upper === -1 || upper === 0) {
       const end = upper === 0 ? table[0] : table[table.length - 1];
       const point = await this.pointAt(end.t, end.s);
-      return this.solution(end.t, point, percent, point.evaluations);
+      return this.solution(end.t, point, asked, point.evaluations);
     }
     let a = table[upper - 1];
     let b = table[upper];
@@ -253,18 +307,19 @@ export class WeightPath {
       if (!best || Math.abs(point.percent - percent) < Math.abs(best.point.percent - percent)) best = { t, point };
       if (Math.abs(point.percent - percent) <= BMI_TOLERANCE_PCT) break;
       if (point.percent < percent) {
-        a = { t, s: point.s, percent: point.percent };
+        a = { t, s: point.s, percent: point.percent, shown: 0 };
         side = side === -1 ? 0 : 1;
       } else {
-        b = { t, s: point.s, percent: point.percent };
+        b = { t, s: point.s, percent: point.percent, shown: 0 };
         side = side === 1 ? 0 : -1;
       }
     }
-    return this.solution(best!.t, best!.point, percent, evaluations);
+    return this.solution(best!.t, best!.point, asked, evaluations);
   }
 
   private solution(t: number, point: { s: number; percent: number; heightMm: number }, asked: number, evaluations: number): WeightSolution {
-    return { code: this.codeAt(t, point.s), askedPercent: asked, reachedPercent: point.percent, statureChangeMm: point.heightMm, evaluations };
+    return { code: this.codeAt(t, point.s), askedPercent: asked, reachedPercent: this.shownOf(point.percent), decodedPercent: point.percent,
+      statureChangeMm: point.heightMm, evaluations };
   }
 
   private codeAt(t: number, s: number): Float32Array {

@@ -116,4 +116,22 @@ describe('the weight path search', () => {
     expect(beyond.reachedPercent).toBeCloseTo(path.reach.max, 6);
     await expect(path.solve(Number.NaN)).rejects.toThrow(/not a number/);
   });
+
+  it('aims at the body as shown: a shown body that cannot get thinner than 85 % of the base volume', async () => {
+    const base = Float32Array.from(info.mean_code);
+    const baseSize = await synthetic(base);
+    // As the collision step does to a thin body: volume added back where the skin meets the bone.
+    const shownOf: SizeOf = async (code) => {
+      const size = await synthetic(code);
+      return { ...size, volumeM3: Math.max(size.volumeM3, 0.85 * baseSize.volumeM3 + 0.5 * (size.volumeM3 - 0.85 * baseSize.volumeM3)) };
+    };
+    const path = await WeightPath.build(base, latents, direction, synthetic, shownOf);
+    const shownBase = await shownOf(base);
+    for (const asked of [-10, -5, 12]) {
+      const solution = await path.solve(asked);
+      expect(Math.abs(bmiChange(await shownOf(solution.code), shownBase) - asked)).toBeLessThan(0.3);
+      expect(Math.abs(solution.reachedPercent - asked)).toBeLessThan(0.3);
+    }
+    expect(path.reach.min).toBeLessThan(-20);
+  });
 });
