@@ -26,6 +26,11 @@ export default defineConfig({
     serviceWorkers: 'block',
     launchOptions: { executablePath: process.env.CHROMIUM_PATH ?? '/usr/bin/chromium', args: chromiumArgs },
   },
+  // Service workers are blocked but for the offline test, which needs one (and a fresh context).
+  projects: [
+    { name: 'chromium', testIgnore: /offline\.spec\.ts$/ },
+    { name: 'offline', testMatch: /offline\.spec\.ts$/, use: { serviceWorkers: 'allow' } },
+  ],
   webServer: {
     command: `npx vite preview --port ${port} --strictPort`,
     url: `http://127.0.0.1:${port}/`,

@@ -4,6 +4,7 @@
 import { defineConfig } from 'vite';
 import { fileURLToPath } from 'node:url';
 import { precompressed } from './scripts/vite-precompress';
+import { serviceWorker } from './scripts/vite-service-worker';
 
 const root = fileURLToPath(new URL('./web', import.meta.url));
 const outDir = fileURLToPath(new URL('./dist', import.meta.url));
@@ -28,7 +29,8 @@ const previewHeaders = { ...isolation, 'Content-Security-Policy': contentSecurit
 
 export default defineConfig({
   root,
-  plugins: [precompressed(outDir, previewHeaders)],
+  // The service worker is built after the page (it lists the page's files) and before the gzip pass.
+  plugins: [serviceWorker(fileURLToPath(new URL('./src/sw/serviceWorker.ts', import.meta.url)), outDir), precompressed(outDir, previewHeaders)],
   // The page lives in web/, the code in src/: "/src/..." in index.html means the repository's src/.
   resolve: { alias: [{ find: /^\/src\//, replacement: fileURLToPath(new URL('./src/', import.meta.url)) }] },
   publicDir,
