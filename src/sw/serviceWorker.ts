@@ -28,6 +28,8 @@ const manifestUrl = `${modelsUrl}manifest.json`;
 const indexUrl = new URL('index.html', scopeUrl).href;
 /** Files a deployment edits in place: the network's copy first, the stored one offline. */
 const networkFirst = new Set([new URL('kiosk.json', scopeUrl).href]);
+/** Stored last in an app cache: its body is when that build was installed. */
+const installedMarker = new URL('.installed', scopeUrl).href;
 /** Stored last in a bundle's cache: its body is when the bundle became complete. */
 const completeMarker = `${modelsUrl}.complete`;
 
@@ -61,15 +63,23 @@ sw.addEventListener('install', (event) => {
       if (!response.ok) throw new Error(`cannot store ${path} for offline use (HTTP ${response.status})`);
       await cache.put(url, await storable(response));
     }));
+    await cache.put(installedMarker, new Response(String(Date.now())));
     await sw.skipWaiting();
   })());
 });
 
 sw.addEventListener('activate', (event) => {
   event.waitUntil((async () => {
+    // The build before this one is kept: a page still open on it (this worker takes it over at
+    // once) may yet load a script or worker it has not loaded so far. Older ones go.
+    const older: { name: string; installedAt: number }[] = [];
     for (const name of await caches.keys()) {
-      if (name.startsWith(APP_CACHE_PREFIX) && name !== appCache) await caches.delete(name);
+      if (!name.startsWith(APP_CACHE_PREFIX) || name === appCache) continue;
+      const marker = await caches.match(installedMarker, { cacheName: name });
+      older.push({ name, installedAt: marker ? Number(await marker.text()) : 0 });
     }
+    older.sort((a, b) => b.installedAt - a.installedAt);
+    for (const { name } of older.slice(1)) await caches.delete(name);
     await sw.clients.claim();
   })());
 });

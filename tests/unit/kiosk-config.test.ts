@@ -19,11 +19,11 @@ describe('kiosk.json', () => {
 
   it('a full file is taken as written', () => {
     const reading = checkKioskConfig({ enabled: true, idleTimeoutS: 60, idlePromptS: 10, language: 'de', views: ['scan', 'edit'],
-      protocol: '/protocols/adjust-own-body.json' });
+      protocol: '/protocols/adjustment.json' });
     expect(reading.problems).toEqual([]);
     // Views come in the page's order, whatever the file's.
     expect(reading.config).toEqual({ enabled: true, idleTimeoutS: 60, idlePromptS: 10, language: 'de', views: ['edit', 'scan'],
-      protocol: '/protocols/adjust-own-body.json' });
+      protocol: '/protocols/adjustment.json' });
   });
 
   it('text that is not JSON, or JSON that is no object, turns kiosk mode on with its defaults and says why', () => {
