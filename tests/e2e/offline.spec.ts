@@ -4,6 +4,7 @@
  * service workers.) */
 import { createHash } from 'node:crypto';
 import { readFileSync } from 'node:fs';
+import type { Page } from '@playwright/test';
 import { expect, idle, openApp, test } from './guard';
 
 const manifestBytes = readFileSync('public/models/manifest.json');
@@ -73,4 +74,69 @@ test('after one visit the page loads, decodes, fits an example scan and exports 
     expect(fromWorker.has(path), `${path} served by the service worker`).toBe(true);
   }
   await context.setOffline(false);
+});
+
+/** Every cache of the origin and the paths it holds. */
+async function storedCaches(page: Page): Promise<Record<string, string[]>> {
+  return page.evaluate(async () => {
+    const out: Record<string, string[]> = {};
+    for (const name of await caches.keys()) out[name] = (await (await caches.open(name)).keys()).map((r) => new URL(r.url).pathname);
+    return out;
+  });
+}
+
+const sha256 = (bytes: Buffer): string => createHash('sha256').update(bytes).digest('hex');
+
+test('a new bundle on the server is stored beside the old one, serves only once complete, then replaces it', async ({ page, context }) => {
+  test.setTimeout(300_000);
+  await openApp(page);
+  await page.waitForFunction(() => navigator.serviceWorker.controller !== null, null, { timeout: 60_000 });
+  await expect(page.locator('.offline-status')).toHaveAttribute('data-offline', 'ready', { timeout: 120_000 });
+  const oldCache = `tailorme-models-${sha256(manifestBytes)}`;
+  expect(Object.keys(await storedCaches(page))).toContain(oldCache);
+
+  // The server now offers another manifest (the same files and one more field: another version),
+  // and one of its files is slow to come, so the new bundle is incomplete for a while.
+  const nextManifest = Buffer.from(JSON.stringify({ ...manifest, release: 'next' }, null, 2));
+  const newCache = `tailorme-models-${sha256(nextManifest)}`;
+  await context.route('**/models/manifest.json', (route) => route.fulfill({ status: 200, contentType: 'application/json', body: nextManifest }));
+  let release = (): void => undefined;
+  const held = new Promise<void>((resolve) => {
+    release = resolve;
+  });
+  let heldRequests = 0;
+  await context.route('**/models/male/topology.json', async (route) => {
+    heldRequests++;
+    await held;
+    await route.continue();
+  });
+
+  await page.reload();
+  await page.waitForFunction(() => window.__tailorme !== undefined);
+  await idle(page);
+  await expect.poll(() => heldRequests, { timeout: 60_000 }).toBeGreaterThan(0);
+  // The page is still given the old, complete bundle; the new one waits for its last file.
+  const served = await page.evaluate(() => fetch('models/manifest.json').then((r) => r.text()));
+  expect(sha256(Buffer.from(served))).toBe(sha256(manifestBytes));
+  let stored = await storedCaches(page);
+  expect(stored[oldCache]).toContain('/models/.complete');
+  expect(stored[newCache]).toBeDefined();
+  expect(stored[newCache]).not.toContain('/models/.complete');
+  expect(stored[newCache]).not.toContain('/models/male/topology.json');
+  await expect(page.locator('.offline-status')).toHaveAttribute('data-offline', 'ready');
+
+  release();
+  await expect.poll(async () => (await storedCaches(page))[newCache]?.includes('/models/.complete') ?? false, { timeout: 60_000 }).toBe(true);
+  stored = await storedCaches(page);
+  for (const entry of Object.values(manifest.files)) expect(stored[newCache]).toContain(`/models/${entry.path}`);
+
+  // The next load is given the new bundle as a whole, and the old one is dropped.
+  await page.reload();
+  await page.waitForFunction(() => window.__tailorme !== undefined);
+  await idle(page);
+  const servedNext = await page.evaluate(() => fetch('models/manifest.json').then((r) => r.text()));
+  expect(sha256(Buffer.from(servedNext))).toBe(sha256(nextManifest));
+  await expect.poll(async () => Object.keys(await storedCaches(page)).filter((name) => name.startsWith('tailorme-models-')),
+    { timeout: 60_000 }).toEqual([newCache]);
+  await expect(page.locator('#error')).toBeHidden();
 });
