@@ -235,3 +235,45 @@ test('idle: "Still there?" counts down, a touch keeps the person, and without on
   expect(await pageState(page)).toEqual(fresh);
   expect(await storage(page)).toEqual({ local: [], session: [], databases: [], caches: { 'tailorme-app-kept': ['/index.html'] } });
 });
+
+test.describe('touch', () => {
+  test.use({ hasTouch: true });
+
+  /** A touch gesture on the view: each finger moves from its start to its end in steps. */
+  async function gesture(page: Page, fingers: { from: [number, number]; to: [number, number] }[]): Promise<void> {
+    const cdp = await page.context().newCDPSession(page);
+    const at = (t: number) => fingers.map((f, id) => ({ x: f.from[0] + (f.to[0] - f.from[0]) * t, y: f.from[1] + (f.to[1] - f.from[1]) * t, id }));
+    await cdp.send('Input.dispatchTouchEvent', { type: 'touchStart', touchPoints: at(0) });
+    for (let step = 1; step <= 10; step++) await cdp.send('Input.dispatchTouchEvent', { type: 'touchMove', touchPoints: at(step / 10) });
+    await cdp.send('Input.dispatchTouchEvent', { type: 'touchEnd', touchPoints: [] });
+    await cdp.detach();
+  }
+
+  const view = async (page: Page): Promise<Buffer> => {
+    await page.evaluate(() => new Promise((resolve) => requestAnimationFrame(() => requestAnimationFrame(resolve))));
+    return page.locator('#viewport canvas').screenshot();
+  };
+
+  test('one finger turns the body, two fingers zoom it, and the page itself never zooms', async ({ page }) => {
+    await kioskFile(page, { enabled: true });
+    await openApp(page);
+    const box = (await page.locator('#viewport canvas').boundingBox())!;
+    const cx = box.x + box.width / 2;
+    const cy = box.y + box.height / 2;
+    await page.evaluate(() => window.__tailorme!.whenBonesReady());
+    const start = await view(page);
+    // Without a gesture the view stays as it is (so a change below is the gesture's).
+    expect((await view(page)).equals(start)).toBe(true);
+    await gesture(page, [{ from: [cx - 100, cy], to: [cx + 100, cy] }]);
+    const turned = await view(page);
+    expect(turned.equals(start), 'one-finger drag changed the view').toBe(false);
+    await page.locator('[data-view=front]').click();
+    const front = await view(page);
+    await gesture(page, [{ from: [cx - 40, cy], to: [cx - 160, cy] }, { from: [cx + 40, cy], to: [cx + 160, cy] }]);
+    const zoomed = await view(page);
+    expect(zoomed.equals(front), 'two-finger spread changed the view').toBe(false);
+    expect(await page.evaluate(() => window.visualViewport?.scale ?? 1)).toBe(1);
+    // Neither gesture is an edit of the body.
+    expect((await page.evaluate(() => window.__tailorme!.state())).code).toEqual(await page.evaluate(() => window.__tailorme!.meanCode()));
+  });
+});
