@@ -11,6 +11,8 @@
  *   postprocess         the post-processing steps of Section 5 and the input checks every
  *                       kernel shares (collisionInput.ts), which the RBF warp uses too
  *   io                  file formats: the bundle's base64 arrays, the mesh exporters
+ *   sw                  the service worker, its own bundle: imports no other layer (the page's
+ *                       ui/kiosk shares its cache names and messages)
  *
  * Type-only imports count: a cycle of types is a cycle of modules all the same. */
 const folder = (names) => `^src/(${names.join('|')})/`;
@@ -26,6 +28,8 @@ const below = {
   geometry: ['ui', 'view', 'model', 'fit', 'scan', 'study', 'wasm'],
   postprocess: ['ui', 'view', 'model', 'fit', 'scan', 'study', 'wasm', 'geometry'],
   io: ['ui', 'view', 'model', 'fit', 'scan', 'study', 'wasm', 'geometry', 'postprocess'],
+  // The service worker is a bundle of its own (scripts/vite-service-worker.ts): it stands alone.
+  sw: ['ui', 'view', 'model', 'fit', 'scan', 'study', 'wasm', 'geometry', 'postprocess', 'io'],
 };
 
 module.exports = {
