@@ -1,7 +1,7 @@
 /** Kiosk mode and the offline store, as the page starts them (src/ui/main.ts): the settings
  * are read before the app mounts (they set the page's language), the rest is mounted around
  * the page once it is there. Other parts register what they keep of a person with `onForget`. */
-import { setLanguage, t } from '../i18n';
+import { onLanguageChange, setLanguage, t } from '../i18n';
 import { element } from '../panels/dom';
 import { forgetPerson } from './forget';
 import { IdleTimer } from './idleTimer';
@@ -69,6 +69,9 @@ export function mountKiosk(reading: KioskReading): void {
   const prompt = mountIdlePrompt(document.body, () => timer.activity());
   const confirm = mountNextPersonDialog(document.body);
   const next = element('button', { type: 'button', id: 'next-person', className: 'kiosk-next', textContent: t('kiosk.nextPerson') });
+  onLanguageChange(() => {
+    next.textContent = t('kiosk.nextPerson');
+  });
   next.addEventListener('click', () => confirm.ask(forget));
   topbar.append(next);
   for (const type of ACTIVITY_EVENTS) document.addEventListener(type, () => timer.activity(), { capture: true, passive: true });
@@ -76,7 +79,12 @@ export function mountKiosk(reading: KioskReading): void {
 }
 
 function showProblems(topbar: HTMLElement, reading: KioskReading): void {
-  const list = element('ul', {}, ...reading.problems.map((p) => element('li', { textContent: t(`kiosk.${p.key}`, p.params) })));
-  const box = element('div', { className: 'kiosk-problems', role: 'alert' }, element('p', { textContent: t('kiosk.configTitle') }), list);
+  const box = element('div', { className: 'kiosk-problems', role: 'alert' });
+  const words = (): void => {
+    box.replaceChildren(element('p', { textContent: t('kiosk.configTitle') }),
+      element('ul', {}, ...reading.problems.map((p) => element('li', { textContent: t(`kiosk.${p.key}`, p.params) }))));
+  };
+  words();
+  onLanguageChange(words);
   topbar.after(box);
 }

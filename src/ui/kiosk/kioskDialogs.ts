@@ -2,7 +2,7 @@
  * down before the idle reset. Both are modal <dialog>s with their own buttons (never
  * window.confirm, which stops the page and cannot be styled for touch). */
 import { element } from '../panels/dom';
-import { t } from '../i18n';
+import { onLanguageChange, t } from '../i18n';
 
 export interface ConfirmDialog {
   /** Opens the question; `confirmed` runs on "Start over". */
@@ -10,10 +10,18 @@ export interface ConfirmDialog {
 }
 
 export function mountNextPersonDialog(parent: HTMLElement): ConfirmDialog {
-  const title = element('h2', { id: 'kiosk-next-title', textContent: t('kiosk.nextPersonTitle') });
-  const text = element('p', { textContent: t('kiosk.nextPersonText') });
-  const yes = element('button', { type: 'button', className: 'kiosk-primary', textContent: t('kiosk.startOver') });
-  const no = element('button', { type: 'button', textContent: t('kiosk.cancel') });
+  const title = element('h2', { id: 'kiosk-next-title' });
+  const text = element('p');
+  const yes = element('button', { type: 'button', className: 'kiosk-primary' });
+  const no = element('button', { type: 'button' });
+  const words = (): void => {
+    title.textContent = t('kiosk.nextPersonTitle');
+    text.textContent = t('kiosk.nextPersonText');
+    yes.textContent = t('kiosk.startOver');
+    no.textContent = t('kiosk.cancel');
+  };
+  words();
+  onLanguageChange(words);
   const dialog = element('dialog', { className: 'kiosk-dialog kiosk-next-dialog' }, title, text,
     element('div', { className: 'kiosk-dialog-buttons' }, no, yes));
   dialog.setAttribute('aria-labelledby', title.id);
@@ -41,10 +49,19 @@ export interface IdlePrompt {
 }
 
 export function mountIdlePrompt(parent: HTMLElement, stillHere: () => void): IdlePrompt {
-  const title = element('h2', { id: 'kiosk-idle-title', textContent: t('kiosk.stillThereTitle') });
+  const title = element('h2', { id: 'kiosk-idle-title' });
   const countdown = element('p', { className: 'kiosk-countdown' });
   countdown.setAttribute('aria-live', 'polite');
-  const button = element('button', { type: 'button', className: 'kiosk-primary', textContent: t('kiosk.stillHere') });
+  const button = element('button', { type: 'button', className: 'kiosk-primary' });
+  let forgotten = false;
+  const words = (): void => {
+    title.textContent = t(forgotten ? 'kiosk.startingOver' : 'kiosk.stillThereTitle');
+    button.textContent = t('kiosk.stillHere');
+    const seconds = countdown.dataset.seconds;
+    countdown.textContent = forgotten || seconds === undefined ? '' : t('kiosk.stillThereText', { seconds: Number(seconds) });
+  };
+  words();
+  onLanguageChange(words);
   const dialog = element('dialog', { className: 'kiosk-dialog kiosk-idle-dialog' }, title, countdown,
     element('div', { className: 'kiosk-dialog-buttons' }, button));
   dialog.setAttribute('aria-labelledby', title.id);
@@ -57,8 +74,8 @@ export function mountIdlePrompt(parent: HTMLElement, stillHere: () => void): Idl
   parent.append(dialog);
   return {
     show(secondsLeft) {
-      countdown.textContent = t('kiosk.stillThereText', { seconds: secondsLeft });
       countdown.dataset.seconds = String(secondsLeft);
+      words();
       if (!dialog.open) {
         dialog.showModal();
         button.focus();
@@ -68,8 +85,8 @@ export function mountIdlePrompt(parent: HTMLElement, stillHere: () => void): Idl
       if (dialog.open) dialog.close();
     },
     forgetting() {
-      title.textContent = t('kiosk.startingOver');
-      countdown.textContent = '';
+      forgotten = true;
+      words();
       button.hidden = true;
       if (!dialog.open) dialog.showModal();
     },

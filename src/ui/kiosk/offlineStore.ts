@@ -3,7 +3,7 @@
  * stored files under storage pressure, and shows in one line whether the app and its model
  * are stored on this device. */
 import { isOfflineStatus, STATUS_REQUEST, type OfflineStatus } from '../../sw/offlineMessages';
-import { t } from '../i18n';
+import { onLanguageChange, t } from '../i18n';
 
 export interface OfflineStore {
   /** The last status the worker sent (null before any). */
@@ -19,22 +19,41 @@ export function mountOfflineStore(line: HTMLElement): OfflineStore {
     show(line, 'unavailable', t('kiosk.offlineUnavailable'));
     return store;
   }
+  let unavailable = false;
+  const words = (): void => {
+    if (unavailable) show(line, 'unavailable', t('kiosk.offlineUnavailable'));
+    else if (store.status) describe(line, store.status);
+  };
+  const fail = (): void => {
+    unavailable = true;
+    words();
+  };
+  onLanguageChange(words);
   container.addEventListener('message', (event: MessageEvent<unknown>) => {
     if (!isOfflineStatus(event.data)) return;
     store.status = event.data;
-    describe(line, event.data);
+    words();
   });
   // The active worker answers whether or not it controls this page yet (it does not on the
   // first visit, until it claims it); asking is also what makes it store the bundle.
   const ask = (worker: ServiceWorker | null | undefined): void => worker?.postMessage({ type: STATUS_REQUEST });
   container.addEventListener('controllerchange', () => ask(container.controller));
   container.register(new URL('./sw.js', document.baseURI), { scope: './' })
-    .then(async () => {
+    .then(async (registration: ServiceWorkerRegistration | undefined) => {
+      // A browser that blocks service workers may answer with no registration at all.
+      if (!registration) {
+        fail();
+        return;
+      }
+      // A worker that cannot store the app's files never becomes active: say so.
+      const installing = registration.installing;
+      installing?.addEventListener('statechange', () => {
+        if (installing.state === 'redundant' && !registration.active) fail();
+      });
       ask((await container.ready).active);
       // Without it the browser may drop the stored model when the disk runs short.
-      if (navigator.storage?.persist) await navigator.storage.persist();
-    })
-    .catch(() => show(line, 'unavailable', t('kiosk.offlineUnavailable')));
+      await navigator.storage?.persist?.().catch(() => false);
+    }, fail);
   return store;
 }
 
