@@ -19,7 +19,8 @@ const ACTIVITY_EVENTS = ['pointerdown', 'pointermove', 'keydown', 'wheel', 'touc
 
 let active: KioskConfig | null = null;
 
-/** The kiosk's settings while kiosk mode is on (a study reads `protocol` from it), else null. */
+/** The kiosk's settings while kiosk mode is on (a study reads `protocol` from it), else null;
+ * known from before the app mounts. */
 export function kioskSettings(): KioskConfig | null {
   return active;
 }
@@ -36,7 +37,8 @@ export async function loadKiosk(search: string, baseUri: string): Promise<KioskR
   }
   const reading = readKioskFile(text);
   if (kioskInAddress(search)) reading.config = { ...reading.config, enabled: true };
-  if (reading.config.enabled && reading.config.language) setLanguage(reading.config.language);
+  active = reading.config.enabled ? reading.config : null;
+  if (active?.language) setLanguage(active.language);
   return reading;
 }
 
@@ -49,7 +51,6 @@ export function mountKiosk(reading: KioskReading): void {
   if (reading.problems.length > 0) showProblems(topbar, reading);
   const config = reading.config;
   if (!config.enabled) return;
-  active = config;
   const root = document.documentElement;
   root.classList.add('kiosk');
   root.dataset.kioskViews = config.views.join(' ');
