@@ -192,14 +192,20 @@ test('Next person forgets the person: the page equals a fresh load, and no stora
   await expect(dialog).toBeHidden();
   expect((await pageState(page)).state).toEqual(person.state);
 
+  // The person chose German; the next one starts in the kiosk's language again.
+  await page.locator('#language').selectOption('de');
+  await expect(page.locator('html')).toHaveAttribute('lang', 'de');
+  await expect(page.locator('#next-person')).toHaveText('Nächste Person');
   await markOldPage(page);
   const loaded: string[] = [];
   page.on('framenavigated', (frame) => {
     if (frame === page.mainFrame()) loaded.push(frame.url());
   });
   await page.locator('#next-person').click();
-  await dialog.getByRole('button', { name: 'Start over' }).click();
+  await dialog.getByRole('button', { name: 'Neu beginnen' }).click();
   await afterFreshLoad(page);
+  await expect(page.locator('html')).toHaveAttribute('lang', 'en');
+  expect(new URL(page.url()).searchParams.has('lang')).toBe(false);
   // The page loaded afresh without the person's link, and then wrote the mean body's.
   expect(loaded.length).toBeGreaterThan(0);
   expect(loaded[0]).not.toContain('#');

@@ -58,6 +58,15 @@ describe('forgetting the person', () => {
     expect(globals.calls).toEqual(['replaceState /app/?kiosk', 'replace /app/?kiosk']);
   });
 
+  it('the next person\'s address keeps the query but the last person\'s language', async () => {
+    const { nextPersonAddress } = await import('../../src/ui/kiosk/forget');
+    expect(nextPersonAddress('/', '?kiosk&lang=de')).toBe('/?kiosk');
+    expect(nextPersonAddress('/app/', '?lang=de&threads=2&kiosk')).toBe('/app/?threads=2&kiosk');
+    expect(nextPersonAddress('/', '?lang=en')).toBe('/');
+    expect(nextPersonAddress('/', '')).toBe('/');
+    expect(nextPersonAddress('/', '?language=de')).toBe('/?language=de');
+  });
+
   it('a second call while forgetting does not run the hooks again', async () => {
     browserGlobals();
     const { onForget, forgetPerson } = await import('../../src/ui/kiosk/forget');

@@ -39,9 +39,18 @@ export function forgetPerson(): Promise<void> {
     try {
       await wipePersonStorage();
     } finally {
-      history.replaceState(null, '', location.pathname + location.search);
-      location.replace(location.pathname + location.search);
+      const next = nextPersonAddress(location.pathname, location.search);
+      history.replaceState(null, '', next);
+      location.replace(next);
     }
   })();
   return forgetting;
+}
+
+/** The page's address for the next person: without the hash (the body's code) and without the
+ * language the last person chose (`lang`, so the kiosk's own language holds again); the rest
+ * of the query (`?kiosk`, `?threads=N`) is kept as written. */
+export function nextPersonAddress(pathname: string, search: string): string {
+  const kept = search.replace(/^\?/, '').split('&').filter((part) => part !== '' && decodeURIComponent(part.split('=')[0]) !== 'lang');
+  return kept.length > 0 ? `${pathname}?${kept.join('&')}` : pathname;
 }

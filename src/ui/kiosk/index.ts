@@ -30,7 +30,7 @@ export function kioskSettings(): KioskConfig | null {
 export async function loadKiosk(search: string, baseUri: string): Promise<KioskReading> {
   let text: string | null = null;
   try {
-    const response = await fetch(new URL('kiosk.json', baseUri), { cache: 'no-cache' });
+    const response = await fetch(new URL('./kiosk.json', baseUri), { cache: 'no-cache' });
     if (response.ok) text = await response.text();
   } catch {
     // No file to read (offline before the first visit stored it): kiosk mode as the address says.

@@ -5,10 +5,11 @@ import { LANGUAGES, language, languageFromSearch, onLanguageChange, setLanguage,
 import { applyStaticText } from '../i18n/staticText';
 import { part } from './dom';
 
-/** Sets the language the address asks for and writes the page's own markup in it; call before
+/** Sets the language the address asks for (else the one set already: a kiosk's, or English)
+ * and writes the page's own markup in it; call before
  * the panels are mounted, so that they build their words in that language. */
 export function startLanguage(): void {
-  setLanguage(languageFromSearch(location.search) ?? 'en');
+  setLanguage(languageFromSearch(location.search) ?? language());
   applyStaticText(document);
   onLanguageChange(() => applyStaticText(document));
 }
