@@ -48,6 +48,8 @@ test('after one visit the page loads, decodes, fits an example scan and exports 
   await page.waitForFunction(() => window.__tailorme !== undefined);
   await idle(page);
   expect(await page.evaluate(() => navigator.onLine)).toBe(false);
+  // The stored page kept its isolation headers (ORT's threads need them).
+  expect(await page.evaluate(() => crossOriginIsolated)).toBe(true);
   await expect(page.locator('#error')).toBeHidden();
 
   const codeBefore = (await page.evaluate(() => window.__tailorme!.state())).code;
