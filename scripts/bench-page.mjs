@@ -5,8 +5,9 @@ import { execFileSync, spawn } from 'node:child_process';
 import { readFileSync } from 'node:fs';
 import { chromium } from '@playwright/test';
 
-/** The bench's own port, apart from the dev server's and Playwright's. */
-export const BENCH_PORT = 4179;
+/** The bench's own port, apart from the dev server's and Playwright's (BENCH_PORT: another, so
+ * that two checkouts can bench side by side). */
+export const BENCH_PORT = Number(process.env.BENCH_PORT ?? 4179);
 export const benchBase = `http://127.0.0.1:${BENCH_PORT}/`;
 
 const chromiumArgs = ['--no-sandbox', '--disable-gpu', '--disable-background-networking', '--disable-component-update',

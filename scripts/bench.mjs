@@ -10,13 +10,17 @@
  *                     the skeleton), on seeded random bodies at 1σ, and soft tissue only at 2σ
  *                     (informational, no target)
  *   psychometric_*    the study fit against simulated observers (scripts/bench-study.mjs, node)
+ *   software_render_* an edit to its frame drawn by software WebGL, in the participant's view and
+ *                     the layered view (scripts/bench-render.mjs)
  * Options: --json PATH, --sex female|male, --decodes N (timed decodes, default 200),
+ *          --only render (the software-render figures alone), --render-edits N (timed edits per view, default 30),
  *          --no-scan, --scan-samples N (random bodies, default 200), --scan-repeats N (fits per example, default 3),
  *          --no-build, --torch-weights PATH, --threads N (ORT threads, via ?threads=N; default: the app's). */
 import { execFileSync } from 'node:child_process';
 import { existsSync, writeFileSync } from 'node:fs';
 import { benchScan, SCAN_SEEDS, scanTargets } from './bench-scan.mjs';
 import { benchStudy, STUDY_SEED, studyTargets } from './bench-study.mjs';
+import { benchRender, renderTargets } from './bench-render.mjs';
 import { benchBase as base, benchVersions, commandOptions, median, memoryBytes, percentile, startBench } from './bench-page.mjs';
 
 const args = process.argv.slice(2);
@@ -25,6 +29,9 @@ const jsonPath = option('json', null);
 const sex = option('sex', 'female');
 const timedDecodes = Number(option('decodes', 200));
 const threadsQuery = option('threads', null) ? `?threads=${option('threads', null)}` : '';
+const only = option('only', null);
+const renderEdits = Number(option('render-edits', 30));
+if (only !== null && only !== 'render') throw new Error(`--only: "${only}" is not a part of the bench (render)`);
 
 /** The same decoder in torch: training/weights/<sex>.pt (committed with the bundle), else the
  * latest training checkpoint runs/<sex>/best.pt, else --torch-weights PATH. */
@@ -63,7 +70,42 @@ async function coldStart(browser) {
   return { context, page, coldMs: info.firstBodyMs, transferred, decoded, info };
 }
 
+function printTable(results, targets) {
+  console.log(`\nTailorMe Web bench (${results.sex}, ${results.machine}, headless Chromium, wasm, ${results.ort_threads} thread(s))`);
+  console.log('figure'.padEnd(40) + 'value'.padStart(14) + '  target');
+  for (const [name, [target, ok]] of Object.entries(targets)) {
+    const value = results[name];
+    const mark = ok && value !== null && value !== undefined ? (ok(value) ? 'met' : 'NOT met') : '';
+    console.log(name.padEnd(40) + String(value ?? '—').padStart(14) + `  ${target} ${mark}`.trimEnd());
+  }
+  for (const note of results.notes) console.log(`note: ${note}`);
+  if (jsonPath) {
+    writeFileSync(jsonPath, JSON.stringify(results, null, 2) + '\n');
+    console.log(`wrote ${jsonPath}`);
+  }
+}
+
+/** `--only render`: one page load, then the software-render figures. */
+async function renderOnly() {
+  const { browser, close } = await startBench({ build: !args.includes('--no-build') });
+  const benchStarted = performance.now();
+  const results = { sex, machine: `${(await import('node:os')).cpus().length} cores`, date: new Date().toISOString(),
+    versions: benchVersions(browser), notes: [] };
+  try {
+    const { page, info } = await coldStart(browser);
+    results.ort_threads = info.threads;
+    Object.assign(results, await benchRender(page, { edits: renderEdits, notes: results.notes }));
+  } finally {
+    await close();
+  }
+  results.wall_seconds = Math.round((performance.now() - benchStarted) / 1000);
+  const breakdown = Object.fromEntries(Object.keys(results).filter((k) => /^software_render_.*_(to_buffers|frame_turn|raster|frame_only)_ms_p50$/.test(k))
+    .map((k) => [k, ['', null]]));
+  printTable(results, { ...renderTargets, ...breakdown });
+}
+
 async function main() {
+  if (only === 'render') return renderOnly();
   const { browser, close } = await startBench({ build: !args.includes('--no-build') });
   const benchStarted = performance.now();
   const results = {
@@ -148,6 +190,7 @@ async function main() {
     results.decode_soft_only_ms_p50 = +percentile(softOnly.total, 50).toFixed(1);
     const drawn = await sweep(true);
     results.decode_ms_p50_with_software_rendering = +percentile(drawn.total, 50).toFixed(1);
+    Object.assign(results, await benchRender(page, { edits: renderEdits, notes: results.notes }));
 
     const cdp = await page.context().newCDPSession(page);
     const before = await memoryBytes(page, cdp);
@@ -230,6 +273,7 @@ async function main() {
     decode_parts_ready_after_ms: ['', null],
     decode_soft_only_ms_p50: ['', null],
     decode_ms_p50_with_software_rendering: ['', null],
+    ...renderTargets,
     decode_torch_ms: ['', null],
     heap_growth_pct: ['≤ 10', (v) => v <= 10],
     bundle_bytes: ['', null],
@@ -241,18 +285,7 @@ async function main() {
     ...scanTargets,
     ...studyTargets,
   };
-  console.log(`\nTailorMe Web bench (${results.sex}, ${results.machine}, headless Chromium, wasm, ${results.ort_threads} thread(s))`);
-  console.log('figure'.padEnd(40) + 'value'.padStart(14) + '  target');
-  for (const [name, [target, ok]] of Object.entries(targets)) {
-    const value = results[name];
-    const mark = ok && value !== null && value !== undefined ? (ok(value) ? 'met' : 'NOT met') : '';
-    console.log(name.padEnd(40) + String(value ?? '—').padStart(14) + `  ${target} ${mark}`.trimEnd());
-  }
-  for (const note of results.notes) console.log(`note: ${note}`);
-  if (jsonPath) {
-    writeFileSync(jsonPath, JSON.stringify(results, null, 2) + '\n');
-    console.log(`wrote ${jsonPath}`);
-  }
+  printTable(results, targets);
 }
 
 main().catch((error) => {
