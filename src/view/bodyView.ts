@@ -1,10 +1,16 @@
 /** The 3D view: translucent skin over opaque bones (and the wrap on request), a tape line for
  * the active circumference, orbit controls and preset views. Renders on demand only: a frame
- * is drawn when geometry, settings, size or the camera changed. Knows nothing of ORT or UI. */
+ * is drawn when something visible changed (geometry, settings, size or the camera). On a
+ * software renderer the same scene is drawn more cheaply (renderTier.ts). Knows nothing of ORT
+ * or UI. */
 import * as THREE from 'three';
 import { OrbitControls } from 'three/examples/jsm/controls/OrbitControls.js';
+import { BoneLevels } from './boneLevels';
 import { boneMaterial, skinDepthMaterial, skinMaterial, tapeMaterial, wrapMaterial } from './materials';
 import { dynamicGeometry, fitToContainer, updateGeometry } from './layerMesh';
+import { chooseDetail } from './meshDetail';
+import { renderSettings, renderTierOf, type RenderSettings, type RenderTier } from './renderTier';
+import { webglRendererName } from './webglProbe';
 
 export type ViewDirection = 'front' | 'side' | 'back';
 
@@ -15,8 +21,15 @@ export interface LayerTopologyForView {
   boneFaces: Uint32Array;
 }
 
+export interface BodyViewOptions {
+  /** How to draw; by default the renderer's name decides (renderTier.ts). */
+  tier?: RenderTier;
+}
+
 export class BodyView {
   readonly renderer: THREE.WebGLRenderer;
+  readonly renderTier: RenderTier;
+  private readonly settings: RenderSettings;
   private readonly scene = new THREE.Scene();
   private readonly camera = new THREE.PerspectiveCamera(28, 1, 0.05, 50);
   private readonly controls: OrbitControls;
@@ -24,6 +37,8 @@ export class BodyView {
   private readonly skinDepth = new THREE.Mesh(this.skin.geometry, skinDepthMaterial());
   private readonly wrap = new THREE.Mesh(new THREE.BufferGeometry(), wrapMaterial());
   private readonly bones = new THREE.Mesh(new THREE.BufferGeometry(), boneMaterial());
+  private boneLevels: BoneLevels;
+  private boneLevel = 0;
   private readonly tape = new THREE.LineLoop(new THREE.BufferGeometry(), tapeMaterial());
   private framePending = false;
   private bonesWanted = true;
@@ -35,9 +50,13 @@ export class BodyView {
   private distance = 4.2;
   framesRendered = 0;
 
-  constructor(private readonly container: HTMLElement) {
-    this.renderer = new THREE.WebGLRenderer({ antialias: true, powerPreference: 'high-performance' });
-    this.renderer.setPixelRatio(Math.min(window.devicePixelRatio, 2));
+  constructor(private readonly container: HTMLElement, options: BodyViewOptions = {}) {
+    this.renderTier = options.tier ?? renderTierOf(webglRendererName());
+    this.settings = renderSettings(this.renderTier);
+    this.boneLevels = new BoneLevels(this.settings.boneCellSizes);
+    this.renderer = new THREE.WebGLRenderer({ antialias: this.settings.antialias, powerPreference: 'high-performance' });
+    this.renderer.setPixelRatio(Math.min(window.devicePixelRatio, this.settings.maxPixelRatio));
+    this.renderer.domElement.dataset.renderTier = this.renderTier;
     this.renderer.outputColorSpace = THREE.SRGBColorSpace;
     this.renderer.toneMapping = THREE.NeutralToneMapping;
     this.renderer.sortObjects = true;
@@ -85,14 +104,13 @@ export class BodyView {
 
   /** New topology (model loaded or sex switched): attributes are sized once here. */
   setTopology(topology: LayerTopologyForView, templateBones: Float32Array): void {
-    for (const mesh of [this.skin, this.wrap, this.bones]) mesh.geometry.dispose();
+    for (const mesh of [this.skin, this.wrap]) mesh.geometry.dispose();
     const skinGeometry = dynamicGeometry(topology.vertexCount, topology.faces);
     this.skin.geometry = skinGeometry;
     this.skinDepth.geometry = skinGeometry;
     this.wrap.geometry = dynamicGeometry(topology.vertexCount, topology.faces);
-    this.bones.geometry = dynamicGeometry(topology.boneVertexCount, topology.boneFaces);
-    (this.bones.geometry.getAttribute('position').array as Float32Array).set(templateBones);
-    this.bones.geometry.computeVertexNormals();
+    this.boneLevels.setTopology(topology.boneVertexCount, topology.boneFaces, templateBones);
+    this.bones.geometry = this.boneLevels.geometry(this.boneLevel);
     this.framed = false;
   }
 
@@ -101,7 +119,7 @@ export class BodyView {
     updateGeometry(this.skin.geometry, skin, skinNormals);
     updateGeometry(this.wrap.geometry, wrap, wrapNormals);
     this.skin.visible = true;
-    this.skinDepth.visible = (this.skin.material as THREE.Material).transparent;
+    this.updateSkinDepth();
     this.bones.visible = this.bonesWanted;
     this.wrap.visible = this.wrapWanted;
     if (!this.framed) this.frame(skin);
@@ -114,8 +132,9 @@ export class BodyView {
   }
 
   setBones(vertices: Float32Array, normals: Float32Array): void {
-    updateGeometry(this.bones.geometry, vertices, normals);
-    this.requestRender();
+    this.boneLevels.setVertices(vertices, normals);
+    // Hidden bones are brought up to date when they are next drawn.
+    if (this.bones.visible) this.requestRender();
   }
 
   setLayerVisibility(layers: { bones: boolean; wrap: boolean }): void {
@@ -136,13 +155,28 @@ export class BodyView {
       material.depthWrite = opaque;
       material.needsUpdate = true;
     }
-    this.skinDepth.visible = !opaque && this.skin.visible;
+    this.updateSkinDepth();
     this.requestRender();
+  }
+
+  /** The skin's depth pre-pass: under the translucent skin always (only its front-most surface
+   * is blended); under the opaque skin where it pays (each pixel is then shaded once, not once
+   * per overlapping fold), drawn before the skin among the opaque meshes. */
+  private updateSkinDepth(): void {
+    const translucent = (this.skin.material as THREE.Material).transparent;
+    const depth = this.skinDepth.material as THREE.Material;
+    if (depth.transparent !== translucent) {
+      depth.transparent = translucent;
+      depth.needsUpdate = true;
+    }
+    this.skinDepth.visible = this.skin.visible && (translucent || this.settings.opaqueSkinDepthPrePass);
   }
 
   /** Shows a tape polygon (flat xy) at height z, or hides it (null). */
   setTape(tape: { height: number; hull: Float32Array } | null): void {
     if (!tape || tape.hull.length < 4) {
+      // No tape shown, and none before: nothing on screen changes.
+      if (!this.tape.visible) return;
       this.tape.visible = false;
     } else {
       const points = new Float32Array((tape.hull.length / 2) * 3);
@@ -203,10 +237,26 @@ export class BodyView {
     this.framePending = true;
     requestAnimationFrame(() => {
       this.framePending = false;
+      if (this.bones.visible) this.selectBoneLevel();
       this.renderer.render(this.scene, this.camera);
       this.framesRendered++;
       for (const callback of this.frameCallbacks.splice(0)) callback();
     });
+  }
+
+  /** The bones at the coarsest level whose cells are small enough on screen now. */
+  private selectBoneLevel(): void {
+    const { boneCellSizes, boneMaxCellPixels } = this.settings;
+    if (boneCellSizes.length > 1) {
+      const distance = this.camera.position.distanceTo(this.controls.target);
+      this.boneLevel = chooseDetail(boneCellSizes, distance, this.camera.fov, this.renderer.domElement.height, boneMaxCellPixels);
+    }
+    this.bones.geometry = this.boneLevels.geometry(this.boneLevel);
+  }
+
+  /** Bone triangles in the last frame drawn (fewer on a software renderer at a distance). */
+  get boneTrianglesDrawn(): number {
+    return this.boneLevels.triangleCount(this.boneLevel);
   }
 
   /** Calls back once the next requested frame has been drawn. */
