@@ -33,8 +33,8 @@ export class BodyView {
   private readonly scene = new THREE.Scene();
   private readonly camera = new THREE.PerspectiveCamera(28, 1, 0.05, 50);
   private readonly controls: OrbitControls;
-  private readonly skin = new THREE.Mesh(new THREE.BufferGeometry(), skinMaterial());
-  private readonly skinDepth = new THREE.Mesh(this.skin.geometry, skinDepthMaterial());
+  private readonly skin: THREE.Mesh<THREE.BufferGeometry, THREE.MeshStandardMaterial>;
+  private readonly skinDepth: THREE.Mesh;
   private readonly wrap = new THREE.Mesh(new THREE.BufferGeometry(), wrapMaterial());
   private readonly bones = new THREE.Mesh(new THREE.BufferGeometry(), boneMaterial());
   private boneLevels: BoneLevels;
@@ -57,6 +57,8 @@ export class BodyView {
     this.renderer = new THREE.WebGLRenderer({ antialias: this.settings.antialias, powerPreference: 'high-performance' });
     this.renderer.setPixelRatio(Math.min(window.devicePixelRatio, this.settings.maxPixelRatio));
     this.renderer.domElement.dataset.renderTier = this.renderTier;
+    this.skin = new THREE.Mesh(new THREE.BufferGeometry(), skinMaterial(this.settings.skinSheen));
+    this.skinDepth = new THREE.Mesh(this.skin.geometry, skinDepthMaterial());
     this.renderer.outputColorSpace = THREE.SRGBColorSpace;
     this.renderer.toneMapping = THREE.NeutralToneMapping;
     this.renderer.sortObjects = true;
@@ -119,7 +121,7 @@ export class BodyView {
     updateGeometry(this.skin.geometry, skin, skinNormals);
     updateGeometry(this.wrap.geometry, wrap, wrapNormals);
     this.skin.visible = true;
-    this.updateSkinDepth();
+    this.skinDepth.visible = this.skin.material.transparent;
     this.bones.visible = this.bonesWanted;
     this.wrap.visible = this.wrapWanted;
     if (!this.framed) this.frame(skin);
@@ -147,7 +149,7 @@ export class BodyView {
 
   /** Skin opacity in (0, 1]; at 1 the skin is drawn opaque with depth writes (no blending). */
   setSkinOpacity(opacity: number): void {
-    const material = this.skin.material as THREE.MeshPhysicalMaterial;
+    const material = this.skin.material;
     const opaque = opacity >= 0.999;
     material.opacity = opacity;
     if (material.transparent === opaque) {
@@ -155,21 +157,8 @@ export class BodyView {
       material.depthWrite = opaque;
       material.needsUpdate = true;
     }
-    this.updateSkinDepth();
+    this.skinDepth.visible = !opaque && this.skin.visible;
     this.requestRender();
-  }
-
-  /** The skin's depth pre-pass: under the translucent skin always (only its front-most surface
-   * is blended); under the opaque skin where it pays (each pixel is then shaded once, not once
-   * per overlapping fold), drawn before the skin among the opaque meshes. */
-  private updateSkinDepth(): void {
-    const translucent = (this.skin.material as THREE.Material).transparent;
-    const depth = this.skinDepth.material as THREE.Material;
-    if (depth.transparent !== translucent) {
-      depth.transparent = translucent;
-      depth.needsUpdate = true;
-    }
-    this.skinDepth.visible = this.skin.visible && (translucent || this.settings.opaqueSkinDepthPrePass);
   }
 
   /** Shows a tape polygon (flat xy) at height z, or hides it (null). */

@@ -2,7 +2,13 @@
  * translucent skin; matte ivory bone; a muted red for the skeleton wrap. */
 import * as THREE from 'three';
 
-export function skinMaterial(): THREE.MeshPhysicalMaterial {
+/** `sheen` false: the same skin as a standard material, without the sheen's second lobe (for
+ * software renderers, where it costs about a sixth of the layered view's frame). */
+export function skinMaterial(sheen = true): THREE.MeshStandardMaterial {
+  if (!sheen) {
+    return new THREE.MeshStandardMaterial({ color: new THREE.Color(0xd39a80), roughness: 0.55, metalness: 0,
+      transparent: true, opacity: 0.75, depthWrite: false, side: THREE.FrontSide });
+  }
   return new THREE.MeshPhysicalMaterial({
     color: new THREE.Color(0xd39a80),
     roughness: 0.55,

@@ -2,8 +2,8 @@
  * draws WebGL on the CPU (SwiftShader in Chromium, llvmpipe or softpipe in Mesa, WARP on
  * Windows). There every pixel and every triangle costs CPU time shared with the model's
  * workers, so the view draws the same scene more cheaply: no multisampling, one device pixel per
- * CSS pixel, coarser bones when they are small on screen, and a depth pre-pass under the opaque
- * skin so that each pixel is shaded once. On a GPU nothing of this changes. */
+ * CSS pixel, coarser bones when they are small on screen, and the skin without its sheen. On a
+ * GPU nothing of this changes. */
 
 export type RenderTier = 'gpu' | 'software';
 
@@ -25,14 +25,13 @@ export interface RenderSettings {
   boneCellSizes: readonly number[];
   /** The coarsest bones whose cell spans at most this many device pixels are drawn. */
   boneMaxCellPixels: number;
-  /** A depth-only pass before the opaque skin (the translucent skin always has one). */
-  opaqueSkinDepthPrePass: boolean;
+  /** The skin's sheen (a second lobe of the physical material, per pixel). */
+  skinSheen: boolean;
 }
 
 export function renderSettings(tier: RenderTier): RenderSettings {
   if (tier === 'software') {
-    return { antialias: false, maxPixelRatio: 1, boneCellSizes: [0, 0.003, 0.006], boneMaxCellPixels: 2.5,
-      opaqueSkinDepthPrePass: true };
+    return { antialias: false, maxPixelRatio: 1, boneCellSizes: [0, 0.003, 0.006], boneMaxCellPixels: 2.5, skinSheen: false };
   }
-  return { antialias: true, maxPixelRatio: 2, boneCellSizes: [0], boneMaxCellPixels: 0, opaqueSkinDepthPrePass: false };
+  return { antialias: true, maxPixelRatio: 2, boneCellSizes: [0], boneMaxCellPixels: 0, skinSheen: true };
 }

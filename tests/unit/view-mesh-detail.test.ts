@@ -95,7 +95,7 @@ describe('mesh detail: vertex clustering', () => {
     const faces = Uint32Array.from(decodeUint16(skeleton.faces_u16_base64));
     const parts = connectedParts(positions.length / 3, faces);
     const reduced = reduceMesh(positions, faces, 0.006, parts);
-    expect(reduced.faces.length / faces.length).toBeLessThan(0.4);
+    expect(reduced.faces.length / faces.length).toBeLessThan(0.34);
     for (let f = 0; f < reduced.faces.length; f += 3) {
       const part = parts[reduced.vertices[reduced.faces[f]]];
       expect(parts[reduced.vertices[reduced.faces[f + 1]]]).toBe(part);

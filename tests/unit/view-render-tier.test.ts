@@ -27,11 +27,11 @@ describe('render tier', () => {
 
   it('draws the GPU view as before and the software view cheaper', () => {
     expect(renderSettings('gpu')).toEqual({ antialias: true, maxPixelRatio: 2, boneCellSizes: [0], boneMaxCellPixels: 0,
-      opaqueSkinDepthPrePass: false });
+      skinSheen: true });
     const software = renderSettings('software');
     expect(software.antialias).toBe(false);
     expect(software.maxPixelRatio).toBe(1);
-    expect(software.opaqueSkinDepthPrePass).toBe(true);
+    expect(software.skinSheen).toBe(false);
     expect(software.boneCellSizes[0]).toBe(0);
     for (let i = 1; i < software.boneCellSizes.length; i++) {
       expect(software.boneCellSizes[i]).toBeGreaterThan(software.boneCellSizes[i - 1]);
