@@ -47,6 +47,8 @@ export interface FittedScan {
   reference: Float32Array;
   /** The wrap inferred for the scan, pushed under the scan's skin: the base of wrap edits. */
   wrap: Float32Array;
+  /** scanSkin − the skin rows of reference, made at its first use. */
+  skinDetail?: Float32Array;
 }
 
 /** The post-processing topology of a model (adjacency, regions, head stitch; once per model). */
@@ -145,6 +147,15 @@ export class ScanSession {
     return this.fitted !== null;
   }
 
+  /** X − g(z̃) of the skin (Eq. 11): what a decoding gains to become the person (null without
+   * a fit). One array per fit, so its identity tells two fits apart. */
+  get skinDetail(): Float32Array | null {
+    const scan = this.fitted;
+    if (!scan) return null;
+    scan.skinDetail ??= scan.scanSkin.map((value, i) => value - scan.reference[i]);
+    return scan.skinDetail;
+  }
+
   /** Fits `givenSkin` (aligned to the mean skin) and keeps the fitted scan; answers with the
    * fit's summary and the person at the fitted code. */
   async fit(requestId: number, givenSkin: Float32Array, steps: PostprocessSteps, control: {
@@ -167,6 +178,14 @@ export class ScanSession {
       translationMm: [1000 * t[0], 1000 * t[1], 1000 * t[2]], rotation: Array.from(fit.placement.rotation) };
     return { person, fit: { code: fit.code, encoderMaeMm: fit.encoderMaeMm, startMaeMm: fit.startMaeMm, maeMm: fit.maeMm, fittedSkinToScanMm,
       steps: fit.steps, stopReason: fit.stopReason, fitMs: fit.ms, placement } };
+  }
+
+  /** The skin of the person edited to `decoded` (skin then wrap rows) and post-processed as
+   * shown, without the bones and measurements (the weight dial measures it). */
+  personSkin(decoded: Float32Array, steps: PostprocessSteps, fixedLayer: FixedLayer): Float32Array {
+    const scan = this.fitted;
+    if (!scan) throw new Error('no fitted scan to edit');
+    return editedLayers(scan, decoded, this.post, steps, fixedLayer, this.runtime.kernels.collisions).result.skin;
   }
 
   /** The person edited to the code whose decoding is `decoded` (skin then wrap rows), or the
