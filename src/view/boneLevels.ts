@@ -32,14 +32,18 @@ export class BoneLevels {
     this.faces = faces;
     this.parts = null;
     this.levels = this.cellSizes.map(() => null);
-    this.vertices = template;
+    this.vertices = Float32Array.from(template);
     this.normals = vertexNormals(template, faces);
   }
 
-  /** The latest bones (full mesh, with their normals): the arrays are read, not kept apart. */
+  /** The latest bones (full mesh, with their normals), copied: a level drawn later must not
+   * depend on the caller keeping these arrays as they are. */
   setVertices(vertices: Float32Array, normals: Float32Array): void {
-    this.vertices = vertices;
-    this.normals = normals;
+    if (vertices.length !== this.vertices.length || normals.length !== this.vertices.length) {
+      throw new Error(`BoneLevels: ${vertices.length / 3} bone vertices and ${normals.length / 3} normals for a skeleton of ${this.vertices.length / 3}`);
+    }
+    this.vertices.set(vertices);
+    this.normals.set(normals);
     for (const level of this.levels) if (level) level.current = false;
   }
 

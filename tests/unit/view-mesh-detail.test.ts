@@ -155,6 +155,17 @@ describe('bone levels', () => {
     expect(Array.from(new Set(normal))).toEqual([0.5]);
   });
 
+  it('keeps its own copy of the bones, and names a count that does not fit the skeleton', () => {
+    const { positions, faces } = icosphere(2, 0.05);
+    const levels = new BoneLevels([0]);
+    levels.setTopology(positions.length / 3, faces, positions);
+    const moved = positions.map((v) => 2 * v);
+    levels.setVertices(moved, new Float32Array(positions.length));
+    moved.fill(0);
+    expect(Array.from(levels.geometry(0).getAttribute('position').array as Float32Array)).toEqual(Array.from(positions.map((v) => 2 * v)));
+    expect(() => levels.setVertices(new Float32Array(9), new Float32Array(9))).toThrow(/3 bone vertices and 3 normals for a skeleton of 162/);
+  });
+
   it('refuses levels that do not start with the full mesh', () => {
     expect(() => new BoneLevels([0.003, 0.006])).toThrow(/level 0 must be the full mesh/);
   });
