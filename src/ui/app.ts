@@ -17,6 +17,7 @@ import { mountScanPanel } from './panels/scanPanel';
 import { mountStateFiles } from './panels/stateFiles';
 import { mountViewToolbar } from './panels/viewToolbar';
 import { installShortcuts } from './shortcuts';
+import { mountStudyMode } from './study/studyMode';
 import { sexInHash } from './urlState';
 
 const region = <T extends HTMLElement = HTMLElement>(selector: string): T => {
@@ -45,6 +46,8 @@ export function startApp(modelsUrl: string): AppHub {
   mountErrorBanner(hub, region('#error'));
   mountLoading(hub, region('#loading'));
   installShortcuts(hub, ACTIONS);
+  mountStudyMode(hub, null, { buttonHost: region('.topbar'), viewArea: region('.viewport-area'),
+    protocolsUrl: new URL('../protocols/', modelsUrl).href });
 
   installHubTestHook(hub, scan.testHook());
   hub.start();

@@ -172,6 +172,16 @@ export class BodyView {
     this.requestRender();
   }
 
+  /** Turns the camera about the body's vertical axis by `radians` (a turntable step), keeping
+   * its distance and height. */
+  turn(radians: number): void {
+    const offset = this.camera.position.clone().sub(this.controls.target);
+    offset.applyAxisAngle(new THREE.Vector3(0, 0, 1), radians);
+    this.camera.position.copy(this.controls.target).add(offset);
+    this.controls.update();
+    this.requestRender();
+  }
+
   private frame(skin: Float32Array): void {
     let low = Infinity;
     let high = -Infinity;

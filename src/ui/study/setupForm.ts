@@ -1,0 +1,184 @@
+/** The clinician's set-up: the participant code, whose body, the protocol (a shipped example
+ * or a file, its errors listed by field), the guard code and the screen calibration. `collect`
+ * gives the checked set-up, or marks each field that is wrong and gives null. */
+import { parseProtocol, plannedTrials, protocolSha256, type Protocol, type ProtocolError } from '../../study/protocol';
+import { t } from '../i18n';
+import { element } from '../panels/dom';
+import { checkGuardCode, checkParticipantCode, checkPxPerCm, GUARD_CODE_MIN, PARTICIPANT_CODE_MAX, type Checked } from './setupChecks';
+import type { ScreenCalibration } from './sessionFiles';
+
+export interface SessionSetup {
+  participantCode: string;
+  guardCode: string;
+  protocol: Protocol;
+  protocolSha256: string;
+  calibration: ScreenCalibration;
+}
+
+/** The examples in public/protocols/, by file name. */
+export const EXAMPLE_PROTOCOLS = [
+  { file: 'adjustment.json', label: 'study.protocolAdjustment' },
+  { file: 'constant-stimuli.json', label: 'study.protocolConstant' },
+  { file: 'staircase.json', label: 'study.protocolStaircase' },
+] as const;
+
+interface LoadedProtocol {
+  protocol: Protocol;
+  sha256: string;
+}
+
+let fieldCount = 0;
+
+/** A labelled field with its hint and its error line. */
+function field(label: string, input: HTMLInputElement | HTMLSelectElement, hint?: string): { row: HTMLElement; error: HTMLElement } {
+  const id = `study-field-${++fieldCount}`;
+  input.id ||= id;
+  const error = element('p', { className: 'study-field-error', id: `${input.id}-error` });
+  const children: (Node | string)[] = [element('label', { htmlFor: input.id }, label), input];
+  if (hint) {
+    const hintLine = element('p', { className: 'study-hint', id: `${input.id}-hint` }, hint);
+    input.setAttribute('aria-describedby', `${hintLine.id} ${error.id}`);
+    children.push(hintLine);
+  } else {
+    input.setAttribute('aria-describedby', error.id);
+  }
+  children.push(error);
+  return { row: element('div', { className: 'study-field' }, ...children), error };
+}
+
+export class SetupForm {
+  readonly root: HTMLElement;
+  private readonly code = element('input', { type: 'text', id: 'study-participant-code', autocomplete: 'off', spellcheck: false, maxLength: 64 });
+  private readonly guard = element('input', { type: 'password', id: 'study-guard-code', autocomplete: 'new-password' });
+  private readonly pxPerCm = element('input', { type: 'text', id: 'study-px-per-cm', inputMode: 'decimal', autocomplete: 'off' });
+  private readonly protocolSelect = element('select', { id: 'study-protocol' });
+  private readonly protocolFile = element('input', { type: 'file', id: 'study-protocol-file', accept: 'application/json,.json' });
+  private readonly protocolStatus = element('div', { className: 'study-protocol-status', id: 'study-protocol-status' });
+  private readonly bodyNote = element('p', { className: 'study-hint' });
+  private readonly errors = new Map<string, HTMLElement>();
+  private loaded: LoadedProtocol | null = null;
+  /** The load in progress: a later choice wins over an earlier one still reading. */
+  private loadTicket = 0;
+
+  constructor(private readonly protocolsUrl: string, private readonly scanShown: () => boolean) {
+    this.protocolSelect.append(element('option', { value: '' }, t('study.protocolChoose')),
+      ...EXAMPLE_PROTOCOLS.map(({ file, label }) => element('option', { value: file }, t(label))));
+    this.protocolSelect.addEventListener('change', () => {
+      if (this.protocolSelect.value) void this.loadExample(this.protocolSelect.value);
+    });
+    this.protocolFile.addEventListener('change', () => {
+      const file = this.protocolFile.files?.[0];
+      if (file) void this.loadFile(file);
+    });
+    const code = field(t('study.participantCode'), this.code, t('study.participantCodeHint', { max: PARTICIPANT_CODE_MAX }));
+    const protocol = field(t('study.protocol'), this.protocolSelect);
+    const file = field(t('study.protocolFile'), this.protocolFile);
+    const guard = field(t('study.guardCode'), this.guard, t('study.guardHint', { min: GUARD_CODE_MIN }));
+    const px = field(t('study.pxPerCm'), this.pxPerCm, t('study.calibrationNone'));
+    this.errors.set('code', code.error).set('protocol', protocol.error).set('guard', guard.error).set('px', px.error);
+    const body = element('fieldset', { className: 'study-body' }, element('legend', {}, t('study.bodyLegend')),
+      element('label', {}, element('input', { type: 'radio', name: 'study-body', checked: true, value: 'shown' }), ' ', t('study.bodyShown')),
+      this.bodyNote);
+    const calibration = element('fieldset', { className: 'study-calibration' }, element('legend', {}, t('study.calibration')), px.row);
+    this.root = element('div', { className: 'study-setup' },
+      element('p', {}, t('study.setupIntro')), code.row, body, protocol.row, file.row, this.protocolStatus, guard.row, calibration);
+    this.refresh();
+  }
+
+  /** Updates what depends on the page (which body is shown). */
+  refresh(): void {
+    this.bodyNote.textContent = this.scanShown() ? t('study.bodyShownScan') : t('study.bodyShownModel');
+  }
+
+  /** The checked set-up, or null with every wrong field marked (the first one focused). */
+  collect(): SessionSetup | null {
+    const code = this.mark('code', this.code, checkParticipantCode(this.code.value));
+    const guard = this.mark('guard', this.guard, checkGuardCode(this.guard.value));
+    const px = this.mark('px', this.pxPerCm, checkPxPerCm(this.pxPerCm.value));
+    const protocolError = this.errors.get('protocol') as HTMLElement;
+    protocolError.textContent = this.loaded ? '' : t('study.protocolMissing');
+    this.protocolSelect.setAttribute('aria-invalid', String(!this.loaded));
+    const firstWrong = [code === undefined && this.code, !this.loaded && this.protocolSelect, guard === undefined && this.guard,
+      px === undefined && this.pxPerCm].find((x): x is HTMLInputElement | HTMLSelectElement => x instanceof HTMLElement);
+    if (firstWrong || code === undefined || guard === undefined || px === undefined || !this.loaded) {
+      firstWrong?.focus();
+      return null;
+    }
+    return { participantCode: code, guardCode: guard, protocol: this.loaded.protocol, protocolSha256: this.loaded.sha256,
+      calibration: { pxPerCm: px } };
+  }
+
+  /** After a session: the next participant starts from an empty code (the protocol stays). */
+  clearParticipant(): void {
+    this.code.value = '';
+    this.guard.value = '';
+  }
+
+  private mark<T>(key: string, input: HTMLInputElement, checked: Checked<T>): T | undefined {
+    const error = this.errors.get(key) as HTMLElement;
+    error.textContent = checked.ok ? '' : checked.message;
+    input.setAttribute('aria-invalid', String(!checked.ok));
+    return checked.ok ? checked.value : undefined;
+  }
+
+  private async loadExample(file: string): Promise<void> {
+    const ticket = ++this.loadTicket;
+    this.protocolFile.value = '';
+    try {
+      const response = await fetch(new URL(file, this.protocolsUrl));
+      if (!response.ok) throw new Error(`HTTP ${response.status}`);
+      const text = await response.text();
+      if (ticket === this.loadTicket) await this.read(text, ticket);
+    } catch (error) {
+      if (ticket !== this.loadTicket) return;
+      this.loaded = null;
+      this.showMessage(t('study.protocolFetchFailed', { reason: error instanceof Error ? error.message : String(error) }));
+    }
+  }
+
+  private async loadFile(file: File): Promise<void> {
+    const ticket = ++this.loadTicket;
+    this.protocolSelect.value = '';
+    try {
+      const text = await file.text();
+      if (ticket === this.loadTicket) await this.read(text, ticket);
+    } catch (error) {
+      if (ticket !== this.loadTicket) return;
+      this.loaded = null;
+      this.showMessage(t('study.protocolFileFailed', { name: file.name, reason: error instanceof Error ? error.message : String(error) }));
+    }
+  }
+
+  private async read(text: string, ticket: number): Promise<void> {
+    const result = parseProtocol(text);
+    if (!result.ok) {
+      this.loaded = null;
+      this.showErrors(result.errors);
+      return;
+    }
+    const sha256 = await protocolSha256(text);
+    if (ticket !== this.loadTicket) return;
+    this.loaded = { protocol: result.protocol, sha256 };
+    (this.errors.get('protocol') as HTMLElement).textContent = '';
+    this.protocolSelect.setAttribute('aria-invalid', 'false');
+    const { title, blocks } = result.protocol;
+    const counts = blocks.map(plannedTrials);
+    const summary = counts.some((n) => n === null)
+      ? t('study.protocolSummaryOpen', { title, blocks: blocks.length })
+      : t('study.protocolSummary', { title, blocks: blocks.length, trials: counts.reduce<number>((a, n) => a + (n ?? 0), 0) });
+    this.protocolStatus.className = 'study-protocol-status ok';
+    this.protocolStatus.replaceChildren(element('p', {}, summary));
+  }
+
+  private showMessage(message: string): void {
+    this.protocolStatus.className = 'study-protocol-status bad';
+    this.protocolStatus.replaceChildren(element('p', { role: 'alert' }, message));
+  }
+
+  private showErrors(errors: readonly ProtocolError[]): void {
+    this.protocolStatus.className = 'study-protocol-status bad';
+    const list = element('ul', {}, ...errors.map(({ path, message }) =>
+      element('li', {}, element('code', {}, path || t('study.protocolWhole')), ' ', message)));
+    this.protocolStatus.replaceChildren(element('p', { role: 'alert' }, t('study.protocolErrors')), list);
+  }
+}

@@ -1,0 +1,162 @@
+/** The study mode: a "Study" button in the top bar opens the clinician's dialog (set-up, then the
+ * results and the downloads of a session); Start hands the screen to the participant view, which
+ * runs the protocol's trials and comes back only with the guard code. The participant's own body
+ * is shown again when the session ends. */
+import { SESSION_FORMAT, type StudySession } from '../../study/trialLog';
+import { downloadFile } from '../../io/download';
+import type { AppHub } from '../hub';
+import { t } from '../i18n';
+import { element } from '../panels/dom';
+import { ParticipantView } from './participantView';
+import { SessionAborted, SessionRunner } from './sessionRunner';
+import { APP_VERSION, bundleSha256, sessionCsv, sessionDocument, sessionFileStem, type ScreenCalibration } from './sessionFiles';
+import { SetupForm, type SessionSetup } from './setupForm';
+import { StudyBodies, type OtherIdentityMatch } from './studyBodies';
+import { TrialPlan } from './trialPlan';
+import type { WeightControl } from './weightControl';
+import './study.css';
+
+export interface StudyModeOptions {
+  /** Where the study button goes (the top bar). */
+  buttonHost: HTMLElement;
+  /** The view's area: the participant view lies over it. */
+  viewArea: HTMLElement;
+  /** public/protocols/ as served. */
+  protocolsUrl: string;
+}
+
+interface FinishedSession {
+  session: StudySession;
+  complete: boolean;
+  seed: number;
+  calibration: ScreenCalibration;
+  other: OtherIdentityMatch | null;
+}
+
+function randomSeed(): number {
+  return crypto.getRandomValues(new Uint32Array(1))[0];
+}
+
+export function mountStudyMode(hub: AppHub, weight: WeightControl | null, options: StudyModeOptions): void {
+  const open = element('button', { type: 'button', id: 'study-open', title: t('study.openTitle') }, t('study.open'));
+  options.buttonHost.appendChild(open);
+  const dialog = element('dialog', { className: 'study-dialog', id: 'study-dialog' });
+  dialog.setAttribute('aria-labelledby', 'study-dialog-title');
+  const form = new SetupForm(options.protocolsUrl, () => hub.scanActive);
+  const status = element('p', { className: 'study-status', id: 'study-status', role: 'status' });
+  const start = element('button', { type: 'button', id: 'study-start', className: 'study-primary' }, t('study.start'));
+  const close = element('button', { type: 'button', id: 'study-close' }, t('study.close'));
+  const setupSection = element('section', { className: 'study-setup-section' }, form.root, status,
+    element('div', { className: 'study-actions' }, start, close));
+  const results = element('section', { className: 'study-results', id: 'study-results', hidden: true });
+  dialog.append(element('h2', { id: 'study-dialog-title' }, t('study.setupTitle')), setupSection, results);
+  document.body.appendChild(dialog);
+
+  let running: { runner: SessionRunner; bodies: StudyBodies; participant: ParticipantView; setup: SessionSetup; seed: number } | null = null;
+
+  open.addEventListener('click', () => {
+    form.refresh();
+    if (!dialog.open) dialog.showModal();
+  });
+  close.addEventListener('click', () => dialog.close());
+
+  start.addEventListener('click', () => void begin());
+
+  async function begin(): Promise<void> {
+    status.textContent = '';
+    const setup = form.collect();
+    if (!setup) return;
+    if (!weight) {
+      status.textContent = t('study.noWeight');
+      return;
+    }
+    if (hub.modelPending || !hub.shown.readouts) {
+      status.textContent = t('study.modelPending');
+      return;
+    }
+    start.disabled = true;
+    status.textContent = t('study.preparing');
+    try {
+      const bundle = await bundleSha256(hub.modelsUrl);
+      const seed = randomSeed();
+      const bodies = new StudyBodies(hub, weight, seed ^ 0x5bd1e995);
+      await bodies.begin();
+      const participant = new ParticipantView(options.viewArea, bodies, hub.view.renderer.domElement,
+        (code) => code === setup.guardCode, () => void leave());
+      const plan = new TrialPlan(setup.protocol, seed);
+      const runner = new SessionRunner(plan, {
+        sessionId: crypto.randomUUID(), participantCode: setup.participantCode, protocolId: setup.protocol.id,
+        protocolSha256: setup.protocolSha256, appVersion: APP_VERSION, bundleSha256: bundle,
+      }, participant);
+      runner.onTrial = (_, p) => participant.setProgress(p.progress);
+      running = { runner, bodies, participant, setup, seed };
+      dialog.close();
+      status.textContent = '';
+      participant.show();
+      try {
+        await runner.run();
+        participant.finished();
+      } catch (error) {
+        if (!(error instanceof SessionAborted)) throw error;
+      }
+    } catch (error) {
+      const reason = error instanceof Error ? error.message : String(error);
+      await leave();
+      status.textContent = t('study.startFailed', { reason });
+    } finally {
+      start.disabled = false;
+    }
+  }
+
+  /** Back to the clinician: the session ends (broken off if trials remain), the participant's
+   * body is restored and the results are shown. */
+  async function leave(): Promise<void> {
+    const current = running;
+    if (!current) return;
+    running = null;
+    const complete = current.runner.session.endedAtMs !== null;
+    if (!complete) current.runner.abort();
+    current.participant.hide();
+    current.participant.root.remove();
+    dialog.showModal();
+    await current.bodies.end().catch(() => undefined);
+    showResults({ session: current.runner.session, complete, seed: current.seed, calibration: current.setup.calibration,
+      other: current.bodies.match });
+    form.clearParticipant();
+  }
+
+  function showResults(done: FinishedSession): void {
+    const { session } = done;
+    const timedOut = session.trials.filter((trial) => trial.outcome === 'timed-out').length;
+    const stem = sessionFileStem(session);
+    const csv = element('button', { type: 'button', id: 'study-download-csv' }, t('study.downloadCsv'));
+    csv.addEventListener('click', () => downloadFile(`${stem}.csv`, sessionCsv(session), 'text/csv'));
+    const json = element('button', { type: 'button', id: 'study-download-json' }, t('study.downloadJson'));
+    json.addEventListener('click', () => downloadFile(`${stem}.json`, sessionDocument(session, {
+      sessionSeed: done.seed, screenCalibration: done.calibration, otherIdentity: done.other, bundleHash: 'sha256 of manifest.json text',
+    }), 'application/json'));
+    const again = element('button', { type: 'button', id: 'study-new' }, t('study.newSession'));
+    again.addEventListener('click', () => {
+      results.hidden = true;
+      setupSection.hidden = false;
+    });
+    const lines: HTMLElement[] = [
+      element('p', { id: 'study-results-line' }, done.complete
+        ? t('study.resultsComplete', { trials: session.trials.length, timedOut })
+        : t('study.resultsBroken', { trials: session.trials.length, timedOut })),
+      element('p', {}, t('study.bodyRestored')),
+    ];
+    if (done.other) {
+      lines.push(element('p', {}, t('study.resultsOther', { otherCm: done.other.otherStatureCm, ownCm: done.other.participantStatureCm,
+        otherBmi: done.other.otherBmi, ownBmi: done.other.participantBmi })));
+    }
+    // The psychometric summary of the session is its own component; it is given the session here.
+    const summary = element('div', { className: 'study-summary', id: 'study-summary' });
+    summary.dataset.format = SESSION_FORMAT;
+    results.replaceChildren(element('h3', {}, t('study.resultsTitle')), ...lines, summary,
+      element('div', { className: 'study-actions' }, csv, json, again));
+    setupSection.hidden = true;
+    results.hidden = false;
+    csv.focus();
+  }
+}
