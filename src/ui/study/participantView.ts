@@ -42,7 +42,7 @@ export class ParticipantView implements TrialStage {
     }
   };
 
-  constructor(host: HTMLElement, private readonly bodies: StudyBodies, canvas: HTMLCanvasElement,
+  constructor(host: HTMLElement, private readonly bodies: StudyBodies, private readonly canvas: HTMLCanvasElement,
     private readonly checkGuard: (code: string) => boolean, private readonly onLeave: () => void) {
     this.prompt = element('p', { className: 'study-prompt', id: 'study-prompt' });
     this.prompt.setAttribute('aria-live', 'polite');
@@ -93,6 +93,8 @@ export class ParticipantView implements TrialStage {
   /** Takes the screen: the rest of the app is hidden until `hide`. */
   show(): void {
     document.body.classList.add('study-participant');
+    // The view is no stop of the Tab order here: its arrow keys would pan the camera.
+    this.canvas.tabIndex = -1;
     window.addEventListener('keydown', this.blockShortcuts, { capture: true });
     this.root.hidden = false;
     this.wait();
@@ -100,6 +102,7 @@ export class ParticipantView implements TrialStage {
 
   hide(): void {
     document.body.classList.remove('study-participant', 'study-turntable');
+    this.canvas.tabIndex = 0;
     window.removeEventListener('keydown', this.blockShortcuts, { capture: true });
     this.root.hidden = true;
     this.closeGuard();

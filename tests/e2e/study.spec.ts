@@ -1,0 +1,265 @@
+import { readFileSync } from 'node:fs';
+import type { Page } from '@playwright/test';
+import { expect, openApp, test } from './guard';
+import { parseProtocol, type Protocol } from '../../src/study/protocol';
+import { constantStimulusTrials } from '../../src/study/staircase';
+import { TRIAL_CSV_COLUMNS } from '../../src/study/trialLog';
+
+const FIXTURE = 'tests/e2e/fixtures/short-protocol.json';
+const GUARD = 'kiosk-7';
+
+function fixtureProtocol(): Protocol {
+  const result = parseProtocol(readFileSync(FIXTURE, 'utf8'));
+  if (!result.ok) throw new Error(JSON.stringify(result.errors));
+  return result.protocol;
+}
+
+/** What the participant answered, in trial order, to check the CSV against. */
+interface Answer {
+  kind: 'adjustment' | 'single' | 'pair';
+  choice: string;
+}
+
+/** The visible text of the page holds no digit while the participant view is up. */
+async function expectNoDigits(page: Page): Promise<void> {
+  const text = await page.locator('body').innerText();
+  expect(text, 'the participant view shows no number').not.toMatch(/\d/);
+}
+
+async function setUpSession(page: Page): Promise<readonly number[]> {
+  await openApp(page);
+  const ownCode = (await page.evaluate(() => window.__tailorme!.state())).code;
+  await page.locator('#study-open').click();
+  await expect(page.locator('#study-dialog')).toBeVisible();
+  // A code that is only spaces, and a name with spaces, are refused with a reason.
+  await page.locator('#study-participant-code').fill('   ');
+  await page.locator('#study-start').click();
+  await expect(page.locator('.study-field-error').first()).toContainText('participant code');
+  await page.locator('#study-participant-code').fill('Anna Meier');
+  await page.locator('#study-start').click();
+  await expect(page.locator('#study-participant-code-error')).toContainText('without spaces');
+  // A protocol with mistakes lists each by its field.
+  await page.locator('#study-protocol-file').setInputFiles({ name: 'broken.json', mimeType: 'application/json',
+    buffer: Buffer.from(JSON.stringify({ ...JSON.parse(readFileSync(FIXTURE, 'utf8')), blocks: [{ kind: 'adjustment', identity: 'self' }] })) });
+  await expect(page.locator('#study-protocol-status')).toContainText('blocks[0].identity');
+  await page.locator('#study-participant-code').fill('P-017');
+  await page.locator('#study-protocol-file').setInputFiles(FIXTURE);
+  await expect(page.locator('#study-protocol-status')).toContainText('8 trials planned');
+  await page.locator('#study-guard-code').fill(GUARD);
+  return ownCode;
+}
+
+/** The trial on screen once its controls are up. */
+async function nextTask(page: Page): Promise<'adjustment' | 'single' | 'pair' | 'break' | 'finished'> {
+  const ready = page.locator('#study-confirm, .study-answer-heavier, .study-body-choice, .study-continue, .study-participant-view:has-text("Thank you")');
+  await expect(ready.first()).toBeVisible({ timeout: 60_000 });
+  if (await page.locator('#study-confirm').isVisible()) return 'adjustment';
+  if (await page.locator('.study-answer-heavier').isVisible()) return 'single';
+  if (await page.locator('.study-body-choice').first().isVisible()) return 'pair';
+  if (await page.locator('.study-continue').isVisible()) return 'break';
+  return 'finished';
+}
+
+async function center(page: Page, selector: string, xShare = 0.5): Promise<{ x: number; y: number }> {
+  const box = await page.locator(selector).first().boundingBox();
+  if (!box) throw new Error(`${selector} is not on screen`);
+  expect(box.height, `${selector} is a big touch target`).toBeGreaterThanOrEqual(44);
+  return { x: box.x + box.width * xShare, y: box.y + box.height / 2 };
+}
+
+async function tap(page: Page, selector: string, xShare = 0.5): Promise<void> {
+  const { x, y } = await center(page, selector, xShare);
+  await page.touchscreen.tap(x, y);
+}
+
+/** Runs the participant's part; `input` says how she answers. Returns her answers. */
+async function runParticipant(page: Page, input: 'touch' | 'keyboard'): Promise<Answer[]> {
+  const answers: Answer[] = [];
+  let single = 0;
+  let pair = 0;
+  for (;;) {
+    const task = await nextTask(page);
+    await expectNoDigits(page);
+    await expect(page.locator('.topbar')).toBeHidden();
+    await expect(page.locator('aside.panel')).toBeHidden();
+    await expect(page.locator('.view-toolbar')).toBeHidden();
+    if (task === 'finished') break;
+    if (task === 'break') {
+      if (input === 'touch') await tap(page, '.study-continue');
+      else {
+        await expect(page.locator('.study-continue')).toBeFocused();
+        await page.keyboard.press('Enter');
+      }
+      continue;
+    }
+    if (task === 'adjustment') {
+      // The turntable turns, counted as view changes; then the dial is moved and confirmed.
+      if (input === 'touch') {
+        await tap(page, '.study-turn-right');
+        await tap(page, '#study-dial', answers.length === 0 ? 0.4 : 0.6);
+        await tap(page, '#study-confirm');
+      } else {
+        await expect(page.locator('#study-dial')).toBeFocused();
+        for (let i = 0; i < 3; i++) await page.keyboard.press('ArrowRight');
+        await page.keyboard.press('PageDown');
+        await page.keyboard.press('Tab');
+        await expect(page.locator('#study-confirm')).toBeFocused();
+        await page.keyboard.press('Tab');
+        await expect(page.locator('.study-turn-left')).toBeFocused();
+        await page.keyboard.press('Enter');
+        await page.keyboard.press('ArrowRight');
+        await page.keyboard.press('Shift+Tab');
+        await expect(page.locator('#study-confirm')).toBeFocused();
+        await page.keyboard.press('Enter');
+      }
+      answers.push({ kind: 'adjustment', choice: '' });
+      await expect(page.locator('#study-confirm')).toBeHidden();
+      continue;
+    }
+    if (task === 'single') {
+      const choice = single++ % 2 === 0 ? 'heavier' : 'thinner';
+      if (input === 'touch') await tap(page, `.study-answer-${choice}`);
+      else {
+        await expect(page.locator('.study-answer-thinner')).toBeFocused();
+        if (choice === 'heavier') await page.keyboard.press('Tab');
+        await page.keyboard.press('Enter');
+      }
+      answers.push({ kind: 'single', choice });
+      await expect(page.locator(`.study-answer-${choice}`)).toBeHidden();
+      continue;
+    }
+    const side = pair++ % 2 === 0 ? 'right' : 'left';
+    await expect(page.locator('.study-body-choice img')).toHaveCount(2);
+    if (input === 'touch') await tap(page, `.study-body-choice[data-side=${side}]`);
+    else {
+      await expect(page.locator('.study-body-choice[data-side=left]')).toBeFocused();
+      if (side === 'right') await page.keyboard.press('Tab');
+      await page.keyboard.press('Enter');
+    }
+    answers.push({ kind: 'pair', choice: side });
+    await expect(page.locator('.study-body-choice')).toHaveCount(0);
+  }
+  return answers;
+}
+
+/** Back to the clinician: a wrong guard code keeps the participant view. */
+async function leaveWithGuard(page: Page, input: 'touch' | 'keyboard'): Promise<void> {
+  if (input === 'touch') await tap(page, '.study-leave');
+  else {
+    await expect(page.locator('.study-leave')).toBeFocused();
+    await page.keyboard.press('Enter');
+  }
+  await expect(page.locator('#study-guard-input')).toBeFocused();
+  await page.keyboard.type('wrong');
+  await page.keyboard.press('Enter');
+  await expect(page.locator('.study-guard-message')).toContainText('not right');
+  await expectNoDigits(page);
+  await page.keyboard.press('Escape');
+  await expect(page.locator('.study-participant-view')).toBeVisible();
+  await expect(page.locator('#study-dialog')).toBeHidden();
+  await page.locator('#study-guard-input').fill(GUARD);
+  if (input === 'touch') await tap(page, '.study-guard-submit');
+  else await page.keyboard.press('Enter');
+  await expect(page.locator('#study-results')).toBeVisible();
+  await expect(page.locator('.study-participant-view')).toHaveCount(0);
+}
+
+async function checkCsv(page: Page, answers: Answer[]): Promise<void> {
+  const [download] = await Promise.all([page.waitForEvent('download'), page.locator('#study-download-csv').click()]);
+  expect(download.suggestedFilename()).toMatch(/^P-017_e2e-short_.*\.csv$/);
+  const text = readFileSync((await download.path())!, 'utf8');
+  const [header, ...rows] = text.trimEnd().split('\r\n');
+  expect(header.split(',')).toEqual([...TRIAL_CSV_COLUMNS]);
+  const cells = rows.map((row) => Object.fromEntries(row.split(',').map((cell, i) => [TRIAL_CSV_COLUMNS[i], cell])));
+  expect(cells).toHaveLength(answers.length);
+  expect(cells).toHaveLength(8);
+  const protocol = fixtureProtocol();
+  const stimuli = (blockIndex: number): number[] => {
+    const block = protocol.blocks[blockIndex];
+    if (block.kind !== 'forced-choice' || block.stimuli.method !== 'constant') throw new Error('fixture block');
+    return constantStimulusTrials(block.stimuli.levelsPct, block.stimuli.repetitions, block.stimuli.seed);
+  };
+  const expected: { block: number; trial: number; kind: string; display: string; stimulus?: number }[] = [
+    ...[0, 1].map((trial) => ({ block: 0, trial, kind: 'adjustment', display: '' })),
+    ...stimuli(1).map((stimulus, trial) => ({ block: 1, trial, kind: 'forced-choice', display: 'single', stimulus })),
+    ...stimuli(2).map((stimulus, trial) => ({ block: 2, trial, kind: 'forced-choice', display: 'pair', stimulus })),
+  ];
+  cells.forEach((row, i) => {
+    const want = expected[i];
+    expect(row.participant_code).toBe('P-017');
+    expect(row.protocol_id).toBe('e2e-short');
+    expect(row.protocol_sha256).toMatch(/^[0-9a-f]{64}$/);
+    expect(row.bundle_sha256).toMatch(/^[0-9a-f]{64}$/);
+    expect(row.app_version).toMatch(/^\d+\.\d+\.\d+/);
+    expect(Number(row.block_index)).toBe(want.block);
+    expect(Number(row.trial_index)).toBe(want.trial);
+    expect(row.block_kind).toBe(want.kind);
+    expect(row.display).toBe(want.display);
+    expect(row.outcome).toBe('responded');
+    expect(Number(row.response_time_ms)).toBeGreaterThan(0);
+    expect(Date.parse(row.ended_at)).toBeGreaterThanOrEqual(Date.parse(row.started_at));
+    if (want.kind === 'adjustment') {
+      const start = Number(row.stimulus_pct);
+      expect(Math.abs(start)).toBeGreaterThanOrEqual(10);
+      expect(Math.abs(start)).toBeLessThanOrEqual(20);
+      expect(row.response_pct).not.toBe('');
+      expect(Number(row.response_pct)).not.toBe(start);
+      expect(row.trajectory.split(';').length).toBeGreaterThanOrEqual(2);
+      expect(row.trajectory.startsWith(`0:${start.toFixed(3).replace(/\.?0+$/, '')}`)).toBe(true);
+      expect(Number(row.view_changes)).toBeGreaterThanOrEqual(1);
+      expect(row.identity).toBe('own');
+      expect(row.view).toBe('turntable');
+    } else {
+      expect(Number(row.stimulus_pct)).toBe(want.stimulus);
+      expect(row.choice).toBe(answers[i].choice);
+      expect(row.trajectory).toBe('');
+      if (want.display === 'pair') expect(['left', 'right']).toContain(row.altered_side);
+      else expect(row.altered_side).toBe('');
+    }
+  });
+}
+
+async function checkRestored(page: Page, ownCode: readonly number[]): Promise<void> {
+  await page.evaluate(() => window.__tailorme!.whenIdle());
+  const code = (await page.evaluate(() => window.__tailorme!.state())).code;
+  expect(code).toEqual(ownCode);
+  await expect(page.locator('.topbar')).toBeVisible();
+}
+
+test.describe('a whole study session by touch', () => {
+  test.use({ hasTouch: true });
+  test('set-up, eight trials tapped, the guard code, the CSV row by row, the own body back', async ({ page }) => {
+    test.setTimeout(300_000);
+    const ownCode = await setUpSession(page);
+    await tap(page, '#study-start');
+    const answers = await runParticipant(page, 'touch');
+    expect(answers.map((a) => a.kind)).toEqual(['adjustment', 'adjustment', 'single', 'single', 'single', 'single', 'pair', 'pair']);
+    await leaveWithGuard(page, 'touch');
+    await expect(page.locator('#study-results-line')).toContainText('Complete: 8 trials, 0 of them timed out');
+    await checkCsv(page, answers);
+    await checkRestored(page, ownCode);
+  });
+});
+
+test('a whole study session with the keyboard alone', async ({ page }) => {
+  test.setTimeout(300_000);
+  const ownCode = await setUpSession(page);
+  await page.locator('#study-guard-code').focus();
+  // From the last field to Start by Tab alone.
+  for (let i = 0; i < 10 && !(await page.locator('#study-start').evaluate((el) => el === document.activeElement)); i++) {
+    await page.keyboard.press('Tab');
+  }
+  await expect(page.locator('#study-start')).toBeFocused();
+  await page.keyboard.press('Enter');
+  const answers = await runParticipant(page, 'keyboard');
+  expect(answers).toHaveLength(8);
+  await leaveWithGuard(page, 'keyboard');
+  await checkCsv(page, answers);
+  const [json] = await Promise.all([page.waitForEvent('download'), page.locator('#study-download-json').click()]);
+  const session = JSON.parse(readFileSync((await json.path())!, 'utf8')) as { format: string; trials: unknown[]; bundleHash: string;
+    screenCalibration: { pxPerCm: number | null } };
+  expect(session.format).toBe('tailorme-session/1');
+  expect(session.trials).toHaveLength(8);
+  expect(session.screenCalibration).toEqual({ pxPerCm: null });
+  await checkRestored(page, ownCode);
+});
