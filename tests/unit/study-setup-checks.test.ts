@@ -1,9 +1,12 @@
 import { afterEach, describe, expect, it } from 'vitest';
 import { setLanguage } from '../../src/ui/i18n';
 import { STUDY_STRINGS } from '../../src/ui/i18n/catalogs/study';
-import { checkGuardCode, checkParticipantCode, checkPxPerCm, PARTICIPANT_CODE_MAX } from '../../src/ui/study/setupChecks';
+import {
+  checkGuardCode, checkParticipantCode, checkPxPerCm, checkStatureCm, checkWeightKg, PARTICIPANT_CODE_MAX, type Checked,
+} from '../../src/ui/study/setupChecks';
+import { nextLengths, STATURE_RANGE_CM } from '../../src/ui/study/bodyFromMeasures';
 
-const fails = (checked: { ok: boolean }): string => (checked.ok ? '' : (checked as { message: string }).message);
+const fails = <T>(checked: Checked<T>): string => (checked.ok ? '' : checked.message);
 
 describe('clinician set-up checks', () => {
   afterEach(() => setLanguage('en'));
@@ -28,6 +31,21 @@ describe('clinician set-up checks', () => {
     expect(checkPxPerCm('37,8')).toEqual({ ok: true, value: 37.8 });
     expect(checkPxPerCm('9').ok).toBe(false);
     expect(checkPxPerCm('lots').ok).toBe(false);
+  });
+
+  it('reads a height and a weight with a unit range', () => {
+    expect(checkStatureCm('168,5', STATURE_RANGE_CM)).toEqual({ ok: true, value: 168.5 });
+    expect(fails(checkStatureCm('', STATURE_RANGE_CM))).toContain('from 130 to 210');
+    expect(fails(checkWeightKg('12', { min: 25, max: 250 }))).toContain('kilograms');
+  });
+
+  it('shares the stature still missing between torso and leg by their lengths', () => {
+    const next = nextLengths({ torsoCm: 60, legCm: 80 }, 165, 172, 1);
+    expect(next.torsoCm).toBeCloseTo(63, 9);
+    expect(next.legCm).toBeCloseTo(84, 9);
+    // A centimetre of the lengths gave 1.4 cm of stature: less is asked of them.
+    const damped = nextLengths({ torsoCm: 60, legCm: 80 }, 165, 172, 1.4);
+    expect(damped.torsoCm + damped.legCm).toBeCloseTo(145, 9);
   });
 
   it('says the same in German', () => {

@@ -33,3 +33,15 @@ export function checkPxPerCm(raw: string): Checked<number | null> {
   }
   return { ok: true, value };
 }
+
+/** A number the clinician typed, with a dot or a decimal comma, inside `range`. */
+function checkNumber(raw: string, range: { min: number; max: number }, message: string): Checked<number> {
+  const value = Number(raw.trim().replace(',', '.'));
+  if (raw.trim() === '' || !Number.isFinite(value) || value < range.min || value > range.max) return { ok: false, message: t(message, range) };
+  return { ok: true, value };
+}
+
+export const checkStatureCm = (raw: string, range: { min: number; max: number }): Checked<number> =>
+  checkNumber(raw, range, 'study.statureBad');
+export const checkWeightKg = (raw: string, range: { min: number; max: number }): Checked<number> =>
+  checkNumber(raw, range, 'study.weightBad');

@@ -4,11 +4,18 @@
 import { parseProtocol, plannedTrials, protocolSha256, type Protocol, type ProtocolError } from '../../study/protocol';
 import { t } from '../i18n';
 import { element } from '../panels/dom';
-import { checkGuardCode, checkParticipantCode, checkPxPerCm, GUARD_CODE_MIN, PARTICIPANT_CODE_MAX, type Checked } from './setupChecks';
+import { STATURE_RANGE_CM, WEIGHT_RANGE_KG } from './bodyFromMeasures';
+import {
+  checkGuardCode, checkParticipantCode, checkPxPerCm, checkStatureCm, checkWeightKg, GUARD_CODE_MIN, PARTICIPANT_CODE_MAX, type Checked,
+} from './setupChecks';
 import type { ScreenCalibration } from './sessionFiles';
+
+/** Whose body: the one shown, or the model body set to a height and weight. */
+export type ParticipantBody = { kind: 'shown' } | { kind: 'measures'; statureCm: number; weightKg: number };
 
 export interface SessionSetup {
   participantCode: string;
+  body: ParticipantBody;
   guardCode: string;
   protocol: Protocol;
   protocolSha256: string;
@@ -55,6 +62,11 @@ export class SetupForm {
   private readonly protocolFile = element('input', { type: 'file', id: 'study-protocol-file', accept: 'application/json,.json' });
   private readonly protocolStatus = element('div', { className: 'study-protocol-status', id: 'study-protocol-status' });
   private readonly bodyNote = element('p', { className: 'study-hint' });
+  private readonly bodyShown = element('input', { type: 'radio', name: 'study-body', checked: true, value: 'shown', id: 'study-body-shown' });
+  private readonly bodyMeasures = element('input', { type: 'radio', name: 'study-body', value: 'measures', id: 'study-body-measures' });
+  private readonly stature = element('input', { type: 'text', id: 'study-stature', inputMode: 'decimal', autocomplete: 'off' });
+  private readonly weightKg = element('input', { type: 'text', id: 'study-weight', inputMode: 'decimal', autocomplete: 'off' });
+  private readonly measures: HTMLElement;
   private readonly errors = new Map<string, HTMLElement>();
   private loaded: LoadedProtocol | null = null;
   /** The load in progress: a later choice wins over an earlier one still reading. */
@@ -75,10 +87,19 @@ export class SetupForm {
     const file = field(t('study.protocolFile'), this.protocolFile);
     const guard = field(t('study.guardCode'), this.guard, t('study.guardHint', { min: GUARD_CODE_MIN }));
     const px = field(t('study.pxPerCm'), this.pxPerCm, t('study.calibrationNone'));
-    this.errors.set('code', code.error).set('protocol', protocol.error).set('guard', guard.error).set('px', px.error);
+    const stature = field(t('study.statureCm'), this.stature);
+    const weightKg = field(t('study.weightKg'), this.weightKg);
+    this.errors.set('code', code.error).set('protocol', protocol.error).set('guard', guard.error).set('px', px.error)
+      .set('stature', stature.error).set('weight', weightKg.error);
+    this.measures = element('div', { className: 'study-measures', hidden: true }, stature.row, weightKg.row);
+    for (const radio of [this.bodyShown, this.bodyMeasures]) {
+      radio.addEventListener('change', () => {
+        this.measures.hidden = !this.bodyMeasures.checked;
+      });
+    }
     const body = element('fieldset', { className: 'study-body' }, element('legend', {}, t('study.bodyLegend')),
-      element('label', {}, element('input', { type: 'radio', name: 'study-body', checked: true, value: 'shown' }), ' ', t('study.bodyShown')),
-      this.bodyNote);
+      element('label', {}, this.bodyShown, ' ', t('study.bodyShown')), this.bodyNote,
+      element('label', {}, this.bodyMeasures, ' ', t('study.bodyMeasures')), this.measures);
     const calibration = element('fieldset', { className: 'study-calibration' }, element('legend', {}, t('study.calibration')), px.row);
     this.root = element('div', { className: 'study-setup' },
       element('p', {}, t('study.setupIntro')), code.row, body, protocol.row, file.row, this.protocolStatus, guard.row, calibration);
@@ -95,16 +116,21 @@ export class SetupForm {
     const code = this.mark('code', this.code, checkParticipantCode(this.code.value));
     const guard = this.mark('guard', this.guard, checkGuardCode(this.guard.value));
     const px = this.mark('px', this.pxPerCm, checkPxPerCm(this.pxPerCm.value));
+    const fromMeasures = this.bodyMeasures.checked;
+    const stature = fromMeasures ? this.mark('stature', this.stature, checkStatureCm(this.stature.value, STATURE_RANGE_CM)) : 0;
+    const weightKg = fromMeasures ? this.mark('weight', this.weightKg, checkWeightKg(this.weightKg.value, WEIGHT_RANGE_KG)) : 0;
     const protocolError = this.errors.get('protocol') as HTMLElement;
     protocolError.textContent = this.loaded ? '' : t('study.protocolMissing');
     this.protocolSelect.setAttribute('aria-invalid', String(!this.loaded));
     const firstWrong = [code === undefined && this.code, !this.loaded && this.protocolSelect, guard === undefined && this.guard,
-      px === undefined && this.pxPerCm].find((x): x is HTMLInputElement | HTMLSelectElement => x instanceof HTMLElement);
-    if (firstWrong || code === undefined || guard === undefined || px === undefined || !this.loaded) {
+      px === undefined && this.pxPerCm, stature === undefined && this.stature, weightKg === undefined && this.weightKg].find((x): x is HTMLInputElement | HTMLSelectElement => x instanceof HTMLElement);
+    if (firstWrong || code === undefined || guard === undefined || px === undefined || stature === undefined
+      || weightKg === undefined || !this.loaded) {
       firstWrong?.focus();
       return null;
     }
-    return { participantCode: code, guardCode: guard, protocol: this.loaded.protocol, protocolSha256: this.loaded.sha256,
+    const body: ParticipantBody = fromMeasures ? { kind: 'measures', statureCm: stature, weightKg } : { kind: 'shown' };
+    return { participantCode: code, body, guardCode: guard, protocol: this.loaded.protocol, protocolSha256: this.loaded.sha256,
       calibration: { pxPerCm: px } };
   }
 
@@ -112,6 +138,8 @@ export class SetupForm {
   clearParticipant(): void {
     this.code.value = '';
     this.guard.value = '';
+    this.stature.value = '';
+    this.weightKg.value = '';
   }
 
   private mark<T>(key: string, input: HTMLInputElement, checked: Checked<T>): T | undefined {

@@ -7,6 +7,7 @@ import { downloadFile } from '../../io/download';
 import type { AppHub } from '../hub';
 import { t } from '../i18n';
 import { element } from '../panels/dom';
+import { setStatureAndWeight } from './bodyFromMeasures';
 import { ParticipantView } from './participantView';
 import { SessionAborted, SessionRunner } from './sessionRunner';
 import { APP_VERSION, bundleSha256, sessionCsv, sessionDocument, sessionFileStem, type ScreenCalibration } from './sessionFiles';
@@ -52,6 +53,8 @@ export function mountStudyMode(hub: AppHub, weight: WeightControl | null, option
   dialog.append(element('h2', { id: 'study-dialog-title' }, t('study.setupTitle')), setupSection, results);
   document.body.appendChild(dialog);
 
+  /** What the set-up did to the body, said with the results. */
+  let bodyNote = '';
   let running: { runner: SessionRunner; bodies: StudyBodies; participant: ParticipantView; setup: SessionSetup; seed: number } | null = null;
 
   open.addEventListener('click', () => {
@@ -64,6 +67,7 @@ export function mountStudyMode(hub: AppHub, weight: WeightControl | null, option
 
   async function begin(): Promise<void> {
     status.textContent = '';
+    bodyNote = '';
     const setup = form.collect();
     if (!setup) return;
     if (!weight) {
@@ -77,6 +81,16 @@ export function mountStudyMode(hub: AppHub, weight: WeightControl | null, option
     start.disabled = true;
     status.textContent = t('study.preparing');
     try {
+      if (setup.body.kind === 'measures') {
+        status.textContent = t('study.settingBody');
+        const measured = await setStatureAndWeight(hub, weight, setup.body.statureCm, setup.body.weightKg);
+        if (Math.abs(measured.bmiShortfallPct) > 1) {
+          // The clinician decides: the body is set as far as the dial goes, and nothing starts.
+          status.textContent = t('study.bmiShort', { bmi: measured.bmi, short: Math.abs(measured.bmiShortfallPct) });
+          return;
+        }
+        bodyNote = t('study.measuredBody', { statureCm: measured.statureCm, bmi: measured.bmi });
+      }
       const bundle = await bundleSha256(hub.modelsUrl);
       const seed = randomSeed();
       const bodies = new StudyBodies(hub, weight, seed ^ 0x5bd1e995);
@@ -146,6 +160,7 @@ export function mountStudyMode(hub: AppHub, weight: WeightControl | null, option
         : t('study.resultsBroken', { trials: session.trials.length, timedOut })),
       element('p', {}, t('study.bodyRestored')),
     ];
+    if (bodyNote) lines.push(element('p', {}, bodyNote));
     if (done.other) {
       lines.push(element('p', {}, t('study.resultsOther', { otherCm: done.other.otherStatureCm, ownCm: done.other.participantStatureCm,
         otherBmi: done.other.otherBmi, ownBmi: done.other.participantBmi })));
