@@ -51,9 +51,10 @@ async function setUpSession(page: Page): Promise<readonly number[]> {
 
 /** The trial on screen once its controls are up. */
 async function nextTask(page: Page): Promise<'adjustment' | 'single' | 'pair' | 'break' | 'finished'> {
-  const ready = page.locator('#study-confirm, .study-answer-heavier, .study-body-choice, .study-continue, .study-participant-view:has-text("Thank you")');
+  const ready = page.locator('.study-confirm').or(page.locator('.study-answer-heavier')).or(page.locator('.study-body-choice'))
+    .or(page.locator('.study-continue')).or(page.locator('.study-prompt.finished'));
   await expect(ready.first()).toBeVisible({ timeout: 60_000 });
-  if (await page.locator('#study-confirm').isVisible()) return 'adjustment';
+  if (await page.locator('.study-confirm').isVisible()) return 'adjustment';
   if (await page.locator('.study-answer-heavier').isVisible()) return 'single';
   if (await page.locator('.study-body-choice').first().isVisible()) return 'pair';
   if (await page.locator('.study-continue').isVisible()) return 'break';
@@ -61,6 +62,8 @@ async function nextTask(page: Page): Promise<'adjustment' | 'single' | 'pair' | 
 }
 
 async function center(page: Page, selector: string, xShare = 0.5): Promise<{ x: number; y: number }> {
+  // A touch user scrolls the dialog to what she taps.
+  await page.locator(selector).first().scrollIntoViewIfNeeded();
   const box = await page.locator(selector).first().boundingBox();
   if (!box) throw new Error(`${selector} is not on screen`);
   expect(box.height, `${selector} is a big touch target`).toBeGreaterThanOrEqual(44);
@@ -77,12 +80,17 @@ async function runParticipant(page: Page, input: 'touch' | 'keyboard'): Promise<
   const answers: Answer[] = [];
   let single = 0;
   let pair = 0;
+  const shots = new Set<string>();
   for (;;) {
     const task = await nextTask(page);
     await expectNoDigits(page);
     await expect(page.locator('.topbar')).toBeHidden();
     await expect(page.locator('aside.panel')).toBeHidden();
     await expect(page.locator('.view-toolbar')).toBeHidden();
+    if (!shots.has(task)) {
+      shots.add(task);
+      await page.screenshot({ path: `test-results/screenshots/study-${input}-${task}.png` });
+    }
     if (task === 'finished') break;
     if (task === 'break') {
       if (input === 'touch') await tap(page, '.study-continue');
@@ -97,23 +105,23 @@ async function runParticipant(page: Page, input: 'touch' | 'keyboard'): Promise<
       if (input === 'touch') {
         await tap(page, '.study-turn-right');
         await tap(page, '#study-dial', answers.length === 0 ? 0.4 : 0.6);
-        await tap(page, '#study-confirm');
+        await tap(page, '.study-confirm');
       } else {
         await expect(page.locator('#study-dial')).toBeFocused();
         for (let i = 0; i < 3; i++) await page.keyboard.press('ArrowRight');
         await page.keyboard.press('PageDown');
         await page.keyboard.press('Tab');
-        await expect(page.locator('#study-confirm')).toBeFocused();
+        await expect(page.locator('.study-confirm')).toBeFocused();
         await page.keyboard.press('Tab');
         await expect(page.locator('.study-turn-left')).toBeFocused();
         await page.keyboard.press('Enter');
         await page.keyboard.press('ArrowRight');
         await page.keyboard.press('Shift+Tab');
-        await expect(page.locator('#study-confirm')).toBeFocused();
+        await expect(page.locator('.study-confirm')).toBeFocused();
         await page.keyboard.press('Enter');
       }
       answers.push({ kind: 'adjustment', choice: '' });
-      await expect(page.locator('#study-confirm')).toBeHidden();
+      await expect(page.locator('.study-confirm')).toBeHidden();
       continue;
     }
     if (task === 'single') {

@@ -77,6 +77,8 @@ export class ParticipantView implements TrialStage {
       }
     });
     const panel = element('div', { className: 'study-task' }, this.prompt, this.controls, this.turnRow, this.progressBar);
+    // The body stands above the task's panel, however tall its controls make it.
+    new ResizeObserver(() => document.body.style.setProperty('--study-task-height', `${panel.offsetHeight}px`)).observe(panel);
     this.root = element('section', { className: 'study-participant-view', hidden: true }, this.pair, panel, this.leaveButton, this.guard);
     this.root.setAttribute('aria-label', t('study.participantRegion'));
     host.appendChild(this.root);
@@ -116,6 +118,7 @@ export class ParticipantView implements TrialStage {
   /** The end screen, until the clinician comes back with the guard code. */
   finished(): void {
     this.clearTrial();
+    this.prompt.classList.add('finished');
     this.prompt.replaceChildren(element('strong', {}, t('study.finishedTitle')), ' ', t('study.finishedText'));
     this.setProgress(1);
     this.leaveButton.focus();
@@ -167,12 +170,12 @@ export class ParticipantView implements TrialStage {
         moved(event.key === 'Home' ? block.dialRangePct.min : block.dialRangePct.max);
       }
     });
-    const ends = element('div', { className: 'study-dial-ends' },
-      element('span', {}, t('study.dialThinner')), element('span', {}, t('study.dialHeavier')));
+    const row = element('div', { className: 'study-dial-row' },
+      element('span', { ariaHidden: 'true' }, t('study.dialThinner')), dial, element('span', { ariaHidden: 'true' }, t('study.dialHeavier')));
     const label = element('label', { htmlFor: 'study-dial', className: 'visually-hidden' }, t('study.dialLabel'));
     return new Promise<void>((resolve) => {
       const confirm = this.button(t('study.confirm'), () => resolve(), 'study-confirm');
-      this.controls.replaceChildren(label, dial, ends, confirm);
+      this.controls.replaceChildren(label, row, confirm);
       this.prompt.textContent = block.instruction;
       dial.focus();
       signal.addEventListener('abort', () => this.clearTrial(), { once: true });
