@@ -271,3 +271,51 @@ test('a whole study session with the keyboard alone', async ({ page }) => {
   expect(session.screenCalibration).toEqual({ pxPerCm: null });
   await checkRestored(page, ownCode);
 });
+
+test('another identity of matched stature and BMI, a staircase driven by the answers, a trial timed out', async ({ page }) => {
+  test.setTimeout(240_000);
+  await openApp(page);
+  const ownCode = (await page.evaluate(() => window.__tailorme!.state())).code;
+  const own = (await page.evaluate(() => window.__tailorme!.readouts()))!;
+  await page.locator('#study-open').click();
+  await page.locator('#study-participant-code').fill('P-018');
+  await page.locator('#study-protocol-file').setInputFiles('tests/e2e/fixtures/other-identity-protocol.json');
+  await expect(page.locator('#study-protocol-status')).toContainText('3 trials planned');
+  await page.locator('#study-guard-code').fill(GUARD);
+  await page.locator('#study-start').click();
+  // Trial 1: "heavier" (the staircase steps down); trial 2: no answer (timed out: the level is
+  // shown again, and the staircase still needs three answers); trial 3: "thinner" (up); trial 4:
+  // "heavier".
+  await page.locator('.study-answer-heavier').click({ timeout: 90_000 });
+  await expect(page.locator('.study-participant-view')).toHaveAttribute('data-trial', '0:1', { timeout: 60_000 });
+  const otherState = (await page.evaluate(() => window.__tailorme!.state())).code;
+  expect(otherState).not.toEqual(ownCode);
+  await expectNoDigits(page);
+  await expect(page.locator('.study-participant-view')).toHaveAttribute('data-trial', '0:2', { timeout: 30_000 });
+  await page.locator('.study-answer-thinner').click();
+  await expect(page.locator('.study-participant-view')).toHaveAttribute('data-trial', '0:3', { timeout: 60_000 });
+  await page.locator('.study-answer-heavier').click();
+  await expect(page.locator('.study-prompt.finished')).toBeVisible({ timeout: 60_000 });
+  await page.locator('.study-leave').click();
+  await page.locator('#study-guard-input').fill(GUARD);
+  await page.keyboard.press('Enter');
+  await expect(page.locator('#study-results-line')).toContainText('4 trials, 1 of them timed out');
+  const [download] = await Promise.all([page.waitForEvent('download'), page.locator('#study-download-csv').click()]);
+  const rows = readFileSync((await download.path())!, 'utf8').trimEnd().split('\r\n').slice(1)
+    .map((row) => Object.fromEntries(row.split(',').map((cell, i) => [TRIAL_CSV_COLUMNS[i], cell])));
+  expect(rows.map((r) => r.identity)).toEqual(['other', 'other', 'other', 'other']);
+  expect(rows.map((r) => r.outcome)).toEqual(['responded', 'timed-out', 'responded', 'responded']);
+  expect(rows.map((r) => r.choice)).toEqual(['heavier', '', 'thinner', 'heavier']);
+  expect(rows.map((r) => Number(r.stimulus_pct))).toEqual([12, 6, 6, 12]);
+  expect(rows[1].response_time_ms).toBe('');
+  expect(Date.parse(rows[1].ended_at) - Date.parse(rows[1].started_at)).toBeGreaterThanOrEqual(4000);
+  const [json] = await Promise.all([page.waitForEvent('download'), page.locator('#study-download-json').click()]);
+  const match = (JSON.parse(readFileSync((await json.path())!, 'utf8')) as { otherIdentity: {
+    participantStatureCm: number; otherStatureCm: number; participantBmi: number; otherBmi: number; } }).otherIdentity;
+  console.log(`other identity: stature ${match.otherStatureCm.toFixed(1)} cm for ${match.participantStatureCm.toFixed(1)} cm, `
+    + `BMI ${match.otherBmi.toFixed(2)} for ${match.participantBmi.toFixed(2)} kg/m²`);
+  expect(match.participantStatureCm).toBeCloseTo(own.heightCm, 6);
+  expect(Math.abs(match.otherStatureCm - match.participantStatureCm)).toBeLessThan(5);
+  expect(Math.abs(match.otherBmi / match.participantBmi - 1)).toBeLessThan(0.03);
+  await checkRestored(page, ownCode);
+});

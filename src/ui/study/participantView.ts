@@ -216,6 +216,8 @@ export class ParticipantView implements TrialStage {
     await this.bodies.useIdentity(block.identity);
     this.bodies.setView(block.view);
     await stimulus();
+    // Which trial is up, for the page's own tests and tools (an attribute, never shown).
+    this.root.dataset.trial = `${trial.blockIndex}:${trial.trialIndex}`;
     const turntable = block.view === 'turntable';
     document.body.classList.toggle('study-turntable', turntable && block.kind === 'adjustment');
     this.turnRow.hidden = !turntable;
