@@ -48,7 +48,7 @@ export function startApp(modelsUrl: string): AppHub {
   mountErrorBanner(hub, region('#error'));
   mountLoading(hub, region('#loading'));
   installShortcuts(hub, ACTIONS);
-  mountStudyMode(hub, null, { buttonHost: region('.topbar'), viewArea: region('.viewport-area'),
+  mountStudyMode(hub, hub.weight, { buttonHost: region('.topbar'), viewArea: region('.viewport-area'),
     protocolsUrl: new URL('../protocols/', modelsUrl).href });
 
   installHubTestHook(hub, scan.testHook());

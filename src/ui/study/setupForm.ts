@@ -2,7 +2,8 @@
  * or a file, its errors listed by field), the guard code and the screen calibration. `collect`
  * gives the checked set-up, or marks each field that is wrong and gives null. */
 import { parseProtocol, plannedTrials, protocolSha256, type Protocol, type ProtocolError } from '../../study/protocol';
-import { t } from '../i18n';
+import { formatNumber, t } from '../i18n';
+import { openCalibrationDialog } from './calibrationDialog';
 import { element } from '../panels/dom';
 import { STATURE_RANGE_CM, WEIGHT_RANGE_KG } from './bodyFromMeasures';
 import {
@@ -100,7 +101,9 @@ export class SetupForm {
     const body = element('fieldset', { className: 'study-body' }, element('legend', {}, t('study.bodyLegend')),
       element('label', {}, this.bodyShown, ' ', t('study.bodyShown')), this.bodyNote,
       element('label', {}, this.bodyMeasures, ' ', t('study.bodyMeasures')), this.measures);
-    const calibration = element('fieldset', { className: 'study-calibration' }, element('legend', {}, t('study.calibration')), px.row);
+    const calibrate = element('button', { type: 'button', id: 'study-calibrate' }, t('study.calibrate'));
+    calibrate.addEventListener('click', () => void this.calibrate());
+    const calibration = element('fieldset', { className: 'study-calibration' }, element('legend', {}, t('study.calibration')), px.row, calibrate);
     this.root = element('div', { className: 'study-setup' },
       element('p', {}, t('study.setupIntro')), code.row, body, protocol.row, file.row, this.protocolStatus, guard.row, calibration);
     this.refresh();
@@ -140,6 +143,15 @@ export class SetupForm {
     this.guard.value = '';
     this.stature.value = '';
     this.weightKg.value = '';
+  }
+
+  /** The life-size calibration dialog; its result goes in the field (which a clinician may also type). */
+  private async calibrate(): Promise<void> {
+    const now = checkPxPerCm(this.pxPerCm.value);
+    const initial = now.ok && now.value !== null ? now.value : undefined;
+    const pxPerCm = await openCalibrationDialog(initial === undefined ? {} : { initialPxPerCm: initial });
+    if (pxPerCm !== null) this.pxPerCm.value = formatNumber(pxPerCm, 2);
+    this.pxPerCm.focus();
   }
 
   private mark<T>(key: string, input: HTMLInputElement, checked: Checked<T>): T | undefined {

@@ -5,6 +5,7 @@
 import { codeToCentimeters, sampleCode, seededUniform } from '../../model/latentSpace';
 import type { View } from '../../study/protocol';
 import type { AppHub } from '../hub';
+import { showLifeSize } from './calibrationLifeSize';
 import type { BodyReadouts } from '../readouts';
 import type { WeightControl } from './weightControl';
 
@@ -43,7 +44,15 @@ export class StudyBodies {
   private look: ViewLook | null = null;
   match: OtherIdentityMatch | null = null;
 
-  constructor(private readonly hub: AppHub, private readonly weight: WeightControl, private readonly otherSeed: number) {}
+  /** `pxPerCm`: the screen's calibration; bodies are then shown at life size (or the largest
+   * scale that fits). */
+  constructor(private readonly hub: AppHub, private readonly weight: WeightControl, private readonly otherSeed: number,
+    private readonly pxPerCm: number | null = null) {}
+
+  /** The participant's BMI as measured on her body at the start (kg/m²). */
+  get ownBmi(): number | null {
+    return this.ownReadouts?.bmi ?? null;
+  }
 
   /** The body shown now is the participant's: kept, shown opaque without bones, made the dial's 0. */
   async begin(): Promise<void> {
@@ -86,8 +95,10 @@ export class StudyBodies {
     return this.weight.set(this.clamp(percent));
   }
 
-  /** The camera for the block's view. */
+  /** The camera for the block's view, at life size on a calibrated screen. */
   setView(view: View): void {
+    const stature = this.hub.shown.readouts?.heightCm;
+    if (this.pxPerCm !== null && stature !== undefined) showLifeSize(this.hub.view, this.pxPerCm, stature / 100);
     this.hub.view.view(view === 'side' ? 'side' : 'front');
   }
 

@@ -2,13 +2,16 @@
  * results and the downloads of a session); Start hands the screen to the participant view, which
  * runs the protocol's trials and comes back only with the guard code. The participant's own body
  * is shown again when the session ends. */
-import { SESSION_FORMAT, type StudySession } from '../../study/trialLog';
+import type { Protocol } from '../../study/protocol';
+import { summarizeSession } from '../../study/summary';
+import type { StudySession } from '../../study/trialLog';
 import { downloadFile } from '../../io/download';
 import type { AppHub } from '../hub';
 import { t } from '../i18n';
 import { element } from '../panels/dom';
 import { setStatureAndWeight } from './bodyFromMeasures';
 import { ParticipantView } from './participantView';
+import { mountStudyResults } from './results/resultsView';
 import { SessionAborted, SessionRunner } from './sessionRunner';
 import { APP_VERSION, bundleSha256, sessionCsv, sessionDocument, sessionFileStem, type ScreenCalibration } from './sessionFiles';
 import { SetupForm, type SessionSetup } from './setupForm';
@@ -32,6 +35,7 @@ interface FinishedSession {
   seed: number;
   calibration: ScreenCalibration;
   other: OtherIdentityMatch | null;
+  protocol: Protocol;
 }
 
 function randomSeed(): number {
@@ -93,7 +97,7 @@ export function mountStudyMode(hub: AppHub, weight: WeightControl | null, option
       }
       const bundle = await bundleSha256(hub.modelsUrl);
       const seed = randomSeed();
-      const bodies = new StudyBodies(hub, weight, seed ^ 0x5bd1e995);
+      const bodies = new StudyBodies(hub, weight, (seed ^ 0x5bd1e995) >>> 0, setup.calibration.pxPerCm);
       await bodies.begin();
       const participant = new ParticipantView(options.viewArea, bodies, hub.view.renderer.domElement,
         (code) => code === setup.guardCode, () => void leave());
@@ -103,6 +107,9 @@ export function mountStudyMode(hub: AppHub, weight: WeightControl | null, option
         protocolSha256: setup.protocolSha256, appVersion: APP_VERSION, bundleSha256: bundle,
       }, participant);
       runner.onTrial = (_, p) => participant.setProgress(p.progress);
+      const ownBmi = bodies.ownBmi;
+      if (ownBmi !== null) runner.session.participantBmi = ownBmi;
+      if (setup.calibration.pxPerCm !== null) runner.session.displayPxPerCm = setup.calibration.pxPerCm;
       running = { runner, bodies, participant, setup, seed };
       dialog.close();
       status.textContent = '';
@@ -135,7 +142,7 @@ export function mountStudyMode(hub: AppHub, weight: WeightControl | null, option
     dialog.showModal();
     await current.bodies.end().catch(() => undefined);
     showResults({ session: current.runner.session, complete, seed: current.seed, calibration: current.setup.calibration,
-      other: current.bodies.match });
+      other: current.bodies.match, protocol: current.setup.protocol });
     form.clearParticipant();
   }
 
@@ -165,11 +172,15 @@ export function mountStudyMode(hub: AppHub, weight: WeightControl | null, option
       lines.push(element('p', {}, t('study.resultsOther', { otherCm: done.other.otherStatureCm, ownCm: done.other.participantStatureCm,
         otherBmi: done.other.otherBmi, ownBmi: done.other.participantBmi })));
     }
-    // The psychometric summary of the session is its own component; it is given the session here.
     const summary = element('div', { className: 'study-summary', id: 'study-summary' });
-    summary.dataset.format = SESSION_FORMAT;
-    results.replaceChildren(element('h3', {}, t('study.resultsTitle')), ...lines, summary,
-      element('div', { className: 'study-actions' }, csv, json, again));
+    try {
+      mountStudyResults(summary, session, summarizeSession(session, { protocol: done.protocol }));
+    } catch (error) {
+      // The downloads hold every trial whatever the summary makes of them.
+      summary.replaceChildren(element('p', { role: 'alert' }, t('study.summaryFailed', { reason: error instanceof Error ? error.message : String(error) })));
+    }
+    results.replaceChildren(element('h3', {}, t('study.resultsTitle')), ...lines,
+      element('div', { className: 'study-actions' }, csv, json, again), summary);
     setupSection.hidden = true;
     results.hidden = false;
     csv.focus();
