@@ -262,6 +262,8 @@ test('a whole study session with the keyboard alone', async ({ page }) => {
   const answers = await runParticipant(page, 'keyboard');
   expect(answers).toHaveLength(8);
   await leaveWithGuard(page, 'keyboard');
+  await expect(page.locator('#study-summary .results-condition')).toHaveCount(3);
+  await page.screenshot({ path: 'test-results/screenshots/study-results.png' });
   await checkCsv(page, answers);
   const [json] = await Promise.all([page.waitForEvent('download'), page.locator('#study-download-json').click()]);
   const session = JSON.parse(readFileSync((await json.path())!, 'utf8')) as { format: string; trials: unknown[]; bundleHash: string;

@@ -2,6 +2,7 @@ import { afterEach, beforeEach, describe, expect, it, vi } from 'vitest';
 import { readFileSync } from 'node:fs';
 import { parseProtocol, type Protocol } from '../../src/study/protocol';
 import { constantStimulusTrials } from '../../src/study/staircase';
+import { psychometricTrial } from '../../src/study/summary';
 import { trialsCsv, type ForcedChoiceAnswer } from '../../src/study/trialLog';
 import { SessionAborted, SessionRunner, systemClock, type TrialEvents, type TrialStage } from '../../src/ui/study/sessionRunner';
 import {
@@ -95,21 +96,51 @@ describe('trial plan', () => {
     expect(plan.finished).toBe(true);
   });
 
+  it('drives a pair staircase the same way, and never shows two true bodies', () => {
+    const p = shipped('staircase');
+    const block = p.blocks[0];
+    if (block.kind !== 'forced-choice' || block.stimuli.method !== 'staircase') throw new Error('fixture');
+    const pair = { ...block, display: 'pair' as const };
+    // She sees herself 4 % heavier than she is: of the true body (0) and the altered one (s) she
+    // takes the one nearer +4 %. Read at the pair's midpoint that is a PSE of 4, so the track
+    // settles about s = 8.
+    const trials = drain(new TrialPlan({ ...p, blocks: [pair] }, 2), (t) => {
+      const trial = t as PlannedForcedChoice;
+      const takesAltered = Math.abs(trial.stimulusPct - 4) < 4;
+      const other = trial.alteredSide === 'left' ? 'right' : 'left';
+      return takesAltered ? trial.alteredSide! : other;
+    }) as PlannedForcedChoice[];
+    expect(trials.every((t) => t.stimulusPct !== 0)).toBe(true);
+    const late = trials.slice(-6).map((t) => t.stimulusPct);
+    const step = block.stimuli.stepsPct.at(-1)!;
+    for (const x of late) expect(Math.abs(x - 8)).toBeLessThanOrEqual(2 * step);
+  });
+
   it('ends a staircase block when the participant stops answering', () => {
     const p = shipped('staircase');
     const plan = new TrialPlan({ ...p, blocks: [p.blocks[0]] }, 1);
     expect(drain(plan, () => null)).toHaveLength(MAX_STAIRCASE_PRESENTATIONS);
   });
 
-  it('reads a pair answer as "took the heavier body for herself"', () => {
+  it('reads a pair answer as the summary does: "heavier" when she took the thinner body for herself', () => {
     const block = fixture().blocks[2];
     if (block.kind !== 'forced-choice') throw new Error('fixture');
     const trial = (stimulusPct: number): PlannedForcedChoice =>
       ({ kind: 'forced-choice', blockIndex: 2, trialIndex: 0, block, stimulusPct, alteredSide: 'left' });
-    expect(answeredHeavier(trial(10), 'left')).toBe(true);
-    expect(answeredHeavier(trial(10), 'right')).toBe(false);
-    expect(answeredHeavier(trial(-10), 'left')).toBe(false);
-    expect(answeredHeavier(trial(-10), 'right')).toBe(true);
+    // The altered body stands left: at +10 it is the heavier one, at -10 the thinner one.
+    expect(answeredHeavier(trial(10), 'left')).toBe(false);
+    expect(answeredHeavier(trial(10), 'right')).toBe(true);
+    expect(answeredHeavier(trial(-10), 'left')).toBe(true);
+    expect(answeredHeavier(trial(-10), 'right')).toBe(false);
+    for (const s of [10, -10]) {
+      for (const choice of ['left', 'right'] as const) {
+        const t = { ...trial(s), alteredSide: 'left' as const };
+        const record = { blockKind: 'forced-choice' as const, display: 'pair' as const, stimulusPct: s, choice, alteredSide: 'left' as const,
+          outcome: 'responded' as const, blockIndex: 2, trialIndex: 0, identity: 'own' as const, view: 'side' as const,
+          responseTimeMs: 1, startedAtMs: 0, endedAtMs: 1, viewChanges: 0 };
+        expect(answeredHeavier(t, choice)).toBe(psychometricTrial(record)!.heavier);
+      }
+    }
   });
 
   it('puts a break after every breakAfterTrials trials of a block, never at its end', () => {

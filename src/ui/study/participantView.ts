@@ -154,7 +154,8 @@ export class ParticipantView implements TrialStage {
       dial.value = String(clamped);
       describe();
       events.dialMoved(Number(dial.value));
-      void this.bodies.dial(Number(dial.value));
+      // A body the dial cannot reach leaves the last one shown; the next move asks again.
+      this.bodies.dial(Number(dial.value)).catch(() => undefined);
     };
     dial.addEventListener('input', () => moved(Number(dial.value)));
     dial.addEventListener('keydown', (event) => {

@@ -51,10 +51,10 @@ export function mountStudyMode(hub: AppHub, weight: WeightControl | null, option
   const status = element('p', { className: 'study-status', id: 'study-status', role: 'status' });
   const start = element('button', { type: 'button', id: 'study-start', className: 'study-primary' }, t('study.start'));
   const close = element('button', { type: 'button', id: 'study-close' }, t('study.close'));
-  const setupSection = element('section', { className: 'study-setup-section' }, form.root, status,
+  const setupSection = element('section', { className: 'study-setup-section' }, form.root,
     element('div', { className: 'study-actions' }, start, close));
   const results = element('section', { className: 'study-results', id: 'study-results', hidden: true });
-  dialog.append(element('h2', { id: 'study-dialog-title' }, t('study.setupTitle')), setupSection, results);
+  dialog.append(element('h2', { id: 'study-dialog-title' }, t('study.setupTitle')), setupSection, status, results);
   document.body.appendChild(dialog);
 
   /** What the set-up did to the body, said with the results. */
@@ -122,8 +122,9 @@ export function mountStudyMode(hub: AppHub, weight: WeightControl | null, option
       }
     } catch (error) {
       const reason = error instanceof Error ? error.message : String(error);
+      const started = running !== null;
       await leave();
-      status.textContent = t('study.startFailed', { reason });
+      status.textContent = t(started ? 'study.sessionFailed' : 'study.startFailed', { reason });
     } finally {
       start.disabled = false;
     }
@@ -139,7 +140,7 @@ export function mountStudyMode(hub: AppHub, weight: WeightControl | null, option
     if (!complete) current.runner.abort();
     current.participant.hide();
     current.participant.root.remove();
-    dialog.showModal();
+    if (!dialog.open) dialog.showModal();
     await current.bodies.end().catch(() => undefined);
     showResults({ session: current.runner.session, complete, seed: current.seed, calibration: current.setup.calibration,
       other: current.bodies.match, protocol: current.setup.protocol });
@@ -158,6 +159,7 @@ export function mountStudyMode(hub: AppHub, weight: WeightControl | null, option
     }), 'application/json'));
     const again = element('button', { type: 'button', id: 'study-new' }, t('study.newSession'));
     again.addEventListener('click', () => {
+      status.textContent = '';
       results.hidden = true;
       setupSection.hidden = false;
     });
@@ -179,7 +181,7 @@ export function mountStudyMode(hub: AppHub, weight: WeightControl | null, option
       // The downloads hold every trial whatever the summary makes of them.
       summary.replaceChildren(element('p', { role: 'alert' }, t('study.summaryFailed', { reason: error instanceof Error ? error.message : String(error) })));
     }
-    results.replaceChildren(element('h3', {}, t('study.resultsTitle')), ...lines,
+    results.replaceChildren(...lines,
       element('div', { className: 'study-actions' }, csv, json, again), summary);
     setupSection.hidden = true;
     results.hidden = false;

@@ -71,13 +71,14 @@ export function alteredSides(count: number, seed: number): Side[] {
   return sides;
 }
 
-/** Whether an answer says the participant saw the body as heavier than herself: in a single
- * display her word; in a pair, that she took the heavier of the two bodies for herself (the
- * altered one when it is heavier, the true one when the altered one is thinner). */
+/** Whether an answer counts as "heavier" for the staircase, the same way the session summary
+ * reads it (src/study/summary.ts): in a single display her word; in a pair, that she took the
+ * thinner of the two bodies for herself, so the other one looked heavier than her. Either way
+ * the share of "heavier" answers rises with the change shown. */
 export function answeredHeavier(trial: PlannedForcedChoice, choice: 'heavier' | 'thinner' | 'left' | 'right'): boolean {
   if (trial.block.display === 'single') return choice === 'heavier';
   const choseAltered = choice === trial.alteredSide;
-  return trial.stimulusPct > 0 ? choseAltered : !choseAltered;
+  return trial.stimulusPct > 0 ? !choseAltered : choseAltered;
 }
 
 interface BlockCursor {
@@ -123,7 +124,10 @@ class StaircaseCursor implements BlockCursor {
   }
 
   current(): PlannedTrial {
-    const stimulusPct = this.staircase.next();
+    let stimulusPct = this.staircase.next();
+    // Two true bodies side by side cannot be told apart (and no answer to them can be read): a
+    // pair whose track stands at 0 shows the smallest step heavier, and logs that.
+    if (this.block.display === 'pair' && stimulusPct === 0) stimulusPct = this.smallestStep;
     return { kind: 'forced-choice', blockIndex: this.blockIndex, trialIndex: this.trialIndex, block: this.block,
       stimulusPct, alteredSide: this.side };
   }
@@ -135,6 +139,11 @@ class StaircaseCursor implements BlockCursor {
     this.trialIndex++;
     if (answer.choice !== null) this.staircase.respond(answeredHeavier(trial, answer.choice));
     this.side = this.drawSide();
+  }
+
+  private get smallestStep(): number {
+    const { stimuli } = this.block;
+    return stimuli.method === 'staircase' ? stimuli.stepsPct[stimuli.stepsPct.length - 1] : 1;
   }
 
   private drawSide(): Side | null {
