@@ -220,7 +220,8 @@ export class ParticipantView implements TrialStage {
     // Which trial is up, for the page's own tests and tools (an attribute, never shown).
     this.root.dataset.trial = `${trial.blockIndex}:${trial.trialIndex}`;
     const turntable = block.view === 'turntable';
-    document.body.classList.toggle('study-turntable', turntable && block.kind === 'adjustment');
+    // A drag turns the live view; a pair's pictures turn by the buttons and keys.
+    document.body.classList.toggle('study-turntable', turntable && !(block.kind === 'forced-choice' && block.display === 'pair'));
     this.turnRow.hidden = !turntable;
     this.turnEvents = turntable ? events : null;
     this.retake = turntable && block.kind === 'forced-choice' && block.display === 'pair'
