@@ -321,3 +321,37 @@ test('another identity of matched stature and BMI, a staircase driven by the ans
   expect(Math.abs(match.otherBmi / match.participantBmi - 1)).toBeLessThan(0.03);
   await checkRestored(page, ownCode);
 });
+
+test('a body from height and weight; a session broken off at once with the guard code keeps its record', async ({ page }) => {
+  test.setTimeout(240_000);
+  await openApp(page);
+  await page.locator('#study-open').click();
+  await page.locator('#study-participant-code').fill('P-019');
+  await page.locator('#study-body-measures').check();
+  await page.locator('#study-stature').fill('300');
+  await page.locator('#study-weight').fill('64,5');
+  await page.locator('#study-protocol').selectOption('constant-stimuli.json');
+  await expect(page.locator('#study-protocol-status')).toContainText('126 trials planned');
+  await page.locator('#study-guard-code').fill(GUARD);
+  await page.locator('#study-start').click();
+  await expect(page.locator('#study-stature-error')).toContainText('from 130 to 210');
+  await page.locator('#study-stature').fill('162');
+  await page.locator('#study-start').click();
+  await expect(page.locator('.study-answer-heavier')).toBeVisible({ timeout: 120_000 });
+  const setBody = (await page.evaluate(() => window.__tailorme!.readouts()))!;
+  await page.locator('.study-leave').click();
+  await page.locator('#study-guard-input').fill(GUARD);
+  await page.locator('.study-guard-submit').click();
+  await expect(page.locator('#study-results-line')).toContainText('Broken off after 0 trials');
+  const restored = (await page.evaluate(() => window.__tailorme!.readouts()))!;
+  console.log(`body set to ${restored.heightCm.toFixed(1)} cm, BMI ${restored.bmi.toFixed(2)} kg/m² (asked 162 cm, ${(64.5 / 1.62 ** 2).toFixed(2)})`);
+  expect(Math.abs(restored.heightCm - 162)).toBeLessThanOrEqual(0.5);
+  expect(Math.abs(restored.bmi / (64.5 / 1.62 ** 2) - 1)).toBeLessThanOrEqual(0.01);
+  // The first trial showed a changed body; the session ended on the participant's own.
+  expect(setBody.bmi).not.toBeCloseTo(restored.bmi, 2);
+  const [json] = await Promise.all([page.waitForEvent('download'), page.locator('#study-download-json').click()]);
+  const session = JSON.parse(readFileSync((await json.path())!, 'utf8')) as { endedAt: string | null; trials: unknown[]; participantBmi: number };
+  expect(session.endedAt).toBeNull();
+  expect(session.trials).toEqual([]);
+  expect(session.participantBmi).toBeCloseTo(restored.bmi, 6);
+});

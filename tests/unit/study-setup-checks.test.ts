@@ -1,3 +1,4 @@
+import { readdirSync, readFileSync } from 'node:fs';
 import { afterEach, describe, expect, it } from 'vitest';
 import { setLanguage } from '../../src/ui/i18n';
 import { STUDY_STRINGS } from '../../src/ui/i18n/catalogs/study';
@@ -54,8 +55,15 @@ describe('clinician set-up checks', () => {
     expect(fails(checkPxPerCm('1000'))).toContain('von 10 bis 400');
   });
 
-  it('has every study string in both languages, and none of the participant view\'s holds a digit', () => {
+  it('has every study string in both languages with the same placeholders, and none of the participant view\'s holds a digit', () => {
     expect(Object.keys(STUDY_STRINGS.de).sort()).toEqual(Object.keys(STUDY_STRINGS.en).sort());
+    const placeholders = (text: string): string[] => [...text.matchAll(/\{(\w+)\}/g)].map((m) => m[1]).sort();
+    for (const [key, text] of Object.entries(STUDY_STRINGS.en)) expect(placeholders(STUDY_STRINGS.de[key]), key).toEqual(placeholders(text));
+    // Every key the study mode asks for is in the catalog (a typo would throw on the page).
+    const used = readdirSync('src/ui/study').filter((f) => f.endsWith('.ts'))
+      .flatMap((f) => [...readFileSync(`src/ui/study/${f}`, 'utf8').matchAll(/'study\.(\w+)'/g)].map((m) => m[1]));
+    expect(used.length).toBeGreaterThan(40);
+    for (const key of used) expect(STUDY_STRINGS.en, key).toHaveProperty(key);
     const participant = ['wait', 'dialLabel', 'dialThinner', 'dialHeavier', 'dialValueThinner', 'dialValueHeavier', 'dialValueMiddle',
       'confirm', 'answerThinner', 'answerHeavier', 'bodyLeft', 'bodyRight', 'turnLeft', 'turnRight', 'progress', 'breakTitle',
       'breakText', 'continue', 'finishedTitle', 'finishedText', 'leave', 'guardPrompt', 'guardSubmit', 'guardCancel', 'guardWrong',
