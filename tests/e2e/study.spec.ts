@@ -313,12 +313,14 @@ test('another identity of matched stature and BMI, a staircase driven by the ans
   expect(Date.parse(rows[1].ended_at) - Date.parse(rows[1].started_at)).toBeGreaterThanOrEqual(4000);
   const [json] = await Promise.all([page.waitForEvent('download'), page.locator('#study-download-json').click()]);
   const match = (JSON.parse(readFileSync((await json.path())!, 'utf8')) as { otherIdentity: {
-    participantStatureCm: number; otherStatureCm: number; participantBmi: number; otherBmi: number; } }).otherIdentity;
-  console.log(`other identity: stature ${match.otherStatureCm.toFixed(1)} cm for ${match.participantStatureCm.toFixed(1)} cm, `
-    + `BMI ${match.otherBmi.toFixed(2)} for ${match.participantBmi.toFixed(2)} kg/m²`);
+    participantStatureCm: number; otherStatureCm: number; participantBmi: number; otherBmi: number; otherBmiDrawn: number; } }).otherIdentity;
+  console.log(`other identity: stature ${match.otherStatureCm.toFixed(2)} cm for ${match.participantStatureCm.toFixed(2)} cm, `
+    + `BMI ${match.otherBmi.toFixed(3)} (drawn ${match.otherBmiDrawn.toFixed(3)}) for ${match.participantBmi.toFixed(3)} kg/m²`);
+  // The drawn body is another one: its BMI before the dial is not hers.
+  expect(Math.abs(match.otherBmiDrawn - match.participantBmi)).toBeGreaterThan(0.01);
   expect(match.participantStatureCm).toBeCloseTo(own.heightCm, 6);
   expect(Math.abs(match.otherStatureCm - match.participantStatureCm)).toBeLessThan(5);
-  expect(Math.abs(match.otherBmi / match.participantBmi - 1)).toBeLessThan(0.03);
+  expect(Math.abs(match.otherBmi / match.participantBmi - 1)).toBeLessThan(0.01);
   await checkRestored(page, ownCode);
 });
 

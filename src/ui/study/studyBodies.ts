@@ -12,6 +12,9 @@ import type { WeightControl } from './weightControl';
 /** Candidates drawn for the other identity; the one whose torso and leg lengths (the code's
  * stature inputs) lie nearest the participant's is taken. */
 export const OTHER_CANDIDATES = 24;
+/** The other body's BMI is matched to hers within this share, in at most this many dial steps. */
+export const BMI_MATCH_TOLERANCE = 0.005;
+export const BMI_MATCH_STEPS = 4;
 /** Radians a turntable step turns the body. */
 export const TURN_STEP_RAD = Math.PI / 8;
 
@@ -26,7 +29,7 @@ export interface OtherIdentityMatch {
   /** The other body's BMI before and after the dial set it to the participant's. */
   otherBmiDrawn: number;
   otherBmi: number;
-  /** The dial's change, % of the drawn body's BMI (held inside its range). */
+  /** The change the dial made, % of the drawn body's BMI (possibly in more than one step). */
   weightPercent: number;
 }
 
@@ -157,18 +160,26 @@ export class StudyBodies {
     await this.showCode(drawn);
     const drawnReadouts = this.hub.shown.readouts;
     if (!drawnReadouts) throw new Error('the other body has no readouts');
-    this.weight.rebase();
-    const weightPercent = this.clamp((own.bmi / drawnReadouts.bmi - 1) * 100);
-    const outcome = await this.weight.set(weightPercent);
-    await this.idle();
-    const matched = this.hub.shown.readouts ?? drawnReadouts;
+    // The dial reaches its range from each base: a body far from her BMI takes more than one step.
+    let weightPercent = 0;
+    let current = drawnReadouts;
+    for (let step = 0; step < BMI_MATCH_STEPS && Math.abs(current.bmi / own.bmi - 1) > BMI_MATCH_TOLERANCE; step++) {
+      this.weight.rebase();
+      const percent = this.clamp((own.bmi / current.bmi - 1) * 100);
+      await this.weight.set(percent);
+      await this.idle();
+      const reached = this.hub.shown.readouts;
+      if (!reached) break;
+      weightPercent = (reached.bmi / drawnReadouts.bmi - 1) * 100;
+      current = reached;
+    }
     this.match = {
       seed: this.otherSeed, candidates: OTHER_CANDIDATES,
       matched: 'stature (nearest torso + leg length of the candidates), then BMI (weight dial)',
-      participantStatureCm: own.heightCm, otherStatureCm: matched.heightCm, participantBmi: own.bmi,
-      otherBmiDrawn: drawnReadouts.bmi, otherBmi: matched.bmi, weightPercent,
+      participantStatureCm: own.heightCm, otherStatureCm: current.heightCm, participantBmi: own.bmi,
+      otherBmiDrawn: drawnReadouts.bmi, otherBmi: current.bmi, weightPercent,
     };
-    return outcome.code.slice();
+    return this.hub.store.state.code.slice();
   }
 
   private idle(): Promise<void> {
