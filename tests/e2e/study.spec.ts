@@ -357,3 +357,35 @@ test('a body from height and weight; a session broken off at once with the guard
   expect(session.trials).toEqual([]);
   expect(session.participantBmi).toBeCloseTo(restored.bmi, 6);
 });
+
+test('the study mode follows the page\'s language: a German set-up, participant view and results', async ({ page }) => {
+  test.setTimeout(180_000);
+  await openApp(page);
+  await page.locator('#language').selectOption('de');
+  await expect(page.locator('#study-open')).toHaveText('Studie');
+  await page.locator('#study-open').click();
+  await expect(page.locator('#study-dialog-title')).toHaveText('Studiensitzung');
+  await page.locator('#study-start').click();
+  await expect(page.locator('#study-participant-code-error')).toHaveText('Geben Sie einen Teilnehmercode ein.');
+  await page.locator('#study-participant-code').fill('P-020');
+  await page.locator('#study-protocol-file').setInputFiles(FIXTURE);
+  await expect(page.locator('#study-protocol-status')).toContainText('8 Durchgänge geplant');
+  await page.locator('#study-guard-code').fill(GUARD);
+  await page.locator('#study-start').click();
+  await expect(page.locator('.study-confirm')).toHaveText('Bestätigen', { timeout: 60_000 });
+  await expect(page.locator('.study-turn-left')).toHaveText('Nach links drehen');
+  await expectNoDigits(page);
+  await page.locator('.study-leave').click();
+  await page.locator('#study-guard-input').fill('falsch');
+  await page.keyboard.press('Enter');
+  await expect(page.locator('.study-guard-message')).toHaveText('Dieser Code ist nicht richtig.');
+  await page.locator('#study-guard-input').fill(GUARD);
+  await page.keyboard.press('Enter');
+  await expect(page.locator('#study-results-line')).toContainText('Abgebrochen nach 0 Durchgängen');
+  // Shut, switched to English, opened again: the results are worded again.
+  await page.keyboard.press('Escape');
+  await page.locator('#language').selectOption('en');
+  await page.locator('#study-open').click();
+  await expect(page.locator('#study-results-line')).toContainText('Broken off after 0 trials');
+  await expect(page.locator('#study-dialog-title')).toHaveText('Study session');
+});

@@ -4,6 +4,7 @@
 import { centimeters } from '../../geometry/units';
 import { centimetersToCode, codeToCentimeters, editAlong } from '../../model/latentSpace';
 import type { AppHub } from '../hub';
+import { t } from '../i18n';
 import type { WeightControl } from './weightControl';
 
 /** Centimetres of stature the search stops within. */
@@ -61,7 +62,7 @@ export async function setStatureAndWeight(hub: AppHub, weight: WeightControl, st
     const next = nextLengths(lengths, shown.heightCm, statureCm, gain);
     let edited = editAlong(code, torso.index, centimetersToCode(torso, centimeters(next.torsoCm)), directions?.get(torso.index) ?? null);
     edited = editAlong(edited, leg.index, centimetersToCode(leg, centimeters(next.legCm)), directions?.get(leg.index) ?? null);
-    hub.setCheckedCode(edited, 'The stature asked for');
+    hub.setCheckedCode(edited, () => t('study.whatStature'));
     await idle(hub);
   }
   const afterStature = hub.shown.readouts;

@@ -3,6 +3,7 @@
  * the view changes. The stage shows and asks; the runner keeps the clock, the time limits and
  * the log, so the page's parts can be tested apart and the log has one writer. */
 import type { StudySession, SessionInfo, TrialRecord, TrajectoryPoint, ForcedChoiceAnswer } from '../../study/trialLog';
+import { t } from '../i18n';
 import type { TrialPlan, PlannedAdjustment, PlannedForcedChoice, PlannedTrial } from './trialPlan';
 
 /** Time, and timers, as the runner sees them (the page's, or a test's fake clock). */
@@ -95,7 +96,7 @@ export function timeLimitMs(trial: PlannedTrial): number | null {
 
 export class SessionAborted extends Error {
   constructor() {
-    super('the session was broken off');
+    super(t('study.sessionAborted'));
   }
 }
 

@@ -4,10 +4,11 @@
 import { parseProtocol, plannedTrials, protocolSha256, type Protocol, type ProtocolError } from '../../study/protocol';
 import { formatNumber, t } from '../i18n';
 import { openCalibrationDialog } from './calibrationDialog';
+import type { LiveWords } from './liveWords';
 import { element } from '../panels/dom';
 import { STATURE_RANGE_CM, WEIGHT_RANGE_KG } from './bodyFromMeasures';
 import {
-  checkGuardCode, checkParticipantCode, checkPxPerCm, checkStatureCm, checkWeightKg, GUARD_CODE_MIN, PARTICIPANT_CODE_MAX, type Checked,
+  checkGuardCode, checkParticipantCode, checkPxPerCm, checkStatureCm, checkWeightKg, GUARD_CODE_MIN, type Checked,
 } from './setupChecks';
 import type { ScreenCalibration } from './sessionFiles';
 
@@ -38,7 +39,7 @@ interface LoadedProtocol {
 let fieldCount = 0;
 
 /** A labelled field with its hint and its error line. */
-function field(label: string, input: HTMLInputElement | HTMLSelectElement, hint?: string): { row: HTMLElement; error: HTMLElement } {
+function field(label: Node, input: HTMLInputElement | HTMLSelectElement, hint?: Node): { row: HTMLElement; error: HTMLElement } {
   const id = `study-field-${++fieldCount}`;
   input.id ||= id;
   const error = element('p', { className: 'study-field-error', id: `${input.id}-error` });
@@ -73,9 +74,10 @@ export class SetupForm {
   /** The load in progress: a later choice wins over an earlier one still reading. */
   private loadTicket = 0;
 
-  constructor(private readonly protocolsUrl: string, private readonly scanShown: () => boolean) {
-    this.protocolSelect.append(element('option', { value: '' }, t('study.protocolChoose')),
-      ...EXAMPLE_PROTOCOLS.map(({ file, label }) => element('option', { value: file }, t(label))));
+  constructor(private readonly words: LiveWords, private readonly protocolsUrl: string, private readonly scanShown: () => boolean) {
+    const w = (key: string, params: Record<string, string | number> = {}): Text => words.text(() => t(key, params));
+    this.protocolSelect.append(element('option', { value: '' }, w('study.protocolChoose')),
+      ...EXAMPLE_PROTOCOLS.map(({ file, label }) => element('option', { value: file }, w(label))));
     this.protocolSelect.addEventListener('change', () => {
       if (this.protocolSelect.value) void this.loadExample(this.protocolSelect.value);
     });
@@ -83,13 +85,13 @@ export class SetupForm {
       const file = this.protocolFile.files?.[0];
       if (file) void this.loadFile(file);
     });
-    const code = field(t('study.participantCode'), this.code, t('study.participantCodeHint', { max: PARTICIPANT_CODE_MAX }));
-    const protocol = field(t('study.protocol'), this.protocolSelect);
-    const file = field(t('study.protocolFile'), this.protocolFile);
-    const guard = field(t('study.guardCode'), this.guard, t('study.guardHint', { min: GUARD_CODE_MIN }));
-    const px = field(t('study.pxPerCm'), this.pxPerCm, t('study.calibrationNone'));
-    const stature = field(t('study.statureCm'), this.stature);
-    const weightKg = field(t('study.weightKg'), this.weightKg);
+    const code = field(w('study.participantCode'), this.code, w('study.participantCodeHint'));
+    const protocol = field(w('study.protocol'), this.protocolSelect);
+    const file = field(w('study.protocolFile'), this.protocolFile);
+    const guard = field(w('study.guardCode'), this.guard, w('study.guardHint', { min: GUARD_CODE_MIN }));
+    const px = field(w('study.pxPerCm'), this.pxPerCm, w('study.calibrationNone'));
+    const stature = field(w('study.statureCm'), this.stature);
+    const weightKg = field(w('study.weightKg'), this.weightKg);
     this.errors.set('code', code.error).set('protocol', protocol.error).set('guard', guard.error).set('px', px.error)
       .set('stature', stature.error).set('weight', weightKg.error);
     this.measures = element('div', { className: 'study-measures', hidden: true }, stature.row, weightKg.row);
@@ -98,32 +100,32 @@ export class SetupForm {
         this.measures.hidden = !this.bodyMeasures.checked;
       });
     }
-    const body = element('fieldset', { className: 'study-body' }, element('legend', {}, t('study.bodyLegend')),
-      element('label', {}, this.bodyShown, ' ', t('study.bodyShown')), this.bodyNote,
-      element('label', {}, this.bodyMeasures, ' ', t('study.bodyMeasures')), this.measures);
-    const calibrate = element('button', { type: 'button', id: 'study-calibrate' }, t('study.calibrate'));
+    const body = element('fieldset', { className: 'study-body' }, element('legend', {}, w('study.bodyLegend')),
+      element('label', {}, this.bodyShown, ' ', w('study.bodyShown')), this.bodyNote,
+      element('label', {}, this.bodyMeasures, ' ', w('study.bodyMeasures')), this.measures);
+    const calibrate = element('button', { type: 'button', id: 'study-calibrate' }, w('study.calibrate'));
     calibrate.addEventListener('click', () => void this.calibrate());
-    const calibration = element('fieldset', { className: 'study-calibration' }, element('legend', {}, t('study.calibration')), px.row, calibrate);
+    const calibration = element('fieldset', { className: 'study-calibration' }, element('legend', {}, w('study.calibration')), px.row, calibrate);
     this.root = element('div', { className: 'study-setup' },
-      element('p', {}, t('study.setupIntro')), code.row, body, protocol.row, file.row, this.protocolStatus, guard.row, calibration);
+      element('p', {}, w('study.setupIntro')), code.row, body, protocol.row, file.row, this.protocolStatus, guard.row, calibration);
     this.refresh();
   }
 
   /** Updates what depends on the page (which body is shown). */
   refresh(): void {
-    this.bodyNote.textContent = this.scanShown() ? t('study.bodyShownScan') : t('study.bodyShownModel');
+    this.words.set(this.bodyNote, () => (this.scanShown() ? t('study.bodyShownScan') : t('study.bodyShownModel')));
   }
 
   /** The checked set-up, or null with every wrong field marked (the first one focused). */
   collect(): SessionSetup | null {
-    const code = this.mark('code', this.code, checkParticipantCode(this.code.value));
-    const guard = this.mark('guard', this.guard, checkGuardCode(this.guard.value));
-    const px = this.mark('px', this.pxPerCm, checkPxPerCm(this.pxPerCm.value));
+    const code = this.mark('code', this.code, () => checkParticipantCode(this.code.value));
+    const guard = this.mark('guard', this.guard, () => checkGuardCode(this.guard.value));
+    const px = this.mark('px', this.pxPerCm, () => checkPxPerCm(this.pxPerCm.value));
     const fromMeasures = this.bodyMeasures.checked;
-    const stature = fromMeasures ? this.mark('stature', this.stature, checkStatureCm(this.stature.value, STATURE_RANGE_CM)) : 0;
-    const weightKg = fromMeasures ? this.mark('weight', this.weightKg, checkWeightKg(this.weightKg.value, WEIGHT_RANGE_KG)) : 0;
+    const stature = fromMeasures ? this.mark('stature', this.stature, () => checkStatureCm(this.stature.value, STATURE_RANGE_CM)) : 0;
+    const weightKg = fromMeasures ? this.mark('weight', this.weightKg, () => checkWeightKg(this.weightKg.value, WEIGHT_RANGE_KG)) : 0;
     const protocolError = this.errors.get('protocol') as HTMLElement;
-    protocolError.textContent = this.loaded ? '' : t('study.protocolMissing');
+    this.words.set(protocolError, this.loaded ? null : () => t('study.protocolMissing'));
     this.protocolSelect.setAttribute('aria-invalid', String(!this.loaded));
     const firstWrong = [code === undefined && this.code, !this.loaded && this.protocolSelect, guard === undefined && this.guard,
       px === undefined && this.pxPerCm, stature === undefined && this.stature, weightKg === undefined && this.weightKg].find((x): x is HTMLInputElement | HTMLSelectElement => x instanceof HTMLElement);
@@ -154,9 +156,14 @@ export class SetupForm {
     this.pxPerCm.focus();
   }
 
-  private mark<T>(key: string, input: HTMLInputElement, checked: Checked<T>): T | undefined {
+  /** Marks a field by its check, worded again with the page's language. */
+  private mark<T>(key: string, input: HTMLInputElement, check: () => Checked<T>): T | undefined {
     const error = this.errors.get(key) as HTMLElement;
-    error.textContent = checked.ok ? '' : checked.message;
+    const checked = check();
+    this.words.set(error, checked.ok ? null : () => {
+      const again = check();
+      return again.ok ? '' : again.message;
+    });
     input.setAttribute('aria-invalid', String(!checked.ok));
     return checked.ok ? checked.value : undefined;
   }
@@ -172,7 +179,8 @@ export class SetupForm {
     } catch (error) {
       if (ticket !== this.loadTicket) return;
       this.loaded = null;
-      this.showMessage(t('study.protocolFetchFailed', { reason: error instanceof Error ? error.message : String(error) }));
+      const reason = error instanceof Error ? error.message : String(error);
+      this.showMessage(() => t('study.protocolFetchFailed', { reason }));
     }
   }
 
@@ -185,7 +193,8 @@ export class SetupForm {
     } catch (error) {
       if (ticket !== this.loadTicket) return;
       this.loaded = null;
-      this.showMessage(t('study.protocolFileFailed', { name: file.name, reason: error instanceof Error ? error.message : String(error) }));
+      const reason = error instanceof Error ? error.message : String(error);
+      this.showMessage(() => t('study.protocolFileFailed', { name: file.name, reason }));
     }
   }
 
@@ -199,26 +208,27 @@ export class SetupForm {
     const sha256 = await protocolSha256(text);
     if (ticket !== this.loadTicket) return;
     this.loaded = { protocol: result.protocol, sha256 };
-    (this.errors.get('protocol') as HTMLElement).textContent = '';
+    this.words.set(this.errors.get('protocol') as HTMLElement, null);
     this.protocolSelect.setAttribute('aria-invalid', 'false');
     const { title, blocks } = result.protocol;
     const counts = blocks.map(plannedTrials);
-    const summary = counts.some((n) => n === null)
+    const trials = counts.reduce<number>((a, n) => a + (n ?? 0), 0);
+    const summary = (): string => (counts.some((n) => n === null)
       ? t('study.protocolSummaryOpen', { title, blocks: blocks.length })
-      : t('study.protocolSummary', { title, blocks: blocks.length, trials: counts.reduce<number>((a, n) => a + (n ?? 0), 0) });
+      : t('study.protocolSummary', { title, blocks: blocks.length, trials }));
     this.protocolStatus.className = 'study-protocol-status ok';
-    this.protocolStatus.replaceChildren(element('p', {}, summary));
+    this.protocolStatus.replaceChildren(element('p', {}, this.words.text(summary)));
   }
 
-  private showMessage(message: string): void {
+  private showMessage(message: () => string): void {
     this.protocolStatus.className = 'study-protocol-status bad';
-    this.protocolStatus.replaceChildren(element('p', { role: 'alert' }, message));
+    this.protocolStatus.replaceChildren(element('p', { role: 'alert' }, this.words.text(message)));
   }
 
   private showErrors(errors: readonly ProtocolError[]): void {
     this.protocolStatus.className = 'study-protocol-status bad';
     const list = element('ul', {}, ...errors.map(({ path, message }) =>
-      element('li', {}, element('code', {}, path || t('study.protocolWhole')), ' ', message)));
-    this.protocolStatus.replaceChildren(element('p', { role: 'alert' }, t('study.protocolErrors')), list);
+      element('li', {}, element('code', {}, path || this.words.text(() => t('study.protocolWhole'))), ' ', message)));
+    this.protocolStatus.replaceChildren(element('p', { role: 'alert' }, this.words.text(() => t('study.protocolErrors'))), list);
   }
 }

@@ -7,9 +7,10 @@ import { summarizeSession } from '../../study/summary';
 import type { StudySession } from '../../study/trialLog';
 import { downloadFile } from '../../io/download';
 import type { AppHub } from '../hub';
-import { t } from '../i18n';
+import { language, t } from '../i18n';
 import { element } from '../panels/dom';
 import { setStatureAndWeight } from './bodyFromMeasures';
+import { LiveWords } from './liveWords';
 import { ParticipantView } from './participantView';
 import { mountStudyResults } from './results/resultsView';
 import { SessionAborted, SessionRunner } from './sessionRunner';
@@ -43,26 +44,35 @@ function randomSeed(): number {
 }
 
 export function mountStudyMode(hub: AppHub, weight: WeightControl | null, options: StudyModeOptions): void {
-  const open = element('button', { type: 'button', id: 'study-open', title: t('study.openTitle') }, t('study.open'));
+  const words = new LiveWords();
+  const w = (key: string): Text => words.text(() => t(key));
+  const open = element('button', { type: 'button', id: 'study-open' }, w('study.open'));
+  words.attribute(open, 'title', () => t('study.openTitle'));
   options.buttonHost.appendChild(open);
   const dialog = element('dialog', { className: 'study-dialog', id: 'study-dialog' });
   dialog.setAttribute('aria-labelledby', 'study-dialog-title');
-  const form = new SetupForm(options.protocolsUrl, () => hub.scanActive);
+  const form = new SetupForm(words, options.protocolsUrl, () => hub.scanActive);
   const status = element('p', { className: 'study-status', id: 'study-status', role: 'status' });
-  const start = element('button', { type: 'button', id: 'study-start', className: 'study-primary' }, t('study.start'));
-  const close = element('button', { type: 'button', id: 'study-close' }, t('study.close'));
+  const start = element('button', { type: 'button', id: 'study-start', className: 'study-primary' }, w('study.start'));
+  const close = element('button', { type: 'button', id: 'study-close' }, w('study.close'));
   const setupSection = element('section', { className: 'study-setup-section' }, form.root,
     element('div', { className: 'study-actions' }, start, close));
   const results = element('section', { className: 'study-results', id: 'study-results', hidden: true });
-  dialog.append(element('h2', { id: 'study-dialog-title' }, t('study.setupTitle')), setupSection, status, results);
+  dialog.append(element('h2', { id: 'study-dialog-title' }, w('study.setupTitle')), setupSection, status, results);
   document.body.appendChild(dialog);
 
   /** What the set-up did to the body, said with the results. */
-  let bodyNote = '';
+  let bodyNote: (() => string) | null = null;
   let running: { runner: SessionRunner; bodies: StudyBodies; participant: ParticipantView; setup: SessionSetup; seed: number } | null = null;
+
+  /** The results shown, worded again when the language changed while the dialog was shut. */
+  let lastResults: FinishedSession | null = null;
+  let resultsLanguage = language();
 
   open.addEventListener('click', () => {
     form.refresh();
+    words.refresh();
+    if (lastResults && resultsLanguage !== language()) showResults(lastResults);
     if (!dialog.open) dialog.showModal();
   });
   close.addEventListener('click', () => dialog.close());
@@ -70,30 +80,30 @@ export function mountStudyMode(hub: AppHub, weight: WeightControl | null, option
   start.addEventListener('click', () => void begin());
 
   async function begin(): Promise<void> {
-    status.textContent = '';
-    bodyNote = '';
+    words.set(status, null);
+    bodyNote = null;
     const setup = form.collect();
     if (!setup) return;
     if (!weight) {
-      status.textContent = t('study.noWeight');
+      words.set(status, () => t('study.noWeight'));
       return;
     }
     if (hub.modelPending || !hub.shown.readouts) {
-      status.textContent = t('study.modelPending');
+      words.set(status, () => t('study.modelPending'));
       return;
     }
     start.disabled = true;
-    status.textContent = t('study.preparing');
+    words.set(status, () => t('study.preparing'));
     try {
       if (setup.body.kind === 'measures') {
-        status.textContent = t('study.settingBody');
+        words.set(status, () => t('study.settingBody'));
         const measured = await setStatureAndWeight(hub, weight, setup.body.statureCm, setup.body.weightKg);
         if (Math.abs(measured.bmiShortfallPct) > 1) {
           // The clinician decides: the body is set as far as the dial goes, and nothing starts.
-          status.textContent = t('study.bmiShort', { bmi: measured.bmi, short: Math.abs(measured.bmiShortfallPct) });
+          words.set(status, () => t('study.bmiShort', { bmi: measured.bmi, short: Math.abs(measured.bmiShortfallPct) }));
           return;
         }
-        bodyNote = t('study.measuredBody', { statureCm: measured.statureCm, bmi: measured.bmi });
+        bodyNote = () => t('study.measuredBody', { statureCm: measured.statureCm, bmi: measured.bmi });
       }
       const bundle = await bundleSha256(hub.modelsUrl);
       const seed = randomSeed();
@@ -112,7 +122,7 @@ export function mountStudyMode(hub: AppHub, weight: WeightControl | null, option
       if (setup.calibration.pxPerCm !== null) runner.session.displayPxPerCm = setup.calibration.pxPerCm;
       running = { runner, bodies, participant, setup, seed };
       dialog.close();
-      status.textContent = '';
+      words.set(status, null);
       participant.show();
       try {
         await runner.run();
@@ -124,7 +134,7 @@ export function mountStudyMode(hub: AppHub, weight: WeightControl | null, option
       const reason = error instanceof Error ? error.message : String(error);
       const started = running !== null;
       await leave();
-      status.textContent = t(started ? 'study.sessionFailed' : 'study.startFailed', { reason });
+      words.set(status, () => t(started ? 'study.sessionFailed' : 'study.startFailed', { reason }));
     } finally {
       start.disabled = false;
     }
@@ -148,6 +158,8 @@ export function mountStudyMode(hub: AppHub, weight: WeightControl | null, option
   }
 
   function showResults(done: FinishedSession): void {
+    lastResults = done;
+    resultsLanguage = language();
     const { session } = done;
     const timedOut = session.trials.filter((trial) => trial.outcome === 'timed-out').length;
     const stem = sessionFileStem(session);
@@ -159,7 +171,8 @@ export function mountStudyMode(hub: AppHub, weight: WeightControl | null, option
     }), 'application/json'));
     const again = element('button', { type: 'button', id: 'study-new' }, t('study.newSession'));
     again.addEventListener('click', () => {
-      status.textContent = '';
+      words.set(status, null);
+      lastResults = null;
       results.hidden = true;
       setupSection.hidden = false;
     });
@@ -169,7 +182,7 @@ export function mountStudyMode(hub: AppHub, weight: WeightControl | null, option
         : t('study.resultsBroken', { trials: session.trials.length, timedOut })),
       element('p', {}, t('study.bodyRestored')),
     ];
-    if (bodyNote) lines.push(element('p', {}, bodyNote));
+    if (bodyNote) lines.push(element('p', {}, bodyNote()));
     if (done.other) {
       lines.push(element('p', {}, t('study.resultsOther', { otherCm: done.other.otherStatureCm, ownCm: done.other.participantStatureCm,
         otherBmi: done.other.otherBmi, ownBmi: done.other.participantBmi })));
