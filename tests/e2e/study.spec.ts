@@ -1,4 +1,5 @@
 import { readFileSync } from 'node:fs';
+import AxeBuilder from '@axe-core/playwright';
 import type { Page } from '@playwright/test';
 import { expect, openApp, test } from './guard';
 import { parseProtocol, type Protocol } from '../../src/study/protocol';
@@ -388,4 +389,47 @@ test('the study mode follows the page\'s language: a German set-up, participant 
   await page.locator('#study-open').click();
   await expect(page.locator('#study-results-line')).toContainText('Broken off after 0 trials');
   await expect(page.locator('#study-dialog-title')).toHaveText('Study session');
+});
+
+/** Serious and critical WCAG 2.1 A/AA findings of axe on the page as it is now. */
+async function axeFindings(page: Page, part: string): Promise<string[]> {
+  const { violations } = await new AxeBuilder({ page }).withTags(['wcag2a', 'wcag2aa', 'wcag21a', 'wcag21aa', 'best-practice'])
+    .exclude('canvas').analyze();
+  return violations.filter((v) => v.impact === 'serious' || v.impact === 'critical')
+    .map((v) => `${part}: ${v.id} (${v.impact}) ${v.help}: ${v.nodes.slice(0, 3).map((n) => n.target.join(' ')).join(', ')}`);
+}
+
+test('axe finds no serious or critical violation in the set-up, the participant\'s tasks and the results', async ({ page }) => {
+  test.setTimeout(240_000);
+  await openApp(page);
+  await page.locator('#study-open').click();
+  await page.locator('#study-start').click();
+  await page.locator('#study-body-measures').check();
+  await page.locator('#study-protocol-file').setInputFiles({ name: 'broken.json', mimeType: 'application/json', buffer: Buffer.from('{"schema": 1}') });
+  await expect(page.locator('#study-protocol-status')).toContainText('schema');
+  const found = await axeFindings(page, 'set-up with errors');
+  await page.locator('#study-body-shown').check();
+  await page.locator('#study-participant-code').fill('P-021');
+  await page.locator('#study-protocol-file').setInputFiles(FIXTURE);
+  await page.locator('#study-guard-code').fill(GUARD);
+  await page.locator('#study-start').click();
+  for (let i = 0; i < 8; i++) {
+    const task = await nextTask(page);
+    if (task === 'finished') break;
+    if (i === 0 || task !== 'adjustment') found.push(...await axeFindings(page, `participant view, ${task}`));
+    if (task === 'adjustment') await page.locator('.study-confirm').click();
+    else if (task === 'single') await page.locator('.study-answer-thinner').click();
+    else if (task === 'break') {
+      await page.locator('.study-continue').click();
+      i--;
+    } else await page.locator('.study-body-choice[data-side=left]').click();
+    if (task === 'pair') break;
+  }
+  await page.locator('.study-leave').click();
+  found.push(...await axeFindings(page, 'guard code'));
+  await page.locator('#study-guard-input').fill(GUARD);
+  await page.keyboard.press('Enter');
+  await expect(page.locator('#study-results')).toBeVisible();
+  found.push(...await axeFindings(page, 'results'));
+  expect(found).toEqual([]);
 });
