@@ -72,6 +72,15 @@ describe('trial plan', () => {
       .not.toEqual(a.filter((t) => t.blockIndex === 1).map((t) => t.startOffsetPct));
   });
 
+  it('holds start offsets inside what the page can show', () => {
+    const p = shipped('adjustment');
+    const wide = { ...p, blocks: [{ ...p.blocks[0], startOffsetPct: { min: 35, max: 45, sides: 'both' as const },
+      dialRangePct: { min: -50, max: 50 } }] } as Protocol;
+    const trials = drain(new TrialPlan(wide, 4, { min: -30, max: 30 })) as PlannedAdjustment[];
+    expect(trials.map((t) => Math.abs(t.startOffsetPct))).toEqual(Array(6).fill(30));
+    expect(new Set(trials.map((t) => Math.sign(t.startOffsetPct))).size).toBe(2);
+  });
+
   it('balances the altered side of a pair block', () => {
     const sides = alteredSides(9, 3);
     expect(sides.filter((s) => s === 'left')).toHaveLength(5);

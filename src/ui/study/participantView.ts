@@ -142,15 +142,16 @@ export class ParticipantView implements TrialStage {
     });
     if (signal.aborted) return;
     const dial = element('input', { type: 'range', className: 'study-dial', id: 'study-dial' });
-    dial.min = String(block.dialRangePct.min);
-    dial.max = String(block.dialRangePct.max);
+    const range = this.bodies.dialRange(block.dialRangePct);
+    dial.min = String(range.min);
+    dial.max = String(range.max);
     dial.step = String(DIAL_STEP_PCT);
     dial.value = String(trial.startOffsetPct);
     dial.setAttribute('aria-label', t('study.dialLabel'));
     const describe = (): void => dial.setAttribute('aria-valuetext', dialWords(Number(dial.value)));
     describe();
     const moved = (value: number): void => {
-      const clamped = Math.min(block.dialRangePct.max, Math.max(block.dialRangePct.min, value));
+      const clamped = Math.min(range.max, Math.max(range.min, value));
       dial.value = String(clamped);
       describe();
       events.dialMoved(Number(dial.value));
@@ -168,7 +169,7 @@ export class ParticipantView implements TrialStage {
         moved(Number(dial.value) + steps[event.key]);
       } else if (event.key === 'Home' || event.key === 'End') {
         event.preventDefault();
-        moved(event.key === 'Home' ? block.dialRangePct.min : block.dialRangePct.max);
+        moved(event.key === 'Home' ? range.min : range.max);
       }
     });
     const row = element('div', { className: 'study-dial-row' },

@@ -128,6 +128,12 @@ export class StudyBodies {
     this.hub.view.view('front');
   }
 
+  /** The part of a protocol's dial range the weight dial can show (the dial never offers a body
+   * it cannot draw, so the value logged is the body shown). */
+  dialRange(range: { min: number; max: number }): { min: number; max: number } {
+    return { min: Math.max(range.min, this.weight.range.min), max: Math.min(range.max, this.weight.range.max) };
+  }
+
   private clamp(percent: number): number {
     const { min, max } = this.weight.range;
     return Math.min(max, Math.max(min, percent));

@@ -111,7 +111,7 @@ export function mountStudyMode(hub: AppHub, weight: WeightControl | null, option
       await bodies.begin();
       const participant = new ParticipantView(options.viewArea, bodies, hub.view.renderer.domElement,
         (code) => code === setup.guardCode, () => void leave());
-      const plan = new TrialPlan(setup.protocol, seed);
+      const plan = new TrialPlan(setup.protocol, seed, weight.range);
       const runner = new SessionRunner(plan, {
         sessionId: crypto.randomUUID(), participantCode: setup.participantCode, protocolId: setup.protocol.id,
         protocolSha256: setup.protocolSha256, appVersion: APP_VERSION, bundleSha256: bundle,

@@ -4,7 +4,7 @@
  * altered body stands on in a pair, and where a break falls. Pure: the page asks it what comes
  * next and tells it what was answered. */
 import { seededUniform } from '../../model/latentSpace';
-import { plannedTrials, type AdjustmentBlock, type Block, type ForcedChoiceBlock, type Protocol, type StartOffsetRange } from '../../study/protocol';
+import { PCT_LIMIT, plannedTrials, type AdjustmentBlock, type Block, type ForcedChoiceBlock, type PctRange, type Protocol, type StartOffsetRange } from '../../study/protocol';
 import { Staircase, constantStimulusTrials } from '../../study/staircase';
 import type { Side } from '../../study/trialLog';
 
@@ -151,9 +151,13 @@ class StaircaseCursor implements BlockCursor {
   }
 }
 
-function blockCursor(block: Block, blockIndex: number, sessionSeed: number): BlockCursor {
+function blockCursor(block: Block, blockIndex: number, sessionSeed: number, limits: PctRange): BlockCursor {
   if (block.kind === 'adjustment') {
-    const offsets = startOffsets(block.startOffsetPct, block.repetitions, blockSeed(sessionSeed, blockIndex));
+    // A start the page cannot show is held at the edge it can, and logged as shown.
+    const low = Math.max(block.dialRangePct.min, limits.min);
+    const high = Math.min(block.dialRangePct.max, limits.max);
+    const offsets = startOffsets(block.startOffsetPct, block.repetitions, blockSeed(sessionSeed, blockIndex))
+      .map((x) => Math.min(high, Math.max(low, x)));
     return new ListCursor(offsets.map((startOffsetPct, trialIndex) =>
       ({ kind: 'adjustment', blockIndex, trialIndex, block, startOffsetPct })));
   }
@@ -177,7 +181,8 @@ export class TrialPlan {
   private doneInBlock = 0;
   private pendingBreak = false;
 
-  constructor(readonly protocol: Protocol, readonly sessionSeed: number) {
+  /** `limits`: the body changes the page can show (the weight dial's range). */
+  constructor(readonly protocol: Protocol, readonly sessionSeed: number, private readonly limits: PctRange = { min: -PCT_LIMIT, max: PCT_LIMIT }) {
     this.cursor = null;
     this.enterBlock(0);
   }
@@ -230,6 +235,6 @@ export class TrialPlan {
     this.doneInBlock = 0;
     this.blockIndex = index;
     const block = this.protocol.blocks[index];
-    this.cursor = block ? blockCursor(block, index, this.sessionSeed) : null;
+    this.cursor = block ? blockCursor(block, index, this.sessionSeed, this.limits) : null;
   }
 }
