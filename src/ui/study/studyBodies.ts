@@ -7,7 +7,7 @@ import type { View } from '../../study/protocol';
 import type { AppHub } from '../hub';
 import { showLifeSize } from './calibrationLifeSize';
 import type { BodyReadouts } from '../readouts';
-import type { WeightControl } from './weightControl';
+import type { WeightControl, WeightOutcome } from './weightControl';
 
 /** Candidates drawn for the other identity; the one whose torso and leg lengths (the code's
  * stature inputs) lie nearest the participant's is taken. */
@@ -46,6 +46,7 @@ export class StudyBodies {
   private identity: 'own' | 'other' | null = null;
   private look: ViewLook | null = null;
   match: OtherIdentityMatch | null = null;
+  private pending: Promise<unknown> = Promise.resolve();
 
   /** `pxPerCm`: the screen's calibration; bodies are then shown at life size (or the largest
    * scale that fits). */
@@ -89,13 +90,21 @@ export class StudyBodies {
 
   /** The condition's body changed by `percent` % of its BMI, shown. */
   async show(percent: number): Promise<void> {
-    await this.weight.set(this.clamp(percent));
+    await this.setWeight(percent);
     await this.idle();
   }
 
   /** A dial move: asked for at once, the page's decodes coalesce them. */
   dial(percent: number): Promise<unknown> {
-    return this.weight.set(this.clamp(percent));
+    return this.setWeight(percent);
+  }
+
+  /** The weight dial's answer lands in the store when it comes: the last one asked is kept, so
+   * the end of a session waits for it before the own body goes back. */
+  private setWeight(percent: number): Promise<WeightOutcome> {
+    const asked = this.weight.set(this.clamp(percent));
+    this.pending = asked.catch(() => undefined);
+    return asked;
   }
 
   /** The camera for the block's view, at life size on a calibrated screen. */
@@ -118,6 +127,7 @@ export class StudyBodies {
 
   /** The participant's own body again, as the page showed it before the session. */
   async end(): Promise<void> {
+    await this.pending;
     if (this.trueCode.length > 0) await this.showCode(this.trueCode);
     this.weight.rebase();
     this.identity = null;
@@ -172,7 +182,7 @@ export class StudyBodies {
     for (let step = 0; step < BMI_MATCH_STEPS && Math.abs(current.bmi / own.bmi - 1) > BMI_MATCH_TOLERANCE; step++) {
       this.weight.rebase();
       const percent = this.clamp((own.bmi / current.bmi - 1) * 100);
-      await this.weight.set(percent);
+      await this.setWeight(percent);
       await this.idle();
       const reached = this.hub.shown.readouts;
       if (!reached) break;
