@@ -51,12 +51,7 @@ export class ParticipantView implements TrialStage {
     this.turnRow = element('div', { className: 'study-turn', hidden: true },
       this.button(t('study.turnLeft'), () => this.turn(-1), 'study-turn-left'),
       this.button(t('study.turnRight'), () => this.turn(1), 'study-turn-right'));
-    this.turnRow.addEventListener('keydown', (event) => {
-      if (event.key === 'ArrowLeft' || event.key === 'ArrowRight') {
-        event.preventDefault();
-        this.turn(event.key === 'ArrowLeft' ? -1 : 1);
-      }
-    });
+
     this.progressBar = element('progress', { className: 'study-progress', max: 1, value: 0 });
     this.progressBar.setAttribute('aria-label', t('study.progress'));
     this.leaveButton = this.button(t('study.leave'), () => this.openGuard(), 'study-leave');
@@ -81,6 +76,14 @@ export class ParticipantView implements TrialStage {
     new ResizeObserver(() => document.body.style.setProperty('--study-task-height', `${panel.offsetHeight}px`)).observe(panel);
     this.root = element('section', { className: 'study-participant-view', hidden: true }, this.pair, panel, this.leaveButton, this.guard);
     this.root.setAttribute('aria-label', t('study.participantRegion'));
+    // In a turning view the arrow keys turn the body wherever the focus is, but on the dial (whose
+    // arrows move it) and in the guard code's field.
+    this.root.addEventListener('keydown', (event) => {
+      if (event.key !== 'ArrowLeft' && event.key !== 'ArrowRight') return;
+      if (!this.turnEvents || event.target instanceof HTMLInputElement) return;
+      event.preventDefault();
+      this.turn(event.key === 'ArrowLeft' ? -1 : 1);
+    });
     host.appendChild(this.root);
     canvas.addEventListener('pointerdown', (event) => {
       this.dragStart = { x: event.clientX, y: event.clientY };
