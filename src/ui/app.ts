@@ -19,6 +19,7 @@ import { mountStateFiles } from './panels/stateFiles';
 import { mountViewToolbar } from './panels/viewToolbar';
 import { mountWeightDial } from './panels/weightPanel';
 import { installShortcuts } from './shortcuts';
+import { mountStudyMode } from './study/studyMode';
 import { sexInHash } from './urlState';
 
 const region = <T extends HTMLElement = HTMLElement>(selector: string): T => {
@@ -50,6 +51,8 @@ export function startApp(modelsUrl: string): AppHub {
   mountErrorBanner(hub, region('#error'));
   mountLoading(hub, region('#loading'));
   installShortcuts(hub, ACTIONS);
+  mountStudyMode(hub, hub.weight, { buttonHost: region('.topbar'), viewArea: region('.viewport-area'),
+    protocolsUrl: new URL('../protocols/', modelsUrl).href });
 
   installHubTestHook(hub, scan.testHook());
   hub.start();
