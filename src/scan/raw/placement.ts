@@ -1,0 +1,278 @@
+/** Places a raw scan in the model's frame without help: metres, z up, +x the body's left,
+ * −y the front, feet at z = 0, centred in x/y. Pure: points in, a transform, the cleaned
+ * points and one decision per question (units, up, facing, mirror, floor, stray pieces), each
+ * with a confidence and a note in words for a one-click correction.
+ *
+ * The order matters: stray points and fragments go first (on a grid scaled to the scan, so
+ * before its units are known), then the floor (a flat patch at one end with the body on one
+ * side, which also gives the up axis and the feet's level exactly), then the fragments the
+ * floor's removal leaves. Up is the longest principal axis of what is left, its sign from
+ * the head being the narrow end; the left-right axis is the wider of the two across it (the
+ * arms in the A-pose), and the front is where the feet point. */
+import { frontSide, headEnd } from './bodyCues';
+import { findFloor, type FloorPlane } from './floorPlane';
+import { cross3, dot3, normalize3, principalAxes, quantile } from './principalAxes';
+import { formatCount } from './rawScan';
+import { voxelize, voxelPieces } from './voxelGrid';
+
+export type LengthUnitGuess = 'm' | 'cm' | 'mm' | 'in';
+
+export interface PlacementDecision {
+  /** The choice, short: "+Y", "mm", "removed". */
+  choice: string;
+  /** 0 (a guess) to 1 (certain). */
+  confidence: number;
+  confident: boolean;
+  /** "up axis: +Y (confident)". */
+  note: string;
+}
+
+export interface PlacementTransform {
+  /** Row-major 3×3 rotation (determinant +1). */
+  rotation: Float64Array;
+  /** File units to metres. */
+  scale: number;
+  /** Whether the file's x is flipped before the rotation (a mirrored, left-handed frame). */
+  mirrored: boolean;
+  /** Metres, added last. */
+  translation: Float64Array;
+}
+
+export interface ScanPlacement {
+  transform: PlacementTransform;
+  /** The kept points in the model's frame, metres. */
+  points: Float32Array;
+  /** Triangles among the kept points, numbered as `points`; null for a point cloud. */
+  faces: Uint32Array | null;
+  /** The file's index of each kept point. */
+  kept: Uint32Array;
+  heightM: number;
+  decisions: {
+    units: PlacementDecision;
+    up: PlacementDecision;
+    facing: PlacementDecision;
+    mirror: PlacementDecision;
+    floor: PlacementDecision;
+    strays: PlacementDecision;
+  };
+}
+
+/** q = scale · R · F · p + t, with F flipping x when mirrored. */
+export function applyPlacement(transform: PlacementTransform, positions: Float32Array): Float32Array {
+  const out = new Float32Array(positions.length);
+  const r = transform.rotation, s = transform.scale, t = transform.translation;
+  const flip = transform.mirrored ? -1 : 1;
+  for (let i = 0; i < positions.length; i += 3) {
+    const x = flip * positions[i], y = positions[i + 1], z = positions[i + 2];
+    for (let k = 0; k < 3; k++) out[i + k] = s * (r[3 * k] * x + r[3 * k + 1] * y + r[3 * k + 2] * z) + t[k];
+  }
+  return out;
+}
+
+/** A standing adult, in metres; the units' ranges do not overlap. */
+const MIN_HEIGHT_M = 1.0;
+const MAX_HEIGHT_M = 2.3;
+const UNITS: readonly { unit: LengthUnitGuess; toMeters: number }[] = [
+  { unit: 'm', toMeters: 1 }, { unit: 'cm', toMeters: 0.01 }, { unit: 'mm', toMeters: 0.001 }, { unit: 'in', toMeters: 0.0254 },
+];
+/** Grid cells per body length for the stray-piece clustering (about 3 cm on an adult). */
+const CELLS_PER_LENGTH = 60;
+/** A piece smaller than this share of the scan's points is a stray or a fragment. */
+const PIECE_SHARE = 0.02;
+
+const decision = (question: string, choice: string, confidence: number, detail = ''): PlacementDecision => {
+  const confident = confidence >= 0.5;
+  return { choice, confidence, confident, note: `${question}: ${choice} (${confident ? 'confident' : 'unsure'})${detail ? `, ${detail}` : ''}` };
+};
+
+/** A direction in the file's axes: "+Y" when within 15° of one, else its components. */
+export function describeDirection(v: ArrayLike<number>): string {
+  const names = ['X', 'Y', 'Z'];
+  for (let k = 0; k < 3; k++) {
+    if (Math.abs(v[k]) >= Math.cos((15 * Math.PI) / 180)) return `${v[k] > 0 ? '+' : '−'}${names[k]}`;
+  }
+  return `(${[0, 1, 2].map((k) => v[k].toFixed(2)).join(', ')})`;
+}
+
+function projections(points: Float32Array, keep: Uint8Array | null, axis: ArrayLike<number>): Float64Array {
+  const out: number[] = [];
+  for (let i = 0; i < points.length / 3; i++) {
+    if (keep && !keep[i]) continue;
+    out.push(axis[0] * points[3 * i] + axis[1] * points[3 * i + 1] + axis[2] * points[3 * i + 2]);
+  }
+  return Float64Array.from(out);
+}
+
+/** Drops every point outside the pieces holding at least PIECE_SHARE of the points. */
+function dropStrayPieces(points: Float32Array, faces: Uint32Array | null, keep: Uint8Array, cell: number): { removed: number; pieces: number } {
+  const grid = voxelize(points, keep, cell);
+  const { pieceOf, pointCounts } = voxelPieces(grid, faces);
+  const total = pointCounts.reduce((a, b) => a + b, 0);
+  const kept = pointCounts.map((n) => n >= PIECE_SHARE * total);
+  kept[0] = true;
+  let removed = 0;
+  for (let i = 0; i < keep.length; i++) {
+    if (!keep[i]) continue;
+    if (!kept[pieceOf[grid.voxelOf[i]]]) {
+      keep[i] = 0;
+      removed++;
+    }
+  }
+  return { removed, pieces: kept.filter((k) => !k).length };
+}
+
+function samplesOf(points: Float32Array, keep: Uint8Array, cell: number): Float64Array {
+  return voxelize(points, keep, cell).centroids;
+}
+
+function chooseUnits(heightRaw: number): { unit: LengthUnitGuess; toMeters: number; decision: PlacementDecision } {
+  for (const { unit, toMeters } of UNITS) {
+    const h = heightRaw * toMeters;
+    if (h >= MIN_HEIGHT_M && h <= MAX_HEIGHT_M) {
+      return { unit, toMeters, decision: decision('units', unit, 0.9, `${(h * 100).toFixed(0)} cm tall`) };
+    }
+  }
+  // No unit gives an adult's height: the one nearest 1.7 m, flagged.
+  const best = [...UNITS].sort((a, b) => Math.abs(Math.log(heightRaw * a.toMeters / 1.7)) - Math.abs(Math.log(heightRaw * b.toMeters / 1.7)))[0];
+  const h = heightRaw * best.toMeters;
+  return { ...best, decision: decision('units', best.unit, 0.2, `${(h * 100).toFixed(0)} cm tall, outside an adult's 100–230 cm`) };
+}
+
+export interface RawPoints {
+  positions: Float32Array;
+  faces: Uint32Array | null;
+}
+
+export function placeRawScan(scan: RawPoints): ScanPlacement {
+  const points = scan.positions;
+  const count = points.length / 3;
+  const keep = new Uint8Array(count).fill(1);
+
+  // A length scale before the units are known: the widest robust extent over the axes.
+  const overall = principalAxes(points);
+  let length = 0;
+  for (const axis of overall.axes) {
+    const along = projections(points, null, axis);
+    length = Math.max(length, quantile(along, 0.995) - quantile(along, 0.005));
+  }
+  const cell = length / CELLS_PER_LENGTH;
+  const first = dropStrayPieces(points, scan.faces, keep, cell);
+
+  // The floor, if any, at one end of the long axis.
+  const fine = cell / 2;
+  let samples = samplesOf(points, keep, fine);
+  const bodyAxes = principalAxes(samples);
+  const floor: FloorPlane | null = findFloor(samples, fine, (0.2 * length) ** 2, bodyAxes.axes[0], 0.15 * length);
+  let floorRemoved = 0;
+  let second = { removed: 0, pieces: 0 };
+  if (floor) {
+    // The floor's own thickness from the points near its plane (most of them are floor, so
+    // the median and the median deviation are the floor's), so the soles on it stay.
+    const near: number[] = [];
+    const distance = (i: number): number =>
+      floor.normal[0] * points[3 * i] + floor.normal[1] * points[3 * i + 1] + floor.normal[2] * points[3 * i + 2] - floor.offset;
+    for (let i = 0; i < count; i++) if (keep[i] && Math.abs(distance(i)) < fine) near.push(distance(i));
+    const middle = quantile(Float64Array.from(near), 0.5);
+    const deviation = quantile(Float64Array.from(near, (d) => Math.abs(d - middle)), 0.5);
+    floor.offset += middle;
+    const tolerance = Math.max(4 * 1.4826 * deviation, 0.0015 * length);
+    for (let i = 0; i < count; i++) {
+      if (!keep[i]) continue;
+      if (distance(i) < tolerance) {
+        keep[i] = 0;
+        floorRemoved++;
+      }
+    }
+    second = dropStrayPieces(points, scan.faces, keep, cell);
+    samples = samplesOf(points, keep, fine);
+  }
+
+  // Up: the floor's normal, else the long axis signed by the head's end.
+  let up: Float64Array;
+  let upConfidence: number;
+  let upDetail: string;
+  if (floor) {
+    up = floor.normal;
+    upConfidence = 0.95;
+    upDetail = 'from the floor';
+  } else {
+    const axis = principalAxes(samples).axes[0];
+    const along = projections(Float32Array.from(samples), null, axis);
+    const cue = headEnd(samples, axis, quantile(along, 0), quantile(along, 1));
+    up = cue.sign > 0 ? axis : axis.map((v) => -v);
+    upConfidence = Math.min(1, Math.max(0, cue.ratio - 1));
+    upDetail = `head end ${cue.ratio.toFixed(1)}× narrower than the feet end`;
+  }
+  const heights = projections(points, keep, up);
+  const keptCount = heights.length;
+  const rank = Math.min(0.5, Math.max(3, 0.0002 * keptCount) / keptCount);
+  const feetLevel = floor ? floor.offset : quantile(heights, rank);
+  const top = quantile(heights, 1 - rank);
+  const units = chooseUnits(top - feetLevel);
+
+  // Across: the wider axis (arms out in the A-pose) is left-right; the feet point to the front.
+  const upAlong = projections(Float32Array.from(samples), null, up);
+  const flat = Float64Array.from(samples);
+  for (let i = 0; i < flat.length; i += 3) {
+    const h = upAlong[i / 3];
+    for (let k = 0; k < 3; k++) flat[i + k] -= h * up[k];
+  }
+  const across = principalAxes(flat).axes;
+  const lateral = normalize3(across[0].map((v, k) => v - dot3(across[0], up) * up[k]));
+  const depth = normalize3(cross3(up, lateral));
+  const cue = frontSide(samples, up, feetLevel, top, depth);
+  const front = cue.sign > 0 ? depth : depth.map((v) => -v);
+  const facingConfidence = Math.min(1, cue.reach / 0.03);
+
+  // Rows of R: x = the body's left = (−front) × up, y = −front, z = up; a proper rotation.
+  const back = front.map((v) => -v);
+  const left = normalize3(cross3(back, up));
+  const rotation = Float64Array.from([...left, ...back, ...up]);
+  let cx = 0, cy = 0;
+  for (let i = 0; i < samples.length; i += 3) {
+    cx += dot3(left, samples.subarray(i, i + 3));
+    cy += dot3(back, samples.subarray(i, i + 3));
+  }
+  cx /= samples.length / 3;
+  cy /= samples.length / 3;
+  const s = units.toMeters;
+  const transform: PlacementTransform = {
+    rotation, scale: s, mirrored: false, translation: Float64Array.from([-s * cx, -s * cy, -s * feetLevel]),
+  };
+
+  const keptIndices = new Uint32Array(keptCount);
+  const newIndex = new Int32Array(count).fill(-1);
+  for (let i = 0, j = 0; i < count; i++) if (keep[i]) { keptIndices[j] = i; newIndex[i] = j++; }
+  const keptPoints = new Float32Array(3 * keptCount);
+  for (let j = 0; j < keptCount; j++) keptPoints.set(points.subarray(3 * keptIndices[j], 3 * keptIndices[j] + 3), 3 * j);
+  let faces: Uint32Array | null = null;
+  if (scan.faces) {
+    const out: number[] = [];
+    for (let f = 0; f < scan.faces.length; f += 3) {
+      const a = newIndex[scan.faces[f]], b = newIndex[scan.faces[f + 1]], c = newIndex[scan.faces[f + 2]];
+      if (a >= 0 && b >= 0 && c >= 0) out.push(a, b, c);
+    }
+    faces = Uint32Array.from(out);
+  }
+
+  const strayPoints = first.removed + second.removed;
+  return {
+    transform,
+    points: applyPlacement(transform, keptPoints),
+    faces,
+    kept: keptIndices,
+    heightM: (top - feetLevel) * s,
+    decisions: {
+      units: units.decision,
+      up: decision('up axis', describeDirection(up), upConfidence, upDetail),
+      facing: decision('facing', describeDirection(front), facingConfidence, `the feet reach ${(cue.reach * (top - feetLevel) * s * 100).toFixed(1)} cm ahead of the shins`),
+      mirror: decision('mirror', 'as in the file', 0,
+        'a body\'s two sides look alike, so a mirrored file cannot be told from its shape; mirroring swaps left and right only'),
+      floor: floor
+        ? decision('floor', 'removed', 0.9, `${formatCount(floorRemoved)} points on a flat patch of ${(floor.area * s * s).toFixed(2)} m² under the feet`)
+        : decision('floor', 'none found', 0.7),
+      strays: decision('stray pieces', strayPoints > 0 ? 'removed' : 'none found', 0.8,
+        strayPoints > 0 ? `${formatCount(strayPoints)} points in ${formatCount(first.pieces + second.pieces)} pieces apart from the body` : ''),
+    },
+  };
+}

@@ -1,0 +1,108 @@
+import { beforeAll, describe, expect, it } from 'vitest';
+import { applyPlacement, placeRawScan, type ScanPlacement } from '../../src/scan/raw/placement';
+import { IDENTITY, loadBody, makeCase, MIRROR_X, multiply3, Y_UP, Z_DOWN, type Body, type CaseOptions, type RawCase } from './rawScanPlacementCases';
+
+/** The angle of the rotation taking the placement's frame to the truth's, in degrees. */
+function angleBetween(placement: ScanPlacement, raw: RawCase): number {
+  const t = placement.transform;
+  const flip = t.mirrored ? MIRROR_X : IDENTITY;
+  const estimated = multiply3(t.rotation, flip).map((v) => v * t.scale);
+  // estimated · linear should be the identity (or the left-right flip for a mirrored file
+  // placed as its mirror image, which for a body of two like sides is the same surface).
+  let product = multiply3(estimated, raw.linear);
+  const det = product[0] * (product[4] * product[8] - product[5] * product[7]) - product[1] * (product[3] * product[8] - product[5] * product[6])
+    + product[2] * (product[3] * product[7] - product[4] * product[6]);
+  if (det < 0) product = multiply3(product, MIRROR_X);
+  const trace = product[0] + product[4] + product[8];
+  return (Math.acos(Math.min(1, Math.max(-1, (trace - 1) / 2))) * 180) / Math.PI;
+}
+
+let body: Body;
+let reference: { centre: Float64Array; placement: ScanPlacement };
+
+/** Where the body's centroid lands against where the clean body's own placement puts it. */
+function centreError(placement: ScanPlacement, raw: RawCase): number {
+  const c = new Float64Array(3);
+  let n = 0;
+  for (let i = 0; i < raw.bodyIndex.length; i++) {
+    if (raw.bodyIndex[i] < 0) continue;
+    for (let k = 0; k < 3; k++) c[k] += raw.positions[3 * raw.bodyIndex[i] + k];
+    n++;
+  }
+  const rawCentre = Float32Array.from(c, (v) => v / n);
+  const truthCentre = new Float64Array(3);
+  for (let i = 0; i < raw.bodyIndex.length; i++) {
+    if (raw.bodyIndex[i] < 0) continue;
+    for (let k = 0; k < 3; k++) truthCentre[k] += body.positions[3 * i + k] / n;
+  }
+  const placed = applyPlacement(placement.transform, rawCentre);
+  const target = applyPlacement(reference.placement.transform, Float32Array.from(truthCentre));
+  // For a mirrored file the sides swap: the target's x is mirrored about the body's middle.
+  if (raw.mirrored) target[0] = -target[0];
+  return Math.hypot(placed[0] - target[0], placed[1] - target[1], placed[2] - target[2]);
+}
+
+beforeAll(() => {
+  body = loadBody();
+  const placement = placeRawScan(body);
+  reference = { centre: new Float64Array(3), placement };
+});
+
+const CASES: [string, CaseOptions][] = [
+  ['z-up, metres', {}],
+  ['Y-up, metres', { axes: Y_UP }],
+  ['Y-up, millimetres', { axes: Y_UP, unitsPerMeter: 1000, offset: [120, -40, 800] }],
+  ['Y-up, centimetres', { axes: Y_UP, unitsPerMeter: 100 }],
+  ['z-up, inches, offset', { unitsPerMeter: 1 / 0.0254, offset: [20, 5, -3] }],
+  ['upside down, centimetres', { axes: Z_DOWN, unitsPerMeter: 100 }],
+  ...[90, 180, 270, 33, 141, 299.5].map((turn): [string, CaseOptions] => [`turned ${turn}°, Y-up, mm`, { turnDegrees: turn, axes: Y_UP, unitsPerMeter: 1000 }]),
+  ['mirrored, Y-up', { mirror: true, axes: Y_UP }],
+  ['mirrored, turned 200°, cm', { mirror: true, turnDegrees: 200, unitsPerMeter: 100 }],
+  ['1 % strays and a floor, Y-up, mm', { strays: true, floor: true, axes: Y_UP, unitsPerMeter: 1000 }],
+  ['strays and floor, turned 75°, cm', { strays: true, floor: true, turnDegrees: 75, unitsPerMeter: 100 }],
+  ['oblique turn, metres', { tilt: { axis: [1, 2, 0.5], degrees: 70 } }],
+  ['point cloud of 40 %, Y-up, turned 120°, mm', { pointCloud: 0.4, turnDegrees: 120, axes: Y_UP, unitsPerMeter: 1000 }],
+  ['point cloud of 60 % with strays and a floor, turned 250°, cm', { pointCloud: 0.6, strays: true, floor: true, turnDegrees: 250, unitsPerMeter: 100 }],
+  ['point cloud, mirrored, oblique', { pointCloud: 0.5, mirror: true, tilt: { axis: [-1, 0.3, 2], degrees: 130 } }],
+];
+
+describe('raw scan placement', () => {
+  it('places the clean body with its feet at z = 0, centred, unturned', () => {
+    const p = reference.placement;
+    expect(angleBetween(p, makeCase('clean', body, {}))).toBeLessThan(10);
+    let zMin = Infinity, xLo = Infinity, xHi = -Infinity;
+    for (let i = 0; i < p.points.length; i += 3) {
+      zMin = Math.min(zMin, p.points[i + 2]);
+      xLo = Math.min(xLo, p.points[i]);
+      xHi = Math.max(xHi, p.points[i]);
+    }
+    expect(Math.abs(zMin)).toBeLessThan(0.005);
+    expect(Math.abs(xLo + xHi) / 2).toBeLessThan(0.02);
+    expect(p.heightM).toBeGreaterThan(1.6);
+    expect(p.heightM).toBeLessThan(1.8);
+  });
+
+  it.each(CASES)('%s: within 2 cm and 10° of the truth', (name, options) => {
+    const raw = makeCase(name, body, options, name.length);
+    const placement = placeRawScan(raw);
+    const angle = angleBetween(placement, raw);
+    const offset = centreError(placement, raw);
+    const summary = `${name}: ${angle.toFixed(1)}°, ${(offset * 100).toFixed(1)} cm; ` +
+      Object.values(placement.decisions).map((d) => d.note).join('; ');
+    expect(placement.transform.scale * (options.unitsPerMeter ?? 1), summary).toBeCloseTo(1, 6);
+    expect(angle, summary).toBeLessThan(10);
+    expect(offset, summary).toBeLessThan(0.02);
+    expect(placement.decisions.up.confident, summary).toBe(true);
+    expect(placement.decisions.facing.confident, summary).toBe(true);
+    // What was added is gone: no stray or floor point is left in the cleaned scan.
+    const bodyPoints = raw.bodyIndex.filter((b) => b >= 0).length;
+    const bodyKept = placement.kept.filter((i) => i < bodyPoints).length;
+    const floorPoints = options.floor ? 81 * 81 : 0;
+    const added = placement.kept.length - bodyKept;
+    if (options.floor) expect(placement.decisions.floor.choice, summary).toBe('removed');
+    else expect(placement.decisions.floor.choice, summary).toBe('none found');
+    expect(added, summary).toBeLessThanOrEqual(0.01 * (raw.positions.length / 3 - floorPoints) * 0.2 + 0.002 * floorPoints);
+    // Nearly all of the body stays.
+    expect(bodyKept / bodyPoints, summary).toBeGreaterThan(0.97);
+  });
+});

@@ -1,0 +1,120 @@
+/** Raw-scan cases made from a registered body in the model's frame (public/examples/
+ * female-a.obj: metres, z up, −y front): turned into other axes and units, turned about the
+ * vertical, mirrored, with stray points and a floor patch added, or thinned to a point
+ * cloud. Each case keeps the linear map and offset it applied, so a placement can be checked
+ * against the truth. */
+import { readFileSync } from 'node:fs';
+import { resolve } from 'node:path';
+import { readRawObj } from '../../src/scan/raw/readObj';
+import { axisRotation } from './scanFixtures';
+
+export interface Body {
+  positions: Float32Array;
+  faces: Uint32Array;
+}
+
+export function loadBody(): Body {
+  const scan = readRawObj(readFileSync(resolve(__dirname, '../../public/examples/female-a.obj'), 'utf8'));
+  if (!scan.faces) throw new Error('female-a.obj lists faces');
+  return { positions: scan.positions, faces: scan.faces };
+}
+
+export const multiply3 = (a: Float64Array, b: Float64Array): Float64Array =>
+  Float64Array.from({ length: 9 }, (_, i) => {
+    const r = Math.floor(i / 3), c = i % 3;
+    return a[3 * r] * b[c] + a[3 * r + 1] * b[3 + c] + a[3 * r + 2] * b[6 + c];
+  });
+
+export const IDENTITY = Float64Array.from([1, 0, 0, 0, 1, 0, 0, 0, 1]);
+/** Model (z up, −y front) to a Y-up file facing +z: file = (x, z, −y). */
+export const Y_UP = Float64Array.from([1, 0, 0, 0, 0, 1, 0, -1, 0]);
+/** Upside down: z to −z (and y to −y, a proper turn). */
+export const Z_DOWN = axisRotation(0, 180);
+export const MIRROR_X = Float64Array.from([-1, 0, 0, 0, 1, 0, 0, 0, 1]);
+
+export interface RawCase {
+  name: string;
+  positions: Float32Array;
+  faces: Uint32Array | null;
+  /** file = linear · model + offset, for the body's own vertices. */
+  linear: Float64Array;
+  offset: Float64Array;
+  /** Which file vertex is body vertex i (−1 when dropped). */
+  bodyIndex: Int32Array;
+  mirrored: boolean;
+}
+
+export interface CaseOptions {
+  /** Model-frame turn, then axes change, applied as file = toMeters⁻¹ · axes · turn · model. */
+  turnDegrees?: number;
+  axes?: Float64Array;
+  mirror?: boolean;
+  unitsPerMeter?: number;
+  offset?: [number, number, number];
+  strays?: boolean;
+  floor?: boolean;
+  /** Keep this share of the vertices, without faces. */
+  pointCloud?: number;
+  /** An arbitrary extra rotation (about an oblique axis), degrees. */
+  tilt?: { axis: [number, number, number]; degrees: number };
+}
+
+function rand(seed: number): () => number {
+  let s = seed >>> 0;
+  return () => ((s = (Math.imul(s, 1664525) + 1013904223) >>> 0) / 4294967296);
+}
+
+function axisAngle(axis: [number, number, number], degrees: number): Float64Array {
+  const n = Math.hypot(...axis);
+  const [x, y, z] = axis.map((v) => v / n);
+  const c = Math.cos((degrees * Math.PI) / 180), s = Math.sin((degrees * Math.PI) / 180), t = 1 - c;
+  return Float64Array.from([t * x * x + c, t * x * y - s * z, t * x * z + s * y, t * x * y + s * z, t * y * y + c, t * y * z - s * x,
+    t * x * z - s * y, t * y * z + s * x, t * z * z + c]);
+}
+
+export function makeCase(name: string, body: Body, options: CaseOptions, seed = 1): RawCase {
+  const random = rand(seed);
+  const points: number[] = [];
+  const faces: number[] = [];
+  const n = body.positions.length / 3;
+  const bodyIndex = new Int32Array(n).fill(-1);
+  const cloud = options.pointCloud;
+  for (let i = 0; i < n; i++) {
+    if (cloud !== undefined && random() >= cloud) continue;
+    bodyIndex[i] = points.length / 3;
+    points.push(body.positions[3 * i], body.positions[3 * i + 1], body.positions[3 * i + 2]);
+  }
+  if (cloud === undefined) faces.push(...body.faces);
+  let lo = Infinity;
+  for (let i = 2; i < body.positions.length; i += 3) lo = Math.min(lo, body.positions[i]);
+  if (options.floor) {
+    // A 1.2 m square mat under the feet, a vertex every 1.5 cm, 1 mm of noise.
+    const side = 81, first = points.length / 3;
+    for (let a = 0; a < side; a++) for (let b = 0; b < side; b++) {
+      points.push(-0.6 + (1.2 * a) / (side - 1), -0.6 + (1.2 * b) / (side - 1), lo - 0.002 + 0.001 * (random() - 0.5));
+    }
+    if (cloud === undefined) {
+      for (let a = 0; a + 1 < side; a++) for (let b = 0; b + 1 < side; b++) {
+        const v = first + a * side + b;
+        faces.push(v, v + side, v + 1, v + 1, v + side, v + side + 1);
+      }
+    }
+  }
+  if (options.strays) {
+    const count = Math.round(0.01 * (points.length / 3));
+    for (let k = 0; k < count; k++) points.push(-1.2 + 2.4 * random(), -1.2 + 2.4 * random(), lo - 0.3 + 2.5 * random());
+  }
+  let linear = axisRotation(2, options.turnDegrees ?? 0);
+  if (options.mirror) linear = multiply3(linear, MIRROR_X);
+  if (options.tilt) linear = multiply3(axisAngle(options.tilt.axis, options.tilt.degrees), linear);
+  linear = multiply3(options.axes ?? IDENTITY, linear);
+  linear = linear.map((v) => v * (options.unitsPerMeter ?? 1));
+  const offset = Float64Array.from(options.offset ?? [0, 0, 0]);
+  const out = new Float32Array(points.length);
+  for (let i = 0; i < points.length; i += 3) {
+    for (let k = 0; k < 3; k++) {
+      out[i + k] = linear[3 * k] * points[i] + linear[3 * k + 1] * points[i + 1] + linear[3 * k + 2] * points[i + 2] + offset[k];
+    }
+  }
+  return { name, positions: out, faces: cloud === undefined ? Uint32Array.from(faces) : null, linear, offset, bodyIndex, mirrored: options.mirror ?? false };
+}
