@@ -26,10 +26,8 @@ export function detectRawScanKind(name: string, bytes: Uint8Array): RawScanKind 
   if (extension === 'gltf' || firstNonBlank(bytes) === 0x7b /* { */) return 'gltf';
   if (extension === 'ply') throw new ScanError('unknown-format', `${name} does not start with a PLY header`);
   if (extension === 'glb') throw new ScanError('unknown-format', `${name} does not start with the GLB header ("glTF")`);
-  if (extension === 'stl') {
-    throw new ScanError('truncated', `${name} is neither an ASCII STL (starting with "solid") nor a binary STL of the size its ` +
-      'triangle count asks for (file truncated, or its count is wrong)');
-  }
+  // Neither ASCII nor of the size its count asks: the binary reader says what is wrong.
+  if (extension === 'stl') return 'stl';
   const start = bytes.subarray(0, Math.min(bytes.length, 64 * 1024));
   if (start.includes(0)) throw new ScanError('binary-garbage', `${name} is a binary file of no format read here (OBJ, PLY, STL, glTF, GLB)`);
   return 'obj';
