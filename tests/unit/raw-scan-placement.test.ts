@@ -64,6 +64,9 @@ const CASES: [string, CaseOptions][] = [
   ['point cloud of 40 %, Y-up, turned 120°, mm', { pointCloud: 0.4, turnDegrees: 120, axes: Y_UP, unitsPerMeter: 1000 }],
   ['point cloud of 60 % with strays and a floor, turned 250°, cm', { pointCloud: 0.6, strays: true, floor: true, turnDegrees: 250, unitsPerMeter: 100 }],
   ['point cloud, mirrored, oblique', { pointCloud: 0.5, mirror: true, tilt: { axis: [-1, 0.3, 2], degrees: 130 } }],
+  ['3 mm noise, holes at the head and soles, Y-up, mm', { noise: 0.003, holes: true, axes: Y_UP, unitsPerMeter: 1000, turnDegrees: 10 }],
+  ['a 70 cm turntable, strays and a detached piece, cm', { turntable: 0.7, strays: true, fragment: true, turnDegrees: 215, unitsPerMeter: 100 }],
+  ['noisy point cloud with holes, a turntable and strays, oblique', { pointCloud: 0.5, noise: 0.002, holes: true, turntable: 0.8, strays: true, tilt: { axis: [0.2, 1, -0.4], degrees: 95 } }],
 ];
 
 describe('raw scan placement', () => {
@@ -94,15 +97,14 @@ describe('raw scan placement', () => {
     expect(offset, summary).toBeLessThan(0.02);
     expect(placement.decisions.up.confident, summary).toBe(true);
     expect(placement.decisions.facing.confident, summary).toBe(true);
-    // What was added is gone: no stray or floor point is left in the cleaned scan.
-    const bodyPoints = raw.bodyIndex.filter((b) => b >= 0).length;
-    const bodyKept = placement.kept.filter((i) => i < bodyPoints).length;
-    const floorPoints = options.floor ? 81 * 81 : 0;
-    const added = placement.kept.length - bodyKept;
-    if (options.floor) expect(placement.decisions.floor.choice, summary).toBe('removed');
+    // What was added is gone: no floor, turntable or detached piece is left, and of the strays
+    // only the few that fell against the body (which a registration will treat as noise).
+    const bodyKept = placement.kept.filter((i) => i < raw.bodyPoints).length;
+    const addedKept = placement.kept.length - bodyKept;
+    if (options.floor || options.turntable) expect(placement.decisions.floor.choice, summary).toBe('removed');
     else expect(placement.decisions.floor.choice, summary).toBe('none found');
-    expect(added, summary).toBeLessThanOrEqual(0.01 * (raw.positions.length / 3 - floorPoints) * 0.2 + 0.002 * floorPoints);
+    expect(addedKept, summary).toBeLessThanOrEqual(2 + 0.05 * raw.strayPoints);
     // Nearly all of the body stays.
-    expect(bodyKept / bodyPoints, summary).toBeGreaterThan(0.97);
+    expect(bodyKept / raw.bodyPoints, summary).toBeGreaterThan(0.97);
   });
 });

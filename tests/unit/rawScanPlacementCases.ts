@@ -42,6 +42,10 @@ export interface RawCase {
   /** Which file vertex is body vertex i (−1 when dropped). */
   bodyIndex: Int32Array;
   mirrored: boolean;
+  /** The body's vertices come first; then this many points of floor, turntable or fragment,
+   * then the strays. */
+  bodyPoints: number;
+  strayPoints: number;
 }
 
 export interface CaseOptions {
@@ -55,6 +59,15 @@ export interface CaseOptions {
   floor?: boolean;
   /** Keep this share of the vertices, without faces. */
   pointCloud?: number;
+  /** Gaussian scanner noise on the body, metres (standard deviation). */
+  noise?: number;
+  /** Drop the triangles (and vertices) of the top of the head and of the soles, as scanners
+   * that see neither leave holes there. */
+  holes?: boolean;
+  /** A round turntable of this diameter under the feet instead of the square mat, metres. */
+  turntable?: number;
+  /** A detached piece (a 6 cm blob of 300 points, like a scanned prop) 40 cm beside the body. */
+  fragment?: boolean;
   /** An arbitrary extra rotation (about an oblique axis), degrees. */
   tilt?: { axis: [number, number, number]; degrees: number };
 }
@@ -79,14 +92,44 @@ export function makeCase(name: string, body: Body, options: CaseOptions, seed = 
   const n = body.positions.length / 3;
   const bodyIndex = new Int32Array(n).fill(-1);
   const cloud = options.pointCloud;
+  let lo = Infinity, hi = -Infinity;
+  for (let i = 2; i < body.positions.length; i += 3) {
+    lo = Math.min(lo, body.positions[i]);
+    hi = Math.max(hi, body.positions[i]);
+  }
+  const gauss = (): number => Math.sqrt(-2 * Math.log(1 - random())) * Math.cos(2 * Math.PI * random());
+  const inHole = (i: number): boolean => options.holes === true &&
+    (body.positions[3 * i + 2] > hi - 0.04 || body.positions[3 * i + 2] < lo + 0.012);
   for (let i = 0; i < n; i++) {
     if (cloud !== undefined && random() >= cloud) continue;
+    if (inHole(i)) continue;
     bodyIndex[i] = points.length / 3;
-    points.push(body.positions[3 * i], body.positions[3 * i + 1], body.positions[3 * i + 2]);
+    const sigma = options.noise ?? 0;
+    points.push(body.positions[3 * i] + sigma * gauss(), body.positions[3 * i + 1] + sigma * gauss(), body.positions[3 * i + 2] + sigma * gauss());
   }
-  if (cloud === undefined) faces.push(...body.faces);
-  let lo = Infinity;
-  for (let i = 2; i < body.positions.length; i += 3) lo = Math.min(lo, body.positions[i]);
+  if (cloud === undefined) {
+    for (let f = 0; f < body.faces.length; f += 3) {
+      const corners = [bodyIndex[body.faces[f]], bodyIndex[body.faces[f + 1]], bodyIndex[body.faces[f + 2]]];
+      if (corners.every((c) => c >= 0)) faces.push(...corners);
+    }
+  }
+  if (options.turntable !== undefined) {
+    // A disc of points on rings 1.5 cm apart, 2 mm under the feet.
+    const radius = options.turntable / 2;
+    for (let r = 0; r <= radius; r += 0.015) {
+      const around = Math.max(1, Math.round((2 * Math.PI * r) / 0.015));
+      for (let k = 0; k < around; k++) {
+        const a = (2 * Math.PI * k) / around;
+        points.push(r * Math.cos(a), r * Math.sin(a), lo - 0.002 + 0.001 * (random() - 0.5));
+      }
+    }
+  }
+  if (options.fragment) {
+    for (let k = 0; k < 300; k++) {
+      const a = 2 * Math.PI * random(), b = Math.acos(2 * random() - 1);
+      points.push(0.75 + 0.03 * Math.sin(b) * Math.cos(a), 0.1 + 0.03 * Math.sin(b) * Math.sin(a), 1.0 + 0.03 * Math.cos(b));
+    }
+  }
   if (options.floor) {
     // A 1.2 m square mat under the feet, a vertex every 1.5 cm, 1 mm of noise.
     const side = 81, first = points.length / 3;
@@ -100,8 +143,11 @@ export function makeCase(name: string, body: Body, options: CaseOptions, seed = 
       }
     }
   }
+  const bodyPoints = bodyIndex.filter((b) => b >= 0).length;
+  let strayPoints = 0;
   if (options.strays) {
     const count = Math.round(0.01 * (points.length / 3));
+    strayPoints = count;
     for (let k = 0; k < count; k++) points.push(-1.2 + 2.4 * random(), -1.2 + 2.4 * random(), lo - 0.3 + 2.5 * random());
   }
   let linear = axisRotation(2, options.turnDegrees ?? 0);
@@ -116,5 +162,5 @@ export function makeCase(name: string, body: Body, options: CaseOptions, seed = 
       out[i + k] = linear[3 * k] * points[i] + linear[3 * k + 1] * points[i + 1] + linear[3 * k + 2] * points[i + 2] + offset[k];
     }
   }
-  return { name, positions: out, faces: cloud === undefined ? Uint32Array.from(faces) : null, linear, offset, bodyIndex, mirrored: options.mirror ?? false };
+  return { name, positions: out, faces: cloud === undefined ? Uint32Array.from(faces) : null, linear, offset, bodyIndex, mirrored: options.mirror ?? false, bodyPoints, strayPoints };
 }

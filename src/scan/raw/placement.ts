@@ -228,13 +228,14 @@ export function placeRawScan(scan: RawPoints): ScanPlacement {
   const back = front.map((v) => -v);
   const left = normalize3(cross3(back, up));
   const rotation = Float64Array.from([...left, ...back, ...up]);
-  let cx = 0, cy = 0;
-  for (let i = 0; i < samples.length; i += 3) {
-    cx += dot3(left, samples.subarray(i, i + 3));
-    cy += dot3(back, samples.subarray(i, i + 3));
-  }
-  cx /= samples.length / 3;
-  cy /= samples.length / 3;
+  // The middle of the body's box across: its outermost points hardly move with how densely a
+  // scanner sampled, where a centroid leans toward the densely sampled parts (face, hands).
+  const middle = (axis: Float64Array): number => {
+    const along = projections(points, keep, axis);
+    return (quantile(along, rank) + quantile(along, 1 - rank)) / 2;
+  };
+  const cx = middle(left);
+  const cy = middle(back);
   const s = units.toMeters;
   const transform: PlacementTransform = {
     rotation, scale: s, mirrored: false, translation: Float64Array.from([-s * cx, -s * cy, -s * feetLevel]),
