@@ -1,6 +1,6 @@
 import { beforeAll, describe, expect, it } from 'vitest';
 import { applyPlacement, placeRawScan, type ScanPlacement } from '../../src/scan/raw/placement';
-import { IDENTITY, loadBody, makeCase, MIRROR_X, multiply3, Y_UP, Z_DOWN, type Body, type CaseOptions, type RawCase } from './rawScanPlacementCases';
+import { IDENTITY, loadBody, makeCase, MIRROR_X, multiply3, subdivide, Y_UP, Z_DOWN, type Body, type CaseOptions, type RawCase } from './rawScanPlacementCases';
 
 /** The angle of the rotation taking the placement's frame to the truth's, in degrees. */
 function angleBetween(placement: ScanPlacement, raw: RawCase): number {
@@ -106,5 +106,58 @@ describe('raw scan placement', () => {
     expect(addedKept, summary).toBeLessThanOrEqual(2 + 0.05 * raw.strayPoints);
     // Nearly all of the body stays.
     expect(bodyKept / raw.bodyPoints, summary).toBeGreaterThan(0.97);
+  });
+
+  it('places a scan at a body scanner\'s density (213k vertices, strays, a floor, turned, mm) within 2 cm and 10°', () => {
+    const dense = subdivide(body, 2);
+    const raw = makeCase('dense', dense, { strays: true, floor: true, turnDegrees: 160, axes: Y_UP, unitsPerMeter: 1000 });
+    expect(raw.positions.length / 3).toBeGreaterThan(200_000);
+    const placement = placeRawScan(raw);
+    expect(placement.transform.scale).toBeCloseTo(0.001, 9);
+    expect(angleBetween(placement, raw)).toBeLessThan(10);
+    const c = new Float64Array(3);
+    for (let i = 0; i < raw.bodyPoints; i++) for (let k = 0; k < 3; k++) c[k] += raw.positions[3 * i + k] / raw.bodyPoints;
+    const placed = applyPlacement(placement.transform, Float32Array.from(c));
+    // The subdivided body's centroid is not the original's, so compare with the original's
+    // placement of its own box: the middle across and the feet.
+    const truth = new Float64Array(3);
+    for (let i = 0; i < raw.bodyPoints; i++) for (let k = 0; k < 3; k++) truth[k] += dense.positions[3 * i + k] / raw.bodyPoints;
+    const target = applyPlacement(reference.placement.transform, Float32Array.from(truth));
+    expect(Math.hypot(placed[0] - target[0], placed[1] - target[1], placed[2] - target[2])).toBeLessThan(0.02);
+    expect(placement.decisions.floor.choice).toBe('removed');
+    expect(placement.kept.filter((i) => i >= raw.bodyPoints).length).toBeLessThanOrEqual(2 + 0.05 * raw.strayPoints);
+  });
+
+  it('takes the one-click corrections: a mirrored file mirrored back, up and facing turned round, the unit set', () => {
+    const raw = makeCase('mirrored', body, { mirror: true, axes: Y_UP, unitsPerMeter: 1000, turnDegrees: 30 });
+    const placement = placeRawScan(raw, { mirrored: true });
+    expect(placement.transform.mirrored).toBe(true);
+    // Mirrored back, the product with the file's map is the identity itself, not a flip.
+    const t = placement.transform;
+    const product = multiply3(multiply3(t.rotation, MIRROR_X).map((v) => v * t.scale), raw.linear);
+    const trace = product[0] + product[4] + product[8];
+    expect((Math.acos(Math.min(1, (trace - 1) / 2)) * 180) / Math.PI).toBeLessThan(10);
+    expect(placement.decisions.mirror.note).toBe('mirror: mirrored back (confident), set by hand');
+    expect(placement.decisions.up.choice).toBe('+Y');
+    // Each placed vertex lies where the truth has it (not on the other side).
+    const placed = applyPlacement(t, raw.positions);
+    const truth = applyPlacement(reference.placement.transform, body.positions);
+    let worst = 0;
+    for (let i = 0; i < raw.bodyPoints; i++) {
+      worst = Math.max(worst, Math.hypot(placed[3 * i] - truth[3 * i], placed[3 * i + 1] - truth[3 * i + 1], placed[3 * i + 2] - truth[3 * i + 2]));
+    }
+    expect(worst).toBeLessThan(0.05);
+
+    const plain = makeCase('plain', body, { axes: Y_UP });
+    const flipped = placeRawScan(plain, { flipUp: true, flipFacing: true, unit: 'cm' });
+    expect(flipped.decisions.up.choice).toBe('−Y');
+    expect(flipped.decisions.facing.choice).toBe('−Z');
+    expect(flipped.decisions.units.choice).toBe('cm');
+    expect(flipped.transform.scale).toBe(0.01);
+    expect(flipped.decisions.up.note).toMatch(/set by hand/);
+  });
+
+  it('refuses a handful of points, naming the problem', () => {
+    expect(() => placeRawScan({ positions: new Float32Array(30), faces: null })).toThrow(/10 points, too few to be a body/);
   });
 });

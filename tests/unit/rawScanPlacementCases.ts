@@ -164,3 +164,34 @@ export function makeCase(name: string, body: Body, options: CaseOptions, seed = 
   }
   return { name, positions: out, faces: cloud === undefined ? Uint32Array.from(faces) : null, linear, offset, bodyIndex, mirrored: options.mirror ?? false, bodyPoints, strayPoints };
 }
+
+/** The body with every triangle split into four at its edges' midpoints, `times` over: a raw
+ * scan's density (13,348 vertices become about 53k, 213k, 850k). */
+export function subdivide(body: Body, times: number): Body {
+  let positions = body.positions;
+  let faces = body.faces;
+  for (let t = 0; t < times; t++) {
+    const points: number[] = Array.from(positions);
+    const midpoints = new Map<number, number>();
+    const n = positions.length / 3;
+    const mid = (a: number, b: number): number => {
+      const key = Math.min(a, b) * n + Math.max(a, b);
+      let m = midpoints.get(key);
+      if (m === undefined) {
+        m = points.length / 3;
+        for (let k = 0; k < 3; k++) points.push((points[3 * a + k] + points[3 * b + k]) / 2);
+        midpoints.set(key, m);
+      }
+      return m;
+    };
+    const next = new Uint32Array(faces.length * 4);
+    for (let f = 0; f < faces.length; f += 3) {
+      const a = faces[f], b = faces[f + 1], c = faces[f + 2];
+      const ab = mid(a, b), bc = mid(b, c), ca = mid(c, a);
+      next.set([a, ab, ca, ab, b, bc, ca, bc, c, ab, bc, ca], 4 * f);
+    }
+    positions = Float32Array.from(points);
+    faces = next;
+  }
+  return { positions, faces };
+}

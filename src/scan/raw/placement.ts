@@ -12,6 +12,7 @@
 import { frontSide, headEnd } from './bodyCues';
 import { findFloor, type FloorPlane } from './floorPlane';
 import { cross3, dot3, normalize3, principalAxes, quantile } from './principalAxes';
+import { ScanError } from '../scanError';
 import { formatCount } from './rawScan';
 import { voxelize, voxelPieces } from './voxelGrid';
 
@@ -79,6 +80,8 @@ const UNITS: readonly { unit: LengthUnitGuess; toMeters: number }[] = [
 const CELLS_PER_LENGTH = 60;
 /** A piece smaller than this share of the scan's points is a stray or a fragment. */
 const PIECE_SHARE = 0.02;
+/** Fewer points than this cannot show a head, shoulders and feet. */
+const MIN_POINTS = 500;
 
 const decision = (question: string, choice: string, confidence: number, detail = ''): PlacementDecision => {
   const confident = confidence >= 0.5;
@@ -143,9 +146,24 @@ export interface RawPoints {
   faces: Uint32Array | null;
 }
 
-export function placeRawScan(scan: RawPoints): ScanPlacement {
-  const points = scan.positions;
+/** The one-click corrections: each replaces what placement decided (a flip turns the
+ * decided direction round; `mirrored` flips the file's x first). */
+export interface PlacementCorrections {
+  unit?: LengthUnitGuess;
+  flipUp?: boolean;
+  flipFacing?: boolean;
+  mirrored?: boolean;
+}
+
+const BY_HAND = 'set by hand';
+
+export function placeRawScan(scan: RawPoints, corrections: PlacementCorrections = {}): ScanPlacement {
+  const mirrored = corrections.mirrored === true;
+  const points = mirrored ? scan.positions.map((v, i) => (i % 3 === 0 ? -v : v)) : scan.positions;
   const count = points.length / 3;
+  if (count < MIN_POINTS) {
+    throw new ScanError('implausible-size', `the scan has ${formatCount(count)} points, too few to be a body (a body scan has tens of thousands)`);
+  }
   const keep = new Uint8Array(count).fill(1);
 
   // A length scale before the units are known: the widest robust extent over the axes.
@@ -203,12 +221,20 @@ export function placeRawScan(scan: RawPoints): ScanPlacement {
     upConfidence = Math.min(1, Math.max(0, cue.ratio - 1));
     upDetail = `head end ${cue.ratio.toFixed(1)}× narrower than the feet end`;
   }
+  if (corrections.flipUp) {
+    up = up.map((v) => -v);
+    upConfidence = 1;
+    upDetail = BY_HAND;
+  }
   const heights = projections(points, keep, up);
   const keptCount = heights.length;
   const rank = Math.min(0.5, Math.max(3, 0.0002 * keptCount) / keptCount);
-  const feetLevel = floor ? floor.offset : quantile(heights, rank);
+  const feetLevel = floor && !corrections.flipUp ? floor.offset : quantile(heights, rank);
   const top = quantile(heights, 1 - rank);
-  const units = chooseUnits(top - feetLevel);
+  const chosen = UNITS.find((u) => u.unit === corrections.unit);
+  const units = chosen
+    ? { ...chosen, decision: decision('units', chosen.unit, 1, `${((top - feetLevel) * chosen.toMeters * 100).toFixed(0)} cm tall, ${BY_HAND}`) }
+    : chooseUnits(top - feetLevel);
 
   // Across: the wider axis (arms out in the A-pose) is left-right; the feet point to the front.
   const upAlong = projections(Float32Array.from(samples), null, up);
@@ -221,8 +247,10 @@ export function placeRawScan(scan: RawPoints): ScanPlacement {
   const lateral = normalize3(across[0].map((v, k) => v - dot3(across[0], up) * up[k]));
   const depth = normalize3(cross3(up, lateral));
   const cue = frontSide(samples, up, feetLevel, top, depth);
-  const front = cue.sign > 0 ? depth : depth.map((v) => -v);
-  const facingConfidence = Math.min(1, cue.reach / 0.03);
+  const flipFront = (cue.sign < 0) !== (corrections.flipFacing === true);
+  const front = flipFront ? depth.map((v) => -v) : depth;
+  const facingConfidence = corrections.flipFacing ? 1 : Math.min(1, cue.reach / 0.03);
+  const facingDetail = corrections.flipFacing ? BY_HAND : `the feet reach ${(cue.reach * (top - feetLevel) * units.toMeters * 100).toFixed(1)} cm ahead of the shins`;
 
   // Rows of R: x = the body's left = (−front) × up, y = −front, z = up; a proper rotation.
   const back = front.map((v) => -v);
@@ -238,14 +266,14 @@ export function placeRawScan(scan: RawPoints): ScanPlacement {
   const cy = middle(back);
   const s = units.toMeters;
   const transform: PlacementTransform = {
-    rotation, scale: s, mirrored: false, translation: Float64Array.from([-s * cx, -s * cy, -s * feetLevel]),
+    rotation, scale: s, mirrored, translation: Float64Array.from([-s * cx, -s * cy, -s * feetLevel]),
   };
 
   const keptIndices = new Uint32Array(keptCount);
   const newIndex = new Int32Array(count).fill(-1);
   for (let i = 0, j = 0; i < count; i++) if (keep[i]) { keptIndices[j] = i; newIndex[i] = j++; }
   const keptPoints = new Float32Array(3 * keptCount);
-  for (let j = 0; j < keptCount; j++) keptPoints.set(points.subarray(3 * keptIndices[j], 3 * keptIndices[j] + 3), 3 * j);
+  for (let j = 0; j < keptCount; j++) keptPoints.set(scan.positions.subarray(3 * keptIndices[j], 3 * keptIndices[j] + 3), 3 * j);
   let faces: Uint32Array | null = null;
   if (scan.faces) {
     const out: number[] = [];
@@ -257,6 +285,8 @@ export function placeRawScan(scan: RawPoints): ScanPlacement {
   }
 
   const strayPoints = first.removed + second.removed;
+  // Directions were found on the flipped points when mirrored; the notes speak of the file's.
+  const inFile = (v: Float64Array): number[] => (mirrored ? [-v[0], v[1], v[2]] : Array.from(v));
   return {
     transform,
     points: applyPlacement(transform, keptPoints),
@@ -265,10 +295,12 @@ export function placeRawScan(scan: RawPoints): ScanPlacement {
     heightM: (top - feetLevel) * s,
     decisions: {
       units: units.decision,
-      up: decision('up axis', describeDirection(up), upConfidence, upDetail),
-      facing: decision('facing', describeDirection(front), facingConfidence, `the feet reach ${(cue.reach * (top - feetLevel) * s * 100).toFixed(1)} cm ahead of the shins`),
-      mirror: decision('mirror', 'as in the file', 0,
-        'a body\'s two sides look alike, so a mirrored file cannot be told from its shape; mirroring swaps left and right only'),
+      up: decision('up axis', describeDirection(inFile(up)), upConfidence, upDetail),
+      facing: decision('facing', describeDirection(inFile(front)), facingConfidence, facingDetail),
+      mirror: mirrored
+        ? decision('mirror', 'mirrored back', 1, BY_HAND)
+        : decision('mirror', 'as in the file', 0,
+          'a body\'s two sides look alike, so a mirrored file cannot be told from its shape; mirroring swaps left and right only'),
       floor: floor
         ? decision('floor', 'removed', 0.9, `${formatCount(floorRemoved)} points on a flat patch of ${(floor.area * s * s).toFixed(2)} m² under the feet`)
         : decision('floor', 'none found', 0.7),
