@@ -5,7 +5,7 @@
 import { parseCoordinate } from '../objParser';
 import { ScanError } from '../scanError';
 import { GrowableFloat32, throttledProgress } from './growable';
-import { checkFinite, checkRawScan, checkVertexCount } from './rawChecks';
+import { checkFinite, checkRawScan } from './rawChecks';
 import { formatCount, MAX_RAW_SCAN_VERTICES, type RawScan, type ReadProgress } from './rawScan';
 import { weldVertices } from './weldVertices';
 
@@ -23,6 +23,17 @@ export function looksLikeStl(bytes: Uint8Array): boolean {
   return startsWithSolid(bytes) || isBinaryStl(bytes);
 }
 
+/** A closed mesh has about twice as many triangles as vertices: past that, the welded scan
+ * would be over the vertex limit too, and the corners alone would not fit in memory. */
+const MAX_TRIANGLES = 2 * MAX_RAW_SCAN_VERTICES;
+
+function checkTriangleCount(count: number): void {
+  if (count > MAX_TRIANGLES) {
+    throw new ScanError('too-large', `the STL file has ${formatCount(count)} triangles; scans over ${formatCount(MAX_TRIANGLES)} triangles ` +
+      `(about ${formatCount(MAX_RAW_SCAN_VERTICES)} vertices) are refused (decimate the scan in the scanner software first)`);
+  }
+}
+
 function finish(corners: Float32Array, sourceFormat: 'stl-binary' | 'stl-ascii', notes: string[]): RawScan {
   checkFinite('the STL file', corners);
   const { positions, faces } = weldVertices(corners);
@@ -35,6 +46,7 @@ function readBinary(bytes: Uint8Array, progress?: ReadProgress): RawScan {
   if (bytes.length < 84) throw new ScanError('truncated', `the STL file is ${bytes.length} bytes, shorter than the 84-byte binary STL header (file truncated)`);
   const view = new DataView(bytes.buffer, bytes.byteOffset, bytes.byteLength);
   const count = view.getUint32(80, true);
+  checkTriangleCount(count);
   const expected = 84 + 50 * count;
   if (bytes.length < expected) {
     const held = Math.floor((bytes.length - 84) / 50);
@@ -46,7 +58,6 @@ function readBinary(bytes: Uint8Array, progress?: ReadProgress): RawScan {
       'bytes more than they take (the count in the header is wrong)');
   }
   if (count === 0) throw new ScanError('empty', 'the STL file contains no triangles');
-  checkVertexCount('the STL file', Math.min(count, MAX_RAW_SCAN_VERTICES + 1));
   const corners = new Float32Array(9 * count);
   const report = throttledProgress(progress, count);
   for (let t = 0; t < count; t++) {
@@ -96,7 +107,7 @@ function readAscii(bytes: Uint8Array, progress?: ReadProgress): RawScan {
         corners.push3(loop[3 * k], loop[3 * k + 1], loop[3 * k + 2]);
         corners.push3(loop[3 * k + 3], loop[3 * k + 4], loop[3 * k + 5]);
       }
-      if (corners.length > 9 * (MAX_RAW_SCAN_VERTICES + 1) * 2) checkVertexCount('the STL file', corners.length / 9);
+      checkTriangleCount(corners.length / 9);
       inLoop = false;
     } else if (keyword === 'endsolid') {
       sawEnd = true;
