@@ -126,6 +126,7 @@ describe('raw scan placement', () => {
     expect(Math.hypot(placed[0] - target[0], placed[1] - target[1], placed[2] - target[2])).toBeLessThan(0.02);
     expect(placement.decisions.floor.choice).toBe('removed');
     expect(placement.kept.filter((i) => i >= raw.bodyPoints).length).toBeLessThanOrEqual(2 + 0.05 * raw.strayPoints);
+    expect(placement.kept.filter((i) => i < raw.bodyPoints).length / raw.bodyPoints).toBeGreaterThan(0.97);
   });
 
   it('takes the one-click corrections: a mirrored file mirrored back, up and facing turned round, the unit set', () => {

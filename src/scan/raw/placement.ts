@@ -98,12 +98,13 @@ export function describeDirection(v: ArrayLike<number>): string {
 }
 
 function projections(points: Float32Array, keep: Uint8Array | null, axis: ArrayLike<number>): Float64Array {
-  const out: number[] = [];
+  const out = new Float64Array(points.length / 3);
+  let n = 0;
   for (let i = 0; i < points.length / 3; i++) {
     if (keep && !keep[i]) continue;
-    out.push(axis[0] * points[3 * i] + axis[1] * points[3 * i + 1] + axis[2] * points[3 * i + 2]);
+    out[n++] = axis[0] * points[3 * i] + axis[1] * points[3 * i + 1] + axis[2] * points[3 * i + 2];
   }
-  return Float64Array.from(out);
+  return out.slice(0, n);
 }
 
 /** Drops every point outside the pieces holding at least PIECE_SHARE of the points. */
@@ -122,6 +123,17 @@ function dropStrayPieces(points: Float32Array, faces: Uint32Array | null, keep: 
     }
   }
   return { removed, pieces: kept.filter((k) => !k).length };
+}
+
+function weightedMedian(values: number[], weights: number[]): number {
+  const order = values.map((_, i) => i).sort((a, b) => values[a] - values[b]);
+  const half = weights.reduce((a, b) => a + b, 0) / 2;
+  let sum = 0;
+  for (const i of order) {
+    sum += weights[i];
+    if (sum >= half) return values[i];
+  }
+  return values[order[order.length - 1]] ?? 0;
 }
 
 function samplesOf(points: Float32Array, keep: Uint8Array, cell: number): Float64Array {
@@ -184,14 +196,23 @@ export function placeRawScan(scan: RawPoints, corrections: PlacementCorrections 
   let floorRemoved = 0;
   let second = { removed: 0, pieces: 0 };
   if (floor) {
-    // The floor's own thickness from the points near its plane (most of them are floor, so
-    // the median and the median deviation are the floor's), so the soles on it stay.
-    const near: number[] = [];
+    // The floor's own level and thickness from the points near its plane, each weighted by
+    // the inverse of its grid cell's count, so the floor's wide area outweighs the soles
+    // standing on it however densely either was sampled.
     const distance = (i: number): number =>
       floor.normal[0] * points[3 * i] + floor.normal[1] * points[3 * i + 1] + floor.normal[2] * points[3 * i + 2] - floor.offset;
-    for (let i = 0; i < count; i++) if (keep[i] && Math.abs(distance(i)) < fine) near.push(distance(i));
-    const middle = quantile(Float64Array.from(near), 0.5);
-    const deviation = quantile(Float64Array.from(near, (d) => Math.abs(d - middle)), 0.5);
+    const nearMask = new Uint8Array(count);
+    for (let i = 0; i < count; i++) if (keep[i] && Math.abs(distance(i)) < fine) nearMask[i] = 1;
+    const nearGrid = voxelize(points, nearMask, fine);
+    const near: number[] = [];
+    const weights: number[] = [];
+    for (let i = 0; i < count; i++) {
+      if (!nearMask[i]) continue;
+      near.push(distance(i));
+      weights.push(1 / nearGrid.counts[nearGrid.voxelOf[i]]);
+    }
+    const middle = weightedMedian(near, weights);
+    const deviation = weightedMedian(near.map((d) => Math.abs(d - middle)), weights);
     floor.offset += middle;
     const tolerance = Math.max(4 * 1.4826 * deviation, 0.0015 * length);
     for (let i = 0; i < count; i++) {
@@ -276,12 +297,15 @@ export function placeRawScan(scan: RawPoints, corrections: PlacementCorrections 
   for (let j = 0; j < keptCount; j++) keptPoints.set(scan.positions.subarray(3 * keptIndices[j], 3 * keptIndices[j] + 3), 3 * j);
   let faces: Uint32Array | null = null;
   if (scan.faces) {
-    const out: number[] = [];
+    const out = new Uint32Array(scan.faces.length);
+    let n = 0;
     for (let f = 0; f < scan.faces.length; f += 3) {
       const a = newIndex[scan.faces[f]], b = newIndex[scan.faces[f + 1]], c = newIndex[scan.faces[f + 2]];
-      if (a >= 0 && b >= 0 && c >= 0) out.push(a, b, c);
+      if (a >= 0 && b >= 0 && c >= 0) {
+        out[n++] = a; out[n++] = b; out[n++] = c;
+      }
     }
-    faces = Uint32Array.from(out);
+    faces = out.slice(0, n);
   }
 
   const strayPoints = first.removed + second.removed;
