@@ -162,3 +162,36 @@ describe('raw scan placement', () => {
     expect(() => placeRawScan({ positions: new Float32Array(30), faces: null })).toThrow(/10 points, too few to be a body/);
   });
 });
+
+describe.each([
+  ['male-b.ply', 1],
+  ['female-c-mm.obj', 0.001],
+] as const)('raw scan placement of %s', (file, toMeters) => {
+  const other = loadBody(file, toMeters);
+  const own = placeRawScan(other);
+  it.each([
+    ['Y-up, mm, turned 137°', { axes: Y_UP, unitsPerMeter: 1000, turnDegrees: 137 }],
+    ['mirrored, upside down, cm', { mirror: true, axes: Z_DOWN, unitsPerMeter: 100 }],
+    ['strays and a floor, turned 290°, inches', { strays: true, floor: true, turnDegrees: 290, unitsPerMeter: 1 / 0.0254 }],
+    ['noisy point cloud with holes and a turntable, oblique', { pointCloud: 0.5, noise: 0.002, holes: true, turntable: 0.8, tilt: { axis: [1, -1, 0.3], degrees: 110 } }],
+  ] as [string, CaseOptions][])('%s: within 2 cm and 10° of the truth', (name, options) => {
+    const raw = makeCase(name, other, options, name.length);
+    const placement = placeRawScan(raw);
+    expect(angleBetween(placement, raw), name).toBeLessThan(10);
+    const c = new Float64Array(3), truth = new Float64Array(3);
+    for (let i = 0; i < raw.bodyIndex.length; i++) {
+      if (raw.bodyIndex[i] < 0) continue;
+      for (let k = 0; k < 3; k++) {
+        c[k] += raw.positions[3 * raw.bodyIndex[i] + k] / raw.bodyPoints;
+        truth[k] += other.positions[3 * i + k] / raw.bodyPoints;
+      }
+    }
+    const placed = applyPlacement(placement.transform, Float32Array.from(c));
+    const target = applyPlacement(own.transform, Float32Array.from(truth));
+    if (raw.mirrored) target[0] = -target[0];
+    expect(Math.hypot(placed[0] - target[0], placed[1] - target[1], placed[2] - target[2]), name).toBeLessThan(0.02);
+    expect(placement.transform.scale * (options.unitsPerMeter ?? 1)).toBeCloseTo(1, 6);
+    expect(placement.decisions.up.confident && placement.decisions.facing.confident, name).toBe(true);
+  });
+});
+

@@ -5,7 +5,7 @@
  * against the truth. */
 import { readFileSync } from 'node:fs';
 import { resolve } from 'node:path';
-import { readRawObj } from '../../src/scan/raw/readObj';
+import { readRawScan } from '../../src/scan/raw/readRawScan';
 import { axisRotation } from './scanFixtures';
 
 export interface Body {
@@ -13,10 +13,11 @@ export interface Body {
   faces: Uint32Array;
 }
 
-export function loadBody(): Body {
-  const scan = readRawObj(readFileSync(resolve(__dirname, '../../public/examples/female-a.obj'), 'utf8'));
-  if (!scan.faces) throw new Error('female-a.obj lists faces');
-  return { positions: scan.positions, faces: scan.faces };
+/** One of the example scans (registered, model's frame), in metres. */
+export function loadBody(file = 'female-a.obj', toMeters = 1): Body {
+  const scan = readRawScan(file, readFileSync(resolve(__dirname, '../../public/examples', file)));
+  if (!scan.faces) throw new Error(`${file} lists faces`);
+  return { positions: scan.positions.map((v) => v * toMeters), faces: scan.faces };
 }
 
 export const multiply3 = (a: Float64Array, b: Float64Array): Float64Array =>
