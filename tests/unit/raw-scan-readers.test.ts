@@ -92,6 +92,19 @@ describe('raw scan readers: every format and variant', () => {
     }
   });
 
+  it('glTF: a primitive listing Draco beside plain data is read from the plain data, with a note', () => {
+    const parts = gltfParts(SQUARE, SQUARE_TRIANGLES);
+    parts.json.extensionsUsed = ['KHR_draco_mesh_compression'];
+    const meshes = parts.json.meshes as { primitives: Record<string, unknown>[] }[];
+    meshes[0].primitives[0].extensions = { KHR_draco_mesh_compression: { bufferView: 0, attributes: { POSITION: 0 } } };
+    const scan = readRawScan('scan.glb', glb(parts));
+    expect(Array.from(scan.faces ?? [])).toEqual(SQUARE_TRIANGLES);
+    expect(scan.notes.join(' ')).toMatch(/1 Draco-compressed primitives were read from their uncompressed copy/);
+    // Without the plain data (POSITION has no buffer view), it is refused.
+    (parts.json.accessors as Record<string, unknown>[])[0].bufferView = undefined;
+    expect(refusal(() => readRawScan('scan.glb', glb(parts))).message).toMatch(/Draco mesh compression, which is not supported/);
+  });
+
   it('tells the formats by content, whatever the name', () => {
     expect(detectRawScanKind('a.bin', squareAsciiPly())).toBe('ply');
     expect(detectRawScanKind('a.bin', glb(gltfParts(SQUARE, SQUARE_TRIANGLES)))).toBe('glb');
@@ -131,7 +144,7 @@ const broken: { name: string; file: string; bytes: () => Uint8Array; reason: Sca
   { name: 'an ASCII STL cut inside a facet', file: 'scan.stl', bytes: () => enc(asciiStl(SQUARE, SQUARE_TRIANGLES).split('endloop')[0]), reason: 'truncated', message: /ends inside a facet/ },
   { name: 'a binary STL with a NaN', file: 'scan.stl', bytes: () => binaryStl(Float32Array.from([...SQUARE.slice(0, 3), NaN, 0, 0, ...SQUARE.slice(6)]), SQUARE_TRIANGLES), reason: 'non-finite', message: /NaN/ },
   { name: 'a GLB with Draco compression', file: 'scan.glb', bytes: () => { const p = gltfParts(SQUARE, SQUARE_TRIANGLES); p.json.extensionsUsed = ['KHR_draco_mesh_compression']; p.json.extensionsRequired = ['KHR_draco_mesh_compression']; return glb(p); }, reason: 'unknown-format', message: /Draco mesh compression, which is not supported/ },
-  { name: 'a glTF with meshopt compression', file: 'scan.gltf', bytes: () => { const p = gltfParts(SQUARE, SQUARE_TRIANGLES); p.json.extensionsRequired = ['EXT_meshopt_compression']; return enc(gltfText(p)); }, reason: 'unknown-format', message: /meshopt/ },
+  { name: 'a glTF with meshopt compression', file: 'scan.gltf', bytes: () => { const p = gltfParts(SQUARE, SQUARE_TRIANGLES); p.json.extensionsUsed = ['EXT_meshopt_compression']; return enc(gltfText(p)); }, reason: 'unknown-format', message: /meshopt/ },
   { name: 'a glTF with an external buffer', file: 'scan.gltf', bytes: () => { const p = gltfParts(SQUARE, SQUARE_TRIANGLES); (p.json.buffers as { uri?: string }[])[0].uri = 'scan.bin'; return enc(JSON.stringify(p.json)); }, reason: 'unknown-format', message: /external file \("scan.bin"\).*GLB/ },
   { name: 'a truncated GLB', file: 'scan.glb', bytes: () => glb(gltfParts(SQUARE, SQUARE_TRIANGLES)).subarray(0, 100), reason: 'truncated', message: /truncated/ },
   { name: 'a glTF cut short', file: 'scan.gltf', bytes: () => enc(gltfText(gltfParts(SQUARE, SQUARE_TRIANGLES)).slice(0, 80)), reason: 'malformed', message: /JSON does not parse/ },

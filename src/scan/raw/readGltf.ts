@@ -3,7 +3,8 @@
  * taken: its primitives' POSITION (float) and indices, each node's transform (matrix or
  * translation/rotation/scale) applied down the node tree. Triangle lists, strips and fans
  * become triangles; point primitives are points; lines are skipped. Refused with a message:
- * Draco or meshopt compression, external buffer files, quantized or sparse positions. */
+ * Draco (unless an uncompressed copy is there too) or meshopt compression, external buffer
+ * files, quantized or sparse positions. */
 import { ScanError } from '../scanError';
 import { GrowableFloat32, GrowableUint32 } from './growable';
 import { checkRawScan, checkVertexCount } from './rawChecks';
@@ -34,12 +35,15 @@ interface GltfDocument {
   scene?: number;
 }
 
+/** Compression whose data this reader cannot decode. A file may list Draco as used (not
+ * required) and still carry plain data beside it, which is read; meshopt's fallback buffers
+ * may be empty, so meshopt is refused whenever it is used. */
 const COMPRESSION: Record<string, string> = {
   KHR_draco_mesh_compression: 'Draco mesh compression',
   EXT_meshopt_compression: 'meshopt compression',
   KHR_meshopt_compression: 'meshopt compression',
-  KHR_mesh_quantization: 'quantized vertex positions',
 };
+const ALWAYS_REFUSED = new Set(['EXT_meshopt_compression', 'KHR_meshopt_compression']);
 
 const unsupported = (what: string): ScanError =>
   new ScanError('unknown-format', `the glTF file uses ${what}, which is not supported: export it again without it ` +
@@ -107,6 +111,7 @@ class GltfMeshes {
   readonly triangles = new GrowableUint32();
   readonly notes: string[] = [];
   private skippedLines = 0;
+  private uncompressed = 0;
 
   constructor(private readonly doc: GltfDocument, private readonly buffers: Uint8Array[]) {}
 
@@ -134,7 +139,12 @@ class GltfMeshes {
   }
 
   addPrimitive(primitive: GltfPrimitive, world: Mat4): void {
-    for (const name of Object.keys(primitive.extensions ?? {})) if (name in COMPRESSION) throw unsupported(COMPRESSION[name]);
+    const compressed = Object.keys(primitive.extensions ?? {}).filter((name) => name in COMPRESSION);
+    if (compressed.length > 0) {
+      const position = this.doc.accessors?.[primitive.attributes.POSITION];
+      if (!position || position.bufferView === undefined) throw unsupported(COMPRESSION[compressed[0]]);
+      this.uncompressed++;
+    }
     const mode = primitive.mode ?? 4;
     if (mode === 1 || mode === 2 || mode === 3) {
       this.skippedLines++;
@@ -212,6 +222,7 @@ class GltfMeshes {
 
   finishNotes(): void {
     if (this.skippedLines > 0) this.notes.push(`${this.skippedLines} line primitives were skipped`);
+    if (this.uncompressed > 0) this.notes.push(`${this.uncompressed} Draco-compressed primitives were read from their uncompressed copy`);
   }
 }
 
@@ -219,9 +230,8 @@ function readDocument(doc: GltfDocument, binChunk: Uint8Array | null, sourceForm
   if (typeof doc !== 'object' || doc === null || !doc.asset) throw malformed('it has no "asset" object (not a glTF document)');
   const version = doc.asset.version ?? '';
   if (!version.startsWith('2.')) throw new ScanError('unknown-format', `the glTF file is version "${version}"; only glTF 2.0 is read`);
-  for (const name of [...(doc.extensionsRequired ?? []), ...(doc.extensionsUsed ?? [])]) {
-    if (name in COMPRESSION) throw unsupported(COMPRESSION[name]);
-  }
+  for (const name of doc.extensionsRequired ?? []) if (name in COMPRESSION) throw unsupported(COMPRESSION[name]);
+  for (const name of doc.extensionsUsed ?? []) if (ALWAYS_REFUSED.has(name)) throw unsupported(COMPRESSION[name]);
   const buffers = (doc.buffers ?? []).map((buffer, i) => {
     if (buffer.uri === undefined) {
       if (i !== 0 || !binChunk) throw malformed(`buffer ${i} has no data`);

@@ -5,7 +5,7 @@
 import { parseCoordinate } from '../objParser';
 import { ScanError } from '../scanError';
 import { GrowableFloat32, GrowableUint32, throttledProgress } from './growable';
-import { checkRawScan } from './rawChecks';
+import { checkRawScan, checkVertexCount } from './rawChecks';
 import { formatCount, MAX_RAW_SCAN_VERTICES, type RawScan, type ReadProgress } from './rawScan';
 
 function cornerIndex(token: string, vertexCount: number, lineNumber: number): number {
@@ -48,7 +48,7 @@ export function readRawObj(text: string, progress?: ReadProgress): RawScan {
       }
       const where = `OBJ line ${formatCount(lineNumber)}`;
       positions.push3(parseCoordinate(fields[1], where), parseCoordinate(fields[2], where), parseCoordinate(fields[3], where));
-      if (positions.length > 3 * MAX_RAW_SCAN_VERTICES) checkRawScan('the OBJ file', positions.toArray(), null);
+      if (positions.length > 3 * MAX_RAW_SCAN_VERTICES) checkVertexCount('the OBJ file', positions.length / 3);
     } else if (first === 102 /* f */) {
       const fields = line.split(/\s+/);
       if (fields.length < 4) {
