@@ -59,13 +59,15 @@ export async function benchDial(page, { notes, bodies = BODIES, candidates = CAN
         const frames = hook.info().framesRendered;
         const askedAt = performance.now();
         const { outcome, drawnMs } = await hook.weight(percent);
-        const frameAt = await nextFrame(frames);
+        // Past what the model reaches for this body the code is the last one again: nothing to draw.
+        const unchanged = drawnMs === 0;
+        const frameAt = unchanged ? askedAt : await nextFrame(frames);
         await hook.whenIdle();
         const shown = hook.readouts();
         const wrap = hook.skeletonWrapVertices();
         let wrapMotion = 0;
         for (let i = 0; i < wrap.length; i++) wrapMotion = Math.max(wrapMotion, Math.abs(wrap[i] - baseWrap[i]));
-        turns.push({ percent, reached: outcome.reachedPercent, measured: 100 * (shown.bmi / base.bmi - 1),
+        turns.push({ percent, unchanged, reached: outcome.reachedPercent, measured: 100 * (shown.bmi / base.bmi - 1),
           statureMm: 10 * (shown.heightCm - base.heightCm), wrapMotionMm: 1000 * wrapMotion, drawnMs, frameMs: frameAt - askedAt,
           reach: outcome.reach });
       }
@@ -89,8 +91,8 @@ export async function benchDial(page, { notes, bodies = BODIES, candidates = CAN
     bmi_dial_error_pct: { mean: +(errors.reduce((s, e) => s + e, 0) / errors.length).toFixed(3), max: +Math.max(...errors).toFixed(3) },
     bmi_dial_wrap_motion_mm: +Math.max(...turns.map((t) => t.wrapMotionMm)).toFixed(3),
     bmi_dial_stature_change_mm: +Math.max(...turns.map((t) => Math.abs(t.statureMm))).toFixed(2),
-    bmi_dial_ms_p50: +percentile(turns.map((t) => t.drawnMs), 50).toFixed(1),
-    bmi_dial_frame_ms_p50: +percentile(turns.map((t) => t.frameMs), 50).toFixed(1),
+    bmi_dial_ms_p50: +percentile(turns.filter((t) => !t.unchanged).map((t) => t.drawnMs), 50).toFixed(1),
+    bmi_dial_frame_ms_p50: +percentile(turns.filter((t) => !t.unchanged).map((t) => t.frameMs), 50).toFixed(1),
     bmi_dial_prepare_ms_p50: +percentile(measured.map((b) => b.prepareMs), 50).toFixed(1),
     bmi_dial_bodies: measured.length,
     bmi_dial_base_bmi: { min: +Math.min(...bmis).toFixed(1), max: +Math.max(...bmis).toFixed(1) },

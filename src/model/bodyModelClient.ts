@@ -6,7 +6,7 @@
  * with the person instead of the layers. */
 import { ScanSessionClient } from '../fit/scanSessionClient';
 import type { Sex } from './bundleTypes';
-import type { DecodedBody, DecodedLayers, LoadedModel, PersonAsk, WarpedBones, WeightAnswer, WorkerRequest, WorkerResponse } from './protocol';
+import type { DecodedBody, DecodedLayers, LoadedModel, WarpedBones, WeightAnswer, WeightPersonAsk, WorkerRequest, WorkerResponse } from './protocol';
 
 export interface ModelClientEvents {
   ready(model: LoadedModel): void;
@@ -46,9 +46,11 @@ export class BodyModelClient {
    * previous model) are dropped, so layers of two bodies never meet on screen. */
   private lastLayersId: number | null = null;
   private scan: ScanSessionClient | null = null;
+  /** The index of the loaded model's first soft-tissue latent (-1 before a model is ready). */
+  private firstSoftLatent = -1;
   /** The weight request in flight, and the newest one waiting (older waiting callers get its answer). */
   private weightInFlight: { requestId: number; waiters: ((answer: WeightAnswer) => void)[] } | null = null;
-  private weightWaiting: { baseCode: Float32Array; percent: number; person: PersonAsk | null; settle: boolean; waiters: ((answer: WeightAnswer) => void)[] } | null = null;
+  private weightWaiting: { baseCode: Float32Array; percent: number; person: WeightPersonAsk | null; settle: boolean; waiters: ((answer: WeightAnswer) => void)[] } | null = null;
 
   constructor(private readonly events: ModelClientEvents, private readonly modelsUrl: string) {
     this.worker = new Worker(new URL('./model.worker.ts', import.meta.url), { type: 'module', name: 'tailorme-model' });
@@ -87,9 +89,20 @@ export class BodyModelClient {
     return new Promise((resolve) => {
       const waiters = [...(this.weightWaiting?.waiters ?? []), resolve];
       const code = Float32Array.from(baseCode);
-      this.weightWaiting = { baseCode: code, percent, person: this.scan?.askFor(code) ?? null, settle: this.events.resolvesCollisions(), waiters };
+      this.weightWaiting = { baseCode: code, percent, person: this.weightPersonAsk(code), settle: this.events.resolvesCollisions(), waiters };
       if (!this.weightInFlight) this.sendWeight();
     });
+  }
+
+  /** How the person is shown at the base code and at the dial's codes, which differ from it in
+   * the soft tissue alone (a code nudged in its first soft latent stands for them). */
+  private weightPersonAsk(code: Float32Array): WeightPersonAsk | null {
+    const base = this.scan?.askFor(code) ?? null;
+    if (!base || this.firstSoftLatent < 0) return null;
+    const probe = code.slice();
+    probe[this.firstSoftLatent] += 1e-3;
+    const edited = this.scan?.askFor(probe) ?? null;
+    return edited ? { base, edited } : null;
   }
 
   private sendWeight(): void {
@@ -147,6 +160,7 @@ export class BodyModelClient {
   private receive(message: WorkerResponse): void {
     switch (message.type) {
       case 'ready':
+        this.firstSoftLatent = message.model.info.latents.findIndex((latent) => latent.group === 'soft');
         this.events.ready(message.model);
         break;
       case 'decoded': {

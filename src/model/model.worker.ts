@@ -11,7 +11,7 @@
 import { AssetError, fetchManifest, VerifiedAssets } from './assets';
 import { loadBodyAssets, type BodyAssets } from './bodyAssets';
 import { DecoderSession, ortRuntime, preloadRuntime } from './decoderSession';
-import type { CollisionRequest, CollisionResponse, LoadedModel, PersonAsk, SettledBody, WorkerRequest, WorkerResponse } from './protocol';
+import type { CollisionRequest, CollisionResponse, LoadedModel, PersonAsk, SettledBody, WeightPersonAsk, WorkerRequest, WorkerResponse } from './protocol';
 import { vertexNormals } from '../geometry/normals';
 import { bodyReadings, layersGeometry, type LayerTopology } from '../geometry/layeredBody';
 import { addSkinInRegionE, decoderPartFeed, wrapCodeEntries, type DecoderPartFeed } from './decoderParts';
@@ -387,11 +387,14 @@ function answerPerson(state: LoadedState, scan: ScanSession, requestId: number, 
 /** How the weight dial's bodies are shown: the fitted person (her skin detail, and her skin
  * after the delta edit and the post-processing), or a model body, settled by the collision step
  * when it is on (a step that fails leaves the decoded skin, as the page does). */
-function weightShownOf(state: LoadedState, ask: PersonAsk | null, settle: boolean): WeightShown {
+function weightShownOf(state: LoadedState, ask: WeightPersonAsk | null, settle: boolean, baseCode: Float32Array): WeightShown {
   const scan = ask ? state.scanReady : null;
   const detail = scan?.skinDetail;
   if (ask && scan && detail) {
-    return { person: { detail, shownSkin: async (code) => scan.personSkin(await state.session.decode(code, state.parts.both), ask.steps, ask.fixedLayer) } };
+    return { person: { detail, shownSkin: async (code) => {
+      const shown = code.every((value, i) => value === baseCode[i]) ? ask.base : ask.edited;
+      return scan.personSkin(await state.session.decode(code, state.parts.both), shown.steps, shown.fixedLayer);
+    } } };
   }
   if (!settle) return { settledSkin: null };
   const n = 3 * state.topology.vertexCount;
@@ -494,7 +497,7 @@ async function runQueue(): Promise<void> {
       } else if (pendingWeight) {
         const { requestId, baseCode, percent, person, settle } = pendingWeight;
         pendingWeight = null;
-        const answer = await state.weight.answer(requestId, baseCode, percent, weightShownOf(state, person, settle));
+        const answer = await state.weight.answer(requestId, baseCode, percent, weightShownOf(state, person, settle, baseCode));
         if (loaded === state) post({ type: 'weight', answer }, answer.ok ? [answer.solution.code.buffer] : []);
       } else if (scanJobs.length > 0) {
         await scanJobs.shift()!(state);

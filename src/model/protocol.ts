@@ -24,9 +24,16 @@ export type WorkerRequest =
   /** The weight dial: `baseCode`'s body changed by `percent` % of its BMI, soft tissue only
    * (weightPath.ts), measured as the page shows it: the fitted person when `person` (and a fit
    * is held), else the model body after the collision step when `settle`. */
-  | { type: 'weight'; requestId: number; baseCode: Float32Array; percent: number; person: PersonAsk | null; settle: boolean }
+  | { type: 'weight'; requestId: number; baseCode: Float32Array; percent: number; person: WeightPersonAsk | null; settle: boolean }
   /** Opens the scan session: its requests and answers travel on `port`. */
   | { type: 'scanSession'; port: MessagePort };
+
+/** How the weight dial's person is shown: at the base code, and at a code whose soft tissue
+ * differs from it (the dial's), which may keep another layer. */
+export interface WeightPersonAsk {
+  base: PersonAsk;
+  edited: PersonAsk;
+}
 
 /** 'edited': the delta-edited person; 'scan': the original scan with the inferred wrap. */
 export type PersonShown = 'edited' | 'scan';

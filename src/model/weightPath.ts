@@ -259,8 +259,11 @@ export class WeightPath {
         return a.percent + fraction * (b.percent - a.percent);
       }
     }
-    // Beyond what is shown at the path's end: the end itself.
-    return table[step > 0 ? table.length - 1 : 0].percent + (percent > 0 ? 1 : -1) * 1e6;
+    // Beyond what is shown anywhere on this side: the point shown farthest out (a thin body's
+    // push-out can make the table's end less thin as shown than a point before it).
+    let extreme = table[zero];
+    for (let i = zero; i >= 0 && i < table.length; i += step) if (step * table[i].shown > step * extreme.shown) extreme = table[i];
+    return extreme.percent;
   }
 
   /** The shown BMI change of a decoded one (the table read the other way). */
