@@ -171,3 +171,25 @@ test('with reduced motion asked for, nothing on the page transitions or animates
   expect(moving).toEqual([]);
   expect(await page.evaluate(() => matchMedia('(prefers-reduced-motion: reduce)').matches)).toBe(true);
 });
+
+// Kiosk mode changes sizes and hides parts: axe again there, with its two dialogs open, in both
+// languages (the kiosk's own file sets the language).
+for (const language of ['en', 'de'] as const) {
+  test(`axe in kiosk mode (${language}): the page, "Next person" and "Still there?"`, async ({ page }) => {
+    test.setTimeout(120_000);
+    await page.route('**/kiosk.json', (route) => route.fulfill({ status: 200, contentType: 'application/json',
+      body: JSON.stringify({ enabled: true, idleTimeoutS: 8, idlePromptS: 30, language }) }));
+    await openApp(page);
+    await expect(page.locator('html')).toHaveClass(/kiosk/);
+    await expect(page.locator('html')).toHaveAttribute('lang', language);
+    const found = await violations(page, 'kiosk page');
+    await page.locator('#next-person').click();
+    await expect(page.locator('.kiosk-next-dialog')).toBeVisible();
+    found.push(...await violations(page, 'next-person dialog'));
+    await page.keyboard.press('Escape');
+    await expect(page.locator('.kiosk-next-dialog')).toBeHidden();
+    await expect(page.locator('.kiosk-idle-dialog')).toBeVisible({ timeout: 30_000 });
+    found.push(...await violations(page, 'idle prompt'));
+    expect(found).toEqual([]);
+  });
+}

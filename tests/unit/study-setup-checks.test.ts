@@ -52,7 +52,7 @@ describe('clinician set-up checks', () => {
   it('says the same in German', () => {
     setLanguage('de');
     expect(fails(checkParticipantCode(''))).toBe('Geben Sie einen Teilnehmercode ein.');
-    expect(fails(checkPxPerCm('1000'))).toContain('von 10 bis 400');
+    expect(fails(checkPxPerCm('1000'))).toContain('von 5 bis 150');
   });
 
   it('has every study string in both languages with the same placeholders, and none of the participant view\'s holds a digit', () => {

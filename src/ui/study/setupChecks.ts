@@ -1,11 +1,12 @@
 /** The checks of the clinician's set-up: each field's value, or the sentence that says what is
  * wrong with it (from the study catalog, in the page's language). */
 import { t } from '../i18n';
+import { PX_PER_CM_RANGE } from './calibrationReference';
 
 export const PARTICIPANT_CODE_MAX = 32;
 export const GUARD_CODE_MIN = 4;
-/** Screens run from about 30 px/cm (a large low-density display) to about 200 (a phone). */
-export const PX_PER_CM_RANGE = { min: 10, max: 400 } as const;
+/** The calibration's range of CSS px per cm (calibrationReference.ts), typed or measured. */
+export { PX_PER_CM_RANGE };
 
 export type Checked<T> = { ok: true; value: T } | { ok: false; message: string };
 

@@ -168,6 +168,15 @@ export class SetupForm {
     return checked.ok ? checked.value : undefined;
   }
 
+  /** A kiosk's locked protocol (kiosk.json's `protocol`, a path under /protocols/): loaded, and
+   * the choice of another one taken away. */
+  lockProtocol(path: string): void {
+    this.protocolSelect.disabled = true;
+    this.protocolFile.disabled = true;
+    this.protocolSelect.value = '';
+    void this.loadExample(new URL(path.replace(/^\//, ''), document.baseURI).href);
+  }
+
   private async loadExample(file: string): Promise<void> {
     const ticket = ++this.loadTicket;
     this.protocolFile.value = '';

@@ -8,6 +8,7 @@ import type { StudySession } from '../../study/trialLog';
 import { downloadFile } from '../../io/download';
 import type { AppHub } from '../hub';
 import { language, t } from '../i18n';
+import { kioskSettings } from '../kiosk';
 import { element } from '../panels/dom';
 import { setStatureAndWeight } from './bodyFromMeasures';
 import { LiveWords } from './liveWords';
@@ -52,6 +53,8 @@ export function mountStudyMode(hub: AppHub, weight: WeightControl | null, option
   const dialog = element('dialog', { className: 'study-dialog', id: 'study-dialog' });
   dialog.setAttribute('aria-labelledby', 'study-dialog-title');
   const form = new SetupForm(words, options.protocolsUrl, () => hub.scanActive);
+  const kioskProtocol = kioskSettings()?.protocol;
+  if (kioskProtocol) form.lockProtocol(kioskProtocol);
   const status = element('p', { className: 'study-status', id: 'study-status', role: 'status' });
   const start = element('button', { type: 'button', id: 'study-start', className: 'study-primary' }, w('study.start'));
   const close = element('button', { type: 'button', id: 'study-close' }, w('study.close'));
