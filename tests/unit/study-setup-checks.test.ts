@@ -30,7 +30,7 @@ describe('clinician set-up checks', () => {
     expect(checkPxPerCm('')).toEqual({ ok: true, value: null });
     expect(checkPxPerCm('37.8')).toEqual({ ok: true, value: 37.8 });
     expect(checkPxPerCm('37,8')).toEqual({ ok: true, value: 37.8 });
-    expect(checkPxPerCm('9').ok).toBe(false);
+    expect(checkPxPerCm('4').ok).toBe(false);
     expect(checkPxPerCm('lots').ok).toBe(false);
   });
 
