@@ -43,7 +43,7 @@ const ROWS = [
     (v) => `${v[0]} of ${v[1]}`, '1.30 % of 1,697 fits'],
   ['Browser: software WebGL, edit to frame, participant / layered view (ms)', 'bench',
     (r) => [r.software_render_participant_ms_p50, r.software_render_layered_ms_p50], (v) => v.map((x) => x.toFixed(0)).join(' / ')],
-  ['Weight dial: \|BMI shown − asked\|, mean / max (% points)', 'bench',
+  ['Weight dial: BMI shown against BMI asked, mean / largest difference (% points)', 'bench',
     (r) => [r.bmi_dial_error_pct.mean, r.bmi_dial_error_pct.max], (v) => v.map((x) => x.toFixed(2)).join(' / ')],
   ['Weight dial: to the new body in the buffers (ms)', 'bench', (r) => r.bmi_dial_ms_p50, fixed(0)],
   ['Bundle download, compressed (MB)', 'bench', (r) => r.bundle_bytes, megabytes],

@@ -178,7 +178,7 @@ for (const language of ['en', 'de'] as const) {
   test(`axe in kiosk mode (${language}): the page, "Next person" and "Still there?"`, async ({ page }) => {
     test.setTimeout(120_000);
     await page.route('**/kiosk.json', (route) => route.fulfill({ status: 200, contentType: 'application/json',
-      body: JSON.stringify({ enabled: true, idleTimeoutS: 8, idlePromptS: 30, language }) }));
+      body: JSON.stringify({ enabled: true, idleTimeoutS: 10, idlePromptS: 30, language }) }));
     await openApp(page);
     await expect(page.locator('html')).toHaveClass(/kiosk/);
     await expect(page.locator('html')).toHaveAttribute('lang', language);
