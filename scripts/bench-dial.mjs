@@ -1,6 +1,7 @@
 /** The weight dial's figures of `npm run bench`, measured in the page on bodies of the model
- * spread over its BMI range: 400 seeded random bodies (2σ, everything) are decoded, sorted by
- * the BMI on their mesh, and 50 are taken at evenly spaced ranks; each is turned to
+ * spread over the training population's BMI range (its data report's): 400 seeded random bodies
+ * (2σ, everything) are decoded, and for 50 BMI values evenly spaced over that range the nearest
+ * one is taken; each is turned to
  * −30 … +30 % of its BMI in steps of 5 % (the dial's own path, src/model/weightPath.ts).
  *   bmi_dial_error_pct          {mean, max} of |measured − asked|, BMI percentage points, on the
  *                               body shown once it settles (readouts after the collision step)
@@ -9,6 +10,7 @@
  *   bmi_dial_ms_p50             dial value asked → the new body's layers in the buffers (ms)
  *   bmi_dial_frame_ms_p50       the same, until the next frame is drawn (software WebGL here)
  *   bmi_dial_prepare_ms_p50     a body's path set up on the dial's first turn (ms) */
+import { readFileSync } from 'node:fs';
 import { fileURLToPath } from 'node:url';
 import { benchBase, commandOptions, percentile, startBench } from './bench-page.mjs';
 
@@ -16,6 +18,12 @@ export const DIAL_SEED = 20261224;
 const CANDIDATES = 400;
 const BODIES = 50;
 const PERCENTS = [-30, -25, -20, -15, -10, -5, 5, 10, 15, 20, 25, 30];
+
+/** The training population's BMI range of a sex, from its data report. */
+function populationBmiRange(sex) {
+  const report = JSON.parse(readFileSync(`training/reports/data-report-${sex}.json`, 'utf8'));
+  return { min: report.bmi.min, max: report.bmi.max };
+}
 
 export const dialTargets = {
   bmi_dial_error_pct: ['mean ≤ 0.5, max ≤ 1.5', (v) => v.mean <= 0.5 && v.max <= 1.5],
@@ -26,9 +34,10 @@ export const dialTargets = {
   bmi_dial_prepare_ms_p50: ['', null],
 };
 
-export async function benchDial(page, { notes, bodies = BODIES, candidates = CANDIDATES }) {
+export async function benchDial(page, { notes, sex, bodies = BODIES, candidates = CANDIDATES }) {
+  const bmiRange = populationBmiRange(sex);
   const started = performance.now();
-  const measured = await page.evaluate(async ({ seed, candidates, bodies, percents }) => {
+  const measured = await page.evaluate(async ({ seed, candidates, bodies, percents, bmiRange }) => {
     const hook = window.__tailorme;
     const codes = hook.scan.randomCodes(candidates, 2, seed, 'all');
     hook.pauseRendering(true); // ranking needs the readouts only
@@ -38,31 +47,43 @@ export async function benchDial(page, { notes, bodies = BODIES, candidates = CAN
       ranked.push({ code, bmi: hook.readouts().bmi });
     }
     hook.pauseRendering(false);
-    ranked.sort((a, b) => a.bmi - b.bmi);
-    const chosen = Array.from({ length: bodies }, (_, i) => ranked[Math.round((i * (ranked.length - 1)) / (bodies - 1))]);
+    // Spread over the training population's BMI range (bodies of 2σ draws beyond it, BMI 7 or
+    // 60, are no body the model was made for): evenly spaced in BMI, the nearest candidate each.
+    const inRange = ranked.filter((body) => body.bmi >= bmiRange.min && body.bmi <= bmiRange.max).sort((a, b) => a.bmi - b.bmi);
+    const chosen = [];
+    for (let i = 0; i < bodies && inRange.length > 0; i++) {
+      const target = inRange[0].bmi + (i * (inRange[inRange.length - 1].bmi - inRange[0].bmi)) / Math.max(1, bodies - 1);
+      let best = 0;
+      inRange.forEach((body, k) => { if (Math.abs(body.bmi - target) < Math.abs(inRange[best].bmi - target)) best = k; });
+      chosen.push(inRange.splice(best, 1)[0]);
+    }
     const nextFrame = (after) => new Promise((resolve) => {
       const poll = () => (hook.info().framesRendered > after ? resolve(performance.now()) : requestAnimationFrame(poll));
       requestAnimationFrame(poll);
     });
+    // Every wait has a deadline, so a stuck step fails the bench with its name instead of hanging.
+    const within = (what, promise, ms = 60_000) => Promise.race([promise,
+      new Promise((_, reject) => setTimeout(() => reject(new Error(`weight dial bench: ${what} took over ${ms / 1000} s`)), ms))]);
     const out = [];
     for (const body of chosen) {
-      await hook.timeDecode(body.code);
-      await hook.whenIdle();
-      await hook.whenBonesReady();
+      await within('a body decoded', hook.timeDecode(body.code));
+      await within('the body idle', hook.whenIdle());
+      await within('the body\'s bones', hook.whenBonesReady());
       const base = hook.readouts();
       const baseWrap = hook.skeletonWrapVertices();
       const prepareStarted = performance.now();
-      const prepared = await hook.weight(0, true);
+      const prepared = await within('the dial prepared', hook.weight(0, true));
+      await within('the prepared body\'s bones', hook.whenBonesReady());
       const prepareMs = performance.now() - prepareStarted;
       const turns = [];
       for (const percent of percents) {
         const frames = hook.info().framesRendered;
         const askedAt = performance.now();
-        const { outcome, drawnMs } = await hook.weight(percent);
+        const { outcome, drawnMs } = await within(`the dial at ${percent} %`, hook.weight(percent));
         // Past what the model reaches for this body the code is the last one again: nothing to draw.
         const unchanged = drawnMs === 0;
-        const frameAt = unchanged ? askedAt : await nextFrame(frames);
-        await hook.whenIdle();
+        const frameAt = unchanged ? askedAt : await within('a frame drawn', nextFrame(frames));
+        await within('the turned body idle', hook.whenIdle());
         const shown = hook.readouts();
         const wrap = hook.skeletonWrapVertices();
         let wrapMotion = 0;
@@ -74,7 +95,7 @@ export async function benchDial(page, { notes, bodies = BODIES, candidates = CAN
       out.push({ baseBmi: base.bmi, prepareMs, buildMs: prepared.outcome.buildMs, turns });
     }
     return out;
-  }, { seed: DIAL_SEED, candidates, bodies, percents: PERCENTS });
+  }, { seed: DIAL_SEED, candidates, bodies, percents: PERCENTS, bmiRange });
   const turns = measured.flatMap((body) => body.turns.map((turn) => ({ ...turn, baseBmi: body.baseBmi })));
   const errors = turns.map((turn) => Math.abs(turn.measured - turn.percent));
   const beyondReach = turns.filter((turn) => turn.percent < turn.reach.min || turn.percent > turn.reach.max);
@@ -110,7 +131,7 @@ async function main() {
     await page.waitForFunction(() => window.__tailorme !== undefined, null, { timeout: 120_000 });
     await page.evaluate(() => window.__tailorme.whenBonesReady());
     const notes = [];
-    const figures = await benchDial(page, { notes, bodies: Number(option('bodies', BODIES)), candidates: Number(option('candidates', CANDIDATES)) });
+    const figures = await benchDial(page, { notes, sex, bodies: Number(option('bodies', BODIES)), candidates: Number(option('candidates', CANDIDATES)) });
     console.log(JSON.stringify({ sex, ...figures, notes }, null, 2));
   } finally {
     await close();

@@ -251,7 +251,7 @@ async function main() {
       + `${results.model_view_collision_2sigma_soft_wrap_outside} in ${results.model_view_collision_2sigma_soft_bodies_with_outside} bodies`);
 
     // The weight dial on bodies spread over the model's BMI range (scripts/bench-dial.mjs; --no-dial skips).
-    if (!args.includes('--no-dial')) Object.assign(results, await benchDial(page, { notes: results.notes,
+    if (!args.includes('--no-dial')) Object.assign(results, await benchDial(page, { notes: results.notes, sex,
       bodies: Number(option('dial-bodies', 50)) }));
 
     // The example scans fitted, edited and post-processed (scripts/bench-scan.mjs; --no-scan skips).

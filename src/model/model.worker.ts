@@ -502,9 +502,14 @@ async function runQueue(): Promise<void> {
       } else if (scanJobs.length > 0) {
         await scanJobs.shift()!(state);
       } else if (pendingBones !== null) {
-        const { requestId, resolveCollisions: withCollisions } = pendingBones;
+        const bones = pendingBones;
         pendingBones = null;
-        if (!(await warpBones(state, requestId, withCollisions))) post({ type: 'bonesSkipped', requestId });
+        if (!(await warpBones(state, bones.requestId, bones.resolveCollisions))) {
+          // A weight dial value asked meanwhile goes first; these bones follow it unless a decode
+          // replaces the body (then its own bones are asked for).
+          if (pendingWeight && !pendingDecode && loaded === state) pendingBones ??= bones;
+          else post({ type: 'bonesSkipped', requestId: bones.requestId });
+        }
       }
       await yieldToMessages();
     }

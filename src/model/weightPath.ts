@@ -221,7 +221,6 @@ export class WeightPath {
       let s = 0;
       for (let step = 1; step <= MAX_TABLE_STEPS; step++) {
         const t = side * step;
-        if (!path.withinLimits(t, s)) break;
         const point = await path.pointAt(t, s);
         evaluations += point.evaluations;
         let shown = point.percent;
@@ -230,9 +229,11 @@ export class WeightPath {
           evaluations++;
           shown = 100 * (size.volumeM3 / size.heightM ** 2 / shownBmi - 1);
         }
+        const previous = path.table[path.table.length - 1];
         path.table.push({ t, s: point.s, percent: point.percent, shown });
         s = point.s;
-        if (side * shown > PATH_REACH_PCT) break;
+        // Far enough; or the latents' limits (codeAt clamps at ±6 σ) have stopped the body changing.
+        if (side * shown > PATH_REACH_PCT || Math.abs(point.percent - previous.percent) < 0.05) break;
       }
     }
     path.table.sort((a, b) => a.t - b.t);
@@ -332,15 +333,6 @@ export class WeightPath {
       code[i] = this.direction[i] === 0 && this.statureStep[i] === 0 ? this.base[i] : Math.min(this.high[i], Math.max(this.low[i], value));
     }
     return code;
-  }
-
-  private withinLimits(t: number, s: number): boolean {
-    for (let i = 0; i < this.base.length; i++) {
-      if (this.direction[i] === 0 && this.statureStep[i] === 0) continue;
-      const value = this.base[i] + t * this.direction[i] + s * this.statureStep[i];
-      if (value < this.low[i] || value > this.high[i]) return false;
-    }
-    return true;
   }
 
   /** The body at t, its stature brought back to the base's along e (1 mm of e per mm off). */

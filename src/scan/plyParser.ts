@@ -3,28 +3,9 @@
  * lists of the `face` element (kept only to be checked against the template's, see
  * scanFaces.ts) and skips everything else (other properties, elements before or after). */
 import { parseCoordinate } from './objParser';
+import { cornerList, INTEGER_TYPES, parsePlyHeader, TYPE_BYTES, vertexColumns, type PlyHeader } from './plyHeader';
 import { ScanError } from './scanError';
 import { ScanFaces } from './scanFaces';
-
-type Encoding = 'ascii' | 'binary_little_endian' | 'binary_big_endian';
-
-interface Property {
-  name: string;
-  type: string;
-  /** Set for `property list <countType> <type> name`. */
-  countType?: string;
-}
-
-interface Element {
-  name: string;
-  count: number;
-  properties: Property[];
-}
-
-const TYPE_BYTES: Record<string, number> = {
-  char: 1, uchar: 1, int8: 1, uint8: 1, short: 2, ushort: 2, int16: 2, uint16: 2,
-  int: 4, uint: 4, int32: 4, uint32: 4, float: 4, float32: 4, double: 8, float64: 8,
-};
 
 function readScalar(view: DataView, offset: number, type: string, little: boolean): number {
   switch (type) {
@@ -39,66 +20,6 @@ function readScalar(view: DataView, offset: number, type: string, little: boolea
   }
 }
 
-interface Header {
-  encoding: Encoding;
-  elements: Element[];
-  /** Byte offset of the first data byte after `end_header\n`. */
-  dataOffset: number;
-}
-
-function parseHeader(bytes: Uint8Array): Header {
-  const limit = Math.min(bytes.length, 64 * 1024);
-  const head = new TextDecoder('latin1').decode(bytes.subarray(0, limit));
-  const marker = head.search(/end_header\r?\n/);
-  if (marker < 0) throw new ScanError('truncated', 'PLY header has no end_header line (file truncated or not a PLY)');
-  const dataOffset = marker + head.slice(marker).indexOf('\n') + 1;
-  const lines = head.slice(0, marker).split(/\r?\n/).map((l) => l.trim()).filter((l) => l.length > 0);
-  if (lines[0] !== 'ply') throw new ScanError('unknown-format', 'not a PLY file: the first line must be "ply"');
-  let encoding: Encoding | null = null;
-  const elements: Element[] = [];
-  for (const line of lines.slice(1)) {
-    const fields = line.split(/\s+/);
-    if (fields[0] === 'format') {
-      if (fields[1] !== 'ascii' && fields[1] !== 'binary_little_endian' && fields[1] !== 'binary_big_endian') {
-        throw new ScanError('malformed', `PLY format "${fields[1]}" is not ascii, binary_little_endian or binary_big_endian`);
-      }
-      encoding = fields[1];
-    } else if (fields[0] === 'element') {
-      const count = Number(fields[2]);
-      if (!Number.isInteger(count) || count < 0) throw new ScanError('malformed', `PLY element "${fields[1]}" has a bad count "${fields[2]}"`);
-      elements.push({ name: fields[1], count, properties: [] });
-    } else if (fields[0] === 'property') {
-      const element = elements[elements.length - 1];
-      if (!element) throw new ScanError('malformed', 'PLY property before any element');
-      const property: Property = fields[1] === 'list'
-        ? { countType: fields[2], type: fields[3], name: fields[4] }
-        : { type: fields[1], name: fields[2] };
-      for (const type of [property.type, property.countType]) {
-        if (type !== undefined && !(type in TYPE_BYTES)) throw new ScanError('malformed', `PLY property type "${type}" is unknown`);
-      }
-      element.properties.push(property);
-    }
-  }
-  if (!encoding) throw new ScanError('malformed', 'PLY header has no format line');
-  return { encoding, elements, dataOffset };
-}
-
-function vertexColumns(element: Element): [number, number, number] {
-  const index = (name: string): number => {
-    const i = element.properties.findIndex((p) => p.name === name && p.countType === undefined);
-    if (i < 0) throw new ScanError('malformed', `PLY vertex element has no "${name}" property`);
-    return i;
-  };
-  return [index('x'), index('y'), index('z')];
-}
-
-/** The face element's corner list: `vertex_indices` (or `vertex_index`), else its first list. */
-function cornerList(element: Element): number {
-  const named = element.properties.findIndex((p) => p.countType !== undefined && (p.name === 'vertex_indices' || p.name === 'vertex_index'));
-  return named >= 0 ? named : element.properties.findIndex((p) => p.countType !== undefined);
-}
-
-const INTEGER_TYPES = new Set(['char', 'uchar', 'int8', 'uint8', 'short', 'ushort', 'int16', 'uint16', 'int', 'uint', 'int32', 'uint32']);
 
 export interface PlyContents {
   positions: Float32Array;
@@ -147,7 +68,7 @@ class Reading {
 }
 
 /** Reads every element, so a file cut anywhere (even in the faces) is reported as truncated. */
-function parseAscii(bytes: Uint8Array, header: Header): PlyContents {
+function parseAscii(bytes: Uint8Array, header: PlyHeader): PlyContents {
   const text = new TextDecoder('latin1').decode(bytes.subarray(header.dataOffset));
   const tokens = text.split(/\s+/).filter((t) => t.length > 0);
   let at = 0;
@@ -170,7 +91,7 @@ function parseAscii(bytes: Uint8Array, header: Header): PlyContents {
       const row = new Float64Array(element.properties.length);
       for (let v = 0; v < element.count; v++) {
         element.properties.forEach((p, k) => {
-          if (p.countType !== undefined) {
+          if (p.countType !== null) {
             const n = next();
             for (let j = 0; j < n; j++) next();
           } else row[k] = next();
@@ -191,7 +112,7 @@ function parseAscii(bytes: Uint8Array, header: Header): PlyContents {
           if (r === 0 && reading.positions && e === reading.vertexElement + 1 && moreVertices(rowStart)) throw reading.tooFewVertices();
           throw new ScanError('malformed', `PLY ${element.name} ${r + 1}: "${tokens[at - 1]?.slice(0, 30)}" is not a whole number`);
         };
-        if (p.countType !== undefined) {
+        if (p.countType !== null) {
           const n = whole(next());
           for (let j = 0; j < n; j++) {
             const value = next();
@@ -210,7 +131,7 @@ function parseAscii(bytes: Uint8Array, header: Header): PlyContents {
   return { positions: reading.positions, faces: reading.faces() };
 }
 
-function parseBinary(bytes: Uint8Array, header: Header): PlyContents {
+function parseBinary(bytes: Uint8Array, header: PlyHeader): PlyContents {
   const little = header.encoding === 'binary_little_endian';
   const view = new DataView(bytes.buffer, bytes.byteOffset, bytes.byteLength);
   let offset = header.dataOffset;
@@ -222,7 +143,7 @@ function parseBinary(bytes: Uint8Array, header: Header): PlyContents {
   /** Whether the bytes at `from` read as one more row of the vertex element. */
   const moreVertices = (from: number): boolean => {
     const element = header.elements[reading.vertexElement];
-    if (element.properties.some((p) => p.countType !== undefined) || from + vertexRowBytes > bytes.byteLength) return false;
+    if (element.properties.some((p) => p.countType !== null) || from + vertexRowBytes > bytes.byteLength) return false;
     const columns = vertexColumns(element);
     const xyz = [0, 0, 0];
     let o = from;
@@ -242,7 +163,7 @@ function parseBinary(bytes: Uint8Array, header: Header): PlyContents {
     for (let v = 0; v < element.count; v++) {
       for (let k = 0; k < element.properties.length; k++) {
         const p = element.properties[k];
-        if (p.countType !== undefined) {
+        if (p.countType !== null) {
           need(TYPE_BYTES[p.countType]);
           const n = readScalar(view, offset, p.countType, little);
           offset += TYPE_BYTES[p.countType];
@@ -280,7 +201,7 @@ function parseBinary(bytes: Uint8Array, header: Header): PlyContents {
 }
 
 export function parsePly(bytes: Uint8Array): PlyContents {
-  const header = parseHeader(bytes);
+  const header = parsePlyHeader(bytes);
   return header.encoding === 'ascii' ? parseAscii(bytes, header) : parseBinary(bytes, header);
 }
 

@@ -74,7 +74,10 @@ export class WeightDial {
     this.asked = asked;
     const answer = await this.hub.model.weight(base.code, asked);
     if (!answer.ok) throw new Error(`the weight dial could not find that body: ${answer.failure}`);
-    const code = Array.from(answer.solution.code);
+    // The worker's codes are float32: the base body itself stays the code it was (0 %, or a
+    // body the model cannot change that way), so the dial never moves it by a rounding.
+    const solved = Array.from(answer.solution.code);
+    const code = solved.every((value, i) => Math.abs(value - base.code[i]) < 1e-6) ? base.code.slice() : solved;
     const outcome: WeightDialOutcome = { askedPercent: answer.solution.askedPercent, reachedPercent: answer.solution.reachedPercent, code,
       statureChangeMm: answer.solution.statureChangeMm, reach: answer.reach, workerMs: answer.ms, buildMs: answer.buildMs };
     // A newer base (another edit, another model) meanwhile makes this answer stale.

@@ -5,36 +5,11 @@
  * a header whose counts do not match the data is caught: too few rows is a truncated file,
  * leftover data is a header that lists too little. */
 import { parseCoordinate } from '../objParser';
+import { cornerList, parsePlyHeader, TYPE_BYTES, vertexColumns, type Element, type PlyHeader } from '../plyHeader';
 import { ScanError } from '../scanError';
 import { GrowableUint32, throttledProgress } from './growable';
 import { checkRawScan, checkVertexCount } from './rawChecks';
 import { formatCount, type RawScan, type ReadProgress } from './rawScan';
-
-type Encoding = 'ascii' | 'binary_little_endian' | 'binary_big_endian';
-
-interface Property {
-  name: string;
-  type: string;
-  countType: string | null;
-}
-
-interface Element {
-  name: string;
-  count: number;
-  properties: Property[];
-}
-
-interface Header {
-  encoding: Encoding;
-  elements: Element[];
-  dataOffset: number;
-}
-
-const TYPE_BYTES: Record<string, number> = {
-  char: 1, uchar: 1, int8: 1, uint8: 1, short: 2, ushort: 2, int16: 2, uint16: 2,
-  int: 4, uint: 4, int32: 4, uint32: 4, float: 4, float32: 4, double: 8, float64: 8,
-};
-const INTEGER_TYPES = new Set(['char', 'uchar', 'int8', 'uint8', 'short', 'ushort', 'int16', 'uint16', 'int', 'uint', 'int32', 'uint32']);
 
 type Reader = (view: DataView, offset: number, little: boolean) => number;
 const READERS: Record<string, Reader> = {
@@ -47,61 +22,6 @@ const READERS: Record<string, Reader> = {
   float: (v, o, l) => v.getFloat32(o, l), float32: (v, o, l) => v.getFloat32(o, l),
   double: (v, o, l) => v.getFloat64(o, l), float64: (v, o, l) => v.getFloat64(o, l),
 };
-
-function parseHeader(bytes: Uint8Array): Header {
-  const head = new TextDecoder('latin1').decode(bytes.subarray(0, Math.min(bytes.length, 64 * 1024)));
-  const marker = head.search(/end_header[ \t]*\r?\n/);
-  if (marker < 0) throw new ScanError('truncated', 'PLY header has no end_header line (file truncated or not a PLY)');
-  const dataOffset = marker + head.slice(marker).indexOf('\n') + 1;
-  const lines = head.slice(0, marker).split(/\r?\n/).map((l) => l.trim()).filter((l) => l.length > 0);
-  if (lines[0] !== 'ply') throw new ScanError('unknown-format', 'not a PLY file: the first line must be "ply"');
-  let encoding: Encoding | null = null;
-  const elements: Element[] = [];
-  for (const line of lines.slice(1)) {
-    const fields = line.split(/\s+/);
-    if (fields[0] === 'format') {
-      if (fields[1] !== 'ascii' && fields[1] !== 'binary_little_endian' && fields[1] !== 'binary_big_endian') {
-        throw new ScanError('malformed', `PLY format "${fields[1]}" is not ascii, binary_little_endian or binary_big_endian`);
-      }
-      encoding = fields[1];
-    } else if (fields[0] === 'element') {
-      const count = Number(fields[2]);
-      if (!Number.isInteger(count) || count < 0) throw new ScanError('malformed', `PLY element "${fields[1]}" has a bad count "${fields[2]}"`);
-      elements.push({ name: fields[1], count, properties: [] });
-    } else if (fields[0] === 'property') {
-      const element = elements[elements.length - 1];
-      if (!element) throw new ScanError('malformed', 'PLY property before any element');
-      const property: Property = fields[1] === 'list'
-        ? { countType: fields[2], type: fields[3], name: fields[4] }
-        : { countType: null, type: fields[1], name: fields[2] };
-      for (const type of [property.type, property.countType]) {
-        if (type !== null && !(type in TYPE_BYTES)) throw new ScanError('malformed', `PLY property type "${type}" is unknown`);
-      }
-      if (property.countType !== null && !INTEGER_TYPES.has(property.countType)) {
-        throw new ScanError('malformed', `PLY list "${property.name}" counts its entries as ${property.countType}, not as a whole number`);
-      }
-      element.properties.push(property);
-    }
-  }
-  if (!encoding) throw new ScanError('malformed', 'PLY header has no format line');
-  return { encoding, elements, dataOffset };
-}
-
-/** The columns of x, y, z in the vertex element. */
-function vertexColumns(element: Element): [number, number, number] {
-  const index = (name: string): number => {
-    const i = element.properties.findIndex((p) => p.name === name && p.countType === null);
-    if (i < 0) throw new ScanError('malformed', `PLY vertex element has no "${name}" property`);
-    return i;
-  };
-  return [index('x'), index('y'), index('z')];
-}
-
-/** The face element's corner list: `vertex_indices` (or `vertex_index`), else its first list. */
-function cornerList(element: Element): number {
-  const named = element.properties.findIndex((p) => p.countType !== null && (p.name === 'vertex_indices' || p.name === 'vertex_index'));
-  return named >= 0 ? named : element.properties.findIndex((p) => p.countType !== null);
-}
 
 /** Turns one polygon's corners into a fan of triangles. */
 class FaceCollector {
@@ -162,7 +82,7 @@ class Tokens {
   }
 }
 
-function readAscii(bytes: Uint8Array, header: Header, progress?: ReadProgress): { positions: Float32Array; faces: FaceCollector } {
+function readAscii(bytes: Uint8Array, header: PlyHeader, progress?: ReadProgress): { positions: Float32Array; faces: FaceCollector } {
   const text = new TextDecoder('latin1').decode(bytes.subarray(header.dataOffset));
   const tokens = new Tokens(text);
   const report = throttledProgress(progress, text.length);
@@ -205,7 +125,7 @@ function readAscii(bytes: Uint8Array, header: Header, progress?: ReadProgress): 
   return { positions, faces };
 }
 
-function readBinary(bytes: Uint8Array, header: Header, progress?: ReadProgress): { positions: Float32Array; faces: FaceCollector } {
+function readBinary(bytes: Uint8Array, header: PlyHeader, progress?: ReadProgress): { positions: Float32Array; faces: FaceCollector } {
   const little = header.encoding === 'binary_little_endian';
   const view = new DataView(bytes.buffer, bytes.byteOffset, bytes.byteLength);
   const report = throttledProgress(progress, bytes.byteLength);
@@ -274,7 +194,7 @@ const FORMATS = {
 } as const;
 
 export function readRawPly(bytes: Uint8Array, progress?: ReadProgress): RawScan {
-  const header = parseHeader(bytes);
+  const header = parsePlyHeader(bytes);
   const vertices = header.elements.find((e) => e.name === 'vertex');
   if (!vertices) throw new ScanError('malformed', 'PLY file has no vertex element');
   checkVertexCount('the PLY file', vertices.count);
