@@ -14,7 +14,7 @@
  *   software_render_* an edit to its frame drawn by software WebGL, in the participant's view and
  *                     the layered view (scripts/bench-render.mjs)
  * Options: --json PATH, --sex female|male, --decodes N (timed decodes, default 200),
- *          --only render (the software-render figures alone), --render-edits N (timed edits per view, default 30),
+ *          --only render | dial (that part alone, to --json), --render-edits N (timed edits per view, default 30),
  *          --no-dial, --dial-bodies N (default 50), --no-scan, --scan-samples N (random bodies, default 200), --scan-repeats N (fits per example, default 3),
  *          --no-build, --torch-weights PATH, --threads N (ORT threads, via ?threads=N; default: the app's). */
 import { execFileSync } from 'node:child_process';
@@ -33,7 +33,7 @@ const timedDecodes = Number(option('decodes', 200));
 const threadsQuery = option('threads', null) ? `?threads=${option('threads', null)}` : '';
 const only = option('only', null);
 const renderEdits = Number(option('render-edits', 30));
-if (only !== null && only !== 'render') throw new Error(`--only: "${only}" is not a part of the bench (render)`);
+if (only !== null && only !== 'render' && only !== 'dial') throw new Error(`--only: "${only}" is not a part of the bench (render, dial)`);
 
 /** The same decoder in torch: training/weights/<sex>.pt (committed with the bundle), else the
  * latest training checkpoint runs/<sex>/best.pt, else --torch-weights PATH. */
@@ -87,27 +87,35 @@ function printTable(results, targets) {
   }
 }
 
-/** `--only render`: one page load, then the software-render figures. */
-async function renderOnly() {
+/** `--only render` / `--only dial`: one page load, then that part's figures (written to --json
+ * like the whole bench's, with the versions, commit-free date and wall time). */
+async function partOnly() {
   const { browser, close } = await startBench({ build: !args.includes('--no-build') });
   const benchStarted = performance.now();
-  const results = { sex, machine: `${(await import('node:os')).cpus().length} cores`, date: new Date().toISOString(),
-    versions: benchVersions(browser), notes: [] };
+  const results = { sex, part: only, machine: `${(await import('node:os')).cpus().length} cores`, date: new Date().toISOString(),
+    versions: benchVersions(browser), seeds: only === 'dial' ? { weight_dial: DIAL_SEED } : {}, notes: [] };
+  let targets;
   try {
     const { page, info } = await coldStart(browser);
     results.ort_threads = info.threads;
-    Object.assign(results, await benchRender(page, { edits: renderEdits, notes: results.notes }));
+    if (only === 'render') {
+      Object.assign(results, await benchRender(page, { edits: renderEdits, notes: results.notes }));
+      const breakdown = Object.fromEntries(Object.keys(results).filter((k) => /^software_render_.*_(to_buffers|frame_turn|raster|frame_only)_ms_p50$/.test(k))
+        .map((k) => [k, ['', null]]));
+      targets = { ...renderTargets, ...breakdown };
+    } else {
+      Object.assign(results, await benchDial(page, { notes: results.notes, sex, bodies: Number(option('dial-bodies', 50)) }));
+      targets = dialTargets;
+    }
   } finally {
     await close();
   }
   results.wall_seconds = Math.round((performance.now() - benchStarted) / 1000);
-  const breakdown = Object.fromEntries(Object.keys(results).filter((k) => /^software_render_.*_(to_buffers|frame_turn|raster|frame_only)_ms_p50$/.test(k))
-    .map((k) => [k, ['', null]]));
-  printTable(results, { ...renderTargets, ...breakdown });
+  printTable(results, targets);
 }
 
 async function main() {
-  if (only === 'render') return renderOnly();
+  if (only !== null) return partOnly();
   const { browser, close } = await startBench({ build: !args.includes('--no-build') });
   const benchStarted = performance.now();
   const results = {

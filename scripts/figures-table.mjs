@@ -41,11 +41,11 @@ const ROWS = [
   ['Browser: bodies with wrap outside the skin after post-processing', 'bench',
     (r) => [r.protrusion_bodies, r.scan.random_samples.count + r.scan.example_bodies.count],
     (v) => `${v[0]} of ${v[1]}`, '1.30 % of 1,697 fits'],
-  ['Browser: software WebGL, edit to frame, participant / layered view (ms)', 'bench',
+  ['Browser: software WebGL, edit to frame, participant / layered view (ms)', 'render',
     (r) => [r.software_render_participant_ms_p50, r.software_render_layered_ms_p50], (v) => v.map((x) => x.toFixed(0)).join(' / ')],
-  ['Weight dial: BMI shown against BMI asked, mean / largest difference (% points)', 'bench',
+  ['Weight dial: BMI shown against BMI asked, mean / largest difference (% points)', 'dial',
     (r) => [r.bmi_dial_error_pct.mean, r.bmi_dial_error_pct.max], (v) => v.map((x) => x.toFixed(2)).join(' / ')],
-  ['Weight dial: to the new body in the buffers (ms)', 'bench', (r) => r.bmi_dial_ms_p50, fixed(0)],
+  ['Weight dial: to the new body in the buffers (ms)', 'dial', (r) => r.bmi_dial_ms_p50, fixed(0)],
   ['Bundle download, compressed (MB)', 'bench', (r) => r.bundle_bytes, megabytes],
 ];
 
@@ -53,6 +53,8 @@ const REPORT_FILES = {
   data: (sex) => `training/reports/data-report-${sex}.json`,
   model: (sex) => `training/reports/model-report-${sex}.json`,
   bench: (sex) => `reports/bench-${sex}.json`,
+  dial: (sex) => `reports/bench-dial-${sex}.json`,
+  render: (sex) => `reports/bench-render-${sex}.json`,
 };
 
 function readJson(root, file) {
