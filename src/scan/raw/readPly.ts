@@ -54,6 +54,15 @@ function wholeCorner(value: number, row: number): number {
   return value;
 }
 
+/** What is read of an element: the first vertex element's x, y, z columns into `out`, a face
+ * element's corner list (-1: none); everything else is read through and dropped. */
+function elementPlan(element: Element, positionsRead: boolean): { columns: [number, number, number] | null;
+  out: Float32Array | null; corners: number } {
+  const isVertex = element.name === 'vertex' && !positionsRead;
+  return { columns: isVertex ? vertexColumns(element) : null, out: isVertex ? new Float32Array(3 * element.count) : null,
+    corners: element.name === 'face' ? cornerList(element) : -1 };
+}
+
 /** Whitespace-separated tokens of the ASCII body, one at a time, without splitting the whole
  * text into an array (2M vertices would be tens of millions of strings). */
 class Tokens {
@@ -89,10 +98,7 @@ function readAscii(bytes: Uint8Array, header: PlyHeader, progress?: ReadProgress
   const faces = new FaceCollector();
   let positions: Float32Array | null = null;
   for (const element of header.elements) {
-    const isVertex: boolean = element.name === 'vertex' && positions === null;
-    const columns = isVertex ? vertexColumns(element) : null;
-    const out: Float32Array | null = isVertex ? new Float32Array(3 * element.count) : null;
-    const corners = element.name === 'face' ? cornerList(element) : -1;
+    const { columns, out, corners } = elementPlan(element, positions !== null);
     for (let r = 0; r < element.count; r++) {
       if ((r & 0x3fff) === 0) report(tokens.position);
       for (let k = 0; k < element.properties.length; k++) {
@@ -136,10 +142,7 @@ function readBinary(bytes: Uint8Array, header: PlyHeader, progress?: ReadProgres
     `${formatCount(row + 1)} (file truncated, or the header's counts are too large)`);
   let positions: Float32Array | null = null;
   for (const element of header.elements) {
-    const isVertex: boolean = element.name === 'vertex' && positions === null;
-    const columns = isVertex ? vertexColumns(element) : null;
-    const out: Float32Array | null = isVertex ? new Float32Array(3 * element.count) : null;
-    const corners = element.name === 'face' ? cornerList(element) : -1;
+    const { columns, out, corners } = elementPlan(element, positions !== null);
     const readers = element.properties.map((p) => READERS[p.type]);
     const countReaders = element.properties.map((p) => (p.countType === null ? null : READERS[p.countType]));
     const axisOf = element.properties.map((_, k) => (columns ? columns.indexOf(k) : -1));
