@@ -196,11 +196,16 @@ test('Next person forgets the person: the page equals a fresh load, and no stora
   await page.locator('#language').selectOption('de');
   await expect(page.locator('html')).toHaveAttribute('lang', 'de');
   await expect(page.locator('#next-person')).toHaveText('Nächste Person');
+  await expect.poll(() => new URL(page.url()).searchParams.get('lang')).toBe('de');
   await markOldPage(page);
   const loaded: string[] = [];
   page.on('framenavigated', (frame) => {
     if (frame === page.mainFrame()) loaded.push(frame.url());
   });
+  // The language switch rewrites the address within the document; wait out the link writer's
+  // delay, and let every navigation event the browser sent before now arrive, before counting.
+  await page.evaluate(() => new Promise((resolve) => setTimeout(resolve, 600)));
+  loaded.length = 0;
   await page.locator('#next-person').click();
   await dialog.getByRole('button', { name: 'Neu beginnen' }).click();
   await afterFreshLoad(page);
