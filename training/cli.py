@@ -174,6 +174,18 @@ def _bench(config: Any) -> object:
     return bench_decoder(config)
 
 
+def _fit_benchmark_base(_args: argparse.Namespace) -> Any:
+    from training.benchmark.fit_benchmark import FitBenchmarkConfig
+
+    return FitBenchmarkConfig()
+
+
+def _fit_benchmark(config: Any) -> object:
+    from training.benchmark.fit_benchmark import run_fit_benchmark
+
+    return run_fit_benchmark(config)
+
+
 def _build_base(_args: argparse.Namespace) -> Any:
     from training.pipeline.build import BuildConfig
 
@@ -259,6 +271,14 @@ COMMANDS = (
         Option("--weights", "weights", type=_path, help="default: training/weights/<sex>.pt"),
         Option("--threads", "threads", type=int),
     ), _bench_base, _bench),
+    Command("fit-benchmark", "fit the bundle, as the browser does, to scans of bodies unlike the training population", (
+        Option("--sex", "sex", choices=SEXES, required=True),
+        Option("--out", "out", type=_path, help="default: training/reports (the report and the page's sample scans)"),
+        Option("--bundle", "bundle", type=_path, help="default: public/models/<sex>"),
+        Option("--bodies", "bodies", type=int, help="bodies drawn (default 100)"),
+        Option("--seed", "seed", type=int, help="the shifted population's seed"),
+        Option("--page-sample", "page_sample", type=int, help="scans written for the page to fit (default 10)"),
+    ), _fit_benchmark_base, _fit_benchmark),
     Command("build", "train, evaluate and export both sexes (the committed bundle)", (
         Option("--resume", "resume", type=None, help="continue the trainings from runs/<sex>/last.pt"),
         Option("--steps", "steps", type=int),
