@@ -1,6 +1,18 @@
 /** The fitting loop of Section 6.1/6.5: Adam on the latent code against the skin L1 loss,
- * with the paper viewer's stopping rules. The loss and its gradient come from a callback (the
- * worker runs fit.onnx; tests pass a toy decoder), so the loop itself is pure and testable. */
+ * with the paper viewer's settings and stopping rules, and one addition: backtracking.
+ *
+ * Adam's first steps are sign-like: with bias-corrected moments the first update moves every
+ * latent by the full learning rate (0.075 σ in each of ~100 latents at once). From a start that
+ * is already close, as the skin encoder's is, that step overshoots, the loss rises more than
+ * 10 % above the start, and the paper's rule would end the fit there, at the start code. So a
+ * rise instead sends the fit back to the best code with a fresh Adam state and half the
+ * learning rate, and it steps again from there; only when even the shortest step
+ * (`maxStepHalvings` halvings) makes the loss worse does it stop. A Python mirror of this loop
+ * (training/) follows the same order of checks and the same counting, so that the browser's
+ * fit and the Python benchmark's agree.
+ *
+ * The loss and its gradient come from a callback (the worker runs fit.onnx; tests pass small
+ * pure objectives), so the loop itself is pure and testable. */
 import { adamStep, createAdamState, PAPER_ADAM, type AdamSettings } from './adam';
 
 export interface LossAndGradient {
@@ -16,13 +28,25 @@ export interface FitSettings {
   maxSteps: number;
   /** Stop when the loss improved by less than this fraction of the previous loss (0.15 %). */
   minRelativeImprovement: number;
-  /** Stop when the loss is this fraction above the best so far (10 %). */
+  /** A loss this fraction above the best so far (10 %) is a rise: the step was too long. */
   maxRelativeRise: number;
+  /** How often a rise may halve the learning rate and step again from the best code before
+   * the fit stops ('step-size'); 0 is the paper's loop, which stops at the first rise. */
+  maxStepHalvings: number;
 }
 
-export const PAPER_FIT: FitSettings = { adam: PAPER_ADAM, maxSteps: 100, minRelativeImprovement: 0.0015, maxRelativeRise: 0.1 };
+/** The paper viewer's loop: it stops for good at the first rise. */
+export const PAPER_FIT: FitSettings = { adam: PAPER_ADAM, maxSteps: 100, minRelativeImprovement: 0.0015, maxRelativeRise: 0.1,
+  maxStepHalvings: 0 };
 
-export type StopReason = 'converged' | 'diverged' | 'max-steps' | 'cancelled';
+/** The browser's loop: the paper's settings, and up to 6 halvings of the step where the loss
+ * rose (the shortest step then 0.075 / 64 ≈ 0.0012 σ per latent). */
+export const BROWSER_FIT: FitSettings = { ...PAPER_FIT, maxStepHalvings: 6 };
+
+/** Why a fit ended: the loss no longer fell ('converged'); even the shortest step made it worse
+ * ('step-size'); the evaluations ran out ('max-steps'); the loss at the start was not finite
+ * ('diverged'); or it was cancelled. */
+export type StopReason = 'converged' | 'step-size' | 'max-steps' | 'diverged' | 'cancelled';
 
 export interface FitProgress {
   step: number;
@@ -35,9 +59,12 @@ export interface FitResult {
   /** The code with the lowest loss seen (not necessarily the last). */
   code: Float32Array;
   loss: number;
+  /** Evaluations of the objective. */
   steps: number;
   stopReason: StopReason;
   losses: number[];
+  /** Halvings of the learning rate after a rise. */
+  stepHalvings: number;
 }
 
 export interface FitControl {
@@ -46,34 +73,51 @@ export interface FitControl {
   isCancelled?: () => boolean;
 }
 
-export async function fitCode(initial: Float32Array, objective: Objective, settings: FitSettings = PAPER_FIT,
+export async function fitCode(initial: Float32Array, objective: Objective, settings: FitSettings = BROWSER_FIT,
   control: FitControl = {}): Promise<FitResult> {
-  const code = initial.slice();
-  const state = createAdamState(code.length);
+  let code = initial.slice();
+  let state = createAdamState(code.length);
+  let learningRate = settings.adam.learningRate;
+  let halvings = 0;
   let best = initial.slice();
   let bestLoss = Infinity;
+  let bestGradient: Float64Array | null = null;
   let previous = Infinity;
   const losses: number[] = [];
   let stopReason: StopReason = 'max-steps';
-  for (let step = 0; step < settings.maxSteps; step++) {
+  for (let evaluation = 0; evaluation < settings.maxSteps; evaluation++) {
     if (control.isCancelled?.()) {
       stopReason = 'cancelled';
       break;
     }
     const { loss, gradient } = await objective(code);
     losses.push(loss);
-    if (!Number.isFinite(loss)) {
-      stopReason = 'diverged';
-      break;
-    }
-    if (loss < bestLoss) {
+    if (Number.isFinite(loss) && loss < bestLoss) {
       bestLoss = loss;
       best = code.slice();
+      bestGradient = Float64Array.from(gradient);
     }
-    control.onProgress?.({ step: step + 1, maxSteps: settings.maxSteps, loss, bestLoss });
-    if (loss > bestLoss * (1 + settings.maxRelativeRise)) {
-      stopReason = 'diverged';
-      break;
+    control.onProgress?.({ step: evaluation + 1, maxSteps: settings.maxSteps, loss, bestLoss });
+    const rose = !Number.isFinite(loss) || loss > bestLoss * (1 + settings.maxRelativeRise);
+    if (rose) {
+      // Not even the start had a finite loss: there is no best code to step back to.
+      if (bestGradient === null) {
+        stopReason = 'diverged';
+        break;
+      }
+      if (halvings === settings.maxStepHalvings) {
+        stopReason = 'step-size';
+        break;
+      }
+      // Back to the best code, a fresh Adam (its first step is sign-like again) at half the
+      // learning rate, and a shorter step from there with the best code's own gradient.
+      halvings++;
+      learningRate /= 2;
+      code = best.slice();
+      state = createAdamState(code.length);
+      previous = bestLoss;
+      adamStep(code, bestGradient, state, { ...settings.adam, learningRate });
+      continue;
     }
     const improvement = (previous - loss) / previous;
     if (improvement >= 0 && improvement < settings.minRelativeImprovement) {
@@ -81,7 +125,7 @@ export async function fitCode(initial: Float32Array, objective: Objective, setti
       break;
     }
     previous = loss;
-    if (step + 1 < settings.maxSteps) adamStep(code, gradient, state, settings.adam);
+    if (evaluation + 1 < settings.maxSteps) adamStep(code, gradient, state, { ...settings.adam, learningRate });
   }
-  return { code: best, loss: bestLoss, steps: losses.length, stopReason, losses };
+  return { code: best, loss: bestLoss, steps: losses.length, stopReason, losses, stepHalvings: halvings };
 }

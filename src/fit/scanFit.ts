@@ -1,6 +1,7 @@
 /** Fitting the model to a registered, aligned scan (Sections 6.1 and 6.5): the skin encoder
  * and the start steps give the start code (FitModel.start), Adam over fit.onnx's gradient
- * refines it with the paper's settings (fitLoop), and the fitted
+ * refines it with the paper's settings and a shorter step where the loss rose (fitLoop,
+ * BROWSER_FIT), and the fitted
  * code's decoding g(z̃) is kept as the reference of every later delta edit (Eq. 11).
  *
  * The scan arrives aligned to the mean skin (importScan), which puts a person only near the
@@ -9,11 +10,14 @@
  * skin error per millimeter of horizontal offset). So the fit re-places the scan: after each
  * fit the scan is moved rigidly onto the fitted skin (alignToSkin: Kabsch rotation, centroid
  * across, soles at the fitted soles' height) and fitted again, as long as that lowers the skin
- * error. Every step depends on the scan's shape only, never on where it was given, so the same
- * scan moved or turned fits to the same body. The example scans come in the model's own frame:
- * re-placed, they fit at 2.66, 2.19 and 2.05 mm, against 2.74, 2.18 and 2.12 mm fitted where
- * they come and 3.76, 2.70 and 2.10 mm fitted where the mean-skin alignment puts them. */
-import { fitCode, PAPER_FIT, type FitControl, type FitSettings, type StopReason } from './fitLoop';
+ * error. Every step depends on the scan's shape only, never on where it was given; but where the
+ * fit stops (the first step that lowers the loss by less than 0.15 %, often at a shortened step)
+ * follows the float rounding of the input: on female-a, a copy moved by 0.1 µm per coordinate
+ * ends 0.06 mm of skin error and 0.8 mm of g(z̃) away, so the same scan moved or turned fits to
+ * nearly, not exactly, the same body. The example scans come in the model's own frame:
+ * re-placed, they fit at 2.38, 2.04 and 1.84 mm, against 2.28, 2.06 and 1.96 mm fitted where
+ * they come and 2.92, 2.55 and 1.94 mm fitted where the mean-skin alignment puts them. */
+import { BROWSER_FIT, fitCode, type FitControl, type FitSettings, type StopReason } from './fitLoop';
 import type { FitModel } from './fitModel';
 import { LATENT_LIMIT_SIGMAS } from '../model/latentSpace';
 import { alignToSkin, composeRigid, IDENTITY_RIGID, type RigidTransform } from '../scan/rigidAlignment';
@@ -37,9 +41,9 @@ export interface PlacementSettings {
   rounds: number;
 }
 
-/** On the example scans the first round takes the skin error most of the way (by 0.04 to
- * 0.9 mm), the second by up to 0.15 mm more and the third by up to 0.02 mm; each costs about
- * one more fit. */
+/** On the example scans the first round takes the skin error most of the way (by 0.07 to
+ * 0.46 mm), the second by 0.01 to 0.06 mm more and the third by 0.01 to 0.05 mm; each costs
+ * about one more fit. */
 export const DEFAULT_PLACEMENT: PlacementSettings = { rounds: 3 };
 
 export interface ScanFit {
@@ -61,12 +65,15 @@ export interface ScanFit {
   maeMm: number;
   /** Adam steps of all fits together. */
   steps: number;
+  /** Halvings of the step where the loss rose, of all fits together. */
+  stepHalvings: number;
+  /** Why the kept fit ended. */
   stopReason: StopReason;
   ms: number;
 }
 
 export async function fitScan(model: FitModel, scanSkin: Float32Array, control: FitControl = {},
-  settings: FitSettings = PAPER_FIT, weights = new Float32Array(model.vertexCount).fill(1),
+  settings: FitSettings = BROWSER_FIT, weights = new Float32Array(model.vertexCount).fill(1),
   placement: PlacementSettings = DEFAULT_PLACEMENT): Promise<ScanFit> {
   const started = performance.now();
   const units = model.units;
@@ -93,6 +100,7 @@ export async function fitScan(model: FitModel, scanSkin: Float32Array, control: 
   const first = await fitAt(scanSkin, start.code);
   let best = { ...first, target: scanSkin, transform: IDENTITY_RIGID as RigidTransform };
   let steps = first.result.steps;
+  let stepHalvings = first.result.stepHalvings;
   let kept = 0;
   for (let round = 1; round <= placement.rounds; round++) {
     if (best.result.stopReason === 'cancelled' || control.isCancelled?.()) break;
@@ -107,6 +115,7 @@ export async function fitScan(model: FitModel, scanSkin: Float32Array, control: 
     ];
     const next = await fitAt(aligned, restartLoss < previousLoss ? restart.code : best.code);
     steps += next.result.steps;
+    stepHalvings += next.result.stepHalvings;
     if (!(next.result.loss < best.result.loss)) break;
     best = { ...next, target: aligned, transform: composeRigid(transform, best.transform) };
     kept = round;
@@ -115,6 +124,6 @@ export async function fitScan(model: FitModel, scanSkin: Float32Array, control: 
     startCode: start.code, code: best.code, decoded: best.decoded, scanSkin: best.target,
     placement: best.transform, placementRounds: kept, encoderMaeMm: 1000 * start.encoderLoss,
     startMaeMm: 1000 * (first.result.losses[0] ?? NaN), maeMm: 1000 * best.result.loss,
-    steps, stopReason: best.result.stopReason, ms: performance.now() - started,
+    steps, stepHalvings, stopReason: best.result.stopReason, ms: performance.now() - started,
   };
 }

@@ -177,7 +177,7 @@ export class ScanSession {
     const placement: FitPlacement = { rounds: fit.placementRounds, turnedDegrees: rotationDegrees(fit.placement.rotation),
       translationMm: [1000 * t[0], 1000 * t[1], 1000 * t[2]], rotation: Array.from(fit.placement.rotation) };
     return { person, fit: { code: fit.code, encoderMaeMm: fit.encoderMaeMm, startMaeMm: fit.startMaeMm, maeMm: fit.maeMm, fittedSkinToScanMm,
-      steps: fit.steps, stopReason: fit.stopReason, fitMs: fit.ms, placement } };
+      steps: fit.steps, stepHalvings: fit.stepHalvings, stopReason: fit.stopReason, fitMs: fit.ms, placement } };
   }
 
   /** The skin of the person edited to `decoded` (skin then wrap rows) and post-processed as

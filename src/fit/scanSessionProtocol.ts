@@ -30,6 +30,9 @@ export interface FitSummary {
   fittedSkinToScanMm: number;
   /** Adam steps of all the fit's rounds together. */
   steps: number;
+  /** Halvings of the step where the loss rose, summed over the placement rounds' fits. */
+  stepHalvings: number;
+  /** Why the kept round's fit ended. */
   stopReason: StopReason;
   fitMs: number;
   /** How the fit moved the scan it was given (aligned to the mean skin) onto the fitted skin. */

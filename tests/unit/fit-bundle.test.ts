@@ -6,7 +6,7 @@ import { decodeInt32, decodeUint8 } from '../../src/io/base64';
 import type { HeadStitchJson, ModelInfo, TopologyJson } from '../../src/model/bundleTypes';
 import type { OrtFitModel } from '../../src/fit/fitModel';
 import { fitScan } from '../../src/fit/scanFit';
-import { PAPER_FIT } from '../../src/fit/fitLoop';
+import { BROWSER_FIT } from '../../src/fit/fitLoop';
 import { applyDelta } from '../../src/fit/deltaEdit';
 import { parseHeadStitch } from '../../src/postprocess/headStitch';
 import { ALL_STEPS, postprocessLayers, REFERENCE_COLLISIONS } from '../../src/postprocess/postprocessLayers';
@@ -29,7 +29,7 @@ describe.skipIf(!present)('scan fit on the bundle', () => {
     const truth = Float32Array.from(info.latents.map((l, i) => info.mean_code[i] + 0.8 * l.sigma * Math.sin(3 * i + 1)));
     const target = (await model.decode(truth)).slice(0, n);
     const progress: number[] = [];
-    const fit = await fitScan(model, target, { onProgress: (p) => progress.push(p.loss) }, { ...PAPER_FIT, maxSteps: 12 });
+    const fit = await fitScan(model, target, { onProgress: (p) => progress.push(p.loss) }, { ...BROWSER_FIT, maxSteps: 12 });
     expect(fit.steps).toBeGreaterThan(0);
     // The bundle's start steps take the encoder's code closer to the body before Adam starts.
     expect(info.start_step?.steps).toBeGreaterThan(0);

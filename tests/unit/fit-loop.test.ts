@@ -1,7 +1,7 @@
 import { describe, expect, it } from 'vitest';
 import { adamStep, createAdamState, PAPER_ADAM } from '../../src/fit/adam';
 import { applyDelta, displacementMm, meanDistanceMm } from '../../src/fit/deltaEdit';
-import { fitCode, PAPER_FIT, type Objective } from '../../src/fit/fitLoop';
+import { BROWSER_FIT, fitCode, PAPER_FIT, type Objective } from '../../src/fit/fitLoop';
 
 /** A toy linear decoder g(z) = A z + b with a weighted-mean L1 skin loss, as fit.onnx computes
  * it: loss = mean_i w_i |g(z)_i − t_i|, gradient = Aᵀ (w ⊙ sign(g − t)) / n. */
@@ -49,7 +49,7 @@ describe('Adam', () => {
   });
 });
 
-describe('fitting a toy linear decoder with the paper settings', () => {
+describe('fitting a toy linear decoder with the browser settings', () => {
   const dim = 8;
   const { decode, objective } = linearDecoder(dim, 60);
   const truth = Float64Array.from({ length: dim }, (_, i) => 0.8 * Math.sin(i + 1));
@@ -57,31 +57,177 @@ describe('fitting a toy linear decoder with the paper settings', () => {
 
   it('lowers the loss a lot, keeps the best code, stops by its rules', async () => {
     const progress: number[] = [];
-    const result = await fitCode(new Float32Array(dim), objective(target), PAPER_FIT, { onProgress: (p) => progress.push(p.loss) });
+    const result = await fitCode(new Float32Array(dim), objective(target), BROWSER_FIT, { onProgress: (p) => progress.push(p.loss) });
     expect(result.steps).toBeLessThanOrEqual(100);
     expect(result.loss).toBeLessThan(0.2 * result.losses[0]);
     expect(result.loss).toBe(Math.min(...result.losses));
     expect(progress).toEqual(result.losses);
-    expect(['converged', 'diverged', 'max-steps']).toContain(result.stopReason);
+    expect(result.stepHalvings).toBeLessThanOrEqual(BROWSER_FIT.maxStepHalvings);
+    expect(['converged', 'step-size', 'max-steps']).toContain(result.stopReason);
+  });
+  it('ends at least as low as the paper\'s loop from the same start', async () => {
+    const paper = await fitCode(new Float32Array(dim), objective(target), PAPER_FIT);
+    const browser = await fitCode(new Float32Array(dim), objective(target), BROWSER_FIT);
+    expect(browser.loss).toBeLessThanOrEqual(paper.loss);
   });
   it('stops at once when cancelled and returns the initial code', async () => {
     const start = new Float32Array(dim).fill(0.1);
-    const result = await fitCode(start, objective(target), PAPER_FIT, { isCancelled: () => true });
+    const result = await fitCode(start, objective(target), BROWSER_FIT, { isCancelled: () => true });
     expect(result.stopReason).toBe('cancelled');
+    expect(result.steps).toBe(0);
     expect(Array.from(result.code)).toEqual(Array.from(start));
-  });
-  it('stops when the loss rises more than 10 % above the best', async () => {
-    let calls = 0;
-    const rising: Objective = async () => ({ loss: [1, 0.5, 0.56][Math.min(calls++, 2)], gradient: new Float64Array(dim) });
-    const result = await fitCode(new Float32Array(dim), rising);
-    expect(result.stopReason).toBe('diverged');
-    expect(result.loss).toBe(0.5);
-    expect(result.steps).toBe(3);
   });
   it('stops when the improvement drops below 0.15 %', async () => {
     let calls = 0;
-    const flat: Objective = async () => ({ loss: [1, 0.5, 0.4995][Math.min(calls++, 2)], gradient: new Float64Array(dim) });
-    expect((await fitCode(new Float32Array(dim), flat)).stopReason).toBe('converged');
+    const flat: Objective = async () => ({ loss: [1, 0.5, 0.4995][Math.min(calls++, 2)], gradient: new Float64Array(dim).fill(1) });
+    const result = await fitCode(new Float32Array(dim), flat);
+    expect(result.stopReason).toBe('converged');
+    expect(result.steps).toBe(3);
+    expect(result.stepHalvings).toBe(0);
+  });
+});
+
+/** f(z) = Σ (z_i − c_i)², its minimum at c. */
+const quadratic = (center: ArrayLike<number>): Objective => async (z) => ({
+  loss: Array.from(z).reduce((sum, v, i) => sum + (v - center[i]) ** 2, 0),
+  gradient: Array.from(z, (v, i) => 2 * (v - center[i])),
+});
+
+/** An objective that answers `losses` in turn (the last one from then on), with the gradient
+ * `gradientOf(evaluation)`, and records every code it was asked about. */
+function scripted(losses: number[], dim: number, gradientOf: (evaluation: number) => number[] = () => new Array<number>(dim).fill(1)) {
+  const codes: Float32Array[] = [];
+  const objective: Objective = async (code) => {
+    const evaluation = codes.length;
+    codes.push(code.slice());
+    return { loss: losses[Math.min(evaluation, losses.length - 1)], gradient: gradientOf(evaluation) };
+  };
+  return { objective, codes };
+}
+
+describe('the browser loop: a shorter step where the loss rose', () => {
+  const dim = 100;
+  // A close start: every latent 0.03 from the minimum, less than Adam's sign-like first step
+  // of 0.075 in each, which lands 0.045 past it (the loss more than doubles).
+  const start = Float32Array.from({ length: dim }, (_, i) => 0.03 * (i % 2 === 0 ? 1 : -1));
+  const center = new Float64Array(dim);
+
+  it('the paper\'s loop stops after its first step overshoots, at the start code', async () => {
+    const paper = await fitCode(start, quadratic(center), PAPER_FIT);
+    expect(paper.losses[1]).toBeGreaterThan(1.1 * paper.losses[0]);
+    expect(paper.stopReason).toBe('step-size');
+    expect(paper.steps).toBe(2);
+    expect(paper.stepHalvings).toBe(0);
+    expect(paper.loss).toBe(paper.losses[0]);
+    expect(Array.from(paper.code)).toEqual(Array.from(start));
+  });
+  it('backtracks, halves the step, and ends far below the start', async () => {
+    const browser = await fitCode(start, quadratic(center), BROWSER_FIT);
+    expect(browser.losses[1]).toBeGreaterThan(1.1 * browser.losses[0]);
+    expect(browser.stepHalvings).toBeGreaterThanOrEqual(1);
+    expect(browser.stepHalvings).toBeLessThanOrEqual(BROWSER_FIT.maxStepHalvings);
+    // The first shorter step (0.0375 per latent) lands 0.0075 from the minimum: the loss falls to 1/16.
+    expect(browser.losses[2]).toBeCloseTo(browser.losses[0] / 16, 6);
+    expect(browser.loss).toBeLessThan(0.1 * browser.losses[0]);
+    expect(browser.loss).toBe(Math.min(...browser.losses.filter(Number.isFinite)));
+    expect(browser.steps).toBe(browser.losses.length);
+  });
+  it('steps again from the best code with the best code\'s gradient and a fresh Adam at half the rate', async () => {
+    // Evaluation 0 at the start (best), 1 rises, 2 is the shorter step from the start, with the
+    // start's gradient (+1) and not evaluation 1's (−1): a first, sign-like step of lr / 2.
+    const { objective, codes } = scripted([1, 2, 0.5, 0.4], 4, (e) => new Array<number>(4).fill(e === 1 ? -1 : 1));
+    const initial = new Float32Array(4).fill(0.2);
+    const result = await fitCode(initial, objective, { ...BROWSER_FIT, maxSteps: 3 });
+    expect(codes[1][0]).toBeCloseTo(0.2 - 0.075, 5);
+    expect(codes[2][0]).toBeCloseTo(0.2 - 0.0375, 5);
+    expect(result.stepHalvings).toBe(1);
+    expect(result.loss).toBe(0.5);
+    expect(result.stopReason).toBe('max-steps');
+  });
+  it('measures the improvement after a backtrack against the best loss', async () => {
+    // 1 → 2 (a rise: back to 1) → 0.9995, 0.05 % below the best: converged.
+    const { objective } = scripted([1, 2, 0.9995, 0.5], dim);
+    const result = await fitCode(start, objective);
+    expect(result.stopReason).toBe('converged');
+    expect(result.steps).toBe(3);
+    expect(result.stepHalvings).toBe(1);
+    expect(result.loss).toBe(0.9995);
+  });
+  it('a rise of less than 10 % goes on at the same rate', async () => {
+    const { objective, codes } = scripted([1, 1.05, 0.9, 0.89999], 1);
+    const result = await fitCode(new Float32Array(1), objective, BROWSER_FIT);
+    expect(result.stepHalvings).toBe(0);
+    expect(result.stopReason).toBe('converged');
+    expect(result.steps).toBe(4);
+    expect(codes[2][0]).toBeCloseTo(-0.15, 5);
+  });
+  it('stops with \'step-size\' after exactly maxStepHalvings halvings when every step makes it worse', async () => {
+    // The start scores 1, every other code 2: one evaluation at the start, the full first step,
+    // then one shorter step per halving; the rise after the last halving ends the fit.
+    const initial = new Float32Array(dim).fill(0.5);
+    const codes: Float32Array[] = [];
+    const worse: Objective = async (code) => {
+      codes.push(code.slice());
+      return { loss: code.every((v, i) => v === initial[i]) ? 1 : 2, gradient: new Float64Array(dim).fill(1) };
+    };
+    const result = await fitCode(initial, worse, BROWSER_FIT);
+    expect(result.stopReason).toBe('step-size');
+    expect(result.stepHalvings).toBe(BROWSER_FIT.maxStepHalvings);
+    expect(result.steps).toBe(2 + BROWSER_FIT.maxStepHalvings);
+    expect(result.losses).toEqual([1, ...new Array<number>(1 + BROWSER_FIT.maxStepHalvings).fill(2)]);
+    expect(Array.from(result.code)).toEqual(Array.from(initial));
+    expect(result.loss).toBe(1);
+    // Each probe a step half as long as the one before, from the start code.
+    const lengths = codes.slice(1).map((code) => initial[0] - code[0]);
+    lengths.forEach((length, k) => expect(length).toBeCloseTo(0.075 / 2 ** k, 6));
+  });
+  it('a loss that is not finite at the start: \'diverged\', the initial code kept', async () => {
+    for (const bad of [NaN, Infinity]) {
+      const { objective } = scripted([bad, 0.1], dim);
+      const result = await fitCode(start, objective);
+      expect(result.stopReason).toBe('diverged');
+      expect(result.steps).toBe(1);
+      expect(result.stepHalvings).toBe(0);
+      expect(result.loss).toBe(Infinity);
+      expect(Array.from(result.code)).toEqual(Array.from(start));
+    }
+  });
+  it('a loss that is not finite later counts as a rise, not as divergence', async () => {
+    const { objective } = scripted([1, NaN, 0.5, 0.4999], dim);
+    const result = await fitCode(start, objective);
+    expect(result.stepHalvings).toBe(1);
+    expect(result.stopReason).toBe('converged');
+    expect(result.loss).toBe(0.4999);
+    expect(result.steps).toBe(4);
+  });
+  it('cancelled after some steps: the best code so far', async () => {
+    let evaluations = 0;
+    const objective = quadratic(center);
+    const counted: Objective = (code) => {
+      evaluations++;
+      return objective(code);
+    };
+    const far = new Float32Array(dim).fill(2);
+    const result = await fitCode(far, counted, BROWSER_FIT, { isCancelled: () => evaluations >= 5 });
+    expect(result.stopReason).toBe('cancelled');
+    expect(result.steps).toBe(5);
+    expect(result.loss).toBe(Math.min(...result.losses));
+    expect(result.loss).toBeLessThan(result.losses[0]);
+  });
+  it('stops at maxSteps evaluations, without a step after the last', async () => {
+    const codes: Float32Array[] = [];
+    const objective = quadratic(center);
+    const recorded: Objective = (code) => {
+      codes.push(code.slice());
+      return objective(code);
+    };
+    const far = new Float32Array(dim).fill(10);
+    const result = await fitCode(far, recorded, { ...BROWSER_FIT, maxSteps: 20 });
+    expect(result.stopReason).toBe('max-steps');
+    expect(result.steps).toBe(20);
+    expect(codes.length).toBe(20);
+    expect(result.loss).toBe(result.losses[19]);
+    expect(Array.from(result.code)).toEqual(Array.from(codes[19]));
   });
 });
 

@@ -14,8 +14,15 @@ const DISPLAYS: readonly (readonly [Display, string])[] = [
   ['edited', 'scan.displayEdited'], ['scan', 'scan.displayScan'], ['overlay', 'scan.displayOverlay'], ['heatmap', 'scan.displayHeatmap'],
 ];
 
-const STOP_REASONS: Record<FitSummary['stopReason'], string> = { converged: 'scan.stopConverged', diverged: 'scan.stopDiverged',
-  'max-steps': 'scan.stopMaxSteps', cancelled: 'scan.stopCancelled' };
+/** Why the fit ended, in words a clinician reads without knowing the optimizer. */
+const STOP_REASONS: Record<FitSummary['stopReason'], string> = { converged: 'scan.stopConverged', 'step-size': 'scan.stopStepSize',
+  'max-steps': 'scan.stopMaxSteps', diverged: 'scan.stopDiverged', cancelled: 'scan.stopCancelled' };
+
+/** How often the fit went back and took a shorter step where the error rose (nothing when never). */
+function shortenedSteps(halvings: number): string {
+  if (halvings <= 0) return '';
+  return halvings === 1 ? t('scan.shortenedOne') : t('scan.shortenedMany', { count: formatCount(halvings) });
+}
 
 /** Optional view support of the host: the original scan drawn over the body, and skin colours. */
 export interface ComparisonHost {
@@ -64,8 +71,10 @@ export class ScanFitView {
     this.result.hidden = false;
     this.result.textContent = t('scan.result', { mae: formatFixed(fit.maeMm, 2), start: formatFixed(fit.startMaeMm, 2),
       encoder: Number.isFinite(fit.encoderMaeMm) ? t('scan.resultEncoder', { mm: formatFixed(fit.encoderMaeMm, 2) }) : '',
-      steps: formatCount(fit.steps), reason: t(STOP_REASONS[fit.stopReason]), seconds: formatFixed(fit.fitMs / 1000, 1) });
+      steps: formatCount(fit.steps), reason: t(STOP_REASONS[fit.stopReason]), shortened: shortenedSteps(fit.stepHalvings),
+      seconds: formatFixed(fit.fitMs / 1000, 1) });
     this.result.dataset.maeMm = fit.maeMm.toFixed(3);
+    this.result.dataset.stopReason = fit.stopReason;
     this.quality.textContent = words.text;
     this.quality.dataset.level = words.level;
     this.quality.hidden = false;
