@@ -13,8 +13,12 @@
  *   psychometric_*    the study fit against simulated observers (scripts/bench-study.mjs, node)
  *   software_render_* an edit to its frame drawn by software WebGL, in the participant's view and
  *                     the layered view (scripts/bench-render.mjs)
+ *   fit_benchmark_*   the scan fit on the shifted sample of `python -m training fit-benchmark`
+ *                     (bodies unlike the training population, as a clinic delivers them), skin and
+ *                     skeleton errors and page vs python (scripts/bench-fit.mjs; skipped without it)
  * Options: --json PATH, --sex female|male, --decodes N (timed decodes, default 200),
- *          --only render | dial (that part alone, to --json), --render-edits N (timed edits per view, default 30),
+ *          --only render | dial | fit (that part alone, to --json; fit: reports/bench-fit-<sex>.json unless --json),
+ *          --render-edits N (timed edits per view, default 30), --no-fit, --fit-benchmark-dir DIR (default training/reports),
  *          --no-dial, --dial-bodies N (default 50), --no-scan, --scan-samples N (random bodies, default 200), --scan-repeats N (fits per example, default 3),
  *          --no-build, --torch-weights PATH, --threads N (ORT threads, via ?threads=N; default: the app's). */
 import { execFileSync } from 'node:child_process';
@@ -23,17 +27,19 @@ import { benchScan, SCAN_SEEDS, scanTargets } from './bench-scan.mjs';
 import { benchDial, DIAL_SEED, dialTargets } from './bench-dial.mjs';
 import { benchStudy, STUDY_SEED, studyTargets } from './bench-study.mjs';
 import { benchRender, renderTargets } from './bench-render.mjs';
+import { benchFit, DEFAULT_FIT_BENCHMARK_DIR, fitTargets } from './bench-fit.mjs';
 import { benchBase as base, benchVersions, commandOptions, median, memoryBytes, percentile, startBench } from './bench-page.mjs';
 
 const args = process.argv.slice(2);
 const option = commandOptions(args);
-const jsonPath = option('json', null);
+const only = option('only', null);
+const jsonPath = option('json', only === 'fit' ? `reports/bench-fit-${option('sex', 'female')}.json` : null);
 const sex = option('sex', 'female');
 const timedDecodes = Number(option('decodes', 200));
 const threadsQuery = option('threads', null) ? `?threads=${option('threads', null)}` : '';
-const only = option('only', null);
 const renderEdits = Number(option('render-edits', 30));
-if (only !== null && only !== 'render' && only !== 'dial') throw new Error(`--only: "${only}" is not a part of the bench (render, dial)`);
+if (only !== null && !['render', 'dial', 'fit'].includes(only)) throw new Error(`--only: "${only}" is not a part of the bench (render, dial, fit)`);
+const fitBenchmarkDir = option('fit-benchmark-dir', DEFAULT_FIT_BENCHMARK_DIR);
 
 /** The same decoder in torch: training/weights/<sex>.pt (committed with the bundle), else the
  * latest training checkpoint runs/<sex>/best.pt, else --torch-weights PATH. */
@@ -87,8 +93,9 @@ function printTable(results, targets) {
   }
 }
 
-/** `--only render` / `--only dial`: one page load, then that part's figures (written to --json
- * like the whole bench's, with the versions, commit-free date and wall time). */
+/** `--only render` / `--only dial` / `--only fit`: one page load, then that part's figures
+ * (written to --json like the whole bench's, with the versions, commit-free date and wall time;
+ * the fit benchmark's nothing when its sample is missing). */
 async function partOnly() {
   const { browser, close } = await startBench({ build: !args.includes('--no-build') });
   const benchStarted = performance.now();
@@ -103,9 +110,18 @@ async function partOnly() {
       const breakdown = Object.fromEntries(Object.keys(results).filter((k) => /^software_render_.*_(to_buffers|frame_turn|raster|frame_only)_ms_p50$/.test(k))
         .map((k) => [k, ['', null]]));
       targets = { ...renderTargets, ...breakdown };
-    } else {
+    } else if (only === 'dial') {
       Object.assign(results, await benchDial(page, { notes: results.notes, sex, bodies: Number(option('dial-bodies', 50)) }));
       targets = dialTargets;
+    } else {
+      const fit = await benchFit(page, { sex, notes: results.notes, dir: fitBenchmarkDir });
+      if (!fit) {
+        for (const note of results.notes) console.log(`note: ${note}`);
+        return;
+      }
+      results.seeds = { fit_benchmark_sample: fit.report.sample.seed };
+      Object.assign(results, fit.report);
+      targets = fitTargets;
     }
   } finally {
     await close();
@@ -265,6 +281,21 @@ async function main() {
     // The example scans fitted, edited and post-processed (scripts/bench-scan.mjs; --no-scan skips).
     if (!args.includes('--no-scan')) Object.assign(results, await benchScan(page, { sex, notes: results.notes,
       samples: Number(option('scan-samples', 200)), repeats: Number(option('scan-repeats', 3)) }));
+
+    // The fit on the shifted sample of the Python fit benchmark (scripts/bench-fit.mjs; --no-fit
+    // skips, and so does a missing sample, with a note naming the command that makes it).
+    // A sample it cannot read is said in a note, and the figures measured so far are kept.
+    if (!args.includes('--no-fit')) {
+      try {
+        const fit = await benchFit(page, { sex, notes: results.notes, dir: fitBenchmarkDir });
+        if (fit) {
+          results.seeds = { ...results.seeds, fit_benchmark_sample: fit.report.sample.seed };
+          Object.assign(results, fit.figures, { fit_benchmark: fit.report });
+        }
+      } catch (error) {
+        results.notes.push(`fit benchmark: not measured: ${error.message ?? error}`);
+      }
+    }
   } finally {
     await close();
   }
@@ -297,6 +328,7 @@ async function main() {
     model_view_collision_wrap_outside: ['', null],
     model_view_collision_2sigma_soft_wrap_outside: ['', null],
     ...scanTargets,
+    ...(results.fit_benchmark ? fitTargets : {}),
     ...dialTargets,
     ...studyTargets,
   };

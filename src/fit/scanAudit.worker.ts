@@ -1,7 +1,7 @@
 /** The bench's audit worker (started by the test hook only): its own decoder session and the
- * post-processing topology of one sex, to count the protrusions left after post-processing and
- * to time the push-out's two builds on the input of a person's edit, made again here with the
- * scan session's own functions. */
+ * post-processing topology of one sex, to count the protrusions left after post-processing, to
+ * time the push-out's two builds on the input of a person's edit, made again here with the
+ * scan session's own functions, and to decode a fitted code again (the fit benchmark's g(z̃)). */
 import { fetchManifest, VerifiedAssets } from '../model/assets';
 import { loadBodyAssets } from '../model/bodyAssets';
 import type { Sex } from '../model/bundleTypes';
@@ -126,6 +126,9 @@ scope.onmessage = (event: MessageEvent<ScanAuditRequest>) => {
       const counts = protrusions(ready.post, request.skin, request.wrap);
       post({ type: 'bodies', requestId: request.requestId, bodies: [{ outsideSkeleton: counts.skeleton, outsideAll: counts.all,
         deepestOutsideMm: counts.deepestMm, postprocessMs: 0, pushOut: null }] });
+    } else if (request.type === 'decode') {
+      const rows = await ready.decoder.decode(request.code, ready.both);
+      scope.postMessage({ type: 'decoded', requestId: request.requestId, rows } satisfies ScanAuditResponse, [rows.buffer]);
     } else post({ type: 'race', requestId: request.requestId, race: await racePushOut(ready, request.edit, request.repeats) });
   }).catch((error: unknown) => post({ type: 'error', requestId: request.requestId, message: error instanceof Error ? error.message : String(error) }));
 };

@@ -4,7 +4,7 @@ import type { Sex } from '../model/bundleTypes';
 import type { FixedLayer } from '../postprocess/postprocessLayers';
 import type { AuditedBody, PersonEdit, PushOutRace, ScanAuditRequest, ScanAuditResponse } from './scanAuditProtocol';
 
-type Answer = { bodies: AuditedBody[] } | { race: PushOutRace };
+type Answer = { bodies: AuditedBody[] } | { race: PushOutRace } | { rows: Float32Array };
 
 export class ScanAuditClient {
   private readonly worker = new Worker(new URL('./scanAudit.worker.ts', import.meta.url), { type: 'module', name: 'tailorme-scan-audit' });
@@ -30,6 +30,11 @@ export class ScanAuditClient {
   /** The push-out of `edit`, timed in both builds. */
   async race(sex: Sex, edit: PersonEdit, repeats: number): Promise<PushOutRace> {
     return ((await this.ask(sex, (requestId) => ({ type: 'race', requestId, edit, repeats }))) as { race: PushOutRace }).race;
+  }
+
+  /** g(`code`) of the model of `sex`: skin rows then wrap rows (2 × 3N, meters). */
+  async decode(sex: Sex, code: Float32Array): Promise<Float32Array> {
+    return ((await this.ask(sex, (requestId) => ({ type: 'decode', requestId, code }))) as { rows: Float32Array }).rows;
   }
 
   dispose(): void {
@@ -64,6 +69,7 @@ export class ScanAuditClient {
     this.waiters.delete(message.requestId!);
     if (message.type === 'error') waiter.reject(new Error(message.message));
     else if (message.type === 'bodies') waiter.resolve({ bodies: message.bodies });
+    else if (message.type === 'decoded') waiter.resolve({ rows: message.rows });
     else waiter.resolve({ race: message.race });
   }
 }

@@ -1,6 +1,7 @@
 /** Messages of the bench's audit worker (scanAudit.worker.ts), which the test hook starts for
  * `npm run bench` and nothing in the app's own flow does: protrusions left after post-processing,
- * and the push-out timed in its two builds. Not part of the model worker's protocol. */
+ * the push-out timed in its two builds, and a fitted code decoded again for the fit benchmark.
+ * Not part of the model worker's protocol. */
 import type { Sex } from '../model/bundleTypes';
 import type { FixedLayer, PostprocessSteps } from '../postprocess/postprocessLayers';
 import type { PushOutStats } from '../postprocess/pushOut';
@@ -44,9 +45,12 @@ export type ScanAuditRequest =
   /** Counts the protrusions of a person's post-processed layers. */
   | { type: 'person'; requestId: number; skin: Float32Array; wrap: Float32Array }
   /** Makes `edit` again and times its push-out in TypeScript and WebAssembly, `repeats` runs each. */
-  | { type: 'race'; requestId: number; edit: PersonEdit; repeats: number };
+  | { type: 'race'; requestId: number; edit: PersonEdit; repeats: number }
+  /** Decodes `code` with both decoder parts: skin rows then wrap rows, as the scan session's g(z). */
+  | { type: 'decode'; requestId: number; code: Float32Array };
 
 export type ScanAuditResponse =
   | { type: 'bodies'; requestId: number; bodies: AuditedBody[] }
   | { type: 'race'; requestId: number; race: PushOutRace }
+  | { type: 'decoded'; requestId: number; rows: Float32Array }
   | { type: 'error'; requestId: number | null; message: string };

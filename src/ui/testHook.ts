@@ -49,7 +49,7 @@ export interface TailorMeTestHook {
   results: ResultsTestHook;
 }
 
-/** What one example fit took, from the panel's own flow ("Try an example"). */
+/** What one fit took, from the panel's own flow ("Try an example", or a file chosen). */
 export interface ScanFitReport {
   file: string;
   /** File bytes in hand → parsed, validated, in meters and aligned (scan worker). */
@@ -63,6 +63,13 @@ export interface ScanFitReport {
 export interface ScanTestHook {
   /** Fits example `file` (public/examples) through the panel; rejects with the panel's message. */
   fitExample(file: string): Promise<ScanFitReport>;
+  /** Fits the scan file `name` of `bytes` through the panel, as a file chosen or dropped there;
+   * rejects with the panel's message. */
+  fitFile(name: string, bytes: ArrayBuffer): Promise<ScanFitReport>;
+  /** The last fit's geometry in the frame the model decodes in: g(z̃), skin rows then wrap rows
+   * (2 × 3N, meters; the fitted code decoded again in the bench's audit worker), and the scan as
+   * fitted (3N, meters). Rejects when nothing was fitted. */
+  fittedGeometry(): Promise<{ decoded: Float32Array; scanSkin: Float32Array }>;
   /** Post-processing of the person shown last: total and by step (worker ms). */
   lastPerson(): { postprocessMs: number; postprocessStepsMs: Record<string, number> } | null;
   /** Random codes of the current sex, seeded, as the Random button draws them: the latents of

@@ -332,18 +332,29 @@ export class ScanPanel {
     return fit;
   }
 
-  /** The test hook's view of the panel (window.__tailorme.scan): example fits through the same
-   * path as the button, and the worker's audit of post-processing. */
+  /** The test hook's view of the panel (window.__tailorme.scan): example fits and files through
+   * the same path as the button and the file chooser, and the worker's audit of post-processing. */
   testHook(): ScanTestHook {
+    const fitted = async (name: string, load: () => Promise<void>): Promise<ScanFitReport> => {
+      this.lastFitReport = null;
+      await load();
+      const report = this.lastFitReport as ScanFitReport | null; // set by loadFile's flow
+      if (!report || report.file !== name) throw new Error(this.errorLine.textContent || `${name} was not fitted`);
+      return report;
+    };
     return {
       fitExample: async (file) => {
         const example = this.examples.find((e) => e.file === file);
         if (!example) throw new Error(`no example ${file} (examples.json lists ${this.examples.map((e) => e.file).join(', ')})`);
-        this.lastFitReport = null;
-        await this.loadExample(example);
-        const report = this.lastFitReport as ScanFitReport | null; // set by loadExample's flow
-        if (!report || report.file !== file) throw new Error(this.errorLine.textContent || `${file} was not fitted`);
-        return report;
+        return fitted(file, () => this.loadExample(example));
+      },
+      fitFile: (name, bytes) => fitted(name, () => this.loadFile(name, () => Promise.resolve(bytes))),
+      fittedGeometry: async () => {
+        const scanSkin = this.lastPerson?.scanSkin;
+        if (!this.active || !this.fittedCode || !scanSkin) throw new Error('no fitted scan (fit one first)');
+        this.auditor ??= new ScanAuditClient(this.host.modelsUrl);
+        const decoded = await this.auditor.decode(this.host.sex(), this.fittedCode.slice());
+        return { decoded, scanSkin: scanSkin.slice() };
       },
       lastPerson: () => (this.lastPerson ? { postprocessMs: this.lastPerson.postprocessMs,
         postprocessStepsMs: { ...this.lastPerson.postprocessStepsMs } } : null),

@@ -1,0 +1,294 @@
+/** The page half of the shifted fit benchmark: the sample that `python -m training fit-benchmark
+ * --sex S --out DIR` writes (DIR/fit-benchmark-<sex>-sample/: scans of bodies unlike the training
+ * population as a clinic delivers them, in any units, turned, offset and noisy, each with its
+ * noise-free skin and its own skeleton wrap) fitted in the page, through the scan panel's own
+ * flow (window.__tailorme.scan.fitFile, src/ui/testHook.ts), and compared with the Python fit of
+ * the same bodies. Per body:
+ *   fit_skin_mae_mm      the panel's skin error, Eq. (10), of g(z̃) against the scan as fitted
+ *   fit_skeleton_mae_mm  Eq. (10) of the decoded wrap outside region E against the body's own
+ *                        wrap, both in the frame the model decodes in: the true skin is moved onto
+ *                        the scan as fitted by Kabsch (rotation and translation, no scale, vertex i
+ *                        onto vertex i) and the true wrap with it
+ * The report (reports/bench-fit-<sex>.json) holds {median, p90, max} of both over the sample,
+ * the steps and stop reasons, and per body the page's figures minus Python's, with their largest
+ * absolute value page_vs_python_max_abs_mm (target ≤ 0.5 mm: the two fits agree).
+ * Without the sample it says which command makes it and skips. */
+import { existsSync, readFileSync } from 'node:fs';
+import { fileURLToPath } from 'node:url';
+import { benchBase, benchVersions, commandOptions, median, percentile, startBench } from './bench-page.mjs';
+
+export const SAMPLE_FORMAT = 'tailorme-fit-benchmark-sample/1';
+export const DEFAULT_FIT_BENCHMARK_DIR = 'training/reports';
+/** Deadlines of the page's waits: one fit (the panel's import and all its placement rounds),
+ * and the rest (the model switched, the fitted code decoded again). */
+const FIT_DEADLINE_MS = 300_000;
+const WAIT_DEADLINE_MS = 120_000;
+
+export const fitTargets = {
+  fit_benchmark_skin_mae_mm: ['', null],
+  fit_benchmark_skeleton_mae_mm: ['', null],
+  fit_benchmark_steps: ['', null],
+  page_vs_python_max_abs_mm: ['≤ 0.5', (v) => v <= 0.5],
+};
+
+export const sampleDirectory = (dir, sex) => `${dir.replace(/\/+$/, '')}/fit-benchmark-${sex}-sample`;
+
+/** Little-endian float32 from base64 (the sample's arrays). */
+export function decodeFloat32(base64) {
+  const bytes = Buffer.from(base64, 'base64');
+  if (bytes.length % 4 !== 0) throw new Error(`${bytes.length} bytes are no whole number of float32 values`);
+  const out = new Float32Array(bytes.length / 4);
+  const view = new DataView(bytes.buffer, bytes.byteOffset, bytes.byteLength);
+  for (let i = 0; i < out.length; i++) out[i] = view.getFloat32(4 * i, true);
+  return out;
+}
+
+/** The sample's manifest, checked field by field; every refusal names the file and the field. */
+export function readSampleManifest(dir, sex) {
+  const path = `${dir}/manifest.json`;
+  let manifest;
+  try {
+    manifest = JSON.parse(readFileSync(path, 'utf8'));
+  } catch (error) {
+    throw new Error(`${path}: not readable as JSON (${error.message})`, { cause: error });
+  }
+  const fail = (what) => {
+    throw new Error(`${path}: ${what}`);
+  };
+  if (manifest?.format !== SAMPLE_FORMAT) fail(`format is ${JSON.stringify(manifest?.format)}, not "${SAMPLE_FORMAT}"`);
+  if (manifest.sex !== sex) fail(`the sample is of sex ${JSON.stringify(manifest.sex)}, the bench asked for ${sex}`);
+  if (!Array.isArray(manifest.bodies) || manifest.bodies.length === 0) fail('bodies is not a list of at least one body');
+  const outsideE = manifest.wrap_vertices_outside_e;
+  if (!Array.isArray(outsideE) || outsideE.length === 0 || !outsideE.every((v) => Number.isInteger(v) && v >= 0)) {
+    fail('wrap_vertices_outside_e is not a list of vertex indices');
+  }
+  const bodies = manifest.bodies.map((body, k) => {
+    const where = `bodies[${k}]${typeof body?.id === 'string' ? ` (${body.id})` : ''}`;
+    if (typeof body?.id !== 'string' || typeof body.file !== 'string') fail(`${where}: id and file must be strings`);
+    if (!existsSync(`${dir}/${body.file}`)) fail(`${where}: its scan ${body.file} is missing from ${dir}`);
+    let truthSkin, truthWrap;
+    try {
+      truthSkin = decodeFloat32(body.truth_skin_f32);
+      truthWrap = decodeFloat32(body.truth_wrap_f32);
+    } catch (error) {
+      fail(`${where}: truth_skin_f32 / truth_wrap_f32: ${error.message}`);
+    }
+    if (truthSkin.length === 0 || truthSkin.length % 3 !== 0 || truthWrap.length !== truthSkin.length) {
+      fail(`${where}: truth_skin_f32 has ${truthSkin.length} and truth_wrap_f32 ${truthWrap.length} values, not V × 3 each`);
+    }
+    if (!truthSkin.every(Number.isFinite) || !truthWrap.every(Number.isFinite)) fail(`${where}: a true coordinate is not finite`);
+    const vertexCount = truthSkin.length / 3;
+    const last = outsideE.reduce((a, b) => Math.max(a, b), 0);
+    if (last >= vertexCount) fail(`wrap_vertices_outside_e names vertex ${last}, the bodies have ${vertexCount}`);
+    const python = body.python ?? null;
+    if (python && !(Number.isFinite(python.fit_skin_mae_mm) && Number.isFinite(python.fit_skeleton_mae_mm))) {
+      fail(`${where}: python.fit_skin_mae_mm and python.fit_skeleton_mae_mm must be numbers`);
+    }
+    return { id: body.id, file: body.file, strata: body.strata ?? {}, python, truthSkin, truthWrap };
+  });
+  return { seed: manifest.seed ?? null, sex, wrapVerticesOutsideE: Int32Array.from(outsideE), bodies };
+}
+
+/** The largest eigenvalue's eigenvector of a symmetric 4 × 4 matrix (row-major), by Jacobi rotations. */
+function dominantEigenvector4(matrix) {
+  const a = Float64Array.from(matrix);
+  const v = Float64Array.from([1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1]);
+  for (let sweep = 0; sweep < 50; sweep++) {
+    let off = 0;
+    for (let p = 0; p < 4; p++) for (let q = p + 1; q < 4; q++) off += a[4 * p + q] ** 2;
+    if (off < 1e-30) break;
+    for (let p = 0; p < 4; p++) {
+      for (let q = p + 1; q < 4; q++) {
+        const apq = a[4 * p + q];
+        if (Math.abs(apq) < 1e-300) continue;
+        const theta = (a[4 * q + q] - a[4 * p + p]) / (2 * apq);
+        const t = Math.sign(theta || 1) / (Math.abs(theta) + Math.sqrt(theta * theta + 1));
+        const c = 1 / Math.sqrt(t * t + 1);
+        const s = t * c;
+        for (let k = 0; k < 4; k++) {
+          const akp = a[4 * k + p], akq = a[4 * k + q];
+          a[4 * k + p] = c * akp - s * akq;
+          a[4 * k + q] = s * akp + c * akq;
+        }
+        for (let k = 0; k < 4; k++) {
+          const apk = a[4 * p + k], aqk = a[4 * q + k];
+          a[4 * p + k] = c * apk - s * aqk;
+          a[4 * q + k] = s * apk + c * aqk;
+        }
+        for (let k = 0; k < 4; k++) {
+          const vkp = v[4 * k + p], vkq = v[4 * k + q];
+          v[4 * k + p] = c * vkp - s * vkq;
+          v[4 * k + q] = s * vkp + c * vkq;
+        }
+      }
+    }
+  }
+  let best = 0;
+  for (let i = 1; i < 4; i++) if (a[5 * i] > a[5 * best]) best = i;
+  return [v[best], v[4 + best], v[8 + best], v[12 + best]];
+}
+
+/** R, t (p ↦ R p + t; R row-major, a proper rotation, no scale) that best move `source` onto
+ * `target` vertex by vertex in the least-squares sense (Kabsch's problem, solved with Horn's
+ * unit quaternion, which never gives a reflection). */
+export function kabsch(source, target) {
+  const n = source.length / 3;
+  const cs = [0, 0, 0], ct = [0, 0, 0];
+  for (let i = 0; i < n; i++) for (let a = 0; a < 3; a++) {
+    cs[a] += source[3 * i + a] / n;
+    ct[a] += target[3 * i + a] / n;
+  }
+  const s = new Float64Array(9); // s[3a + b] = Σ (source_a − cs_a)(target_b − ct_b)
+  for (let i = 0; i < n; i++) for (let a = 0; a < 3; a++) for (let b = 0; b < 3; b++) {
+    s[3 * a + b] += (source[3 * i + a] - cs[a]) * (target[3 * i + b] - ct[b]);
+  }
+  const [xx, xy, xz, yx, yy, yz, zx, zy, zz] = s;
+  const [w, x, y, z] = dominantEigenvector4([
+    xx + yy + zz, yz - zy, zx - xz, xy - yx,
+    yz - zy, xx - yy - zz, xy + yx, zx + xz,
+    zx - xz, xy + yx, -xx + yy - zz, yz + zy,
+    xy - yx, zx + xz, yz + zy, -xx - yy + zz,
+  ]);
+  const rotation = [
+    w * w + x * x - y * y - z * z, 2 * (x * y - w * z), 2 * (x * z + w * y),
+    2 * (x * y + w * z), w * w - x * x + y * y - z * z, 2 * (y * z - w * x),
+    2 * (x * z - w * y), 2 * (y * z + w * x), w * w - x * x - y * y + z * z,
+  ];
+  const translation = [0, 1, 2].map((a) => ct[a] - (rotation[3 * a] * cs[0] + rotation[3 * a + 1] * cs[1] + rotation[3 * a + 2] * cs[2]));
+  return { rotation, translation };
+}
+
+export function applyRigid(points, { rotation: r, translation: t }) {
+  const out = new Float64Array(points.length);
+  for (let i = 0; i < points.length; i += 3) {
+    const [x, y, z] = [points[i], points[i + 1], points[i + 2]];
+    for (let a = 0; a < 3; a++) out[i + a] = r[3 * a] * x + r[3 * a + 1] * y + r[3 * a + 2] * z + t[a];
+  }
+  return out;
+}
+
+/** Eq. (10) of the skeleton: mean over `vertices` and x, y, z of |decoded wrap − true wrap| in
+ * mm, the true wrap moved as Kabsch moves the true skin onto the scan as fitted. `decoded`:
+ * g(z̃), skin rows then wrap rows. */
+export function skeletonErrorMm({ decoded, scanSkin, truthSkin, truthWrap, vertices }) {
+  const n = truthSkin.length;
+  if (scanSkin.length !== n || decoded.length !== 2 * n) {
+    throw new Error(`the fitted geometry has ${scanSkin.length / 3} scan and ${decoded.length / 6} decoded vertices, the sample ${n / 3}`);
+  }
+  const moved = applyRigid(truthWrap, kabsch(truthSkin, scanSkin));
+  let sum = 0;
+  for (const v of vertices) for (let a = 0; a < 3; a++) sum += Math.abs(decoded[n + 3 * v + a] - moved[3 * v + a]);
+  return (1000 * sum) / (3 * vertices.length);
+}
+
+const spread = (values) => ({ median: +median(values).toFixed(3), p90: +percentile(values, 90).toFixed(3), max: +Math.max(...values).toFixed(3) });
+
+/** Fits `scan` (bytes) in the page through the panel and returns its fit and geometry; every
+ * wait has a deadline, so a stuck step fails with its name instead of hanging the bench. */
+async function fitInPage(page, name, bytes) {
+  const answer = await page.evaluate(async ({ name, base64, fitMs, waitMs }) => {
+    const hook = window.__tailorme;
+    const within = (what, promise, ms) => Promise.race([promise,
+      new Promise((_, reject) => setTimeout(() => reject(new Error(`fit benchmark: ${what} took over ${ms / 1000} s`)), ms))]);
+    const bytes = Uint8Array.from(atob(base64), (c) => c.charCodeAt(0));
+    const report = await within(`the fit of ${name}`, hook.scan.fitFile(name, bytes.buffer), fitMs);
+    const geometry = await within(`the fitted geometry of ${name}`, hook.scan.fittedGeometry(), waitMs);
+    const toBase64 = (array) => {
+      const raw = new Uint8Array(array.buffer, array.byteOffset, array.byteLength);
+      let text = '';
+      for (let i = 0; i < raw.length; i += 0x8000) text += String.fromCharCode(...raw.subarray(i, i + 0x8000));
+      return btoa(text);
+    };
+    const { fit } = report;
+    return { maeMm: fit.maeMm, startMaeMm: fit.startMaeMm, steps: fit.steps, stepHalvings: fit.stepHalvings, stopReason: fit.stopReason,
+      fitMs: fit.fitMs, importMs: report.importMs, placementRounds: fit.placement.rounds,
+      decoded: toBase64(geometry.decoded), scanSkin: toBase64(geometry.scanSkin) };
+  }, { name, base64: Buffer.from(bytes).toString('base64'), fitMs: FIT_DEADLINE_MS, waitMs: WAIT_DEADLINE_MS });
+  const decodeLe = (text) => new Float32Array(Uint8Array.from(Buffer.from(text, 'base64')).buffer);
+  return { ...answer, decoded: decodeLe(answer.decoded), scanSkin: decodeLe(answer.scanSkin) };
+}
+
+async function showSex(page, sex) {
+  await page.evaluate(async ({ sex, ms }) => {
+    const hook = window.__tailorme;
+    const started = performance.now();
+    if (hook.state().sex !== sex) document.getElementById(`sex-${sex}`).click();
+    while (hook.state().sex !== sex || hook.info().sex !== sex) {
+      if (performance.now() - started > ms) throw new Error(`fit benchmark: the ${sex} model was not loaded after ${ms / 1000} s`);
+      await new Promise((resolve) => setTimeout(resolve, 100));
+    }
+    await hook.whenIdle();
+  }, { sex, ms: WAIT_DEADLINE_MS });
+}
+
+/** Runs the fit benchmark on an open bench page. Returns null (with a note) when the sample is
+ * missing; else the figures to merge into the bench's results and the whole report. */
+export async function benchFit(page, { sex, notes, dir = DEFAULT_FIT_BENCHMARK_DIR }) {
+  const sampleDir = sampleDirectory(dir, sex);
+  if (!existsSync(`${sampleDir}/manifest.json`)) {
+    notes.push(`fit benchmark: no sample at ${sampleDir}/manifest.json; make it with \`python -m training fit-benchmark --sex ${sex} --out ${dir}\` `
+      + '(or point --fit-benchmark-dir at its folder); skipped');
+    return null;
+  }
+  const started = performance.now();
+  const sample = readSampleManifest(sampleDir, sex);
+  await page.waitForFunction(() => !!window.__tailorme?.scan, null, { timeout: WAIT_DEADLINE_MS });
+  await showSex(page, sex);
+  const bodies = [];
+  for (const body of sample.bodies) {
+    const fitted = await fitInPage(page, body.file, readFileSync(`${sampleDir}/${body.file}`));
+    const skeletonMm = skeletonErrorMm({ decoded: fitted.decoded, scanSkin: fitted.scanSkin, truthSkin: body.truthSkin,
+      truthWrap: body.truthWrap, vertices: sample.wrapVerticesOutsideE });
+    const page_ = { fit_skin_mae_mm: +fitted.maeMm.toFixed(3), fit_skeleton_mae_mm: +skeletonMm.toFixed(3), steps: fitted.steps,
+      stop_reason: fitted.stopReason, step_halvings: fitted.stepHalvings, placement_rounds: fitted.placementRounds,
+      start_skin_mae_mm: +fitted.startMaeMm.toFixed(3), fit_ms: Math.round(fitted.fitMs), import_ms: Math.round(fitted.importMs) };
+    const python = body.python;
+    const difference = python ? { fit_skin_mae_mm: +(page_.fit_skin_mae_mm - python.fit_skin_mae_mm).toFixed(3),
+      fit_skeleton_mae_mm: +(page_.fit_skeleton_mae_mm - python.fit_skeleton_mae_mm).toFixed(3) } : null;
+    bodies.push({ id: body.id, file: body.file, strata: body.strata, page: page_, python, page_minus_python_mm: difference });
+    console.log(`fit benchmark ${body.id}: skin ${page_.fit_skin_mae_mm} mm, skeleton ${page_.fit_skeleton_mae_mm} mm, `
+      + `${page_.steps} steps (${page_.stop_reason}, ${page_.step_halvings} halvings)`
+      + (difference ? `; page − python ${difference.fit_skin_mae_mm} / ${difference.fit_skeleton_mae_mm} mm` : '; no python figures'));
+  }
+  const compared = bodies.filter((b) => b.page_minus_python_mm);
+  const reasons = {};
+  for (const b of bodies) reasons[b.page.stop_reason] = (reasons[b.page.stop_reason] ?? 0) + 1;
+  const figures = {
+    fit_benchmark_bodies: bodies.length,
+    fit_benchmark_skin_mae_mm: spread(bodies.map((b) => b.page.fit_skin_mae_mm)),
+    fit_benchmark_skeleton_mae_mm: spread(bodies.map((b) => b.page.fit_skeleton_mae_mm)),
+    fit_benchmark_steps: spread(bodies.map((b) => b.page.steps)),
+    fit_benchmark_stop_reasons: reasons,
+    page_vs_python_max_abs_mm: compared.length ? +Math.max(...compared.flatMap((b) => [Math.abs(b.page_minus_python_mm.fit_skin_mae_mm),
+      Math.abs(b.page_minus_python_mm.fit_skeleton_mae_mm)])).toFixed(3) : null,
+  };
+  const seconds = Math.round((performance.now() - started) / 1000);
+  notes.push(`fit benchmark: ${bodies.length} bodies of ${sampleDir} (seed ${sample.seed}) fitted through the scan panel; skin error median `
+    + `${figures.fit_benchmark_skin_mae_mm.median} mm, skeleton wrap outside E median ${figures.fit_benchmark_skeleton_mae_mm.median} mm `
+    + `(true wrap moved by Kabsch of the true skin onto the scan as fitted); page vs python largest |difference| `
+    + `${figures.page_vs_python_max_abs_mm ?? 'n/a'} mm over ${compared.length} bodies; ${seconds} s`);
+  const report = { sample: { dir: sampleDir, format: SAMPLE_FORMAT, seed: sample.seed, bodies: bodies.length,
+    wrap_vertices_outside_e: sample.wrapVerticesOutsideE.length }, ...figures, bodies, fit_benchmark_seconds: seconds };
+  return { figures, report };
+}
+
+/** `node scripts/bench-fit.mjs [--sex S] [--fit-benchmark-dir DIR] [--json PATH] [--no-build]`:
+ * the fit benchmark alone (`npm run bench -- --only fit` does the same inside the bench). */
+async function main() {
+  const option = commandOptions();
+  const sex = option('sex', 'female');
+  const { browser, close } = await startBench({ build: !process.argv.includes('--no-build') });
+  try {
+    const page = await browser.newPage();
+    await page.goto(`${benchBase}#sex=${sex}`);
+    await page.waitForFunction(() => window.__tailorme !== undefined, null, { timeout: WAIT_DEADLINE_MS });
+    await page.evaluate(() => window.__tailorme.whenBonesReady());
+    const notes = [];
+    const result = await benchFit(page, { sex, notes, dir: option('fit-benchmark-dir', DEFAULT_FIT_BENCHMARK_DIR) });
+    console.log(JSON.stringify({ sex, versions: benchVersions(browser), ...(result?.report ?? {}), notes }, null, 2));
+  } finally {
+    await close();
+  }
+}
+
+if (process.argv[1] && fileURLToPath(import.meta.url) === process.argv[1]) await main();
