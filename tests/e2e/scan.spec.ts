@@ -26,6 +26,16 @@ test('fit an example scan, lower the waist by 5 cm, export', async ({ page }) =>
   console.log(`example fit: skin MAE ${mae.toFixed(2)} mm; ${await panel.locator('.scan-result').textContent()}`);
   expect(mae).toBeGreaterThan(0);
   expect(mae).toBeLessThan(20);
+  // Why the fit stopped, in plain words, and how often it shortened its steps where the error rose.
+  const result = panel.locator('.scan-result');
+  const reason = await result.getAttribute('data-stop-reason');
+  const halvings = Number(await result.getAttribute('data-step-halvings'));
+  const words: Record<string, string> = { converged: 'stopped when the error no longer fell', 'max-steps': 'stopped at the step limit',
+    'step-size': 'stopped: even the shortest step made the error worse' };
+  expect(Object.keys(words)).toContain(reason);
+  await expect(result).toContainText(`steps, ${words[reason!]}`);
+  if (halvings === 0) await expect(result).not.toContainText('shortened');
+  else await expect(result).toContainText(halvings === 1 ? 'steps shortened once where the error rose' : `steps shortened ${halvings} times where the error rose`);
   await idle(page);
   await panel.getByLabel('Displacement heatmap').check();
   await expect(panel.locator('.scan-compare canvas')).toBeVisible();

@@ -75,6 +75,7 @@ export class ScanFitView {
       seconds: formatFixed(fit.fitMs / 1000, 1) });
     this.result.dataset.maeMm = fit.maeMm.toFixed(3);
     this.result.dataset.stopReason = fit.stopReason;
+    this.result.dataset.stepHalvings = String(fit.stepHalvings);
     this.quality.textContent = words.text;
     this.quality.dataset.level = words.level;
     this.quality.hidden = false;
