@@ -7,7 +7,15 @@
  * 10 % above the start, and the paper's rule would end the fit there, at the start code. So a
  * rise instead sends the fit back to the best code with a fresh Adam state and half the
  * learning rate, and it steps again from there; only when even the shortest step
- * (`maxStepHalvings` halvings) makes the loss worse does it stop. A Python mirror of this loop
+ * (`maxStepHalvings` halvings) makes the loss worse does it stop.
+ *
+ * And the step falls: the update after evaluation e is taken at lr × (1 − (e + 1) / maxSteps),
+ * zero by the last. Adam's normalized steps keep their length wherever the gradient is small,
+ * so a fit at a constant rate wanders along the latents that hardly change the skin and ends
+ * wherever its stopping rule catches it: the same scan moved by a rounding error then fitted
+ * to a body 0.2–1.4 mm away. With a falling step the fit settles, and a fixed count of
+ * evaluations (no stop on a small improvement, a threshold that a rounding error can cross)
+ * makes the same scan, moved or turned, fit to the same body within 0.02 mm. A Python mirror of this loop
  * (training/) follows the same order of checks and the same counting, so that the browser's
  * fit and the Python benchmark's agree.
  *
@@ -33,15 +41,21 @@ export interface FitSettings {
   /** How often a rise may halve the learning rate and step again from the best code before
    * the fit stops ('step-size'); 0 is the paper's loop, which stops at the first rise. */
   maxStepHalvings: number;
+  /** The learning rate falls linearly to zero over maxSteps (the browser's loop) or stays. */
+  fallingStep: boolean;
 }
 
 /** The paper viewer's loop: it stops for good at the first rise. */
 export const PAPER_FIT: FitSettings = { adam: PAPER_ADAM, maxSteps: 100, minRelativeImprovement: 0.0015, maxRelativeRise: 0.1,
-  maxStepHalvings: 0 };
+  maxStepHalvings: 0, fallingStep: false };
 
-/** The browser's loop: the paper's settings, and up to 6 halvings of the step where the loss
- * rose (the shortest step then 0.075 / 64 ≈ 0.0012 σ per latent). */
-export const BROWSER_FIT: FitSettings = { ...PAPER_FIT, maxStepHalvings: 6 };
+/** The browser's loop: the paper's Adam, up to 6 halvings of the step where the loss rose (the
+ * shortest step then 0.075 / 64 ≈ 0.0012 σ per latent), and 30 evaluations per fit at a falling
+ * step. On the shifted fit benchmark's female bodies, 30 evaluations gave the same skin error
+ * as 50 (4.57 mm median) and a better skeleton (9.5 against 10.6 mm): past the skin's fit the
+ * fit trades skeleton for tissue (docs/notes/fit-benchmark.md). */
+export const BROWSER_FIT: FitSettings = { ...PAPER_FIT, maxSteps: 30, minRelativeImprovement: 0, maxStepHalvings: 6,
+  fallingStep: true };
 
 /** Why a fit ended: the loss no longer fell ('converged'); even the shortest step made it worse
  * ('step-size'); the evaluations ran out ('max-steps'); the loss at the start was not finite
@@ -85,6 +99,7 @@ export async function fitCode(initial: Float32Array, objective: Objective, setti
   let previous = Infinity;
   const losses: number[] = [];
   let stopReason: StopReason = 'max-steps';
+  const fall = (evaluation: number): number => (settings.fallingStep ? 1 - (evaluation + 1) / settings.maxSteps : 1);
   for (let evaluation = 0; evaluation < settings.maxSteps; evaluation++) {
     if (control.isCancelled?.()) {
       stopReason = 'cancelled';
@@ -116,7 +131,7 @@ export async function fitCode(initial: Float32Array, objective: Objective, setti
       code = best.slice();
       state = createAdamState(code.length);
       previous = bestLoss;
-      adamStep(code, bestGradient, state, { ...settings.adam, learningRate });
+      adamStep(code, bestGradient, state, { ...settings.adam, learningRate: learningRate * fall(evaluation) });
       continue;
     }
     const improvement = (previous - loss) / previous;
@@ -125,7 +140,7 @@ export async function fitCode(initial: Float32Array, objective: Objective, setti
       break;
     }
     previous = loss;
-    if (evaluation + 1 < settings.maxSteps) adamStep(code, gradient, state, { ...settings.adam, learningRate });
+    if (evaluation + 1 < settings.maxSteps) adamStep(code, gradient, state, { ...settings.adam, learningRate: learningRate * fall(evaluation) });
   }
   return { code: best, loss: bestLoss, steps: losses.length, stopReason, losses, stepHalvings: halvings };
 }

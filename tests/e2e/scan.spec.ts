@@ -30,7 +30,7 @@ test('fit an example scan, lower the waist by 5 cm, export', async ({ page }) =>
   const result = panel.locator('.scan-result');
   const reason = await result.getAttribute('data-stop-reason');
   const halvings = Number(await result.getAttribute('data-step-halvings'));
-  const words: Record<string, string> = { converged: 'stopped when the error no longer fell', 'max-steps': 'stopped at the step limit',
+  const words: Record<string, string> = { converged: 'stopped when the error no longer fell', 'max-steps': 'all its steps taken, each shorter than the one before',
     'step-size': 'stopped: even the shortest step made the error worse' };
   expect(Object.keys(words)).toContain(reason);
   await expect(result).toContainText(`steps, ${words[reason!]}`);

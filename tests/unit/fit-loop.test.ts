@@ -80,12 +80,16 @@ describe('fitting a toy linear decoder with the browser settings', () => {
   it('stops when the improvement drops below 0.15 %', async () => {
     let calls = 0;
     const flat: Objective = async () => ({ loss: [1, 0.5, 0.4995][Math.min(calls++, 2)], gradient: new Float64Array(dim).fill(1) });
-    const result = await fitCode(new Float32Array(dim), flat);
+    const result = await fitCode(new Float32Array(dim), flat, { ...BROWSER_FIT, minRelativeImprovement: 0.0015, fallingStep: false });
     expect(result.stopReason).toBe('converged');
     expect(result.steps).toBe(3);
     expect(result.stepHalvings).toBe(0);
   });
 });
+
+/** The browser's backtracking at a constant step, with the paper's stop on a small improvement:
+ * the mechanics of a rise, apart from the falling step. */
+const CONSTANT_STEP = { ...BROWSER_FIT, maxSteps: 100, minRelativeImprovement: 0.0015, fallingStep: false };
 
 /** f(z) = Σ (z_i − c_i)², its minimum at c. */
 const quadratic = (center: ArrayLike<number>): Objective => async (z) => ({
@@ -122,10 +126,10 @@ describe('the browser loop: a shorter step where the loss rose', () => {
     expect(Array.from(paper.code)).toEqual(Array.from(start));
   });
   it('backtracks, halves the step, and ends far below the start', async () => {
-    const browser = await fitCode(start, quadratic(center), BROWSER_FIT);
+    const browser = await fitCode(start, quadratic(center), CONSTANT_STEP);
     expect(browser.losses[1]).toBeGreaterThan(1.1 * browser.losses[0]);
     expect(browser.stepHalvings).toBeGreaterThanOrEqual(1);
-    expect(browser.stepHalvings).toBeLessThanOrEqual(BROWSER_FIT.maxStepHalvings);
+    expect(browser.stepHalvings).toBeLessThanOrEqual(CONSTANT_STEP.maxStepHalvings);
     // The first shorter step (0.0375 per latent) lands 0.0075 from the minimum: the loss falls to 1/16.
     expect(browser.losses[2]).toBeCloseTo(browser.losses[0] / 16, 6);
     expect(browser.loss).toBeLessThan(0.1 * browser.losses[0]);
@@ -137,7 +141,7 @@ describe('the browser loop: a shorter step where the loss rose', () => {
     // start's gradient (+1) and not evaluation 1's (−1): a first, sign-like step of lr / 2.
     const { objective, codes } = scripted([1, 2, 0.5, 0.4], 4, (e) => new Array<number>(4).fill(e === 1 ? -1 : 1));
     const initial = new Float32Array(4).fill(0.2);
-    const result = await fitCode(initial, objective, { ...BROWSER_FIT, maxSteps: 3 });
+    const result = await fitCode(initial, objective, { ...CONSTANT_STEP, maxSteps: 3 });
     expect(codes[1][0]).toBeCloseTo(0.2 - 0.075, 5);
     expect(codes[2][0]).toBeCloseTo(0.2 - 0.0375, 5);
     expect(result.stepHalvings).toBe(1);
@@ -147,7 +151,7 @@ describe('the browser loop: a shorter step where the loss rose', () => {
   it('measures the improvement after a backtrack against the best loss', async () => {
     // 1 → 2 (a rise: back to 1) → 0.9995, 0.05 % below the best: converged.
     const { objective } = scripted([1, 2, 0.9995, 0.5], dim);
-    const result = await fitCode(start, objective);
+    const result = await fitCode(start, objective, CONSTANT_STEP);
     expect(result.stopReason).toBe('converged');
     expect(result.steps).toBe(3);
     expect(result.stepHalvings).toBe(1);
@@ -155,7 +159,7 @@ describe('the browser loop: a shorter step where the loss rose', () => {
   });
   it('a rise of less than 10 % goes on at the same rate', async () => {
     const { objective, codes } = scripted([1, 1.05, 0.9, 0.89999], 1);
-    const result = await fitCode(new Float32Array(1), objective, BROWSER_FIT);
+    const result = await fitCode(new Float32Array(1), objective, CONSTANT_STEP);
     expect(result.stepHalvings).toBe(0);
     expect(result.stopReason).toBe('converged');
     expect(result.steps).toBe(4);
@@ -170,7 +174,7 @@ describe('the browser loop: a shorter step where the loss rose', () => {
       codes.push(code.slice());
       return { loss: code.every((v, i) => v === initial[i]) ? 1 : 2, gradient: new Float64Array(dim).fill(1) };
     };
-    const result = await fitCode(initial, worse, BROWSER_FIT);
+    const result = await fitCode(initial, worse, CONSTANT_STEP);
     expect(result.stopReason).toBe('step-size');
     expect(result.stepHalvings).toBe(BROWSER_FIT.maxStepHalvings);
     expect(result.steps).toBe(2 + BROWSER_FIT.maxStepHalvings);
@@ -194,7 +198,7 @@ describe('the browser loop: a shorter step where the loss rose', () => {
   });
   it('a loss that is not finite later counts as a rise, not as divergence', async () => {
     const { objective } = scripted([1, NaN, 0.5, 0.4999], dim);
-    const result = await fitCode(start, objective);
+    const result = await fitCode(start, objective, CONSTANT_STEP);
     expect(result.stepHalvings).toBe(1);
     expect(result.stopReason).toBe('converged');
     expect(result.loss).toBe(0.4999);
@@ -229,6 +233,26 @@ describe('the browser loop: a shorter step where the loss rose', () => {
     expect(result.loss).toBe(result.losses[19]);
     expect(Array.from(result.code)).toEqual(Array.from(codes[19]));
   });
+});
+
+describe('the browser loop: a falling step', () => {
+  it('takes the step after evaluation e at lr × (1 − (e + 1) / maxSteps), and every evaluation', async () => {
+    const { objective, codes } = scripted([1, 0.9, 0.8, 0.7, 0.6], 1, () => [1]);
+    const result = await fitCode(new Float32Array(1), objective, { ...BROWSER_FIT, maxSteps: 5 });
+    expect(result.steps).toBe(5);
+    expect(result.stopReason).toBe('max-steps');
+    // Constant gradient: each Adam update is the full (normalized) step of its rate.
+    const steps = codes.slice(1).map((code, k) => codes[k][0] - code[0]);
+    steps.forEach((step, e) => expect(step).toBeCloseTo(0.075 * (1 - (e + 1) / 5), 6));
+  });
+  it('after a rise, halves the falling rate of that evaluation', async () => {
+    const { codes, objective } = scripted([1, 2, 0.5], 1, () => [1]);
+    await fitCode(new Float32Array(1), objective, { ...BROWSER_FIT, maxSteps: 4 });
+    expect(codes[1][0]).toBeCloseTo(-0.075 * (3 / 4), 6);
+    expect(codes[2][0]).toBeCloseTo(-0.0375 * (2 / 4), 6);
+  });
+  // That the falling step makes a moved scan fit to the same body is checked on the real
+  // bundle (fit-placement.test.ts), where the constant step ended 0.2–1.4 mm apart.
 });
 
 describe('delta editing, Eq. (11)', () => {
