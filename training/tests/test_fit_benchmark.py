@@ -26,8 +26,8 @@ def test_backtracking_takes_a_shorter_step_where_the_first_overshoots():
     center = np.full(100, 0.01)
     result = fit_loop(np.zeros(100, np.float32), quadratic(center, 50.0), FitSettings())
     assert result.step_halvings >= 1
-    assert result.loss < result.losses[0] * 0.5
-    assert result.stop_reason in ("converged", "max-steps")
+    assert result.loss < result.losses[0] * 0.05
+    assert result.stop_reason in ("converged", "max-steps", "step-size")
 
 
 def test_a_loss_that_only_rises_stops_after_the_last_halving():
@@ -121,3 +121,18 @@ def test_the_shifted_population_reaches_the_ends_of_its_ranges():
     assert (np.abs(bmi - bodies.target_bmi) < 8).mean() >= 0.75
     again = draw_shifted_bodies(config)
     np.testing.assert_array_equal(again.local_changes, bodies.local_changes)
+
+
+def test_the_shared_fit_loop_vectors_are_what_the_loop_gives():
+    import json
+
+    from training.benchmark.loop_vectors import PATH, vectors
+
+    committed = json.loads(PATH.read_text())
+    fresh = vectors()
+    assert [c["name"] for c in committed["cases"]] == [c["name"] for c in fresh["cases"]], \
+        "run python -m training.benchmark.loop_vectors"
+    for old, new in zip(committed["cases"], fresh["cases"]):
+        assert old["settings"] == new["settings"] and old["expected"]["steps"] == new["expected"]["steps"]
+        assert old["expected"]["stop_reason"] == new["expected"]["stop_reason"]
+        np.testing.assert_allclose(old["expected"]["code"], new["expected"]["code"], atol=1e-7)
