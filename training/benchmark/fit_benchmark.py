@@ -28,8 +28,7 @@ import numpy as np
 
 from training.benchmark.bundle_fit import BundleModel, FitSettings, fit_scan, import_scan, kabsch
 from training.benchmark.clinic_scan import ClinicScanConfig, clinic_scan, obj_text
-from training.benchmark.shifted_population import (ShiftedPopulationConfig, draw_shifted_bodies, mesh_bmi,
-                                                   stature)
+from training.benchmark.shifted_population import ShiftedPopulationConfig, draw_shifted_bodies, mesh_bmi, stature
 
 FORMAT = "tailorme-fit-benchmark/1"
 SAMPLE_FORMAT = "tailorme-fit-benchmark-sample/1"

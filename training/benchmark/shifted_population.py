@@ -24,8 +24,7 @@ import dataclasses
 
 import numpy as np
 
-from training.data import body_model
-from training.data import population as population_module
+from training.data import body_model, population as population_module
 from training.data.population import ADIPOSITY_DRIVEN, SKELETAL_LOCAL_CHANGES, SOFT_LOCAL_CHANGES
 
 

@@ -7,7 +7,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from training.benchmark.bundle_fit import (FitSettings, align_to_skin, fit_loop, guess_unit, kabsch)
+from training.benchmark.bundle_fit import FitSettings, align_to_skin, fit_loop, guess_unit, kabsch
 from training.benchmark.clinic_scan import ClinicScanConfig, clinic_scan, obj_text
 
 BUNDLE = Path(__file__).resolve().parents[2] / "public" / "models" / "female"
