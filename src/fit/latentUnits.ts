@@ -1,8 +1,8 @@
 /** The latent code in sigma units, u = (z − mean) / σ, with the mean and σ of the training
  * codes from model.json. Adam fits u, not z: the paper's lr 0.075 is then a step of 0.075 σ in
  * every latent whatever scale the network gave it, and weight decay pulls toward the mean
- * body. training/evaluation/fitting.py fits the same way, so the report's figures are the
- * browser's. */
+ * body. training/evaluation/fitting.py (the model report) and training/benchmark/bundle_fit.py
+ * (the fit benchmark) fit in the same units. */
 import type { Objective } from './fitLoop';
 
 export class LatentUnits {

@@ -1,12 +1,17 @@
-"""Fitting the model to a skin alone (Section 6.1): Adam on the code z, as the browser does.
+"""Fitting the model to a skin alone (Section 6.1): Adam on the code z, as the paper's viewer does.
+
+The model report's fit figures use this loop, the paper's, batched in torch. The browser goes
+further (backtracking where a step overshoots, a falling step, re-placement of the scan between
+fits: src/fit/fitLoop.ts, src/fit/scanFit.ts); its mirror over the bundle's own graphs is
+training/benchmark/bundle_fit.py, which `python -m training fit-benchmark` runs.
 
 Settings of the paper's viewer: lr 0.075, betas (0.5, 0.5), weight decay 7.5e-5 (added to
 the gradient, as torch.optim.Adam does), at most 100 steps; a fit stops when its relative
 improvement falls below 0.15 % or its loss rises by more than 10 % over its best, and keeps
 its best code. Written out (not torch.optim) so that each sample of a batch stops on its
-own, and so that it reads like the JavaScript loop of the browser (src/fit/fitLoop.ts).
+own (src/fit/fitLoop.ts PAPER_FIT is the same loop).
 
-Two choices the paper leaves open, made the same way in the browser:
+Two choices the paper leaves open:
 - A loss that rises by less than 10 % does not stop the fit (Adam's steps are not monotone);
   only a small *improvement* (0 <= relative < 0.15 %) counts as converged. Stopping on any
   rise would leave the 10 % rule without effect; with it the fit stopped after 2.5 steps.
