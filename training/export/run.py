@@ -1,7 +1,7 @@
 """``python -m training export --sex S --checkpoint runs/S/best.pt --out public/models``.
 
 Writes public/models/<sex>/: decoder.onnx, fit.onnx, skin_encoder.onnx, start_step.onnx, model.json,
-topology.json, skeleton.json, rbf.json, head_stitch.json, and the data report's measurement definitions and test
+topology.json, skeleton.json, rbf.json, head_stitch.json, rig.json, and the data report's measurement definitions and test
 vectors (measurements.json, measurement-test-vectors.json);
 checks every graph against torch with onnxruntime, and refreshes manifest.json.
 """
@@ -20,7 +20,7 @@ from training.data import numerics
 from training.data.dataset import DataConfig, TrainingData
 from training.data.measurements import LENGTHS, NAMES
 from training.data.report import measurement_outputs
-from training.export import bundle, bundle_files, decoder_graph, graphs
+from training.export import bundle, bundle_files, decoder_graph, graphs, rig
 from training.export.head_stitch import head_stitch_json, head_stitch_system
 from training.export.rbf import build_rbf_system
 from training.model.codes import training_codes, training_layers
@@ -172,7 +172,7 @@ def export(config: ExportConfig) -> dict:
         "skin": skin_probe[:1].numpy(), "vertices": decoded_probe.numpy(), "z": z_probe.numpy()})[0]
     start_step_error = float(np.abs(got - ref).max())
 
-    # Topology, skeleton, RBF warp, head stitching's factor.
+    # Topology, skeleton, RBF warp, head stitching's factor, rig.
     wrap32 = data.template_wrap.astype(np.float32).astype(np.float64)
     rbf = build_rbf_system(wrap32, rbf_centers, candidates=np.flatnonzero(~e_mask))
     with torch.no_grad():
@@ -184,6 +184,8 @@ def export(config: ExportConfig) -> dict:
         "skeleton.json": bundle_files.skeleton_json(bones, data.template_bone_faces),
         "rbf.json": bundle_files.rbf_json(rbf, wrap32, mean_wrap, bones),
         "head_stitch.json": head_stitch_json(head_stitch),
+        "rig.json": rig.rig_json(rig.build_rig(sex, data.template_skin, data.template_wrap, bones),
+                                 data.template_skin, data.template_wrap, bones),
     }
     for name, payload in files.items():
         (folder / name).write_text(json.dumps(payload, separators=(",", ":")) + "\n")
@@ -196,7 +198,7 @@ def export(config: ExportConfig) -> dict:
         "files": {"decoder": "decoder.onnx", "fit": "fit.onnx", "skin_encoder": "skin_encoder.onnx",
                   "start_step": "start_step.onnx",
                   "topology": "topology.json", "skeleton": "skeleton.json", "rbf": "rbf.json",
-                  "head_stitch": "head_stitch.json", "measurements": "measurements.json", "test_vectors": "measurement-test-vectors.json"},
+                  "head_stitch": "head_stitch.json", "rig": "rig.json", "measurements": "measurements.json", "test_vectors": "measurement-test-vectors.json"},
         "decoder": {"input": "z", "input_shape": [1, 103], "output": "vertices",
                     "output_shape": [1, 2 * v, 3],
                     "layout": "rows 0..V-1 skin, V..2V-1 full wrap (skin triangulation), meters",
