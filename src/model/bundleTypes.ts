@@ -86,3 +86,51 @@ export interface SkeletonJson {
 
 /** public/models/<sex>/head_stitch.json (declared where it is read). */
 export type { HeadStitchJson } from '../postprocess/headStitch';
+
+/** One joint of public/models/<sex>/rig.json: the anny bone whose head it is, and its parent
+ * among the kept joints (−1 for the root; parents come before children). */
+export interface RigJointJson {
+  name: string;
+  bone: string;
+  parent: number;
+}
+
+/** public/models/<sex>/rig.json: anny's bones reduced to the joints a standing scan bends at
+ * (training/export/rig.py), read by src/model/rig.ts. */
+export interface RigJson {
+  format: 'tailorme-rig';
+  units: 'meters';
+  joint_count: number;
+  joints: RigJointJson[];
+  /** Every anny bone's kept joint (the nearest kept ancestor). */
+  bone_joint?: Record<string, number>;
+  vertex_count: number;
+  /** Joints per vertex (largest weight first), shared by skin and wrap. */
+  influences: number;
+  vertex_joints_u8_base64: string;
+  vertex_weights_f32_base64: string;
+  /** Joint j = Σ weights[k] · skin[vertices[k]] over k in offsets[j] … offsets[j + 1] − 1. */
+  regressor: { entry_count: number; offsets_i32_base64: string; vertices_i32_base64: string; weights_f32_base64: string };
+  /** The joint each of skeleton.json's vertices follows rigidly. */
+  bone_vertex_count: number;
+  bone_joints_u8_base64: string;
+  checks?: Record<string, unknown>;
+  /** A pose and what Python's skinning makes of a few vertices (the browser's check). */
+  test_pose?: RigTestPoseJson;
+}
+
+export interface RigTestPoseJson {
+  /** Per joint [x, y, z] axis-angle, radians; translation in meters. */
+  rotations: number[][];
+  translation: number[];
+  /** The template skin at the vertices the regressor reads and the test vertices. */
+  skin_vertex_count: number;
+  skin_vertices_i32_base64: string;
+  skin_f32_base64: string;
+  joints_f64_base64: string;
+  vertex_ids: number[];
+  bone_vertex_ids: number[];
+  posed_skin_f64_base64: string;
+  posed_wrap_f64_base64: string;
+  posed_bones_f64_base64: string;
+}
