@@ -10,7 +10,11 @@ Joint positions: anny places its bones from its own parameters, which a decoded 
 have. Each joint is therefore regressed from the skin: a weighted sum of the skin vertices that
 its own bones skin near it, with weights summing to 1 (so the joint moves with the body when it
 is translated), fitted by ridge least squares on bodies of the training population's sampler
-drawn with their own seed, and measured on bodies of another seed.
+drawn with their own seed, and measured on bodies of another seed. Non-negative weights (a
+convex combination of the skin) would bound a joint's move by the skin's own error around it,
+but missed held-out joints by 3.7 mm on average and up to 31 mm: the nearest vertices that a
+joint's bones skin lie mostly on one side of it. On decoded bodies the joints move about as far
+as the decoded skin does (rig.json's checks: decoded_training_bodies).
 
 Pose: per joint an axis-angle rotation (radians) in the rest pose's world axes about the joint;
 a joint's rotation acts after its parent's (forward kinematics along the hierarchy), and a
@@ -274,8 +278,19 @@ def test_pose_json(rig: Rig, template_skin: np.ndarray, template_wrap: np.ndarra
             "posed_bones_f64_base64": b64(bone_pose, "<f8")}
 
 
+def decoded_joint_shift_mm(regressor: JointRegressor, skins: np.ndarray, decoded: np.ndarray) -> dict:
+    """How far the joints regressed from decoded skins (B, V, 3) lie from those regressed from the
+    bodies they decode (B, V, 3): the part of the joints' error that the model adds."""
+    shift = np.stack([np.linalg.norm(regressor.joints(d) - regressor.joints(s), axis=1)
+                      for s, d in zip(skins, decoded)]) * 1e3
+    return {"bodies": int(len(skins)), "mean_mm": round(float(shift.mean()), 3),
+            "p95_mm": round(float(np.percentile(shift, 95)), 3), "max_mm": round(float(shift.max()), 3),
+            "max_mm_per_joint": {name: round(float(e), 3) for (name, _), e in zip(JOINTS, shift.max(0))}}
+
+
 def rig_json(rig: Rig, template_skin: np.ndarray, template_wrap: np.ndarray, template_bones: np.ndarray,
-             config: RigConfig = RigConfig()) -> dict:
+             config: RigConfig = RigConfig(), decoded_shift: dict | None = None) -> dict:
+    """decoded_shift: decoded_joint_shift_mm over some training bodies and their decodings."""
     reduction, regressor = rig.reduction, rig.regressor
     labels = body_model.topology().bone_labels
     offsets = np.concatenate([[0], np.cumsum([len(v) for v in regressor.vertices])])
@@ -303,7 +318,8 @@ def rig_json(rig: Rig, template_skin: np.ndarray, template_wrap: np.ndarray, tem
         "bone_vertex_count": int(len(rig.bone_joints)), "bone_joints_u8_base64": b64(rig.bone_joints, "u1"),
         "config": dataclasses.asdict(config),
         "checks": {"fit_bodies": config.fit_skeletons * config.tissue_rounds, "ridge": regressor.ridge,
-                   "held_out": regressor.held_out_mm},
+                   "held_out": regressor.held_out_mm,
+                   **({"decoded_training_bodies": decoded_shift} if decoded_shift is not None else {})},
         "test_pose": test_pose_json(rig, template_skin, template_wrap, template_bones, config.test_pose_vertices),
     }
 

@@ -184,8 +184,7 @@ def export(config: ExportConfig) -> dict:
         "skeleton.json": bundle_files.skeleton_json(bones, data.template_bone_faces),
         "rbf.json": bundle_files.rbf_json(rbf, wrap32, mean_wrap, bones),
         "head_stitch.json": head_stitch_json(head_stitch),
-        "rig.json": rig.rig_json(rig.build_rig(sex, data.template_skin, data.template_wrap, bones),
-                                 data.template_skin, data.template_wrap, bones),
+        "rig.json": rig_file(sex, data, decoder, codes, skins),
     }
     for name, payload in files.items():
         (folder / name).write_text(json.dumps(payload, separators=(",", ":")) + "\n")
@@ -248,6 +247,17 @@ def export(config: ExportConfig) -> dict:
     if config.weights is not None:
         save_weights(checkpoint, config.weights)
     return summary
+
+
+def rig_file(sex: str, data: TrainingData, decoder, codes: np.ndarray, skins: np.ndarray, bodies: int = 32) -> dict:
+    """rig.json, with how far the joints move between training bodies and their decodings."""
+    template = (data.template_skin, data.template_wrap, data.template_bones)
+    built = rig.build_rig(sex, *template)
+    ids = np.linspace(0, len(codes) - 1, bodies).astype(np.int64)
+    with torch.no_grad():
+        decoded = decoder(torch.from_numpy(codes[ids].astype(np.float32))).numpy()[:, :data.vertex_count]
+    shift = rig.decoded_joint_shift_mm(built.regressor, skins[ids], decoded.astype(np.float64))
+    return rig.rig_json(built, *template, decoded_shift=shift)
 
 
 def save_weights(checkpoint: Path, path: Path) -> Path:

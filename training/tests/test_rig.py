@@ -70,6 +70,17 @@ def test_the_regressor_finds_the_joints_of_held_out_bodies(reduction, template):
     skin = template.skin_vertices[0]
     np.testing.assert_allclose(regressor.joints(skin + [0.3, -0.1, 0.9]), regressor.joints(skin) + [0.3, -0.1, 0.9],
                                atol=1e-9)
+    # The joint shift between bodies and their decodings: none for the same skin, the skin's
+    # own move where it moves as a whole, more where one joint's vertices move alone.
+    assert rig.decoded_joint_shift_mm(regressor, skin[None], skin[None])["max_mm"] == 0.0
+    moved = rig.decoded_joint_shift_mm(regressor, skin[None], skin[None] + [0.0, 0.0, 0.002])
+    assert moved["mean_mm"] == pytest.approx(2.0, abs=1e-6) and moved["max_mm"] == pytest.approx(2.0, abs=1e-6)
+    knee = [name for name, _ in rig.JOINTS].index("knee.L")
+    bent = skin.copy()
+    bent[regressor.vertices[knee]] += [0.0, -0.01, 0.0]
+    shift = rig.decoded_joint_shift_mm(regressor, skin[None], bent[None])
+    assert shift["max_mm_per_joint"]["knee.L"] == pytest.approx(10.0, abs=1e-6)
+    assert shift["max_mm_per_joint"]["wrist.R"] == 0.0
 
 
 def test_forward_kinematics_follows_the_hierarchy(reduction, template):
@@ -115,6 +126,7 @@ def test_the_bundle_rig_reads_back_and_its_test_pose_is_reproduced(sex):
     skeleton = json.loads((BUNDLE / sex / "skeleton.json").read_text())
     assert len(read.bone_joints) == skeleton["vertex_count"]
     assert payload["checks"]["held_out"]["mean_mm"] < 1.0, payload["checks"]
+    assert payload["checks"]["decoded_training_bodies"]["bodies"] == 32
 
     pose = payload["test_pose"]
     ids = np.frombuffer(base64.b64decode(pose["skin_vertices_i32_base64"]), "<i4")
