@@ -126,16 +126,21 @@ export function poseTransforms(parents: Int32Array, restJoints: ArrayLike<number
   return out;
 }
 
-/** The blended [R | t] (12 numbers) of vertex v into `m`. */
+/** The blended [R | t] (12 numbers) of vertex v into `m`, divided by the weights' sum: stored as
+ * float32 they sum to 1 only within 1e-7, which would scale a vertex that no pose moves by that
+ * much (1e-8 m at the knee). */
 function blendedTransform(rig: SkinningRig, transforms: PoseTransforms, v: number, m: Float64Array): void {
   m.fill(0);
   const k = rig.influences;
+  let sum = 0;
   for (let i = 0; i < k; i++) {
     const w = rig.vertexWeights[k * v + i];
     if (w === 0) continue;
+    sum += w;
     const o = 12 * rig.vertexJoints[k * v + i];
     for (let e = 0; e < 12; e++) m[e] += w * transforms[o + e];
   }
+  for (let e = 0; e < 12; e++) m[e] /= sum;
 }
 
 function output(out: Points | undefined, length: number): Points {
