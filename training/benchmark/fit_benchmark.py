@@ -132,8 +132,11 @@ def run_fit_benchmark(config: FitBenchmarkConfig) -> dict:
     rows = []
     for i in range(config.bodies):
         scan = clinic_scan(skins[i], rng, config.scan)
+        # The scan as its file holds it (0.01 mm steps), which is what the page reads.
+        text = obj_text(scan.points, scan.unit)
+        points = np.array(text.split(), dtype=object).reshape(-1, 4)[:, 1:].astype(np.float32)
         fit_started = time.perf_counter()
-        imported = import_scan(scan.points.astype(np.float32), model)
+        imported = import_scan(points, model)
         fit = fit_scan(model, imported.skin, config.fit)
         seconds = time.perf_counter() - fit_started
         onto = kabsch(skins[i], fit.scan_skin)
@@ -159,7 +162,7 @@ def run_fit_benchmark(config: FitBenchmarkConfig) -> dict:
               f"{row['fit_skeleton_mae_mm']:.2f} mm, {fit.steps} steps, {fit.stop_reason}", file=sys.stderr)
         if every and i % every == 0 and len(sample) < config.page_sample:
             sample_dir.mkdir(parents=True, exist_ok=True)
-            (sample_dir / f"{row['id']}.obj").write_text(obj_text(scan.points, scan.unit))
+            (sample_dir / f"{row['id']}.obj").write_text(text)
             sample.append({"id": row["id"], "file": f"{row['id']}.obj", "truth_skin_f32": _b64(skins[i]),
                            "truth_wrap_f32": _b64(wraps[i]), "strata": row["strata"],
                            "python": {k: row[k] for k in ("fit_skin_mae_mm", "fit_skeleton_mae_mm", "steps",
