@@ -8,6 +8,11 @@
 
 // The RBF bone warp (Section 5.3) lives in the same module: one build, one asset.
 export { rbfSetup, rbfPointsPtr, rbfOutputPtr, rbfCentersPtr, rbfAffinePtr, rbfWarp } from './rbfWarp';
+// So does the closest-point search over raw scans and meshes, for registration.
+export {
+  cpSetup, cpPositionsPtr, cpFacesPtr, cpQueriesPtr, cpIndexPtr, cpDistancePtr, cpPointPtr, cpBarycentricPtr, cpNormalPtr,
+  cpOrderPtr, cpNodesPtr, cpBoundsPtr, cpNodeCount, cpDepth, cpBuild, cpNearest, cpSurface,
+} from './closestPoint';
 
 const COLLISION_HOPS: i32 = 3;
 const BAND_RINGS: i32 = 2;
