@@ -91,17 +91,22 @@ function median3(a: number, b: number, c: number): number {
   return b < c ? c : b;
 }
 
-/** Reorders `order[lo..hi]` so that entry k holds the item whose key (`keys[3 item + axis]`)
- * would be there sorted, the lower keys before it and the higher after. */
+/** Reorders entries lo..hi of `order` and of `keys` (3 per entry, moved with their item) so
+ * that entry k holds the key that would be there sorted along `axis`, the lower keys before
+ * it and the higher after. The keys move with the items so that every pass reads memory in
+ * order. */
 function selectMedian(order: Int32Array, keys: Float32Array, axis: number, lo: number, hi: number, k: number): void {
   while (hi > lo) {
-    const pivot = median3(keys[3 * order[lo] + axis], keys[3 * order[lo + ((hi - lo) >> 1)] + axis], keys[3 * order[hi] + axis]);
+    const pivot = median3(keys[3 * lo + axis], keys[3 * (lo + ((hi - lo) >> 1)) + axis], keys[3 * hi + axis]);
     let i = lo, j = hi;
     while (i <= j) {
-      while (keys[3 * order[i] + axis] < pivot) i++;
-      while (keys[3 * order[j] + axis] > pivot) j--;
+      while (keys[3 * i + axis] < pivot) i++;
+      while (keys[3 * j + axis] > pivot) j--;
       if (i <= j) {
         const swap = order[i]; order[i] = order[j]; order[j] = swap;
+        for (let c = 0; c < 3; c++) {
+          const key = keys[3 * i + c]; keys[3 * i + c] = keys[3 * j + c]; keys[3 * j + c] = key;
+        }
         i++; j--;
       }
     }
@@ -111,8 +116,8 @@ function selectMedian(order: Int32Array, keys: Float32Array, axis: number, lo: n
   }
 }
 
-/** The shared build: `keys` place each item for the splits (3 per item); the boxes are of the
- * keys for points and of the corners for triangles. */
+/** The shared build: `keys` place each item for the splits (3 per item, reordered in place
+ * into leaf order); the boxes are of the keys for points and of the corners for triangles. */
 function buildTree(kind: IndexKind, count: number, keys: Float32Array, positions: Float32Array, faces: Uint32Array, leafSize: number): SpatialIndex {
   const order = new Int32Array(count);
   for (let i = 0; i < count; i++) order[i] = i;
@@ -134,7 +139,7 @@ function buildTree(kind: IndexKind, count: number, keys: Float32Array, positions
     let kMinX = Infinity, kMinY = Infinity, kMinZ = Infinity, kMaxX = -Infinity, kMaxY = -Infinity, kMaxZ = -Infinity;
     for (let e = first; e < first + size; e++) {
       const item = order[e];
-      const kx = keys[3 * item], ky = keys[3 * item + 1], kz = keys[3 * item + 2];
+      const kx = keys[3 * e], ky = keys[3 * e + 1], kz = keys[3 * e + 2];
       if (kx < kMinX) kMinX = kx; if (kx > kMaxX) kMaxX = kx;
       if (ky < kMinY) kMinY = ky; if (ky > kMaxY) kMaxY = ky;
       if (kz < kMinZ) kMinZ = kz; if (kz > kMaxZ) kMaxZ = kz;
@@ -170,22 +175,14 @@ function buildTree(kind: IndexKind, count: number, keys: Float32Array, positions
     stack[4 * top + 4] = left; stack[4 * top + 5] = first; stack[4 * top + 6] = half; stack[4 * top + 7] = level + 1;
     top += 2;
   }
-  let stored = positions;
-  if (kind === 'points') {
-    // The points in leaf order, so that a leaf's points lie together in memory.
-    stored = new Float32Array(3 * count);
-    for (let e = 0; e < count; e++) {
-      const item = order[e];
-      stored[3 * e] = positions[3 * item]; stored[3 * e + 1] = positions[3 * item + 1]; stored[3 * e + 2] = positions[3 * item + 2];
-    }
-  }
-  return { kind, itemCount: count, positions: stored, faces, order, nodeCount, nodes, bounds, depth };
+  // For points the keys are now the points in leaf order, so a leaf's points lie together.
+  return { kind, itemCount: count, positions: kind === 'points' ? keys : positions, faces, order, nodeCount, nodes, bounds, depth };
 }
 
 /** A k-d tree over a point set (xyz triples, e.g. a raw scan's vertices). */
 export function buildPointIndex(positions: Float32Array): SpatialIndex {
   checkIndexedPoints(positions);
-  return buildTree('points', positions.length / 3, positions, positions, new Uint32Array(0), POINT_LEAF_SIZE);
+  return buildTree('points', positions.length / 3, positions.slice(), positions, new Uint32Array(0), POINT_LEAF_SIZE);
 }
 
 /** Triangle centroids in float32, the keys of the triangle tree's splits. */

@@ -6,7 +6,8 @@
 // One index per instance: the JS side (src/wasm/closestPointWasm.ts) makes a fresh instance of
 // the kernels module for each index, calls cpSetup once with the sizes, writes the vertices
 // (and faces) through the pointers, builds, then queries in chunks of at most the chunk size
-// given to cpSetup. Nothing is allocated after cpSetup, so the stub runtime, which never frees,
+// given to cpSetup. The keys of the splits (points, or triangle centroids) move with their items,
+// so that every pass of the build reads memory in order. Nothing is allocated after cpSetup, so the stub runtime, which never frees,
 // holds each buffer once. Re-exported by pushOut.ts: one module, built by `npm run build:wasm`.
 
 const POINT_LEAF_SIZE: i32 = 8;
@@ -22,7 +23,6 @@ let treeDepth: i32 = 0;
 let positions = new Float32Array(0);
 let faces = new Uint32Array(0);
 let keys = new Float32Array(0);
-let sorted = new Float32Array(0);
 let order = new Int32Array(0);
 let nodes = new Int32Array(0);
 let bounds = new Float32Array(0);
@@ -55,8 +55,8 @@ export function cpSetup(vertexCount: i32, triangleCount: i32, chunk: i32): void 
   const leafSize = triangles ? TRIANGLE_LEAF_SIZE : POINT_LEAF_SIZE;
   positions = new Float32Array(3 * vertexCount);
   faces = new Uint32Array(3 * triangleCount);
+  // A point index's points are its keys, reordered in place by the build into leaf order.
   keys = triangles ? new Float32Array(3 * triangleCount) : positions;
-  sorted = triangles ? new Float32Array(0) : new Float32Array(3 * vertexCount);
   order = new Int32Array(itemCount);
   const capacity = capacityOf(itemCount, leafSize);
   nodes = new Int32Array(3 * capacity);
@@ -86,7 +86,7 @@ export function cpBoundsPtr(): usize { return bounds.dataStart; }
 export function cpNodeCount(): i32 { return nodeCount; }
 export function cpDepth(): i32 { return treeDepth; }
 
-function key(item: i32, axis: i32): f64 { return <f64>unchecked(keys[3 * item + axis]); }
+function key(entry: i32, axis: i32): f64 { return <f64>unchecked(keys[3 * entry + axis]); }
 
 function median3(a: f64, b: f64, c: f64): f64 {
   if (a < b) {
@@ -100,15 +100,20 @@ function median3(a: f64, b: f64, c: f64): f64 {
 function selectMedian(axis: i32, lo0: i32, hi0: i32, k: i32): void {
   let lo = lo0, hi = hi0;
   while (hi > lo) {
-    const pivot = median3(key(unchecked(order[lo]), axis), key(unchecked(order[lo + ((hi - lo) >> 1)]), axis), key(unchecked(order[hi]), axis));
+    const pivot = median3(key(lo, axis), key(lo + ((hi - lo) >> 1), axis), key(hi, axis));
     let i = lo, j = hi;
     while (i <= j) {
-      while (key(unchecked(order[i]), axis) < pivot) i++;
-      while (key(unchecked(order[j]), axis) > pivot) j--;
+      while (key(i, axis) < pivot) i++;
+      while (key(j, axis) > pivot) j--;
       if (i <= j) {
         const swap = unchecked(order[i]);
         unchecked(order[i] = unchecked(order[j]));
         unchecked(order[j] = swap);
+        for (let c = 0; c < 3; c++) {
+          const moved = unchecked(keys[3 * i + c]);
+          unchecked(keys[3 * i + c] = unchecked(keys[3 * j + c]));
+          unchecked(keys[3 * j + c] = moved);
+        }
         i++; j--;
       }
     }
@@ -144,7 +149,7 @@ export function cpBuild(): void {
     let kMinX = Infinity, kMinY = Infinity, kMinZ = Infinity, kMaxX = -Infinity, kMaxY = -Infinity, kMaxZ = -Infinity;
     for (let e = first; e < first + size; e++) {
       const item = unchecked(order[e]);
-      const kx = key(item, 0), ky = key(item, 1), kz = key(item, 2);
+      const kx = key(e, 0), ky = key(e, 1), kz = key(e, 2);
       if (kx < kMinX) kMinX = kx; if (kx > kMaxX) kMaxX = kx;
       if (ky < kMinY) kMinY = ky; if (ky > kMaxY) kMaxY = ky;
       if (kz < kMinZ) kMinZ = kz; if (kz > kMaxZ) kMaxZ = kz;
@@ -181,14 +186,6 @@ export function cpBuild(): void {
     unchecked(buildStack[s + 4] = left); unchecked(buildStack[s + 5] = first);
     unchecked(buildStack[s + 6] = half); unchecked(buildStack[s + 7] = level + 1);
     top += 2;
-  }
-  if (!triangles) {
-    for (let e = 0; e < count; e++) {
-      const item = unchecked(order[e]);
-      unchecked(sorted[3 * e] = unchecked(positions[3 * item]));
-      unchecked(sorted[3 * e + 1] = unchecked(positions[3 * item + 1]));
-      unchecked(sorted[3 * e + 2] = unchecked(positions[3 * item + 2]));
-    }
   }
 }
 
@@ -233,7 +230,7 @@ export function cpNearest(count: i32, limit: f64): void {
       if (size > 0) {
         const first = unchecked(nodes[3 * node]);
         for (let e = first; e < first + size; e++) {
-          const ex = <f64>unchecked(sorted[3 * e]) - qx, ey = <f64>unchecked(sorted[3 * e + 1]) - qy, ez = <f64>unchecked(sorted[3 * e + 2]) - qz;
+          const ex = <f64>unchecked(positions[3 * e]) - qx, ey = <f64>unchecked(positions[3 * e + 1]) - qy, ez = <f64>unchecked(positions[3 * e + 2]) - qz;
           const d = ex * ex + ey * ey + ez * ez;
           const item = unchecked(order[e]);
           if (d < best || (d == best && (bestItem < 0 || item < bestItem))) { best = d; bestItem = item; }
