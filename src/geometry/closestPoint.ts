@@ -74,6 +74,23 @@ export interface QueryOptions {
   maxDistance?: number;
 }
 
+/** A built index, of either build: the reference's (`REFERENCE_CLOSEST_POINTS`) or the
+ * WebAssembly one (src/wasm/closestPointWasm.ts); src/wasm/kernelBackend.ts picks. */
+export interface ClosestPointSearch {
+  readonly kind: IndexKind;
+  readonly itemCount: number;
+  /** The nearest indexed point to each query (a point index). */
+  nearestPoints(queries: Float32Array, options?: QueryOptions): NearestPoints;
+  /** The closest point on the indexed surface to each query (a triangle index). */
+  closestPointsOnSurface(queries: Float32Array, options?: QueryOptions): SurfacePoints;
+}
+
+/** Builds indexes; each build refuses bad input with a ClosestPointInputError. */
+export interface ClosestPointKernel {
+  buildPointIndex(positions: Float32Array): Promise<ClosestPointSearch>;
+  buildTriangleIndex(positions: Float32Array, faces: Uint32Array): Promise<ClosestPointSearch>;
+}
+
 /** Nodes of a median-split tree over `count` items with leaves of at most `leafSize`: leaves
  * hold at least ⌊(leafSize + 1) / 2⌋ items, so there are at most count / that of them. */
 export function nodeCapacity(count: number, leafSize: number): number {
@@ -437,3 +454,18 @@ export function writeTriangleNormal(positions: Float32Array, faces: Uint32Array,
   const scale = length > 0 ? 1 / length : 0;
   out[at] = nx * scale; out[at + 1] = ny * scale; out[at + 2] = nz * scale;
 }
+
+function referenceSearch(index: SpatialIndex): ClosestPointSearch {
+  return {
+    kind: index.kind,
+    itemCount: index.itemCount,
+    nearestPoints: (queries, options) => nearestPoints(index, queries, options),
+    closestPointsOnSurface: (queries, options) => closestPointsOnSurface(index, queries, options),
+  };
+}
+
+/** The TypeScript build behind the kernels' switch. */
+export const REFERENCE_CLOSEST_POINTS: ClosestPointKernel = {
+  buildPointIndex: async (positions) => referenceSearch(buildPointIndex(positions)),
+  buildTriangleIndex: async (positions, faces) => referenceSearch(buildTriangleIndex(positions, faces)),
+};

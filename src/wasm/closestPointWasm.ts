@@ -5,7 +5,7 @@
  * module's allocator never frees); queries go through in chunks of `QUERY_CHUNK`. A call that
  * traps or aborts leaves that instance in no known state: the index is dropped, a
  * WasmKernelError says so, and the next call on it is refused the same way. */
-import type { IndexKind, NearestPoints, QueryOptions, SurfacePoints } from '../geometry/closestPoint';
+import type { ClosestPointKernel, ClosestPointSearch, IndexKind, NearestPoints, QueryOptions, SurfacePoints } from '../geometry/closestPoint';
 import { checkIndexedMesh, checkIndexedPoints, checkQueries, ClosestPointInputError } from '../geometry/closestPointInput';
 import { compileWasmModule, instantiateModuleAsync, WasmKernelError } from './instantiate';
 
@@ -46,7 +46,7 @@ export interface BuiltTree {
 }
 
 /** The compiled kernels module, from which each index gets its instance. */
-export class WasmClosestPoint {
+export class WasmClosestPoint implements ClosestPointKernel {
   private constructor(private readonly module: WebAssembly.Module) {}
 
   static async fromBytes(bytes: BufferSource): Promise<WasmClosestPoint> {
@@ -84,7 +84,7 @@ export class WasmClosestPoint {
 }
 
 /** One built index in its own instance. */
-export class WasmSpatialIndex {
+export class WasmSpatialIndex implements ClosestPointSearch {
   /** Null once a call trapped: the index is gone. */
   private exports: ClosestPointExports | null;
 

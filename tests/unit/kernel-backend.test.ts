@@ -3,6 +3,7 @@
  * falls back to the references, and the WebAssembly backend's kernels give the references'
  * results through the same interface the workers call. */
 import { afterEach, describe, expect, it, vi } from 'vitest';
+import { REFERENCE_CLOSEST_POINTS } from '../../src/geometry/closestPoint';
 import { REFERENCE_POINT_WARP, type RbfSystem } from '../../src/geometry/rbf';
 import { vertexAdjacency } from '../../src/postprocess/meshTopology';
 import { REFERENCE_COLLISIONS } from '../../src/postprocess/postprocessLayers';
@@ -29,12 +30,14 @@ describe('kernel backend', () => {
     const { kernelBackend, TYPESCRIPT_KERNELS } = await import('../../src/wasm/kernelBackend');
     // The same module instances as the backend's (modules are reset between these tests).
     const references = { collisions: (await import('../../src/postprocess/postprocessLayers')).REFERENCE_COLLISIONS,
-      pointWarp: (await import('../../src/geometry/rbf')).REFERENCE_POINT_WARP };
+      pointWarp: (await import('../../src/geometry/rbf')).REFERENCE_POINT_WARP,
+      closestPoints: (await import('../../src/geometry/closestPoint')).REFERENCE_CLOSEST_POINTS };
     const first = await kernelBackend();
     expect(first).toBe(TYPESCRIPT_KERNELS);
     expect(first.name).toBe('typescript');
     expect(first.collisions).toBe(references.collisions);
     expect(first.pointWarp).toBe(references.pointWarp);
+    expect(first.closestPoints).toBe(references.closestPoints);
     expect(await kernelBackend()).toBe(first);
   });
 
@@ -56,5 +59,15 @@ describe('kernel backend', () => {
     const points = radialShape(unit, () => 0.2);
     const expected = REFERENCE_POINT_WARP.warp(system, coefficients, points, new Float32Array(points.length));
     expect(Array.from(wasm.pointWarp.warp(system, coefficients, points, new Float32Array(points.length)))).toEqual(Array.from(expected));
+    // The closest points on the sphere's surface and among its vertices, from points around it.
+    const queries = radialShape(unit, (x, y) => 0.2 + 0.05 * x * y).map((c, i) => c + 0.01 * Math.sin(7 * i));
+    const [surface, surfaceReference] = await Promise.all([wasm.closestPoints, REFERENCE_CLOSEST_POINTS]
+      .map((kernel) => kernel.buildTriangleIndex(input.fixed, unit.faces)));
+    expect(surface.closestPointsOnSurface(queries)).toEqual(surfaceReference.closestPointsOnSurface(queries));
+    const [cloud, cloudReference] = await Promise.all([wasm.closestPoints, REFERENCE_CLOSEST_POINTS]
+      .map((kernel) => kernel.buildPointIndex(input.fixed)));
+    expect(cloud.nearestPoints(queries, { maxDistance: 0.06 })).toEqual(cloudReference.nearestPoints(queries, { maxDistance: 0.06 }));
+    await expect(wasm.closestPoints.buildPointIndex(new Float32Array(0))).rejects.toThrow(/there are none/);
+    await expect(REFERENCE_CLOSEST_POINTS.buildPointIndex(new Float32Array(0))).rejects.toThrow(/there are none/);
   });
 });
