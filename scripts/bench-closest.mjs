@@ -7,6 +7,9 @@
  * would hand it over. It prints, for each size and both builds, the median of `--repeats` runs:
  *   build_ms         the k-d tree over the scan's points (for WebAssembly: instance, copy in, build)
  *   model_to_scan_ms the nearest scan point to each of the 13,348 template vertices
+ *   model_to_scan_5mm_ms  the same with a largest distance of 5 mm (farther pairs rejected)
+ *   far_rejected_ms  the template moved 10 cm forward, a largest distance of 2 cm: most pairs
+ *                    rejected (how many is printed)
  *   scan_to_model_ms the closest point on the template's surface (26,692 triangles) to every scan
  *                    point, the tree over the template built once beforehand
  * and how many answers the two builds disagree on (0 expected). Options: --repeats N (default 3),
@@ -91,6 +94,8 @@ function disagreements(a, b) {
 }
 
 const templateQueries = template.positions;
+// The template 10 cm in front of the scan (the body faces −y).
+const movedQueries = templateQueries.map((c, i) => (i % 3 === 1 ? c - 0.1 : c));
 const templateIndexTs = m.buildTriangleIndex(template.positions, template.faces);
 const templateIndexWasm = await kernels.buildTriangleIndex(template.positions, template.faces);
 
@@ -100,30 +105,42 @@ console.log(`closest points: ${templateQueries.length / 3} template vertices, ${
 const rows = [];
 for (const size of options.sizes) {
   const scan = sampleScan(size, 20261224 + size);
-  const figures = { ts: { build: [], modelToScan: [], scanToModel: [] }, wasm: { build: [], modelToScan: [], scanToModel: [] } };
+  const figures = { ts: { build: [], modelToScan: [], within5mm: [], far: [], scanToModel: [] }, wasm: { build: [], modelToScan: [], within5mm: [], far: [], scanToModel: [] } };
   let mismatch = { modelToScan: 0, scanToModel: 0 };
+  let rejected = 0;
   for (let r = 0; r < options.repeats; r++) {
     const tsBuild = await timed(() => m.buildPointIndex(scan));
     const wasmBuild = await timed(() => kernels.buildPointIndex(scan));
     const tsNear = await timed(() => m.nearestPoints(tsBuild.value, templateQueries));
     const wasmNear = await timed(() => wasmBuild.value.nearestPoints(templateQueries));
+    const tsWithin = await timed(() => m.nearestPoints(tsBuild.value, templateQueries, { maxDistance: 0.005 }));
+    const wasmWithin = await timed(() => wasmBuild.value.nearestPoints(templateQueries, { maxDistance: 0.005 }));
+    const tsFar = await timed(() => m.nearestPoints(tsBuild.value, movedQueries, { maxDistance: 0.02 }));
+    const wasmFar = await timed(() => wasmBuild.value.nearestPoints(movedQueries, { maxDistance: 0.02 }));
+    rejected = tsFar.value.index.filter((i) => i < 0).length;
     const tsSurface = await timed(() => m.closestPointsOnSurface(templateIndexTs, scan));
     const wasmSurface = await timed(() => templateIndexWasm.closestPointsOnSurface(scan));
     figures.ts.build.push(tsBuild.ms); figures.wasm.build.push(wasmBuild.ms);
     figures.ts.modelToScan.push(tsNear.ms); figures.wasm.modelToScan.push(wasmNear.ms);
+    figures.ts.within5mm.push(tsWithin.ms); figures.wasm.within5mm.push(wasmWithin.ms);
+    figures.ts.far.push(tsFar.ms); figures.wasm.far.push(wasmFar.ms);
     figures.ts.scanToModel.push(tsSurface.ms); figures.wasm.scanToModel.push(wasmSurface.ms);
     mismatch = {
-      modelToScan: Math.max(mismatch.modelToScan, disagreements(tsNear.value.index, wasmNear.value.index)),
+      modelToScan: Math.max(mismatch.modelToScan, disagreements(tsNear.value.index, wasmNear.value.index),
+        disagreements(tsWithin.value.index, wasmWithin.value.index), disagreements(tsFar.value.index, wasmFar.value.index)),
       scanToModel: Math.max(mismatch.scanToModel, disagreements(tsSurface.value.triangle, wasmSurface.value.triangle)),
     };
   }
   for (const build of ['ts', 'wasm']) {
     rows.push({
       scan_points: size, build, build_ms: +median(figures[build].build).toFixed(1),
-      model_to_scan_ms: +median(figures[build].modelToScan).toFixed(1), scan_to_model_ms: +median(figures[build].scanToModel).toFixed(1),
+      model_to_scan_ms: +median(figures[build].modelToScan).toFixed(1), model_to_scan_5mm_ms: +median(figures[build].within5mm).toFixed(1),
+      far_rejected_ms: +median(figures[build].far).toFixed(1),
+      scan_to_model_ms: +median(figures[build].scanToModel).toFixed(1),
     });
   }
   console.log(`${size} scan points: answers that differ between the builds: ${mismatch.modelToScan} of ${templateQueries.length / 3} `
-    + `(model → scan), ${mismatch.scanToModel} of ${size} (scan → model)`);
+    + `(model → scan), ${mismatch.scanToModel} of ${size} (scan → model); moved 10 cm: ${rejected} of ${templateQueries.length / 3} `
+    + 'vertices with no scan point within 2 cm');
 }
 console.table(rows);
