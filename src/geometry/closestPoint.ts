@@ -8,11 +8,12 @@
  * triangle's centroid) along the longest axis of the keys' box, so for points the tree is a
  * balanced k-d tree; unlike a plain k-d tree every node also keeps the tight box of its items
  * (for triangles, of their corners, so a triangle that straddles the split is still bounded).
- * The tight boxes prune far better than split planes where a scan has holes or gaps (between the
- * legs, under the arms), and they are what a triangle tree needs anyway, so one build and one
- * traversal serve both. Median splits bound the depth by ⌈log2(n / 4)⌉ + 1 (22 at 4M items),
- * build in O(n log n) with an explicit stack (no recursion) and an in-place quickselect, and keep
- * the node count known in advance, so every array is allocated once.
+ * The tight boxes bound a node's items more closely than its split planes do where a scan has
+ * holes or gaps (between the legs, under the arms), so more nodes are skipped, and they are what
+ * a triangle tree needs anyway, so one build and one traversal serve both. Median splits bound
+ * the depth by ⌈log2(n / ⌊(leaf + 1) / 2⌋)⌉ (21 at 4M items), build in O(n log n) (expected:
+ * an in-place quickselect with a median-of-three pivot) with an explicit stack, no recursion,
+ * and keep the node count known in advance, so every array is allocated once.
  *
  * Ties: of items at the same distance the lowest index wins (a duplicated scan vertex, a query
  * nearest to a corner that several triangles share), and a node is skipped only when its box is
@@ -142,7 +143,7 @@ function buildTree(kind: IndexKind, count: number, keys: Float32Array, positions
   const nodes = new Int32Array(3 * capacity);
   const bounds = new Float32Array(6 * capacity);
   // An inner node pushes two entries and pops one: the stack never holds more than depth + 2,
-  // and the depth is at most 22 for the most items the checks let through.
+  // and the depth is at most 21 for the most items the checks let through.
   const stack = new Int32Array(4 * BUILD_STACK_ENTRIES);
   stack[0] = 0; stack[1] = 0; stack[2] = count; stack[3] = 0;
   let top = 1;

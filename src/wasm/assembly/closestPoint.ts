@@ -13,7 +13,7 @@
 const POINT_LEAF_SIZE: i32 = 8;
 const TRIANGLE_LEAF_SIZE: i32 = 4;
 /** Entries of the build stack and the query stack: the depth of a median-split tree over 4M
- * items is at most 22, and either stack holds at most depth + 2 entries. */
+ * items is at most 21, and either stack holds at most depth + 2 entries. */
 const STACK_ENTRIES: i32 = 64;
 
 let triangles = false;
