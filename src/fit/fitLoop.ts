@@ -43,6 +43,10 @@ export interface FitSettings {
   maxStepHalvings: number;
   /** The learning rate falls linearly to zero over maxSteps (the browser's loop) or stays. */
   fallingStep: boolean;
+  /** After every step each entry is clamped to ±this (the code's range, in its units; Infinity:
+   * unbounded), so that the fit searches only where its answer may lie and the best code it
+   * keeps is one the page can hold. */
+  bound?: number;
 }
 
 /** The paper viewer's loop: it stops for good at the first rise. */
@@ -85,6 +89,11 @@ export interface FitControl {
   onProgress?: (progress: FitProgress) => void;
   /** Checked before every step; the best code so far is returned when it is set. */
   isCancelled?: () => boolean;
+}
+
+function clampTo(code: Float32Array, bound = Infinity): void {
+  if (bound === Infinity) return;
+  for (let i = 0; i < code.length; i++) code[i] = Math.min(bound, Math.max(-bound, code[i]));
 }
 
 export async function fitCode(initial: Float32Array, objective: Objective, settings: FitSettings = BROWSER_FIT,
@@ -132,6 +141,7 @@ export async function fitCode(initial: Float32Array, objective: Objective, setti
       state = createAdamState(code.length);
       previous = bestLoss;
       adamStep(code, bestGradient, state, { ...settings.adam, learningRate: learningRate * fall(evaluation) });
+      clampTo(code, settings.bound);
       continue;
     }
     const improvement = (previous - loss) / previous;
@@ -140,7 +150,10 @@ export async function fitCode(initial: Float32Array, objective: Objective, setti
       break;
     }
     previous = loss;
-    if (evaluation + 1 < settings.maxSteps) adamStep(code, gradient, state, { ...settings.adam, learningRate: learningRate * fall(evaluation) });
+    if (evaluation + 1 < settings.maxSteps) {
+      adamStep(code, gradient, state, { ...settings.adam, learningRate: learningRate * fall(evaluation) });
+      clampTo(code, settings.bound);
+    }
   }
   return { code: best, loss: bestLoss, steps: losses.length, stopReason, losses, stepHalvings: halvings };
 }

@@ -87,7 +87,11 @@ export async function fitScan(model: FitModel, scanSkin: Float32Array, control: 
   };
   const fitAt = async (target: Float32Array, initial: Float32Array) => {
     const objective = units.objectiveInUnits((code) => model.lossAndGradient(code, target, weights));
-    let result = await fitCode(units.toUnits(initial), objective, settings, roundControl);
+    // The search stays inside the range (a hair inside, as boundUnits), so that the code it keeps
+    // is its best one there: clamped only afterwards, a fit that wandered out came back worse
+    // than its start.
+    const start = boundUnits(units.toUnits(initial)).units;
+    let result = await fitCode(start, objective, { ...settings, bound: LATENT_LIMIT_SIGMAS * (1 - 1e-6) }, roundControl);
     // The fitted code stays inside the range every state is held to (a link, a file, a
     // slider): a scan beyond it is fitted at the range's edge, and its skin error says so.
     const bounded = boundUnits(result.code);

@@ -10,7 +10,8 @@ interface VectorCase {
   objective: { kind: 'quadratic'; curvature: number; center: number[] } | { kind: 'scripted'; losses: number[] };
   start: number[];
   settings: { learning_rate: number; beta1: number; beta2: number; weight_decay: number; epsilon: number;
-    max_steps: number; min_relative_improvement: number; max_relative_rise: number; max_step_halvings: number; falling_step: boolean };
+    max_steps: number; min_relative_improvement: number; max_relative_rise: number; max_step_halvings: number; falling_step: boolean;
+    bound: number | null };
   expected: { losses: number[]; code: number[]; loss: number; steps: number; stop_reason: string; step_halvings: number };
 }
 
@@ -31,7 +32,7 @@ function settingsOf(s: VectorCase['settings']): FitSettings {
   return {
     adam: { learningRate: s.learning_rate, beta1: s.beta1, beta2: s.beta2, weightDecay: s.weight_decay, epsilon: s.epsilon },
     maxSteps: s.max_steps, minRelativeImprovement: s.min_relative_improvement, maxRelativeRise: s.max_relative_rise,
-    maxStepHalvings: s.max_step_halvings, fallingStep: s.falling_step,
+    maxStepHalvings: s.max_step_halvings, fallingStep: s.falling_step, ...(s.bound === null ? {} : { bound: s.bound }),
   };
 }
 

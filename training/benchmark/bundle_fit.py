@@ -42,6 +42,8 @@ class FitSettings:
     max_step_halvings: int = 6
     # The step falls linearly to zero over max_steps (the browser's loop; False: constant).
     falling_step: bool = True
+    # After every step each entry is clamped to ±this (None: unbounded; fit_scan: the latent range).
+    bound: float | None = None
     # Re-alignments of the scan onto the fitted skin, each followed by a fit (scanFit.ts).
     placement_rounds: int = 3
 
@@ -82,6 +84,10 @@ def _decay(evaluation: int, s: FitSettings) -> float:
     return 1.0 - (evaluation + 1) / s.max_steps if s.falling_step else 1.0
 
 
+def _clamp(code: np.ndarray, s: FitSettings) -> np.ndarray:
+    return code if s.bound is None else np.clip(code, -s.bound, s.bound).astype(np.float32)
+
+
 def fit_loop(initial: np.ndarray, objective, s: FitSettings) -> LoopResult:
     """Adam with backtracking and a falling step (fitLoop.ts): a loss more than
     max_relative_rise above the best returns to the best code with a fresh Adam state and half
@@ -104,7 +110,7 @@ def fit_loop(initial: np.ndarray, objective, s: FitSettings) -> LoopResult:
                 break
             halvings, lr = halvings + 1, lr / 2
             code, state, previous = best.copy(), AdamState.fresh(len(code)), best_loss
-            code = adam_step(code, best_gradient, state, lr * _decay(evaluation, s), s)
+            code = _clamp(adam_step(code, best_gradient, state, lr * _decay(evaluation, s), s), s)
             continue
         improvement = (previous - loss) / previous
         if 0 <= improvement < s.min_relative_improvement:
@@ -112,7 +118,7 @@ def fit_loop(initial: np.ndarray, objective, s: FitSettings) -> LoopResult:
             break
         previous = loss
         if evaluation + 1 < s.max_steps:
-            code = adam_step(code, gradient, state, lr * _decay(evaluation, s), s)
+            code = _clamp(adam_step(code, gradient, state, lr * _decay(evaluation, s), s), s)
     return LoopResult(best, float(best_loss), len(losses), reason, halvings, losses)
 
 
@@ -277,7 +283,10 @@ def fit_scan(model: BundleModel, scan_skin: np.ndarray, s: FitSettings = FitSett
         def objective(units: np.ndarray):
             loss, gradient = model.loss_and_gradient(model.mean + model.sigma * units, target, weights)
             return loss, model.sigma * gradient
-        result = fit_loop((initial - model.mean) / model.sigma, objective, s)
+        # The search stays inside the range (scanFit.ts): clamped only afterwards, a fit that
+        # wandered out came back worse than its start.
+        start = np.clip((initial - model.mean) / model.sigma, -limit, limit).astype(np.float32)
+        result = fit_loop(start, objective, dataclasses.replace(s, bound=limit))
         bounded = np.clip(result.code, -limit, limit).astype(np.float32)
         code = (model.mean + model.sigma * bounded).astype(np.float32)
         if not np.array_equal(bounded, result.code):

@@ -44,6 +44,8 @@ CASES = (
      "settings": {"falling_step": False, "min_relative_improvement": 0.0015, "max_steps": 100}},
     {"name": "scripted rises and falls", "objective": {"kind": "scripted", "losses": [1.0, 2.0, 0.5, 0.45, 0.6, 0.44, 0.43]},
      "start": [0.1, 0.2, 0.3], "settings": {"max_steps": 7}},
+    {"name": "a quadratic whose minimum lies outside the bound", "objective": {"kind": "quadratic", "curvature": 1.0,
+     "center": [2.0, -0.3, 0.1]}, "start": [0.0] * 3, "settings": {"bound": 0.5}},
     {"name": "only rises", "objective": {"kind": "scripted", "losses": [1.0, 2.0]}, "start": [0.5, 0.5],
      "settings": {}},
 )
