@@ -29,6 +29,7 @@ export const fitTargets = {
   fit_benchmark_skeleton_mae_mm: ['', null],
   fit_benchmark_steps: ['', null],
   page_vs_python_max_abs_mm: ['≤ 0.5', (v) => v <= 0.5],
+  page_vs_python_figures_mm: ['≤ 0.5', (v) => Object.values(v).every((f) => Math.abs(f.median) <= 0.5 && Math.abs(f.p90) <= 0.5)],
 };
 
 export const sampleDirectory = (dir, sex) => `${dir.replace(/\/+$/, '')}/fit-benchmark-${sex}-sample`;
@@ -261,6 +262,8 @@ export async function benchFit(page, { sex, notes, dir = DEFAULT_FIT_BENCHMARK_D
     fit_benchmark_stop_reasons: reasons,
     page_vs_python_max_abs_mm: compared.length ? +Math.max(...compared.flatMap((b) => [Math.abs(b.page_minus_python_mm.fit_skin_mae_mm),
       Math.abs(b.page_minus_python_mm.fit_skeleton_mae_mm)])).toFixed(3) : null,
+    // The sample's figures (median, p90) from the page minus the same from Python's fits of the same scans.
+    page_vs_python_figures_mm: compared.length ? figureDifferences(compared) : null,
   };
   const seconds = Math.round((performance.now() - started) / 1000);
   notes.push(`fit benchmark: ${bodies.length} bodies of ${sampleDir} (seed ${sample.seed}) fitted through the scan panel; skin error median `
@@ -270,6 +273,17 @@ export async function benchFit(page, { sex, notes, dir = DEFAULT_FIT_BENCHMARK_D
   const report = { sample: { dir: sampleDir, format: SAMPLE_FORMAT, seed: sample.seed, bodies: bodies.length,
     wrap_vertices_outside_e: sample.wrapVerticesOutsideE.length }, ...figures, bodies, fit_benchmark_seconds: seconds };
   return { figures, report };
+}
+
+/** Page minus Python of the sample's median and p90 of both errors, mm. */
+function figureDifferences(bodies) {
+  const out = {};
+  for (const key of ['fit_skin_mae_mm', 'fit_skeleton_mae_mm']) {
+    const page = spread(bodies.map((b) => b.page[key]));
+    const python = spread(bodies.map((b) => b.python[key]));
+    out[key] = { median: +(page.median - python.median).toFixed(3), p90: +(page.p90 - python.p90).toFixed(3) };
+  }
+  return out;
 }
 
 /** `node scripts/bench-fit.mjs [--sex S] [--fit-benchmark-dir DIR] [--json PATH] [--no-build]`:
