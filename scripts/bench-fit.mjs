@@ -6,9 +6,8 @@
  * the same bodies. Per body:
  *   fit_skin_mae_mm      the panel's skin error, Eq. (10), of g(z̃) against the scan as fitted
  *   fit_skeleton_mae_mm  Eq. (10) of the decoded wrap outside region E against the body's own
- *                        wrap, both in the frame the model decodes in: the true skin is moved onto
- *                        the scan as fitted by Kabsch (rotation and translation, no scale, vertex i
- *                        onto vertex i) and the true wrap with it
+ *                        wrap, the true body moved onto the scan as fitted by Kabsch
+ *                        (src/fit/skeletonError.ts, computed in the page by scan.skeletonErrorMm)
  * The report (reports/bench-fit-<sex>.json) holds {median, p90, max} of both over the sample,
  * the steps and stop reasons, and per body the page's figures minus Python's, with their largest
  * absolute value page_vs_python_max_abs_mm (target ≤ 0.5 mm: the two fits agree).
@@ -85,128 +84,31 @@ export function readSampleManifest(dir, sex) {
     if (python && !(Number.isFinite(python.fit_skin_mae_mm) && Number.isFinite(python.fit_skeleton_mae_mm))) {
       fail(`${where}: python.fit_skin_mae_mm and python.fit_skeleton_mae_mm must be numbers`);
     }
-    return { id: body.id, file: body.file, strata: body.strata ?? {}, python, truthSkin, truthWrap };
+    return { id: body.id, file: body.file, strata: body.strata ?? {}, python, truthSkin, truthWrap,
+      truthSkinBase64: body.truth_skin_f32, truthWrapBase64: body.truth_wrap_f32 };
   });
   return { seed: manifest.seed ?? null, sex, wrapVerticesOutsideE: Int32Array.from(outsideE), bodies };
-}
-
-/** The largest eigenvalue's eigenvector of a symmetric 4 × 4 matrix (row-major), by Jacobi rotations. */
-function dominantEigenvector4(matrix) {
-  const a = Float64Array.from(matrix);
-  const v = Float64Array.from([1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1]);
-  for (let sweep = 0; sweep < 50; sweep++) {
-    let off = 0;
-    for (let p = 0; p < 4; p++) for (let q = p + 1; q < 4; q++) off += a[4 * p + q] ** 2;
-    if (off < 1e-30) break;
-    for (let p = 0; p < 4; p++) {
-      for (let q = p + 1; q < 4; q++) {
-        const apq = a[4 * p + q];
-        if (Math.abs(apq) < 1e-300) continue;
-        const theta = (a[4 * q + q] - a[4 * p + p]) / (2 * apq);
-        const t = Math.sign(theta || 1) / (Math.abs(theta) + Math.sqrt(theta * theta + 1));
-        const c = 1 / Math.sqrt(t * t + 1);
-        const s = t * c;
-        for (let k = 0; k < 4; k++) {
-          const akp = a[4 * k + p], akq = a[4 * k + q];
-          a[4 * k + p] = c * akp - s * akq;
-          a[4 * k + q] = s * akp + c * akq;
-        }
-        for (let k = 0; k < 4; k++) {
-          const apk = a[4 * p + k], aqk = a[4 * q + k];
-          a[4 * p + k] = c * apk - s * aqk;
-          a[4 * q + k] = s * apk + c * aqk;
-        }
-        for (let k = 0; k < 4; k++) {
-          const vkp = v[4 * k + p], vkq = v[4 * k + q];
-          v[4 * k + p] = c * vkp - s * vkq;
-          v[4 * k + q] = s * vkp + c * vkq;
-        }
-      }
-    }
-  }
-  let best = 0;
-  for (let i = 1; i < 4; i++) if (a[5 * i] > a[5 * best]) best = i;
-  return [v[best], v[4 + best], v[8 + best], v[12 + best]];
-}
-
-/** R, t (p ↦ R p + t; R row-major, a proper rotation, no scale) that best move `source` onto
- * `target` vertex by vertex in the least-squares sense (Kabsch's problem, solved with Horn's
- * unit quaternion, which never gives a reflection). */
-export function kabsch(source, target) {
-  const n = source.length / 3;
-  const cs = [0, 0, 0], ct = [0, 0, 0];
-  for (let i = 0; i < n; i++) for (let a = 0; a < 3; a++) {
-    cs[a] += source[3 * i + a] / n;
-    ct[a] += target[3 * i + a] / n;
-  }
-  const s = new Float64Array(9); // s[3a + b] = Σ (source_a − cs_a)(target_b − ct_b)
-  for (let i = 0; i < n; i++) for (let a = 0; a < 3; a++) for (let b = 0; b < 3; b++) {
-    s[3 * a + b] += (source[3 * i + a] - cs[a]) * (target[3 * i + b] - ct[b]);
-  }
-  const [xx, xy, xz, yx, yy, yz, zx, zy, zz] = s;
-  const [w, x, y, z] = dominantEigenvector4([
-    xx + yy + zz, yz - zy, zx - xz, xy - yx,
-    yz - zy, xx - yy - zz, xy + yx, zx + xz,
-    zx - xz, xy + yx, -xx + yy - zz, yz + zy,
-    xy - yx, zx + xz, yz + zy, -xx - yy + zz,
-  ]);
-  const rotation = [
-    w * w + x * x - y * y - z * z, 2 * (x * y - w * z), 2 * (x * z + w * y),
-    2 * (x * y + w * z), w * w - x * x + y * y - z * z, 2 * (y * z - w * x),
-    2 * (x * z - w * y), 2 * (y * z + w * x), w * w - x * x - y * y + z * z,
-  ];
-  const translation = [0, 1, 2].map((a) => ct[a] - (rotation[3 * a] * cs[0] + rotation[3 * a + 1] * cs[1] + rotation[3 * a + 2] * cs[2]));
-  return { rotation, translation };
-}
-
-export function applyRigid(points, { rotation: r, translation: t }) {
-  const out = new Float64Array(points.length);
-  for (let i = 0; i < points.length; i += 3) {
-    const [x, y, z] = [points[i], points[i + 1], points[i + 2]];
-    for (let a = 0; a < 3; a++) out[i + a] = r[3 * a] * x + r[3 * a + 1] * y + r[3 * a + 2] * z + t[a];
-  }
-  return out;
-}
-
-/** Eq. (10) of the skeleton: mean over `vertices` and x, y, z of |decoded wrap − true wrap| in
- * mm, the true wrap moved as Kabsch moves the true skin onto the scan as fitted. `decoded`:
- * g(z̃), skin rows then wrap rows. */
-export function skeletonErrorMm({ decoded, scanSkin, truthSkin, truthWrap, vertices }) {
-  const n = truthSkin.length;
-  if (scanSkin.length !== n || decoded.length !== 2 * n) {
-    throw new Error(`the fitted geometry has ${scanSkin.length / 3} scan and ${decoded.length / 6} decoded vertices, the sample ${n / 3}`);
-  }
-  const moved = applyRigid(truthWrap, kabsch(truthSkin, scanSkin));
-  let sum = 0;
-  for (const v of vertices) for (let a = 0; a < 3; a++) sum += Math.abs(decoded[n + 3 * v + a] - moved[3 * v + a]);
-  return (1000 * sum) / (3 * vertices.length);
 }
 
 const spread = (values) => ({ median: +median(values).toFixed(3), p90: +percentile(values, 90).toFixed(3), max: +Math.max(...values).toFixed(3) });
 
 /** Fits `scan` (bytes) in the page through the panel and returns its fit and geometry; every
  * wait has a deadline, so a stuck step fails with its name instead of hanging the bench. */
-async function fitInPage(page, name, bytes) {
-  const answer = await page.evaluate(async ({ name, base64, fitMs, waitMs }) => {
+async function fitInPage(page, name, bytes, body, vertices) {
+  return page.evaluate(async ({ name, base64, truthSkin, truthWrap, vertices, fitMs, waitMs }) => {
     const hook = window.__tailorme;
     const within = (what, promise, ms) => Promise.race([promise,
       new Promise((_, reject) => setTimeout(() => reject(new Error(`fit benchmark: ${what} took over ${ms / 1000} s`)), ms))]);
-    const bytes = Uint8Array.from(atob(base64), (c) => c.charCodeAt(0));
-    const report = await within(`the fit of ${name}`, hook.scan.fitFile(name, bytes.buffer), fitMs);
-    const geometry = await within(`the fitted geometry of ${name}`, hook.scan.fittedGeometry(), waitMs);
-    const toBase64 = (array) => {
-      const raw = new Uint8Array(array.buffer, array.byteOffset, array.byteLength);
-      let text = '';
-      for (let i = 0; i < raw.length; i += 0x8000) text += String.fromCharCode(...raw.subarray(i, i + 0x8000));
-      return btoa(text);
-    };
+    const fromBase64 = (text) => Uint8Array.from(atob(text), (c) => c.charCodeAt(0));
+    const floats = (text) => new Float32Array(fromBase64(text).buffer);
+    const report = await within(`the fit of ${name}`, hook.scan.fitFile(name, fromBase64(base64).buffer), fitMs);
+    const skeletonMm = await within(`the skeleton error of ${name}`,
+      hook.scan.skeletonErrorMm(floats(truthSkin), floats(truthWrap), Int32Array.from(vertices)), waitMs);
     const { fit } = report;
     return { maeMm: fit.maeMm, startMaeMm: fit.startMaeMm, steps: fit.steps, stepHalvings: fit.stepHalvings, stopReason: fit.stopReason,
-      fitMs: fit.fitMs, importMs: report.importMs, placementRounds: fit.placement.rounds,
-      decoded: toBase64(geometry.decoded), scanSkin: toBase64(geometry.scanSkin) };
-  }, { name, base64: Buffer.from(bytes).toString('base64'), fitMs: FIT_DEADLINE_MS, waitMs: WAIT_DEADLINE_MS });
-  const decodeLe = (text) => new Float32Array(Uint8Array.from(Buffer.from(text, 'base64')).buffer);
-  return { ...answer, decoded: decodeLe(answer.decoded), scanSkin: decodeLe(answer.scanSkin) };
+      fitMs: fit.fitMs, importMs: report.importMs, placementRounds: fit.placement.rounds, skeletonMm };
+  }, { name, base64: Buffer.from(bytes).toString('base64'), truthSkin: body.truthSkinBase64, truthWrap: body.truthWrapBase64,
+    vertices: Array.from(vertices), fitMs: FIT_DEADLINE_MS, waitMs: WAIT_DEADLINE_MS });
 }
 
 async function showSex(page, sex) {
@@ -237,9 +139,8 @@ export async function benchFit(page, { sex, notes, dir = DEFAULT_FIT_BENCHMARK_D
   await showSex(page, sex);
   const bodies = [];
   for (const body of sample.bodies) {
-    const fitted = await fitInPage(page, body.file, readFileSync(`${sampleDir}/${body.file}`));
-    const skeletonMm = skeletonErrorMm({ decoded: fitted.decoded, scanSkin: fitted.scanSkin, truthSkin: body.truthSkin,
-      truthWrap: body.truthWrap, vertices: sample.wrapVerticesOutsideE });
+    const fitted = await fitInPage(page, body.file, readFileSync(`${sampleDir}/${body.file}`), body, sample.wrapVerticesOutsideE);
+    const skeletonMm = fitted.skeletonMm;
     const page_ = { fit_skin_mae_mm: +fitted.maeMm.toFixed(3), fit_skeleton_mae_mm: +skeletonMm.toFixed(3), steps: fitted.steps,
       stop_reason: fitted.stopReason, step_halvings: fitted.stepHalvings, placement_rounds: fitted.placementRounds,
       start_skin_mae_mm: +fitted.startMaeMm.toFixed(3), fit_ms: Math.round(fitted.fitMs), import_ms: Math.round(fitted.importMs) };

@@ -22,18 +22,9 @@ import type { FitModel } from './fitModel';
 import { LATENT_LIMIT_SIGMAS } from '../model/latentSpace';
 import { alignToSkin, composeRigid, IDENTITY_RIGID, type RigidTransform } from '../scan/rigidAlignment';
 
-/** Code in sigma units clamped to ±LATENT_LIMIT_SIGMAS, a hair inside so that the float32
- * code lands inside the range after its conversion back. */
-function boundUnits(units: Float32Array): { units: Float32Array; clamped: boolean } {
-  const limit = LATENT_LIMIT_SIGMAS * (1 - 1e-6);
-  let clamped = false;
-  const out = units.map((u) => {
-    const v = Math.min(limit, Math.max(-limit, u));
-    if (v !== u) clamped = true;
-    return v;
-  });
-  return { units: out, clamped };
-}
+/** The range every state is held to (a link, a file, a slider), in sigma units, a hair inside
+ * so that the float32 code lands inside it after its conversion back. */
+const UNIT_BOUND = LATENT_LIMIT_SIGMAS * (1 - 1e-6);
 
 export interface PlacementSettings {
   /** Re-alignments onto the fitted skin after the first fit, each followed by a fit; a round
@@ -87,16 +78,12 @@ export async function fitScan(model: FitModel, scanSkin: Float32Array, control: 
   };
   const fitAt = async (target: Float32Array, initial: Float32Array) => {
     const objective = units.objectiveInUnits((code) => model.lossAndGradient(code, target, weights));
-    // The search stays inside the range (a hair inside, as boundUnits), so that the code it keeps
-    // is its best one there: clamped only afterwards, a fit that wandered out came back worse
-    // than its start.
-    const start = boundUnits(units.toUnits(initial)).units;
-    let result = await fitCode(start, objective, { ...settings, bound: LATENT_LIMIT_SIGMAS * (1 - 1e-6) }, roundControl);
-    // The fitted code stays inside the range every state is held to (a link, a file, a
-    // slider): a scan beyond it is fitted at the range's edge, and its skin error says so.
-    const bounded = boundUnits(result.code);
-    const code = units.toCode(bounded.units);
-    if (bounded.clamped) result = { ...result, loss: (await model.lossAndGradient(code, target, weights)).loss };
+    // The search stays inside the range: the start and every step are clamped to it, so the
+    // code the fit keeps is its best one there (clamped only afterwards, a fit that wandered out
+    // came back worse than its start).
+    const start = units.toUnits(initial).map((u) => Math.min(UNIT_BOUND, Math.max(-UNIT_BOUND, u)));
+    const result = await fitCode(start, objective, { ...settings, bound: UNIT_BOUND }, roundControl);
+    const code = units.toCode(result.code);
     return { result, code, decoded: await model.decode(code) };
   };
 

@@ -66,10 +66,10 @@ export interface ScanTestHook {
   /** Fits the scan file `name` of `bytes` through the panel, as a file chosen or dropped there;
    * rejects with the panel's message. */
   fitFile(name: string, bytes: ArrayBuffer): Promise<ScanFitReport>;
-  /** The last fit's geometry in the frame the model decodes in: g(z̃), skin rows then wrap rows
-   * (2 × 3N, meters; the fitted code decoded again in the bench's audit worker), and the scan as
-   * fitted (3N, meters). Rejects when nothing was fitted. */
-  fittedGeometry(): Promise<{ decoded: Float32Array; scanSkin: Float32Array }>;
+  /** The last fit's skeleton error against a body whose skeleton is known (src/fit/skeletonError.ts):
+   * the fitted code decoded again in the bench's audit worker, against `truthWrap`, the body moved
+   * onto the scan as fitted by its `truthSkin`; mm. Rejects when nothing was fitted. */
+  skeletonErrorMm(truthSkin: Float32Array, truthWrap: Float32Array, vertices: Int32Array): Promise<number>;
   /** Post-processing of the person shown last: total and by step (worker ms). */
   lastPerson(): { postprocessMs: number; postprocessStepsMs: Record<string, number> } | null;
   /** Random codes of the current sex, seeded, as the Random button draws them: the latents of

@@ -1,73 +1,11 @@
-/** The fit benchmark's own arithmetic (scripts/bench-fit.mjs): the rigid move of a body's true
- * skin onto the scan as fitted, the skeleton error it gives, and the sample's checks. */
+/** The fit benchmark's sample as scripts/bench-fit.mjs reads it: its checks, field by field. */
 import { mkdtempSync, rmSync, writeFileSync } from 'node:fs';
 import { tmpdir } from 'node:os';
 import { join } from 'node:path';
 import { afterAll, describe, expect, it } from 'vitest';
-import { applyRigid, decodeFloat32, kabsch, readSampleManifest, SAMPLE_FORMAT, skeletonErrorMm } from '../../scripts/bench-fit.mjs';
-
-/** Seeded points in a 1 m box. */
-function points(count: number, seed: number): Float64Array {
-  let s = seed;
-  return Float64Array.from({ length: 3 * count }, () => (s = (s * 16807) % 2147483647) / 2147483647 - 0.5);
-}
-
-/** The rotation by `degrees` about the unit axis `axis` (row-major). */
-function rotation(axis: [number, number, number], degrees: number): number[] {
-  const [x, y, z] = axis;
-  const c = Math.cos((degrees * Math.PI) / 180), s = Math.sin((degrees * Math.PI) / 180), k = 1 - c;
-  return [c + x * x * k, x * y * k - z * s, x * z * k + y * s, y * x * k + z * s, c + y * y * k, y * z * k - x * s,
-    z * x * k - y * s, z * y * k + x * s, c + z * z * k];
-}
+import { decodeFloat32, readSampleManifest, SAMPLE_FORMAT } from '../../scripts/bench-fit.mjs';
 
 const toBase64 = (values: number[]): string => Buffer.from(new Float32Array(values).buffer).toString('base64');
-
-describe('the rigid move of the true skin onto the scan (Kabsch, no scale)', () => {
-  const source = points(400, 11);
-  const axis: [number, number, number] = [0.48, -0.6, 0.64];
-  for (const degrees of [0, 37, 179.5]) {
-    it(`recovers a turn of ${degrees}° and a move`, () => {
-      const move = { rotation: rotation(axis, degrees), translation: [0.4, -1.2, 2.5] };
-      const found = kabsch(source, applyRigid(source, move));
-      found.rotation.forEach((value, i) => expect(value).toBeCloseTo(move.rotation[i], 9));
-      found.translation.forEach((value, i) => expect(value).toBeCloseTo(move.translation[i], 9));
-    });
-  }
-  it('gives a rotation, never a reflection, for a mirrored target', () => {
-    const mirrored = source.map((v, i) => (i % 3 === 0 ? -v : v));
-    const { rotation: r } = kabsch(source, mirrored);
-    const det = r[0] * (r[4] * r[8] - r[5] * r[7]) - r[1] * (r[3] * r[8] - r[5] * r[6]) + r[2] * (r[3] * r[7] - r[4] * r[6]);
-    expect(det).toBeCloseTo(1, 9);
-  });
-});
-
-describe('the skeleton error, Eq. (10) outside E', () => {
-  const n = 50;
-  const truthSkin = points(n, 3);
-  const truthWrap = truthSkin.map((v) => 0.9 * v);
-  const move = { rotation: rotation([0, 0, 1], 120), translation: [0.1, 0.2, -0.3] };
-  const scanSkin = applyRigid(truthSkin, move);
-  const movedWrap = applyRigid(truthWrap, move);
-  const vertices = [1, 4, 9, 30];
-
-  it('is 0 for the true wrap in the scan\'s frame, whatever frame the truth is given in', () => {
-    const decoded = new Float64Array(6 * n);
-    decoded.set(scanSkin, 0);
-    decoded.set(movedWrap, 3 * n);
-    expect(skeletonErrorMm({ decoded, scanSkin, truthSkin, truthWrap, vertices })).toBeCloseTo(0, 6);
-  });
-  it('is the mean over the listed vertices and x, y, z of the absolute difference, in mm', () => {
-    const decoded = new Float64Array(6 * n);
-    decoded.set(scanSkin, 0);
-    decoded.set(movedWrap, 3 * n);
-    for (const v of vertices) decoded[3 * n + 3 * v] += 0.003; // 3 mm along x
-    decoded[3 * n + 3 * 2 + 1] += 0.5; // a vertex not listed (in E) does not count
-    expect(skeletonErrorMm({ decoded, scanSkin, truthSkin, truthWrap, vertices })).toBeCloseTo(1, 6);
-  });
-  it('refuses geometry of another vertex count', () => {
-    expect(() => skeletonErrorMm({ decoded: new Float64Array(6 * (n - 1)), scanSkin, truthSkin, truthWrap, vertices })).toThrow(/vertices/);
-  });
-});
 
 describe('the sample\'s manifest', () => {
   const dir = mkdtempSync(join(tmpdir(), 'fit-benchmark-'));

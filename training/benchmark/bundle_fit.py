@@ -287,10 +287,7 @@ def fit_scan(model: BundleModel, scan_skin: np.ndarray, s: FitSettings = FitSett
         # wandered out came back worse than its start.
         start = np.clip((initial - model.mean) / model.sigma, -limit, limit).astype(np.float32)
         result = fit_loop(start, objective, dataclasses.replace(s, bound=limit))
-        bounded = np.clip(result.code, -limit, limit).astype(np.float32)
-        code = (model.mean + model.sigma * bounded).astype(np.float32)
-        if not np.array_equal(bounded, result.code):
-            result.loss = model.loss_and_gradient(code, target, weights)[0]
+        code = (model.mean + model.sigma * result.code).astype(np.float32)
         return result, code, model.decode(code)
 
     start, encoder_loss = model.start(scan_skin)

@@ -11,6 +11,7 @@ import type { ImportedScan } from '../../scan/importScan';
 import { parseExampleList, type ExampleScan } from '../../scan/examples';
 import type { ScanSessionClient } from '../../fit/scanSessionClient';
 import { ScanAuditClient } from '../../fit/scanAuditClient';
+import { skeletonErrorMm } from '../../fit/skeletonError';
 import type { FitSummary, PersonAsk, PersonBody } from '../../fit/scanSessionProtocol';
 import { ALL_STEPS, type FixedLayer, type PostprocessSteps } from '../../postprocess/postprocessLayers';
 import { sampleCode, seededUniform, type CodeSampler } from '../../model/latentSpace';
@@ -349,12 +350,12 @@ export class ScanPanel {
         return fitted(file, () => this.loadExample(example));
       },
       fitFile: (name, bytes) => fitted(name, () => this.loadFile(name, () => Promise.resolve(bytes))),
-      fittedGeometry: async () => {
+      skeletonErrorMm: async (truthSkin, truthWrap, vertices) => {
         const scanSkin = this.lastPerson?.scanSkin;
         if (!this.active || !this.fittedCode || !scanSkin) throw new Error('no fitted scan (fit one first)');
         this.auditor ??= new ScanAuditClient(this.host.modelsUrl);
         const decoded = await this.auditor.decode(this.host.sex(), this.fittedCode.slice());
-        return { decoded, scanSkin: scanSkin.slice() };
+        return skeletonErrorMm({ decoded, scanSkin, truthSkin, truthWrap, vertices });
       },
       lastPerson: () => (this.lastPerson ? { postprocessMs: this.lastPerson.postprocessMs,
         postprocessStepsMs: { ...this.lastPerson.postprocessStepsMs } } : null),
