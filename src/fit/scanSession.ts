@@ -21,12 +21,17 @@ import { postprocessLayers, type CollisionSteps, type FixedLayer, type Postproce
 import { buildPostprocessTopology } from '../postprocess/postprocessTopology';
 import type { PushOutStats } from '../postprocess/pushOut';
 import type { KernelBackend } from '../wasm/kernelBackend';
-import { rotationDegrees } from '../scan/rigidAlignment';
+import { alignToSkin, rotationDegrees } from '../scan/rigidAlignment';
 import { applyDelta, displacementMm, meanDistanceMm } from './deltaEdit';
 import { OrtFitModel, startStepCount } from './fitModel';
 import { LatentUnits } from './latentUnits';
-import { fitScan } from './scanFit';
+import { fitScan, type ScanFit } from './scanFit';
 import type { FitPlacement, FitSummary } from './scanSessionProtocol';
+import { posedPerson, type ScanPose } from './posedPerson';
+import { registerScan } from './registration/registerScan';
+import { RegistrationRefused, type PlacedScan, type Registration, type RegistrationModel,
+  type RegistrationProgress } from './registration/registrationTypes';
+import { loadRegistrationModel } from './registrationModel';
 
 /** What the model worker lends the scan session: all of it is the model's, set up once. */
 export interface ScanRuntime {
@@ -99,8 +104,22 @@ export function editedLayers(scan: FittedScan, decoded: Float32Array, post: Post
   return { result: postprocessLayers(skin, wrap, post, steps, fixedLayer, collisions, scan.scanSkin), deltaMs };
 }
 
+/** How a fit or registration reports and is stopped. */
+export interface SessionFitControl {
+  onProgress: (step: number, maxSteps: number, lossMm: number) => void;
+  isCancelled: () => boolean;
+}
+
+export interface SessionRegistrationControl extends SessionFitControl {
+  onRegistrationProgress: (progress: RegistrationProgress) => void;
+}
+
 export class ScanSession {
   private fitted: FittedScan | null = null;
+  /** The pose the fitted scan was found in, when it was a registered raw scan. */
+  private pose: ScanPose | null = null;
+  /** What registration needs of this model (rig, region E), gathered at the first raw scan. */
+  private registrationModel: Promise<RegistrationModel> | null = null;
 
   private constructor(private readonly runtime: ScanRuntime, private readonly model: OrtFitModel,
     private readonly sessions: Ort.InferenceSession[], readonly post: PostprocessTopology, readonly layer: LayerTopology,
@@ -158,19 +177,52 @@ export class ScanSession {
 
   /** Fits `givenSkin` (aligned to the mean skin) and keeps the fitted scan; answers with the
    * fit's summary and the person at the fitted code. */
-  async fit(requestId: number, givenSkin: Float32Array, steps: PostprocessSteps, control: {
-    onProgress: (step: number, maxSteps: number, lossMm: number) => void; isCancelled: () => boolean;
-  }): Promise<{ fit: FitSummary; person: PersonBody }> {
+  async fit(requestId: number, givenSkin: Float32Array, steps: PostprocessSteps, control: SessionFitControl):
+    Promise<{ fit: FitSummary; person: PersonBody }> {
     const fit = await fitScan(this.model, givenSkin, {
       onProgress: (p) => control.onProgress(p.step, p.maxSteps, 1000 * p.loss),
       isCancelled: control.isCancelled,
     });
+    return this.keepFit(fit, steps, requestId, null);
+  }
+
+  /** Registers a raw scan placed in the model's frame (registerScan), then fits its registered
+   * rest skin as a registered scan is fitted: aligned to the mean skin, then `fit`. Nothing is
+   * kept unless both finish: a refusal, a failure or a cancel (RegistrationRefused 'cancelled')
+   * leaves the fitted scan before it in place. */
+  async register(requestId: number, scan: PlacedScan, steps: PostprocessSteps, control: SessionRegistrationControl):
+    Promise<{ registration: Registration; fit: FitSummary; person: PersonBody }> {
+    const { verified, assets, sex, kernels } = this.runtime;
+    const pending = this.registrationModel ??= loadRegistrationModel(this.model, verified, assets, sex);
+    pending.catch(() => {
+      if (this.registrationModel === pending) this.registrationModel = null;
+    });
+    const model = await pending;
+    const cancelled = (): never => { throw new RegistrationRefused('cancelled', 'the registration was cancelled'); };
+    if (control.isCancelled()) cancelled();
+    const registration = await registerScan(model, scan, kernels.closestPoints, {
+      isCancelled: control.isCancelled, onProgress: control.onRegistrationProgress,
+    });
+    if (control.isCancelled()) cancelled();
+    const { aligned } = alignToSkin(registration.restSkin, this.meanSkin);
+    const fit = await fitScan(this.model, aligned, {
+      onProgress: (p) => control.onProgress(p.step, p.maxSteps, 1000 * p.loss),
+      isCancelled: control.isCancelled,
+    });
+    if (control.isCancelled() || fit.stopReason === 'cancelled') cancelled();
+    return { registration, ...this.keepFit(fit, steps, requestId, { rig: model.rig, transforms: registration.transforms }) };
+  }
+
+  /** Keeps `fit` as the scan edited from now on (with the pose it was found in, for a raw scan). */
+  private keepFit(fit: ScanFit, steps: PostprocessSteps, requestId: number, pose: ScanPose | null):
+    { fit: FitSummary; person: PersonBody } {
     // The scan as fitted: moved by the fit onto the fitted skin, in the frame the model decodes
     // in, which every delta edit and distance below needs.
     const scanSkin = fit.scanSkin;
     const n = 3 * this.layer.vertexCount;
     const wrap = fittedWrap(this.post, fit.decoded, scanSkin, steps.pushOut, this.runtime.kernels.collisions);
     this.fitted = { scanSkin, reference: fit.decoded, wrap };
+    this.pose = pose;
     const person = this.person(fit.decoded, steps, 'skin', 'edited', requestId);
     const fittedSkinToScanMm = meanDistanceMm(fit.decoded.subarray(0, n), scanSkin);
     const t = fit.placement.translation;
@@ -188,9 +240,20 @@ export class ScanSession {
     return editedLayers(scan, decoded, this.post, steps, fixedLayer, this.runtime.kernels.collisions).result.skin;
   }
 
+  /** Whether the fitted scan was a registered raw scan, with a pose to show it in. */
+  get hasPose(): boolean {
+    return this.pose !== null;
+  }
+
   /** The person edited to the code whose decoding is `decoded` (skin then wrap rows), or the
-   * original scan with its inferred wrap (`show` 'scan'). */
-  person(decoded: Float32Array, steps: PostprocessSteps, fixedLayer: FixedLayer, show: PersonShown, requestId: number): PersonBody {
+   * original scan with its inferred wrap (`show` 'scan'); in the raw scan's pose when `posed`
+   * (and the fitted scan was registered), else in the rest pose. */
+  person(decoded: Float32Array, steps: PostprocessSteps, fixedLayer: FixedLayer, show: PersonShown, requestId: number, posed = false): PersonBody {
+    const body = this.restPerson(decoded, steps, fixedLayer, show, requestId);
+    return posed && this.pose ? posedPerson(body, this.pose, this.layer.faces, this.runtime.assets.boneFaces) : body;
+  }
+
+  private restPerson(decoded: Float32Array, steps: PostprocessSteps, fixedLayer: FixedLayer, show: PersonShown, requestId: number): PersonBody {
     const scan = this.fitted;
     if (!scan) throw new Error('no fitted scan to edit');
     const started = performance.now();

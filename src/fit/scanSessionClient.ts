@@ -6,7 +6,16 @@
  * coalesced like decodes: one in flight, only the newest waits, superseded ones resolve null. */
 import type { Sex } from '../model/bundleTypes';
 import type { PostprocessSteps } from '../postprocess/postprocessLayers';
-import type { FitSummary, PersonAsk, PersonBody, ScanSessionRequest, ScanSessionResponse } from './scanSessionProtocol';
+import type { FitSummary, PersonAsk, PersonBody, RegistrationSummary, ScanSessionRequest, ScanSessionResponse } from './scanSessionProtocol';
+import { RegistrationRefused, type RegistrationProgress } from './registration/registrationTypes';
+
+/** A raw scan registered and its skin fitted; `points` are the scan's, back from the worker. */
+export interface RegisteredScan {
+  registration: RegistrationSummary;
+  fit: FitSummary;
+  person: PersonBody;
+  points: Float32Array;
+}
 
 export interface SessionReady {
   sex: Sex;
@@ -36,6 +45,9 @@ export class ScanSessionClient {
   private readyWaiter: { resolve: (r: SessionReady) => void; reject: (e: Error) => void } | null = null;
   private fitWaiter: { requestId: number; onProgress: (step: number, maxSteps: number, lossMm: number) => void;
     resolve: (r: { fit: FitSummary; person: PersonBody }) => void; reject: (e: Error) => void } | null = null;
+  private registerWaiter: { requestId: number; onStage: (progress: RegistrationProgress) => void;
+    onProgress: (step: number, maxSteps: number, lossMm: number) => void;
+    resolve: (r: RegisteredScan) => void; reject: (e: Error) => void } | null = null;
   private personInFlight: { requestId: number; resolve: (p: PersonBody | null) => void } | null = null;
   private personWaiting: PersonWaiter | null = null;
   private editor: DecodeEditor | null = null;
@@ -63,8 +75,22 @@ export class ScanSessionClient {
     });
   }
 
+  /** Registers a raw scan placed in the model's frame (`points` and `faces` are transferred,
+   * and `points` come back with the answer), then fits its skin; rejects with a
+   * RegistrationRefused when the scan is not a standing person, too little of one, or cancelled. */
+  register(points: Float32Array, faces: Uint32Array | null, steps: PostprocessSteps, onStage: (progress: RegistrationProgress) => void,
+    onProgress: (step: number, maxSteps: number, lossMm: number) => void): Promise<RegisteredScan> {
+    const requestId = this.nextId++;
+    return new Promise((resolve, reject) => {
+      this.registerWaiter = { requestId, onStage, onProgress, resolve, reject };
+      this.send({ type: 'register', requestId, points, faces, steps }, faces ? [points.buffer, faces.buffer] : [points.buffer]);
+    });
+  }
+
+  /** Stops the fit or registration in flight at its next check. */
   cancelFit(): void {
     if (this.fitWaiter) this.send({ type: 'cancel', requestId: this.fitWaiter.requestId });
+    if (this.registerWaiter) this.send({ type: 'cancel', requestId: this.registerWaiter.requestId });
   }
 
   /** The person of the model worker's last decoding, derived again with `ask`. */
@@ -121,6 +147,8 @@ export class ScanSessionClient {
     this.ready = null;
     this.fitWaiter?.reject(error);
     this.fitWaiter = null;
+    this.registerWaiter?.reject(error);
+    this.registerWaiter = null;
     this.personDone(null);
   }
 
@@ -132,6 +160,25 @@ export class ScanSessionClient {
         break;
       case 'progress':
         if (this.fitWaiter?.requestId === message.requestId) this.fitWaiter.onProgress(message.step, message.maxSteps, message.lossMm);
+        if (this.registerWaiter?.requestId === message.requestId) this.registerWaiter.onProgress(message.step, message.maxSteps, message.lossMm);
+        break;
+      case 'registerProgress':
+        if (this.registerWaiter?.requestId === message.requestId) {
+          this.registerWaiter.onStage({ stage: message.stage, fraction: message.fraction, scanToModelMm: message.scanToModelMm });
+        }
+        break;
+      case 'registered':
+        if (this.registerWaiter?.requestId === message.requestId) {
+          const { registration, fit, person, points } = message;
+          this.registerWaiter.resolve({ registration, fit, person, points });
+          this.registerWaiter = null;
+        }
+        break;
+      case 'refused':
+        if (this.registerWaiter?.requestId === message.requestId) {
+          this.registerWaiter.reject(new RegistrationRefused(message.reason, message.message));
+          this.registerWaiter = null;
+        }
         break;
       case 'fitted':
         if (this.fitWaiter?.requestId === message.requestId) this.fitWaiter.resolve({ fit: message.fit, person: message.person });
@@ -146,6 +193,9 @@ export class ScanSessionClient {
         else if (this.fitWaiter?.requestId === message.requestId) {
           this.fitWaiter.reject(error);
           this.fitWaiter = null;
+        } else if (this.registerWaiter?.requestId === message.requestId) {
+          this.registerWaiter.reject(error);
+          this.registerWaiter = null;
         } else if (this.personInFlight?.requestId === message.requestId) this.personDone(null);
         else if (this.readyWaiter) this.failAll(error);
         break;

@@ -8,6 +8,7 @@ import type { PersonAsk, PersonBody, PersonShown } from '../model/protocol';
 import type { Sex } from '../model/bundleTypes';
 import type { StopReason } from './fitLoop';
 import type { PostprocessSteps } from '../postprocess/postprocessLayers';
+import type { RegistrationRefusalReason, RegistrationStage } from './registration/registrationTypes';
 
 export type { PersonAsk, PersonBody, PersonShown };
 
@@ -15,6 +16,10 @@ export type ScanSessionRequest =
   /** Sets up the fit for the model of `sex` (the one the model worker has loaded). */
   | { type: 'load'; sex: Sex }
   | { type: 'fit'; requestId: number; scanSkin: Float32Array; steps: PostprocessSteps }
+  /** Registers a raw scan placed in the model's frame (points, and its triangles or null for a
+   * point cloud, both transferred), then fits the registered skin as a registered scan is fitted. */
+  | { type: 'register'; requestId: number; points: Float32Array; faces: Uint32Array | null; steps: PostprocessSteps }
+  /** Stops the fit or registration `requestId` at its next check. */
   | { type: 'cancel'; requestId: number }
   /** The person of the model worker's last decoding, derived again (display or steps changed). */
   | ({ type: 'person'; requestId: number } & PersonAsk);
@@ -51,9 +56,29 @@ export interface FitPlacement {
   rotation: number[];
 }
 
+/** What the page shows of a registration (src/fit/registration/registrationTypes.ts). */
+export interface RegistrationSummary {
+  /** The registered skin, template topology, rest pose, metres (3N). */
+  restSkin: Float32Array;
+  /** Per scan point its distance to the registered surface, mm, in the order of the points sent. */
+  scanToModelMm: Float32Array;
+  scanToModelMedianMm: number;
+  scanToModelP90Mm: number;
+  /** Share (0–1) of the template's vertices with a scan point near them. */
+  coverage: number;
+  iterations: number;
+  stageMs: Record<RegistrationStage, number>;
+  ms: number;
+}
+
 export type ScanSessionResponse =
   | { type: 'ready'; sex: Sex; meanSkin: Float32Array; faces: Uint32Array; vertexCount: number; pushOutBackend: 'wasm' | 'typescript' }
   | { type: 'progress'; requestId: number; step: number; maxSteps: number; lossMm: number }
   | { type: 'fitted'; requestId: number; fit: FitSummary; person: PersonBody }
+  | { type: 'registerProgress'; requestId: number; stage: RegistrationStage; fraction: number; scanToModelMm: number }
+  /** The registration and the fit of its skin; the scan's points come back (transferred) for the heatmap. */
+  | { type: 'registered'; requestId: number; registration: RegistrationSummary; fit: FitSummary; person: PersonBody; points: Float32Array }
+  /** Not a standing person, too little of one, or cancelled: nothing was kept. */
+  | { type: 'refused'; requestId: number; reason: RegistrationRefusalReason; message: string }
   | { type: 'person'; requestId: number; person: PersonBody }
   | { type: 'error'; requestId?: number; message: string };

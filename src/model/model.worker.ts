@@ -21,6 +21,7 @@ import { rbfCoefficients, warpPoints } from '../geometry/rbf';
 import { kernelBackend, type KernelBackend } from '../wasm/kernelBackend';
 import { personTransferables, ScanSession } from '../fit/scanSession';
 import type { ScanSessionRequest, ScanSessionResponse } from '../fit/scanSessionProtocol';
+import { RegistrationRefused } from '../fit/registration/registrationTypes';
 import { WeightJobs, type WeightShown } from './weightJob';
 
 interface LoadedState {
@@ -377,7 +378,7 @@ function answerPerson(state: LoadedState, scan: ScanSession, requestId: number, 
   rows.set(skin, 0);
   rows.set(wrap, skin.length);
   try {
-    const person = scan.person(rows, ask.steps, ask.fixedLayer, ask.show, requestId);
+    const person = scan.person(rows, ask.steps, ask.fixedLayer, ask.show, requestId, ask.posed);
     post({ type: 'person', requestId, person, failure: null }, personTransferables(person));
   } catch (error) {
     post({ type: 'person', requestId, person: null, failure: messageOf(error) });
@@ -445,6 +446,29 @@ function openScanSession(port: MessagePort): void {
           postScan({ type: 'fitted', requestId: request.requestId, fit, person }, personTransferables(person));
         }, request.requestId);
         break;
+      case 'register':
+        cancelledFits = new Set();
+        scheduleScan(async (state) => {
+          const { requestId, points, faces, steps } = request;
+          const scan = await scanSessionOf(state);
+          const isCancelled = (): boolean => cancelledFits.has(requestId);
+          try {
+            const { registration, fit, person } = await scan.register(requestId, { points, faces }, steps, {
+              onRegistrationProgress: (p) => postScan({ type: 'registerProgress', requestId, stage: p.stage, fraction: p.fraction, scanToModelMm: p.scanToModelMm }),
+              onProgress: (step, maxSteps, lossMm) => postScan({ type: 'progress', requestId, step, maxSteps, lossMm }),
+              isCancelled,
+            });
+            const { restSkin, scanToModelMm, scanToModelMedianMm, scanToModelP90Mm, coverage, iterations, stageMs, ms } = registration;
+            const summary = { restSkin: restSkin.slice(), scanToModelMm: scanToModelMm.slice(), scanToModelMedianMm, scanToModelP90Mm, coverage,
+              iterations, stageMs: { ...stageMs }, ms };
+            postScan({ type: 'registered', requestId, registration: summary, fit, person, points },
+              [...personTransferables(person), summary.restSkin.buffer, summary.scanToModelMm.buffer, points.buffer]);
+          } catch (error) {
+            if (!(error instanceof RegistrationRefused)) throw error;
+            postScan({ type: 'refused', requestId, reason: error.reason, message: error.message });
+          }
+        }, request.requestId);
+        break;
       case 'person':
         scheduleScan(async (state) => {
           const scan = state.scanReady;
@@ -453,7 +477,7 @@ function openScanSession(port: MessagePort): void {
           const rows = new Float32Array(skin.length + wrap.length);
           rows.set(skin, 0);
           rows.set(wrap, skin.length);
-          const person = scan.person(rows, request.steps, request.fixedLayer, request.show, request.requestId);
+          const person = scan.person(rows, request.steps, request.fixedLayer, request.show, request.requestId, request.posed);
           postScan({ type: 'person', requestId: request.requestId, person }, personTransferables(person));
         }, request.requestId);
         break;

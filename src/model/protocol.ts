@@ -44,6 +44,9 @@ export interface PersonAsk {
   steps: PostprocessSteps;
   fixedLayer: FixedLayer;
   show: PersonShown;
+  /** Shown in the pose a registered raw scan was found in (skin, wrap and bones posed by the
+   * registration's transforms); the rest pose when false, absent, or the scan was registered. */
+  posed?: boolean;
 }
 
 export type TapeData = LayeredBodyGeometry['tapes'][string];
