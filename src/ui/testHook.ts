@@ -60,12 +60,40 @@ export interface ScanFitReport {
   toPersonMs: number;
 }
 
+/** What one raw scan came to through the panel (`registerFile`): the person shown, or the refusal. */
+export type RawScanRegisterReport =
+  | {
+    refused: false;
+    /** File bytes in hand → the registered person shown, ms. */
+    msToShown: number;
+    /** Scan worker: reading, placing; model worker: registration's stages, then the fit of its skin. */
+    stageMs: { reading: number; placing: number; indexing: number; poseAndShape: number; detail: number; distances: number; fitting: number };
+    placement: {
+      /** 3×3 row-major. */
+      rotation: number[]; scale: number; mirrored: boolean; translation: number[];
+      unit: string; up: string; facing: string; confident: boolean;
+    };
+    /** The registered skin, template topology, rest pose, metres (3N). */
+    registeredRestSkin: number[];
+    scanToModelMm: { median: number; p90: number };
+    coverage: number;
+    /** Skin MAE of the fit of the registered skin (Eq. 10), mm. */
+    fitMaeMm: number;
+    /** Points of the scan as placed (floor and strays removed). */
+    scanPointCount: number;
+  }
+  | { refused: true; stage: 'reading' | 'placing' | 'registering'; reason: string; message: string };
+
 export interface ScanTestHook {
   /** Fits example `file` (public/examples) through the panel; rejects with the panel's message. */
   fitExample(file: string): Promise<ScanFitReport>;
   /** Fits the scan file `name` of `bytes` through the panel, as a file chosen or dropped there;
    * rejects with the panel's message. */
   fitFile(name: string, bytes: ArrayBuffer): Promise<ScanFitReport>;
+  /** Registers the raw scan file `name` of `bytes` through the panel, as a file chosen or dropped
+   * there, with the automatic placement; resolves when the registered person is shown, or with
+   * the refusal. Rejects when the file was a registered scan (fitted as one) or the panel was busy. */
+  registerFile(name: string, bytes: ArrayBuffer): Promise<RawScanRegisterReport>;
   /** The last fit's skeleton error against a body whose skeleton is known (src/fit/skeletonError.ts):
    * the fitted code decoded again in the bench's audit worker, against `truthWrap`, the body moved
    * onto the scan as fitted by its `truthSkin`; mm. Rejects when nothing was fitted. */

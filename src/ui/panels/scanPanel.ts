@@ -1,11 +1,18 @@
-/** The "Fit a scan" panel: pick or drop a registered scan (or try an example), fit the model
- * to it in a worker with progress and cancel, then edit the person: every later decode of the
- * app is turned into the delta-edited scan (Eq. 11) with the post-processing of Section 5.
- * The panel owns no body state: it sets the fitted code through the host (the app's store)
- * and hands bodies to the host to show. A refused file leaves the current body untouched. */
+/** The "Fit a scan" panel: pick or drop a scan (or try an example), fit the model to it in a
+ * worker with progress and cancel, then edit the person: every later decode of the app is
+ * turned into the delta-edited scan (Eq. 11) with the post-processing of Section 5. A
+ * registered scan (the template's vertices in order) is fitted as it is; any other (a raw scan
+ * of its own topology, units, axes and pose) is read and placed in the scan worker, its
+ * placement shown with one-click corrections, then registered and fitted in the model worker
+ * at once. The panel owns no body state: it sets the fitted code through the host (the app's
+ * store) and hands bodies to the host to show. A refused file, a failure or a cancel at any
+ * stage leaves the current body untouched. */
 import type { LatentInfo, Sex } from '../../model/bundleTypes';
 import type { DecodedBody } from '../../model/protocol';
-import { ScanClient } from '../../scan/scanClient';
+import { ScanClient, StagedScanError, type PlacedScanResult } from '../../scan/scanClient';
+import { MAX_RAW_SCAN_BYTES } from '../../scan/raw/rawScan';
+import type { PlacementCorrections } from '../../scan/raw/placement';
+import { RegistrationRefused, type RegistrationStage } from '../../fit/registration/registrationTypes';
 import { ScanError, type ScanErrorReason } from '../../scan/scanError';
 import type { ImportedScan } from '../../scan/importScan';
 import { parseExampleList, type ExampleScan } from '../../scan/examples';
@@ -16,11 +23,12 @@ import type { FitSummary, PersonAsk, PersonBody } from '../../fit/scanSessionPro
 import { ALL_STEPS, type FixedLayer, type PostprocessSteps } from '../../postprocess/postprocessLayers';
 import { sampleCode, seededUniform, type CodeSampler } from '../../model/latentSpace';
 import { describeFitQuality } from '../fitQuality';
-import type { ScanFitReport, ScanTestHook } from '../testHook';
+import type { RawScanRegisterReport, ScanFitReport, ScanTestHook } from '../testHook';
 import type { AppHub } from '../hub';
 import { formatCount, formatFixed, onLanguageChange, t } from '../i18n';
 import { element, translated, translatedAttribute } from './dom';
 import { ScanFitView, type ComparisonHost, type Display } from './scanFitView';
+import { RawScanView } from './rawScanView';
 import './scanPanel.css';
 
 export interface ScanPanelHost extends ComparisonHost {
@@ -62,6 +70,21 @@ function describeReading(scan: ImportedScan): string {
     mirrored: scan.mirrored ? t('scan.mirroredBack') : '', placed });
 }
 
+/** The stages a scan goes through, as the progress line names them. */
+type RunStage = 'reading' | 'placing' | RegistrationStage | 'fitting';
+
+const STAGE_WORDS: Record<RunStage, string> = {
+  reading: 'scan.rawStageReading', placing: 'scan.rawStagePlacing', indexing: 'scan.rawStageIndexing',
+  'pose-and-shape': 'scan.rawStagePoseAndShape', detail: 'scan.rawStageDetail', distances: 'scan.rawStageDistances',
+  fitting: 'scan.rawStageFitting',
+};
+
+/** The stage a refusal of the test hook names. */
+const REPORT_STAGE: Record<RunStage, 'reading' | 'placing' | 'registering'> = {
+  reading: 'reading', placing: 'placing', indexing: 'registering', 'pose-and-shape': 'registering', detail: 'registering',
+  distances: 'registering', fitting: 'registering',
+};
+
 /** A fit whose model was switched while it ran. */
 class StaleFit extends Error {
   constructor(readonly file: string, sex: Sex) {
@@ -83,7 +106,9 @@ export class ScanPanel {
   /** The status and error lines' words, kept so that a switch of language rewrites them. */
   private statusWords: () => string = () => '';
   private errorWords: () => string = () => '';
-  private readonly fileInput = element('input', { type: 'file', accept: '.obj,.ply,model/obj,application/octet-stream' });
+  private readonly fileInput = element('input', { type: 'file',
+    accept: '.obj,.ply,.stl,.gltf,.glb,model/obj,model/stl,model/gltf+json,model/gltf-binary,application/octet-stream' });
+  private readonly rawView: RawScanView;
   private scanClient: ScanClient | null = null;
   private session: ScanSessionClient | null = null;
   private examples: ExampleScan[] = [];
@@ -104,9 +129,19 @@ export class ScanPanel {
   private modelEpoch = 0;
   /** Timings of the last file read → fitted person (for the test hook). */
   private lastFitReport: ScanFitReport | null = null;
+  /** The last raw scan's outcome (for the test hook). */
+  private lastRegisterReport: { file: string; report: RawScanRegisterReport } | null = null;
+  /** The stage of the run in progress, for its progress line and its cancel. */
+  private stage: RunStage | null = null;
+  private cancelRequested = false;
+  /** Whether the fitted scan was a raw scan registered here (so it has a pose to be shown in). */
+  private rawFitted = false;
+  /** The raw scan the scan worker holds, for corrections. */
+  private rawName = '';
 
   constructor(private readonly host: ScanPanelHost) {
     this.fitView = new ScanFitView(host, (display) => this.setDisplay(display));
+    this.rawView = new RawScanView({ correct: (corrections) => void this.correct(corrections), showPosed: () => this.refresh() });
     this.build();
     void this.loadExamples();
     onLanguageChange(() => {
@@ -160,18 +195,18 @@ export class ScanPanel {
       event.preventDefault();
       drop.classList.remove('over');
       const file = event.dataTransfer?.files?.[0];
-      if (file) void this.loadFile(file.name, () => file.arrayBuffer());
+      if (file) void this.loadFile(file.name, () => file.arrayBuffer(), file.size);
     });
     this.fileInput.addEventListener('change', () => {
       const file = this.fileInput.files?.[0];
       this.fileInput.value = '';
-      if (file) void this.loadFile(file.name, () => file.arrayBuffer());
+      if (file) void this.loadFile(file.name, () => file.arrayBuffer(), file.size);
     });
     this.exampleButton.addEventListener('click', () => {
       const example = this.examples[Number(this.examplesSelect.value)];
       if (example) void this.loadExample(example);
     });
-    this.cancel.addEventListener('click', () => this.session?.cancelFit());
+    this.cancel.addEventListener('click', () => this.cancelRun());
     this.leave.addEventListener('click', () => this.leaveScanMode());
 
     const stepsGroup = element('fieldset', { className: 'scan-steps' }, translated('legend', 'scan.postprocessing'));
@@ -190,7 +225,7 @@ export class ScanPanel {
       element('div', { className: 'scan-examples' }, this.examplesSelect, this.exampleButton),
       this.status, this.errorLine,
       element('div', { className: 'scan-progress' }, this.progress, this.cancel),
-      ...this.fitView.elements, stepsGroup, this.leave);
+      ...this.rawView.elements, ...this.fitView.elements, stepsGroup, this.leave);
   }
 
   private async loadExamples(): Promise<void> {
@@ -250,25 +285,57 @@ export class ScanPanel {
     this.fileInput.disabled = busy;
     this.progress.hidden = !busy;
     this.cancel.hidden = !busy;
+    this.rawView.setEnabled(!busy);
   }
 
-  /** Read → parse (worker) → fit (worker) → show. Any refusal leaves the body as it was. */
-  private async loadFile(name: string, read: () => Promise<ArrayBuffer>): Promise<void> {
-    if (this.busy) {
-      const busy = this.busyName;
-      this.showError(() => t('scan.busy', { name, busy }));
+  /** Stops the run at its stage: the scan worker's reading or placing (the worker is ended,
+   * and the raw scan it held with it), else the registration or fit in the model worker. */
+  private cancelRun(): void {
+    if (!this.busy) return;
+    this.cancelRequested = true;
+    if (this.stage === 'reading' || this.stage === 'placing') {
+      this.scanClient?.dispose();
+      this.scanClient = null;
+    }
+    this.session?.cancelFit();
+  }
+
+  /** The progress line of a stage (0–1 within it). */
+  private showStage(name: string, stage: RunStage, fraction: number, medianMm = Number.NaN): void {
+    this.stage = stage;
+    this.progress.max = 100;
+    this.progress.value = Math.round(100 * Math.min(1, Math.max(0, fraction)));
+    const words = { name, stage: t(STAGE_WORDS[stage]), percent: formatFixed(100 * fraction, 0) };
+    this.setStatus(() => (Number.isFinite(medianMm) ? t('scan.rawProgressMm', { ...words, mm: formatFixed(medianMm, 1) })
+      : t('scan.rawProgress', words)));
+  }
+
+  /** Places the raw scan the worker holds again with `corrections` and registers it again. */
+  private async correct(corrections: PlacementCorrections): Promise<void> {
+    const client = this.scanClient;
+    if (this.busy || !client?.hasRawScan) return;
+    const name = this.rawName;
+    await this.run(name, async (sex, stillCurrent) => {
+      const started = performance.now();
+      this.showStage(name, 'placing', 0);
+      const placed = await client.place(corrections, (stage, fraction) => this.showStage(name, stage, fraction));
+      stillCurrent();
+      await this.registerPlaced(placed, sex, stillCurrent, started);
+    });
+  }
+
+  /** Read → parse or read raw and place (scan worker) → register and fit, or fit (model
+   * worker) → show. Any refusal leaves the body as it was. `size`: the file's, known before
+   * reading it (a file too big for a raw scan is refused unread). */
+  private async loadFile(name: string, read: () => Promise<ArrayBuffer>, size?: number): Promise<void> {
+    if (!this.busy && size !== undefined && size > MAX_RAW_SCAN_BYTES) {
+      const mb = formatFixed(size / 1024 / 1024, 1);
+      this.showError(() => t('scan.rawTooLarge', { name, mb, limit: formatCount(MAX_RAW_SCAN_BYTES / 1024 / 1024) }));
+      this.lastRegisterReport = { file: name, report: { refused: true, stage: 'reading', reason: 'too-large', message: this.errorLine.textContent } };
       return;
     }
-    this.errorLine.hidden = true;
-    this.setBusy(true, name);
-    this.progress.removeAttribute('value');
-    const sex = this.host.sex();
-    const epoch = this.modelEpoch;
-    const stillCurrent = (): void => {
-      if (epoch !== this.modelEpoch) throw new StaleFit(name, sex);
-    };
-    try {
-      this.setStatus(() => t('scan.reading', { name }));
+    await this.run(name, async (sex, stillCurrent) => {
+      this.showStage(name, 'reading', 0);
       if (!this.session) {
         this.session = this.host.scanSession();
         this.session.editDecodes({ ask: (code) => this.personAsk(code), shown: (person, latest) => {
@@ -277,35 +344,122 @@ export class ScanPanel {
         } });
       }
       this.scanClient ??= new ScanClient();
+      const client = this.scanClient;
       const [bytes, ready] = await Promise.all([read(), this.session.load(sex)]);
       stillCurrent();
       this.faces = ready.faces;
       const loadedAt = performance.now();
-      const { scan } = await this.scanClient.import(name, bytes, ready.meanSkin, ready.faces);
-      const importMs = performance.now() - loadedAt;
+      const outcome = await client.import(name, bytes, ready.meanSkin, ready.faces, (stage, fraction) => this.showStage(name, stage, fraction));
       stillCurrent();
+      if (outcome.kind === 'raw') {
+        this.rawName = name;
+        await this.registerPlaced(outcome, sex, stillCurrent, loadedAt);
+        return;
+      }
+      const { scan } = outcome;
+      const importMs = performance.now() - loadedAt;
+      this.stage = 'fitting';
       this.setStatus(() => t('scan.fitting', { name, units: describeReading(scan) }));
       const fit = await this.fit(scan, sex, stillCurrent);
       this.lastFitReport = { file: name, importMs, fit, toPersonMs: performance.now() - loadedAt };
+    });
+  }
+
+  /** One run of the panel (a file, or a correction): busy while it lasts, every refusal worded
+   * and reported, the body shown kept on any of them. */
+  private async run(name: string, work: (sex: Sex, stillCurrent: () => void) => Promise<void>): Promise<void> {
+    if (this.busy) {
+      const busy = this.busyName;
+      this.showError(() => t('scan.busy', { name, busy }));
+      return;
+    }
+    this.errorLine.hidden = true;
+    this.cancelRequested = false;
+    this.stage = 'reading';
+    this.setBusy(true, name);
+    this.progress.removeAttribute('value');
+    const sex = this.host.sex();
+    const epoch = this.modelEpoch;
+    const stillCurrent = (): void => {
+      if (epoch !== this.modelEpoch) throw new StaleFit(name, sex);
+    };
+    try {
+      await work(sex, stillCurrent);
     } catch (error) {
-      if (error instanceof StaleFit) {
-        const { file } = error;
-        this.showError(() => new StaleFit(file, sex).message);
-        this.setStatus(() => '');
-        return;
-      }
-      // A scan's refusal is worded where it is found (the scan worker, in English): the
-      // reason's own words come from the catalog, the details as the worker gave them.
-      const message = error instanceof Error ? error.message : String(error);
-      if (error instanceof ScanError) {
-        const { reason } = error;
-        this.showError(() => t('scan.cannotUse', { name, message, reason: t(REFUSALS[reason]) }));
-      } else this.showError(() => t('scan.cannotFit', { name, message }));
-      const active = this.active;
-      this.setStatus(() => (active ? t('scan.stillPrevious') : ''));
+      this.refused(name, sex, error);
     } finally {
+      this.stage = null;
       this.setBusy(false);
     }
+  }
+
+  /** Words a run's refusal or failure; the body shown stays as it was. */
+  private refused(name: string, sex: Sex, error: unknown): void {
+    if (error instanceof StaleFit) {
+      const { file } = error;
+      this.showError(() => new StaleFit(file, sex).message);
+      this.setStatus(() => '');
+      return;
+    }
+    const stage: RunStage = this.stage ?? 'reading';
+    const message = error instanceof Error ? error.message : String(error);
+    const cancelled = this.cancelRequested || (error instanceof RegistrationRefused && error.reason === 'cancelled');
+    const reason = cancelled ? 'cancelled' : error instanceof ScanError || error instanceof RegistrationRefused ? error.reason : 'failed';
+    const reportStage = error instanceof StagedScanError ? error.stage : REPORT_STAGE[stage];
+    this.lastRegisterReport = { file: name, report: { refused: true, stage: reportStage, reason, message } };
+    // A scan's refusal is worded where it is found (the scan worker, registration; in English):
+    // the reason's own words come from the catalog, the details as they were given.
+    if (cancelled) {
+      const stageKey = STAGE_WORDS[stage];
+      this.showError(() => t('scan.rawCancelled', { name, stage: t(stageKey) }));
+    } else if (error instanceof StagedScanError && error.stage === 'placing') {
+      const scanReason = error.reason;
+      this.showError(() => t('scan.rawCannotPlace', { name, message, reason: t(REFUSALS[scanReason]) }));
+    } else if (error instanceof ScanError) {
+      const scanReason = error.reason;
+      this.showError(() => t('scan.cannotUse', { name, message, reason: t(REFUSALS[scanReason]) }));
+    } else if (error instanceof RegistrationRefused) {
+      const key = error.reason === 'too-partial' ? 'scan.rawRefusedPartial' : 'scan.rawRefusedNotBody';
+      this.showError(() => t(key, { message }));
+    } else if (reportStage === 'registering') this.showError(() => t('scan.rawCannotRegister', { name, message }));
+    else this.showError(() => t('scan.cannotFit', { name, message }));
+    const active = this.active;
+    this.setStatus(() => (active ? t('scan.stillPrevious') : ''));
+  }
+
+  /** Shows how a raw scan was placed, then registers it and fits its skin in the model worker,
+   * and shows the person with the scan's distances. `started`: when the file's bytes (or the
+   * correction) were in hand. */
+  private async registerPlaced(placed: PlacedScanResult, sex: Sex, stillCurrent: () => void, started: number): Promise<void> {
+    const session = this.session!;
+    const { name, summary } = placed;
+    this.rawView.showPlacement(summary);
+    const pointCount = placed.points.length / 3;
+    this.showStage(name, 'indexing', 0);
+    const { registration, fit, person, points } = await session.register(placed.points, placed.faces, this.steps,
+      (p) => this.showStage(name, p.stage, p.fraction, p.scanToModelMm),
+      (step, maxSteps, lossMm) => {
+        this.stage = 'fitting';
+        this.progress.max = maxSteps;
+        this.progress.value = step;
+        this.setStatus(() => t('scan.rawFittingStep', { name, step: formatCount(step), mm: formatFixed(lossMm, 2) }));
+      });
+    stillCurrent();
+    this.showFitted(fit, person, sex, summary.heightM, () => t('scan.rawRegistered', { name, points: formatCount(pointCount) }));
+    this.rawFitted = true;
+    this.rawView.showRegistration({ points, scanToModelMm: registration.scanToModelMm, medianMm: registration.scanToModelMedianMm,
+      p90Mm: registration.scanToModelP90Mm, coverage: registration.coverage });
+    const ms = registration.stageMs;
+    this.lastRegisterReport = { file: name, report: {
+      refused: false, msToShown: performance.now() - started,
+      stageMs: { reading: placed.readMs, placing: placed.placeMs, indexing: ms.indexing, poseAndShape: ms['pose-and-shape'], detail: ms.detail,
+        distances: ms.distances, fitting: fit.fitMs },
+      placement: { rotation: [...summary.rotation], scale: summary.scale, mirrored: summary.mirrored, translation: [...summary.translation],
+        unit: summary.unit, up: summary.up, facing: summary.facing, confident: summary.confident },
+      registeredRestSkin: Array.from(registration.restSkin),
+      scanToModelMm: { median: registration.scanToModelMedianMm, p90: registration.scanToModelP90Mm },
+      coverage: registration.coverage, fitMaeMm: fit.maeMm, scanPointCount: pointCount,
+    } };
   }
 
   private async fit(scan: ImportedScan, sex: Sex, stillCurrent: () => void): Promise<FitSummary> {
@@ -318,19 +472,26 @@ export class ScanPanel {
     });
     // A fit that ended after a model switch is of the other model's code: dropped, not drawn.
     stillCurrent();
+    this.rawView.hide();
+    this.rawFitted = false;
+    // The scan's notes (mirrored, faces ignored) are worded by the scan worker, in English.
+    this.showFitted(fit, person, sex, scan.heightM, () => [t('scan.fitted', { name: scan.name, units: describeReading(scan) }), ...scan.notes].join(' '));
+    return fit;
+  }
+
+  /** A fit kept: scan mode on, its figures and quality shown, the person shown and its code set. */
+  private showFitted(fit: FitSummary, person: PersonBody, sex: Sex, heightM: number, status: () => string): void {
     this.fittedCode = fit.code;
     this.fitSex = sex;
     this.personDecoded = false;
     this.lastPerson = person;
-    // The scan's notes (mirrored, faces ignored) are worded by the scan worker, in English.
-    this.setStatus(() => [t('scan.fitted', { name: scan.name, units: describeReading(scan) }), ...scan.notes].join(' '));
+    this.setStatus(status);
     const latents = this.host.latents();
-    this.fitView.showFit(fit, () => describeFitQuality({ maeMm: fit.maeMm, code: fit.code, latents, sex, heightM: scan.heightM }));
+    this.fitView.showFit(fit, () => describeFitQuality({ maeMm: fit.maeMm, code: fit.code, latents, sex, heightM }));
     this.leave.hidden = false;
     this.host.show(person, true);
     this.updateExtras(person);
     this.host.setCode(Array.from(fit.code));
-    return fit;
   }
 
   /** The test hook's view of the panel (window.__tailorme.scan): example fits and files through
@@ -350,6 +511,15 @@ export class ScanPanel {
         return fitted(file, () => this.loadExample(example));
       },
       fitFile: (name, bytes) => fitted(name, () => this.loadFile(name, () => Promise.resolve(bytes))),
+      registerFile: async (name, bytes) => {
+        this.lastRegisterReport = null;
+        await this.loadFile(name, () => Promise.resolve(bytes), bytes.byteLength);
+        const outcome = this.lastRegisterReport as { file: string; report: RawScanRegisterReport } | null; // set by the run
+        if (!outcome || outcome.file !== name) {
+          throw new Error(this.errorLine.hidden ? `${name} is a registered scan: it was fitted, not registered` : this.errorLine.textContent ?? '');
+        }
+        return outcome.report;
+      },
       skeletonErrorMm: async (truthSkin, truthWrap, vertices) => {
         const scanSkin = this.lastPerson?.scanSkin;
         if (!this.active || !this.fittedCode || !scanSkin) throw new Error('no fitted scan (fit one first)');
@@ -395,7 +565,8 @@ export class ScanPanel {
   /** How the decoding of `code` becomes the person shown (null outside scan mode). */
   private personAsk(code: ArrayLike<number>): PersonAsk | null {
     if (!this.active) return null;
-    return { steps: this.steps, fixedLayer: this.fixedLayer(code), show: this.display === 'scan' ? 'scan' : 'edited' };
+    return { steps: this.steps, fixedLayer: this.fixedLayer(code), show: this.display === 'scan' ? 'scan' : 'edited',
+      posed: this.rawFitted && this.rawView.posed };
   }
 
   /** The person of the model worker's last decoding, derived again (display or steps changed). */
@@ -442,6 +613,8 @@ export class ScanPanel {
     this.lastPerson = null;
     this.personDecoded = false;
     this.fitView.hide();
+    this.rawView.hide();
+    this.rawFitted = false;
     this.leave.hidden = true;
     this.setStatus(status);
     if (release) this.host.release();
