@@ -2,7 +2,7 @@
  * z up, −y the front) the way scanners hand them over, for the page's raw-scan tests: its
  * triangles' centroids as a binary PLY point cloud turned to Y-up and written in mm; the mesh as
  * a binary STL; and a sphere, which is no body. Plain node (no vitest, no Playwright), so both
- * test kinds use it. */
+ * test kinds use it; paths are from the repository's root, where both run. */
 import { readFileSync } from 'node:fs';
 import { resolve } from 'node:path';
 
@@ -13,7 +13,7 @@ export interface Mesh {
 
 /** The example OBJ's vertices and triangles (its "v" and "f" lines; 1-based, "a/b/c" corners). */
 export function exampleMesh(file = 'female-a.obj'): Mesh {
-  const text = readFileSync(resolve(__dirname, '../public/examples', file), 'utf8');
+  const text = readFileSync(resolve('public/examples', file), 'utf8');
   const positions: number[] = [];
   const faces: number[] = [];
   for (const line of text.split('\n')) {
