@@ -42,7 +42,8 @@ export class ScanClient {
   private readonly worker = new Worker(new URL('./scan.worker.ts', import.meta.url), { type: 'module', name: 'tailorme-scan' });
   private nextId = 1;
   private pending = new Map<number, Waiter>();
-  /** Whether the worker holds a raw scan to place again. */
+  /** Whether the worker holds a raw scan to place again (a file refused while reading leaves
+   * the one before it held). */
   private holdsRaw = false;
 
   constructor() {
@@ -63,7 +64,6 @@ export class ScanClient {
         const { name, summary, points, faces, readMs, placeMs } = message;
         waiter.resolve({ kind: 'raw', name, summary, points, faces, readMs, placeMs });
       } else {
-        if (message.stage === 'reading') this.holdsRaw = false;
         waiter.reject(new StagedScanError(message.reason === 'internal' ? 'malformed' : message.reason, message.message, message.stage));
       }
     };

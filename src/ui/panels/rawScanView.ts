@@ -47,8 +47,8 @@ export class RawScanView {
   private readonly mirror = translated('button', 'scan.rawMirror', { type: 'button' });
   private readonly units = translatedAttribute(element('select', { className: 'raw-units' }), 'aria-label', 'scan.rawSetUnits');
   private readonly result = element('p', { className: 'raw-result', hidden: true });
-  private readonly legend = element('div', { className: 'scan-legend raw-legend', hidden: true });
-  private readonly cloudBox = translatedAttribute(element('div', { className: 'scan-compare raw-cloud', hidden: true, role: 'img' }),
+  private readonly legend = element('div', { className: 'raw-legend', hidden: true });
+  private readonly cloudBox = translatedAttribute(element('div', { className: 'raw-cloud', hidden: true, role: 'img' }),
     'aria-label', 'scan.rawCloudView');
   private readonly posedInput = element('input', { type: 'checkbox', className: 'raw-posed' });
   private readonly posedLabel = element('label', { className: 'raw-posed-label', hidden: true }, this.posedInput, ' ',

@@ -300,6 +300,11 @@ export class ScanPanel {
     this.session?.cancelFit();
   }
 
+  /** A cancel asked between two stages stops the run there. */
+  private stopIfCancelled(): void {
+    if (this.cancelRequested) throw new Error('cancelled');
+  }
+
   /** The progress line of a stage (0–1 within it). */
   private showStage(name: string, stage: RunStage, fraction: number, medianMm = Number.NaN): void {
     this.stage = stage;
@@ -347,6 +352,7 @@ export class ScanPanel {
       const client = this.scanClient;
       const [bytes, ready] = await Promise.all([read(), this.session.load(sex)]);
       stillCurrent();
+      this.stopIfCancelled();
       this.faces = ready.faces;
       const loadedAt = performance.now();
       const outcome = await client.import(name, bytes, ready.meanSkin, ready.faces, (stage, fraction) => this.showStage(name, stage, fraction));
@@ -386,7 +392,8 @@ export class ScanPanel {
     try {
       await work(sex, stillCurrent);
     } catch (error) {
-      this.refused(name, sex, error);
+      // A run cancelled by a switch of the model is dropped as stale, whatever stage it was at.
+      this.refused(name, sex, epoch !== this.modelEpoch ? new StaleFit(name, sex) : error);
     } finally {
       this.stage = null;
       this.setBusy(false);
@@ -434,6 +441,7 @@ export class ScanPanel {
     const session = this.session!;
     const { name, summary } = placed;
     this.rawView.showPlacement(summary);
+    this.stopIfCancelled();
     const pointCount = placed.points.length / 3;
     this.showStage(name, 'indexing', 0);
     const { registration, fit, person, points } = await session.register(placed.points, placed.faces, this.steps,
