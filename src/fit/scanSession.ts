@@ -32,6 +32,7 @@ import { registerScan } from './registration/registerScan';
 import { RegistrationRefused, type PlacedScan, type Registration, type RegistrationModel,
   type RegistrationProgress } from './registration/registrationTypes';
 import { loadRegistrationModel } from './registrationModel';
+import { YieldingFitModel } from './yieldingFitModel';
 
 /** What the model worker lends the scan session: all of it is the model's, set up once. */
 export interface ScanRuntime {
@@ -193,7 +194,9 @@ export class ScanSession {
   async register(requestId: number, scan: PlacedScan, steps: PostprocessSteps, control: SessionRegistrationControl):
     Promise<{ registration: Registration; fit: FitSummary; person: PersonBody }> {
     const { verified, assets, sex, kernels } = this.runtime;
-    const pending = this.registrationModel ??= loadRegistrationModel(this.model, verified, assets, sex);
+    // Graph runs that let a cancel in: registration and its fit are long chains of them.
+    const yielding = new YieldingFitModel(this.model);
+    const pending = this.registrationModel ??= loadRegistrationModel(yielding, verified, assets, sex);
     pending.catch(() => {
       if (this.registrationModel === pending) this.registrationModel = null;
     });
@@ -205,7 +208,7 @@ export class ScanSession {
     });
     if (control.isCancelled()) cancelled();
     const { aligned } = alignToSkin(registration.restSkin, this.meanSkin);
-    const fit = await fitScan(this.model, aligned, {
+    const fit = await fitScan(yielding, aligned, {
       onProgress: (p) => control.onProgress(p.step, p.maxSteps, 1000 * p.loss),
       isCancelled: control.isCancelled,
     });

@@ -427,7 +427,9 @@ export class ScanPanel {
       this.showError(() => t('scan.cannotUse', { name, message, reason: t(REFUSALS[scanReason]) }));
     } else if (error instanceof RegistrationRefused) {
       const key = error.reason === 'too-partial' ? 'scan.rawRefusedPartial' : 'scan.rawRefusedNotBody';
-      this.showError(() => t(key, { message }));
+      // The reason's sentence ends where the page's own words go on.
+      const sentence = message.replace(/\.\s*$/, '');
+      this.showError(() => t(key, { message: sentence }));
     } else if (reportStage === 'registering') this.showError(() => t('scan.rawCannotRegister', { name, message }));
     else this.showError(() => t('scan.cannotFit', { name, message }));
     const active = this.active;
