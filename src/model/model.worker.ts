@@ -459,8 +459,8 @@ function openScanSession(port: MessagePort): void {
               isCancelled,
             });
             const { restSkin, scanToModelMm, scanToModelMedianMm, scanToModelP90Mm, coverage, iterations, stageMs, ms } = registration;
-            const summary = { restSkin: restSkin.slice(), scanToModelMm: scanToModelMm.slice(), scanToModelMedianMm, scanToModelP90Mm, coverage,
-              iterations, stageMs: { ...stageMs }, ms };
+            // The registration is not kept here: its arrays go to the page as they are.
+            const summary = { restSkin, scanToModelMm, scanToModelMedianMm, scanToModelP90Mm, coverage, iterations, stageMs: { ...stageMs }, ms };
             postScan({ type: 'registered', requestId, registration: summary, fit, person, points },
               [...personTransferables(person), summary.restSkin.buffer, summary.scanToModelMm.buffer, points.buffer]);
           } catch (error) {
