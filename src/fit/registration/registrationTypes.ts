@@ -46,8 +46,17 @@ export interface RegistrationControl {
 /** Why a scan was refused: not a standing human body, or too little of one. */
 export type RegistrationRefusalReason = 'not-a-body' | 'too-partial' | 'cancelled';
 
+/** The figure a refusal rests on, for the page to word in its own language: what was measured,
+ * its value and the limit it missed, in `unit`. */
+export interface RefusalFigure {
+  measure: 'points' | 'height' | 'depth-to-height' | 'width-to-height' | 'median-distance' | 'coverage';
+  value: number;
+  limit: number;
+  unit: 'count' | 'm' | 'ratio' | 'mm' | 'share';
+}
+
 export class RegistrationRefused extends Error {
-  constructor(readonly reason: RegistrationRefusalReason, message: string) {
+  constructor(readonly reason: RegistrationRefusalReason, message: string, readonly figure?: RefusalFigure) {
     super(message);
     this.name = 'RegistrationRefused';
   }
