@@ -176,7 +176,7 @@ export class ScanSessionClient {
         break;
       case 'refused':
         if (this.registerWaiter?.requestId === message.requestId) {
-          this.registerWaiter.reject(new RegistrationRefused(message.reason, message.message));
+          this.registerWaiter.reject(new RegistrationRefused(message.reason, message.message, message.figure));
           this.registerWaiter = null;
         }
         break;

@@ -8,7 +8,7 @@ import type { PersonAsk, PersonBody, PersonShown } from '../model/protocol';
 import type { Sex } from '../model/bundleTypes';
 import type { StopReason } from './fitLoop';
 import type { PostprocessSteps } from '../postprocess/postprocessLayers';
-import type { RegistrationRefusalReason, RegistrationStage } from './registration/registrationTypes';
+import type { RefusalFigure, RegistrationRefusalReason, RegistrationStage } from './registration/registrationTypes';
 
 export type { PersonAsk, PersonBody, PersonShown };
 
@@ -79,6 +79,6 @@ export type ScanSessionResponse =
   /** The registration and the fit of its skin; the scan's points come back (transferred) for the heatmap. */
   | { type: 'registered'; requestId: number; registration: RegistrationSummary; fit: FitSummary; person: PersonBody; points: Float32Array }
   /** Not a standing person, too little of one, or cancelled: nothing was kept. */
-  | { type: 'refused'; requestId: number; reason: RegistrationRefusalReason; message: string }
+  | { type: 'refused'; requestId: number; reason: RegistrationRefusalReason; message: string; figure?: RefusalFigure }
   | { type: 'person'; requestId: number; person: PersonBody }
   | { type: 'error'; requestId?: number; message: string };

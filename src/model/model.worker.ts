@@ -465,7 +465,7 @@ function openScanSession(port: MessagePort): void {
               [...personTransferables(person), summary.restSkin.buffer, summary.scanToModelMm.buffer, points.buffer]);
           } catch (error) {
             if (!(error instanceof RegistrationRefused)) throw error;
-            postScan({ type: 'refused', requestId, reason: error.reason, message: error.message });
+            postScan({ type: 'refused', requestId, reason: error.reason, message: error.message, figure: error.figure });
           }
         }, request.requestId);
         break;

@@ -50,6 +50,8 @@ test('a Y-up point cloud in mm is placed, registered and shown with its heatmap;
   await idle(page);
   expect(await firstSkin(page)).not.toEqual(before);
   await page.screenshot({ path: 'test-results/screenshots/raw-scan-heatmap.png' });
+  await panel.locator('.raw-cloud').scrollIntoViewIfNeeded();
+  await panel.screenshot({ path: 'test-results/screenshots/raw-scan-panel.png' });
 
   // The scan's pose: the person's skin moves, and back to the rest pose for editing.
   const rest = await page.evaluate(() => window.__tailorme!.skinVertices());

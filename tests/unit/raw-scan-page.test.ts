@@ -113,3 +113,18 @@ describe('a few points in an OBJ', () => {
     expect(() => readScanForRoute('small.obj', three, body.positions, body.faces)).toThrow(/13,348/);
   });
 });
+
+describe('a registration\'s refusal in words', () => {
+  it('words the figure it rests on in the page\'s language, else keeps the sentence without its stop', async () => {
+    const { refusalReason } = await import('../../src/ui/panels/refusalWords');
+    const depth = { measure: 'depth-to-height', value: 1.0012, limit: 0.6, unit: 'ratio' } as const;
+    expect(refusalReason('The scan is 1.68 m deep.', depth)).toBe('the scan is 1.00 of its height deep; a standing person is at most 0.60 of their height deep');
+    expect(refusalReason('x', { measure: 'height', value: 0.9, limit: 1.2, unit: 'm' })).toMatch(/^the scan is only 0.90 m tall/);
+    expect(refusalReason('x', { measure: 'height', value: 2.9, limit: 2.5, unit: 'm' })).toMatch(/^the scan stands 2.90 m tall; no person/);
+    expect(refusalReason('x', { measure: 'coverage', value: 0.31, limit: 0.5, unit: 'share' })).toBe('the scan covers 31 % of the body; at least 50 % is needed');
+    expect(refusalReason('The scan was odd.')).toBe('The scan was odd');
+    setLanguage('de');
+    expect(refusalReason('x', depth)).toBe('der Scan ist 1,00 seiner Höhe tief; ein stehender Mensch ist höchstens 0,60 seiner Größe tief');
+    expect(refusalReason('x', { measure: 'points', value: 12_000, limit: 20_000, unit: 'count' })).toBe('der Scan hat nur 12.000 Punkte; ein Körper braucht mindestens 20.000');
+  });
+});

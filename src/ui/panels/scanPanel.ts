@@ -29,6 +29,7 @@ import { formatCount, formatFixed, onLanguageChange, t } from '../i18n';
 import { element, translated, translatedAttribute } from './dom';
 import { ScanFitView, type ComparisonHost, type Display } from './scanFitView';
 import { RawScanView } from './rawScanView';
+import { refusalReason } from './refusalWords';
 import './scanPanel.css';
 
 export interface ScanPanelHost extends ComparisonHost {
@@ -427,9 +428,8 @@ export class ScanPanel {
       this.showError(() => t('scan.cannotUse', { name, message, reason: t(REFUSALS[scanReason]) }));
     } else if (error instanceof RegistrationRefused) {
       const key = error.reason === 'too-partial' ? 'scan.rawRefusedPartial' : 'scan.rawRefusedNotBody';
-      // The reason's sentence ends where the page's own words go on.
-      const sentence = message.replace(/\.\s*$/, '');
-      this.showError(() => t(key, { message: sentence }));
+      const { figure } = error;
+      this.showError(() => t(key, { message: refusalReason(message, figure) }));
     } else if (reportStage === 'registering') this.showError(() => t('scan.rawCannotRegister', { name, message }));
     else this.showError(() => t('scan.cannotFit', { name, message }));
     const active = this.active;
