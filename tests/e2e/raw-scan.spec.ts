@@ -5,6 +5,7 @@
  * scan's distances as a heatmap with its legend in mm; a correction places and registers it
  * again; a sphere is refused with its reason and the previous body kept; a broken file is
  * refused; a registration can be cancelled. */
+import { readFileSync } from 'node:fs';
 import type { Page } from '@playwright/test';
 import { binaryPointCloudPly, binaryStl, exampleMesh, spherePoints, toYUp, triangleCentroids } from '../rawScanMakers';
 import { expect, idle, openApp, test } from './guard';
@@ -98,6 +99,28 @@ test('an STL registers through the test hook with its placement, distances, stag
   expect(report.fitMaeMm).toBeLessThan(20);
   for (const ms of Object.values(report.stageMs)) expect(ms).toBeGreaterThanOrEqual(0);
   await expect(page.locator('.scan-panel .raw-result')).toBeVisible();
+});
+
+test('the skeleton of a registered STL matches the one the same body gets as a registered scan', async ({ page }) => {
+  test.setTimeout(480_000);
+  await openApp(page);
+  await skipWithoutPanel(page);
+  const topology = JSON.parse(readFileSync('public/models/female/topology.json', 'utf8'));
+  const eMask = Buffer.from(topology.e_mask_u8_base64, 'base64');
+  const outsideE = Array.from({ length: eMask.length }, (_, v) => v).filter((v) => eMask[v] === 0);
+  // The example fitted as the registered scan it is: its person's skin and wrap are the truth.
+  await page.evaluate(() => window.__tailorme!.scan.fitExample('female-a.obj'));
+  await idle(page);
+  const truthSkin = await page.evaluate(() => window.__tailorme!.skinVertices());
+  const truthWrap = await page.evaluate(() => window.__tailorme!.wrapVertices());
+  const stl = Array.from(binaryStl(body));
+  const report = await page.evaluate(async (bytes) => window.__tailorme!.scan.registerFile('body.stl', Uint8Array.from(bytes).buffer), stl);
+  expect(report.refused).toBe(false);
+  const errorMm = await page.evaluate(({ skin, wrap, vertices }) => window.__tailorme!.scan.skeletonErrorMm(Float32Array.from(skin),
+    Float32Array.from(wrap), Int32Array.from(vertices)), { skin: truthSkin, wrap: truthWrap, vertices: outsideE });
+  console.log(`skeleton of the registered STL against the registered scan's: ${errorMm.toFixed(2)} mm over ${outsideE.length} wrap vertices`);
+  expect(Number.isFinite(errorMm)).toBe(true);
+  expect(errorMm).toBeLessThan(15);
 });
 
 test('a sphere dropped on the panel is refused with its reason, and the previous body stays', async ({ page }) => {
