@@ -16,9 +16,15 @@
  *   fit_benchmark_*   the scan fit on the shifted sample of `python -m training fit-benchmark`
  *                     (bodies unlike the training population, as a clinic delivers them), skin and
  *                     skeleton errors and page vs python (scripts/bench-fit.mjs; skipped without it)
+ *   scan_registration_* raw scans (own topology, posed, holed, noisy, any units and axes) of held-out
+ *                     bodies registered in the page, and files that are no body refused, from the
+ *                     sample of `python -m training scan-benchmark` (scripts/bench-register.mjs;
+ *                     skipped without it)
  * Options: --json PATH, --sex female|male, --decodes N (timed decodes, default 200),
- *          --only render | dial | fit (that part alone, to --json; fit: reports/bench-fit-<sex>.json unless --json),
+ *          --only render | dial | fit | register (that part alone, to --json; fit: reports/bench-fit-<sex>.json,
+ *          register: reports/bench-register-<sex>.json unless --json),
  *          --render-edits N (timed edits per view, default 30), --no-fit, --fit-benchmark-dir DIR (default training/reports),
+ *          --no-register, --scan-benchmark-dir DIR (default training/reports),
  *          --no-dial, --dial-bodies N (default 50), --no-scan, --scan-samples N (random bodies, default 200), --scan-repeats N (fits per example, default 3),
  *          --no-build, --torch-weights PATH, --threads N (ORT threads, via ?threads=N; default: the app's). */
 import { execFileSync } from 'node:child_process';
@@ -28,18 +34,23 @@ import { benchDial, DIAL_SEED, dialTargets } from './bench-dial.mjs';
 import { benchStudy, STUDY_SEED, studyTargets } from './bench-study.mjs';
 import { benchRender, renderTargets } from './bench-render.mjs';
 import { benchFit, DEFAULT_FIT_BENCHMARK_DIR, fitTargets } from './bench-fit.mjs';
+import { benchRegister, DEFAULT_SCAN_BENCHMARK_DIR, registerTargets } from './bench-register.mjs';
 import { benchBase as base, benchVersions, commandOptions, median, memoryBytes, percentile, startBench } from './bench-page.mjs';
 
 const args = process.argv.slice(2);
 const option = commandOptions(args);
 const only = option('only', null);
-const jsonPath = option('json', only === 'fit' ? `reports/bench-fit-${option('sex', 'female')}.json` : null);
+const onlyReports = { fit: 'bench-fit', register: 'bench-register' };
+const jsonPath = option('json', onlyReports[only] ? `reports/${onlyReports[only]}-${option('sex', 'female')}.json` : null);
 const sex = option('sex', 'female');
 const timedDecodes = Number(option('decodes', 200));
 const threadsQuery = option('threads', null) ? `?threads=${option('threads', null)}` : '';
 const renderEdits = Number(option('render-edits', 30));
-if (only !== null && !['render', 'dial', 'fit'].includes(only)) throw new Error(`--only: "${only}" is not a part of the bench (render, dial, fit)`);
+if (only !== null && !['render', 'dial', 'fit', 'register'].includes(only)) {
+  throw new Error(`--only: "${only}" is not a part of the bench (render, dial, fit, register)`);
+}
 const fitBenchmarkDir = option('fit-benchmark-dir', DEFAULT_FIT_BENCHMARK_DIR);
+const scanBenchmarkDir = option('scan-benchmark-dir', DEFAULT_SCAN_BENCHMARK_DIR);
 
 /** The same decoder in torch: training/weights/<sex>.pt (committed with the bundle), else the
  * latest training checkpoint runs/<sex>/best.pt, else --torch-weights PATH. */
@@ -93,7 +104,7 @@ function printTable(results, targets) {
   }
 }
 
-/** `--only render` / `--only dial` / `--only fit`: one page load, then that part's figures
+/** `--only render` / `dial` / `fit` / `register`: one page load, then that part's figures
  * (written to --json like the whole bench's, with the versions, commit-free date and wall time;
  * the fit benchmark's nothing when its sample is missing). */
 async function partOnly() {
@@ -113,6 +124,15 @@ async function partOnly() {
     } else if (only === 'dial') {
       Object.assign(results, await benchDial(page, { notes: results.notes, sex, bodies: Number(option('dial-bodies', 50)) }));
       targets = dialTargets;
+    } else if (only === 'register') {
+      const registered = await benchRegister(page, { sex, notes: results.notes, dir: scanBenchmarkDir });
+      if (!registered) {
+        for (const note of results.notes) console.log(`note: ${note}`);
+        return;
+      }
+      results.seeds = { scan_benchmark_sample: registered.report.sample.seed };
+      Object.assign(results, registered.report);
+      targets = registerTargets;
     } else {
       const fit = await benchFit(page, { sex, notes: results.notes, dir: fitBenchmarkDir });
       if (!fit) {
@@ -296,6 +316,20 @@ async function main() {
         results.notes.push(`fit benchmark: not measured: ${error.message ?? error}`);
       }
     }
+
+    // Raw scans registered and non-bodies refused (scripts/bench-register.mjs; --no-register
+    // skips, and so does a missing sample, with a note naming the command that makes it).
+    if (!args.includes('--no-register')) {
+      try {
+        const registered = await benchRegister(page, { sex, notes: results.notes, dir: scanBenchmarkDir });
+        if (registered) {
+          results.seeds = { ...results.seeds, scan_benchmark_sample: registered.report.sample.seed };
+          Object.assign(results, registered.figures, { scan_benchmark: registered.report });
+        }
+      } catch (error) {
+        results.notes.push(`scan benchmark: not measured: ${error.message ?? error}`);
+      }
+    }
   } finally {
     await close();
   }
@@ -329,6 +363,7 @@ async function main() {
     model_view_collision_2sigma_soft_wrap_outside: ['', null],
     ...scanTargets,
     ...(results.fit_benchmark ? fitTargets : {}),
+    ...(results.scan_benchmark ? registerTargets : {}),
     ...dialTargets,
     ...studyTargets,
   };
