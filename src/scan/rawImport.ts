@@ -1,11 +1,14 @@
 /** Which path a scan file takes in the scan worker, and the raw path's reading and placing.
  *
- * A registered scan (the template's vertices in order, OBJ or PLY) keeps the import it always
- * had (importScan.ts). Anything else — STL, glTF, GLB, another vertex count, the template's
- * count in another order, a file too big to be a registered scan — is read as a raw scan
- * (raw/readRawScan.ts) and placed in the model's frame (raw/placement.ts), for registration. */
+ * A registered scan (the template's vertex count, OBJ or PLY) keeps the import it always had
+ * (importScan.ts), its refusals included: the template's count out of order is a registered
+ * scan gone wrong (a tool that reorders vertices), refused with that reason, not a raw scan.
+ * Anything else — STL, glTF, GLB, another vertex count, a file too big to be a registered
+ * scan — is read as a raw scan (raw/readRawScan.ts) and placed in the model's frame
+ * (raw/placement.ts), for registration. */
 import { importScan, type ImportedScan } from './importScan';
 import { MAX_SCAN_BYTES, ScanError } from './scanError';
+import { detectScanFormat } from './scanFile';
 import { detectRawScanKind, readRawScan } from './raw/readRawScan';
 import type { RawScan, RawScanFormat, ReadProgress } from './raw/rawScan';
 import { placeRawScan, type LengthUnitGuess, type PlacementCorrections, type PlacementDecision, type ScanPlacement } from './raw/placement';
@@ -57,8 +60,8 @@ export type ScanFileRoute =
 
 /** Formats that never hold a registered scan: their readers exist for raw scans only. */
 const RAW_ONLY = new Set(['stl', 'gltf', 'glb']);
-/** The registered import's refusals that mean "not the template's vertices in order", not "broken". */
-const NOT_REGISTERED = new Set(['vertex-count', 'vertex-order']);
+/** The registered import's refusal that means "not of the template's vertices", not "broken". */
+const NOT_REGISTERED = new Set(['vertex-count']);
 
 /** Fewer points than placement places (raw/placement.ts refuses under 500): such an OBJ or
  * PLY is no raw body scan, and the registered import's refusal (the template's count) says
@@ -70,6 +73,12 @@ const FEWEST_RAW_POINTS = 500;
  * registered size, else with the raw reader's. */
 export function readScanForRoute(name: string, bytes: Uint8Array, meanSkin: Float32Array, templateFaces: Uint32Array,
   progress?: ReadProgress): ScanFileRoute {
+  // UTF-16 text is neither kind of scan: the registered reader says how to save it.
+  try {
+    detectScanFormat(name, bytes);
+  } catch (error) {
+    if (error instanceof ScanError && error.reason === 'text-encoding') throw error;
+  }
   const kind = bytes.byteLength === 0 ? 'obj' : detectRawScanKind(name, bytes);
   let notRegistered: ScanError | null = null;
   if (!RAW_ONLY.has(kind) && bytes.byteLength <= MAX_SCAN_BYTES) {

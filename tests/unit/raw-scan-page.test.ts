@@ -26,24 +26,26 @@ describe('the scan worker\'s route', () => {
     expect(route.kind).toBe('registered');
   });
 
-  it('reads an STL, a point cloud of another count and a registered size in another order as raw scans', () => {
+  it('reads an STL and a point cloud of another count as raw scans, and refuses the template\'s count out of order as before', () => {
     const stl = readScanForRoute('body.stl', binaryStl(body), body.positions, body.faces);
     expect(stl.kind).toBe('raw');
     const cloud = readScanForRoute('cloud.ply', binaryPointCloudPly(toYUp(triangleCentroids(body), 1000)), body.positions, body.faces);
     expect(cloud.kind).toBe('raw');
     if (cloud.kind === 'raw') expect(cloud.raw.positions.length).toBe(body.faces.length);
-    // The template's count, but its vertices shuffled: not registered, so raw.
+    // The template's count, its vertices shuffled: a registered scan gone wrong, refused with that reason.
     const n = body.positions.length / 3;
     const order = Array.from({ length: n }, (_, i) => (i * 7919) % n);
     const shuffled = new Float32Array(3 * n);
     order.forEach((from, to) => shuffled.set(body.positions.subarray(3 * from, 3 * from + 3), 3 * to));
-    expect(readScanForRoute('shuffled.obj', objBytes(shuffled, null), body.positions, body.faces).kind).toBe('raw');
+    expect(() => readScanForRoute('shuffled.obj', objBytes(shuffled, null), body.positions, body.faces)).toThrow(/not in the template's order/);
   });
 
   it('refuses a broken file with the reason, not as a raw scan', () => {
     expect(() => readScanForRoute('empty.obj', new Uint8Array(0), body.positions, body.faces)).toThrow(ScanError);
     const garbage = Uint8Array.from({ length: 4096 }, (_, i) => (i * 131) % 256);
     expect(() => readScanForRoute('noise.bin', garbage, body.positions, body.faces)).toThrow(/binary file of no format/);
+    const utf16 = new Uint8Array([0xff, 0xfe, ...[...'v 0 0 0\nv 0 0 1\n'].flatMap((c) => [c.charCodeAt(0), 0])]);
+    expect(() => readScanForRoute('wide.obj', utf16, body.positions, body.faces)).toThrow(/UTF-16 text: save it as UTF-8/);
   });
 });
 
