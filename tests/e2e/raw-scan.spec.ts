@@ -77,6 +77,17 @@ test('a Y-up point cloud in mm is placed, registered and shown with its heatmap;
   console.log(`registered again with the units set by hand: median ${again.toFixed(2)} mm`);
   expect(Math.abs(again - median)).toBeLessThan(1);
   await expect(panel.locator('.scan-error')).toBeHidden();
+
+  // A correction button, pressed from the keyboard: mirrored back, placed and registered again.
+  const mirror = panel.getByRole('button', { name: 'Mirror left and right' });
+  await mirror.focus();
+  await mirror.press('Enter');
+  await expect(placement.locator('li[data-question=mirror]')).toContainText('Mirrored back (left and right swapped) (set by hand)', { timeout: 120_000 });
+  await expect(result).toBeVisible({ timeout: 420_000 });
+  const mirrored = Number(await result.getAttribute('data-median-mm'));
+  console.log(`registered again mirrored by hand: median ${mirrored.toFixed(2)} mm`);
+  expect(mirrored).toBeLessThan(15);
+  await expect(panel.locator('.scan-error')).toBeHidden();
 });
 
 test('an STL registers through the test hook with its placement, distances, stage times and the registered skin', async ({ page }) => {
