@@ -4,8 +4,9 @@
  * words, then registered and fitted in the model worker at once, and the person shown with the
  * scan's distances as a heatmap with its legend in mm; a correction places and registers it
  * again; a sphere is refused with its reason and the previous body kept; a broken file is
- * refused; a registration can be cancelled. */
+ * refused; a registration can be cancelled; in German, with no serious axe violation. */
 import { readFileSync } from 'node:fs';
+import AxeBuilder from '@axe-core/playwright';
 import type { Page } from '@playwright/test';
 import { binaryPointCloudPly, binaryStl, exampleMesh, spherePoints, toYUp, triangleCentroids } from '../rawScanMakers';
 import { expect, idle, openApp, test } from './guard';
@@ -187,4 +188,26 @@ test('cancel during registration keeps the body shown', async ({ page }) => {
   await expect(panel.locator('.raw-result')).toBeHidden();
   await idle(page);
   expect(await firstSkin(page)).toEqual(before);
+});
+
+test('a registered raw scan in German: the placement, distances and legend in its words, and no serious axe violation', async ({ page }) => {
+  test.setTimeout(480_000);
+  await openApp(page, '/?lang=de');
+  await skipWithoutPanel(page);
+  const panel = page.locator('.scan-panel');
+  await panel.locator('input[type=file]').setInputFiles({ name: 'wolke-mm.ply', mimeType: 'application/octet-stream', buffer: cloudPly() });
+  const placement = panel.locator('.raw-placement');
+  await expect(placement.locator('li[data-question=units]')).toContainText(/Einheit: Millimeter, \d+ cm groß/, { timeout: 120_000 });
+  await expect(placement.locator('li[data-question=up]')).toHaveText('Oben: die +Y-Achse der Datei');
+  await expect(placement.getByRole('button', { name: 'Oben und unten tauschen' })).toBeVisible();
+  const result = panel.locator('.raw-result');
+  await expect(result).toBeVisible({ timeout: 420_000 });
+  await expect(result).toContainText(/Median \d+,\d mm, 90\. Perzentil \d+,\d mm · Abdeckung \d+ % des Körpers/);
+  await expect(panel.locator('.raw-legend')).toContainText('Abstand jedes Scanpunkts');
+  await idle(page);
+  const { violations } = await new AxeBuilder({ page }).withTags(['wcag2a', 'wcag2aa', 'wcag21a', 'wcag21aa', 'best-practice'])
+    .exclude('canvas').analyze();
+  const serious = violations.filter((v) => v.impact === 'serious' || v.impact === 'critical')
+    .map((v) => `${v.id} (${v.impact}) ${v.help}: ${v.nodes.slice(0, 3).map((n) => n.target.join(' ')).join(', ')}`);
+  expect(serious).toEqual([]);
 });
