@@ -169,6 +169,10 @@ test('a broken raw file is refused with its reason, and the previous body stays'
   const report = await page.evaluate(async () => window.__tailorme!.scan.registerFile('garbage.bin',
     Uint8Array.from({ length: 4096 }, (_, i) => (i * 131) % 256).buffer));
   expect(report).toMatchObject({ refused: true, stage: 'reading', reason: 'binary-garbage' });
+  // Over the raw limit (256 MB): refused on the page before the file is read or sent anywhere.
+  const huge = await page.evaluate(async () => window.__tailorme!.scan.registerFile('huge.stl', new ArrayBuffer(256 * 1024 * 1024 + 1)));
+  expect(huge).toMatchObject({ refused: true, stage: 'reading', reason: 'too-large' });
+  await expect(error).toContainText('huge.stl is 256.0 MB; scans over 256 MB are refused');
   expect(await firstSkin(page)).toEqual(before);
 });
 
