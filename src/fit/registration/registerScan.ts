@@ -3,12 +3,14 @@
  * template's topology and rest pose (registrationTypes.ts has the contract).
  *
  * Stages: indexing (the scan's closest-point index and a fixed sample of its points, built
- * once); pose and shape, iterated: decode the code's rest skin, its joints by the rig's regressor,
+ * once); pose and shape: the start is the skin encoder's code of the mean body grown to the
+ * scan's height (a body part starts from the mean body, its height along the body searched:
+ * startPlacement.ts); the first iterations fit the pose and placement alone; then, iterated: decode the code's rest skin, its joints by the rig's regressor,
  * pose it by linear blend skinning, pair model and scan both ways with rejection (the largest
  * pair distance shrinking from iteration to iteration), a pose step with the shape fixed
  * (poseFit.ts), the targets taken back to the rest pose, and a shape step over fit.onnx
- * (shapeStep.ts), early on also the skin encoder's code of the targets where that fits them
- * better; detail: smooth per-vertex offsets onto the scan (detailOffsets.ts); distances: every
+ * (shapeStep.ts), twice early on also the skin encoder's code of the targets where that fits
+ * them better; detail: smooth per-vertex offsets onto the scan (detailOffsets.ts); distances: every
  * scan point's distance to the registered surface, and coverage. The scan is refused when its
  * proportions are not a standing person's, or after the fit when the model body does not
  * explain it or it covers too little of one (scanRefusal.ts). */
@@ -46,6 +48,7 @@ export interface RegistrationSettings {
   poseOnlyIterations: number;
   /** Iterations (0-based) at whose start the skin encoder's code of the targets is tried. */
   encoderIterations: readonly number[];
+
   adam: AdamSettings;
   pose: PoseFitSettings;
   /** Largest pair distance of the detail step, m. */
@@ -69,7 +72,7 @@ export const DEFAULT_REGISTRATION: RegistrationSettings = {
   samplePoints: 25_000,
   shapeSteps: 3,
   poseOnlyIterations: 3,
-  encoderIterations: [4, 6],
+  encoderIterations: [5, 7],
   adam: REGISTRATION_ADAM,
   pose: DEFAULT_POSE_FIT,
   detailDistanceM: 0.015,

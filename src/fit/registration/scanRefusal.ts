@@ -31,6 +31,11 @@ export const MIN_STANDING_HEIGHT_M = 1.2;
  * or a ball stays centimetres off wherever the model body is put. */
 export const MAX_BODY_MEDIAN_MM = 12;
 
+/** The same for a scan shorter than a standing person: a part registers less closely (nothing
+ * holds its ends, and where along the body it lies is searched), a torso alone to about 20 mm;
+ * a chair stays about 40 mm off, a ball 120 mm. */
+export const MAX_PART_MEDIAN_MM = 30;
+
 /** The share of the template's vertices that the scan must come near (coverage): a scan with
  * the usual holes (soles, crown, armpits, between the legs) covers 85–95 %; a torso without
  * head, arms and legs covers under 40 %. */
@@ -71,7 +76,9 @@ export function scanProportions(points: Float32Array): ScanProportions {
 
 const metres = (value: number): string => `${value.toFixed(2)} m`;
 
-/** Refuses, before any fitting, a scan whose proportions no standing person has. */
+/** Refuses, before any fitting, a scan whose proportions no standing person has. A scan shorter
+ * than a standing person may be a part of one, whose proportions are a part's (a torso with its
+ * arms is as deep as it is tall): the fit decides for it. */
 export function refuseByProportions(p: ScanProportions): void {
   if (p.points < MIN_SCAN_POINTS) {
     throw new RegistrationRefused('too-partial', `The scan has only ${p.points} points; a body needs at least ${MIN_SCAN_POINTS}.`,
@@ -81,6 +88,7 @@ export function refuseByProportions(p: ScanProportions): void {
     throw new RegistrationRefused('not-a-body', `The scan stands ${metres(p.heightM)} tall; no person is taller than ${metres(MAX_BODY_HEIGHT_M)}.`,
       { measure: 'height', value: p.heightM, limit: MAX_BODY_HEIGHT_M, unit: 'm' });
   }
+  if (p.heightM < MIN_STANDING_HEIGHT_M) return;
   if (p.depthM > MAX_DEPTH_TO_HEIGHT * p.heightM) {
     throw new RegistrationRefused('not-a-body', `The scan is ${metres(p.depthM)} deep and ${metres(p.heightM)} tall `
       + `(${(p.depthM / p.heightM).toFixed(2)} of its height); a standing person is at most ${MAX_DEPTH_TO_HEIGHT} of their height deep.`,
@@ -95,10 +103,11 @@ export function refuseByProportions(p: ScanProportions): void {
 
 /** Refuses, after the fit, a scan the model body does not explain, or that covers too little of it. */
 export function refuseByFit(p: ScanProportions, scanToModelMedianMm: number, coverage: number): void {
-  if (!(scanToModelMedianMm <= MAX_BODY_MEDIAN_MM)) {
+  const limit = p.heightM < MIN_STANDING_HEIGHT_M ? MAX_PART_MEDIAN_MM : MAX_BODY_MEDIAN_MM;
+  if (!(scanToModelMedianMm <= limit)) {
     throw new RegistrationRefused('not-a-body', `The scan stays a median ${scanToModelMedianMm.toFixed(1)} mm from the closest body `
-      + `the model makes; a body's scan comes within ${MAX_BODY_MEDIAN_MM} mm.`,
-      { measure: 'median-distance', value: scanToModelMedianMm, limit: MAX_BODY_MEDIAN_MM, unit: 'mm' });
+      + `the model makes; a body's scan comes within ${limit} mm.`,
+      { measure: 'median-distance', value: scanToModelMedianMm, limit, unit: 'mm' });
   }
   if (p.heightM < MIN_STANDING_HEIGHT_M) {
     throw new RegistrationRefused('too-partial', `The scan is only ${metres(p.heightM)} tall; a whole standing body is at least `
