@@ -86,7 +86,8 @@ describe.skipIf(!hasRegistrationBundle(sex))('registering a raw scan on the bund
     expect(registration.restSkin.length).toBe(n());
     expect(registration.posedSkin.length).toBe(n());
     expect(registration.scanToModelMm.length).toBe(scan.points.length / 3);
-    // Measured 37 mm median (the mean body: 57 mm) and 3.6 mm from the scan's points to the surface.
+    // Measured 37 mm median, p90 51 mm (the mean body: 57 mm), and 3.6 mm from the scan's points
+    // to the surface: a point cloud registers far worse than a mesh (see the mesh case below).
     expect(at(rest, 0.5)).toBeLessThan(0.8 * meanError);
     expect(at(rest, 0.5)).toBeLessThan(45);
     expect(registration.scanToModelMedianMm).toBeLessThan(5);
@@ -102,8 +103,9 @@ describe.skipIf(!hasRegistrationBundle(sex))('registering a raw scan on the bund
   it('registers a posed mesh of its own topology with its soles cut, noise and stray points', async ({ annotate }) => {
     const scan = rawScan(body.posed, model.faces, { seed: 11, kind: 'mesh' });
     const { registration, rest, shoulder } = await registered(scan, annotate);
-    // Measured 14 mm median, 2.0 mm from the scan to the surface, 93 % covered.
-    expect(at(rest, 0.5)).toBeLessThan(22);
+    // Measured 8.0 mm median (p90 32 mm), 2.6 mm from the scan to the surface, 94 % covered.
+    expect(at(rest, 0.5)).toBeLessThan(14);
+    expect(at(rest, 0.9)).toBeLessThan(45);
     expect(registration.scanToModelMedianMm).toBeLessThan(3);
     expect(registration.coverage).toBeGreaterThan(0.85);
     expect(shoulder).toBeLessThan(8);

@@ -27,6 +27,9 @@ export interface PoseFitSettings {
    * unit of target weight (1: a centimetre up costs what all paired vertices a centimetre off
    * would); 0 for a scan whose floor is not the soles' (a body part). */
   floorPrior: number;
+  /** Every how-many-th paired vertex the step looks at: 57 parameters need far fewer than the
+   * template's 13k vertices, and the step's cost is its vertices'. */
+  vertexStride: number;
   /** Largest local rotation about each axis, radians. */
   maxAngle: number;
   /** Joints whose rotation about the vertical stays free of the prior and the range (the root:
@@ -38,7 +41,7 @@ export interface PoseFitSettings {
  * apart, feet apart) while keeping a limb from folding through the body onto stray pairs. */
 export const DEFAULT_POSE_FIT: PoseFitSettings = {
   iterations: 3, restPrior: 1e-4, stiffJoints: ['neck', 'head', 'wrist.L', 'wrist.R', 'ankle.L', 'ankle.R'], stiffPrior: 1e-2,
-  floorPrior: 1, maxAngle: Math.PI / 4, freeTurnJoints: [0],
+  floorPrior: 1, vertexStride: 3, maxAngle: Math.PI / 4, freeTurnJoints: [0],
 };
 
 export interface PoseFitResult {
@@ -240,8 +243,10 @@ export function fitPose(rig: SkinningRig, rest: Float32Array, restJoints: ArrayL
   const n = 3 * joints + 3;
   const activeList: number[] = [];
   let weightSum = 0;
-  for (let v = 0; v < weights.length; v++) {
-    if (weights[v] > 0) { activeList.push(v); weightSum += weights[v]; }
+  const stride = Math.max(1, Math.floor(settings.vertexStride));
+  for (let v = 0, seen = 0; v < weights.length; v++) {
+    if (!(weights[v] > 0)) continue;
+    if (seen++ % stride === 0) { activeList.push(v); weightSum += weights[v]; }
   }
   const active = Int32Array.from(activeList);
   let pose = { rotations: Float64Array.from(start.rotations), translation: [...(start.translation ?? [0, 0, 0])] as [number, number, number] };
