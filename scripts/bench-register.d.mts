@@ -16,4 +16,4 @@ export declare function readScanSample(dir: string, sex: string): { seed: number
 export declare function placementCheck(toFile: ScanToFile, placement: PagePlacement): {
   ok: boolean; scale: number; handedness: 'kept' | 'mirrored'; up_error_deg: number; facing_error_deg: number };
 export declare function bestRigid(from: ArrayLike<number>, to: ArrayLike<number>): { rotation: number[]; translation: number[] };
-export declare function restSkinDistancesMm(registered: ArrayLike<number>, truth: ArrayLike<number>): Float64Array;
+export declare function restSkinDistancesMm(registered: ArrayLike<number>, truth: ArrayLike<number>, aligned?: boolean): Float64Array;

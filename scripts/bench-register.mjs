@@ -4,12 +4,15 @@
  * with stray points and a floor, in any units, axes and facing, some as point clouds; and files
  * that are no standing body), registered in the page through the scan panel's own flow
  * (window.__tailorme.scan.registerFile, src/ui/testHook.ts). The files reach the page from its own
- * origin (a route of the bench's page), so the bytes cross no process boundary as text. Figures:
+ * origin (the sample linked into the served build for the run; a Playwright route would not see
+ * the page's fetches, which its service worker makes), so the bytes cross no process boundary as
+ * text. Figures:
  *   scan_registration_skin_mm        per-vertex Euclidean distance of the registered skin (template
- *                                    topology, rest pose) to the body's true rest skin, after the
- *                                    rigid move (Horn) that best lays one on the other: a person's
- *                                    place and heading are no part of the shape; {median, p90} over
- *                                    all vertices of all registered scans
+ *                                    topology, rest pose) to the body's true rest skin, both in the
+ *                                    model's frame as they are (the registration undoes the scan's
+ *                                    place, heading and pose); {median, p90} over all vertices of all
+ *                                    registered scans. scan_registration_skin_aligned_mm: the same
+ *                                    after the rigid move (Horn) that best lays one on the other
  *   scan_registration_wrap_mm        the fitted person's skeleton wrap outside region E against the
  *                                    body's own skeleton layer (src/fit/skeletonError.ts through
  *                                    scan.skeletonErrorMm); {median, p90} over the scans
@@ -22,7 +25,8 @@
  *   scan_registration_peak_mb        the tab's peak resident memory (VmHWM of the renderer processes)
  *   scan_registration_refused_ok     refused test files / all test files that are no body
  * Without the sample it says which command makes it and skips. */
-import { existsSync, readdirSync, readFileSync } from 'node:fs';
+import { existsSync, lstatSync, readdirSync, readFileSync, symlinkSync, unlinkSync } from 'node:fs';
+import { resolve } from 'node:path';
 import { fileURLToPath } from 'node:url';
 import { benchBase, benchVersions, commandOptions, median, percentile, startBench } from './bench-page.mjs';
 
@@ -38,6 +42,7 @@ const FACING_OK_DEG = 30;
 
 export const registerTargets = {
   scan_registration_skin_mm: ['median ≤ 5, p90 ≤ 8', (v) => v.median <= 5 && v.p90 <= 8],
+  scan_registration_skin_aligned_mm: ['', null],
   scan_registration_wrap_mm: ['median ≤ 8', (v) => v.median <= 8],
   scan_registration_scan_to_model_mm: ['median ≤ 1.5', (v) => v.median <= 1.5],
   scan_registration_placement_ok_pct: ['≥ 98', (v) => v >= 98],
@@ -201,9 +206,10 @@ export function bestRigid(from, to) {
   return { rotation, translation: [cb[0] - moved[0], cb[1] - moved[1], cb[2] - moved[2]] };
 }
 
-/** Per-vertex Euclidean distances (mm) of `registered` to `truth` after the best rigid move. */
-export function restSkinDistancesMm(registered, truth) {
-  const { rotation, translation } = bestRigid(registered, truth);
+/** Per-vertex Euclidean distances (mm) of `registered` to `truth`, as they are or after the best
+ * rigid move. */
+export function restSkinDistancesMm(registered, truth, aligned = false) {
+  const { rotation, translation } = aligned ? bestRigid(registered, truth) : { rotation: IDENTITY, translation: [0, 0, 0] };
   const n = truth.length / 3;
   const out = new Float64Array(n);
   for (let i = 0; i < n; i++) {
@@ -250,7 +256,15 @@ async function showSex(page, sex) {
   }, { sex, ms: WAIT_DEADLINE_MS });
 }
 
+/** Where the sample is linked into the served build (dist/) while the bench runs. */
 const ROUTE = '__bench-scan/';
+const LINK = `dist/${ROUTE.slice(0, -1)}`;
+
+function unlinkSample() {
+  try {
+    if (lstatSync(LINK).isSymbolicLink()) unlinkSync(LINK);
+  } catch { /* not there */ }
+}
 
 /** Registers one file in the page; the bytes come from the page's own origin (the route below). */
 async function registerInPage(page, scan, outsideE) {
@@ -274,7 +288,7 @@ const spread = (values) => (values.length ? { median: round(median(values)), p90
 
 /** Runs the scan benchmark on an open bench page. Returns null (with a note) when the sample is
  * missing; else the figures to merge into the bench's results and the whole report. */
-export async function benchRegister(page, { sex, notes, dir = DEFAULT_SCAN_BENCHMARK_DIR }) {
+export async function benchRegister(page, { sex, notes, dir = DEFAULT_SCAN_BENCHMARK_DIR, limit = Infinity }) {
   const sampleDir = scanSampleDirectory(dir, sex);
   if (!existsSync(`${sampleDir}/manifest.json`)) {
     notes.push(`scan benchmark: no sample at ${sampleDir}/manifest.json; make it with \`python -m training scan-benchmark --sex ${sex} --out ${dir}\` `
@@ -283,15 +297,30 @@ export async function benchRegister(page, { sex, notes, dir = DEFAULT_SCAN_BENCH
   }
   const started = performance.now();
   const sample = readScanSample(sampleDir, sex);
-  const outsideE = verticesOutsideE(sex);
-  await page.route(`**/${ROUTE}*`, (route) => {
-    const file = decodeURIComponent(new URL(route.request().url()).pathname.split('/').pop());
-    route.fulfill({ status: 200, contentType: 'application/octet-stream', body: readFileSync(`${sampleDir}/${file}`) });
+  // --scan-limit N: the first N scans of each density and of the other files (a quick look, not a figure).
+  const taken = {};
+  sample.scans = sample.scans.filter((scan) => {
+    const group = scan.density ?? scan.expect;
+    taken[group] = (taken[group] ?? 0) + 1;
+    return taken[group] <= limit;
   });
+  if (Number.isFinite(limit)) notes.push(`scan benchmark: only the first ${limit} scans of each density and of the other files (--scan-limit)`);
+  const outsideE = verticesOutsideE(sex);
+  unlinkSample();
+  symlinkSync(resolve(sampleDir), LINK);
+  try {
+    return await registerSample(page, { sex, notes, sample, sampleDir, outsideE, started });
+  } finally {
+    unlinkSample();
+  }
+}
+
+async function registerSample(page, { sex, notes, sample, sampleDir, outsideE, started }) {
   await page.waitForFunction(() => !!window.__tailorme?.scan?.registerFile, null, { timeout: WAIT_DEADLINE_MS });
   await showSex(page, sex);
   const rows = [];
   const pooledSkin = [];
+  const pooledAligned = [];
   for (const scan of sample.scans) {
     const { report, skeletonMm } = await registerInPage(page, scan, outsideE);
     const row = { id: scan.id, file: scan.file, expect: scan.expect, kind: scan.kind ?? null, density: scan.density ?? null,
@@ -300,12 +329,15 @@ export async function benchRegister(page, { sex, notes, dir = DEFAULT_SCAN_BENCH
       Object.assign(row, { refusal: { stage: report.stage, reason: report.reason, message: report.message } });
     } else {
       const distances = scan.truthSkin ? restSkinDistancesMm(report.registeredRestSkin, scan.truthSkin) : null;
-      if (distances && scan.expect === 'body') for (const d of distances) pooledSkin.push(d);
+      const aligned = scan.truthSkin ? restSkinDistancesMm(report.registeredRestSkin, scan.truthSkin, true) : null;
+      if (distances) for (const d of distances) pooledSkin.push(d);
+      if (aligned) for (const d of aligned) pooledAligned.push(d);
       Object.assign(row, {
         ms_to_shown: Math.round(report.msToShown), stage_ms: report.stageMs, scan_points: report.scanPointCount,
         placement: scan.toFile ? placementCheck(scan.toFile, report.placement) : null,
         placement_words: { unit: report.placement.unit, up: report.placement.up, facing: report.placement.facing, confident: report.placement.confident },
         skin_mm: distances ? { median: round(median(distances)), p90: round(percentile(distances, 90)), mean: round(distances.reduce((a, b) => a + b, 0) / distances.length) } : null,
+        skin_aligned_mm: aligned ? { median: round(median(aligned)), p90: round(percentile(aligned, 90)) } : null,
         wrap_mm: round(skeletonMm), scan_to_model_mm: { median: round(report.scanToModelMm.median), p90: round(report.scanToModelMm.p90) },
         coverage: round(report.coverage), fit_mae_mm: round(report.fitMaeMm),
       });
@@ -316,7 +348,6 @@ export async function benchRegister(page, { sex, notes, dir = DEFAULT_SCAN_BENCH
       : `skin ${row.skin_mm?.median} / ${row.skin_mm?.p90} mm, wrap ${row.wrap_mm} mm, scan→model ${row.scan_to_model_mm.median} mm, `
         + `placement ${row.placement?.ok ? 'ok' : 'WRONG'}, ${row.ms_to_shown} ms`}`);
   }
-  await page.unroute(`**/${ROUTE}*`);
   const bodies = rows.filter((r) => r.expect === 'body');
   const registered = bodies.filter((r) => !r.refused);
   const others = rows.filter((r) => r.expect === 'refuse');
@@ -326,6 +357,7 @@ export async function benchRegister(page, { sex, notes, dir = DEFAULT_SCAN_BENCH
     scan_registration_scans: bodies.length,
     scan_registration_bodies_refused: bodies.length - registered.length,
     scan_registration_skin_mm: spread(pooledSkin),
+    scan_registration_skin_aligned_mm: spread(pooledAligned),
     scan_registration_wrap_mm: spread(registered.map((r) => r.wrap_mm).filter(Number.isFinite)),
     scan_registration_scan_to_model_mm: registered.length ? {
       median: round(median(registered.map((r) => r.scan_to_model_mm.median))),
@@ -345,13 +377,14 @@ export async function benchRegister(page, { sex, notes, dir = DEFAULT_SCAN_BENCH
   const seconds = Math.round((performance.now() - started) / 1000);
   notes.push(`scan benchmark: ${rows.length} files of ${sampleDir} (seed ${sample.seed}) through the scan panel: ${registered.length} of `
     + `${bodies.length} bodies registered, ${others.filter((r) => r.refused).length} of ${others.length} other files refused; `
-    + `skin median ${figures.scan_registration_skin_mm?.median ?? '—'} mm (pooled over vertices, after the best rigid move); ${seconds} s`);
+    + `skin median ${figures.scan_registration_skin_mm?.median ?? '—'} mm (pooled over vertices, in the model's frame; `
+    + `${figures.scan_registration_skin_aligned_mm?.median ?? '—'} mm after the best rigid move); ${seconds} s`);
   const report = { sample: { dir: sampleDir, format: SCAN_SAMPLE_FORMAT, seed: sample.seed, files: rows.length }, ...figures, scans: rows,
     scan_benchmark_seconds: seconds };
   return { figures, report };
 }
 
-/** `node scripts/bench-register.mjs [--sex S] [--scan-benchmark-dir DIR] [--no-build]`: the scan
+/** `node scripts/bench-register.mjs [--sex S] [--scan-benchmark-dir DIR] [--scan-limit N] [--no-build]`: the scan
  * benchmark alone (`npm run bench -- --only register` does the same inside the bench). */
 async function main() {
   const option = commandOptions();
@@ -362,7 +395,8 @@ async function main() {
     await page.goto(`${benchBase}#sex=${sex}`);
     await page.waitForFunction(() => window.__tailorme !== undefined, null, { timeout: WAIT_DEADLINE_MS });
     const notes = [];
-    const result = await benchRegister(page, { sex, notes, dir: option('scan-benchmark-dir', DEFAULT_SCAN_BENCHMARK_DIR) });
+    const result = await benchRegister(page, { sex, notes, dir: option('scan-benchmark-dir', DEFAULT_SCAN_BENCHMARK_DIR),
+      limit: Number(option('scan-limit', Infinity)) });
     console.log(JSON.stringify({ sex, versions: benchVersions(browser), ...(result?.report ?? {}), notes }, null, 2));
   } finally {
     await close();

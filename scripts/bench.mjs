@@ -24,7 +24,7 @@
  *          --only render | dial | fit | register (that part alone, to --json; fit: reports/bench-fit-<sex>.json,
  *          register: reports/bench-register-<sex>.json unless --json),
  *          --render-edits N (timed edits per view, default 30), --no-fit, --fit-benchmark-dir DIR (default training/reports),
- *          --no-register, --scan-benchmark-dir DIR (default training/reports),
+ *          --no-register, --scan-benchmark-dir DIR (default training/reports), --scan-limit N (first N per density),
  *          --no-dial, --dial-bodies N (default 50), --no-scan, --scan-samples N (random bodies, default 200), --scan-repeats N (fits per example, default 3),
  *          --no-build, --torch-weights PATH, --threads N (ORT threads, via ?threads=N; default: the app's). */
 import { execFileSync } from 'node:child_process';
@@ -125,7 +125,8 @@ async function partOnly() {
       Object.assign(results, await benchDial(page, { notes: results.notes, sex, bodies: Number(option('dial-bodies', 50)) }));
       targets = dialTargets;
     } else if (only === 'register') {
-      const registered = await benchRegister(page, { sex, notes: results.notes, dir: scanBenchmarkDir });
+      const registered = await benchRegister(page, { sex, notes: results.notes, dir: scanBenchmarkDir,
+        limit: Number(option('scan-limit', Infinity)) });
       if (!registered) {
         for (const note of results.notes) console.log(`note: ${note}`);
         return;

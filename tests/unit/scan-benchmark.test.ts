@@ -28,16 +28,17 @@ describe('the placement check', () => {
 });
 
 describe('the rest skin\'s distance', () => {
-  it('is zero for the same body moved and turned, and counts a change of shape', () => {
+  it('is zero for the same body moved and turned once aligned, not before, and counts a change of shape', () => {
     const truth = [0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0, 1, 0.3, 0.2, 0.1];
     const c = Math.cos(0.7);
     const s = Math.sin(0.7);
     const moved: number[] = [];
     for (let i = 0; i < truth.length; i += 3) moved.push(c * truth[i] - s * truth[i + 1] + 0.4, s * truth[i] + c * truth[i + 1] - 1, truth[i + 2] + 2);
-    for (const d of restSkinDistancesMm(moved, truth)) expect(d).toBeLessThan(1e-6);
+    for (const d of restSkinDistancesMm(moved, truth, true)) expect(d).toBeLessThan(1e-6);
+    expect(Math.min(...restSkinDistancesMm(moved, truth))).toBeGreaterThan(100);
     const bent = [...moved];
     bent[14] += 0.01;
-    const distances = restSkinDistancesMm(bent, truth);
+    const distances = restSkinDistancesMm(bent, truth, true);
     expect(Math.max(...distances)).toBeGreaterThan(5);
     expect(Math.max(...distances)).toBeLessThan(10);
   });
