@@ -9,8 +9,11 @@
  * pose it by linear blend skinning, pair model and scan both ways with rejection (the largest
  * pair distance shrinking from iteration to iteration), a pose step with the shape fixed
  * (poseFit.ts), the targets taken back to the rest pose, and a shape step over fit.onnx
- * (shapeStep.ts), twice early on also the skin encoder's code of the targets where that fits
- * them better; detail: smooth per-vertex offsets onto the scan (detailOffsets.ts); distances: every
+ * (shapeStep.ts: coarse Adam steps), twice early on also the skin encoder's code of the targets
+ * where that fits them better; then settling rounds: pairs at the last distance, a pose step,
+ * and the shape fitted to those targets held fixed by the page's fit loop, which keeps the best
+ * code it evaluates, so that a good fit stays one (the truth's own code and pose are a fixed
+ * point of these rounds, as they are not of the coarse steps); detail: smooth per-vertex offsets onto the scan (detailOffsets.ts); distances: every
  * scan point's distance to the registered surface, and coverage. The scan is refused when its
  * proportions are not a standing person's, or after the fit when the model body does not
  * explain it or it covers too little of one (scanRefusal.ts). */
@@ -19,6 +22,7 @@ import { boundaryTriangles, pairModelToScan, pairScanToModel, type RejectionRule
 import { vertexNormals } from '../../geometry/normals';
 import { blendSkin, poseTransforms, regressJoints, restPose, unblendSkin, type JointPose, type PoseTransforms } from '../../geometry/skinning';
 import type { AdamSettings } from '../adam';
+import { BROWSER_FIT, type FitSettings } from '../fitLoop';
 import { detailOffsets, edgeGraph, DEFAULT_DETAIL, type DetailSettings } from './detailOffsets';
 import { pairTargets } from './pairTargets';
 import { DEFAULT_POSE_FIT, fitPose, type PoseFitSettings } from './poseFit';
@@ -42,14 +46,21 @@ export interface RegistrationSettings {
   maxNormalAngleDeg: number;
   /** Scan points paired toward the model on each iteration. */
   samplePoints: number;
-  /** fit.onnx steps per iteration. */
+  /** Coarse Adam steps (fit.onnx calls) per iteration. */
   shapeSteps: number;
   /** First iterations that fit the pose and placement alone, on the mean body. */
   poseOnlyIterations: number;
   /** Iterations (0-based) at whose start the skin encoder's code of the targets is tried. */
   encoderIterations: readonly number[];
 
+  /** The coarse steps' Adam, whose state lives across the iterations. */
   adam: AdamSettings;
+  /** Rounds after the iterations, each pairing at the last distance, a pose step, and the
+   * shape fitted to the targets frozen for the round by the fit loop `shapeFit` in at most
+   * `settleSteps` fit.onnx calls, from the better of the code so far and the skin encoder's. */
+  settleRounds: number;
+  settleSteps: number;
+  shapeFit: FitSettings;
   pose: PoseFitSettings;
   /** Largest pair distance of the detail step, m. */
   detailDistanceM: number;
@@ -58,10 +69,12 @@ export interface RegistrationSettings {
   coverageRadiusM: number;
 }
 
-/** Adam of the shape step: momentum (β1 0.9) carries the code on along the directions that the
- * closest-point targets keep asking for from one iteration to the next, where the paper's
- * sign-like steps (β 0.5, lr 0.075 σ) take several times as many fit.onnx calls to get as far
- * (on the example body's exact mesh: 10 against 29 mm median error in the same calls). */
+/** Adam of the coarse shape steps: momentum (β1 0.9) carries the code on along the directions
+ * that the closest-point targets keep asking for from one iteration to the next, where the
+ * paper's sign-like steps (β 0.5, lr 0.075 σ) take several times as many fit.onnx calls to get
+ * as far from the mean body. Its normalized steps keep their length however well the code fits,
+ * so it also walks away from a good fit (from the true body's own code, 2.8 to 15 mm of rest
+ * skin error in three steps): the settling rounds end the search instead. */
 export const REGISTRATION_ADAM: AdamSettings = { learningRate: 0.2, beta1: 0.9, beta2: 0.99, weightDecay: 7.5e-5, epsilon: 1e-8 };
 
 export const DEFAULT_REGISTRATION: RegistrationSettings = {
@@ -74,6 +87,9 @@ export const DEFAULT_REGISTRATION: RegistrationSettings = {
   poseOnlyIterations: 3,
   encoderIterations: [5, 7],
   adam: REGISTRATION_ADAM,
+  settleRounds: 3,
+  settleSteps: 10,
+  shapeFit: BROWSER_FIT,
   pose: DEFAULT_POSE_FIT,
   detailDistanceM: 0.015,
   detail: DEFAULT_DETAIL,
@@ -152,7 +168,7 @@ export async function registerScan(model: RegistrationModel, scan: PlacedScan, k
   endStage('indexing');
 
   // Pose and shape.
-  const shape = new ShapeSearch(fit, new Float32Array(fit.codeSize), settings.adam);
+  const shape = new ShapeSearch(fit, new Float32Array(fit.codeSize), settings.adam, settings.shapeFit);
   check();
   let rest = (await fit.decode(shape.code)).slice(0, n);
   if (!partial) {
@@ -195,7 +211,7 @@ export async function registerScan(model: RegistrationModel, scan: PlacedScan, k
     return pairTargets(posed, model.faces, toScan, toModel, sample.points);
   };
 
-  const iterations = settings.iterations;
+  const iterations = settings.iterations + settings.settleRounds;
   for (let iteration = 0; iteration < iterations; iteration++) {
     if (iteration > 0 && iteration > settings.poseOnlyIterations) {
       check();
@@ -204,14 +220,20 @@ export async function registerScan(model: RegistrationModel, scan: PlacedScan, k
       transforms = poseTransforms(rig.parents, joints, pose);
     }
     blendSkin(rig, transforms, rest, posed);
-    const fraction = iterations > 1 ? iteration / (iterations - 1) : 1;
+    const fraction = settings.iterations > 1 ? Math.min(1, iteration / (settings.iterations - 1)) : 1;
     const maxDistance = settings.startDistanceM * (settings.endDistanceM / settings.startDistanceM) ** fraction;
     const { targets, weights } = await pairUp(rulesAt(maxDistance));
     const posedFit = fitPose(rig, rest, joints, pose, targets, weights, poseSettings);
     pose = posedFit.pose;
     transforms = posedFit.transforms;
     const target = restTargets(model, transforms, targets, weights, rest);
-    const shapeSteps = iteration < settings.poseOnlyIterations ? 0 : settings.shapeSteps;
+    const settle = iteration >= settings.iterations;
+    if (settle) {
+      check();
+      await shape.fit(target, weights, settings.settleSteps, true, control.isCancelled);
+      check();
+    }
+    const shapeSteps = settle || iteration < settings.poseOnlyIterations ? 0 : settings.shapeSteps;
     for (let step = 0; step < shapeSteps; step++) {
       check();
       let evaluated = await shape.evaluate(shape.units, target, weights);
