@@ -86,11 +86,12 @@ describe.skipIf(!hasRegistrationBundle(sex))('registering a raw scan on the bund
     expect(registration.restSkin.length).toBe(n());
     expect(registration.posedSkin.length).toBe(n());
     expect(registration.scanToModelMm.length).toBe(scan.points.length / 3);
-    // Measured 37 mm median, p90 51 mm (the mean body: 57 mm), and 3.6 mm from the scan's points
+    // Measured 35 mm median, p90 48 mm (the mean body: 57 mm), and 3.1 mm from the scan's points
     // to the surface: a point cloud registers far worse than a mesh (see the mesh case below).
     expect(at(rest, 0.5)).toBeLessThan(0.8 * meanError);
-    expect(at(rest, 0.5)).toBeLessThan(45);
-    expect(registration.scanToModelMedianMm).toBeLessThan(5);
+    expect(at(rest, 0.5)).toBeLessThan(40);
+    expect(at(rest, 0.9)).toBeLessThan(55);
+    expect(registration.scanToModelMedianMm).toBeLessThan(4);
     expect(registration.coverage).toBeGreaterThan(0.7);
     expect(shoulder).toBeLessThan(8);
     for (const stage of ['indexing', 'pose-and-shape', 'detail', 'distances'] as const) {
@@ -103,10 +104,10 @@ describe.skipIf(!hasRegistrationBundle(sex))('registering a raw scan on the bund
   it('registers a posed mesh of its own topology with its soles cut, noise and stray points', async ({ annotate }) => {
     const scan = rawScan(body.posed, model.faces, { seed: 11, kind: 'mesh' });
     const { registration, rest, shoulder } = await registered(scan, annotate);
-    // Measured 8.0 mm median (p90 32 mm), 2.6 mm from the scan to the surface, 94 % covered.
-    expect(at(rest, 0.5)).toBeLessThan(14);
-    expect(at(rest, 0.9)).toBeLessThan(45);
-    expect(registration.scanToModelMedianMm).toBeLessThan(3);
+    // Measured 7.8 mm median (p90 31 mm), 2.5 mm from the scan to the surface.
+    expect(at(rest, 0.5)).toBeLessThan(10);
+    expect(at(rest, 0.9)).toBeLessThan(36);
+    expect(registration.scanToModelMedianMm).toBeLessThan(2.8);
     expect(registration.coverage).toBeGreaterThan(0.85);
     expect(shoulder).toBeLessThan(8);
   }, 120_000);
