@@ -3,10 +3,12 @@
  * subject), posed by the rig, resampled to a topology of their own, soles cut away, 1 mm of
  * noise, stray points, turned and moved a little, are registered back to a skin in the template's
  * topology and the rest pose; a ball, a chair, a torso alone and the legs alone are refused; a
- * cancelled registration says so. Skipped without the bundle. The figures measured go into each
+ * cancelled registration says so; the shape step alone on exact targets settles near the model's
+ * own fit and stays there. Skipped without the bundle. The figures measured go into each
  * test's annotations. */
 import { beforeAll, describe, expect, it } from 'vitest';
-import { registerScan } from '../../src/fit/registration/registerScan';
+import { registerScan, REGISTRATION_ADAM } from '../../src/fit/registration/registerScan';
+import { ShapeSearch } from '../../src/fit/registration/shapeStep';
 import { RegistrationRefused, type PlacedScan, type Registration, type RegistrationModel, type RegistrationProgress } from '../../src/fit/registration/registrationTypes';
 import { REFERENCE_CLOSEST_POINTS } from '../../src/geometry/closestPoint';
 import { regressJoints } from '../../src/geometry/skinning';
@@ -110,6 +112,26 @@ describe.skipIf(!hasRegistrationBundle(sex))('registering a raw scan on the bund
     expect(registration.scanToModelMedianMm).toBeLessThan(2.8);
     expect(registration.coverage).toBeGreaterThan(0.85);
     expect(shoulder).toBeLessThan(8);
+  }, 120_000);
+
+  it('settles the shape on exact targets from the mean body, and keeps a good fit where the coarse steps walk away', async ({ annotate }) => {
+    const weights = new Float32Array(info.vertex_count).fill(1);
+    const restOf = async (search: ShapeSearch) => (await model.fit.decode(search.code)).slice(0, n());
+    const settled = new ShapeSearch(model.fit, new Float32Array(model.fit.codeSize), REGISTRATION_ADAM);
+    await settled.fit(truth, weights, 30, true);
+    const fitted = at(sortedErrors(await restOf(settled), truth), 0.5);
+    // From the settled code: ten more calls of the settling fit, and three coarse Adam steps.
+    const again = new ShapeSearch(model.fit, settled.units, REGISTRATION_ADAM);
+    await again.fit(truth, weights, 10, true);
+    const kept = at(sortedErrors(await restOf(again), truth), 0.5);
+    const coarse = new ShapeSearch(model.fit, settled.units, REGISTRATION_ADAM);
+    for (let step = 0; step < 3; step++) coarse.step((await coarse.evaluate(coarse.units, truth, weights)).gradient);
+    const walked = at(sortedErrors(await restOf(coarse), truth), 0.5);
+    await annotate(`exact targets: settled ${fitted.toFixed(1)} mm median, settled again ${kept.toFixed(1)} mm, three coarse steps on ${walked.toFixed(1)} mm`);
+    // Measured 3.0, 3.0 and 15.6 mm.
+    expect(fitted).toBeLessThan(3.5);
+    expect(kept).toBeLessThanOrEqual(fitted + 0.05);
+    expect(walked).toBeGreaterThan(2 * fitted);
   }, 120_000);
 
   it('refuses a ball of a body\'s size and a chair as not a body', async ({ annotate }) => {
