@@ -3,10 +3,12 @@
  * subject), posed by the rig, resampled to a topology of their own, soles cut away, 1 mm of
  * noise, stray points, turned and moved a little, are registered back to a skin in the template's
  * topology and the rest pose; a ball, a chair, a torso alone and the legs alone are refused; a
- * cancelled registration says so. Skipped without the bundle. The figures measured go into each
+ * cancelled registration says so; the shape step alone on exact targets settles near the model's
+ * own fit and stays there. Skipped without the bundle. The figures measured go into each
  * test's annotations. */
 import { beforeAll, describe, expect, it } from 'vitest';
-import { registerScan } from '../../src/fit/registration/registerScan';
+import { registerScan, REGISTRATION_ADAM } from '../../src/fit/registration/registerScan';
+import { ShapeSearch } from '../../src/fit/registration/shapeStep';
 import { RegistrationRefused, type PlacedScan, type Registration, type RegistrationModel, type RegistrationProgress } from '../../src/fit/registration/registrationTypes';
 import { REFERENCE_CLOSEST_POINTS } from '../../src/geometry/closestPoint';
 import { regressJoints } from '../../src/geometry/skinning';
@@ -86,11 +88,12 @@ describe.skipIf(!hasRegistrationBundle(sex))('registering a raw scan on the bund
     expect(registration.restSkin.length).toBe(n());
     expect(registration.posedSkin.length).toBe(n());
     expect(registration.scanToModelMm.length).toBe(scan.points.length / 3);
-    // Measured 37 mm median, p90 51 mm (the mean body: 57 mm), and 3.6 mm from the scan's points
+    // Measured 35 mm median, p90 48 mm (the mean body: 57 mm), and 3.1 mm from the scan's points
     // to the surface: a point cloud registers far worse than a mesh (see the mesh case below).
     expect(at(rest, 0.5)).toBeLessThan(0.8 * meanError);
-    expect(at(rest, 0.5)).toBeLessThan(45);
-    expect(registration.scanToModelMedianMm).toBeLessThan(5);
+    expect(at(rest, 0.5)).toBeLessThan(40);
+    expect(at(rest, 0.9)).toBeLessThan(55);
+    expect(registration.scanToModelMedianMm).toBeLessThan(4);
     expect(registration.coverage).toBeGreaterThan(0.7);
     expect(shoulder).toBeLessThan(8);
     for (const stage of ['indexing', 'pose-and-shape', 'detail', 'distances'] as const) {
@@ -103,12 +106,32 @@ describe.skipIf(!hasRegistrationBundle(sex))('registering a raw scan on the bund
   it('registers a posed mesh of its own topology with its soles cut, noise and stray points', async ({ annotate }) => {
     const scan = rawScan(body.posed, model.faces, { seed: 11, kind: 'mesh' });
     const { registration, rest, shoulder } = await registered(scan, annotate);
-    // Measured 8.0 mm median (p90 32 mm), 2.6 mm from the scan to the surface, 94 % covered.
-    expect(at(rest, 0.5)).toBeLessThan(14);
-    expect(at(rest, 0.9)).toBeLessThan(45);
-    expect(registration.scanToModelMedianMm).toBeLessThan(3);
+    // Measured 7.8 mm median (p90 31 mm), 2.5 mm from the scan to the surface.
+    expect(at(rest, 0.5)).toBeLessThan(10);
+    expect(at(rest, 0.9)).toBeLessThan(36);
+    expect(registration.scanToModelMedianMm).toBeLessThan(2.8);
     expect(registration.coverage).toBeGreaterThan(0.85);
     expect(shoulder).toBeLessThan(8);
+  }, 120_000);
+
+  it('settles the shape on exact targets from the mean body, and keeps a good fit where the coarse steps walk away', async ({ annotate }) => {
+    const weights = new Float32Array(info.vertex_count).fill(1);
+    const restOf = async (search: ShapeSearch) => (await model.fit.decode(search.code)).slice(0, n());
+    const settled = new ShapeSearch(model.fit, new Float32Array(model.fit.codeSize), REGISTRATION_ADAM);
+    await settled.fit(truth, weights, 30, true);
+    const fitted = at(sortedErrors(await restOf(settled), truth), 0.5);
+    // From the settled code: ten more calls of the settling fit, and three coarse Adam steps.
+    const again = new ShapeSearch(model.fit, settled.units, REGISTRATION_ADAM);
+    await again.fit(truth, weights, 10, true);
+    const kept = at(sortedErrors(await restOf(again), truth), 0.5);
+    const coarse = new ShapeSearch(model.fit, settled.units, REGISTRATION_ADAM);
+    for (let step = 0; step < 3; step++) coarse.step((await coarse.evaluate(coarse.units, truth, weights)).gradient);
+    const walked = at(sortedErrors(await restOf(coarse), truth), 0.5);
+    await annotate(`exact targets: settled ${fitted.toFixed(1)} mm median, settled again ${kept.toFixed(1)} mm, three coarse steps on ${walked.toFixed(1)} mm`);
+    // Measured 3.0, 3.0 and 15.6 mm.
+    expect(fitted).toBeLessThan(3.5);
+    expect(kept).toBeLessThanOrEqual(fitted + 0.05);
+    expect(walked).toBeGreaterThan(2 * fitted);
   }, 120_000);
 
   it('refuses a ball of a body\'s size and a chair as not a body', async ({ annotate }) => {
