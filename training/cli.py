@@ -186,6 +186,24 @@ def _fit_benchmark(config: Any) -> object:
     return run_fit_benchmark(config)
 
 
+def _scan_benchmark_base(_args: argparse.Namespace) -> Any:
+    from training.benchmark.scan_benchmark import ScanBenchmarkConfig
+
+    return ScanBenchmarkConfig()
+
+
+def _scan_benchmark(config: Any) -> object:
+    from training.benchmark.scan_benchmark import run_scan_benchmark
+
+    return run_scan_benchmark(config)
+
+
+def _densities(text: str) -> Any:
+    from training.benchmark.scan_benchmark import densities_option
+
+    return densities_option(text)
+
+
 def _build_base(_args: argparse.Namespace) -> Any:
     from training.pipeline.build import BuildConfig
 
@@ -279,6 +297,16 @@ COMMANDS = (
         Option("--seed", "seed", type=int, help="the shifted population's seed"),
         Option("--page-sample", "page_sample", type=int, help="scans written for the page to fit (default 10)"),
     ), _fit_benchmark_base, _fit_benchmark),
+    Command("scan-benchmark", "raw-like scans (own topology, pose, holes, strays, any frame) of bodies unlike the training population, with their truth", (
+        Option("--sex", "sex", choices=SEXES, required=True),
+        Option("--out", "out", type=_path, help="default: training/reports (the record and the sample folder)"),
+        Option("--bundle", "bundle", type=_path, help="the rig's bundle; default: public/models/<sex>"),
+        Option("--bodies", "bodies", type=int, help="bodies drawn (default 40)"),
+        Option("--seed", "seed", type=int, help="the bodies' seed (default 20261225)"),
+        Option("--densities", "densities", type=str, convert=_densities,
+               help="vertices asked per density, comma-separated (default 20000,200000,1000000)"),
+        Option("--bench-only", "bench_only", type=None, help="only the bodies the page registers"),
+    ), _scan_benchmark_base, _scan_benchmark),
     Command("build", "train, evaluate and export both sexes (the committed bundle)", (
         Option("--resume", "resume", type=None, help="continue the trainings from runs/<sex>/last.pt"),
         Option("--steps", "steps", type=int),
