@@ -53,6 +53,7 @@ UNITS = {"m": 1.0, "cm": 100.0, "mm": 1000.0}
 MESH_FORMATS = {"small": ("obj", "ply-binary", "ply-ascii", "stl-binary", "glb"), "large": ("ply-binary", "glb")}
 CLOUD_FORMATS = {"small": ("obj", "ply-binary", "ply-ascii", "glb"), "large": ("ply-binary", "glb")}
 LARGE_VERTICES = 500_000
+SEX_STREAMS = {"female": 0, "male": 1}
 
 
 @dataclasses.dataclass(frozen=True)
@@ -216,7 +217,9 @@ def run_scan_benchmark(config: ScanBenchmarkConfig) -> dict:
     sample_dir.mkdir(parents=True, exist_ok=True)
     bench = set(config.bench_indices())
     made = sorted(bench) if config.bench_only else list(range(config.bodies))
-    layout_rng = np.random.default_rng([config.seed, 1])
+    # The draws of each sex are its own (the population's are per body index, as in fit-benchmark).
+    sex_stream = SEX_STREAMS[config.sex]
+    layout_rng = np.random.default_rng([config.seed, 1, sex_stream])
     # Per density: which bodies are point clouds and mirrored (bench bodies and the rest apart, so
     # that the page's sample holds its share too), and the formats in turn.
     plans = []
@@ -238,7 +241,7 @@ def run_scan_benchmark(config: ScanBenchmarkConfig) -> dict:
     format_turn = {"mesh": 0, "cloud": 0}
     for i in made:
         body_id = f"b{i:03d}"
-        body_rng = np.random.default_rng([config.seed, 2, i])
+        body_rng = np.random.default_rng([config.seed, 2, sex_stream, i])
         posed, pose = pose_body(rig, skins[i], body_rng, config.pose)
         area = float(trimesh.Trimesh(posed, faces, process=False).area)
         surface = SurfaceQueries(posed, faces)
@@ -252,7 +255,7 @@ def run_scan_benchmark(config: ScanBenchmarkConfig) -> dict:
         body_records.append({"body": body_id, "body_stats": stats, "pose": pose.record(rig),
                              "posed_area_m2": area, "truth_skin": truth_skin, "truth_wrap": truth_wrap})
         for d, (name, target) in enumerate(config.densities):
-            scan_rng = np.random.default_rng([config.seed, 3, i, d])
+            scan_rng = np.random.default_rng([config.seed, 3, sex_stream, i, d])
             t0 = time.perf_counter()
             points, triangles, spacing = raw_scan.contour_body(surface, posed, area, target)
             contour_seconds[name].append(time.perf_counter() - t0)
@@ -288,7 +291,7 @@ def run_scan_benchmark(config: ScanBenchmarkConfig) -> dict:
                           for s in scans[-len(config.densities):])
               + f" ({time.time() - started:.0f} s)", file=sys.stderr)
     t0 = time.perf_counter()
-    refusals = write_refusals(sample_dir, rig, refusal_source, np.random.default_rng([config.seed, 4]))
+    refusals = write_refusals(sample_dir, rig, refusal_source, np.random.default_rng([config.seed, 4, sex_stream]))
     timings["refusals_s"] = time.perf_counter() - t0
     timings["contour_s"] = {name: float(np.sum(v)) for name, v in contour_seconds.items()}
     timings["contour_median_s"] = {name: float(np.median(v)) for name, v in contour_seconds.items() if v}
@@ -302,8 +305,9 @@ def run_scan_benchmark(config: ScanBenchmarkConfig) -> dict:
     report = {
         "format": FORMAT, "sex": config.sex, "command": _command(config),
         "config": _jsonable(dataclasses.asdict(config)),
-        "seeds": {"population": config.seed, "layout": [config.seed, 1], "pose": [config.seed, 2, "body"],
-                  "scan": [config.seed, 3, "body", "density"], "refusals": [config.seed, 4]},
+        "seeds": {"population": config.seed, "layout": [config.seed, 1, sex_stream],
+                  "pose": [config.seed, 2, sex_stream, "body"], "scan": [config.seed, 3, sex_stream, "body", "density"],
+                  "refusals": [config.seed, 4, sex_stream]},
         "bundle": {"path": str(bundle), "rig": str(bundle / "rig.json"), "density_kg_per_m3": density},
         "versions": _versions(), "wall_seconds": wall, "timings": timings,
         "sample": {"folder": str(sample_dir), "bytes": sizes, "files": len(list(sample_dir.iterdir()))},
