@@ -102,7 +102,8 @@ export function readScanSample(dir, sex) {
     }
     if (typeof scan.density !== 'string') fail(`${where}: density must be a string such as "200k"`);
     const count = 3 * manifest.vertex_count;
-    return { id: scan.id, file: scan.file, expect: 'body', density: scan.density, vertices: scan.vertices ?? null,
+    // "1M" or "1m": one density by either name.
+    return { id: scan.id, file: scan.file, expect: 'body', density: scan.density.toLowerCase(), vertices: scan.vertices ?? null,
       pointCloud: scan.point_cloud === true, toFile, bodyStats: scan.body_stats ?? null,
       truthSkin: float32File(`${dir}/${scan.truth_skin}`, count), truthWrap: float32File(`${dir}/${scan.truth_wrap}`, count) };
   });

@@ -129,6 +129,25 @@ describe('raw scan placement', () => {
     expect(placement.kept.filter((i) => i < raw.bodyPoints).length / raw.bodyPoints).toBeGreaterThan(0.97);
   });
 
+  it('mirrors back a mesh whose triangles wind as a left-handed frame makes them, and only that', () => {
+    const plain = placeRawScan(makeCase('plain', body, { axes: Y_UP, turnDegrees: 30 }));
+    expect(plain.transform.mirrored).toBe(false);
+    expect(plain.decisions.mirror.confident).toBe(true);
+    expect(plain.decisions.mirror.note).toMatch(/counter-clockwise/);
+    const mirroredMesh = makeCase('mirrored mesh', body, { mirror: true, axes: Y_UP, turnDegrees: 30 });
+    const found = placeRawScan(mirroredMesh);
+    expect(found.transform.mirrored).toBe(true);
+    expect(found.decisions.mirror.confident).toBe(true);
+    expect(found.decisions.mirror.note).toMatch(/wind clockwise/);
+    expect(angleBetween(found, mirroredMesh)).toBeLessThan(10);
+    // Told otherwise by hand, the file stays as it is.
+    expect(placeRawScan(mirroredMesh, { mirrored: false }).transform.mirrored).toBe(false);
+    // A point cloud has no winding: it is taken as it comes, and says it could not tell.
+    const cloud = placeRawScan(makeCase('mirrored cloud', body, { mirror: true, pointCloud: 0.5 }));
+    expect(cloud.transform.mirrored).toBe(false);
+    expect(cloud.decisions.mirror.confident).toBe(false);
+  });
+
   it('takes the one-click corrections: a mirrored file mirrored back, up and facing turned round, the unit set', () => {
     const raw = makeCase('mirrored', body, { mirror: true, axes: Y_UP, unitsPerMeter: 1000, turnDegrees: 30 });
     const placement = placeRawScan(raw, { mirrored: true });

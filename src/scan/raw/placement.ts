@@ -169,13 +169,68 @@ export interface PlacementCorrections {
 
 const BY_HAND = 'set by hand';
 
+function mirrorDecision(mirrored: boolean, hasFaces: boolean, balance: number): PlacementDecision {
+  const choice = mirrored ? 'mirrored back' : 'as in the file';
+  if (!hasFaces) {
+    return decision('mirror', choice, 0, 'a point cloud has no triangles whose winding could tell a mirrored file, and a body\'s two sides look alike');
+  }
+  const detail = mirrored
+    ? `its triangles wind clockwise seen from outside (balance ${balance.toFixed(2)}), as a left-handed frame makes them`
+    : `its triangles wind counter-clockwise seen from outside (balance ${balance.toFixed(2)}), as the file formats ask`;
+  return decision('mirror', choice, Math.min(1, Math.abs(balance) / (2 * WINDING_DECIDES)), Math.abs(balance) > WINDING_DECIDES ? detail
+    : `its triangles' winding is mixed (balance ${balance.toFixed(2)}), so it cannot tell a mirrored file`);
+}
+
+/** Signed volume enclosed by the triangles over the total of their tetrahedra's volumes about
+ * the centroid, −1 to 1: near 1 when they wind counter-clockwise seen from outside, as OBJ,
+ * PLY, STL and glTF all have them; near −1 when they wind the other way, which is what a
+ * left-handed (mirrored) frame makes of them; near 0 when the winding is mixed or the surface
+ * is open too much to tell. */
+export function windingBalance(positions: Float32Array, faces: Uint32Array): number {
+  const count = positions.length / 3;
+  let cx = 0, cy = 0, cz = 0;
+  for (let i = 0; i < count; i++) { cx += positions[3 * i]; cy += positions[3 * i + 1]; cz += positions[3 * i + 2]; }
+  cx /= count; cy /= count; cz /= count;
+  let signed = 0, total = 0;
+  for (let f = 0; f < faces.length; f += 3) {
+    const a = 3 * faces[f], b = 3 * faces[f + 1], c = 3 * faces[f + 2];
+    const ax = positions[a] - cx, ay = positions[a + 1] - cy, az = positions[a + 2] - cz;
+    const bx = positions[b] - cx, by = positions[b + 1] - cy, bz = positions[b + 2] - cz;
+    const qx = positions[c] - cx, qy = positions[c + 1] - cy, qz = positions[c + 2] - cz;
+    const volume = ax * (by * qz - bz * qy) - ay * (bx * qz - bz * qx) + az * (bx * qy - by * qx);
+    signed += volume;
+    total += Math.abs(volume);
+  }
+  return total > 0 ? signed / total : 0;
+}
+
+/** A balance beyond this (either way) is taken as the file's winding; between, it is unknown.
+ * A closed body wound one way gives 0.3 to 0.8 (its concave parts, the arms against the torso,
+ * add tetrahedra of the other sign), a surface wound both ways about 0. */
+const WINDING_DECIDES = 0.2;
+
+/** A body's two sides look alike, so its shape cannot tell a mirrored file; its triangles'
+ * winding can, once the floor and stray pieces are gone (a floor patch under the feet encloses
+ * as much volume with the body's centre as the body itself, wound either way). So the scan is
+ * placed as it comes, and placed again mirrored when the body's triangles wind the wrong way. */
 export function placeRawScan(scan: RawPoints, corrections: PlacementCorrections = {}): ScanPlacement {
-  const mirrored = corrections.mirrored === true;
-  const points = mirrored ? scan.positions.map((v, i) => (i % 3 === 0 ? -v : v)) : scan.positions;
-  const count = points.length / 3;
+  if (corrections.mirrored !== undefined) {
+    const placed = placeAs(scan, corrections, corrections.mirrored);
+    return { ...placed, decisions: { ...placed.decisions, mirror: decision('mirror', corrections.mirrored ? 'mirrored back' : 'as in the file', 1, BY_HAND) } };
+  }
+  let placed = placeAs(scan, corrections, false);
+  const balance = placed.faces && placed.faces.length > 0 ? windingBalance(placed.points, placed.faces) : 0;
+  const mirrored = balance < -WINDING_DECIDES;
+  if (mirrored) placed = placeAs(scan, corrections, true);
+  return { ...placed, decisions: { ...placed.decisions, mirror: mirrorDecision(mirrored, placed.faces !== null, balance) } };
+}
+
+function placeAs(scan: RawPoints, corrections: PlacementCorrections, mirrored: boolean): ScanPlacement {
+  const count = scan.positions.length / 3;
   if (count < MIN_POINTS) {
     throw new ScanError('implausible-size', `the scan has ${formatCount(count)} points, too few to be a body (a body scan has tens of thousands)`);
   }
+  const points = mirrored ? scan.positions.map((v, i) => (i % 3 === 0 ? -v : v)) : scan.positions;
   const keep = new Uint8Array(count).fill(1);
 
   // A length scale before the units are known: the widest robust extent over the axes.
@@ -321,10 +376,8 @@ export function placeRawScan(scan: RawPoints, corrections: PlacementCorrections 
       units: units.decision,
       up: decision('up axis', describeDirection(inFile(up)), upConfidence, upDetail),
       facing: decision('facing', describeDirection(inFile(front)), facingConfidence, facingDetail),
-      mirror: mirrored
-        ? decision('mirror', 'mirrored back', 1, BY_HAND)
-        : decision('mirror', 'as in the file', 0,
-          'a body\'s two sides look alike, so a mirrored file cannot be told from its shape; mirroring swaps left and right only'),
+      // Decided by placeRawScan, which sees the placed body's winding.
+      mirror: decision('mirror', mirrored ? 'mirrored back' : 'as in the file', 0),
       floor: floor
         ? decision('floor', 'removed', 0.9, `${formatCount(floorRemoved)} points on a flat patch of ${(floor.area * s * s).toFixed(2)} m² under the feet`)
         : decision('floor', 'none found', 0.7),

@@ -39,9 +39,17 @@ export function describeAxis(v: readonly number[]): string {
 
 function flagOf(summary: PlacementSummary, question: PlacementLine['question'], byHand: boolean): PlacementFlag {
   if (byHand) return 'by-hand';
-  // A mirror image cannot be told from a body's shape: never confident, and nothing to check.
+  // A mirror image cannot be told from a body's shape, only from a mesh's winding: where that
+  // cannot tell either (a point cloud), there is nothing the user could check by looking.
   if (question === 'mirror') return null;
   return summary.decisions[question].confident ? null : 'unsure';
+}
+
+/** The mirror line's words: set by hand, found from the triangles' winding, or not knowable. */
+function mirrorWords(summary: PlacementSummary): string {
+  const byHand = summary.corrections.mirrored !== undefined;
+  if (summary.mirrored) return byHand ? 'scan.rawMirrored' : 'scan.rawMirroredWinding';
+  return byHand || summary.decisions.mirror.confident ? 'scan.rawNotMirrored' : 'scan.rawMirrorUnknown';
 }
 
 export function placementLines(summary: PlacementSummary): PlacementLine[] {
@@ -53,7 +61,7 @@ export function placementLines(summary: PlacementSummary): PlacementLine[] {
     line('units', t('scan.rawUnits', { unit: t(UNIT_WORDS[summary.unit]), height: heightCm }), c.unit !== undefined),
     line('up', t('scan.rawUp', { axis: describeAxis(fileDirection(summary, 'up')) }), c.flipUp === true),
     line('facing', t('scan.rawFacing', { axis: describeAxis(fileDirection(summary, 'front')) }), c.flipFacing === true),
-    line('mirror', t(summary.mirrored ? 'scan.rawMirrored' : 'scan.rawNotMirrored'), c.mirrored === true),
+    line('mirror', t(mirrorWords(summary)), c.mirrored !== undefined),
     line('floor', t(summary.decisions.floor.choice === 'removed' ? 'scan.rawFloorRemoved' : 'scan.rawNoFloor')),
     line('strays', t(summary.decisions.strays.choice === 'removed' ? 'scan.rawStraysRemoved' : 'scan.rawNoStrays')),
   ];

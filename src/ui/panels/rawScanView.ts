@@ -69,7 +69,8 @@ export class RawScanView {
     };
     this.flipUp.addEventListener('click', () => correct((c) => ({ ...c, flipUp: !c.flipUp })));
     this.turnFacing.addEventListener('click', () => correct((c) => ({ ...c, flipFacing: !c.flipFacing })));
-    this.mirror.addEventListener('click', () => correct((c) => ({ ...c, mirrored: !c.mirrored })));
+    // The mirror may have been decided from the triangles' winding: the click turns the choice shown.
+    this.mirror.addEventListener('click', () => correct((c) => ({ ...c, mirrored: !(c.mirrored ?? this.summary?.mirrored ?? false) })));
     this.units.addEventListener('change', () => {
       const value = this.units.value;
       const unit = UNITS.find((u) => u === value);
