@@ -19,8 +19,10 @@
  *   scan_registration_scan_to_model_mm  each scan point's distance to the registered surface in the
  *                                    scan's pose; {median, p90} over the scans of each scan's median
  *                                    and of each scan's p90
- *   scan_registration_placement_ok_pct  scans whose automatic placement got the units, the mirror,
- *                                    the up axis (within 20°) and the facing (within 30°) right
+ *   scan_registration_placement_ok_pct  body scans whose automatic placement got the units, the
+ *                                    mirror, the up axis (within 20°) and the facing (within 30°)
+ *                                    right (also those registration then refused; none placed: wrong)
+ *   scan_registration_bodies_refused body scans the page refused (no figures of their own)
  *   scan_registration_ms_p50_<density>  file handed to the panel → registered person shown
  *   scan_registration_peak_mb        the tab's peak resident memory (VmHWM of the renderer processes)
  *   scan_registration_refused_ok     refused test files / all test files that are no body
@@ -327,7 +329,8 @@ async function registerSample(page, { sex, notes, sample, sampleDir, outsideE, s
     const row = { id: scan.id, file: scan.file, expect: scan.expect, kind: scan.kind ?? null, density: scan.density ?? null,
       point_cloud: scan.pointCloud ?? null, body_stats: scan.bodyStats ?? null, refused: report.refused === true };
     if (report.refused) {
-      Object.assign(row, { refusal: { stage: report.stage, reason: report.reason, message: report.message } });
+      Object.assign(row, { refusal: { stage: report.stage, reason: report.reason, message: report.message },
+        placement: scan.toFile && report.placement ? placementCheck(scan.toFile, report.placement) : null });
     } else {
       const distances = scan.truthSkin ? restSkinDistancesMm(report.registeredRestSkin, scan.truthSkin) : null;
       const aligned = scan.truthSkin ? restSkinDistancesMm(report.registeredRestSkin, scan.truthSkin, true) : null;
@@ -363,8 +366,9 @@ async function registerSample(page, { sex, notes, sample, sampleDir, outsideE, s
     scan_registration_scan_to_model_mm: registered.length ? {
       median: round(median(registered.map((r) => r.scan_to_model_mm.median))),
       p90: round(median(registered.map((r) => r.scan_to_model_mm.p90))) } : null,
-    // A body the page refused counts as placed wrongly: the user got nothing from it.
-    scan_registration_placement_ok_pct: bodies.length ? round((100 * registered.filter((r) => r.placement?.ok).length) / bodies.length, 1) : null,
+    // Of all body scans: one refused before it was placed counts as placed wrongly; one that
+    // registration refused counts by the placement it had.
+    scan_registration_placement_ok_pct: bodies.length ? round((100 * bodies.filter((r) => r.placement?.ok).length) / bodies.length, 1) : null,
     scan_registration_ms_p50_20k: msOf('20k').length ? Math.round(median(msOf('20k'))) : null,
     scan_registration_ms_p50_200k: msOf('200k').length ? Math.round(median(msOf('200k'))) : null,
     scan_registration_ms_p50_1m: msOf('1m').length ? Math.round(median(msOf('1m'))) : null,

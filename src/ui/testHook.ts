@@ -68,11 +68,7 @@ export type RawScanRegisterReport =
     msToShown: number;
     /** Scan worker: reading, placing; model worker: registration's stages, then the fit of its skin. */
     stageMs: { reading: number; placing: number; indexing: number; poseAndShape: number; detail: number; distances: number; fitting: number };
-    placement: {
-      /** 3×3 row-major. */
-      rotation: number[]; scale: number; mirrored: boolean; translation: number[];
-      unit: string; up: string; facing: string; confident: boolean;
-    };
+    placement: RawScanPlacementReport;
     /** The registered skin, template topology, rest pose, metres (3N). */
     registeredRestSkin: number[];
     scanToModelMm: { median: number; p90: number };
@@ -82,7 +78,17 @@ export type RawScanRegisterReport =
     /** Points of the scan as placed (floor and strays removed). */
     scanPointCount: number;
   }
-  | { refused: true; stage: 'reading' | 'placing' | 'registering'; reason: string; message: string };
+  | {
+    refused: true; stage: 'reading' | 'placing' | 'registering'; reason: string; message: string;
+    /** How the scan had been placed, when registration refused it. */
+    placement?: RawScanPlacementReport;
+  };
+
+export interface RawScanPlacementReport {
+  /** 3×3 row-major. */
+  rotation: number[]; scale: number; mirrored: boolean; translation: number[];
+  unit: string; up: string; facing: string; confident: boolean;
+}
 
 export interface ScanTestHook {
   /** Fits example `file` (public/examples) through the panel; rejects with the panel's message. */

@@ -15,6 +15,7 @@ import type { PlacementCorrections } from '../../scan/raw/placement';
 import { RegistrationRefused, type RegistrationStage } from '../../fit/registration/registrationTypes';
 import { ScanError, type ScanErrorReason } from '../../scan/scanError';
 import type { ImportedScan } from '../../scan/importScan';
+import type { PlacementSummary } from '../../scan/rawImport';
 import { parseExampleList, type ExampleScan } from '../../scan/examples';
 import type { ScanSessionClient } from '../../fit/scanSessionClient';
 import { ScanAuditClient } from '../../fit/scanAuditClient';
@@ -23,7 +24,7 @@ import type { FitSummary, PersonAsk, PersonBody } from '../../fit/scanSessionPro
 import { ALL_STEPS, type FixedLayer, type PostprocessSteps } from '../../postprocess/postprocessLayers';
 import { sampleCode, seededUniform, type CodeSampler } from '../../model/latentSpace';
 import { describeFitQuality } from '../fitQuality';
-import type { RawScanRegisterReport, ScanFitReport, ScanTestHook } from '../testHook';
+import type { RawScanPlacementReport, RawScanRegisterReport, ScanFitReport, ScanTestHook } from '../testHook';
 import type { AppHub } from '../hub';
 import { formatCount, formatFixed, onLanguageChange, t } from '../i18n';
 import { element, translated, translatedAttribute } from './dom';
@@ -93,6 +94,12 @@ class StaleFit extends Error {
   }
 }
 
+/** The test hook's words for a placement. */
+function placementReport(summary: PlacementSummary): RawScanPlacementReport {
+  return { rotation: [...summary.rotation], scale: summary.scale, mirrored: summary.mirrored, translation: [...summary.translation],
+    unit: summary.unit, up: summary.up, facing: summary.facing, confident: summary.confident };
+}
+
 export class ScanPanel {
   private readonly root = element('section', { className: 'scan-panel' });
   private readonly status = element('p', { className: 'scan-status', role: 'status' });
@@ -132,6 +139,8 @@ export class ScanPanel {
   private lastFitReport: ScanFitReport | null = null;
   /** The last raw scan's outcome (for the test hook). */
   private lastRegisterReport: { file: string; report: RawScanRegisterReport } | null = null;
+  /** The placement the running registration started from (for the test hook's report). */
+  private placementOfRun: PlacementSummary | null = null;
   /** The stage of the run in progress, for its progress line and its cancel. */
   private stage: RunStage | null = null;
   private cancelRequested = false;
@@ -414,7 +423,8 @@ export class ScanPanel {
     const cancelled = this.cancelRequested || (error instanceof RegistrationRefused && error.reason === 'cancelled');
     const reason = cancelled ? 'cancelled' : error instanceof ScanError || error instanceof RegistrationRefused ? error.reason : 'failed';
     const reportStage = error instanceof StagedScanError ? error.stage : REPORT_STAGE[stage];
-    this.lastRegisterReport = { file: name, report: { refused: true, stage: reportStage, reason, message } };
+    const placement = reportStage === 'registering' && this.placementOfRun ? placementReport(this.placementOfRun) : undefined;
+    this.lastRegisterReport = { file: name, report: { refused: true, stage: reportStage, reason, message, placement } };
     // A scan's refusal is worded where it is found (the scan worker, registration; in English):
     // the reason's own words come from the catalog, the details as they were given.
     if (cancelled) {
@@ -442,6 +452,7 @@ export class ScanPanel {
   private async registerPlaced(placed: PlacedScanResult, sex: Sex, stillCurrent: () => void, started: number): Promise<void> {
     const session = this.session!;
     const { name, summary } = placed;
+    this.placementOfRun = summary;
     this.rawView.showPlacement(summary);
     this.stopIfCancelled();
     const pointCount = placed.points.length / 3;
@@ -464,8 +475,7 @@ export class ScanPanel {
       refused: false, msToShown: performance.now() - started,
       stageMs: { reading: placed.readMs, placing: placed.placeMs, indexing: ms.indexing, poseAndShape: ms['pose-and-shape'], detail: ms.detail,
         distances: ms.distances, fitting: fit.fitMs },
-      placement: { rotation: [...summary.rotation], scale: summary.scale, mirrored: summary.mirrored, translation: [...summary.translation],
-        unit: summary.unit, up: summary.up, facing: summary.facing, confident: summary.confident },
+      placement: placementReport(summary),
       registeredRestSkin: Array.from(registration.restSkin),
       scanToModelMm: { median: registration.scanToModelMedianMm, p90: registration.scanToModelP90Mm },
       coverage: registration.coverage, fitMaeMm: fit.maeMm, scanPointCount: pointCount,
