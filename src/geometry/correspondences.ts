@@ -35,20 +35,36 @@ export interface RejectionCounts {
 }
 
 /** 1 for each triangle with an edge that no other triangle shares (the rim of a hole or of the
- * scan), else 0. */
+ * scan), else 0. Each edge is filed under its lower vertex (a compressed row per vertex, a few
+ * entries each), so counting an edge's triangles scans one short row: linear in the faces, where
+ * a hash map of a 2M-triangle scan's 6M edges took seconds. */
 export function boundaryTriangles(faces: Uint32Array): Uint8Array {
-  const edges = new Map<number, number>();
-  const key = (a: number, b: number): number => (a < b ? a * 4294967296 + b : b * 4294967296 + a);
+  let vertexCount = 0;
+  for (let i = 0; i < faces.length; i++) if (faces[i] >= vertexCount) vertexCount = faces[i] + 1;
+  const offsets = new Int32Array(vertexCount + 1);
+  for (let f = 0; f < faces.length; f += 3) {
+    for (let k = 0; k < 3; k++) offsets[Math.min(faces[f + k], faces[f + ((k + 1) % 3)]) + 1]++;
+  }
+  for (let v = 0; v < vertexCount; v++) offsets[v + 1] += offsets[v];
+  const fill = offsets.slice(0, vertexCount);
+  const higher = new Uint32Array(faces.length);
   for (let f = 0; f < faces.length; f += 3) {
     for (let k = 0; k < 3; k++) {
-      const edge = key(faces[f + k], faces[f + ((k + 1) % 3)]);
-      edges.set(edge, (edges.get(edge) ?? 0) + 1);
+      const a = faces[f + k], b = faces[f + ((k + 1) % 3)];
+      higher[fill[Math.min(a, b)]++] = Math.max(a, b);
     }
   }
   const out = new Uint8Array(faces.length / 3);
   for (let f = 0; f < faces.length; f += 3) {
     for (let k = 0; k < 3; k++) {
-      if (edges.get(key(faces[f + k], faces[f + ((k + 1) % 3)])) === 1) out[f / 3] = 1;
+      const a = faces[f + k], b = faces[f + ((k + 1) % 3)];
+      const low = Math.min(a, b), high = Math.max(a, b);
+      let shared = 0;
+      for (let i = offsets[low]; i < offsets[low + 1]; i++) if (higher[i] === high) shared++;
+      if (shared === 1) {
+        out[f / 3] = 1;
+        break;
+      }
     }
   }
   return out;
