@@ -1,14 +1,17 @@
 /** The small parts of raw-scan registration on their own: pairs spread into per-vertex targets,
- * the detail step's smooth offsets on a toy mesh, the pose step recovering a known pose of the
+ * the detail step's smooth offsets on a toy mesh, the non-rigid stage recovering a known bend of one, the pose step recovering a known pose of the
  * bundle's rig from exact pairs, and the refusals by proportion. */
 import { describe, expect, it } from 'vitest';
 import { detailOffsets, edgeGraph } from '../../src/fit/registration/detailOffsets';
+import { DEFAULT_NON_RIGID, nonRigidFit, type PairSkin } from '../../src/fit/registration/nonRigidStage';
 import { pairTargets } from '../../src/fit/registration/pairTargets';
 import { DEFAULT_POSE_FIT, fitPose, matrixAxisAngle, solveDense } from '../../src/fit/registration/poseFit';
 import { RegistrationRefused } from '../../src/fit/registration/registrationTypes';
 import { refuseByFit, refuseByProportions, scanProportions } from '../../src/fit/registration/scanRefusal';
 import { axisAngleMatrix, restPose } from '../../src/geometry/skinning';
-import type { ModelToScanPairs, ScanToModelPairs } from '../../src/geometry/correspondences';
+import { boundaryTriangles, pairModelToScan, pairScanToModel, type ModelToScanPairs, type ScanToModelPairs } from '../../src/geometry/correspondences';
+import { REFERENCE_CLOSEST_POINTS } from '../../src/geometry/closestPoint';
+import { vertexNormals } from '../../src/geometry/normals';
 import type { ModelInfo, RigJson } from '../../src/model/bundleTypes';
 import { parseRig } from '../../src/model/rig';
 import { hasBundleFile, readBundleJson } from './bundleFiles';
@@ -114,6 +117,64 @@ describe('detailOffsets', () => {
       expect(Math.abs(offsets[3 * v])).toBeLessThan(1e-9);
       expect(offsets[3 * v + 2]).toBeCloseTo(0.002, 4);
     }
+  });
+});
+
+describe('the non-rigid stage', () => {
+  // A flat 30 × 30 cm sheet, and a scan of it bent by a smooth bump and a slow tilt, sampled on a
+  // grid of its own (half-centimetre spacing, offset from the sheet's vertices, a little short of
+  // its far edges).
+  const { positions, faces } = grid(30);
+  const count = positions.length / 3;
+  const graph = edgeGraph(faces, count);
+  const bent = (x: number, y: number): number => 0.012 * Math.exp(-((x - 0.15) ** 2 + (y - 0.15) ** 2) / (2 * 0.06 ** 2)) + 0.02 * (x - 0.15);
+  const scanPoints: number[] = [], scanFaces: number[] = [];
+  const side = 59;
+  for (let j = 0; j <= side; j++) for (let i = 0; i <= side; i++) {
+    const x = 0.005 * i + 0.0025, y = 0.005 * j + 0.0025;
+    scanPoints.push(x, y, bent(x, y));
+  }
+  const id = (i: number, j: number): number => j * (side + 1) + i;
+  for (let j = 0; j < side; j++) for (let i = 0; i < side; i++) scanFaces.push(id(i, j), id(i + 1, j), id(i + 1, j + 1), id(i, j), id(i + 1, j + 1), id(i, j + 1));
+  const scan = Float32Array.from(scanPoints), scanTriangles = Uint32Array.from(scanFaces);
+  /** Each vertex's height off the bent surface, mm: median and largest. */
+  const offSurface = (skin: Float32Array): { median: number; max: number } => {
+    const off = Float32Array.from({ length: count }, (_, v) => 1000 * Math.abs(skin[3 * v + 2] - bent(skin[3 * v], skin[3 * v + 1]))).sort();
+    return { median: off[Math.floor(count / 2)], max: off[count - 1] };
+  };
+
+  it('recovers a known smooth bend of a mesh from closest-point pairs both ways', async () => {
+    const scanIndex = await REFERENCE_CLOSEST_POINTS.buildTriangleIndex(scan, scanTriangles);
+    const pair: PairSkin = async (skin, maxDistanceM) => {
+      const rules = { maxDistanceM, maxNormalAngleDeg: 60 };
+      const normals = vertexNormals(skin, faces);
+      const toScan = pairModelToScan(skin, normals, scanIndex, scan, null, rules, boundaryTriangles(scanTriangles));
+      const modelIndex = await REFERENCE_CLOSEST_POINTS.buildTriangleIndex(skin, faces);
+      const toModel = pairScanToModel(scan, null, modelIndex, faces, normals, rules);
+      return pairTargets(skin, faces, toScan, toModel, scan);
+    };
+    const before = offSurface(positions);
+    const result = await nonRigidFit(positions, faces, graph, pair);
+    const after = offSurface(result.skin);
+    expect(result.iterations).toBe(DEFAULT_NON_RIGID.iterations);
+    // The bend lifts the sheet by up to 15 mm (2.8 mm median); the stage leaves it within 0.2 mm
+    // (median; 1.0 mm at most, at the edges) of the scan.
+    expect(before.median).toBeGreaterThan(2);
+    expect(before.max).toBeGreaterThan(12);
+    expect(after.median).toBeLessThan(0.3);
+    expect(after.max).toBeLessThan(1.5);
+  });
+
+  it('leaves a sheet that already lies on its scan where it is', async () => {
+    const flatIndex = await REFERENCE_CLOSEST_POINTS.buildTriangleIndex(positions, faces);
+    const still: PairSkin = async (skin, maxDistanceM) => {
+      const rules = { maxDistanceM, maxNormalAngleDeg: 60 };
+      const toScan = pairModelToScan(skin, vertexNormals(skin, faces), flatIndex, positions, null, rules);
+      const none = { scanPoint: new Int32Array(0), triangle: new Int32Array(0), barycentric: new Float32Array(0), kept: 0, ...counts };
+      return pairTargets(skin, faces, toScan, none, positions);
+    };
+    const result = await nonRigidFit(positions, faces, graph, still);
+    expect(Math.max(...Array.from(result.displacements, Math.abs))).toBeLessThan(1e-6);
   });
 });
 

@@ -88,12 +88,13 @@ describe.skipIf(!hasRegistrationBundle(sex))('registering a raw scan on the bund
     expect(registration.restSkin.length).toBe(n());
     expect(registration.posedSkin.length).toBe(n());
     expect(registration.scanToModelMm.length).toBe(scan.points.length / 3);
-    // Measured 35 mm median, p90 48 mm (the mean body: 57 mm), and 3.1 mm from the scan's points
-    // to the surface: a point cloud registers far worse than a mesh (see the mesh case below).
+    // Measured 32.4 mm median, p90 43.6 mm (the mean body: 57 mm; the model's fit alone 35 and
+    // 48 mm), and 1.8 mm from the scan's points to the surface (the model alone 3.1 mm): a point
+    // cloud registers far worse than a mesh (see the mesh case below).
     expect(at(rest, 0.5)).toBeLessThan(0.8 * meanError);
-    expect(at(rest, 0.5)).toBeLessThan(40);
-    expect(at(rest, 0.9)).toBeLessThan(55);
-    expect(registration.scanToModelMedianMm).toBeLessThan(4);
+    expect(at(rest, 0.5)).toBeLessThan(35);
+    expect(at(rest, 0.9)).toBeLessThan(47);
+    expect(registration.scanToModelMedianMm).toBeLessThan(2.2);
     expect(registration.coverage).toBeGreaterThan(0.7);
     expect(shoulder).toBeLessThan(8);
     for (const stage of ['indexing', 'pose-and-shape', 'detail', 'distances'] as const) {
@@ -106,11 +107,12 @@ describe.skipIf(!hasRegistrationBundle(sex))('registering a raw scan on the bund
   it('registers a posed mesh of its own topology with its soles cut, noise and stray points', async ({ annotate }) => {
     const scan = rawScan(body.posed, model.faces, { seed: 11, kind: 'mesh' });
     const { registration, rest, shoulder } = await registered(scan, annotate);
-    // Measured 7.8 mm median (p90 31 mm), 2.5 mm from the scan to the surface.
-    expect(at(rest, 0.5)).toBeLessThan(10);
-    expect(at(rest, 0.9)).toBeLessThan(36);
-    expect(registration.scanToModelMedianMm).toBeLessThan(2.8);
-    expect(registration.coverage).toBeGreaterThan(0.85);
+    // Measured 7.9 mm median (p90 30.6 mm), 1.9 mm from the scan to the surface (the model's fit
+    // and the detail step alone: 7.8 mm, p90 30.7 mm, and 2.5 mm).
+    expect(at(rest, 0.5)).toBeLessThan(9);
+    expect(at(rest, 0.9)).toBeLessThan(33);
+    expect(registration.scanToModelMedianMm).toBeLessThan(2.2);
+    expect(registration.coverage).toBeGreaterThan(0.9);
     expect(shoulder).toBeLessThan(8);
   }, 120_000);
 

@@ -17,6 +17,8 @@ export interface DetailSettings {
   /** Conjugate-gradient iterations at most, and the relative residual that ends them. */
   maxIterations: number;
   tolerance: number;
+  /** ε per unit of target weight, the pull of every offset toward zero (1e-4 unless given). */
+  prior?: number;
 }
 
 /** λ = 2 averages a vertex's target with its ring's, which on 1 mm of scan noise leaves about a
@@ -66,16 +68,19 @@ export interface DetailResult {
 
 /** The offsets for the model's rest skin `rest`, its targets and weights (unpaired: weight 0).
  * With `normals`, only the part of each residual along the vertex's normal is followed, so the
- * skin moves onto the scan's surface without sliding along it. */
+ * skin moves onto the scan's surface without sliding along it. With `start`, conjugate gradients
+ * begin from those offsets instead of zero: a system that changes little from one solve to the
+ * next then needs few iterations. */
 export function detailOffsets(rest: ArrayLike<number>, graph: EdgeGraph, targets: ArrayLike<number>, weights: ArrayLike<number>,
-  settings: DetailSettings = DEFAULT_DETAIL, normals: ArrayLike<number> | null = null): DetailResult {
+  settings: DetailSettings = DEFAULT_DETAIL, normals: ArrayLike<number> | null = null,
+  start: ArrayLike<number> | null = null): DetailResult {
   const count = rest.length / 3;
   const { offsets: starts, neighbours } = graph;
   let meanWeight = 0, weighted = 0;
   for (let v = 0; v < count; v++) if (weights[v] > 0) { meanWeight += weights[v]; weighted++; }
   meanWeight = weighted > 0 ? meanWeight / weighted : 1;
   const lambda = settings.smoothness * meanWeight;
-  const epsilon = 1e-4 * meanWeight;
+  const epsilon = (settings.prior ?? 1e-4) * meanWeight;
   const rhs = new Float64Array(3 * count);
   for (let v = 0; v < count; v++) {
     const w = weights[v];
@@ -103,6 +108,12 @@ export function detailOffsets(rest: ArrayLike<number>, graph: EdgeGraph, targets
   };
   const x = new Float64Array(3 * count);
   const r = rhs.slice();
+  if (start) {
+    for (let i = 0; i < x.length; i++) x[i] = start[i];
+    const ax = new Float64Array(3 * count);
+    apply(x, ax);
+    for (let i = 0; i < r.length; i++) r[i] -= ax[i];
+  }
   const z = new Float64Array(3 * count);
   const precondition = (): void => {
     for (let i = 0; i < z.length; i++) z[i] = r[i] / diagonal[(i / 3) | 0];

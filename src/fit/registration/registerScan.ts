@@ -13,17 +13,22 @@
  * where that fits them better; then settling rounds: pairs at the last distance, a pose step,
  * and the shape fitted to those targets held fixed by the page's fit loop, which keeps the best
  * code it evaluates, so that a good fit stays one (the truth's own code and pose are a fixed
- * point of these rounds, as they are not of the coarse steps); detail: smooth per-vertex offsets onto the scan (detailOffsets.ts); distances: every
- * scan point's distance to the registered surface, and coverage. The scan is refused when its
- * proportions are not a standing person's, or after the fit when the model body does not
- * explain it or it covers too little of one (scanRefusal.ts). */
+ * point of these rounds, as they are not of the coarse steps); detail: the posed model skin
+ * deformed onto the scan by non-rigid ICP with annealed stiffness (nonRigidStage.ts), where the
+ * model's shape space cannot follow it, taken back to the rest pose, then smooth per-vertex
+ * offsets along the normals (detailOffsets.ts); distances: every scan point's distance to the
+ * registered surface, and coverage. The scan is refused when its proportions are not a standing
+ * person's, or when the model body does not explain it (judged on the model's fit, before the
+ * free-form stage, which would hug a chair as well as a body), or when it covers too little of
+ * one (scanRefusal.ts). */
 import type { ClosestPointSearch } from '../../geometry/closestPoint';
 import { boundaryTriangles, pairModelToScan, pairScanToModel, type RejectionRules } from '../../geometry/correspondences';
 import { vertexNormals } from '../../geometry/normals';
 import { blendSkin, poseTransforms, regressJoints, restPose, unblendSkin, type JointPose, type PoseTransforms } from '../../geometry/skinning';
 import type { AdamSettings } from '../adam';
 import { BROWSER_FIT, type FitSettings } from '../fitLoop';
-import { detailOffsets, edgeGraph, DEFAULT_DETAIL, type DetailSettings } from './detailOffsets';
+import { DEFAULT_DETAIL, detailOffsets, edgeGraph, type DetailSettings } from './detailOffsets';
+import { DEFAULT_NON_RIGID, nonRigidFit, type NonRigidSettings } from './nonRigidStage';
 import { pairTargets } from './pairTargets';
 import { DEFAULT_POSE_FIT, fitPose, type PoseFitSettings } from './poseFit';
 import {
@@ -62,9 +67,12 @@ export interface RegistrationSettings {
   settleSteps: number;
   shapeFit: FitSettings;
   pose: PoseFitSettings;
-  /** Largest pair distance of the detail step, m. */
+  /** Largest pair distance of the last pose step, m. */
   detailDistanceM: number;
-  detail: DetailSettings;
+  /** The non-rigid stage (the page's 'detail' stage). */
+  nonRigid: NonRigidSettings;
+  /** The detail step after it, or null. */
+  detail: DetailSettings | null;
   /** A template vertex with a scan point this near counts as covered, m. */
   coverageRadiusM: number;
 }
@@ -92,6 +100,7 @@ export const DEFAULT_REGISTRATION: RegistrationSettings = {
   shapeFit: BROWSER_FIT,
   pose: DEFAULT_POSE_FIT,
   detailDistanceM: 0.015,
+  nonRigid: DEFAULT_NON_RIGID,
   detail: DEFAULT_DETAIL,
   coverageRadiusM: 0.01,
 };
@@ -186,12 +195,13 @@ export async function registerScan(model: RegistrationModel, scan: PlacedScan, k
   let joints = regressJoints(rig, rest);
   let transforms = poseTransforms(rig.parents, joints, pose);
   const posed = new Float32Array(n);
+  const posedModel = posed;
   // A body part's lowest point is not the soles: its height is the fit's to find.
   const poseSettings: PoseFitSettings = partial ? { ...settings.pose, floorPrior: 0 } : settings.pose;
   let scanToModelMm = NaN;
   const rulesAt = (maxDistanceM: number): RejectionRules => ({ maxDistanceM, maxNormalAngleDeg: settings.maxNormalAngleDeg });
   /** Pairs of the posed skin both ways, as per-vertex targets (posed frame). */
-  const pairUp = async (rules: RejectionRules) => {
+  const pairUp = async (rules: RejectionRules, posed: Float32Array = posedModel) => {
     const normals = vertexNormals(posed, model.faces);
     const toScan = pairModelToScan(posed, normals, scanIndex, scan.points, null, rules, boundary);
     const modelIndex = await kernel.buildTriangleIndex(posed, model.faces);
@@ -269,12 +279,26 @@ export async function registerScan(model: RegistrationModel, scan: PlacedScan, k
     transforms = posedFit.transforms;
   }
   blendSkin(rig, transforms, rest, posed);
-  const { targets, weights } = await pairUp(rulesAt(settings.detailDistanceM));
-  const target = restTargets(model, transforms, targets, weights, rest);
-  const detail = detailOffsets(rest, graph, target, weights, settings.detail, vertexNormals(rest, model.faces));
-  const restSkin = new Float32Array(n);
-  for (let i = 0; i < n; i++) restSkin[i] = rest[i] + detail.offsets[i];
-  const posedSkin = blendSkin(rig, transforms, restSkin, new Float32Array(n)) as Float32Array;
+  // The model's fit is what the refusals judge: the free-form stage after it would hug a chair.
+  const modelDistances = await scanToSurface(kernel, posed, model.faces, sample.points);
+  refuseByFit(proportions, modelDistances.medianMm, 1);
+  const nonRigid = await nonRigidFit(posed, model.faces, graph, async (skin, maxDistanceM) => pairUp(rulesAt(maxDistanceM), skin),
+    // Region E (head, hands, feet) keeps the model's shape: its fingers pair with their
+    // neighbours and its soles with the rims of a cut, and on the example body's mesh scan its
+    // 90th percentile of rest skin error grew from 28 to 36 mm when it followed its pairs.
+    settings.nonRigid, model.regionE, check);
+  const deformedRest = unblendSkin(rig, transforms, nonRigid.skin, new Float32Array(n)) as Float32Array;
+  let restSkin = deformedRest;
+  let posedSkin = nonRigid.skin;
+  if (settings.detail) {
+    posed.set(nonRigid.skin);
+    const { targets, weights } = await pairUp(rulesAt(settings.detailDistanceM));
+    const target = restTargets(model, transforms, targets, weights, deformedRest);
+    const detail = detailOffsets(deformedRest, graph, target, weights, settings.detail, vertexNormals(deformedRest, model.faces));
+    restSkin = new Float32Array(n);
+    for (let i = 0; i < n; i++) restSkin[i] = deformedRest[i] + detail.offsets[i];
+    posedSkin = blendSkin(rig, transforms, restSkin, new Float32Array(n)) as Float32Array;
+  }
   progress('detail', 1, scanToModelMm);
   endStage('detail');
 
@@ -284,7 +308,7 @@ export async function registerScan(model: RegistrationModel, scan: PlacedScan, k
   const coverage = coverageOf(scanIndex, posedSkin, settings.coverageRadiusM);
   progress('distances', 1, distances.medianMm);
   endStage('distances');
-  refuseByFit(proportions, distances.medianMm, coverage);
+  refuseByFit(proportions, modelDistances.medianMm, coverage);
   return {
     restSkin, posedSkin, code, pose, transforms,
     scanToModelMm: distances.mm, scanToModelMedianMm: distances.medianMm, scanToModelP90Mm: distances.p90Mm,

@@ -2,8 +2,8 @@
  * page that asks for it (the scan session in the model worker, the scan panel). A raw scan is a
  * surface or point cloud of its own topology, already placed in the model's frame (metres, z up,
  * +x the body's left, −y the front, feet at z = 0: src/scan/raw/placement.ts). Registration
- * finds the model's shape code, the pose and the placement that explain it, then per-vertex
- * detail, and returns a skin in the template's topology and rest pose: the page fits and edits
+ * finds the model's shape code, the pose and the placement that explain it, then a free-form
+ * deformation and per-vertex detail, and returns a skin in the template's topology and rest pose: the page fits and edits
  * that skin as it does a registered scan. */
 import type { JointPose, PoseTransforms, SkinningRig } from '../../geometry/skinning';
 import type { ClosestPointKernel } from '../../geometry/closestPoint';
@@ -64,11 +64,12 @@ export class RegistrationRefused extends Error {
 
 export interface Registration {
   /** The registered skin in the template's topology and the rest pose, metres (3N): the model's
-   * skin plus the detail offsets; holes are filled by the model. */
+   * posed skin deformed onto the scan, taken back to the rest pose, plus the detail offsets;
+   * holes are filled by the model. */
   restSkin: Float32Array;
   /** The same skin in the scan's pose and place (3N). */
   posedSkin: Float32Array;
-  /** The fitted model code (before detail). */
+  /** The fitted model code (before the non-rigid stage and detail). */
   code: Float32Array;
   /** The pose found, and its per-joint transforms (rest → scan), for posing any layer. */
   pose: JointPose;
