@@ -143,7 +143,7 @@ describe('the non-rigid stage', () => {
     return { median: off[Math.floor(count / 2)], max: off[count - 1] };
   };
 
-  it('recovers a known smooth bend of a mesh from closest-point pairs both ways', async () => {
+  it('recovers a known smooth bend of a mesh from closest-point pairs', async () => {
     const scanIndex = await REFERENCE_CLOSEST_POINTS.buildTriangleIndex(scan, scanTriangles);
     const pair: PairSkin = async (skin, maxDistanceM) => {
       const rules = { maxDistanceM, maxNormalAngleDeg: 60 };

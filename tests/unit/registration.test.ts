@@ -88,8 +88,8 @@ describe.skipIf(!hasRegistrationBundle(sex))('registering a raw scan on the bund
     expect(registration.restSkin.length).toBe(n());
     expect(registration.posedSkin.length).toBe(n());
     expect(registration.scanToModelMm.length).toBe(scan.points.length / 3);
-    // Measured 32.4 mm median, p90 43.6 mm (the mean body: 57 mm; the model's fit alone 35 and
-    // 48 mm), and 1.8 mm from the scan's points to the surface (the model alone 3.1 mm): a point
+    // Measured 32.5 mm median, p90 43.7 mm (the mean body: 57 mm; the model's fit alone 35 and
+    // 48 mm), and 1.9 mm from the scan's points to the surface (the model alone 3.1 mm): a point
     // cloud registers far worse than a mesh (see the mesh case below).
     expect(at(rest, 0.5)).toBeLessThan(0.8 * meanError);
     expect(at(rest, 0.5)).toBeLessThan(35);
@@ -107,7 +107,7 @@ describe.skipIf(!hasRegistrationBundle(sex))('registering a raw scan on the bund
   it('registers a posed mesh of its own topology with its soles cut, noise and stray points', async ({ annotate }) => {
     const scan = rawScan(body.posed, model.faces, { seed: 11, kind: 'mesh' });
     const { registration, rest, shoulder } = await registered(scan, annotate);
-    // Measured 7.9 mm median (p90 30.6 mm), 1.9 mm from the scan to the surface (the model's fit
+    // Measured 7.9 mm median (p90 30.4 mm), 1.9 mm from the scan to the surface (the model's fit
     // and the detail step alone: 7.8 mm, p90 30.7 mm, and 2.5 mm).
     expect(at(rest, 0.5)).toBeLessThan(9);
     expect(at(rest, 0.9)).toBeLessThan(33);

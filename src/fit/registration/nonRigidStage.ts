@@ -1,7 +1,8 @@
 /** The non-rigid stage of registration: per-vertex displacements D of the posed model skin X that
  * take it onto the scan where the model's shape space cannot (bodies outside its training range,
  * detail), by non-rigid ICP with annealed stiffness. On each iteration the deformed skin X + D is
- * paired with the scan both ways (with rejection), and D is moved toward
+ * paired with the scan (its vertices to the scan, and in the first iterations the scan's points to
+ * it too, as settings say; with rejection), and D is moved toward
  *
  *   minimize Σ_v w_v |x_v + d_v − t_v|² + α Σ_edges |d_i − d_j|² + ε Σ_v |d_v|²
  *
@@ -34,15 +35,19 @@ export interface NonRigidSettings {
   planeFrom: number;
   /** The weight of a held vertex's pairs, as a share of their own (see nonRigidFit's `held`). */
   heldWeight: number;
+  /** From this iteration on, only the model's vertices are paired (model → scan). */
+  oneWayFrom: number;
 }
 
 /** From α = 100 (the skin slides as a sheet) to 1 (it follows the scan's folds) in 12 pairings,
  * 25 warm-started CG iterations each, pairs from 3 cm down to 1.2 cm, only along the normals:
  * on the example body's scans (tests/unit/registration.test.ts) this took the scan to surface
- * median from 3.1 to 1.8 mm (cloud) and 2.5 to 1.9 mm (mesh), and the cloud's rest skin from
+ * median from 3.1 to 1.9 mm (cloud) and 2.5 to 1.9 mm (mesh), and the cloud's rest skin from
  * 35 to 32 mm median; eight pairings kept less of the cloud's gain (33.9 mm), and following
  * the tangential part of the pulls too, or ending stiffer (α = 10), left the mesh's rest skin
- * worse than the model's fit. */
+ * worse than the model's fit. Pulls along the normals need no scan → model pairs: with them on
+ * every pairing the figures were the same within 0.1 mm and the stage took half as long again
+ * (2.3 against 1.6 s on the mesh scan), as the model's triangles must be indexed anew each time. */
 export const DEFAULT_NON_RIGID: NonRigidSettings = {
   iterations: 12,
   startStiffness: 100,
@@ -54,6 +59,7 @@ export const DEFAULT_NON_RIGID: NonRigidSettings = {
   maxOffsetM: 0.08,
   planeFrom: 0,
   heldWeight: 0,
+  oneWayFrom: 0,
 };
 
 export interface NonRigidResult {
@@ -65,7 +71,7 @@ export interface NonRigidResult {
 }
 
 /** Pairs of a skin with the scan within `maxDistanceM`, as per-vertex targets in that skin's frame. */
-export type PairSkin = (skin: Float32Array, maxDistanceM: number) => Promise<VertexTargets>;
+export type PairSkin = (skin: Float32Array, maxDistanceM: number, bothWays: boolean) => Promise<VertexTargets>;
 
 /** Each target moved to the point of its vertex's normal line nearest to it: the vertex is
  * pulled onto the scan's surface and no longer along it, where closest points on a smooth
@@ -93,7 +99,7 @@ export async function nonRigidFit(skin: Float32Array, faces: Uint32Array, graph:
     const fraction = settings.iterations > 1 ? iteration / (settings.iterations - 1) : 1;
     const stiffness = settings.startStiffness * (settings.endStiffness / settings.startStiffness) ** fraction;
     const distance = settings.startDistanceM * (settings.endDistanceM / settings.startDistanceM) ** fraction;
-    const { targets, weights } = await pair(deformed, distance);
+    const { targets, weights } = await pair(deformed, distance, iteration < settings.oneWayFrom);
     if (held) for (let v = 0; v < weights.length; v++) if (held[v]) weights[v] *= settings.heldWeight;
     if (iteration >= settings.planeFrom) alongNormals(deformed, vertexNormals(deformed, faces), targets);
     // The targets are where the deformed skin's vertices should go; the unknown is the

@@ -22,7 +22,7 @@
  * free-form stage, which would hug a chair as well as a body), or when it covers too little of
  * one (scanRefusal.ts). */
 import type { ClosestPointSearch } from '../../geometry/closestPoint';
-import { boundaryTriangles, pairModelToScan, pairScanToModel, type RejectionRules } from '../../geometry/correspondences';
+import { boundaryTriangles, pairModelToScan, pairScanToModel, type RejectionRules, type ScanToModelPairs } from '../../geometry/correspondences';
 import { vertexNormals } from '../../geometry/normals';
 import { blendSkin, poseTransforms, regressJoints, restPose, unblendSkin, type JointPose, type PoseTransforms } from '../../geometry/skinning';
 import type { AdamSettings } from '../adam';
@@ -103,6 +103,11 @@ export const DEFAULT_REGISTRATION: RegistrationSettings = {
   nonRigid: DEFAULT_NON_RIGID,
   detail: DEFAULT_DETAIL,
   coverageRadiusM: 0.01,
+};
+
+/** No scan → model pairs, for pairing the model's vertices alone. */
+const NO_SCAN_PAIRS: ScanToModelPairs = {
+  scanPoint: new Int32Array(0), triangle: new Int32Array(0), barycentric: new Float32Array(0), kept: 0, tooFar: 0, badlyOriented: 0, onBoundary: 0,
 };
 
 function cancelled(): RegistrationRefused {
@@ -201,9 +206,10 @@ export async function registerScan(model: RegistrationModel, scan: PlacedScan, k
   let scanToModelMm = NaN;
   const rulesAt = (maxDistanceM: number): RejectionRules => ({ maxDistanceM, maxNormalAngleDeg: settings.maxNormalAngleDeg });
   /** Pairs of the posed skin both ways, as per-vertex targets (posed frame). */
-  const pairUp = async (rules: RejectionRules, posed: Float32Array = posedModel) => {
+  const pairUp = async (rules: RejectionRules, posed: Float32Array = posedModel, bothWays = true) => {
     const normals = vertexNormals(posed, model.faces);
     const toScan = pairModelToScan(posed, normals, scanIndex, scan.points, null, rules, boundary);
+    if (!bothWays) return pairTargets(posed, model.faces, toScan, NO_SCAN_PAIRS, sample.points);
     const modelIndex = await kernel.buildTriangleIndex(posed, model.faces);
     const toModel = pairScanToModel(sample.points, sample.normals, modelIndex, model.faces, normals, rules);
     const distances = new Float32Array(toModel.kept);
@@ -282,7 +288,7 @@ export async function registerScan(model: RegistrationModel, scan: PlacedScan, k
   // The model's fit is what the refusals judge: the free-form stage after it would hug a chair.
   const modelDistances = await scanToSurface(kernel, posed, model.faces, sample.points);
   refuseByFit(proportions, modelDistances.medianMm, 1);
-  const nonRigid = await nonRigidFit(posed, model.faces, graph, async (skin, maxDistanceM) => pairUp(rulesAt(maxDistanceM), skin),
+  const nonRigid = await nonRigidFit(posed, model.faces, graph, async (skin, maxDistanceM, bothWays) => pairUp(rulesAt(maxDistanceM), skin, bothWays),
     // Region E (head, hands, feet) keeps the model's shape: its fingers pair with their
     // neighbours and its soles with the rims of a cut, and on the example body's mesh scan its
     // 90th percentile of rest skin error grew from 28 to 36 mm when it followed its pairs.
