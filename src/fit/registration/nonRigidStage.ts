@@ -89,7 +89,7 @@ function alongNormals(skin: Float32Array, normals: Float32Array, targets: Float3
 
 export async function nonRigidFit(skin: Float32Array, faces: Uint32Array, graph: EdgeGraph, pair: PairSkin,
   settings: NonRigidSettings = DEFAULT_NON_RIGID, held: Uint8Array | null = null,
-  check: () => void = () => undefined): Promise<NonRigidResult> {
+  check: () => void = () => undefined, onIteration: (done: number) => void = () => undefined): Promise<NonRigidResult> {
   const n = skin.length;
   let displacements: Float32Array = new Float32Array(n);
   const deformed = skin.slice();
@@ -109,6 +109,7 @@ export async function nonRigidFit(skin: Float32Array, faces: Uint32Array, graph:
       prior: settings.prior,
     }, null, displacements).offsets;
     for (let i = 0; i < n; i++) deformed[i] = skin[i] + displacements[i];
+    onIteration(iteration + 1);
   }
   return { skin: deformed, displacements, iterations: iteration };
 }

@@ -292,7 +292,8 @@ export async function registerScan(model: RegistrationModel, scan: PlacedScan, k
     // Region E (head, hands, feet) keeps the model's shape: its fingers pair with their
     // neighbours and its soles with the rims of a cut, and on the example body's mesh scan its
     // 90th percentile of rest skin error grew from 28 to 36 mm when it followed its pairs.
-    settings.nonRigid, model.regionE, check);
+    settings.nonRigid, model.regionE, check,
+    (done) => progress('detail', done / (settings.nonRigid.iterations + 1), scanToModelMm));
   const deformedRest = unblendSkin(rig, transforms, nonRigid.skin, new Float32Array(n)) as Float32Array;
   let restSkin = deformedRest;
   let posedSkin = nonRigid.skin;
