@@ -26,10 +26,12 @@ export const MAX_WIDTH_TO_HEIGHT = 1.3;
  * more; below 1.2 m a scan of a standing person lacks its head or its legs. */
 export const MIN_STANDING_HEIGHT_M = 1.2;
 
-/** After the fit, the median distance of the scan's points to the registered surface: a body
- * registers within a few millimetres (the noise of the scanner and the model's reach); a chair
- * or a ball stays centimetres off wherever the model body is put. */
-export const MAX_BODY_MEDIAN_MM = 12;
+/** After the model's fit, the median distance of the scan's points to its surface: a body the
+ * model covers registers within a few millimetres; the benchmark's bodies at the ends the model
+ * was not trained on (BMI 13–50, ages 14–80) come to 12–20 mm and are people all the same, who
+ * must not be told they are not; a chair or a ball stays 40 mm and more off wherever the model
+ * body is put. */
+export const MAX_BODY_MEDIAN_MM = 25;
 
 /** The same for a scan shorter than a standing person: a part registers less closely (nothing
  * holds its ends, and where along the body it lies is searched), a torso alone to about 20 mm;
