@@ -14,7 +14,7 @@
  * Without the sample it says which command makes it and skips. */
 import { existsSync, readFileSync } from 'node:fs';
 import { fileURLToPath } from 'node:url';
-import { benchBase, benchVersions, commandOptions, median, percentile, startBench } from './bench-page.mjs';
+import { benchBase, benchVersions, commandOptions, median, percentile, readSampleFile, startBench } from './bench-page.mjs';
 
 export const SAMPLE_FORMAT = 'tailorme-fit-benchmark-sample/1';
 export const DEFAULT_FIT_BENCHMARK_DIR = 'training/reports';
@@ -45,18 +45,7 @@ export function decodeFloat32(base64) {
 
 /** The sample's manifest, checked field by field; every refusal names the file and the field. */
 export function readSampleManifest(dir, sex) {
-  const path = `${dir}/manifest.json`;
-  let manifest;
-  try {
-    manifest = JSON.parse(readFileSync(path, 'utf8'));
-  } catch (error) {
-    throw new Error(`${path}: not readable as JSON (${error.message})`, { cause: error });
-  }
-  const fail = (what) => {
-    throw new Error(`${path}: ${what}`);
-  };
-  if (manifest?.format !== SAMPLE_FORMAT) fail(`format is ${JSON.stringify(manifest?.format)}, not "${SAMPLE_FORMAT}"`);
-  if (manifest.sex !== sex) fail(`the sample is of sex ${JSON.stringify(manifest.sex)}, the bench asked for ${sex}`);
+  const { manifest, fail } = readSampleFile(dir, SAMPLE_FORMAT, sex);
   if (!Array.isArray(manifest.bodies) || manifest.bodies.length === 0) fail('bodies is not a list of at least one body');
   const outsideE = manifest.wrap_vertices_outside_e;
   if (!Array.isArray(outsideE) || outsideE.length === 0 || !outsideE.every((v) => Number.isInteger(v) && v >= 0)) {

@@ -70,3 +70,21 @@ export function benchVersions(browser) {
   return { node: process.version, chromium: browser.version(), 'onnxruntime-web': packageVersion('onnxruntime-web'),
     three: packageVersion('three'), '@playwright/test': packageVersion('@playwright/test') };
 }
+
+/** A sample's manifest.json in `dir`, read and checked for its format and sex; `fail` throws an
+ * error naming the file and what is wrong with it (the samples' other fields are each bench's). */
+export function readSampleFile(dir, format, sex) {
+  const path = `${dir}/manifest.json`;
+  let manifest;
+  try {
+    manifest = JSON.parse(readFileSync(path, 'utf8'));
+  } catch (error) {
+    throw new Error(`${path}: not readable as JSON (${error.message})`, { cause: error });
+  }
+  const fail = (what) => {
+    throw new Error(`${path}: ${what}`);
+  };
+  if (manifest?.format !== format) fail(`format is ${JSON.stringify(manifest?.format)}, not "${format}"`);
+  if (manifest.sex !== sex) fail(`the sample is of sex ${JSON.stringify(manifest.sex)}, the bench asked for ${sex}`);
+  return { manifest, fail };
+}

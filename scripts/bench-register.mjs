@@ -30,7 +30,7 @@
 import { existsSync, lstatSync, readdirSync, readFileSync, symlinkSync, unlinkSync } from 'node:fs';
 import { resolve } from 'node:path';
 import { fileURLToPath } from 'node:url';
-import { benchBase, benchVersions, commandOptions, median, percentile, startBench } from './bench-page.mjs';
+import { benchBase, benchVersions, commandOptions, median, percentile, readSampleFile, startBench } from './bench-page.mjs';
 
 export const SCAN_SAMPLE_FORMAT = 'tailorme-scan-benchmark-sample/1';
 export const DEFAULT_SCAN_BENCHMARK_DIR = 'training/reports';
@@ -78,18 +78,7 @@ function verticesOutsideE(sex) {
 
 /** The sample's manifest, checked field by field; every refusal names the file and the field. */
 export function readScanSample(dir, sex) {
-  const path = `${dir}/manifest.json`;
-  let manifest;
-  try {
-    manifest = JSON.parse(readFileSync(path, 'utf8'));
-  } catch (error) {
-    throw new Error(`${path}: not readable as JSON (${error.message})`, { cause: error });
-  }
-  const fail = (what) => {
-    throw new Error(`${path}: ${what}`);
-  };
-  if (manifest?.format !== SCAN_SAMPLE_FORMAT) fail(`format is ${JSON.stringify(manifest?.format)}, not "${SCAN_SAMPLE_FORMAT}"`);
-  if (manifest.sex !== sex) fail(`the sample is of sex ${JSON.stringify(manifest.sex)}, the bench asked for ${sex}`);
+  const { manifest, fail } = readSampleFile(dir, SCAN_SAMPLE_FORMAT, sex);
   if (!Number.isInteger(manifest.vertex_count) || manifest.vertex_count <= 0) fail('vertex_count is not a positive whole number');
   if (!Array.isArray(manifest.scans) || manifest.scans.length === 0) fail('scans is not a list of at least one scan');
   const scans = manifest.scans.filter((scan) => scan?.bench === true).map((scan, k) => {

@@ -23,6 +23,8 @@ from pathlib import Path
 
 import numpy as np
 
+from training.geometry.skinning import pose_transforms
+
 RIG_FORMAT = "tailorme-rig"
 
 
@@ -81,34 +83,10 @@ def read_bundle_rig(path: Path) -> BundleRig:
                      array("weights_f32_base64", "<f4", regressor).astype(np.float64))
 
 
-def axis_angle_matrices(rotations: np.ndarray) -> np.ndarray:
-    """(J, 3) axis-angle vectors (radians) to (J, 3, 3) matrices (Rodrigues)."""
-    angle = np.linalg.norm(rotations, axis=1)
-    axis = rotations / np.where(angle > 0, angle, 1.0)[:, None]
-    x, y, z = axis.T
-    s, c = np.sin(angle), np.cos(angle)
-    t = 1 - c
-    return np.stack([
-        np.stack([c + t * x * x, t * x * y - s * z, t * x * z + s * y], -1),
-        np.stack([t * x * y + s * z, c + t * y * y, t * y * z - s * x], -1),
-        np.stack([t * x * z - s * y, t * y * z + s * x, c + t * z * z], -1),
-    ], 1)
-
-
 def joint_transforms(parents: np.ndarray, rest_joints: np.ndarray, rotations: np.ndarray,
                      translation: np.ndarray) -> np.ndarray:
-    """(J, 3, 4) per joint [R | t], rest x -> R x + t (forward kinematics, the module's convention)."""
-    local = axis_angle_matrices(np.asarray(rotations, dtype=np.float64).reshape(-1, 3))
-    out = np.zeros((len(parents), 3, 4))
-    for j, parent in enumerate(parents):
-        if parent < 0:
-            world, posed_joint = local[j], rest_joints[j] + translation
-        else:
-            world = out[parent, :, :3] @ local[j]
-            posed_joint = out[parent, :, :3] @ rest_joints[j] + out[parent, :, 3]
-        out[j, :, :3] = world
-        out[j, :, 3] = posed_joint - world @ rest_joints[j]
-    return out
+    """(J, 3, 4) per joint [R | t], rest x -> R x + t (training/geometry/skinning.py)."""
+    return pose_transforms(rest_joints, parents, np.asarray(rotations, dtype=np.float64).reshape(-1, 3), translation)
 
 
 def blend(rig: BundleRig, transforms: np.ndarray, rest: np.ndarray) -> np.ndarray:

@@ -31,6 +31,7 @@ from scipy.spatial import cKDTree
 from training.data import body_model, population
 from training.data.config import PopulationConfig
 from training.export.bundle_files import b64
+from training.geometry.skinning import pose_transforms, rodrigues  # noqa: F401 - rodrigues: part of the rig's API
 
 RIG_FORMAT = "tailorme-rig"
 # (joint name, anny bone whose head the joint is). Parents come before children.
@@ -177,33 +178,6 @@ def fit_regressor(sex: str, reduction: Reduction, template_skin: np.ndarray, tem
                 "noise_gain_per_joint": {name: round(float(np.linalg.norm(w)), 3)
                                          for (name, _), w in zip(JOINTS, weights)}}
     return JointRegressor(candidates, weights, ridge, held_out)
-
-
-def rodrigues(axis_angle: np.ndarray) -> np.ndarray:
-    """(J, 3) axis-angle vectors (radians) to (J, 3, 3) rotation matrices."""
-    angle = np.linalg.norm(axis_angle, axis=1)
-    out = np.tile(np.eye(3), (len(axis_angle), 1, 1))
-    for j in np.flatnonzero(angle > 0):
-        k = axis_angle[j] / angle[j]
-        cross = np.array([[0, -k[2], k[1]], [k[2], 0, -k[0]], [-k[1], k[0], 0]])
-        out[j] = np.eye(3) + np.sin(angle[j]) * cross + (1 - np.cos(angle[j])) * cross @ cross
-    return out
-
-
-def pose_transforms(rest_joints: np.ndarray, parents: np.ndarray, rotations: np.ndarray,
-                    translation: np.ndarray) -> np.ndarray:
-    """(J, 3, 4) per joint [R | t] taking a rest point x to R x + t (the module's convention)."""
-    local = rodrigues(rotations)
-    out = np.zeros((len(parents), 3, 4))
-    for j, parent in enumerate(parents):
-        if parent < 0:
-            world, posed_joint = local[j], rest_joints[j] + translation
-        else:
-            world = out[parent, :, :3] @ local[j]
-            posed_joint = out[parent, :, :3] @ rest_joints[j] + out[parent, :, 3]
-        out[j, :, :3] = world
-        out[j, :, 3] = posed_joint - world @ rest_joints[j]
-    return out
 
 
 def blend_skin(points: np.ndarray, joints: np.ndarray, weights: np.ndarray, transforms: np.ndarray) -> np.ndarray:
