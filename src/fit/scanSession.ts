@@ -21,12 +21,11 @@ import { postprocessLayers, type CollisionSteps, type FixedLayer, type Postproce
 import { buildPostprocessTopology } from '../postprocess/postprocessTopology';
 import type { PushOutStats } from '../postprocess/pushOut';
 import type { KernelBackend } from '../wasm/kernelBackend';
-import { rotationDegrees } from '../scan/rigidAlignment';
+import { alignToSkin, rotationDegrees } from '../scan/rigidAlignment';
 import { applyDelta, displacementMm, meanDistanceMm } from './deltaEdit';
 import { OrtFitModel, startStepCount } from './fitModel';
 import { LatentUnits } from './latentUnits';
-import { BROWSER_FIT } from './fitLoop';
-import { fitScan, type PlacementSettings, type ScanFit } from './scanFit';
+import { fitScan, type ScanFit } from './scanFit';
 import type { FitPlacement, FitSummary } from './scanSessionProtocol';
 import { posedPerson, type ScanPose } from './posedPerson';
 import { registerScan } from './registration/registerScan';
@@ -34,9 +33,6 @@ import { RegistrationRefused, type PlacedScan, type Registration, type Registrat
   type RegistrationProgress } from './registration/registrationTypes';
 import { loadRegistrationModel } from './registrationModel';
 import { YieldingFitModel } from './yieldingFitModel';
-
-/** A registered raw scan's rest skin is fitted where it lies (see ScanSession.register). */
-const REGISTERED_PLACEMENT: PlacementSettings = { rounds: 0 };
 
 /** What the model worker lends the scan session: all of it is the model's, set up once. */
 export interface ScanRuntime {
@@ -192,9 +188,9 @@ export class ScanSession {
   }
 
   /** Registers a raw scan placed in the model's frame (registerScan), then fits its registered
-   * rest skin where the registration left it: in the frame the model decodes in, so the fit's
-   * re-placement rounds (which bring a scan aligned to the mean skin onto the fitted body)
-   * would only repeat the fit three more times for nothing. Nothing is
+   * rest skin as a registered scan is fitted: aligned to the mean skin, then `fit` with its
+   * re-placement rounds (fitted where the registration left it, without them, the person shown
+   * never settled: the page's wait for an idle body never ended). Nothing is
    * kept unless both finish: a refusal, a failure or a cancel (RegistrationRefused 'cancelled')
    * leaves the fitted scan before it in place. */
   async register(requestId: number, scan: PlacedScan, steps: PostprocessSteps, control: SessionRegistrationControl):
@@ -213,10 +209,11 @@ export class ScanSession {
       isCancelled: control.isCancelled, onProgress: control.onRegistrationProgress,
     });
     if (control.isCancelled()) cancelled();
-    const fit = await fitScan(yielding, registration.restSkin, {
+    const { aligned } = alignToSkin(registration.restSkin, this.meanSkin);
+    const fit = await fitScan(yielding, aligned, {
       onProgress: (p) => control.onProgress(p.step, p.maxSteps, 1000 * p.loss),
       isCancelled: control.isCancelled,
-    }, BROWSER_FIT, undefined, REGISTERED_PLACEMENT);
+    });
     if (control.isCancelled() || fit.stopReason === 'cancelled') cancelled();
     return { registration, ...this.keepFit(fit, steps, requestId, { rig: model.rig, transforms: registration.transforms }) };
   }
