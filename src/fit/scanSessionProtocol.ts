@@ -8,7 +8,7 @@ import type { PersonAsk, PersonBody, PersonShown } from '../model/protocol';
 import type { Sex } from '../model/bundleTypes';
 import type { StopReason } from './fitLoop';
 import type { PostprocessSteps } from '../postprocess/postprocessLayers';
-import type { RefusalFigure, RegistrationRefusalReason, RegistrationStage } from './registration/registrationTypes';
+import type { RefusalFigure, Registration, RegistrationRefusalReason, RegistrationStage } from './registration/registrationTypes';
 
 export type { PersonAsk, PersonBody, PersonShown };
 
@@ -56,20 +56,9 @@ export interface FitPlacement {
   rotation: number[];
 }
 
-/** What the page shows of a registration (src/fit/registration/registrationTypes.ts). */
-export interface RegistrationSummary {
-  /** The registered skin, template topology, rest pose, metres (3N). */
-  restSkin: Float32Array;
-  /** Per scan point its distance to the registered surface, mm, in the order of the points sent. */
-  scanToModelMm: Float32Array;
-  scanToModelMedianMm: number;
-  scanToModelP90Mm: number;
-  /** Share (0–1) of the template's vertices with a scan point near them. */
-  coverage: number;
-  iterations: number;
-  stageMs: Record<RegistrationStage, number>;
-  ms: number;
-}
+/** What the page shows of a registration: the parts of it that cross to the page. */
+export type RegistrationSummary = Pick<Registration, 'restSkin' | 'scanToModelMm' | 'scanToModelMedianMm' | 'scanToModelP90Mm'
+  | 'coverage' | 'iterations' | 'stageMs' | 'ms'>;
 
 export type ScanSessionResponse =
   | { type: 'ready'; sex: Sex; meanSkin: Float32Array; faces: Uint32Array; vertexCount: number; pushOutBackend: 'wasm' | 'typescript' }
