@@ -9,18 +9,43 @@ class PopulationConfig:
     sex: str = "female"
     subjects: int = 40
     seed: int = 0
-    # Morphological age in years, fixed: anny's stature still grows with its age phenotype, and
-    # the paper's CAESAR subjects are adults (18-65). 35 years maps to anny age 0.792.
+    # Morphological age of the template, years (35 maps to anny age 0.792): the mid-range adult
+    # every subject's skeleton is carried from.
     age_years: float = 35.0
-    # Stature range per sex, meters (about 1.50-1.95 m overall).
+    # Subjects' morphological ages, years, uniform: adolescents to older adults, as the patients
+    # of body-image therapy (eating disorders begin in adolescence). Age is a skeletal parameter
+    # (stature and proportions change with it); its effect on the tissue rides with the soft
+    # tissue, whose shape the transfer carries relative to its own skeleton.
+    age_range_years: tuple[float, float] = (14.0, 80.0)
+    # Stature range per sex, meters (about the 1st to 99th percentile of the patients).
     stature_range_m: tuple[float, float] | None = None
-    # BMI window in which a soft tissue is accepted on the template skeleton (17-40).
-    bmi_range: tuple[float, float] = (17.0, 40.0)
+    # Stature of the template, meters: the former population's mid-range, so that the template
+    # and its bones stay where they were measured.
+    template_stature_m: float | None = None
+    # BMI window (at anny's 980 kg/m^3) in which a soft tissue is accepted on the template
+    # skeleton, per sex: about the thinnest and heaviest that anny reaches on the template
+    # (female 11.8-39.6 over 512 random tissues, male 13.5-48.5 over 3,072, the extremes too
+    # rare to fill a bin); on taller skeletons the same tissues weigh more.
+    bmi_range: tuple[float, float] | None = None
+    # anny's proportions phenotype over its whole range.
+    proportions_range: tuple[float, float] = (0.0, 1.0)
+    # Share of soft tissues with one to three regional fat or muscle changes larger on one side.
+    one_sided_share: float = 0.3
 
     def stature_range(self) -> tuple[float, float]:
         if self.stature_range_m is not None:
             return self.stature_range_m
-        return (1.50, 1.85) if self.sex == "female" else (1.60, 1.95)
+        return (1.40, 1.90) if self.sex == "female" else (1.50, 2.05)
+
+    def template_stature(self) -> float:
+        if self.template_stature_m is not None:
+            return self.template_stature_m
+        return 1.675 if self.sex == "female" else 1.775
+
+    def tissue_bmi_range(self) -> tuple[float, float]:
+        if self.bmi_range is not None:
+            return self.bmi_range
+        return (12.5, 39.0) if self.sex == "female" else (13.6, 46.0)
 
 
 @dataclasses.dataclass(frozen=True)

@@ -3,8 +3,10 @@
 A subject is a pair (skeletal parameters, soft-tissue parameters) over anny's phenotypes and
 local changes. Skeletal parameters set stature, proportions and segment lengths and breadths;
 soft-tissue parameters set muscle, weight, regional fat and muscle and girths. Left/right
-local changes get one shared value, so bodies are symmetric. Everything not listed stays at
-anny's neutral value (0.5 for phenotypes, 0 for local changes).
+local changes get one shared value, except in a share of the soft tissues where one to three
+regional changes are larger on one side (people are not symmetric, and a fit must not assume
+they are). Age is drawn per skeleton. Everything not listed stays at anny's neutral value (0.5
+for phenotypes, 0 for local changes).
 """
 from __future__ import annotations
 
@@ -28,12 +30,13 @@ SKELETAL_LOCAL_CHANGES = (
     ("hip-scale-horiz-incr", -0.4, 0.4),  # pelvis breadth
     ("measure-neck-height-incr", -0.5, 0.5),
 )
-# Soft tissue: regional fat and muscle (l-/r- pairs share a value), trunk volumes, girths.
+# Soft tissue: regional fat and muscle (l-/r- pairs share a value but in one-sided tissues),
+# trunk volumes, girths. Regional fat reaches anny's -1, which the thinnest patients need.
 SOFT_LOCAL_CHANGES = (
-    ("upperarm-fat-incr", -0.5, 1.0),
-    ("lowerarm-fat-incr", -0.5, 1.0),
-    ("upperleg-fat-incr", -0.5, 1.0),
-    ("lowerleg-fat-incr", -0.5, 1.0),
+    ("upperarm-fat-incr", -1.0, 1.0),
+    ("lowerarm-fat-incr", -1.0, 1.0),
+    ("upperleg-fat-incr", -1.0, 1.0),
+    ("lowerleg-fat-incr", -1.0, 1.0),
     ("upperarm-muscle-incr", -0.5, 0.5),
     ("lowerarm-muscle-incr", -0.5, 0.5),
     ("upperleg-muscle-incr", -0.5, 0.5),
@@ -56,7 +59,11 @@ ADIPOSITY_DRIVEN = frozenset(name for name, _, _ in SOFT_LOCAL_CHANGES
                              if "fat" in name or name.startswith(("stomach", "measure-waist",
                                                                   "measure-hips")))
 SOFT_PHENOTYPES = ("muscle", "weight")
-PROPORTIONS_RANGE = (0.2, 0.8)
+# Regional changes that a one-sided soft tissue makes larger on one side, and by how much.
+ONE_SIDED_CHANGES = ("upperarm-fat-incr", "lowerarm-fat-incr", "upperleg-fat-incr", "lowerleg-fat-incr",
+                     "upperarm-muscle-incr", "lowerarm-muscle-incr", "upperleg-muscle-incr",
+                     "lowerleg-muscle-incr", "upperarm-shoulder-muscle-incr")
+ONE_SIDED_OFFSET = (0.3, 0.7)
 
 
 @dataclasses.dataclass(frozen=True)
@@ -153,12 +160,12 @@ def neutral_phenotypes(sex: str, age: float) -> np.ndarray:
 
 
 def template_parameters(config: PopulationConfig) -> tuple[np.ndarray, np.ndarray]:
-    """The sex's template (1, 6), (1, 254): mid-range stature, neutral proportions and
-    segments, reference tissue."""
+    """The sex's template (1, 6), (1, 254): its stature, neutral proportions and segments,
+    reference tissue, at the template's age."""
     age = anny_age(config.age_years)
     phenotypes = neutral_phenotypes(config.sex, age)
     heights, statures = _stature_curve(config.sex, age)
-    phenotypes[phenotype_index("height")] = np.interp(np.mean(config.stature_range()), statures, heights)
+    phenotypes[phenotype_index("height")] = np.interp(config.template_stature(), statures, heights)
     return with_reference_tissue(phenotypes[None], np.zeros((1, 254)))
 
 
@@ -181,52 +188,64 @@ def body_mass_index(skins: np.ndarray, chunk: int = 8) -> np.ndarray:
     return (980.0 * torch.cat(volumes) / stature**2).numpy()
 
 
+def subject_ages(config: PopulationConfig) -> np.ndarray:
+    """The subjects' morphological ages in years: the first draw of the population's seed."""
+    return np.random.default_rng(config.seed).uniform(*config.age_range_years, config.subjects)
+
+
 def sample_population(config: PopulationConfig) -> Population:
     """Draws N skeletons and N soft tissues independently from one seed."""
     rng = np.random.default_rng(config.seed)
     n = config.subjects
-    age = anny_age(config.age_years)
-    neutral = neutral_phenotypes(config.sex, age)
-    heights, statures = _stature_curve(config.sex, age)
+    ages = rng.uniform(*config.age_range_years, n)
+    neutral = neutral_phenotypes(config.sex, anny_age(config.age_years))
     low, high = config.stature_range()
 
     skeletal_phenotypes = np.zeros((n, 6))
-    for name in ("gender", "age"):
-        skeletal_phenotypes[:, phenotype_index(name)] = neutral[phenotype_index(name)]
+    skeletal_phenotypes[:, phenotype_index("gender")] = neutral[phenotype_index("gender")]
+    skeletal_phenotypes[:, phenotype_index("age")] = [anny_age(float(a)) for a in ages]
     target_stature = rng.uniform(low, high, n)
-    skeletal_phenotypes[:, phenotype_index("height")] = np.interp(target_stature, statures, heights)
-    skeletal_phenotypes[:, phenotype_index("proportions")] = rng.uniform(*PROPORTIONS_RANGE, n)
+    skeletal_phenotypes[:, phenotype_index("proportions")] = rng.uniform(*config.proportions_range, n)
     skeletal_local = np.zeros((n, 254))
     for name, lo, hi in SKELETAL_LOCAL_CHANGES:
         skeletal_local[:, _local_indices(name)] = rng.uniform(lo, hi, n)[:, None]
 
-    _correct_stature(skeletal_phenotypes, skeletal_local, neutral, target_stature, heights,
-                     statures)
-    soft_phenotypes, soft_local = _sample_soft_tissue(rng, n, neutral, config.bmi_range)
+    skeletal_phenotypes[:, phenotype_index("height")] = _heights_for_statures(
+        skeletal_phenotypes, skeletal_local, target_stature)
+    soft_phenotypes, soft_local = _sample_soft_tissue(rng, n, neutral, config.tissue_bmi_range(),
+                                                      config.one_sided_share)
     return Population(config.sex, config.seed, skeletal_phenotypes, skeletal_local,
                       soft_phenotypes, soft_local)
 
 
-def _correct_stature(skeletal_phenotypes: np.ndarray, skeletal_local: np.ndarray,
-                     neutral: np.ndarray, target: np.ndarray, heights: np.ndarray,
-                     statures: np.ndarray) -> None:
-    """Segment lengths change stature too: two secant steps on the height phenotype bring
-    each skeleton (with neutral soft tissue) back to its drawn stature."""
+def _heights_for_statures(skeletal_phenotypes: np.ndarray, skeletal_local: np.ndarray,
+                          target: np.ndarray) -> np.ndarray:
+    """Height phenotypes that give each skeleton (reference tissue, its own age, proportions
+    and segment changes) its drawn stature: each skeleton's own stature curve over 11 height
+    values, inverted, then two secant steps on the skeleton itself (age and segment lengths
+    change stature too)."""
     column = phenotype_index("height")
-    slope = np.gradient(statures, heights)
-    soft = neutral.copy()
-    soft[[phenotype_index("gender"), phenotype_index("age"), column,
-          phenotype_index("proportions")]] = 0.0
+    grid = np.linspace(0.0, 1.0, 11)
+    n = len(skeletal_phenotypes)
+    reference = skeletal_phenotypes.copy()
+    reference[:, [phenotype_index(name) for name in SOFT_PHENOTYPES]] = 0.5
+    trial = np.repeat(reference, len(grid), 0)
+    trial[:, column] = np.tile(grid, n)
+    skins = body_model.rest_skins(trial, np.repeat(skeletal_local, len(grid), 0))
+    curves = (skins[..., 2].max(1) - skins[..., 2].min(1)).reshape(n, len(grid))
+    heights = np.array([np.interp(target[i], curves[i], grid) for i in range(n)])
+    slopes = np.array([np.interp(heights[i], grid, np.gradient(curves[i], grid)) for i in range(n)])
     for _ in range(2):
-        skins = body_model.rest_skins(skeletal_phenotypes + soft, skeletal_local)
+        reference[:, column] = heights
+        skins = body_model.rest_skins(reference, skeletal_local)
         actual = skins[..., 2].max(1) - skins[..., 2].min(1)
-        h = skeletal_phenotypes[:, column]
-        skeletal_phenotypes[:, column] = np.clip(
-            h + (target - actual) / np.interp(h, heights, slope), 0.0, 1.0)
+        heights = np.clip(heights + (target - actual) / np.maximum(slopes, 1e-3), 0.0, 1.0)
+    return heights
 
 
 def _sample_soft_tissue(rng: np.random.Generator, n: int, neutral: np.ndarray,
-                        bmi_range: tuple[float, float]) -> tuple[np.ndarray, np.ndarray]:
+                        bmi_range: tuple[float, float], one_sided_share: float = 0.0
+                        ) -> tuple[np.ndarray, np.ndarray]:
     """Soft tissues stratified so that the template skeleton wearing them spans the BMI range
     evenly (one subject per BMI bin). The test looks at the tissue alone, on the template
     skeleton, so skeleton and tissue of a subject stay independent."""
@@ -242,8 +261,9 @@ def _sample_soft_tissue(rng: np.random.Generator, n: int, neutral: np.ndarray,
         batch = 256
         # One adiposity factor drives weight and regional fat together (fat correlates across
         # regions); muscle is drawn apart, lower when adiposity is high, because anny reaches
-        # high BMI only with low muscle and high weight.
-        adiposity = rng.uniform(0.0, 1.0, batch)
+        # high BMI only with low muscle and high weight. Adiposity is Beta(1/2, 1/2): the
+        # thinnest and heaviest bins fill as fast as the middle ones.
+        adiposity = rng.beta(0.5, 0.5, batch)
         phenotypes = np.zeros((batch, 6))
         phenotypes[:, phenotype_index("weight")] = adiposity
         phenotypes[:, phenotype_index("muscle")] = rng.uniform(0.0, 1.0, batch) * (1 - 0.6 * adiposity)
@@ -254,6 +274,8 @@ def _sample_soft_tissue(rng: np.random.Generator, n: int, neutral: np.ndarray,
             else:
                 share = rng.uniform(0.0, 1.0, batch)
             local[:, _local_indices(name)] = (lo + (hi - lo) * share)[:, None]
+        for row in np.flatnonzero(rng.random(batch) < one_sided_share):
+            _make_one_sided(rng, local[row])
         bmi = body_mass_index(body_model.rest_skins(template + phenotypes, local))
         bins = np.searchsorted(edges, bmi) - 1
         for candidate, b in enumerate(bins):
@@ -263,12 +285,21 @@ def _sample_soft_tissue(rng: np.random.Generator, n: int, neutral: np.ndarray,
                        "widen the soft-tissue ranges or narrow bmi_range")
 
 
+def _make_one_sided(rng: np.random.Generator, local: np.ndarray) -> None:
+    """One to three regional changes made larger on one side only (l- or r-), in place."""
+    for k in rng.choice(len(ONE_SIDED_CHANGES), rng.integers(1, 4), replace=False):
+        left, right = _local_indices(ONE_SIDED_CHANGES[k])
+        side = left if rng.random() < 0.5 else right
+        local[side] = np.clip(local[side] + rng.uniform(*ONE_SIDED_OFFSET), -1.0, 1.0)
+
+
 def sample_soft_tissues(config: PopulationConfig, count: int, seed: int) -> tuple[np.ndarray, np.ndarray]:
     """`count` soft tissues from the population's soft-tissue distribution with their own seed
     (phenotypes with only muscle and weight set, soft local changes), drawn as rounds of 32
     BMI strata so that the rare high-BMI strata fill quickly."""
     neutral = neutral_phenotypes(config.sex, anny_age(config.age_years))
     rng = np.random.default_rng(seed)
-    rounds = [_sample_soft_tissue(rng, 32, neutral, config.bmi_range) for _ in range(-(-count // 32))]
+    rounds = [_sample_soft_tissue(rng, 32, neutral, config.tissue_bmi_range(), config.one_sided_share)
+              for _ in range(-(-count // 32))]
     return (np.concatenate([p for p, _ in rounds])[:count],
             np.concatenate([c for _, c in rounds])[:count])

@@ -77,7 +77,7 @@ def run_data_report(command: DataReportConfig, log=print) -> dict:
         np.abs(system.transfer(layers, i, i) - data.skins[i]).max() for i in range(len(data.skins))) * 1e3)
     pair_figures, vertex_errors = _pair_figures(data, system, layers, surface, log, started)
     report.update(pair_figures)
-    report.update(_population_figures(data))
+    report.update(_population_figures(data, config))
     report["joint_motion_with_tissue_mm"] = _joint_motion(data)
     report["measurements_cm"] = _measurements(data, out, log)
     splits = split_subjects(config.subjects, config.seed)
@@ -220,14 +220,19 @@ def _pair_figures(data: LayeredData, system: TransferSystem, layers, surface: Su
     }, vertex_errors
 
 
-def _population_figures(data: LayeredData) -> dict:
+def _population_figures(data: LayeredData, config: PopulationConfig) -> dict:
     skins = data.skins
     stature = skins[..., 2].max(1) - skins[..., 2].min(1)
     bmi = population_module.body_mass_index(skins)
     describe = lambda x: {"min": round(float(x.min()), 3), "q1": round(float(np.percentile(x, 25)), 3),
                           "median": round(float(np.median(x)), 3), "q3": round(float(np.percentile(x, 75)), 3),
                           "max": round(float(x.max()), 3)}
-    return {"height_m": describe(stature), "bmi": describe(bmi), "bmi_density_kg_m3": 980.0}
+    from training.data import coverage
+
+    measures = {"bmi": bmi * coverage.BUNDLE_DENSITY_KG_PER_M3 / 980.0, "stature_m": stature,
+                "age_years": population_module.subject_ages(config)}
+    return {"height_m": describe(stature), "bmi": describe(bmi), "bmi_density_kg_m3": 980.0,
+            "population_coverage": coverage.coverage(measures)}
 
 
 def _joint_motion(data: LayeredData) -> dict:

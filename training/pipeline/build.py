@@ -137,6 +137,11 @@ def build(config: BuildConfig = BuildConfig()) -> dict:
     print(f"numeric environment: {json.dumps(numerics.environment())}", file=sys.stderr)
     caches_at_start = cache_entries(CACHE_DIR)
     t0 = time.perf_counter()
+    from training.data.config import PopulationConfig
+    from training.data.coverage import write_population_coverage
+
+    for sex in SEXES:  # the population every stage below trains on, as the data config draws it
+        write_population_coverage(PopulationConfig(sex=sex, subjects=config.subjects), config.reports)
     env = {**os.environ, "PYTHONPATH": str(Path(__file__).resolve().parents[2])}
     config.runs.mkdir(parents=True, exist_ok=True)
     if train:

@@ -8,10 +8,12 @@ import torch
 from training.data import body_model
 from training.data.config import PopulationConfig
 from training.data.population import (
+    ONE_SIDED_CHANGES,
     SKELETAL_LOCAL_CHANGES,
     SOFT_LOCAL_CHANGES,
     body_mass_index,
     sample_population,
+    subject_ages,
     with_reference_tissue,
 )
 
@@ -37,18 +39,29 @@ def test_skeletal_and_soft_parameters_are_disjoint(female):
     assert not ((female.skeletal_phenotypes != 0) & (female.soft_phenotypes != 0)).any()
 
 
-def test_bodies_are_symmetric_and_in_range(female):
+def test_bodies_span_the_ranges_and_only_one_sided_tissues_differ_left_and_right(female):
     labels = body_model.topology().local_change_labels
     phenotypes, local_changes = female.subjects()
+    one_sided = {name for name in ONE_SIDED_CHANGES}
     for index, label in enumerate(labels):
-        if label.startswith("l-"):
+        if label.startswith("l-") and label[2:] not in one_sided:
             np.testing.assert_array_equal(local_changes[:, index],
                                           local_changes[:, labels.index("r-" + label[2:])])
     skins = body_model.rest_bodies(phenotypes, local_changes).skin_vertices
     stature = skins[..., 2].max(1) - skins[..., 2].min(1)
-    assert stature.min() > 1.45 and stature.max() < 1.90
+    assert stature.min() > 1.30 and stature.max() < 2.00
     bmi = body_mass_index(skins)
-    assert bmi.min() > 15 and bmi.max() < 43
+    assert bmi.min() > 9 and bmi.max() < 50
+    ages = subject_ages(PopulationConfig(sex="female", subjects=8, seed=5))
+    assert ((ages >= 14) & (ages <= 80)).all() and np.ptp(ages) > 10
+
+
+def test_a_share_of_the_soft_tissues_is_one_sided():
+    population = sample_population(PopulationConfig(sex="female", subjects=24, seed=3, one_sided_share=0.5))
+    labels = body_model.topology().local_change_labels
+    pairs = [(labels.index("l-" + name), labels.index("r-" + name)) for name in ONE_SIDED_CHANGES]
+    differs = np.array([any(c[l] != c[r] for l, r in pairs) for c in population.soft_local_changes])
+    assert 3 <= differs.sum() <= 21
 
 
 def test_reference_tissue_removes_every_soft_parameter(female):
