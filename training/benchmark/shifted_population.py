@@ -25,7 +25,8 @@ import dataclasses
 import numpy as np
 
 from training.data import body_model, population as population_module
-from training.data.population import ADIPOSITY_DRIVEN, SKELETAL_LOCAL_CHANGES, SOFT_LOCAL_CHANGES
+from training.data.population import (ADIPOSITY_DRIVEN, ONE_SIDED_CHANGES, SKELETAL_LOCAL_CHANGES,
+                                       SOFT_LOCAL_CHANGES)
 
 
 @dataclasses.dataclass(frozen=True)
@@ -102,12 +103,6 @@ def _soft_tissue_draws(rng: np.random.Generator, count: int) -> tuple[np.ndarray
             share = rng.uniform(0.0, 1.0, count)
         local[:, _local_indices(name)] = (-1.0 + 2.0 * share)[:, None]
     return phenotypes, local
-
-
-# Regional fat and muscle that anny changes per side (l-/r-).
-ONE_SIDED_CHANGES = ("upperarm-fat-incr", "lowerarm-fat-incr", "upperleg-fat-incr", "lowerleg-fat-incr",
-                     "upperarm-muscle-incr", "lowerarm-muscle-incr", "upperleg-muscle-incr",
-                     "lowerleg-muscle-incr", "upperarm-shoulder-muscle-incr")
 
 
 def _make_one_sided(rng: np.random.Generator, local: np.ndarray, config: ShiftedPopulationConfig) -> None:

@@ -117,14 +117,18 @@ def build_template(config: PopulationConfig, wrap_config: WrapConfig = WrapConfi
     phenotypes, local_changes = population_module.template_parameters(config)
     body = body_model.rest_bodies(phenotypes, local_changes)
     skin = body.skin_vertices[0]
-    # One seeded draw of envelope tissues: its first `envelope_tissues` for the template, all of
-    # them for each subject's skeleton (skeleton_layer).
+    # One seeded draw of envelope tissues: its first `envelope_tissues` of BMI at least
+    # template_envelope_min_bmi for the template, all of them for each subject's skeleton
+    # (skeleton_layer).
     if wrap_config.skeleton_envelope_tissues < wrap_config.envelope_tissues:
         raise ValueError("skeleton_envelope_tissues must hold the template's envelope_tissues")
     tissue_p, tissue_c = population_module.sample_soft_tissues(
         config, wrap_config.skeleton_envelope_tissues, wrap_config.envelope_seed)
-    count = wrap_config.envelope_tissues
-    innermost = inner_skin(skin, phenotypes, (tissue_p[:count], tissue_c[:count]), wrap_config)
+    worn = population_module.with_soft_tissue(np.repeat(phenotypes, len(tissue_p), 0),
+                                              np.repeat(local_changes, len(tissue_p), 0), tissue_p, tissue_c)
+    heavy_enough = population_module.body_mass_index(body_model.rest_skins(*worn)) >= wrap_config.template_envelope_min_bmi
+    chosen = np.flatnonzero(heavy_enough)[:wrap_config.envelope_tissues]
+    innermost = inner_skin(skin, phenotypes, (tissue_p[chosen], tissue_c[chosen]), wrap_config)
     skeleton = skeleton_module.build_skeleton(innermost, topology.faces, body.bone_heads[0],
                                               topology.bone_labels, topology.bone_parents,
                                               config.sex)
