@@ -57,12 +57,17 @@ class WrapConfig:
     # these costs ~1 s a skeleton, while the template's bones are built around its envelope
     # (a wider one, 1,600 tissues, fails the skeleton build).
     skeleton_envelope_tissues: int = 320
-    # The template's envelope tissues are the first `envelope_tissues` of that draw whose BMI on
-    # the template (at anny's 980 kg/m^3) is at least this: the thinnest tissues of the
+    # The envelope's tissues (the template's and each skeleton's) are those of that draw whose
+    # BMI on the template (at anny's 980 kg/m^3) is at least this. The thinnest tissues of the
     # population (to BMI 12.5, regional fat at anny's -1) pull the innermost skin, at 1.25x,
-    # inside the male hip joints, where the pelvis's rays then miss. Each subject's skeleton
-    # still wears all of them.
-    template_envelope_min_bmi: float = 17.0
+    # inside the male hip joints, where the pelvis's rays then miss; worn by each skeleton they
+    # push its wrap so deep that it folds (2,234 self-intersecting face pairs on the female
+    # N = 40). The skin of a thinner body is lifted over its wrap instead (soft_tissue.py).
+    envelope_min_bmi: float = 17.0
+    # Tissue a subject's skin keeps over its wrap, meters: where anny's skin comes closer it is
+    # lifted (soft_tissue.lift_skin_over_wrap); bodies of BMI 17 and more keep 3.9 mm or more
+    # (the former population's data report) and are left as anny makes them.
+    skin_floor_m: float = 0.0035
     # That push goes at most this fraction of the way to the wrap's opposite wall, a limit
     # eroded and smoothed over the mesh (cut vertex by vertex, 0.25 left 4 self-intersecting
     # face pairs on the male N = 40 and 0.15 none but 58 inverted tets; smoothed, 0.1 and 0.2

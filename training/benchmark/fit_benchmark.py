@@ -82,7 +82,7 @@ def skeleton_truth(sex: str, phenotypes: np.ndarray, local_changes: np.ndarray) 
     bodies stood on the ground."""
     from training.data import body_model
     from training.data.config import PopulationConfig
-    from training.data.layered_data import build_template, skeleton_layer
+    from training.data.layered_data import build_template, layered_skins, skeleton_layer
 
     template = build_template(PopulationConfig(sex=sex))
     wraps, skins = [], []
@@ -90,7 +90,8 @@ def skeleton_truth(sex: str, phenotypes: np.ndarray, local_changes: np.ndarray) 
         p, c = phenotypes[start:start + 16], local_changes[start:start + 16]
         layer = skeleton_layer(template, p, c)
         wraps.append(layer.wraps)
-        skins.append(body_model.rest_skins(p, c) + layer.ground_offsets[:, None, :])
+        anny_skins = body_model.rest_skins(p, c) + layer.ground_offsets[:, None, :]
+        skins.append(layered_skins(anny_skins, layer.wraps, np.ones(len(p))))
     return np.concatenate(skins), np.concatenate(wraps)
 
 

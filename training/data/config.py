@@ -32,6 +32,20 @@ class PopulationConfig:
     # Share of soft tissues with one to three regional fat or muscle changes larger on one side.
     one_sided_share: float = 0.3
 
+    # Template BMIs (at anny's 980 kg/m^3) from which the soft tissues are stretched along
+    # their fibers, and the BMI the heaviest reaches then, per sex: anny's female tissues end
+    # at 39 on the template, the male at 46, bariatric patients reach 55.
+    scaled_bmi_range_980: tuple[float, float] | None = None
+    # Share of the heavy bodies' volume that lies between skin and wrap (0.75-0.78 on the
+    # heaviest five of the former N = 100 population): a tissue scale s takes BMI b to about
+    # b (1 + fraction (s - 1)).
+    tissue_volume_fraction: float = 0.77
+
+    def scaled_bmi_range(self) -> tuple[float, float]:
+        if self.scaled_bmi_range_980 is not None:
+            return self.scaled_bmi_range_980
+        return (30.0, 52.0) if self.sex == "female" else (38.0, 52.0)
+
     def stature_range(self) -> tuple[float, float]:
         if self.stature_range_m is not None:
             return self.stature_range_m

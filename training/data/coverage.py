@@ -1,5 +1,7 @@
 """What ages, statures and BMIs a population covers: its subjects (each skeleton with its own
-soft tissue), BMI measured on the mesh at the bundle's density (mass over stature squared).
+soft tissue, as the layered data holds them: lifted over the wrap where thinner than anny
+allows, tissue stretched where heavier), BMI measured on the mesh at the bundle's density
+(mass over stature squared).
 
 The bodies the app must serve lie in the tails (eating-disorder patients below BMI 17.5,
 bariatric patients above 40, adolescents, older adults), so the counts there are reported
@@ -12,7 +14,6 @@ from pathlib import Path
 
 import numpy as np
 
-from training.data import body_model
 from training.data import population as population_module
 from training.data.config import PopulationConfig
 
@@ -24,9 +25,9 @@ def _percentiles(values: np.ndarray) -> dict[str, float]:
     return {f"p{q}": round(float(np.percentile(values, q)), 3) for q in (1, 5, 25, 50, 75, 95, 99)}
 
 
-def subject_measures(population: population_module.Population, ages_years: np.ndarray,
+def subject_measures(skins: np.ndarray, ages_years: np.ndarray,
                      density: float = BUNDLE_DENSITY_KG_PER_M3) -> dict[str, np.ndarray]:
-    skins = body_model.rest_skins(*population.subjects())
+    """BMI, stature and age (N,) of subjects' skins (N, V, 3) m."""
     stature = skins[..., 2].max(1) - skins[..., 2].min(1)
     bmi = population_module.body_mass_index(skins) * density / 980.0
     return {"bmi": bmi, "stature_m": stature, "age_years": ages_years}
@@ -65,10 +66,10 @@ def histograms(measures: dict[str, np.ndarray], title: str, path: Path) -> None:
     plt.close(fig)
 
 
-def write_population_coverage(config: PopulationConfig, reports: Path) -> dict:
-    """training/reports/population-<sex>.json and population-coverage-<sex>.png for `config`."""
-    population = population_module.sample_population(config)
-    measures = subject_measures(population, population_module.subject_ages(config))
+def write_population_coverage(config: PopulationConfig, skins: np.ndarray, reports: Path) -> dict:
+    """training/reports/population-<sex>.json and population-coverage-<sex>.png for the
+    subjects' skins (N, V, 3) of `config`'s population."""
+    measures = subject_measures(skins, population_module.subject_ages(config))
     result = {"sex": config.sex, "seed": config.seed, "population": dataclasses.asdict(config),
               "population_coverage": coverage(measures)}
     reports.mkdir(parents=True, exist_ok=True)

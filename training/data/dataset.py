@@ -145,7 +145,11 @@ class TrainingData:
     @property
     def path(self) -> Path:
         """The cached layered subjects, template and measurement definitions."""
-        return self.cache_dir / "data" / f"layered-{self.config.layered_key()}.npz"
+        return self.cache_path(self.config, self.cache_dir)
+
+    @staticmethod
+    def cache_path(config: DataConfig, cache_dir: Path = CACHE_DIR) -> Path:
+        return cache_dir / "data" / f"layered-{config.layered_key()}.npz"
 
     def _load_or_build(self) -> dict[str, np.ndarray]:
         if self.path.exists():

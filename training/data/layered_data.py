@@ -4,7 +4,9 @@ Assembly only; each step lives in its own module:
   population (skeletal and soft-tissue parameters) -> anny rest bodies (skins, rig) ->
   template reference body -> high-resolution skeleton and wrap on the template ->
   per subject, the template carried to the subject's reference body (skeleton only), and
-  the wrap pushed in under that skeleton's own innermost skin (skeleton only too).
+  the wrap pushed in under that skeleton's own innermost skin (skeleton only too) ->
+  each subject's skin lifted over its wrap where anny's thinnest pass inside it, and its
+  tissue stretched by its scale (soft tissue only).
 """
 from __future__ import annotations
 
@@ -14,7 +16,7 @@ import numpy as np
 import scipy.sparse as sp
 from scipy.spatial import cKDTree
 
-from training.anatomy import carry, envelope, skeleton as skeleton_module, wrap as wrap_module
+from training.anatomy import carry, envelope, skeleton as skeleton_module, soft_tissue, wrap as wrap_module
 from training.anatomy.wrap import WrapConfig
 from training.data import body_model, population as population_module
 from training.data.config import PopulationConfig
@@ -117,18 +119,22 @@ def build_template(config: PopulationConfig, wrap_config: WrapConfig = WrapConfi
     phenotypes, local_changes = population_module.template_parameters(config)
     body = body_model.rest_bodies(phenotypes, local_changes)
     skin = body.skin_vertices[0]
-    # One seeded draw of envelope tissues: its first `envelope_tissues` of BMI at least
-    # template_envelope_min_bmi for the template, all of them for each subject's skeleton
-    # (skeleton_layer).
+    # One seeded draw of envelope tissues, those of BMI at least envelope_min_bmi on the
+    # template kept: its first `envelope_tissues` for the template, all of them for each
+    # subject's skeleton (skeleton_layer).
     if wrap_config.skeleton_envelope_tissues < wrap_config.envelope_tissues:
         raise ValueError("skeleton_envelope_tissues must hold the template's envelope_tissues")
     tissue_p, tissue_c = population_module.sample_soft_tissues(
         config, wrap_config.skeleton_envelope_tissues, wrap_config.envelope_seed)
     worn = population_module.with_soft_tissue(np.repeat(phenotypes, len(tissue_p), 0),
                                               np.repeat(local_changes, len(tissue_p), 0), tissue_p, tissue_c)
-    heavy_enough = population_module.body_mass_index(body_model.rest_skins(*worn)) >= wrap_config.template_envelope_min_bmi
-    chosen = np.flatnonzero(heavy_enough)[:wrap_config.envelope_tissues]
-    innermost = inner_skin(skin, phenotypes, (tissue_p[chosen], tissue_c[chosen]), wrap_config)
+    heavy_enough = population_module.body_mass_index(body_model.rest_skins(*worn)) >= wrap_config.envelope_min_bmi
+    tissue_p, tissue_c = tissue_p[heavy_enough], tissue_c[heavy_enough]
+    if len(tissue_p) < wrap_config.envelope_tissues:
+        raise ValueError(f"only {len(tissue_p)} envelope tissues of BMI {wrap_config.envelope_min_bmi} or more; "
+                         "raise skeleton_envelope_tissues")
+    count = wrap_config.envelope_tissues
+    innermost = inner_skin(skin, phenotypes, (tissue_p[:count], tissue_c[:count]), wrap_config)
     skeleton = skeleton_module.build_skeleton(innermost, topology.faces, body.bone_heads[0],
                                               topology.bone_labels, topology.bone_parents,
                                               config.sex)
@@ -184,10 +190,25 @@ def skeleton_layer(template: Template, phenotypes: np.ndarray, local_changes: np
     return SkeletonLayer(np.stack(wraps), affines, np.stack(shifts), reference_skins, offsets)
 
 
+def layered_skins(anny_skins: np.ndarray, wraps: np.ndarray, tissue_scales: np.ndarray,
+                  wrap_config: WrapConfig = WrapConfig()) -> np.ndarray:
+    """Skins (B, V, 3) of bodies as the layered data holds them, from anny's (stood on the
+    ground) over their skeletons' wraps (B, V, 3): lifted to the skin floor where anny's
+    thinnest pass inside the wrap, then their tissue stretched by its scale (B,)
+    (anatomy/soft_tissue.py). A subject's skin and a pair's ground truth are both made here."""
+    topology = body_model.topology()
+    laplacian = operators.uniform_laplacian(topology.faces, topology.vertex_count)
+    lifted = np.stack([soft_tissue.lift_skin_over_wrap(skin, wrap, topology.faces, laplacian, topology.e_vertex_mask,
+                                                       wrap_config.skin_floor_m, wrap_config.normal_smoothing_m)
+                       for skin, wrap in zip(anny_skins, wraps)])
+    return soft_tissue.thicken_tissue(lifted, wraps, tissue_scales)
+
+
 def build_layered_data(config: PopulationConfig, wrap_config: WrapConfig = WrapConfig()) -> LayeredData:
     population = population_module.sample_population(config)
     template = build_template(config, wrap_config)
     phenotypes, local_changes = population.subjects()
     layer = skeleton_layer(template, phenotypes, local_changes, wrap_config)
-    skins = body_model.rest_skins(phenotypes, local_changes) + layer.ground_offsets[:, None, :]
+    anny_skins = body_model.rest_skins(phenotypes, local_changes) + layer.ground_offsets[:, None, :]
+    skins = layered_skins(anny_skins, layer.wraps, population.tissue_scales, wrap_config)
     return LayeredData(population, body_model.topology(), template, skins, layer, wrap_config)

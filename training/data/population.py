@@ -80,6 +80,9 @@ class Population:
     skeletal_local_changes: np.ndarray  # (N, 254)
     soft_phenotypes: np.ndarray  # (N, 6), skeletal entries at 0
     soft_local_changes: np.ndarray  # (N, 254)
+    # (N,) each soft tissue's scale along its fibers over the wrap (1: anny's own), which
+    # makes tissues heavier than anny reaches (anatomy/soft_tissue.py).
+    tissue_scales: np.ndarray
 
     def __len__(self) -> int:
         return len(self.skeletal_phenotypes)
@@ -212,10 +215,22 @@ def sample_population(config: PopulationConfig) -> Population:
 
     skeletal_phenotypes[:, phenotype_index("height")] = _heights_for_statures(
         skeletal_phenotypes, skeletal_local, target_stature)
-    soft_phenotypes, soft_local = _sample_soft_tissue(rng, n, neutral, config.tissue_bmi_range(),
-                                                      config.one_sided_share)
+    soft_phenotypes, soft_local, template_bmi = _sample_soft_tissue(
+        rng, n, neutral, config.tissue_bmi_range(), config.one_sided_share)
     return Population(config.sex, config.seed, skeletal_phenotypes, skeletal_local,
-                      soft_phenotypes, soft_local)
+                      soft_phenotypes, soft_local, tissue_scales(template_bmi, config))
+
+
+def tissue_scales(template_bmi: np.ndarray, config: PopulationConfig) -> np.ndarray:
+    """Scale of each soft tissue along its fibers (anatomy/soft_tissue.thicken_tissue): 1 up
+    to `scaled_from_bmi` on the template, above it the BMIs stretched evenly up to
+    `scaled_to_bmi` (the heaviest patients, beyond anny's heaviest tissue), assuming the
+    fraction of the body's volume that is soft tissue stays `tissue_volume_fraction`."""
+    low, top = config.tissue_bmi_range()
+    start, end = config.scaled_bmi_range()
+    target = np.where(template_bmi > start, start + (template_bmi - start) * (end - start) / (top - start),
+                      template_bmi)
+    return 1.0 + (target / template_bmi - 1.0) / config.tissue_volume_fraction
 
 
 def _heights_for_statures(skeletal_phenotypes: np.ndarray, skeletal_local: np.ndarray,
@@ -245,19 +260,21 @@ def _heights_for_statures(skeletal_phenotypes: np.ndarray, skeletal_local: np.nd
 
 def _sample_soft_tissue(rng: np.random.Generator, n: int, neutral: np.ndarray,
                         bmi_range: tuple[float, float], one_sided_share: float = 0.0
-                        ) -> tuple[np.ndarray, np.ndarray]:
+                        ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Soft tissues stratified so that the template skeleton wearing them spans the BMI range
-    evenly (one subject per BMI bin). The test looks at the tissue alone, on the template
-    skeleton, so skeleton and tissue of a subject stay independent."""
+    evenly (one subject per BMI bin), and their BMIs there (at 980 kg/m^3). The test looks at
+    the tissue alone, on the template skeleton, so skeleton and tissue of a subject stay
+    independent."""
     edges = np.linspace(bmi_range[0], bmi_range[1], n + 1)
     chosen_p = np.full((n, 6), np.nan)
     chosen_c = np.zeros((n, 254))
+    chosen_bmi = np.zeros(n)
     template = neutral.copy()
     template[[phenotype_index("muscle"), phenotype_index("weight")]] = 0.0
     for _ in range(200):
         missing = np.flatnonzero(np.isnan(chosen_p[:, 0]))
         if len(missing) == 0:
-            return chosen_p, chosen_c
+            return chosen_p, chosen_c, chosen_bmi
         batch = 256
         # One adiposity factor drives weight and regional fat together (fat correlates across
         # regions); muscle is drawn apart, lower when adiposity is high, because anny reaches
@@ -280,7 +297,7 @@ def _sample_soft_tissue(rng: np.random.Generator, n: int, neutral: np.ndarray,
         bins = np.searchsorted(edges, bmi) - 1
         for candidate, b in enumerate(bins):
             if 0 <= b < n and np.isnan(chosen_p[b, 0]):
-                chosen_p[b], chosen_c[b] = phenotypes[candidate], local[candidate]
+                chosen_p[b], chosen_c[b], chosen_bmi[b] = phenotypes[candidate], local[candidate], bmi[candidate]
     raise RuntimeError(f"could not fill the BMI range {bmi_range} with soft tissues; "
                        "widen the soft-tissue ranges or narrow bmi_range")
 
@@ -301,5 +318,5 @@ def sample_soft_tissues(config: PopulationConfig, count: int, seed: int) -> tupl
     rng = np.random.default_rng(seed)
     rounds = [_sample_soft_tissue(rng, 32, neutral, config.tissue_bmi_range(), config.one_sided_share)
               for _ in range(-(-count // 32))]
-    return (np.concatenate([p for p, _ in rounds])[:count],
-            np.concatenate([c for _, c in rounds])[:count])
+    return (np.concatenate([p for p, _, _ in rounds])[:count],
+            np.concatenate([c for _, c, _ in rounds])[:count])

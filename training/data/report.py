@@ -19,7 +19,7 @@ import numpy as np
 from training.anatomy.wrap import WrapConfig
 from training.data import body_model, figures, population as population_module
 from training.data.config import PopulationConfig, TransferConfig
-from training.data.layered_data import LayeredData, build_layered_data, skeleton_layer
+from training.data.layered_data import LayeredData, build_layered_data, layered_skins, skeleton_layer
 from training.data.sampler import split_subjects
 from training.data.transfer import SurfaceTransfer, TransferSystem, offset_transfer
 from training.geometry import checks, tets as tet_mesh
@@ -181,8 +181,12 @@ def _pair_figures(data: LayeredData, system: TransferSystem, layers, surface: Su
     n = len(population)
     e_mask, faces = data.topology.e_vertex_mask, data.topology.faces
     skeleton_index, tissue_index = np.divmod(np.arange(n * n), n)
-    truth = body_model.rest_skins(*population.combine(skeleton_index, tissue_index)) \
+    anny_truth = body_model.rest_skins(*population.combine(skeleton_index, tissue_index)) \
         + data.layer.ground_offsets[skeleton_index][:, None, :]  # stood on the ground as skeleton j
+    # Made as a subject's skin is: over skeleton j's wrap, with tissue i's scale.
+    truth = layered_skins(anny_truth, data.wraps[skeleton_index], population.tissue_scales[tissue_index],
+                          data.wrap_config)
+    del anny_truth
     errors = {m: [] for m in METHODS}
     errors_outside = {m: [] for m in METHODS}
     protruding = {m: 0 for m in METHODS}

@@ -127,6 +127,19 @@ def cache_entries(cache_dir: Path) -> dict[str, int]:
             for name in ("data", "hierarchy", "skin-encoder")}
 
 
+def _write_coverage(config: BuildConfig) -> None:
+    """The population every stage trained on, from the layered data the training cached."""
+    import numpy as np
+
+    from training.data.coverage import write_population_coverage
+    from training.data.dataset import DataConfig, TrainingData
+
+    for sex in SEXES:
+        data = DataConfig(sex=sex, subjects=config.subjects)
+        with np.load(TrainingData.cache_path(data)) as arrays:
+            write_population_coverage(data.population(), arrays["skins"], config.reports)
+
+
 def build(config: BuildConfig = BuildConfig()) -> dict:
     """Every stage of both sexes; its record goes to training/reports/build.json."""
     resume, train = config.resume, not config.skip_training
@@ -137,11 +150,6 @@ def build(config: BuildConfig = BuildConfig()) -> dict:
     print(f"numeric environment: {json.dumps(numerics.environment())}", file=sys.stderr)
     caches_at_start = cache_entries(CACHE_DIR)
     t0 = time.perf_counter()
-    from training.data.config import PopulationConfig
-    from training.data.coverage import write_population_coverage
-
-    for sex in SEXES:  # the population every stage below trains on, as the data config draws it
-        write_population_coverage(PopulationConfig(sex=sex, subjects=config.subjects), config.reports)
     env = {**os.environ, "PYTHONPATH": str(Path(__file__).resolve().parents[2])}
     config.runs.mkdir(parents=True, exist_ok=True)
     if train:
@@ -149,6 +157,7 @@ def build(config: BuildConfig = BuildConfig()) -> dict:
         if config.measurement_blendshapes:
             _run_parallel({f"shape-{sex}": shape_command(config, sex, resume) for sex in SEXES}, config.runs, env)
     train_seconds = time.perf_counter() - t0
+    _write_coverage(config)
     # Evaluation and export of each sex in one process per sex, both at once.
     chains = {f"finish-{sex}": ["bash", "-c", " && ".join(" ".join(c) for c in (
         _python("evaluate", "--sex", sex, "--checkpoint", str(final_run(config, sex) / "best.pt"), "--out", str(config.reports)),

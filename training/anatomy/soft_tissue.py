@@ -1,0 +1,52 @@
+"""A body's soft tissue over its skeleton wrap: the skin kept a minimum tissue away from the
+wrap, and tissue made thicker than anny makes it.
+
+anny's thinnest bodies (BMI 12-14: regional fat at anny's -1 on a lean skeleton) bring the skin
+closer to the bones than any tissue the wrap was built under: there the skin passes inside
+the wrap, up to 8 mm at N = 40, and the prisms between them turn over. Pushing the wrap in
+further folds it (docs/notes/data.md). A skin cannot lie under the muscle and bone the wrap
+stands for, so the skin is lifted instead, along its smoothed normals, as a sheet and only
+where it is closer than the floor: every other body stays anny's.
+
+anny's heaviest female tissue reaches BMI 40 on the template, the male 48; patients of
+bariatric surgery reach 55. A tissue scale above 1 stretches the soft tissue along its
+fibers, skin = wrap + scale x (skin - wrap): more tissue where there was tissue, none where
+the skin lies on the bone (shin, skull), the body's own distribution kept.
+"""
+from __future__ import annotations
+
+import numpy as np
+import scipy.sparse as sp
+
+from training.geometry import checks, operators
+
+
+def tissue_depth(skin: np.ndarray, wrap: np.ndarray, faces: np.ndarray) -> np.ndarray:
+    """Per fiber (V,) the lesser of the skin vertex's height over the wrap and the wrap
+    vertex's depth under the skin, meters (negative where one passes through the other)."""
+    return np.minimum(checks.signed_distance(skin, wrap, faces), -checks.signed_distance(wrap, skin, faces))
+
+
+def lift_skin_over_wrap(skin: np.ndarray, wrap: np.ndarray, faces: np.ndarray, laplacian: sp.csr_matrix,
+                        e_vertex_mask: np.ndarray, floor_m: float, normal_smoothing_m: float,
+                        rounds: int = 6) -> np.ndarray:
+    """The skin (V, 3) moved out along its diffused normals where its tissue over the wrap is
+    under `floor_m` (outside E, where the wrap is a shell of the skin itself). The deficit
+    is widened over a few rings and smoothed above itself, so the skin moves as a sheet; a
+    few rounds, since moving the skin turns its normals."""
+    lifted = skin.copy()
+    for _ in range(rounds):
+        deficit = np.where(e_vertex_mask, 0.0, np.maximum(0.0, floor_m - tissue_depth(lifted, wrap, faces)))
+        if deficit.max() <= 1e-4:
+            break
+        lift = operators.ring_filter(deficit, laplacian, 3, "max")
+        lift = operators.ring_filter(lift, laplacian, 10, "max", bound=deficit)
+        normals = operators.diffused_vertex_normals(lifted, faces, normal_smoothing_m)
+        lifted = lifted + 1.05 * lift[:, None] * normals
+    return lifted
+
+
+def thicken_tissue(skins: np.ndarray, wraps: np.ndarray, scales: np.ndarray) -> np.ndarray:
+    """Skins (B, V, 3) whose soft tissue over their wraps (B, V, 3) is stretched along its
+    fibers by scales (B,) (1: unchanged)."""
+    return wraps + np.asarray(scales, dtype=float)[:, None, None] * (skins - wraps)
