@@ -27,16 +27,31 @@ def tissue_depth(skin: np.ndarray, wrap: np.ndarray, faces: np.ndarray) -> np.nd
     return np.minimum(checks.signed_distance(skin, wrap, faces), -checks.signed_distance(wrap, skin, faces))
 
 
+def skin_deficit(skin: np.ndarray, wrap: np.ndarray, faces: np.ndarray, floor_m: float) -> np.ndarray:
+    """Per skin vertex (V,) how far it lacks `floor_m` of tissue, meters: its own height over
+    the wrap, and the depth of every wrap vertex under the skin face nearest that wrap vertex
+    (given to that face's corners: a wrap ridge can come close to the inside of a large skin
+    triangle whose corners all lie well over the wrap)."""
+    deficit = np.maximum(0.0, floor_m - checks.signed_distance(skin, wrap, faces))
+    signs, closest, face = checks.closest_points(wrap, skin, faces)
+    depth = -signs * np.linalg.norm(wrap - closest, axis=1)
+    wrap_deficit = np.where(face >= 0, np.maximum(0.0, floor_m - depth), 0.0)
+    np.maximum.at(deficit, np.arange(len(wrap)), wrap_deficit)
+    for corner in range(3):
+        np.maximum.at(deficit, faces[np.maximum(face, 0), corner], np.where(face >= 0, wrap_deficit, 0.0))
+    return deficit
+
+
 def lift_skin_over_wrap(skin: np.ndarray, wrap: np.ndarray, faces: np.ndarray, laplacian: sp.csr_matrix,
                         e_vertex_mask: np.ndarray, floor_m: float, normal_smoothing_m: float,
-                        rounds: int = 6) -> np.ndarray:
+                        rounds: int = 8) -> np.ndarray:
     """The skin (V, 3) moved out along its diffused normals where its tissue over the wrap is
     under `floor_m` (outside E, where the wrap is a shell of the skin itself). The deficit
     is widened over a few rings and smoothed above itself, so the skin moves as a sheet; a
     few rounds, since moving the skin turns its normals."""
     lifted = skin.copy()
     for _ in range(rounds):
-        deficit = np.where(e_vertex_mask, 0.0, np.maximum(0.0, floor_m - tissue_depth(lifted, wrap, faces)))
+        deficit = np.where(e_vertex_mask, 0.0, skin_deficit(lifted, wrap, faces, floor_m))
         if deficit.max() <= 1e-4:
             break
         lift = operators.ring_filter(deficit, laplacian, 3, "max")

@@ -64,6 +64,11 @@ class WrapConfig:
     # push its wrap so deep that it folds (2,234 self-intersecting face pairs on the female
     # N = 40). The skin of a thinner body is lifted over its wrap instead (soft_tissue.py).
     envelope_min_bmi: float = 17.0
+    # ... and whose regional fat (upper and lower arm and leg) is at least this, the former
+    # population's floor: regional fat at anny's -1 thins a limb so far that, worn by a young
+    # female skeleton, it pushed the upper arm's wrap into the chest's (376 self-intersecting
+    # face pairs on 14 of the female N = 40).
+    envelope_min_regional_fat: float = -0.5
     # Tissue a subject's skin keeps over its wrap, meters: where anny's skin comes closer it is
     # lifted (soft_tissue.lift_skin_over_wrap); bodies of BMI 17 and more keep 3.9 mm or more
     # (the former population's data report) and are left as anny makes them.

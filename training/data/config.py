@@ -36,15 +36,25 @@ class PopulationConfig:
     # their fibers, and the BMI the heaviest reaches then, per sex: anny's female tissues end
     # at 39 on the template, the male at 46, bariatric patients reach 55.
     scaled_bmi_range_980: tuple[float, float] | None = None
-    # Share of the heavy bodies' volume that lies between skin and wrap (0.75-0.78 on the
-    # heaviest five of the former N = 100 population): a tissue scale s takes BMI b to about
-    # b (1 + fraction (s - 1)).
+    # The BMI the thinnest tissue is thinned to and the template BMI below which tissues are
+    # thinned, per sex: anny's thinnest male tissue is BMI 13.6 on the template (14.4 on the
+    # subjects, at the bundle's density), the female 12.5, which needs none.
+    thinned_bmi_range_980: tuple[float, float] | None = None
+    # Share of the body's volume that lies between skin and wrap on the heaviest (0.75-0.78 on
+    # the heaviest five of the former N = 100 population) and the thinnest (0.46-0.52): a
+    # tissue scale s takes BMI b to about b (1 + fraction (s - 1)).
     tissue_volume_fraction: float = 0.77
+    thin_tissue_volume_fraction: float = 0.48
 
     def scaled_bmi_range(self) -> tuple[float, float]:
         if self.scaled_bmi_range_980 is not None:
             return self.scaled_bmi_range_980
         return (30.0, 52.0) if self.sex == "female" else (38.0, 52.0)
+
+    def thinned_bmi_range(self) -> tuple[float, float] | None:
+        if self.thinned_bmi_range_980 is not None:
+            return self.thinned_bmi_range_980
+        return None if self.sex == "female" else (12.3, 17.0)
 
     def stature_range(self) -> tuple[float, float]:
         if self.stature_range_m is not None:

@@ -5,8 +5,8 @@ Assembly only; each step lives in its own module:
   template reference body -> high-resolution skeleton and wrap on the template ->
   per subject, the template carried to the subject's reference body (skeleton only), and
   the wrap pushed in under that skeleton's own innermost skin (skeleton only too) ->
-  each subject's skin lifted over its wrap where anny's thinnest pass inside it, and its
-  tissue stretched by its scale (soft tissue only).
+  each subject's tissue stretched by its scale, and its skin lifted over its wrap where the
+  thinnest pass inside it (soft tissue only).
 """
 from __future__ import annotations
 
@@ -120,7 +120,7 @@ def build_template(config: PopulationConfig, wrap_config: WrapConfig = WrapConfi
     body = body_model.rest_bodies(phenotypes, local_changes)
     skin = body.skin_vertices[0]
     # One seeded draw of envelope tissues, those of BMI at least envelope_min_bmi on the
-    # template kept: its first `envelope_tissues` for the template, all of them for each
+    # template and regional fat at least envelope_min_regional_fat kept: its first `envelope_tissues` for the template, all of them for each
     # subject's skeleton (skeleton_layer).
     if wrap_config.skeleton_envelope_tissues < wrap_config.envelope_tissues:
         raise ValueError("skeleton_envelope_tissues must hold the template's envelope_tissues")
@@ -129,7 +129,9 @@ def build_template(config: PopulationConfig, wrap_config: WrapConfig = WrapConfi
     worn = population_module.with_soft_tissue(np.repeat(phenotypes, len(tissue_p), 0),
                                               np.repeat(local_changes, len(tissue_p), 0), tissue_p, tissue_c)
     heavy_enough = population_module.body_mass_index(body_model.rest_skins(*worn)) >= wrap_config.envelope_min_bmi
-    tissue_p, tissue_c = tissue_p[heavy_enough], tissue_c[heavy_enough]
+    fat = tissue_c[:, population_module.regional_fat_indices()]
+    kept = heavy_enough & (fat >= wrap_config.envelope_min_regional_fat).all(1)
+    tissue_p, tissue_c = tissue_p[kept], tissue_c[kept]
     if len(tissue_p) < wrap_config.envelope_tissues:
         raise ValueError(f"only {len(tissue_p)} envelope tissues of BMI {wrap_config.envelope_min_bmi} or more; "
                          "raise skeleton_envelope_tissues")
@@ -193,15 +195,15 @@ def skeleton_layer(template: Template, phenotypes: np.ndarray, local_changes: np
 def layered_skins(anny_skins: np.ndarray, wraps: np.ndarray, tissue_scales: np.ndarray,
                   wrap_config: WrapConfig = WrapConfig()) -> np.ndarray:
     """Skins (B, V, 3) of bodies as the layered data holds them, from anny's (stood on the
-    ground) over their skeletons' wraps (B, V, 3): lifted to the skin floor where anny's
-    thinnest pass inside the wrap, then their tissue stretched by its scale (B,)
+    ground) over their skeletons' wraps (B, V, 3): their tissue stretched by its scale (B,),
+    then lifted to the skin floor where the thinnest pass inside the wrap
     (anatomy/soft_tissue.py). A subject's skin and a pair's ground truth are both made here."""
     topology = body_model.topology()
     laplacian = operators.uniform_laplacian(topology.faces, topology.vertex_count)
-    lifted = np.stack([soft_tissue.lift_skin_over_wrap(skin, wrap, topology.faces, laplacian, topology.e_vertex_mask,
-                                                       wrap_config.skin_floor_m, wrap_config.normal_smoothing_m)
-                       for skin, wrap in zip(anny_skins, wraps)])
-    return soft_tissue.thicken_tissue(lifted, wraps, tissue_scales)
+    scaled = soft_tissue.thicken_tissue(anny_skins, wraps, tissue_scales)
+    return np.stack([soft_tissue.lift_skin_over_wrap(skin, wrap, topology.faces, laplacian, topology.e_vertex_mask,
+                                                     wrap_config.skin_floor_m, wrap_config.normal_smoothing_m)
+                     for skin, wrap in zip(scaled, wraps)])
 
 
 def build_layered_data(config: PopulationConfig, wrap_config: WrapConfig = WrapConfig()) -> LayeredData:

@@ -59,6 +59,7 @@ ADIPOSITY_DRIVEN = frozenset(name for name, _, _ in SOFT_LOCAL_CHANGES
                              if "fat" in name or name.startswith(("stomach", "measure-waist",
                                                                   "measure-hips")))
 SOFT_PHENOTYPES = ("muscle", "weight")
+LIMB_FAT_CHANGES = ("upperarm-fat-incr", "lowerarm-fat-incr", "upperleg-fat-incr", "lowerleg-fat-incr")
 # Regional changes that a one-sided soft tissue makes larger on one side, and by how much.
 ONE_SIDED_CHANGES = ("upperarm-fat-incr", "lowerarm-fat-incr", "upperleg-fat-incr", "lowerleg-fat-incr",
                      "upperarm-muscle-incr", "lowerarm-muscle-incr", "upperleg-muscle-incr",
@@ -123,6 +124,11 @@ def with_reference_tissue(phenotypes: np.ndarray, local_changes: np.ndarray) -> 
     reference = np.zeros(6)
     reference[[phenotype_index(name) for name in SOFT_PHENOTYPES]] = 0.5
     return with_soft_tissue(phenotypes, local_changes, reference, np.zeros(254))
+
+
+def regional_fat_indices() -> list[int]:
+    """Local-change columns of the limbs' regional fat, both sides."""
+    return [index for name in LIMB_FAT_CHANGES for index in _local_indices(name)]
 
 
 def phenotype_index(name: str) -> int:
@@ -222,15 +228,23 @@ def sample_population(config: PopulationConfig) -> Population:
 
 
 def tissue_scales(template_bmi: np.ndarray, config: PopulationConfig) -> np.ndarray:
-    """Scale of each soft tissue along its fibers (anatomy/soft_tissue.thicken_tissue): 1 up
-    to `scaled_from_bmi` on the template, above it the BMIs stretched evenly up to
-    `scaled_to_bmi` (the heaviest patients, beyond anny's heaviest tissue), assuming the
-    fraction of the body's volume that is soft tissue stays `tissue_volume_fraction`."""
+    """Scale of each soft tissue along its fibers (anatomy/soft_tissue.thicken_tissue): 1 in
+    the middle; above the scaled range's start the template BMIs stretched evenly up to its
+    end (the heaviest patients, beyond anny's heaviest tissue); below the thinned range's
+    start down to its end (the thinnest, where anny stops short). The scale assumes the
+    share of the body's volume that is soft tissue stays the config's fraction."""
     low, top = config.tissue_bmi_range()
     start, end = config.scaled_bmi_range()
     target = np.where(template_bmi > start, start + (template_bmi - start) * (end - start) / (top - start),
                       template_bmi)
-    return 1.0 + (target / template_bmi - 1.0) / config.tissue_volume_fraction
+    scales = 1.0 + (target / template_bmi - 1.0) / config.tissue_volume_fraction
+    thinned = config.thinned_bmi_range()
+    if thinned is not None:
+        floor, below = thinned
+        thin = template_bmi < below
+        target = floor + (template_bmi - low) * (below - floor) / (below - low)
+        scales[thin] = (1.0 + (target / template_bmi - 1.0) / config.thin_tissue_volume_fraction)[thin]
+    return scales
 
 
 def _heights_for_statures(skeletal_phenotypes: np.ndarray, skeletal_local: np.ndarray,
