@@ -18,6 +18,7 @@ from __future__ import annotations
 import numpy as np
 import scipy.sparse as sp
 
+from training.anatomy import wrap as wrap_module
 from training.geometry import checks, operators
 
 
@@ -48,20 +49,41 @@ def lift_skin_over_wrap(skin: np.ndarray, wrap: np.ndarray, faces: np.ndarray, l
     """The skin (V, 3) moved out along its diffused normals where its tissue over the wrap is
     under `floor_m` (outside E, where the wrap is a shell of the skin itself). The deficit
     is widened over a few rings and smoothed above itself, so the skin moves as a sheet; a
-    few rounds, since moving the skin turns its normals."""
-    lifted = skin.copy()
+    few rounds, each closing most of what is left (to 0.2 mm)."""
+    lifted, normals = skin.copy(), None
     for _ in range(rounds):
         deficit = np.where(e_vertex_mask, 0.0, skin_deficit(lifted, wrap, faces, floor_m))
-        if deficit.max() <= 1e-4:
+        if deficit.max() <= 2e-4:
             break
         lift = operators.ring_filter(deficit, laplacian, 3, "max")
         lift = operators.ring_filter(lift, laplacian, 10, "max", bound=deficit)
-        normals = operators.diffused_vertex_normals(lifted, faces, normal_smoothing_m)
+        if normals is None:  # the starting skin's: the lifts are millimetres, the normals' reach 6 mm
+            normals = operators.diffused_vertex_normals(skin, faces, normal_smoothing_m)
         lifted = lifted + 1.05 * lift[:, None] * normals
     return lifted
 
 
-def thicken_tissue(skins: np.ndarray, wraps: np.ndarray, scales: np.ndarray) -> np.ndarray:
-    """Skins (B, V, 3) whose soft tissue over their wraps (B, V, 3) is stretched along its
-    fibers by scales (B,) (1: unchanged)."""
-    return wraps + np.asarray(scales, dtype=float)[:, None, None] * (skins - wraps)
+def thicken_tissue(skins: np.ndarray, wraps: np.ndarray, scales: np.ndarray, faces: np.ndarray,
+                   laplacian: sp.csr_matrix, focal_fraction: float) -> np.ndarray:
+    """Skins (B, V, 3) whose soft tissue over their wraps (B, V, 3) is scaled along its fibers
+    by scales (B,) (1: unchanged, below 1 thinner).
+
+    Stretched, fibers that converge outward (the fold under the belly or the breasts, the
+    front of the armpit) would cross: there the extension stays under `focal_fraction` of the
+    distance at which neighbouring fibers meet (as the wrap's depth does, wrap.py), the limit
+    eroded and smoothed under itself so the skin moves as a sheet; the crease keeps less of
+    the extra tissue."""
+    out = np.empty_like(skins)
+    for b, (skin, wrap, scale) in enumerate(zip(skins, wraps, np.asarray(scales, dtype=float))):
+        fibers = skin - wrap
+        if scale <= 1.0:
+            out[b] = wrap + scale * fibers
+            continue
+        length = np.linalg.norm(fibers, axis=1)
+        directions = fibers / np.maximum(length, 1e-9)[:, None]
+        extension = (scale - 1.0) * length
+        limit = focal_fraction * wrap_module.focal_distance(skin, -directions, faces)
+        limit = operators.ring_filter(np.minimum(limit, 1.0), laplacian, 3, "min")
+        limit = operators.ring_filter(limit, laplacian, 10, "min", bound=limit)
+        out[b] = skin + np.minimum(extension, limit)[:, None] * directions
+    return out

@@ -64,10 +64,11 @@ class WrapConfig:
     # push its wrap so deep that it folds (2,234 self-intersecting face pairs on the female
     # N = 40). The skin of a thinner body is lifted over its wrap instead (soft_tissue.py).
     envelope_min_bmi: float = 17.0
-    # ... and whose regional fat (upper and lower arm and leg) is at least this, the former
-    # population's floor: regional fat at anny's -1 thins a limb so far that, worn by a young
-    # female skeleton, it pushed the upper arm's wrap into the chest's (376 self-intersecting
-    # face pairs on 14 of the female N = 40).
+    # Each skeleton's envelope also leaves out the tissues whose limb fat is under this, the
+    # former population's floor: regional fat at anny's -1 thins a limb so far that, worn by
+    # a young female skeleton, it pushed the upper arm's wrap into the chest's (376
+    # self-intersecting face pairs on 14 of the female N = 40). On the template the same cut
+    # moves the male bones: its wrap then folded (297 pairs), so the template keeps them.
     envelope_min_regional_fat: float = -0.5
     # Tissue a subject's skin keeps over its wrap, meters: where anny's skin comes closer it is
     # lifted (soft_tissue.lift_skin_over_wrap); bodies of BMI 17 and more keep 3.9 mm or more
@@ -99,7 +100,7 @@ def build_wrap(skin: np.ndarray, faces: np.ndarray, bone_vertices: np.ndarray,
     # Along the inward normal the wrap stops at the first bone, so no bone is left outside it.
     ray = checks.ray_hit_distance(skin, -normals, bone_vertices, bone_faces, 1.0)
     limit = np.minimum(np.minimum(bone_distance, ray) - config.bone_margin_m,
-                       config.focal_fraction * _focal_distance(skin, normals, faces))
+                       config.focal_fraction * focal_distance(skin, normals, faces))
     limit[e_vertex_mask] = np.minimum(limit[e_vertex_mask], config.e_shell_m)
     depth = bone_distance - config.bone_margin_m
     bridged = bone_distance > config.bridge_distance_m
@@ -135,7 +136,7 @@ def push_under_innermost_skin(wrap: np.ndarray, innermost: np.ndarray, direction
     push = operators.ring_filter(push, laplacian, 10, "max", bound=deficit)  # smoothed, never below it
     push[e_vertex_mask] = 0.0
     # Never deeper than neighbouring directions allow without crossing (as in build_wrap).
-    push = np.minimum(push, focal_fraction * _focal_distance(wrap, directions, faces))
+    push = np.minimum(push, focal_fraction * focal_distance(wrap, directions, faces))
     # Nor than a fraction of the way to the wrap's opposite wall (the other side of a limb's
     # tube, which the push moves in too: without it the male N = 40 upper arms crossed, 58
     # pairs). That distance jumps from vertex to vertex, and a push cut by it vertex by vertex
@@ -210,7 +211,7 @@ def _relax(wrap: np.ndarray, skin: np.ndarray, normals: np.ndarray, laplacian: s
     return np.where((movable & (distance >= config.bone_margin_m))[:, None], pushed, wrap)
 
 
-def _focal_distance(skin: np.ndarray, normals: np.ndarray, faces: np.ndarray) -> np.ndarray:
+def focal_distance(skin: np.ndarray, normals: np.ndarray, faces: np.ndarray) -> np.ndarray:
     """Per vertex, the smallest inward offset at which an incident edge would flip."""
     edges = np.concatenate([faces[:, [0, 1]], faces[:, [1, 2]], faces[:, [2, 0]]])
     u, v = edges[:, 0], edges[:, 1]

@@ -120,8 +120,8 @@ def build_template(config: PopulationConfig, wrap_config: WrapConfig = WrapConfi
     body = body_model.rest_bodies(phenotypes, local_changes)
     skin = body.skin_vertices[0]
     # One seeded draw of envelope tissues, those of BMI at least envelope_min_bmi on the
-    # template and regional fat at least envelope_min_regional_fat kept: its first `envelope_tissues` for the template, all of them for each
-    # subject's skeleton (skeleton_layer).
+    # template kept: its first `envelope_tissues` for the template, those of them whose limb
+    # fat is at least envelope_min_regional_fat for each subject's skeleton (skeleton_layer).
     if wrap_config.skeleton_envelope_tissues < wrap_config.envelope_tissues:
         raise ValueError("skeleton_envelope_tissues must hold the template's envelope_tissues")
     tissue_p, tissue_c = population_module.sample_soft_tissues(
@@ -129,14 +129,11 @@ def build_template(config: PopulationConfig, wrap_config: WrapConfig = WrapConfi
     worn = population_module.with_soft_tissue(np.repeat(phenotypes, len(tissue_p), 0),
                                               np.repeat(local_changes, len(tissue_p), 0), tissue_p, tissue_c)
     heavy_enough = population_module.body_mass_index(body_model.rest_skins(*worn)) >= wrap_config.envelope_min_bmi
+    chosen = np.flatnonzero(heavy_enough)[:wrap_config.envelope_tissues]
+    innermost = inner_skin(skin, phenotypes, (tissue_p[chosen], tissue_c[chosen]), wrap_config)
     fat = tissue_c[:, population_module.regional_fat_indices()]
-    kept = heavy_enough & (fat >= wrap_config.envelope_min_regional_fat).all(1)
-    tissue_p, tissue_c = tissue_p[kept], tissue_c[kept]
-    if len(tissue_p) < wrap_config.envelope_tissues:
-        raise ValueError(f"only {len(tissue_p)} envelope tissues of BMI {wrap_config.envelope_min_bmi} or more; "
-                         "raise skeleton_envelope_tissues")
-    count = wrap_config.envelope_tissues
-    innermost = inner_skin(skin, phenotypes, (tissue_p[:count], tissue_c[:count]), wrap_config)
+    worn_by_skeletons = heavy_enough & (fat >= wrap_config.envelope_min_regional_fat).all(1)
+    tissue_p, tissue_c = tissue_p[worn_by_skeletons], tissue_c[worn_by_skeletons]
     skeleton = skeleton_module.build_skeleton(innermost, topology.faces, body.bone_heads[0],
                                               topology.bone_labels, topology.bone_parents,
                                               config.sex)
@@ -200,7 +197,8 @@ def layered_skins(anny_skins: np.ndarray, wraps: np.ndarray, tissue_scales: np.n
     (anatomy/soft_tissue.py). A subject's skin and a pair's ground truth are both made here."""
     topology = body_model.topology()
     laplacian = operators.uniform_laplacian(topology.faces, topology.vertex_count)
-    scaled = soft_tissue.thicken_tissue(anny_skins, wraps, tissue_scales)
+    scaled = soft_tissue.thicken_tissue(anny_skins, wraps, tissue_scales, topology.faces, laplacian,
+                                        wrap_config.focal_fraction)
     return np.stack([soft_tissue.lift_skin_over_wrap(skin, wrap, topology.faces, laplacian, topology.e_vertex_mask,
                                                      wrap_config.skin_floor_m, wrap_config.normal_smoothing_m)
                      for skin, wrap in zip(scaled, wraps)])

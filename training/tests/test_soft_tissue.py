@@ -30,10 +30,23 @@ def test_a_skin_already_over_the_floor_is_returned_unchanged(sphere_layers):
 
 
 def test_thickening_stretches_the_tissue_along_its_fibers(sphere_layers):
-    skin, wrap, _, _ = sphere_layers
-    thick = soft_tissue.thicken_tissue(np.stack([skin, skin]), np.stack([wrap, wrap]), np.array([1.0, 1.5]))
-    np.testing.assert_array_equal(thick[0], skin)
-    np.testing.assert_allclose(np.linalg.norm(thick[1], axis=1), 0.6 + 1.5 * 0.4)
+    skin, wrap, faces, _ = sphere_layers
+    laplacian = operators.uniform_laplacian(faces, len(skin))
+    scaled = soft_tissue.thicken_tissue(np.stack([skin, skin, skin]), np.stack([wrap, wrap, wrap]),
+                                        np.array([1.0, 1.5, 0.5]), faces, laplacian, 0.5)
+    np.testing.assert_array_equal(scaled[0], skin)
+    np.testing.assert_allclose(np.linalg.norm(scaled[1], axis=1), 0.6 + 1.5 * 0.4)  # convex: no limit
+    np.testing.assert_allclose(np.linalg.norm(scaled[2], axis=1), 0.6 + 0.5 * 0.4)
+
+
+def test_stretched_fibers_that_converge_outward_are_held_short_of_crossing(sphere_layers):
+    skin, _, faces, _ = sphere_layers
+    laplacian = operators.uniform_laplacian(faces, len(skin))
+    # Fibers pointing inward toward the centre: every neighbouring pair meets 1 m out.
+    wrap = 1.2 * skin
+    scaled = soft_tissue.thicken_tissue(skin[None], wrap[None], np.array([10.0]), faces, laplacian, 0.5)[0]
+    extension = np.linalg.norm(scaled - skin, axis=1)
+    assert extension.max() <= 0.5 * 1.0 + 1e-6 and extension.min() > 0.3
 
 
 def test_tissue_scales_stretch_only_the_heavy_end_up_to_its_target():
