@@ -14,7 +14,7 @@
  * Without the sample it says which command makes it and skips. */
 import { existsSync, readFileSync } from 'node:fs';
 import { fileURLToPath } from 'node:url';
-import { benchBase, benchVersions, commandOptions, median, percentile, readSampleFile, startBench } from './bench-page.mjs';
+import { benchBase, benchVersions, commandOptions, median, percentile, readSampleFile, showSex, startBench } from './bench-page.mjs';
 
 export const SAMPLE_FORMAT = 'tailorme-fit-benchmark-sample/1';
 export const DEFAULT_FIT_BENCHMARK_DIR = 'training/reports';
@@ -100,19 +100,6 @@ async function fitInPage(page, name, bytes, body, vertices) {
     vertices: Array.from(vertices), fitMs: FIT_DEADLINE_MS, waitMs: WAIT_DEADLINE_MS });
 }
 
-async function showSex(page, sex) {
-  await page.evaluate(async ({ sex, ms }) => {
-    const hook = window.__tailorme;
-    const started = performance.now();
-    if (hook.state().sex !== sex) document.getElementById(`sex-${sex}`).click();
-    while (hook.state().sex !== sex || hook.info().sex !== sex) {
-      if (performance.now() - started > ms) throw new Error(`fit benchmark: the ${sex} model was not loaded after ${ms / 1000} s`);
-      await new Promise((resolve) => setTimeout(resolve, 100));
-    }
-    await hook.whenIdle();
-  }, { sex, ms: WAIT_DEADLINE_MS });
-}
-
 /** Runs the fit benchmark on an open bench page. Returns null (with a note) when the sample is
  * missing; else the figures to merge into the bench's results and the whole report. */
 export async function benchFit(page, { sex, notes, dir = DEFAULT_FIT_BENCHMARK_DIR }) {
@@ -125,7 +112,7 @@ export async function benchFit(page, { sex, notes, dir = DEFAULT_FIT_BENCHMARK_D
   const started = performance.now();
   const sample = readSampleManifest(sampleDir, sex);
   await page.waitForFunction(() => !!window.__tailorme?.scan, null, { timeout: WAIT_DEADLINE_MS });
-  await showSex(page, sex);
+  await showSex(page, sex, 'fit benchmark', WAIT_DEADLINE_MS);
   const bodies = [];
   for (const body of sample.bodies) {
     const fitted = await fitInPage(page, body.file, readFileSync(`${sampleDir}/${body.file}`), body, sample.wrapVerticesOutsideE);

@@ -88,3 +88,18 @@ export function readSampleFile(dir, format, sex) {
   if (manifest.sex !== sex) fail(`the sample is of sex ${JSON.stringify(manifest.sex)}, the bench asked for ${sex}`);
   return { manifest, fail };
 }
+
+/** Shows the sex's model in the page and waits until it is loaded and idle (`what` names the
+ * bench in the error when it is not, within `ms`). */
+export async function showSex(page, sex, what, ms) {
+  await page.evaluate(async ({ sex, what, ms }) => {
+    const hook = window.__tailorme;
+    const started = performance.now();
+    if (hook.state().sex !== sex) document.getElementById(`sex-${sex}`).click();
+    while (hook.state().sex !== sex || hook.info().sex !== sex) {
+      if (performance.now() - started > ms) throw new Error(`${what}: the ${sex} model was not loaded after ${ms / 1000} s`);
+      await new Promise((resolve) => setTimeout(resolve, 100));
+    }
+    await hook.whenIdle();
+  }, { sex, what, ms });
+}

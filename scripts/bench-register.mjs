@@ -30,7 +30,7 @@
 import { existsSync, lstatSync, readdirSync, readFileSync, symlinkSync, unlinkSync } from 'node:fs';
 import { resolve } from 'node:path';
 import { fileURLToPath } from 'node:url';
-import { benchBase, benchVersions, commandOptions, median, percentile, readSampleFile, startBench } from './bench-page.mjs';
+import { benchBase, benchVersions, commandOptions, median, percentile, readSampleFile, showSex, startBench } from './bench-page.mjs';
 
 export const SCAN_SAMPLE_FORMAT = 'tailorme-scan-benchmark-sample/1';
 export const DEFAULT_SCAN_BENCHMARK_DIR = 'training/reports';
@@ -235,19 +235,6 @@ function rendererPeakMb() {
   return peak ? Math.round(peak / 1024) : null;
 }
 
-async function showSex(page, sex) {
-  await page.evaluate(async ({ sex, ms }) => {
-    const hook = window.__tailorme;
-    const started = performance.now();
-    if (hook.state().sex !== sex) document.getElementById(`sex-${sex}`).click();
-    while (hook.state().sex !== sex || hook.info().sex !== sex) {
-      if (performance.now() - started > ms) throw new Error(`scan benchmark: the ${sex} model was not loaded after ${ms / 1000} s`);
-      await new Promise((resolve) => setTimeout(resolve, 100));
-    }
-    await hook.whenIdle();
-  }, { sex, ms: WAIT_DEADLINE_MS });
-}
-
 /** Where the sample is linked into the served build (dist/) while the bench runs. */
 const ROUTE = '__bench-scan/';
 const LINK = `dist/${ROUTE.slice(0, -1)}`;
@@ -309,7 +296,7 @@ export async function benchRegister(page, { sex, notes, dir = DEFAULT_SCAN_BENCH
 
 async function registerSample(page, { sex, notes, sample, sampleDir, outsideE, started }) {
   await page.waitForFunction(() => !!window.__tailorme?.scan?.registerFile, null, { timeout: WAIT_DEADLINE_MS });
-  await showSex(page, sex);
+  await showSex(page, sex, 'scan benchmark', WAIT_DEADLINE_MS);
   const rows = [];
   const pooledSkin = [];
   const pooledAligned = [];
