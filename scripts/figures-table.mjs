@@ -21,7 +21,7 @@ const exponent = (value) => (value === 0 ? '0' : value.toExponential(0));
 /** Rows: label, report, how to read one sex's value, its format, the paper's figure. */
 const ROWS = [
   ['Training data: subjects in the data report', 'data', (r) => r.subjects, count],
-  ['Training population (the build's): BMI min–max at 1010 kg/m³ (subjects below 17.5 / above 40)', 'population',
+  ['Training population (the build’s): BMI min–max at 1010 kg/m³ (subjects below 17.5 / above 40)', 'population',
     (r) => r.population_coverage, (c) => `${c.bmi.min.toFixed(1)}–${c.bmi.max.toFixed(1)} (${c.bmi.below_17_5} / ${c.bmi.above_40})`],
   ['Training population: age (years), stature (m), min–max', 'population', (r) => r.population_coverage,
     (c) => `${c.age_years.min.toFixed(0)}–${c.age_years.max.toFixed(0)}, ${c.stature_m.min.toFixed(2)}–${c.stature_m.max.toFixed(2)}`],
