@@ -25,8 +25,7 @@ import dataclasses
 import numpy as np
 
 from training.data import body_model, population as population_module
-from training.data.population import (ADIPOSITY_DRIVEN, ONE_SIDED_CHANGES, SKELETAL_LOCAL_CHANGES,
-                                       SOFT_LOCAL_CHANGES)
+from training.data.population import ADIPOSITY_DRIVEN, ONE_SIDED_CHANGES, SKELETAL_LOCAL_CHANGES, SOFT_LOCAL_CHANGES
 
 
 @dataclasses.dataclass(frozen=True)
