@@ -233,8 +233,7 @@ def _population_figures(data: LayeredData, config: PopulationConfig) -> dict:
                           "max": round(float(x.max()), 3)}
     from training.data import coverage
 
-    measures = {"bmi": bmi * coverage.BUNDLE_DENSITY_KG_PER_M3 / 980.0, "stature_m": stature,
-                "age_years": population_module.subject_ages(config)}
+    measures = coverage.subject_measures(skins, population_module.subject_ages(config))
     return {"height_m": describe(stature), "bmi": describe(bmi), "bmi_density_kg_m3": 980.0,
             "population_coverage": coverage.coverage(measures)}
 
