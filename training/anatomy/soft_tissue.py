@@ -22,12 +22,6 @@ from training.anatomy import wrap as wrap_module
 from training.geometry import checks, operators
 
 
-def tissue_depth(skin: np.ndarray, wrap: np.ndarray, faces: np.ndarray) -> np.ndarray:
-    """Per fiber (V,) the lesser of the skin vertex's height over the wrap and the wrap
-    vertex's depth under the skin, meters (negative where one passes through the other)."""
-    return np.minimum(checks.signed_distance(skin, wrap, faces), -checks.signed_distance(wrap, skin, faces))
-
-
 def skin_deficit(skin: np.ndarray, wrap: np.ndarray, faces: np.ndarray, floor_m: float) -> np.ndarray:
     """Per skin vertex (V,) how far it lacks `floor_m` of tissue, meters: its own height over
     the wrap, and the depth of every wrap vertex under the skin face nearest that wrap vertex

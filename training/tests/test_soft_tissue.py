@@ -16,8 +16,7 @@ def test_the_skin_is_lifted_only_where_it_comes_closer_to_the_wrap_than_the_floo
     thin = skin[:, 0] > 0.8
     wrap[thin] = 1.01 * skin[thin]  # here the skin lies 1 cm inside its wrap
     lifted = soft_tissue.lift_skin_over_wrap(skin, wrap, faces, laplacian, e_mask, 0.02, 0.05)
-    depth = soft_tissue.tissue_depth(lifted, wrap, faces)
-    assert depth[~e_mask].min() >= 0.02 - 2e-3
+    assert soft_tissue.skin_deficit(lifted, wrap, faces, 0.02)[~e_mask].max() <= 2e-3
     moved = np.linalg.norm(lifted - skin, axis=1)
     assert moved[thin].min() > 0.02
     assert moved[skin[:, 0] < 0.0].max() < 1e-3  # the smoothing leaves under a millimetre on the far side
