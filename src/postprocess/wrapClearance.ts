@@ -6,7 +6,7 @@
  * three vertices of the skin triangle closest to it are moved out along the closest-point
  * direction until it would lie `marginM` beneath (a skin vertex for which that direction
  * points inward, against its own normal, moves along its normal: where the skin folds); a
- * few rounds, since a moved skin tilts (six, and up to twelve while a wrap vertex is still
+ * few rounds, since a moved skin tilts (six, and up to sixteen while a wrap vertex is still
  * outside rather than only too close). The wrap never moves. The TypeScript reference of the WebAssembly build (src/wasm/assembly/pushOut.ts,
  * `clearSkinOverWrap`), which the worker runs. */
 import { measureClearance, newClearance } from './clearance';
@@ -31,8 +31,10 @@ export const CLEARANCE_ROUNDS = 6;
  * bodies, up to twelve 11 in 5 (a one-off). With the fold rule below, twelve rounds left 1
  * outside in 1 of 52 soft-tissue-only bodies (16 at 1σ, 10 at 2σ, each sex) of a bundle with
  * level-1 blendshapes, and 1 in 1 of 52 of the level-2 bundle; without it 85 in 5 and 52 in 8 (a one-off replay
- * of the bodies the app decoded). */
-export const CLEARANCE_ROUNDS_OUTSIDE = 12;
+ * of the bodies the app decoded). The bundle trained on the wide population pierces deeper:
+ * twelve rounds left 1 and 2 outside in two of the three bodies of postprocess-bundle.test.ts
+ * (1σ seed 703, 2σ seed 6), and both were clear at the thirteenth; sixteen leave room. */
+export const CLEARANCE_ROUNDS_OUTSIDE = 16;
 /** Rings of skin neighbours that follow a moved vertex; ring r moves by the smoothstep taper
  * w(r) = 1 − 3t² + 2t³, t = r / (SPREAD_RINGS + 1), of the seeds' move, so it falls smoothly
  * to 0 (a polynomial, so that the WebAssembly build computes the same bits). */
