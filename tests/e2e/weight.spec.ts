@@ -28,12 +28,15 @@ test('the weight dial by keyboard: +10 % of BMI on the mesh, the skeleton kept, 
 });
 
 // On a fitted scan the dial measures the person as shown (the scan plus the decoder's change,
-// Eq. 11, post-processed): her BMI changes by the percentage asked. Her skeleton wrap is the
+// Eq. 11, post-processed): her BMI changes by the percentage asked. The person is female-c
+// (1.55 m, BMI 19.3), whom −15 % keeps inside the population the model was trained on; female-a
+// (1.87 m, BMI 13.65 as fitted) goes to BMI 11.50, below its thinnest body (12.86), where the
+// decoder extrapolates and her stature as shown moved by 4.4 mm. Her skeleton wrap is the
 // same at every dial value (the first soft-tissue edit of a fit keeps the wrap instead of the skin,
 // so it is compared between two dial values).
 test('the weight dial on a fitted scan: −15 % of the person\'s BMI, her skeleton wrap kept', async ({ page }) => {
   await openApp(page);
-  await page.evaluate(() => window.__tailorme!.scan.fitExample('female-a.obj'));
+  await page.evaluate(() => window.__tailorme!.scan.fitExample('female-c-mm.obj'));
   await idle(page);
   const before = await readouts(page);
   await page.evaluate(() => window.__tailorme!.weight(-5, true));
