@@ -10,13 +10,15 @@
  * skin error per millimeter of horizontal offset). So the fit re-places the scan: after each
  * fit the scan is moved rigidly onto the fitted skin (alignToSkin: Kabsch rotation, centroid
  * across, soles at the fitted soles' height) and fitted again, as long as that lowers the skin
- * error. Every step depends on the scan's shape only, never on where it was given; but where the
+ * error. Since the fitted skin had followed the scan where it lay, each move goes only part of
+ * the way, and a person far from the mean body needs more rounds than a typical one. Every step depends on the scan's shape only, never on where it was given; but where the
  * fit stops (the first step that lowers the loss by less than 0.15 %, often at a shortened step)
  * follows the float rounding of the input: on female-a, a copy moved by 0.1 µm per coordinate
  * ends 0.06 mm of skin error and 0.8 mm of g(z̃) away, so the same scan moved or turned fits to
  * nearly, not exactly, the same body. The example scans come in the model's own frame:
- * re-placed, they fit at 2.38, 2.04 and 1.84 mm, against 2.28, 2.06 and 1.96 mm fitted where
- * they come and 2.92, 2.55 and 1.94 mm fitted where the mean-skin alignment puts them. */
+ * re-placed, they fit at 3.08, 2.68 and 2.09 mm, against 2.98, 2.62 and 2.17 mm fitted where
+ * they come (female-a and male-b are 1.87 and 1.92 m tall, 178 and 123 mm RMS from the mean
+ * skin as aligned; three rounds left them at 3.40 and 3.01 mm). */
 import { BROWSER_FIT, fitCode, type FitControl, type FitSettings, type StopReason } from './fitLoop';
 import type { FitModel } from './fitModel';
 import { LATENT_LIMIT_SIGMAS } from '../model/latentSpace';
@@ -32,10 +34,13 @@ export interface PlacementSettings {
   rounds: number;
 }
 
-/** On the example scans the first round takes the skin error most of the way (by 0.07 to
- * 0.46 mm), the second by 0.01 to 0.06 mm more and the third by 0.01 to 0.05 mm; each costs
- * about one more fit. */
-export const DEFAULT_PLACEMENT: PlacementSettings = { rounds: 3 };
+/** Each round costs about one more fit. On 40 bodies of the shifted fit benchmark per sex
+ * (Python's mirror of this fit, bundle_fit.py), three rounds ended at a median skin error of
+ * 4.19 / 4.39 mm (female / male; p90 5.31 / 7.51 mm) and up to eight at 4.05 / 4.05 mm (p90
+ * 5.00 / 7.21 mm), in 8.5 fits on average instead of 4; trying each move twice over first
+ * gained no more there and made the fit depend ten times more on the float rounding of where
+ * the scan was given. */
+export const DEFAULT_PLACEMENT: PlacementSettings = { rounds: 8 };
 
 export interface ScanFit {
   startCode: Float32Array;

@@ -45,7 +45,7 @@ class FitSettings:
     # After every step each entry is clamped to ±this (None: unbounded; fit_scan: the latent range).
     bound: float | None = None
     # Re-alignments of the scan onto the fitted skin, each followed by a fit (scanFit.ts).
-    placement_rounds: int = 3
+    placement_rounds: int = 8
 
 
 @dataclasses.dataclass

@@ -100,9 +100,11 @@ def test_the_bundle_fit_is_the_same_wherever_and_in_whatever_unit_the_scan_comes
     second = import_scan(elsewhere, model)
     assert second.unit == "mm" and not second.mirrored
     np.testing.assert_allclose(first.skin, second.skin, atol=2e-5)
-    fit = fit_scan(model, first.skin, FitSettings(placement_rounds=1))
+    fit = fit_scan(model, first.skin, FitSettings())
     assert fit.mae_mm < fit.start_mae_mm
-    assert fit.mae_mm < 4.0  # a held-out subject of the training population fits within a few mm
+    # A held-out subject of the training population fits within a few mm (this one, 1.87 m tall
+    # and BMI 13.9, at 3.1 mm after eight re-placements; 4.4 mm after one).
+    assert fit.mae_mm < 4.0
     mirrored = import_scan(scan * np.array([-1, 1, 1], np.float32), model)
     assert mirrored.mirrored
 

@@ -19,6 +19,12 @@ const STOP_REASONS: Record<FitSummary['stopReason'], string> = { converged: 'sca
   'max-steps': 'scan.stopMaxSteps', diverged: 'scan.stopDiverged', cancelled: 'scan.stopCancelled' };
 
 /** How often the fit went back and took a shorter step where the error rose (nothing when never). */
+/** The re-placements of the scan onto the fitted body that the fit kept (scanFit.ts). */
+function placedAgain(rounds: number): string {
+  if (rounds <= 0) return '';
+  return rounds === 1 ? t('scan.placedOne') : t('scan.placedMany', { count: formatCount(rounds) });
+}
+
 function shortenedSteps(halvings: number): string {
   if (halvings <= 0) return '';
   return halvings === 1 ? t('scan.shortenedOne') : t('scan.shortenedMany', { count: formatCount(halvings) });
@@ -72,7 +78,7 @@ export class ScanFitView {
     this.result.textContent = t('scan.result', { mae: formatFixed(fit.maeMm, 2), start: formatFixed(fit.startMaeMm, 2),
       encoder: Number.isFinite(fit.encoderMaeMm) ? t('scan.resultEncoder', { mm: formatFixed(fit.encoderMaeMm, 2) }) : '',
       steps: formatCount(fit.steps), reason: t(STOP_REASONS[fit.stopReason]), shortened: shortenedSteps(fit.stepHalvings),
-      seconds: formatFixed(fit.fitMs / 1000, 1) });
+      placed: placedAgain(fit.placement.rounds), seconds: formatFixed(fit.fitMs / 1000, 1) });
     this.result.dataset.maeMm = fit.maeMm.toFixed(3);
     this.result.dataset.stopReason = fit.stopReason;
     this.result.dataset.stepHalvings = String(fit.stepHalvings);
