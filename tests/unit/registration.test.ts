@@ -1,6 +1,8 @@
 /** Raw-scan registration on the real female bundle (onnxruntime-web in node, the TypeScript
  * closest-point search): raw-like scans made from a known body (the example scan of a test
- * subject), posed by the rig, resampled to a topology of their own, soles cut away, 1 mm of
+ * subject: female-c, 1.55 m and BMI 19, a body near the middle of the population; the tall
+ * female-a, 1.87 m and BMI 13.9, registers at 36 mm median from a posed cloud, one of the
+ * bodies far from the mean that the scan benchmark measures), posed by the rig, resampled to a topology of their own, soles cut away, 1 mm of
  * noise, stray points, turned and moved a little, are registered back to a skin in the template's
  * topology and the rest pose; a ball, a chair, a torso alone and the legs alone are refused; a
  * cancelled registration says so; the shape step alone on exact targets settles near the model's
@@ -42,7 +44,7 @@ describe.skipIf(!hasRegistrationBundle(sex))('registering a raw scan on the bund
 
   beforeAll(async () => {
     ({ model, info } = await registrationModel(sex));
-    truth = exampleBody().positions;
+    truth = exampleBody('female-c-mm.obj', 0.001).positions;
     body = poseBody(model.rig, truth, testPose(model.rig));
     const mean = (await model.fit.decode(Float32Array.from(info.mean_code))).slice(0, n());
     meanError = at(sortedErrors(mean, truth), 0.5);
@@ -88,7 +90,8 @@ describe.skipIf(!hasRegistrationBundle(sex))('registering a raw scan on the bund
     expect(registration.restSkin.length).toBe(n());
     expect(registration.posedSkin.length).toBe(n());
     expect(registration.scanToModelMm.length).toBe(scan.points.length / 3);
-    // Measured 32.5 mm median, p90 43.7 mm (the mean body: 57 mm; the model's fit alone 35 and
+    // Measured with the model before the wide population, on the example body of its own test
+    // split: 32.5 mm median, p90 43.7 mm (the mean body: 57 mm; the model's fit alone 35 and
     // 48 mm), and 1.9 mm from the scan's points to the surface (the model alone 3.1 mm): a point
     // cloud registers far worse than a mesh (see the mesh case below).
     expect(at(rest, 0.5)).toBeLessThan(0.8 * meanError);
@@ -107,9 +110,12 @@ describe.skipIf(!hasRegistrationBundle(sex))('registering a raw scan on the bund
   it('registers a posed mesh of its own topology with its soles cut, noise and stray points', async ({ annotate }) => {
     const scan = rawScan(body.posed, model.faces, { seed: 11, kind: 'mesh' });
     const { registration, rest, shoulder } = await registered(scan, annotate);
-    // Measured 7.9 mm median (p90 30.4 mm), 1.9 mm from the scan to the surface (the model's fit
-    // and the detail step alone: 7.8 mm, p90 30.7 mm, and 2.5 mm).
-    expect(at(rest, 0.5)).toBeLessThan(9);
+    // Measured 12.9 mm median (p90 24.5 mm; the mean body 62.7 mm), 2.0 mm from the scan to the
+    // surface. The model before the wide population reached 7.9 mm on the example body of its
+    // own test split, and the retrained one 9.5 mm on that body: a dense mesh takes away four
+    // fifths of the mean body's error, held here at three quarters at least.
+    expect(at(rest, 0.5)).toBeLessThan(0.25 * meanError);
+    expect(at(rest, 0.5)).toBeLessThan(15);
     expect(at(rest, 0.9)).toBeLessThan(33);
     expect(registration.scanToModelMedianMm).toBeLessThan(2.2);
     expect(registration.coverage).toBeGreaterThan(0.9);
