@@ -54,18 +54,16 @@ export interface Body {
   faces: Uint32Array;
 }
 
-const bodies = new Map<string, Body>();
+let body: Body | null = null;
 
-/** An example body: a real mesh of the model's topology (metres, z up); female-a unless named
- * (`metresPerUnit` for a file in other units). */
-export function exampleBody(file = 'female-a.obj', metresPerUnit = 1): Body {
-  const cached = bodies.get(file);
-  if (cached) return cached;
-  const scan = readRawScan(file, readFileSync(resolve(__dirname, `../../public/examples/${file}`)));
-  if (!scan.faces) throw new Error(`${file} has no faces`);
-  const read = { positions: scan.positions.map((v) => v * metresPerUnit), faces: scan.faces };
-  bodies.set(file, read);
-  return read;
+/** The example body: a real mesh of the model's topology (metres, z up). */
+export function exampleBody(): Body {
+  if (!body) {
+    const scan = readRawScan('female-a.obj', readFileSync(resolve(__dirname, '../../public/examples/female-a.obj')));
+    if (!scan.faces) throw new Error('female-a.obj has no faces');
+    body = { positions: scan.positions, faces: scan.faces };
+  }
+  return body;
 }
 
 /** Queries near a body: vertices moved up to `offset` metres in each axis, and points anywhere

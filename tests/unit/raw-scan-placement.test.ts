@@ -1,6 +1,7 @@
+import { standingHeight } from '../../src/geometry/bodyMetrics';
 import { beforeAll, describe, expect, it } from 'vitest';
 import { applyPlacement, placeRawScan, type ScanPlacement } from '../../src/scan/raw/placement';
-import { IDENTITY, loadBody, makeCase, MIRROR_X, multiply3, statureM, subdivide, Y_UP, Z_DOWN, type Body, type CaseOptions, type RawCase } from './rawScanPlacementCases';
+import { IDENTITY, loadBody, makeCase, MIRROR_X, multiply3, subdivide, Y_UP, Z_DOWN, type Body, type CaseOptions, type RawCase } from './rawScanPlacementCases';
 
 /** The angle of the rotation taking the placement's frame to the truth's, in degrees. */
 function angleBetween(placement: ScanPlacement, raw: RawCase): number {
@@ -81,7 +82,7 @@ describe('raw scan placement', () => {
     }
     expect(Math.abs(zMin)).toBeLessThan(0.005);
     expect(Math.abs(xLo + xHi) / 2).toBeLessThan(0.02);
-    expect(Math.abs(p.heightM - statureM(body))).toBeLessThan(0.02);
+    expect(Math.abs(p.heightM - standingHeight(body.positions))).toBeLessThan(0.02);
   });
 
   it.each(CASES)('%s: within 2 cm and 10° of the truth', (name, options) => {

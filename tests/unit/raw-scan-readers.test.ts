@@ -1,9 +1,10 @@
 import { describe, expect, it } from 'vitest';
+import { standingHeight } from '../../src/geometry/bodyMetrics';
 import { ScanError, type ScanErrorReason } from '../../src/scan/scanError';
 import { placeRawScan } from '../../src/scan/raw/placement';
 import type { RawScan } from '../../src/scan/raw/rawScan';
 import { detectRawScanKind, readRawScan } from '../../src/scan/raw/readRawScan';
-import { loadBody, makeCase, statureM, Y_UP } from './rawScanPlacementCases';
+import { loadBody, makeCase, Y_UP } from './rawScanPlacementCases';
 import {
   asciiStl, binaryStl, concat, enc, glb, gltfParts, gltfPlaced, gltfText, SQUARE, SQUARE_OBJ, SQUARE_TRIANGLES,
   squareAsciiPly, squareBinaryPly,
@@ -177,7 +178,7 @@ describe('raw scan readers with placement', () => {
     const scan = readRawScan('body', write());
     const placement = placeRawScan(scan);
     expect(placement.decisions.units.choice).toBe('mm');
-    expect(Math.abs(placement.heightM - statureM(body))).toBeLessThan(0.02);
+    expect(Math.abs(placement.heightM - standingHeight(body.positions))).toBeLessThan(0.02);
     // Up is the file's +Y, which the rotation's last row (the model's z) must follow.
     expect(placement.transform.rotation[7]).toBeGreaterThan(Math.cos((10 * Math.PI) / 180));
   });

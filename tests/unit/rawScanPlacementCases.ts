@@ -20,16 +20,6 @@ export function loadBody(file = 'female-a.obj', toMeters = 1): Body {
   return { positions: scan.positions.map((v) => v * toMeters), faces: scan.faces };
 }
 
-/** The body's stature in metres: its extent along the model's up (z), as the example files stand. */
-export function statureM(body: Body): number {
-  let low = Infinity, high = -Infinity;
-  for (let i = 2; i < body.positions.length; i += 3) {
-    low = Math.min(low, body.positions[i]);
-    high = Math.max(high, body.positions[i]);
-  }
-  return high - low;
-}
-
 export const multiply3 = (a: Float64Array, b: Float64Array): Float64Array =>
   Float64Array.from({ length: 9 }, (_, i) => {
     const r = Math.floor(i / 3), c = i % 3;

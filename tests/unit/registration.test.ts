@@ -15,7 +15,7 @@ import { RegistrationRefused, type PlacedScan, type Registration, type Registrat
 import { REFERENCE_CLOSEST_POINTS } from '../../src/geometry/closestPoint';
 import { regressJoints } from '../../src/geometry/skinning';
 import type { ModelInfo } from '../../src/model/bundleTypes';
-import { exampleBody } from './closestPointCases';
+import { loadBody } from './rawScanPlacementCases';
 import { hasRegistrationBundle, registrationModel } from './registrationModel';
 import { ball, chair, heightBand, poseBody, rawScan, testPose, type PosedBody } from './registrationScans';
 
@@ -44,7 +44,7 @@ describe.skipIf(!hasRegistrationBundle(sex))('registering a raw scan on the bund
 
   beforeAll(async () => {
     ({ model, info } = await registrationModel(sex));
-    truth = exampleBody('female-c-mm.obj', 0.001).positions;
+    truth = loadBody('female-c-mm.obj', 0.001).positions;
     body = poseBody(model.rig, truth, testPose(model.rig));
     const mean = (await model.fit.decode(Float32Array.from(info.mean_code))).slice(0, n());
     meanError = at(sortedErrors(mean, truth), 0.5);

@@ -18,13 +18,13 @@ const DISPLAYS: readonly (readonly [Display, string])[] = [
 const STOP_REASONS: Record<FitSummary['stopReason'], string> = { converged: 'scan.stopConverged', 'step-size': 'scan.stopStepSize',
   'max-steps': 'scan.stopMaxSteps', diverged: 'scan.stopDiverged', cancelled: 'scan.stopCancelled' };
 
-/** How often the fit went back and took a shorter step where the error rose (nothing when never). */
 /** The re-placements of the scan onto the fitted body that the fit kept (scanFit.ts). */
 function placedAgain(rounds: number): string {
   if (rounds <= 0) return '';
   return rounds === 1 ? t('scan.placedOne') : t('scan.placedMany', { count: formatCount(rounds) });
 }
 
+/** How often the fit went back and took a shorter step where the error rose (nothing when never). */
 function shortenedSteps(halvings: number): string {
   if (halvings <= 0) return '';
   return halvings === 1 ? t('scan.shortenedOne') : t('scan.shortenedMany', { count: formatCount(halvings) });
